@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(wetexplorer VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Options
+option(WE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(WE_BUILD_TESTS "Build the unit, integration and browser tests" ON)
+option(WE_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
+option(WE_BUILD_WEB "Build the dashboard with npm (needs web/node_modules)" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(WE_CCACHE ccache)
+if(WE_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${WE_CCACHE}")
+endif()
+
+if(WE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(WeDependencies)
+include(WeTargets)
+
+# Everything lands in one folder so the binary finds web/ beside it.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+
+enable_testing()
+
+# Core (no sockets, no SQL, no JSON); dependencies point one way, top to bottom.
+add_subdirectory(robot)
+add_subdirectory(db)
+add_subdirectory(server)
+if(WE_BUILD_WEB)
+  add_subdirectory(web)
+endif()
+if(WE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,67 @@
+# find_package for every dependency of DESIGN.md section 2. A missing package
+# stops the configure step and names the Debian package that provides it.
+
+macro(we_require found_var debian_pkg what)
+  if(NOT ${found_var})
+    message(FATAL_ERROR
+      "WetExplorer needs ${what}: install the Debian package '${debian_pkg}' "
+      "(or run scripts/install-deps.sh, which installs everything).")
+  endif()
+endmacro()
+
+find_package(Eigen3 3.4 QUIET NO_MODULE)
+we_require(Eigen3_FOUND libeigen3-dev "Eigen 3.4 (math, UKF)")
+
+find_package(ompl QUIET)
+we_require(ompl_FOUND libompl-dev "OMPL 1.5 (Reeds-Shepp, sampling planners)")
+add_library(we_dep_ompl INTERFACE)
+target_include_directories(we_dep_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(we_dep_ompl INTERFACE ${OMPL_LIBRARIES})
+
+find_package(PCL 1.13 QUIET COMPONENTS common io kdtree search filters features registration sample_consensus)
+we_require(PCL_FOUND libpcl-dev "PCL 1.13 (point clouds, registration)")
+add_library(we_dep_pcl INTERFACE)
+target_include_directories(we_dep_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(we_dep_pcl INTERFACE ${PCL_LIBRARIES})
+
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc dnn)
+we_require(OpenCV_FOUND libopencv-dev "OpenCV 4 (images, DNN, distance transform)")
+add_library(we_dep_opencv INTERFACE)
+target_include_directories(we_dep_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(we_dep_opencv INTERFACE ${OpenCV_LIBS})
+
+find_package(Boost 1.74 QUIET COMPONENTS system)
+we_require(Boost_FOUND "libboost-dev libboost-system-dev" "Boost 1.74 Asio + Beast")
+
+find_package(nlohmann_json 3.11 QUIET)
+we_require(nlohmann_json_FOUND nlohmann-json3-dev "nlohmann-json 3.11 (API JSON)")
+
+find_package(SQLite3 QUIET)
+we_require(SQLite3_FOUND libsqlite3-dev "SQLite 3 (embedded store)")
+
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib QUIET)
+we_require(GeographicLib_FOUND libgeographiclib-dev "GeographicLib (WGS84 <-> ENU)")
+add_library(we_dep_geographiclib INTERFACE)
+target_include_directories(we_dep_geographiclib SYSTEM INTERFACE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(we_dep_geographiclib INTERFACE ${GeographicLib_LIBRARIES})
+
+find_package(yaml-cpp QUIET)
+we_require(yaml-cpp_FOUND libyaml-cpp-dev "yaml-cpp (configuration)")
+
+find_package(spdlog QUIET)
+we_require(spdlog_FOUND libspdlog-dev "spdlog (logging)")
+
+find_package(CLI11 QUIET)
+we_require(CLI11_FOUND libcli11-dev "CLI11 (command line)")
+
+find_package(Threads REQUIRED)
+
+if(WE_BUILD_TESTS)
+  find_package(GTest QUIET)
+  we_require(GTest_FOUND "libgtest-dev libgmock-dev" "GoogleTest")
+endif()
+if(WE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  we_require(benchmark_FOUND libbenchmark-dev "Google Benchmark")
+endif()

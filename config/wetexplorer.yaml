@@ -1,0 +1,92 @@
+# WetExplorer configuration. SI units throughout (m, s, rad, Hz, A, V, ohm);
+# a unit suffix on a key says the unit. Relative paths resolve against this
+# file's folder (site_file) or the working directory (database.path).
+# Any value can be overridden on the command line:
+#   wetexplorer serve --set robot.loop.executor.sim_speed=10 --set server.port=9000
+
+# The site: datum of the map frame, rings, no-go zones, start pose, demo route.
+site_file: sites/demo.yaml
+
+robot:
+  # Tracked base modelled as differential drive (paper, "Kinematic Model").
+  kinematics:
+    track_separation_m: 0.56   # b: distance between the track centre lines
+    sprocket_radius_m: 0.10    # r: equivalent sprocket radius
+    gear_ratio: 30             # motor turns per sprocket turn (1:30 spur gearbox)
+    max_motor_rpm: 3000        # motor-side limit; 3000 r/min -> 1.05 m/s at the track
+
+  # Static transforms T_parent_child from base_link (x forward, y left, z up,
+  # origin on the ground between the tracks). rpy is roll, pitch, yaw (ZYX).
+  frames:
+    - {parent: base_link, child: imu, xyz_m: [0.0, 0.0, 0.30], rpy_rad: [0.0, 0.0, 0.0]}
+    # Dual-antenna RTK: main antenna at the back, moving-base baseline 0.60 m along x.
+    - {parent: base_link, child: gps_main, xyz_m: [-0.30, 0.0, 0.65], rpy_rad: [0.0, 0.0, 0.0]}
+    - {parent: base_link, child: gps_aux, xyz_m: [0.30, 0.0, 0.65], rpy_rad: [0.0, 0.0, 0.0]}
+    # Target-view RGB-D camera, optical frame (z forward), looking 50 deg down.
+    - {parent: base_link, child: camera_target, xyz_m: [0.45, 0.0, 0.55], rpy_rad: [-2.4435, 0.0, -1.5708]}
+    # Tool centre point: centre of the chamber rim with the lift at the top.
+    - {parent: base_link, child: tcp, xyz_m: [0.60, 0.0, 0.30], rpy_rad: [0.0, 0.0, 0.0]}
+
+  loop:
+    executor:
+      mode: paced        # paced: follows the wall clock; lockstep: as fast as possible (batch runs)
+      sim_speed: 1.0     # simulated seconds per wall second in paced mode (twin only)
+    rates_hz:
+      encoders: 50       # motor controller reports and odometry
+      control: 30        # controller and mode logic (the paper's ~30 Hz)
+      telemetry: 20      # telemetry snapshots (WebSocket, status)
+      battery: 1         # battery monitor
+      pose_log: 5        # pose rows written to the database
+
+  # Scripted demo route (site file demo_route_m), driven when no mission runs.
+  demo:
+    on_start: true             # start driving it as soon as the server is up
+    cruise_speed_mps: 0.30     # forward speed on straight legs
+    max_yaw_rate_rps: 0.8      # yaw-rate limit
+    heading_gain: 1.5          # yaw rate per radian of bearing error [1/s]
+    arrive_radius_m: 0.20      # a waypoint counts as reached inside this radius
+    rotate_in_place_rad: 0.785 # turn on the spot above this bearing error (45 deg)
+
+  # Operator driving; the robot stops when twists stop arriving (dead-man).
+  teleop:
+    timeout_s: 0.5
+    max_speed_mps: 0.5
+    max_yaw_rate_rps: 1.0
+
+# The digital twin (used whenever no robot is attached; the default).
+sim:
+  enabled: true                # false needs hardware drivers (not in this build yet)
+  seed: 1                      # every random draw of the twin comes from this seed
+  physics_rate_hz: 250         # vehicle integration rate
+  motor_time_constant_s: 0.15  # first-order motor speed response
+  encoder_rate_hz: 50          # motor controller report rate
+  encoder_counts_per_rev: 4096 # quadrature counts per motor revolution
+  encoder_rpm_noise: 1.0       # white noise on reported speed, 1 sigma [r/min]
+  drive_watchdog_s: 0.5        # controller stops the motors without fresh commands
+  battery:
+    capacity_ah: 35            # 24 V 35 Ah Li-ion pack (paper)
+    full_v: 29.4               # 7S open-circuit voltage, full
+    empty_v: 21.0              # 7S open-circuit voltage, empty
+    internal_ohm: 0.05
+    idle_current_a: 4.0        # computers, sensors, router
+    drive_current_a_per_mps: 20.0  # extra current per m/s of mean track speed
+    initial_state_of_charge: 1.0
+
+server:
+  address: 0.0.0.0             # all interfaces: phones join the robot's Wi-Fi
+  port: 8080
+  web_root: ""                 # built dashboard; empty = <binary folder>/web
+  io_threads: 2
+  body_limit_bytes: 65536      # largest request body accepted
+  ws_queue_limit: 8            # queued messages per WebSocket client before the oldest is dropped
+  telemetry_max_rate_hz: 20    # WebSocket telemetry cap in wall-clock time
+  request_timeout_s: 30        # HTTP read/write timeout
+
+database:
+  path: wetexplorer.db         # SQLite file (WAL mode)
+  queue_capacity: 20000        # records buffered before the loop starts dropping them
+  batch_max: 1000              # records per transaction at most
+  flush_interval_s: 0.2        # longest a record waits for its commit
+
+logging:
+  level: info                  # trace, debug, info, warn, error, off

@@ -1,0 +1,95 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace we::db {
+
+/// A failed SQLite call: the message carries the database path, the SQL
+/// context and SQLite's own message.
+class DbError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Statement;
+
+/// One SQLite connection with the project's settings: WAL journal,
+/// synchronous=NORMAL (committed data survives a crash of the process; the
+/// last commits may roll back on power loss), foreign keys on, a busy timeout.
+class Database {
+ public:
+  /// Opens (creating if needed) the file. Throws DbError.
+  explicit Database(const std::filesystem::path& path, int busy_timeout_ms = 5000);
+  ~Database();
+  Database(Database&& other) noexcept;
+  Database& operator=(Database&&) = delete;
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  /// Runs one or more statements without results. Throws DbError.
+  void exec(std::string_view sql);
+  Statement prepare(std::string_view sql);
+  int user_version();
+  std::int64_t last_insert_rowid();
+  const std::filesystem::path& path() const { return path_; }
+  sqlite3* raw() { return db_; }
+
+ private:
+  std::filesystem::path path_;
+  sqlite3* db_ = nullptr;
+};
+
+/// A prepared statement; bind indices start at 1, column indices at 0.
+class Statement {
+ public:
+  Statement(Database& db, std::string_view sql);
+  ~Statement();
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&&) = delete;
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int index, double v);
+  Statement& bind(int index, std::int64_t v);
+  Statement& bind(int index, int v) { return bind(index, static_cast<std::int64_t>(v)); }
+  Statement& bind(int index, std::string_view v);
+  Statement& bind_null(int index);
+  Statement& bind(int index, const std::optional<double>& v) { return v ? bind(index, *v) : bind_null(index); }
+
+  /// Steps once: true when a row is available. Throws DbError on failure.
+  bool step();
+  /// Steps until done (for INSERT/UPDATE). Throws DbError.
+  void run();
+  void reset();
+
+  double column_double(int i);
+  std::int64_t column_int(int i);
+  std::string column_text(int i);
+  bool column_is_null(int i);
+
+ private:
+  Database* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+/// BEGIN IMMEDIATE ... COMMIT, rolled back if not committed.
+class Transaction {
+ public:
+  explicit Transaction(Database& db);
+  ~Transaction();
+  void commit();
+
+ private:
+  Database& db_;
+  bool done_ = false;
+};
+
+}  // namespace we::db

@@ -1,0 +1,196 @@
+#include "db/migrations.hpp"
+
+#include <array>
+#include <string>
+
+namespace we::db {
+
+namespace {
+
+// Each entry moves the schema from version i to i + 1. Never edit a released
+// entry: add a new one. Tables are STRICT so a wrong type is an error, not a
+// silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
+// clock [s], wall_utc_s is Unix time [s].
+constexpr std::array<const char*, 1> kMigrations = {
+    R"sql(
+CREATE TABLE sites (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  datum_lat_deg REAL NOT NULL,
+  datum_lon_deg REAL NOT NULL,
+  datum_alt_m REAL NOT NULL,
+  start_x_m REAL NOT NULL DEFAULT 0,
+  start_y_m REAL NOT NULL DEFAULT 0,
+  start_yaw_rad REAL NOT NULL DEFAULT 0,
+  demo_route_json TEXT NOT NULL DEFAULT '[]' CHECK (json_valid(demo_route_json)),
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  updated_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+) STRICT;
+
+CREATE TABLE rings (
+  id INTEGER PRIMARY KEY,
+  site_id INTEGER NOT NULL REFERENCES sites(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  x_m REAL NOT NULL,
+  y_m REAL NOT NULL,
+  lat_deg REAL,
+  lon_deg REAL,
+  collar_height_m REAL NOT NULL,
+  inner_diameter_m REAL NOT NULL,
+  tilt_rad REAL NOT NULL DEFAULT 0,
+  retired INTEGER NOT NULL DEFAULT 0 CHECK (retired IN (0, 1)),
+  UNIQUE (site_id, name)
+) STRICT;
+
+CREATE TABLE no_go_zones (
+  id INTEGER PRIMARY KEY,
+  site_id INTEGER NOT NULL REFERENCES sites(id) ON DELETE CASCADE,
+  name TEXT NOT NULL,
+  kind TEXT NOT NULL CHECK (kind IN ('vegetation', 'pond', 'collar', 'boundary', 'other')),
+  polygon_json TEXT NOT NULL CHECK (json_valid(polygon_json))
+) STRICT;
+
+CREATE TABLE missions (
+  id INTEGER PRIMARY KEY,
+  site_id INTEGER NOT NULL REFERENCES sites(id),
+  name TEXT NOT NULL,
+  ring_order_json TEXT NOT NULL CHECK (json_valid(ring_order_json)),
+  closure_s REAL NOT NULL DEFAULT 300 CHECK (closure_s > 0),
+  dead_band_s REAL NOT NULL DEFAULT 20 CHECK (dead_band_s >= 0),
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  UNIQUE (site_id, name)
+) STRICT;
+
+CREATE TABLE schedules (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  start_utc TEXT NOT NULL,
+  end_utc TEXT,
+  repeat_unit TEXT NOT NULL DEFAULT 'never'
+    CHECK (repeat_unit IN ('never', 'minutely', 'hourly', 'daily', 'weekly')),
+  repeat_every INTEGER NOT NULL DEFAULT 1 CHECK (repeat_every >= 1),
+  enabled INTEGER NOT NULL DEFAULT 1 CHECK (enabled IN (0, 1))
+) STRICT;
+
+CREATE TABLE runs (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER REFERENCES missions(id),
+  schedule_id INTEGER REFERENCES schedules(id) ON DELETE SET NULL,
+  started_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  ended_utc TEXT,
+  status TEXT NOT NULL CHECK (status IN ('running', 'completed', 'aborted', 'failed')),
+  message TEXT
+) STRICT;
+
+CREATE TABLE ring_visits (
+  id INTEGER PRIMARY KEY,
+  run_id INTEGER NOT NULL REFERENCES runs(id),
+  ring_id INTEGER NOT NULL REFERENCES rings(id),
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT,
+  status TEXT NOT NULL CHECK (status IN ('navigating', 'aligning', 'sampling', 'done', 'skipped', 'failed')),
+  tcp_error_m REAL,
+  sealed INTEGER CHECK (sealed IN (0, 1)),
+  message TEXT
+) STRICT;
+
+CREATE TABLE poses (
+  id INTEGER PRIMARY KEY,
+  run_id INTEGER REFERENCES runs(id),
+  t_s REAL NOT NULL,
+  wall_utc_s REAL NOT NULL,
+  x_m REAL NOT NULL,
+  y_m REAL NOT NULL,
+  z_m REAL NOT NULL,
+  roll_rad REAL NOT NULL,
+  pitch_rad REAL NOT NULL,
+  yaw_rad REAL NOT NULL,
+  vx_mps REAL NOT NULL,
+  wz_rps REAL NOT NULL,
+  source TEXT NOT NULL
+) STRICT;
+CREATE INDEX poses_by_time ON poses (wall_utc_s);
+
+CREATE TABLE gas_samples (
+  id INTEGER PRIMARY KEY,
+  visit_id INTEGER REFERENCES ring_visits(id),
+  analyzer TEXT NOT NULL,
+  t_s REAL NOT NULL,
+  wall_utc_s REAL NOT NULL,
+  co2_ppm REAL,
+  ch4_ppb REAL,
+  n2o_ppb REAL,
+  h2o_ppm REAL,
+  cell_temperature_k REAL,
+  cell_pressure_pa REAL,
+  diag INTEGER
+) STRICT;
+CREATE INDEX gas_samples_by_visit ON gas_samples (visit_id, t_s);
+
+CREATE TABLE fluxes (
+  id INTEGER PRIMARY KEY,
+  visit_id INTEGER NOT NULL REFERENCES ring_visits(id),
+  gas TEXT NOT NULL CHECK (gas IN ('co2', 'ch4', 'n2o')),
+  model TEXT NOT NULL CHECK (model IN ('lm', 'hm')),
+  flux REAL,
+  flux_units TEXT NOT NULL,
+  r2 REAL,
+  rmse REAL,
+  p_value REAL,
+  mdf REAL,
+  g_factor REAL,
+  kappa_max REAL,
+  n_obs INTEGER,
+  best INTEGER NOT NULL DEFAULT 0 CHECK (best IN (0, 1)),
+  flags TEXT NOT NULL DEFAULT ''
+) STRICT;
+
+CREATE TABLE events (
+  id INTEGER PRIMARY KEY,
+  t_s REAL NOT NULL,
+  wall_utc_s REAL NOT NULL,
+  level TEXT NOT NULL CHECK (level IN ('info', 'warning', 'error')),
+  kind TEXT NOT NULL,
+  message TEXT NOT NULL
+) STRICT;
+
+CREATE TABLE users (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  password_hash TEXT NOT NULL,
+  role TEXT NOT NULL CHECK (role IN ('viewer', 'operator', 'admin')),
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+) STRICT;
+
+CREATE TABLE tokens (
+  id INTEGER PRIMARY KEY,
+  user_id INTEGER NOT NULL REFERENCES users(id) ON DELETE CASCADE,
+  token_hash TEXT NOT NULL UNIQUE,
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  expires_utc TEXT NOT NULL,
+  revoked INTEGER NOT NULL DEFAULT 0 CHECK (revoked IN (0, 1))
+) STRICT;
+)sql",
+};
+
+}  // namespace
+
+int latest_schema_version() { return static_cast<int>(kMigrations.size()); }
+
+int migrate(Database& db) {
+  int version = db.user_version();
+  if (version > latest_schema_version()) {
+    throw DbError(db.path().string() + ": schema version " + std::to_string(version) +
+                  " is newer than this build knows (" + std::to_string(latest_schema_version()) +
+                  "); refusing to touch it");
+  }
+  for (; version < latest_schema_version(); ++version) {
+    Transaction tx(db);
+    db.exec(kMigrations[static_cast<std::size_t>(version)]);
+    db.exec("PRAGMA user_version = " + std::to_string(version + 1));
+    tx.commit();
+  }
+  return version;
+}
+
+}  // namespace we::db

@@ -1,0 +1,48 @@
+# The robot core: no sockets, no SQL, no JSON. One target per part; each
+# links only the parts below it. Parts whose code arrives with a later issue
+# are INTERFACE targets that already carry their dependencies.
+
+we_library(we_geometry
+  SOURCES geometry/pose.cpp geometry/frames_tree.cpp geometry/geodesy.cpp geometry/polygon.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE we_dep_geographiclib)
+
+we_library(we_time
+  SOURCES time/clock.cpp time/periodic_executor.cpp
+  PUBLIC Threads::Threads)
+
+we_library(we_kinematics
+  SOURCES kinematics/tracked_kinematics.cpp
+  PUBLIC we_geometry)
+
+we_library(we_site
+  SOURCES site/site.cpp
+  PUBLIC we_geometry)
+
+we_library(we_hal PUBLIC we_time)
+
+we_library(we_control
+  SOURCES control/waypoint_follower.cpp
+  PUBLIC we_kinematics)
+
+# Placeholders for later issues (localization, mapping, planning, perception,
+# lift, gas, mission): no sources yet, dependencies fixed.
+we_library(we_localization PUBLIC we_kinematics we_time)
+we_library(we_mapping PUBLIC we_site we_dep_opencv)
+we_library(we_planning PUBLIC we_mapping we_dep_ompl)
+we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
+we_library(we_lift PUBLIC we_time)
+we_library(we_gas PUBLIC we_time)
+we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
+
+we_library(we_sim
+  SOURCES sim/twin.cpp
+  PUBLIC we_hal we_kinematics)
+
+we_library(we_runtime
+  SOURCES runtime/robot.cpp runtime/robot_handle.cpp
+  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry)
+
+we_library(we_config
+  SOURCES config/yaml_reader.cpp config/robot_config.cpp
+  PUBLIC yaml-cpp we_runtime we_sim we_site)

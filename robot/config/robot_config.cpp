@@ -1,0 +1,322 @@
+#include "robot/config/robot_config.hpp"
+
+#include <cmath>
+
+#include "robot/geometry/geodesy.hpp"
+
+namespace we::config {
+
+namespace {
+
+using geometry::Vec2;
+
+bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size, std::vector<double>& out) {
+  if (!n.IsSequence() || n.size() != size) {
+    r.add(path, "expected a list of " + std::to_string(size) + " numbers (got '" + YamlReader::dump(n) + "')", n);
+    return false;
+  }
+  out.clear();
+  for (std::size_t i = 0; i < size; ++i) {
+    try {
+      out.push_back(n[i].as<double>());
+    } catch (const YAML::Exception&) {
+      r.add(path + "[" + std::to_string(i) + "]", "expected a number (got '" + YamlReader::dump(n[i]) + "')", n[i]);
+      return false;
+    }
+  }
+  return true;
+}
+
+void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path, std::vector<runtime::StaticFrame>& out) {
+  if (!n.IsDefined()) return;
+  if (!n.IsSequence()) {
+    r.add(path, "expected a list of frames", n);
+    return;
+  }
+  out.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const auto& f = n[i];
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    if (!r.expect_map(f, p)) continue;
+    r.expect_keys(f, p, {"parent", "child", "xyz_m", "rpy_rad"});
+    runtime::StaticFrame sf;
+    r.get(f, "parent", p, sf.parent);
+    r.get(f, "child", p, sf.child);
+    if (sf.parent.empty() || sf.child.empty()) r.add(p, "needs parent and child frame names", f);
+    std::vector<double> xyz{0, 0, 0};
+    std::vector<double> rpy{0, 0, 0};
+    if (f["xyz_m"]) read_vec(r, f["xyz_m"], p + ".xyz_m", 3, xyz);
+    if (f["rpy_rad"]) read_vec(r, f["rpy_rad"], p + ".rpy_rad", 3, rpy);
+    sf.T_parent_child = geometry::make_isometry(geometry::Vec3(xyz[0], xyz[1], xyz[2]),
+                                                geometry::Rpy{rpy[0], rpy[1], rpy[2]});
+    out.push_back(sf);
+  }
+}
+
+void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path, time::ExecutorParams& out) {
+  if (!r.expect_map(n, path)) return;
+  r.expect_keys(n, path, {"mode", "sim_speed"});
+  std::string mode;
+  if (r.get(n, "mode", path, mode)) {
+    if (mode == "paced") {
+      out.mode = time::ExecutorMode::kPaced;
+    } else if (mode == "lockstep") {
+      out.mode = time::ExecutorMode::kLockstep;
+    } else {
+      r.add(path + ".mode", "expected 'paced' or 'lockstep' (got '" + mode + "')", n["mode"]);
+    }
+  }
+  r.get(n, "sim_speed", path, out.speed_factor);
+  std::vector<std::string> errors;
+  for (auto e : out.validate()) {
+    if (e.rfind("speed_factor", 0) == 0) e.replace(0, 12, "sim_speed");
+    errors.push_back(e);
+  }
+  r.add_validation(n, path, errors);
+}
+
+}  // namespace
+
+RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir, YamlReader& r) {
+  RobotConfig cfg;
+  std::string site_file;
+  if (r.get(root, "site_file", "", site_file)) {
+    std::filesystem::path p(site_file);
+    cfg.site_file = p.is_absolute() ? p : (config_dir / p).lexically_normal();
+  } else {
+    r.add("site_file", "is required (path of the site YAML file)");
+  }
+
+  const YAML::Node robot = root["robot"];
+  if (r.expect_map(robot, "robot") && robot.IsDefined()) {
+    r.expect_keys(robot, "robot", {"kinematics", "frames", "loop", "demo", "teleop"});
+    auto& p = cfg.robot;
+
+    const YAML::Node k = robot["kinematics"];
+    if (r.expect_map(k, "robot.kinematics")) {
+      r.expect_keys(k, "robot.kinematics", {"track_separation_m", "sprocket_radius_m", "gear_ratio", "max_motor_rpm"});
+      r.get(k, "track_separation_m", "robot.kinematics", p.kinematics.track_separation_m);
+      r.get(k, "sprocket_radius_m", "robot.kinematics", p.kinematics.sprocket_radius_m);
+      r.get(k, "gear_ratio", "robot.kinematics", p.kinematics.gear_ratio);
+      r.get(k, "max_motor_rpm", "robot.kinematics", p.kinematics.max_motor_rpm);
+      r.add_validation(k, "robot.kinematics", p.kinematics.validate());
+    }
+
+    read_frames(r, robot["frames"], "robot.frames", p.frames);
+
+    const YAML::Node loop = robot["loop"];
+    if (r.expect_map(loop, "robot.loop")) {
+      r.expect_keys(loop, "robot.loop", {"executor", "rates_hz"});
+      read_executor(r, loop["executor"], "robot.loop.executor", p.executor);
+      const YAML::Node rates = loop["rates_hz"];
+      if (r.expect_map(rates, "robot.loop.rates_hz")) {
+        const std::string rp = "robot.loop.rates_hz";
+        r.expect_keys(rates, rp, {"encoders", "control", "telemetry", "battery", "pose_log"});
+        r.get(rates, "encoders", rp, p.rates.encoders_hz);
+        r.get(rates, "control", rp, p.rates.control_hz);
+        r.get(rates, "telemetry", rp, p.rates.telemetry_hz);
+        r.get(rates, "battery", rp, p.rates.battery_hz);
+        r.get(rates, "pose_log", rp, p.rates.pose_log_hz);
+        auto rate_ok = [&](const char* key, double hz) {
+          if (!(hz > 0.0 && hz <= 1000.0)) {
+            r.add(rp + "." + key, "must be within (0, 1000] Hz (got " + YamlReader::dump(rates[key]) + ")",
+                  rates[key]);
+          }
+        };
+        rate_ok("encoders", p.rates.encoders_hz);
+        rate_ok("control", p.rates.control_hz);
+        rate_ok("telemetry", p.rates.telemetry_hz);
+        rate_ok("battery", p.rates.battery_hz);
+        rate_ok("pose_log", p.rates.pose_log_hz);
+      }
+    }
+
+    const YAML::Node demo = robot["demo"];
+    if (r.expect_map(demo, "robot.demo")) {
+      const std::string dp = "robot.demo";
+      r.expect_keys(demo, dp, {"on_start", "cruise_speed_mps", "max_yaw_rate_rps", "heading_gain", "arrive_radius_m",
+                               "rotate_in_place_rad"});
+      r.get(demo, "on_start", dp, p.demo_on_start);
+      r.get(demo, "cruise_speed_mps", dp, p.demo.cruise_speed_mps);
+      r.get(demo, "max_yaw_rate_rps", dp, p.demo.max_yaw_rate_rps);
+      r.get(demo, "heading_gain", dp, p.demo.heading_gain);
+      r.get(demo, "arrive_radius_m", dp, p.demo.arrive_radius_m);
+      r.get(demo, "rotate_in_place_rad", dp, p.demo.rotate_in_place_rad);
+      r.add_validation(demo, dp, p.demo.validate());
+    }
+
+    const YAML::Node teleop = robot["teleop"];
+    if (r.expect_map(teleop, "robot.teleop")) {
+      const std::string tp = "robot.teleop";
+      r.expect_keys(teleop, tp, {"timeout_s", "max_speed_mps", "max_yaw_rate_rps"});
+      r.get(teleop, "timeout_s", tp, p.teleop_timeout_s);
+      r.get(teleop, "max_speed_mps", tp, p.max_teleop_speed_mps);
+      r.get(teleop, "max_yaw_rate_rps", tp, p.max_teleop_yaw_rate_rps);
+      auto pos = [&](const char* key, double v) {
+        if (!(v > 0.0)) r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")", teleop[key]);
+      };
+      pos("timeout_s", p.teleop_timeout_s);
+      pos("max_speed_mps", p.max_teleop_speed_mps);
+      pos("max_yaw_rate_rps", p.max_teleop_yaw_rate_rps);
+    }
+  }
+
+  const YAML::Node sim = root["sim"];
+  if (r.expect_map(sim, "sim") && sim.IsDefined()) {
+    const std::string sp = "sim";
+    r.expect_keys(sim, sp, {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
+                            "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery"});
+    auto& t = cfg.twin;
+    r.get(sim, "enabled", sp, cfg.simulate);
+    r.get(sim, "seed", sp, t.seed);
+    r.get(sim, "physics_rate_hz", sp, t.physics_rate_hz);
+    r.get(sim, "motor_time_constant_s", sp, t.motor_time_constant_s);
+    r.get(sim, "encoder_rate_hz", sp, t.encoder_rate_hz);
+    r.get(sim, "encoder_counts_per_rev", sp, t.encoder_counts_per_rev);
+    r.get(sim, "encoder_rpm_noise", sp, t.encoder_rpm_noise);
+    r.get(sim, "drive_watchdog_s", sp, t.drive_watchdog_s);
+    const YAML::Node b = sim["battery"];
+    std::vector<std::string> battery_errors;
+    if (r.expect_map(b, "sim.battery")) {
+      const std::string bp = "sim.battery";
+      r.expect_keys(b, bp, {"capacity_ah", "full_v", "empty_v", "internal_ohm", "idle_current_a",
+                            "drive_current_a_per_mps", "initial_state_of_charge"});
+      r.get(b, "capacity_ah", bp, t.battery_capacity_ah);
+      r.get(b, "full_v", bp, t.battery_full_v);
+      r.get(b, "empty_v", bp, t.battery_empty_v);
+      r.get(b, "internal_ohm", bp, t.battery_internal_ohm);
+      r.get(b, "idle_current_a", bp, t.idle_current_a);
+      r.get(b, "drive_current_a_per_mps", bp, t.drive_current_a_per_mps);
+      r.get(b, "initial_state_of_charge", bp, t.initial_state_of_charge);
+    }
+    // TwinParams names its battery fields battery_*; map them back to YAML keys.
+    std::vector<std::string> sim_errors;
+    for (auto e : t.validate()) {
+      static const std::pair<const char*, const char*> kBatteryKeys[] = {
+          {"battery_capacity_ah", "battery.capacity_ah"}, {"battery_full_v", "battery.full_v"},
+          {"battery_empty_v", "battery.empty_v"},         {"battery_internal_ohm", "battery.internal_ohm"},
+          {"idle_current_a", "battery.idle_current_a"},   {"drive_current_a_per_mps", "battery.drive_current_a_per_mps"},
+          {"initial_state_of_charge", "battery.initial_state_of_charge"}};
+      for (const auto& [field, key] : kBatteryKeys) {
+        if (e.rfind(std::string(field) + ":", 0) == 0) {
+          e.replace(0, std::string(field).size(), key);
+          break;
+        }
+      }
+      sim_errors.push_back(e);
+    }
+    r.add_validation(sim, sp, sim_errors);
+  }
+  return cfg;
+}
+
+site::Site read_site(const YAML::Node& root, const std::string& source) {
+  YamlReader r(source);
+  site::Site s;
+  if (!root.IsMap()) {
+    r.add("(root)", "a site file must be a map with name, datum, rings, no_go_zones");
+    r.throw_if_errors();
+  }
+  r.expect_keys(root, "", {"name", "datum", "start_pose", "rings", "no_go_zones", "demo_route_m"});
+  r.get(root, "name", "", s.name);
+
+  const YAML::Node d = root["datum"];
+  bool datum_ok = false;
+  if (!d.IsDefined()) {
+    r.add("datum", "is required (lat_deg, lon_deg, alt_m of the map origin)");
+  } else if (r.expect_map(d, "datum")) {
+    r.expect_keys(d, "datum", {"lat_deg", "lon_deg", "alt_m"});
+    const bool has_lat = r.get(d, "lat_deg", "datum", s.datum.lat_deg);
+    const bool has_lon = r.get(d, "lon_deg", "datum", s.datum.lon_deg);
+    r.get(d, "alt_m", "datum", s.datum.alt_m);
+    if (!has_lat || !has_lon) r.add("datum", "needs lat_deg and lon_deg", d);
+    datum_ok = has_lat && has_lon && std::abs(s.datum.lat_deg) <= 90 && std::abs(s.datum.lon_deg) <= 180;
+  }
+  std::optional<geometry::LocalTangentPlane> ltp;
+  if (datum_ok) ltp.emplace(s.datum);
+
+  const YAML::Node sp = root["start_pose"];
+  if (r.expect_map(sp, "start_pose")) {
+    r.expect_keys(sp, "start_pose", {"x_m", "y_m", "yaw_rad"});
+    r.get(sp, "x_m", "start_pose", s.start_pose.x);
+    r.get(sp, "y_m", "start_pose", s.start_pose.y);
+    r.get(sp, "yaw_rad", "start_pose", s.start_pose.yaw);
+  }
+
+  const YAML::Node rings = root["rings"];
+  if (rings.IsDefined() && !rings.IsSequence()) r.add("rings", "expected a list", rings);
+  for (std::size_t i = 0; rings.IsSequence() && i < rings.size(); ++i) {
+    const YAML::Node n = rings[i];
+    const std::string p = "rings[" + std::to_string(i) + "]";
+    if (!r.expect_map(n, p)) continue;
+    r.expect_keys(n, p, {"name", "x_m", "y_m", "lat_deg", "lon_deg", "collar_height_m", "inner_diameter_m", "tilt_rad"});
+    site::Ring ring;
+    r.get(n, "name", p, ring.name);
+    const bool metric = n["x_m"].IsDefined() || n["y_m"].IsDefined();
+    const bool geo = n["lat_deg"].IsDefined() || n["lon_deg"].IsDefined();
+    if (metric == geo) {
+      r.add(p, "give the position either as x_m/y_m or as lat_deg/lon_deg", n);
+    } else if (metric) {
+      if (!r.get(n, "x_m", p, ring.p_map.x()) || !r.get(n, "y_m", p, ring.p_map.y())) r.add(p, "needs x_m and y_m", n);
+    } else {
+      geometry::Wgs84 g;
+      g.alt_m = s.datum.alt_m;
+      if (!r.get(n, "lat_deg", p, g.lat_deg) || !r.get(n, "lon_deg", p, g.lon_deg)) {
+        r.add(p, "needs lat_deg and lon_deg", n);
+      } else if (ltp) {
+        const auto p_map = ltp->to_map(g);
+        ring.p_map = Vec2(p_map.x(), p_map.y());
+      }
+    }
+    r.get(n, "collar_height_m", p, ring.collar_height_m);
+    r.get(n, "inner_diameter_m", p, ring.inner_diameter_m);
+    r.get(n, "tilt_rad", p, ring.tilt_rad);
+    s.rings.push_back(ring);
+  }
+
+  const YAML::Node zones = root["no_go_zones"];
+  if (zones.IsDefined() && !zones.IsSequence()) r.add("no_go_zones", "expected a list", zones);
+  for (std::size_t i = 0; zones.IsSequence() && i < zones.size(); ++i) {
+    const YAML::Node n = zones[i];
+    const std::string p = "no_go_zones[" + std::to_string(i) + "]";
+    if (!r.expect_map(n, p)) continue;
+    r.expect_keys(n, p, {"name", "kind", "polygon_m"});
+    site::NoGoZone z;
+    r.get(n, "name", p, z.name);
+    std::string kind;
+    if (r.get(n, "kind", p, kind)) {
+      if (auto k = site::no_go_kind_from_string(kind)) {
+        z.kind = *k;
+      } else {
+        r.add(p + ".kind", "expected vegetation, pond, collar, boundary or other (got '" + kind + "')", n["kind"]);
+      }
+    }
+    const YAML::Node poly = n["polygon_m"];
+    if (!poly.IsSequence()) {
+      r.add(p + ".polygon_m", "expected a list of [x, y] vertices", poly.IsDefined() ? poly : n);
+    } else {
+      for (std::size_t v = 0; v < poly.size(); ++v) {
+        std::vector<double> xy;
+        if (read_vec(r, poly[v], p + ".polygon_m[" + std::to_string(v) + "]", 2, xy)) z.polygon.emplace_back(xy[0], xy[1]);
+      }
+    }
+    s.no_go_zones.push_back(z);
+  }
+
+  const YAML::Node route = root["demo_route_m"];
+  if (route.IsDefined() && !route.IsSequence()) r.add("demo_route_m", "expected a list of [x, y] waypoints", route);
+  for (std::size_t v = 0; route.IsSequence() && v < route.size(); ++v) {
+    std::vector<double> xy;
+    if (read_vec(r, route[v], "demo_route_m[" + std::to_string(v) + "]", 2, xy)) s.demo_route.emplace_back(xy[0], xy[1]);
+  }
+
+  if (r.ok()) r.add_validation(root, "", s.validate());
+  r.throw_if_errors();
+  return s;
+}
+
+site::Site load_site_file(const std::filesystem::path& file) {
+  return read_site(load_yaml_file(file), file.string());
+}
+
+}  // namespace we::config

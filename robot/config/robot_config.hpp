@@ -1,0 +1,31 @@
+#pragma once
+
+#include <filesystem>
+
+#include "robot/config/yaml_reader.hpp"
+#include "robot/runtime/robot.hpp"
+#include "robot/sim/twin.hpp"
+#include "robot/site/site.hpp"
+
+namespace we::config {
+
+/// The robot-side sections of config/wetexplorer.yaml.
+struct RobotConfig {
+  runtime::RobotParams robot;
+  bool simulate = true;          ///< run against the digital twin (no hardware drivers yet)
+  sim::TwinParams twin;
+  std::filesystem::path site_file;  ///< absolute, resolved against the config file's folder
+};
+
+/// Reads `robot:`, `sim:` and `site_file` from the root. `config_dir` resolves
+/// a relative site_file. Errors go into `reader`.
+RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir, YamlReader& reader);
+
+/// Loads and validates a site file (config/sites/*.yaml). Positions may be in
+/// map metres (x_m, y_m) or WGS84 (lat_deg, lon_deg). Throws ConfigError
+/// listing every problem.
+site::Site load_site_file(const std::filesystem::path& file);
+/// The same from an already parsed document (tests, uploads).
+site::Site read_site(const YAML::Node& root, const std::string& source);
+
+}  // namespace we::config

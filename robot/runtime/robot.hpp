@@ -1,0 +1,117 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "robot/control/waypoint_follower.hpp"
+#include "robot/geometry/frames_tree.hpp"
+#include "robot/geometry/geodesy.hpp"
+#include "robot/hal/device_set.hpp"
+#include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/runtime/robot_handle.hpp"
+#include "robot/runtime/types.hpp"
+#include "robot/site/site.hpp"
+#include "robot/time/periodic_executor.hpp"
+
+namespace we::runtime {
+
+/// A static transform from config, e.g. base_link -> gps_main.
+struct StaticFrame {
+  std::string parent;
+  std::string child;
+  geometry::Isometry3 T_parent_child = geometry::Isometry3::Identity();
+};
+
+struct LoopRates {
+  double encoders_hz = 50.0;   ///< motor controller intake and odometry [Hz]
+  double control_hz = 30.0;    ///< controller and mode logic [Hz]
+  double telemetry_hz = 20.0;  ///< telemetry publication [Hz]
+  double battery_hz = 1.0;     ///< battery monitor [Hz]
+  double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
+};
+
+struct RobotParams {
+  kinematics::TrackedKinematicsParams kinematics;
+  time::ExecutorParams executor;
+  LoopRates rates;
+  std::vector<StaticFrame> frames;
+  control::WaypointFollowerParams demo;
+  bool demo_on_start = true;        ///< drive the demo route when nothing else runs
+  double teleop_timeout_s = 0.5;    ///< dead-man: stop without a fresh teleop twist [s]
+  double max_teleop_speed_mps = 0.5;  ///< teleop speed limit [m/s]
+  double max_teleop_yaw_rate_rps = 1.0;  ///< teleop yaw-rate limit [rad/s]
+
+  std::vector<std::string> validate() const;
+};
+
+/// Owns the hal devices and runs the robot loop (DESIGN.md section 4): sensor
+/// intake, odometry, control, telemetry and pose logging as periodic tasks on
+/// one thread. The loop never waits on disk: records go to a RecordSink.
+class Robot {
+ public:
+  /// Throws std::invalid_argument on invalid params or site. `sink` may be
+  /// null (nothing stored) and must outlive the Robot.
+  Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<hal::DeviceSet> devices,
+        time::Clock& clock, RecordSink* sink);
+  ~Robot();
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+
+  RobotHandle handle() const;
+  /// Runs the loop on its own thread until stop().
+  void start();
+  /// Stops the loop, zeroes the motors and joins the thread. Idempotent.
+  void stop();
+  /// Runs the loop in the calling thread for `duration` of loop time (tests,
+  /// `simulate`). Must not be mixed with start().
+  void run_for(time::Time duration);
+
+  hal::DeviceSet& devices() { return *devices_; }
+  const geometry::FramesTree& frames() const { return frames_; }
+  const site::Site& site() const { return site_; }
+
+ private:
+  void add_tasks();
+  void on_encoders(time::Time now);
+  void on_control(time::Time now);
+  void on_battery(time::Time now);
+  void on_telemetry(time::Time now);
+  void on_pose_log(time::Time now);
+  void apply(const Command& command, time::Time now);
+  void set_mode(RobotMode mode, time::Time now, const std::string& why);
+  void emit(EventLevel level, std::string kind, std::string message, time::Time now);
+  void offer(Record record);
+  geometry::Isometry3 T_map_base() const;
+
+  RobotParams params_;
+  site::Site site_;
+  std::unique_ptr<hal::DeviceSet> devices_;
+  time::Clock& clock_;
+  RecordSink* sink_;
+  kinematics::TrackedKinematics kinematics_;
+  geometry::LocalTangentPlane ltp_;
+  geometry::FramesTree frames_;
+  time::PeriodicExecutor executor_;
+  std::shared_ptr<RobotShared> shared_;
+  std::optional<control::WaypointFollower> demo_;
+  std::thread thread_;
+
+  // Loop state (loop thread only).
+  RobotMode mode_ = RobotMode::kIdle;
+  geometry::Pose2 T_odom_base_;
+  kinematics::Twist2 twist_;
+  std::optional<hal::EncoderSample> last_encoders_;
+  hal::BatterySample battery_;
+  double odometry_distance_m_ = 0.0;
+  kinematics::TrackRpm rpm_cmd_;
+  kinematics::Twist2 teleop_twist_;
+  time::Time teleop_stamp_{0};
+  std::uint64_t telemetry_seq_ = 0;
+  std::uint64_t records_dropped_ = 0;
+  std::uint64_t drops_reported_ = 0;
+};
+
+}  // namespace we::runtime

@@ -1,0 +1,39 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "robot/runtime/types.hpp"
+#include "robot/time/periodic_executor.hpp"
+
+namespace we::runtime {
+
+struct RobotShared;
+
+/// The thread-safe face of the Robot (DESIGN.md section 4). Copyable; every
+/// call may come from any thread. Commands are validated here and applied on
+/// the robot loop; telemetry and event callbacks run on the loop thread and
+/// must return quickly (post the work elsewhere). A callback may still run
+/// once shortly after unsubscribe() returns.
+class RobotHandle {
+ public:
+  using TelemetryFn = std::function<void(const Telemetry&)>;
+  using EventFn = std::function<void(const Event&)>;
+
+  explicit RobotHandle(std::shared_ptr<RobotShared> shared);
+
+  CommandResult post(const Command& command) const;
+  Telemetry telemetry() const;
+  std::vector<time::TaskStats> loop_stats() const;
+
+  std::uint64_t subscribe_telemetry(TelemetryFn fn) const;
+  std::uint64_t subscribe_events(EventFn fn) const;
+  void unsubscribe(std::uint64_t id) const;
+
+ private:
+  std::shared_ptr<RobotShared> shared_;
+};
+
+}  // namespace we::runtime

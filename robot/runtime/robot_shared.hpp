@@ -1,0 +1,29 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+
+#include "robot/runtime/robot_handle.hpp"
+#include "robot/runtime/types.hpp"
+#include "robot/time/periodic_executor.hpp"
+
+namespace we::runtime {
+
+/// State shared between the Robot (loop thread) and its handles (any thread).
+/// Internal to runtime; outlives the Robot while handles exist.
+struct RobotShared {
+  std::mutex mutex;
+  Telemetry latest;
+  std::map<std::uint64_t, RobotHandle::TelemetryFn> telemetry_subs;
+  std::map<std::uint64_t, RobotHandle::EventFn> event_subs;
+  std::uint64_t next_id = 1;
+  /// Set while the Robot lives; commands are posted onto its executor.
+  std::function<void(const Command&)> post_to_loop;
+  time::PeriodicExecutor* executor = nullptr;
+  double max_teleop_speed_mps = 0.0;
+  double max_teleop_yaw_rate_rps = 0.0;
+};
+
+}  // namespace we::runtime

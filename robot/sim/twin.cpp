@@ -1,0 +1,171 @@
+#include "robot/sim/twin.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace we::sim {
+
+namespace {
+void positive(std::vector<std::string>& errors, const char* name, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) {
+    std::ostringstream m;
+    m << name << ": must be a positive number (got " << v << ")";
+    errors.push_back(m.str());
+  }
+}
+}  // namespace
+
+std::vector<std::string> TwinParams::validate() const {
+  std::vector<std::string> errors;
+  positive(errors, "physics_rate_hz", physics_rate_hz);
+  positive(errors, "motor_time_constant_s", motor_time_constant_s);
+  positive(errors, "encoder_rate_hz", encoder_rate_hz);
+  positive(errors, "encoder_counts_per_rev", encoder_counts_per_rev);
+  positive(errors, "drive_watchdog_s", drive_watchdog_s);
+  positive(errors, "battery_capacity_ah", battery_capacity_ah);
+  positive(errors, "battery_full_v", battery_full_v);
+  positive(errors, "battery_empty_v", battery_empty_v);
+  if (battery_empty_v >= battery_full_v) {
+    std::ostringstream m;
+    m << "battery_empty_v: must be below battery_full_v (got " << battery_empty_v << " >= " << battery_full_v
+      << ")";
+    errors.push_back(m.str());
+  }
+  if (!(encoder_rpm_noise >= 0.0)) errors.push_back("encoder_rpm_noise: must be >= 0");
+  if (!(battery_internal_ohm >= 0.0)) errors.push_back("battery_internal_ohm: must be >= 0");
+  if (!(idle_current_a >= 0.0)) errors.push_back("idle_current_a: must be >= 0");
+  if (!(drive_current_a_per_mps >= 0.0)) errors.push_back("drive_current_a_per_mps: must be >= 0");
+  if (!(initial_state_of_charge >= 0.0 && initial_state_of_charge <= 1.0)) {
+    std::ostringstream m;
+    m << "initial_state_of_charge: must be within [0, 1] (got " << initial_state_of_charge << ")";
+    errors.push_back(m.str());
+  }
+  if (encoder_rate_hz > physics_rate_hz) {
+    errors.push_back("encoder_rate_hz: must not exceed physics_rate_hz");
+  }
+  return errors;
+}
+
+// The motor controller: speed set-points with a watchdog, encoder reports.
+class Twin::Drive final : public hal::DriveController {
+ public:
+  explicit Drive(double max_rpm) : max_rpm_(max_rpm) {}
+  void command_motor_rpm(double left, double right) override {
+    target_left_ = std::clamp(left, -max_rpm_, max_rpm_);
+    target_right_ = std::clamp(right, -max_rpm_, max_rpm_);
+    commanded_since_check_ = true;
+  }
+  void stop() override {
+    target_left_ = 0.0;
+    target_right_ = 0.0;
+  }
+  std::optional<hal::EncoderSample> poll_encoders() override {
+    auto out = pending_;
+    pending_.reset();
+    return out;
+  }
+
+  double max_rpm_;
+  double target_left_ = 0.0;
+  double target_right_ = 0.0;
+  bool commanded_since_check_ = false;
+  time::Time last_command_{0};
+  std::optional<hal::EncoderSample> pending_;
+};
+
+class Twin::SimBattery final : public hal::Battery {
+ public:
+  std::optional<hal::BatterySample> poll() override { return sample_; }
+  hal::BatterySample sample_;
+};
+
+Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
+           const geometry::Pose2& T_map_base_start)
+    : params_(params), vehicle_(vehicle), rng_(params.seed) {
+  if (auto errors = params.validate(); !errors.empty()) {
+    std::string msg = "twin:";
+    for (const auto& e : errors) msg += " " + e + ";";
+    throw std::invalid_argument(msg);
+  }
+  drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
+  battery_ = std::make_unique<SimBattery>();
+  truth_.T_map_base = T_map_base_start;
+  battery_->sample_.state_of_charge = params.initial_state_of_charge;
+  battery_->sample_.voltage_v =
+      params.battery_empty_v + (params.battery_full_v - params.battery_empty_v) * params.initial_state_of_charge;
+}
+
+Twin::~Twin() = default;
+
+hal::DriveController& Twin::drive() { return *drive_; }
+hal::Battery& Twin::battery() { return *battery_; }
+
+void Twin::step(time::Time now) {
+  if (!last_step_) {
+    last_step_ = now;
+    next_encoder_ = now;
+    last_encoder_stamp_ = now;
+    drive_->last_command_ = now;
+  }
+  // Roboteq-style watchdog: without fresh commands the set-points drop to 0.
+  if (drive_->commanded_since_check_) {
+    drive_->last_command_ = now;
+    drive_->commanded_since_check_ = false;
+  } else if (time::to_seconds(now - drive_->last_command_) > params_.drive_watchdog_s) {
+    drive_->stop();
+  }
+  const double dt = time::to_seconds(now - *last_step_);
+  if (dt > 0.0) integrate(dt);
+  last_step_ = now;
+  truth_.stamp = now;
+
+  if (now >= next_encoder_) {
+    const double cpr = params_.encoder_counts_per_rev;
+    const auto left_count = static_cast<std::int64_t>(std::floor(left_rev_ * cpr));
+    const auto right_count = static_cast<std::int64_t>(std::floor(right_rev_ * cpr));
+    const double window = time::to_seconds(now - last_encoder_stamp_);
+    hal::EncoderSample s;
+    s.stamp = now;
+    s.left_count = left_count;
+    s.right_count = right_count;
+    std::normal_distribution<double> noise(0.0, params_.encoder_rpm_noise);
+    if (window > 0.0) {
+      // The controller derives speed from counts over its sample window.
+      s.left_motor_rpm = static_cast<double>(left_count - last_left_count_) / cpr / window * 60.0 + noise(rng_);
+      s.right_motor_rpm = static_cast<double>(right_count - last_right_count_) / cpr / window * 60.0 + noise(rng_);
+    }
+    last_left_count_ = left_count;
+    last_right_count_ = right_count;
+    last_encoder_stamp_ = now;
+    drive_->pending_ = s;
+    next_encoder_ += time::from_seconds(1.0 / params_.encoder_rate_hz);
+  }
+
+  auto& b = battery_->sample_;
+  const double soc = std::clamp(params_.initial_state_of_charge - charge_used_ah_ / params_.battery_capacity_ah, 0.0, 1.0);
+  b.stamp = now;
+  b.state_of_charge = soc;
+  b.current_a = current_a_;
+  b.voltage_v = params_.battery_empty_v + (params_.battery_full_v - params_.battery_empty_v) * soc -
+                params_.battery_internal_ohm * current_a_;
+}
+
+void Twin::integrate(double dt) {
+  const double alpha = 1.0 - std::exp(-dt / params_.motor_time_constant_s);
+  truth_.left_motor_rpm += (drive_->target_left_ - truth_.left_motor_rpm) * alpha;
+  truth_.right_motor_rpm += (drive_->target_right_ - truth_.right_motor_rpm) * alpha;
+  left_rev_ += truth_.left_motor_rpm / 60.0 * dt;
+  right_rev_ += truth_.right_motor_rpm / 60.0 * dt;
+  // Flat ground without slip: the body moves exactly as the tracks say.
+  truth_.twist = vehicle_.forward(truth_.left_motor_rpm, truth_.right_motor_rpm);
+  truth_.T_map_base = kinematics::integrate(truth_.T_map_base, truth_.twist, dt);
+  truth_.distance_m += std::abs(truth_.twist.vx) * dt;
+  const double mean_track_speed = 0.5 * (std::abs(vehicle_.track_speed(truth_.left_motor_rpm)) +
+                                         std::abs(vehicle_.track_speed(truth_.right_motor_rpm)));
+  current_a_ = params_.idle_current_a + params_.drive_current_a_per_mps * mean_track_speed;
+  charge_used_ah_ += current_a_ * dt / 3600.0;
+}
+
+}  // namespace we::sim

@@ -1,0 +1,88 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "robot/geometry/pose.hpp"
+#include "robot/hal/device_set.hpp"
+#include "robot/kinematics/tracked_kinematics.hpp"
+
+namespace we::sim {
+
+/// Settings of the first digital twin: a tracked vehicle on flat ground.
+struct TwinParams {
+  std::uint64_t seed = 1;                ///< every random draw comes from this seed
+  double physics_rate_hz = 250.0;        ///< integration rate of the vehicle [Hz]
+  double motor_time_constant_s = 0.15;   ///< first-order motor speed response [s]
+  double encoder_rate_hz = 50.0;         ///< motor controller report rate [Hz]
+  int encoder_counts_per_rev = 4096;     ///< quadrature counts per motor revolution
+  double encoder_rpm_noise = 1.0;        ///< white noise on reported r/min, 1 sigma [r/min]
+  double drive_watchdog_s = 0.5;         ///< controller stops motors without commands [s]
+  double battery_capacity_ah = 35.0;     ///< [Ah]
+  double battery_full_v = 29.4;          ///< 7S Li-ion open-circuit voltage when full [V]
+  double battery_empty_v = 21.0;         ///< open-circuit voltage when empty [V]
+  double battery_internal_ohm = 0.05;    ///< [ohm]
+  double idle_current_a = 4.0;           ///< computers, sensors, router [A]
+  double drive_current_a_per_mps = 20.0; ///< extra current per m/s of mean track speed [A s/m]
+  double initial_state_of_charge = 1.0;  ///< [0, 1]
+
+  std::vector<std::string> validate() const;
+};
+
+/// What really happened in the twin. Only tests and benchmarks read it; the
+/// robot core sees the simulated sensors alone.
+struct GroundTruth {
+  time::Time stamp{0};
+  geometry::Pose2 T_map_base;   ///< true planar pose [m, rad]
+  kinematics::Twist2 twist;     ///< true body twist [m/s, rad/s]
+  double distance_m = 0.0;      ///< path length driven so far [m]
+  double left_motor_rpm = 0.0;  ///< true motor speeds [r/min]
+  double right_motor_rpm = 0.0;
+};
+
+/// The digital twin as a hal::DeviceSet: stepped on the robot loop at
+/// physics_rate_hz, deterministic for a seed.
+class Twin final : public hal::DeviceSet {
+ public:
+  /// `vehicle` is the true chassis geometry (it may differ from what the
+  /// core is configured with, to model calibration error). Throws
+  /// std::invalid_argument for invalid params.
+  Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
+       const geometry::Pose2& T_map_base_start);
+  ~Twin() override;
+
+  hal::DriveController& drive() override;
+  hal::Battery& battery() override;
+  bool simulated() const override { return true; }
+  double step_rate_hz() const override { return params_.physics_rate_hz; }
+  void step(time::Time now) override;
+
+  const GroundTruth& ground_truth() const { return truth_; }
+
+ private:
+  class Drive;
+  class SimBattery;
+  void integrate(double dt);
+
+  TwinParams params_;
+  kinematics::TrackedKinematics vehicle_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<Drive> drive_;
+  std::unique_ptr<SimBattery> battery_;
+  GroundTruth truth_;
+  std::optional<time::Time> last_step_;
+  time::Time next_encoder_{0};
+  double left_rev_ = 0.0;   // motor shaft revolutions
+  double right_rev_ = 0.0;
+  std::int64_t last_left_count_ = 0;
+  std::int64_t last_right_count_ = 0;
+  time::Time last_encoder_stamp_{0};
+  double charge_used_ah_ = 0.0;
+  double current_a_ = 0.0;
+};
+
+}  // namespace we::sim

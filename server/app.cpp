@@ -1,0 +1,70 @@
+#include "server/app.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+
+#include "db/database.hpp"
+#include "db/migrations.hpp"
+#include "db/site_repository.hpp"
+#include "robot/sim/twin.hpp"
+#include "server/json_codec.hpp"
+#include "server/version.hpp"
+
+namespace we::server {
+
+App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config_(config) {
+  site::Site site = config::load_site_file(config.robot.site_file);
+
+  // The site goes through the database, so what the robot and the API use is
+  // what was stored.
+  {
+    db::Database database(config.database.path);
+    const int version = db::migrate(database);
+    spdlog::info("database {} at schema version {}", config.database.path.string(), version);
+    db::SiteRepository sites(database);
+    sites.upsert(site);
+    site = *sites.load(site.name);
+  }
+  writer_ = std::make_unique<db::RecordWriter>(config.database.path, config.database.writer);
+
+  if (!config.robot.simulate) {
+    throw std::invalid_argument(
+        "sim.enabled: false needs hardware drivers, which this build does not have yet; set sim.enabled: true");
+  }
+  auto sim_clock = std::make_unique<time::SimClock>();
+  auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics, site.start_pose);
+  robot_ = std::make_unique<runtime::Robot>(config.robot.robot, site, std::move(twin), *sim_clock, writer_.get());
+  clock_ = std::move(sim_clock);
+
+  ServerParams sp = config.server;
+  if (sp.web_root.empty()) sp.web_root = exe_dir / "web";
+  if (!std::filesystem::is_regular_file(sp.web_root / "index.html")) {
+    spdlog::warn("no dashboard at {} (build it with the web target); the API still works", sp.web_root.string());
+  }
+  AppInfo info{kVersion, site.name, site_to_json(site).dump()};
+  server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
+}
+
+App::~App() { stop(); }
+
+std::uint16_t App::start() {
+  robot_->start();
+  return server_->start();
+}
+
+void App::stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  if (server_) server_->stop();
+  if (robot_) robot_->stop();
+  if (writer_) {
+    writer_->flush();
+    writer_->stop();
+    const auto s = writer_->stats();
+    spdlog::info("database: {} poses, {} events written in {} batches; {} dropped, {} failed", s.poses_written,
+                 s.events_written, s.batches, s.dropped, s.failed);
+  }
+}
+
+}  // namespace we::server

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+
+#include "db/record_writer.hpp"
+#include "robot/runtime/robot.hpp"
+#include "robot/time/clock.hpp"
+#include "server/app_config.hpp"
+#include "server/server.hpp"
+
+namespace we::server {
+
+/// The composition root of `wetexplorer serve`: database (migrated, site
+/// stored), batched record writer, the robot on the twin, and the server.
+class App {
+ public:
+  /// Builds everything; throws on bad configuration or an unusable database.
+  App(const AppConfig& config, const std::filesystem::path& exe_dir);
+  ~App();
+
+  /// Starts the robot loop and the server; returns the bound port.
+  std::uint16_t start();
+  /// Stops the server, then the robot (motors zero), then flushes the database.
+  void stop();
+
+  runtime::RobotHandle robot() const { return robot_->handle(); }
+  db::WriterStats writer_stats() const { return writer_->stats(); }
+  const site::Site& site() const { return robot_->site(); }
+  const AppConfig& config() const { return config_; }
+
+ private:
+  AppConfig config_;
+  std::unique_ptr<time::Clock> clock_;
+  std::unique_ptr<db::RecordWriter> writer_;
+  std::unique_ptr<runtime::Robot> robot_;
+  std::unique_ptr<Server> server_;
+  bool stopped_ = false;
+};
+
+}  // namespace we::server

@@ -1,0 +1,74 @@
+#include "server/app_config.hpp"
+
+namespace we::server {
+
+AppConfig load_app_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  YAML::Node root = config::load_yaml_file(file);
+  for (const auto& o : overrides) config::apply_override(root, o);
+
+  AppConfig cfg;
+  cfg.file = std::filesystem::absolute(file);
+  config::YamlReader r(file.string());
+  if (!root.IsMap()) {
+    r.add("(root)", "the configuration must be a map of sections");
+    r.throw_if_errors();
+  }
+  r.expect_keys(root, "", {"site_file", "robot", "sim", "server", "database", "logging"});
+  cfg.robot = config::read_robot_config(root, cfg.file.parent_path(), r);
+
+  const YAML::Node s = root["server"];
+  if (r.expect_map(s, "server")) {
+    r.expect_keys(s, "server", {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
+                                "telemetry_max_rate_hz", "request_timeout_s"});
+    auto& p = cfg.server;
+    r.get(s, "address", "server", p.address);
+    int port = p.port;
+    if (r.get(s, "port", "server", port)) p.port = port;
+    std::string web_root;
+    if (r.get(s, "web_root", "server", web_root)) p.web_root = web_root;
+    r.get(s, "io_threads", "server", p.io_threads);
+    r.get(s, "body_limit_bytes", "server", p.body_limit_bytes);
+    r.get(s, "ws_queue_limit", "server", p.ws_queue_limit);
+    r.get(s, "telemetry_max_rate_hz", "server", p.telemetry_max_rate_hz);
+    r.get(s, "request_timeout_s", "server", p.request_timeout_s);
+    r.add_validation(s, "server", p.validate());
+  }
+
+  const YAML::Node d = root["database"];
+  if (r.expect_map(d, "database")) {
+    r.expect_keys(d, "database", {"path", "queue_capacity", "batch_max", "flush_interval_s"});
+    std::string path;
+    if (r.get(d, "path", "database", path)) {
+      if (path.empty()) r.add("database.path", "must not be empty", d["path"]);
+      cfg.database.path = path;
+    }
+    r.get(d, "queue_capacity", "database", cfg.database.writer.queue_capacity);
+    r.get(d, "batch_max", "database", cfg.database.writer.batch_max);
+    r.get(d, "flush_interval_s", "database", cfg.database.writer.flush_interval_s);
+    r.add_validation(d, "database", cfg.database.writer.validate());
+  }
+
+  const YAML::Node l = root["logging"];
+  if (r.expect_map(l, "logging")) {
+    r.expect_keys(l, "logging", {"level"});
+    if (r.get(l, "level", "logging", cfg.log_level)) {
+      static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "off"};
+      bool ok = false;
+      for (const char* k : kLevels) ok = ok || cfg.log_level == k;
+      if (!ok) r.add("logging.level", "expected trace, debug, info, warn, error or off (got '" + cfg.log_level + "')", l["level"]);
+    }
+  }
+  r.throw_if_errors();
+  return cfg;
+}
+
+std::filesystem::path find_default_config(const std::filesystem::path& exe_dir) {
+  const std::filesystem::path rel = std::filesystem::path("config") / "wetexplorer.yaml";
+  for (const auto& base : {std::filesystem::current_path(), exe_dir, exe_dir.parent_path()}) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(base / rel, ec)) return base / rel;
+  }
+  return {};
+}
+
+}  // namespace we::server

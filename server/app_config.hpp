@@ -1,0 +1,36 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "db/record_writer.hpp"
+#include "robot/config/robot_config.hpp"
+#include "server/server.hpp"
+
+namespace we::server {
+
+struct DatabaseConfig {
+  std::filesystem::path path = "wetexplorer.db";  ///< SQLite file; relative to the working directory
+  db::WriterParams writer;
+};
+
+/// Everything in config/wetexplorer.yaml.
+struct AppConfig {
+  std::filesystem::path file;  ///< the file it was read from
+  config::RobotConfig robot;
+  ServerParams server;
+  DatabaseConfig database;
+  std::string log_level = "info";
+};
+
+/// Reads `file`, applies `overrides` ("key.path=value", in order) and maps the
+/// result onto the parts' Params. Throws config::ConfigError listing every
+/// problem with its YAML path and value.
+AppConfig load_app_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+/// config/wetexplorer.yaml under the working directory, else beside or above
+/// the executable's folder. Empty when none exists.
+std::filesystem::path find_default_config(const std::filesystem::path& exe_dir);
+
+}  // namespace we::server

@@ -1,0 +1,99 @@
+#include "server/http_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "server/router.hpp"
+#include "server/websocket_session.hpp"
+
+namespace we::server {
+
+HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx) : stream_(std::move(socket)), ctx_(ctx) {}
+
+void HttpSession::run() {
+  net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+}
+
+void HttpSession::do_read() {
+  parser_.emplace();
+  // Boost 1.74: body_limit(boost::none) rejects every body, so always a number.
+  parser_->body_limit(ctx_.params.body_limit_bytes);
+  parser_->header_limit(16 * 1024);
+  stream_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(ctx_.params.request_timeout_s)));
+  http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+}
+
+bool HttpSession::upgrade_allowed(const Request& req, std::string& why) const {
+  const std::string_view target = to_std(req.target());
+  if (target.substr(0, target.find('?')) != "/api/v1/ws") {
+    why = "WebSocket is only served at /api/v1/ws";
+    return false;
+  }
+  // Cross-site WebSocket hijacking guard: a browser always sends Origin; it
+  // must name the host the page was served from.
+  const std::string_view origin = to_std(req[http::field::origin]);
+  if (!origin.empty()) {
+    const std::string_view host = to_std(req[http::field::host]);
+    const auto scheme_end = origin.find("://");
+    const std::string_view origin_host =
+        scheme_end == std::string_view::npos ? origin : origin.substr(scheme_end + 3);
+    if (origin_host != host) {
+      why = "Origin '" + std::string(origin) + "' does not match Host '" + std::string(host) + "'";
+      return false;
+    }
+  }
+  return true;
+}
+
+void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
+  if (ec == http::error::end_of_stream) return do_close();
+  if (ec == http::error::body_limit) {
+    Request req;
+    req.version(11);
+    auto res = error_response(req, http::status::payload_too_large,
+                              "request body larger than " + std::to_string(ctx_.params.body_limit_bytes) + " bytes");
+    res.keep_alive(false);
+    return send(std::move(res));
+  }
+  if (ec) {
+    if (ec != beast::error::timeout && ec != net::error::operation_aborted) spdlog::debug("http read: {}", ec.message());
+    return;
+  }
+  Request req = parser_->release();
+  if (websocket::is_upgrade(req)) {
+    std::string why;
+    if (!upgrade_allowed(req, why)) {
+      auto res = error_response(req, http::status::forbidden, why);
+      res.keep_alive(false);
+      return send(std::move(res));
+    }
+    // The WebSocket gets the raw socket: no tcp_stream timer stays armed under it.
+    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_)->run(std::move(req));
+    return;
+  }
+  send(handle_request(req, ctx_));
+}
+
+void HttpSession::send(Response res) {
+  response_ = std::make_shared<Response>(std::move(res));
+  const bool close = response_->need_eof();
+  http::async_write(stream_, *response_,
+                    beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), close));
+}
+
+void HttpSession::on_write(bool close, beast::error_code ec, std::size_t /*bytes*/) {
+  if (ec) {
+    spdlog::debug("http write: {}", ec.message());
+    return;
+  }
+  if (close) return do_close();
+  response_.reset();
+  do_read();
+}
+
+void HttpSession::do_close() {
+  beast::error_code ec;
+  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+}
+
+}  // namespace we::server

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "server/beast.hpp"
+#include "server/server_context.hpp"
+
+namespace we::server {
+
+/// One HTTP/1.1 connection: read a request, answer it, repeat (keep-alive),
+/// with a timeout on every read and write and an explicit body limit. Hands
+/// the socket to a WebSocketSession on an upgrade of /api/v1/ws.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket&& socket, ServerContext& ctx);
+  void run();
+
+ private:
+  void do_read();
+  void on_read(beast::error_code ec, std::size_t bytes);
+  void send(Response res);
+  void on_write(bool close, beast::error_code ec, std::size_t bytes);
+  void do_close();
+  bool upgrade_allowed(const Request& req, std::string& why) const;
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<Response> response_;
+  ServerContext& ctx_;
+};
+
+}  // namespace we::server

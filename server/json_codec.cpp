@@ -1,0 +1,71 @@
+#include "server/json_codec.hpp"
+
+namespace we::server {
+
+using nlohmann::json;
+
+json telemetry_to_json(const runtime::Telemetry& t) {
+  return json{
+      {"seq", t.seq},
+      {"mode", t.simulated ? "sim" : "real"},
+      {"robot_mode", runtime::to_string(t.mode)},
+      {"sim_time_s", t.sim_time_s},
+      {"pose",
+       {{"frame", "map"},
+        {"x_m", t.p_map_base.x()},
+        {"y_m", t.p_map_base.y()},
+        {"z_m", t.p_map_base.z()},
+        {"roll_rad", t.rpy_map_base.roll},
+        {"pitch_rad", t.rpy_map_base.pitch},
+        {"yaw_rad", t.rpy_map_base.yaw}}},
+      {"wgs84", {{"lat_deg", t.wgs84.lat_deg}, {"lon_deg", t.wgs84.lon_deg}, {"alt_m", t.wgs84.alt_m}}},
+      {"twist", {{"vx_mps", t.twist.vx}, {"wz_rps", t.twist.wz}}},
+      {"motors",
+       {{"left_rpm", t.left_rpm},
+        {"right_rpm", t.right_rpm},
+        {"left_rpm_cmd", t.left_rpm_cmd},
+        {"right_rpm_cmd", t.right_rpm_cmd}}},
+      {"battery",
+       {{"voltage_v", t.battery.voltage_v},
+        {"current_a", t.battery.current_a},
+        {"state_of_charge", t.battery.state_of_charge}}},
+      {"odometry_distance_m", t.odometry_distance_m},
+      {"demo_laps", t.demo_laps},
+      {"loop_overruns", t.loop_overruns},
+      {"records_dropped", t.records_dropped},
+  };
+}
+
+json event_to_json(const runtime::Event& e) {
+  return json{{"sim_time_s", e.sim_time_s},
+              {"level", runtime::to_string(e.level)},
+              {"kind", e.kind},
+              {"message", e.message}};
+}
+
+json site_to_json(const site::Site& s) {
+  json rings = json::array();
+  for (const auto& r : s.rings) {
+    rings.push_back({{"name", r.name},
+                     {"x_m", r.p_map.x()},
+                     {"y_m", r.p_map.y()},
+                     {"inner_diameter_m", r.inner_diameter_m},
+                     {"collar_height_m", r.collar_height_m}});
+  }
+  json zones = json::array();
+  for (const auto& z : s.no_go_zones) {
+    json poly = json::array();
+    for (const auto& v : z.polygon) poly.push_back({v.x(), v.y()});
+    zones.push_back({{"name", z.name}, {"kind", site::to_string(z.kind)}, {"polygon_m", poly}});
+  }
+  json route = json::array();
+  for (const auto& v : s.demo_route) route.push_back({v.x(), v.y()});
+  return json{{"name", s.name},
+              {"datum", {{"lat_deg", s.datum.lat_deg}, {"lon_deg", s.datum.lon_deg}, {"alt_m", s.datum.alt_m}}},
+              {"start_pose", {{"x_m", s.start_pose.x}, {"y_m", s.start_pose.y}, {"yaw_rad", s.start_pose.yaw}}},
+              {"rings", rings},
+              {"no_go_zones", zones},
+              {"demo_route_m", route}};
+}
+
+}  // namespace we::server

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "robot/runtime/types.hpp"
+#include "robot/site/site.hpp"
+
+namespace we::server {
+
+/// The status/telemetry body shared by GET /api/v1/status and the WebSocket
+/// "telemetry" message. Angles in radians, units in the key names.
+nlohmann::json telemetry_to_json(const runtime::Telemetry& t);
+nlohmann::json event_to_json(const runtime::Event& e);
+/// The site for the dashboard: datum, rings and no-go zones in map metres.
+nlohmann::json site_to_json(const site::Site& s);
+
+}  // namespace we::server

@@ -1,0 +1,109 @@
+// wetexplorer: the robot server. One binary, subcommands sharing the config
+// and the core (DESIGN.md section 4a). Later issues add simulate, bench,
+// gnss, flux, register and export; only working subcommands are listed.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "robot/config/yaml_reader.hpp"
+#include "server/app.hpp"
+#include "server/app_config.hpp"
+#include "server/version.hpp"
+
+namespace {
+
+struct ServeOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string db;
+  int port = -1;
+  double sim_speed = 0.0;
+  std::string web_root;
+  std::string log_level;
+};
+
+std::filesystem::path exe_dir(const char* argv0) {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) p = std::filesystem::absolute(argv0);
+  return p.parent_path();
+}
+
+int serve(const ServeOptions& o, const std::filesystem::path& dir) {
+  std::filesystem::path config = o.config.empty() ? we::server::find_default_config(dir) : std::filesystem::path(o.config);
+  if (config.empty()) {
+    std::cerr << "wetexplorer: no config/wetexplorer.yaml in the working directory or beside the binary; "
+                 "pass --config FILE\n";
+    return 2;
+  }
+  std::vector<std::string> overrides = o.overrides;
+  // Flags are shorthands for --set and win over it.
+  if (!o.db.empty()) overrides.push_back("database.path=" + o.db);
+  if (o.port >= 0) overrides.push_back("server.port=" + std::to_string(o.port));
+  if (o.sim_speed > 0.0) overrides.push_back("robot.loop.executor.sim_speed=" + std::to_string(o.sim_speed));
+  if (!o.web_root.empty()) overrides.push_back("server.web_root=" + o.web_root);
+  if (!o.log_level.empty()) overrides.push_back("logging.level=" + o.log_level);
+
+  we::server::AppConfig cfg;
+  try {
+    cfg = we::server::load_app_config(config, overrides);
+  } catch (const we::config::ConfigError& e) {
+    std::cerr << "wetexplorer: invalid configuration\n" << e.what() << "\n";
+    return 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(cfg.log_level));
+
+  // Block the stop signals in every thread (they inherit the mask) and wait
+  // for them here, so shutdown runs on the main thread in a defined order.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  try {
+    we::server::App app(cfg, dir);
+    const auto port = app.start();
+    std::cout << "wetexplorer " << we::server::kVersion << ": site '" << app.site().name << "', "
+              << (cfg.robot.simulate ? "simulated robot" : "robot") << ", listening on http://"
+              << (cfg.server.address == "0.0.0.0" ? "127.0.0.1" : cfg.server.address) << ":" << port << "/"
+              << std::endl;
+    int sig = 0;
+    sigwait(&signals, &sig);
+    spdlog::info("signal {}: shutting down", sig);
+    app.stop();
+  } catch (const we::config::ConfigError& e) {
+    std::cerr << "wetexplorer: invalid site or configuration\n" << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"WetExplorer: autonomous greenhouse-gas sampling robot server (REST, WebSocket, dashboard)"};
+  cli.set_version_flag("--version", std::string("wetexplorer ") + we::server::kVersion);
+  cli.require_subcommand(0, 1);
+
+  ServeOptions so;
+  auto* serve_cmd = cli.add_subcommand("serve", "Run the robot (digital twin by default) and the server (the default)");
+  serve_cmd->add_option("--config", so.config, "Configuration file (default: config/wetexplorer.yaml)");
+  serve_cmd->add_option("--set", so.overrides, "Override a config value: key.path=value (repeatable)");
+  serve_cmd->add_option("--db", so.db, "SQLite database file (database.path)");
+  serve_cmd->add_option("--port", so.port, "TCP port, 0 for any free one (server.port)")->check(CLI::Range(0, 65535));
+  serve_cmd->add_option("--sim-speed", so.sim_speed, "Simulated seconds per real second (robot.loop.executor.sim_speed)")
+      ->check(CLI::PositiveNumber);
+  serve_cmd->add_option("--web-root", so.web_root, "Folder with the built dashboard (server.web_root)");
+  serve_cmd->add_option("--log-level", so.log_level, "trace, debug, info, warn, error or off (logging.level)");
+
+  CLI11_PARSE(cli, argc, argv);
+  return serve(so, exe_dir(argv[0]));
+}

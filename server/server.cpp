@@ -1,0 +1,156 @@
+#include "server/server.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "server/beast.hpp"
+#include "server/http_session.hpp"
+#include "server/json_codec.hpp"
+#include "server/server_context.hpp"
+
+namespace we::server {
+
+std::vector<std::string> ServerParams::validate() const {
+  std::vector<std::string> errors;
+  auto bad = [&](const std::string& field, const std::string& msg) { errors.push_back(field + ": " + msg); };
+  beast::error_code ec;
+  net::ip::make_address(address, ec);
+  if (ec) bad("address", "not an IP address (got '" + address + "')");
+  if (port < 0 || port > 65535) bad("port", "must be within [0, 65535] (got " + std::to_string(port) + ")");
+  if (io_threads < 1 || io_threads > 16) bad("io_threads", "must be within [1, 16] (got " + std::to_string(io_threads) + ")");
+  if (body_limit_bytes < 1024 || body_limit_bytes > (1ull << 30)) {
+    bad("body_limit_bytes", "must be within [1024, 2^30] (got " + std::to_string(body_limit_bytes) + ")");
+  }
+  if (ws_queue_limit < 2 || ws_queue_limit > 1024) {
+    bad("ws_queue_limit", "must be within [2, 1024] (got " + std::to_string(ws_queue_limit) + ")");
+  }
+  if (!(telemetry_max_rate_hz > 0.0 && telemetry_max_rate_hz <= 100.0)) {
+    std::ostringstream m;
+    m << "must be within (0, 100] Hz (got " << telemetry_max_rate_hz << ")";
+    bad("telemetry_max_rate_hz", m.str());
+  }
+  if (!(request_timeout_s >= 1.0 && request_timeout_s <= 600.0)) {
+    std::ostringstream m;
+    m << "must be within [1, 600] s (got " << request_timeout_s << ")";
+    bad("request_timeout_s", m.str());
+  }
+  return errors;
+}
+
+struct Server::Impl {
+  Impl(const ServerParams& p, runtime::RobotHandle robot, AppInfo info)
+      : ioc(p.io_threads), acceptor(net::make_strand(ioc)), ctx(p, std::move(robot), std::move(info)) {}
+
+  void do_accept() {
+    acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec) {
+        if (ec != net::error::operation_aborted) spdlog::warn("accept: {}", ec.message());
+        if (!acceptor.is_open()) return;
+      } else {
+        std::make_shared<HttpSession>(std::move(socket), ctx)->run();
+      }
+      do_accept();
+    });
+  }
+
+  void on_telemetry(const runtime::Telemetry& t) {
+    // Called on the robot loop: throttle by wall clock, then serialize on the
+    // io_context so the loop only pays for a copy of the snapshot.
+    const auto now = std::chrono::steady_clock::now();
+    const auto min_gap = std::chrono::duration<double>(0.95 / ctx.params.telemetry_max_rate_hz);
+    {
+      std::lock_guard lock(throttle_mutex);
+      if (now - last_telemetry < min_gap) return;
+      last_telemetry = now;
+    }
+    net::post(ioc, [this, t] {
+      auto body = telemetry_to_json(t);
+      body["type"] = "telemetry";
+      ctx.hub.broadcast(std::make_shared<const std::string>(body.dump()));
+    });
+  }
+
+  void on_event(const runtime::Event& e) {
+    net::post(ioc, [this, e] {
+      auto body = event_to_json(e);
+      body["type"] = "event";
+      ctx.hub.broadcast(std::make_shared<const std::string>(body.dump()));
+    });
+  }
+
+  net::io_context ioc;
+  tcp::acceptor acceptor;
+  ServerContext ctx;
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
+  std::vector<std::thread> threads;
+  std::mutex throttle_mutex;
+  std::chrono::steady_clock::time_point last_telemetry{};
+  std::uint64_t telemetry_sub = 0;
+  std::uint64_t event_sub = 0;
+  bool started = false;
+  bool stopped = false;
+};
+
+Server::Server(const ServerParams& params, runtime::RobotHandle robot, AppInfo info) {
+  if (auto errors = params.validate(); !errors.empty()) {
+    std::string msg = "server:";
+    for (const auto& e : errors) msg += " " + e + ";";
+    throw std::invalid_argument(msg);
+  }
+  impl_ = std::make_unique<Impl>(params, std::move(robot), std::move(info));
+}
+
+Server::~Server() { stop(); }
+
+std::uint16_t Server::start() {
+  auto& im = *impl_;
+  if (im.started) throw std::logic_error("server: already started");
+  const auto endpoint = tcp::endpoint(net::ip::make_address(im.ctx.params.address),
+                                      static_cast<unsigned short>(im.ctx.params.port));
+  beast::error_code ec;
+  im.acceptor.open(endpoint.protocol(), ec);
+  if (!ec) im.acceptor.set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) im.acceptor.bind(endpoint, ec);
+  if (!ec) im.acceptor.listen(net::socket_base::max_listen_connections, ec);
+  if (ec) {
+    throw std::runtime_error("server: cannot listen on " + im.ctx.params.address + ":" +
+                             std::to_string(im.ctx.params.port) + ": " + ec.message());
+  }
+  im.started = true;
+  im.telemetry_sub = im.ctx.robot.subscribe_telemetry([&im](const runtime::Telemetry& t) { im.on_telemetry(t); });
+  im.event_sub = im.ctx.robot.subscribe_events([&im](const runtime::Event& e) { im.on_event(e); });
+  im.do_accept();
+  im.work.emplace(im.ioc.get_executor());
+  for (int i = 0; i < im.ctx.params.io_threads; ++i) im.threads.emplace_back([&im] { im.ioc.run(); });
+  return im.acceptor.local_endpoint().port();
+}
+
+void Server::stop() {
+  if (!impl_) return;
+  auto& im = *impl_;
+  if (!im.started || im.stopped) return;
+  im.stopped = true;
+  im.ctx.robot.unsubscribe(im.telemetry_sub);
+  im.ctx.robot.unsubscribe(im.event_sub);
+  net::post(im.acceptor.get_executor(), [&im] {
+    beast::error_code ec;
+    im.acceptor.close(ec);
+  });
+  im.ctx.hub.close_all();
+  im.work.reset();
+  // Give close frames a moment to go out, then stop whatever is left
+  // (HTTP keep-alive reads would otherwise wait for their timeout).
+  auto timer = std::make_shared<net::steady_timer>(im.ioc, std::chrono::milliseconds(300));
+  timer->async_wait([&im, timer](beast::error_code) { im.ioc.stop(); });
+  for (auto& t : im.threads) t.join();
+  im.threads.clear();
+}
+
+std::size_t Server::websocket_clients() const { return impl_->ctx.hub.size(); }
+std::uint64_t Server::telemetry_dropped() const { return impl_->ctx.hub.dropped(); }
+
+}  // namespace we::server

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robot/runtime/robot_handle.hpp"
+
+namespace we::server {
+
+struct ServerParams {
+  std::string address = "0.0.0.0";        ///< listen address (all interfaces: the robot's Wi-Fi)
+  int port = 8080;                        ///< TCP port; 0 picks a free one
+  std::filesystem::path web_root;         ///< built dashboard; empty = <executable dir>/web
+  int io_threads = 2;                     ///< threads running the io_context
+  std::uint64_t body_limit_bytes = 65536; ///< largest request body accepted [bytes]
+  std::size_t ws_queue_limit = 8;         ///< telemetry messages queued per WebSocket before dropping the oldest
+  double telemetry_max_rate_hz = 20.0;    ///< WebSocket telemetry rate cap in wall-clock time [Hz]
+  double request_timeout_s = 30.0;        ///< HTTP read/write timeout [s]
+
+  std::vector<std::string> validate() const;
+};
+
+/// Facts the API reports that the robot does not know.
+struct AppInfo {
+  std::string version;
+  std::string site_name;
+  std::string site_json;  ///< GET /api/v1/site body
+};
+
+/// The REST + WebSocket server (Boost.Beast on an io_context). It reaches
+/// the robot only through RobotHandle.
+class Server {
+ public:
+  /// Throws std::invalid_argument for invalid params.
+  Server(const ServerParams& params, runtime::RobotHandle robot, AppInfo info);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Binds, listens and starts the io threads. Returns the bound port.
+  /// Throws std::runtime_error naming the address when it cannot bind.
+  std::uint16_t start();
+  /// Stops accepting, closes WebSockets with "going away", joins. Idempotent.
+  void stop();
+  /// Counters for tests and /api/v1/status.
+  std::size_t websocket_clients() const;
+  std::uint64_t telemetry_dropped() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace we::server

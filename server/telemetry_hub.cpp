@@ -1,0 +1,48 @@
+#include "server/telemetry_hub.hpp"
+
+#include <vector>
+
+#include "server/websocket_session.hpp"
+
+namespace we::server {
+
+void TelemetryHub::join(const std::shared_ptr<WebSocketSession>& session) {
+  std::lock_guard lock(mutex_);
+  sessions_[session.get()] = session;
+}
+
+void TelemetryHub::leave(const WebSocketSession* session) {
+  std::lock_guard lock(mutex_);
+  sessions_.erase(session);
+}
+
+void TelemetryHub::broadcast(const std::shared_ptr<const std::string>& message) {
+  // Copy the pointers out under the lock and send outside it.
+  std::vector<std::weak_ptr<WebSocketSession>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    targets.reserve(sessions_.size());
+    for (const auto& [raw, weak] : sessions_) targets.push_back(weak);
+  }
+  for (const auto& w : targets) {
+    if (auto s = w.lock()) s->send(message);
+  }
+}
+
+void TelemetryHub::close_all() {
+  std::vector<std::weak_ptr<WebSocketSession>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [raw, weak] : sessions_) targets.push_back(weak);
+  }
+  for (const auto& w : targets) {
+    if (auto s = w.lock()) s->close();
+  }
+}
+
+std::size_t TelemetryHub::size() const {
+  std::lock_guard lock(mutex_);
+  return sessions_.size();
+}
+
+}  // namespace we::server

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+
+namespace we::server {
+
+class WebSocketSession;
+
+/// The set of connected WebSocket clients (Beast chat-multi's shared_state):
+/// one serialized message is shared by every session; each session queues it
+/// on its own strand, so a slow phone never blocks the others or the robot.
+class TelemetryHub {
+ public:
+  void join(const std::shared_ptr<WebSocketSession>& session);
+  void leave(const WebSocketSession* session);
+  /// Sends to every session. Never blocks on a socket.
+  void broadcast(const std::shared_ptr<const std::string>& message);
+  /// Sends a close frame ("going away") to every session.
+  void close_all();
+  std::size_t size() const;
+  std::uint64_t dropped() const { return dropped_.load(); }
+  void count_dropped(std::uint64_t n) { dropped_ += n; }
+
+ private:
+  mutable std::mutex mutex_;
+  std::unordered_map<const WebSocketSession*, std::weak_ptr<WebSocketSession>> sessions_;
+  std::atomic<std::uint64_t> dropped_{0};
+};
+
+}  // namespace we::server
