@@ -78,7 +78,7 @@ struct Server::Impl {
     net::post(ioc, [this, e] {
       auto body = event_to_json(e);
       body["type"] = "event";
-      ctx.hub.broadcast(std::make_shared<const std::string>(body.dump()));
+      ctx.hub.broadcast_event(std::make_shared<const std::string>(body.dump()));
     });
   }
 

@@ -7,8 +7,22 @@
 namespace we::server {
 
 void TelemetryHub::join(const std::shared_ptr<WebSocketSession>& session) {
-  std::lock_guard lock(mutex_);
-  sessions_[session.get()] = session;
+  std::deque<std::shared_ptr<const std::string>> history;
+  {
+    std::lock_guard lock(mutex_);
+    sessions_[session.get()] = session;
+    history = recent_events_;
+  }
+  for (const auto& m : history) session->send(m);
+}
+
+void TelemetryHub::broadcast_event(const std::shared_ptr<const std::string>& message) {
+  {
+    std::lock_guard lock(mutex_);
+    recent_events_.push_back(message);
+    if (recent_events_.size() > kRecentEvents) recent_events_.pop_front();
+  }
+  broadcast(message);
 }
 
 void TelemetryHub::leave(const WebSocketSession* session) {

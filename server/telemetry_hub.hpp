@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -20,6 +21,9 @@ class TelemetryHub {
   void leave(const WebSocketSession* session);
   /// Sends to every session. Never blocks on a socket.
   void broadcast(const std::shared_ptr<const std::string>& message);
+  /// Broadcasts an event and keeps it, so a client that joins later first
+  /// gets the most recent events.
+  void broadcast_event(const std::shared_ptr<const std::string>& message);
   /// Sends a close frame ("going away") to every session.
   void close_all();
   std::size_t size() const;
@@ -29,6 +33,8 @@ class TelemetryHub {
  private:
   mutable std::mutex mutex_;
   std::unordered_map<const WebSocketSession*, std::weak_ptr<WebSocketSession>> sessions_;
+  std::deque<std::shared_ptr<const std::string>> recent_events_;
+  static constexpr std::size_t kRecentEvents = 20;
   std::atomic<std::uint64_t> dropped_{0};
 };
 

@@ -11,7 +11,7 @@ namespace {
 using geometry::Vec2;
 
 bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size, std::vector<double>& out) {
-  if (!n.IsSequence() || n.size() != size) {
+  if (!is_sequence(n) || n.size() != size) {
     r.add(path, "expected a list of " + std::to_string(size) + " numbers (got '" + YamlReader::dump(n) + "')", n);
     return false;
   }
@@ -29,7 +29,7 @@ bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::
 
 void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path, std::vector<runtime::StaticFrame>& out) {
   if (!n.IsDefined()) return;
-  if (!n.IsSequence()) {
+  if (!is_sequence(n)) {
     r.add(path, "expected a list of frames", n);
     return;
   }
@@ -213,7 +213,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 site::Site read_site(const YAML::Node& root, const std::string& source) {
   YamlReader r(source);
   site::Site s;
-  if (!root.IsMap()) {
+  if (!is_map(root)) {
     r.add("(root)", "a site file must be a map with name, datum, rings, no_go_zones");
     r.throw_if_errors();
   }
@@ -244,8 +244,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
   }
 
   const YAML::Node rings = root["rings"];
-  if (rings.IsDefined() && !rings.IsSequence()) r.add("rings", "expected a list", rings);
-  for (std::size_t i = 0; rings.IsSequence() && i < rings.size(); ++i) {
+  if (rings.IsDefined() && !is_sequence(rings)) r.add("rings", "expected a list", rings);
+  for (std::size_t i = 0; is_sequence(rings) && i < rings.size(); ++i) {
     const YAML::Node n = rings[i];
     const std::string p = "rings[" + std::to_string(i) + "]";
     if (!r.expect_map(n, p)) continue;
@@ -275,8 +275,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
   }
 
   const YAML::Node zones = root["no_go_zones"];
-  if (zones.IsDefined() && !zones.IsSequence()) r.add("no_go_zones", "expected a list", zones);
-  for (std::size_t i = 0; zones.IsSequence() && i < zones.size(); ++i) {
+  if (zones.IsDefined() && !is_sequence(zones)) r.add("no_go_zones", "expected a list", zones);
+  for (std::size_t i = 0; is_sequence(zones) && i < zones.size(); ++i) {
     const YAML::Node n = zones[i];
     const std::string p = "no_go_zones[" + std::to_string(i) + "]";
     if (!r.expect_map(n, p)) continue;
@@ -292,7 +292,7 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
       }
     }
     const YAML::Node poly = n["polygon_m"];
-    if (!poly.IsSequence()) {
+    if (!is_sequence(poly)) {
       r.add(p + ".polygon_m", "expected a list of [x, y] vertices", poly.IsDefined() ? poly : n);
     } else {
       for (std::size_t v = 0; v < poly.size(); ++v) {
@@ -304,8 +304,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
   }
 
   const YAML::Node route = root["demo_route_m"];
-  if (route.IsDefined() && !route.IsSequence()) r.add("demo_route_m", "expected a list of [x, y] waypoints", route);
-  for (std::size_t v = 0; route.IsSequence() && v < route.size(); ++v) {
+  if (route.IsDefined() && !is_sequence(route)) r.add("demo_route_m", "expected a list of [x, y] waypoints", route);
+  for (std::size_t v = 0; is_sequence(route) && v < route.size(); ++v) {
     std::vector<double> xy;
     if (read_vec(r, route[v], "demo_route_m[" + std::to_string(v) + "]", 2, xy)) s.demo_route.emplace_back(xy[0], xy[1]);
   }

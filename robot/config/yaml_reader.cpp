@@ -100,7 +100,7 @@ bool YamlReader::expect_map(const YAML::Node& node, const std::string& path) {
 
 void YamlReader::expect_keys(const YAML::Node& map, const std::string& path,
                              std::initializer_list<const char*> allowed) {
-  if (!map.IsMap()) return;
+  if (!is_map(map)) return;
   for (const auto& kv : map) {
     const auto key = kv.first.as<std::string>();
     const bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
@@ -118,7 +118,7 @@ void YamlReader::add_validation(const YAML::Node& map, const std::string& path,
     const auto colon = e.find(':');
     const std::string field = colon == std::string::npos ? "" : e.substr(0, colon);
     YAML::Node at;
-    if (map.IsMap() && !field.empty() && field.find('.') == std::string::npos &&
+    if (is_map(map) && !field.empty() && field.find('.') == std::string::npos &&
         field.find('[') == std::string::npos) {
       at = map[field];
     }

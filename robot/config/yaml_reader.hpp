@@ -30,6 +30,10 @@ YAML::Node load_yaml_file(const std::filesystem::path& file);
 /// assignment is malformed or walks through a non-map.
 void apply_override(YAML::Node& root, const std::string& assignment);
 
+/// yaml-cpp throws on type queries of a missing key's node; these do not.
+inline bool is_map(const YAML::Node& n) { return n.IsDefined() && n.IsMap(); }
+inline bool is_sequence(const YAML::Node& n) { return n.IsDefined() && n.IsSequence(); }
+
 /// Maps YAML onto plain Params structs while collecting every error with its
 /// path. Missing keys keep the struct's default; unknown keys are errors (a
 /// typo must not silently fall back to a default).
@@ -40,7 +44,7 @@ class YamlReader {
   /// Reads `map[key]` into `out` if present. `path` is the map's YAML path.
   template <class T>
   bool get(const YAML::Node& map, const std::string& key, const std::string& path, T& out) {
-    if (!map.IsMap()) return false;
+    if (!is_map(map)) return false;
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return false;
     try {

@@ -29,7 +29,7 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "battery_empty_v", battery_empty_v);
   if (battery_empty_v >= battery_full_v) {
     std::ostringstream m;
-    m << "battery_empty_v: must be below battery_full_v (got " << battery_empty_v << " >= " << battery_full_v
+    m << "battery_empty_v: must be below the full voltage (got " << battery_empty_v << " >= " << battery_full_v
       << ")";
     errors.push_back(m.str());
   }

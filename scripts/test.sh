@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# One command from a fresh Debian 12 machine to every test: installs what is
+# missing, configures, builds and runs the whole ctest suite (unit,
+# integration over loopback, the headless-Chromium dashboard test).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${WE_BUILD_DIR:-$ROOT/build}"
+"$ROOT/scripts/install-deps.sh"
+"$ROOT/scripts/build.sh"
+cd "$BUILD"
+ctest --output-on-failure -j "${WE_JOBS:-2}" "$@"

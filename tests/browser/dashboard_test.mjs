@@ -1,0 +1,128 @@
+// Browser test: starts `wetexplorer serve` on a free port with a temporary
+// database, opens the dashboard in Debian's headless Chromium at phone size
+// (driven by playwright-core), and checks that the robot marker moves, the
+// link is live and the STOP button e-stops the robot. Writes a screenshot.
+import { spawn } from "node:child_process";
+import { mkdtempSync, mkdirSync, rmSync } from "node:fs";
+import { createRequire } from "node:module";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const webDir = path.resolve(here, "../../web");
+// playwright-core is a dev dependency of the dashboard (web/package-lock.json).
+const { chromium } = createRequire(path.join(webDir, "package.json"))("playwright-core");
+
+function arg(name) {
+  const i = process.argv.indexOf(`--${name}`);
+  if (i < 0 || i + 1 >= process.argv.length) throw new Error(`missing --${name}`);
+  return process.argv[i + 1];
+}
+
+const binary = arg("binary");
+const config = arg("config");
+const chromiumPath = arg("chromium");
+const outDir = arg("out");
+mkdirSync(outDir, { recursive: true });
+const tmp = mkdtempSync(path.join(tmpdir(), "we-browser-"));
+
+function fail(msg) {
+  throw new Error(msg);
+}
+
+async function startServer() {
+  const proc = spawn(
+    binary,
+    ["serve", "--config", config, "--port", "0", "--db", path.join(tmp, "b.db"), "--sim-speed", "3",
+     "--set", "server.address=127.0.0.1", "--log-level", "warn"],
+    { stdio: ["ignore", "pipe", "inherit"] },
+  );
+  const url = await new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
+    proc.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/listening on (http:\/\/\S+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve(m[1]);
+      }
+    });
+    proc.on("exit", (code) => reject(new Error(`server exited with ${code}: ${out}`)));
+  });
+  return { proc, url };
+}
+
+async function poseOf(page) {
+  return page.$eval("#pose", (el) => ({
+    x: Number(el.dataset.x),
+    y: Number(el.dataset.y),
+    seq: Number(el.dataset.seq),
+  }));
+}
+
+const { proc, url } = await startServer();
+const browser = await chromium.launch({
+  executablePath: chromiumPath,
+  headless: true,
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"],
+});
+let exitCode = 1;
+try {
+  const context = await browser.newContext({
+    viewport: { width: 390, height: 844 },
+    deviceScaleFactor: 2,
+    isMobile: true,
+    hasTouch: true,
+  });
+  const page = await context.newPage();
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto(url, { waitUntil: "load" });
+
+  await page.waitForFunction(() => Number(document.querySelector("#pose")?.dataset.seq) > 0, null, { timeout: 15000 });
+  await page.waitForFunction(() => document.querySelector("#site-name")?.textContent === "demo", null, { timeout: 15000 });
+  const first = await poseOf(page);
+  await page.waitForTimeout(3000);
+  const second = await poseOf(page);
+  const moved = Math.hypot(second.x - first.x, second.y - first.y);
+  console.log(`robot marker: (${first.x.toFixed(2)}, ${first.y.toFixed(2)}) -> (${second.x.toFixed(2)}, ` +
+              `${second.y.toFixed(2)}), moved ${moved.toFixed(2)} m, telemetry seq ${first.seq} -> ${second.seq}`);
+  if (!(second.seq > first.seq)) fail("telemetry did not advance in the page");
+  if (!(moved > 0.3)) fail(`robot marker moved only ${moved} m in 3 s`);
+  const link = await page.textContent("#link");
+  if (link !== "live") fail(`link badge says '${link}', expected 'live'`);
+  // The canvas drew something besides the background.
+  const painted = await page.$eval("#map", (c) => {
+    const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    let colours = new Set();
+    for (let i = 0; i < d.length; i += 4 * 97) colours.add(`${d[i]},${d[i + 1]},${d[i + 2]}`);
+    return colours.size;
+  });
+  if (painted < 5) fail(`map canvas looks empty (${painted} colours)`);
+  await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
+
+  await page.tap("#estop");
+  await page.waitForFunction(() => document.querySelector("#mode")?.textContent?.startsWith("estop"), null,
+                             { timeout: 10000 });
+  await page.screenshot({ path: path.join(outDir, "dashboard_estop.png") });
+  if (errors.length) fail(`page errors: ${errors.join("; ")}`);
+  console.log(`screenshots in ${outDir}`);
+  console.log("1 passed, 0 failed");
+  exitCode = 0;
+} catch (e) {
+  console.error(`browser test failed: ${e.message}`);
+  console.log("0 passed, 1 failed");
+} finally {
+  await browser.close();
+  proc.kill("SIGINT");
+  const code = await new Promise((r) => proc.on("exit", r));
+  if (code !== 0) {
+    console.error(`server exited with ${code} after SIGINT`);
+    exitCode = 1;
+  }
+  rmSync(tmp, { recursive: true, force: true });
+}
+process.exit(exitCode);

@@ -1,0 +1,160 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "robot/config/robot_config.hpp"
+#include "server/app_config.hpp"
+#include "tests/test_paths.hpp"
+
+namespace we {
+namespace {
+
+using config::ConfigError;
+
+bool has_error(const ConfigError& e, const std::string& needle) {
+  return std::any_of(e.errors().begin(), e.errors().end(),
+                     [&](const std::string& s) { return s.find(needle) != std::string::npos; });
+}
+
+std::string site_yaml() {
+  return "name: t\n"
+         "datum: {lat_deg: 56.0, lon_deg: 10.0, alt_m: 0}\n"
+         "rings:\n  - {name: A, x_m: 1, y_m: 2}\n";
+}
+
+TEST(AppConfig, TheShippedConfigLoads) {
+  const auto cfg = server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml");
+  EXPECT_DOUBLE_EQ(cfg.robot.robot.kinematics.gear_ratio, 30.0);
+  EXPECT_EQ(cfg.server.port, 8080);
+  EXPECT_EQ(cfg.robot.robot.frames.size(), 5u);
+  EXPECT_TRUE(std::filesystem::exists(cfg.robot.site_file));
+  const auto site = config::load_site_file(cfg.robot.site_file);
+  EXPECT_EQ(site.rings.size(), 6u);
+  EXPECT_GE(site.no_go_zones.size(), 3u);
+}
+
+TEST(AppConfig, OverridesApplyInOrderAndAreTyped) {
+  const auto cfg = server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
+                                           {"server.port=9001", "robot.loop.executor.sim_speed=12.5",
+                                            "robot.loop.executor.mode=lockstep", "server.port=9002"});
+  EXPECT_EQ(cfg.server.port, 9002);
+  EXPECT_DOUBLE_EQ(cfg.robot.robot.executor.speed_factor, 12.5);
+  EXPECT_EQ(cfg.robot.robot.executor.mode, time::ExecutorMode::kLockstep);
+}
+
+TEST(AppConfig, BrokenYamlNamesFileAndLine) {
+  test::TempDir dir;
+  const auto f = dir.write("bad.yaml", "site_file: x.yaml\nrobot:\n  kinematics: [1, 2\n  other: 3\n");
+  try {
+    server::load_app_config(f);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    EXPECT_TRUE(has_error(e, "line ")) << e.what();
+  }
+}
+
+TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
+  test::TempDir dir;
+  dir.write("site.yaml", site_yaml());
+  const auto f = dir.write("c.yaml",
+                           "site_file: site.yaml\n"
+                           "robot:\n"
+                           "  kinematics: {track_separation_m: -0.5, gear_ratio: 0}\n"
+                           "  loop: {rates_hz: {control: 5000}, executor: {mode: fast}}\n"
+                           "  demo: {cruise_speed_mps: abc}\n"
+                           "server: {port: 70000, address: not-an-ip}\n"
+                           "database: {batch_max: 0}\n"
+                           "sim: {battery: {empty_v: 30}}\n"
+                           "typo_section: 1\n");
+  try {
+    server::load_app_config(f);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string all = e.what();
+    EXPECT_TRUE(has_error(e, "robot.kinematics.track_separation_m")) << all;
+    EXPECT_TRUE(has_error(e, "-0.5")) << all;
+    EXPECT_TRUE(has_error(e, "robot.kinematics.gear_ratio")) << all;
+    EXPECT_TRUE(has_error(e, "robot.loop.rates_hz.control")) << all;
+    EXPECT_TRUE(has_error(e, "5000")) << all;
+    EXPECT_TRUE(has_error(e, "robot.loop.executor.mode")) << all;
+    EXPECT_TRUE(has_error(e, "robot.demo.cruise_speed_mps: expected a number (got 'abc')")) << all;
+    EXPECT_TRUE(has_error(e, "server.port")) << all;
+    EXPECT_TRUE(has_error(e, "70000")) << all;
+    EXPECT_TRUE(has_error(e, "server.address")) << all;
+    EXPECT_TRUE(has_error(e, "database.batch_max")) << all;
+    EXPECT_TRUE(has_error(e, "sim.battery.empty_v")) << all;
+    EXPECT_TRUE(has_error(e, "typo_section: unknown key")) << all;
+    EXPECT_EQ(e.errors().size(), 10u) << all;
+    // The offending line is given where the field is in the file.
+    EXPECT_TRUE(has_error(e, "robot.kinematics.track_separation_m: must be a positive number (got -0.5) [line 3]"))
+        << all;
+  }
+}
+
+TEST(AppConfig, MalformedOverridesAreRejected) {
+  const auto f = test::source_dir() / "config" / "wetexplorer.yaml";
+  EXPECT_THROW(server::load_app_config(f, {"no-equals-sign"}), ConfigError);
+  EXPECT_THROW(server::load_app_config(f, {"server..port=1"}), ConfigError);
+  EXPECT_THROW(server::load_app_config(f, {"server.port.deeper=1"}), ConfigError);
+  EXPECT_THROW(server::load_app_config(f, {"server.port=[1, 2"}), ConfigError);
+  EXPECT_THROW(server::load_app_config(f, {"server.port=abc"}), ConfigError);
+}
+
+TEST(SiteFile, RingsMayBeGivenInWgs84) {
+  const auto s = config::read_site(YAML::Load("name: t\n"
+                                              "datum: {lat_deg: 56.0, lon_deg: 10.0, alt_m: 0}\n"
+                                              "rings:\n  - {name: A, lat_deg: 56.0001, lon_deg: 10.0}\n"),
+                                   "inline");
+  ASSERT_EQ(s.rings.size(), 1u);
+  EXPECT_NEAR(s.rings[0].p_map.y(), 11.134, 0.005);  // 1e-4 deg of latitude at 56 N
+  EXPECT_NEAR(s.rings[0].p_map.x(), 0.0, 1e-6);
+}
+
+TEST(SiteFile, ProblemsAreAllReported) {
+  try {
+    config::read_site(YAML::Load("name: t\n"
+                                 "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+                                 "rings:\n"
+                                 "  - {name: A, x_m: 1, y_m: 2}\n"
+                                 "  - {name: A, x_m: 1, y_m: 2, lat_deg: 3}\n"
+                                 "  - {name: B, x_m: 1, y_m: 2, inner_diameter_m: 3}\n"
+                                 "no_go_zones:\n"
+                                 "  - {name: z, kind: lava, polygon_m: [[0, 0], [1, 0]]}\n"
+                                 "  - {name: y, kind: pond, polygon_m: [[0, 0], [1, x]]}\n"),
+                      "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string all = e.what();
+    EXPECT_TRUE(has_error(e, "rings[1]: give the position either as x_m/y_m or as lat_deg/lon_deg")) << all;
+    EXPECT_TRUE(has_error(e, "no_go_zones[0].kind: expected vegetation, pond, collar, boundary or other (got 'lava')"))
+        << all;
+    EXPECT_TRUE(has_error(e, "no_go_zones[1].polygon_m[1][1]: expected a number (got 'x')")) << all;
+  }
+  // Validation errors (after parsing succeeded) are reported too.
+  try {
+    config::read_site(YAML::Load("name: t\n"
+                                 "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+                                 "rings: [{name: A, x_m: 1, y_m: 2}, {name: A, x_m: 2, y_m: 2, inner_diameter_m: 3}]\n"
+                                 "no_go_zones: [{name: z, kind: pond, polygon_m: [[0, 0], [1, 0]]}]\n"),
+                      "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "rings[1].name: duplicate ring name 'A'")) << e.what();
+    EXPECT_TRUE(has_error(e, "rings[1].inner_diameter_m")) << e.what();
+    EXPECT_TRUE(has_error(e, "no_go_zones[0].polygon: needs at least 3 vertices (got 2)")) << e.what();
+  }
+}
+
+TEST(SiteFile, MissingFileIsAClearError) {
+  try {
+    config::load_site_file("/nonexistent/site.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/site.yaml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace we

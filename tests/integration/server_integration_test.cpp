@@ -1,0 +1,223 @@
+// The server on an ephemeral loopback port with a temporary database, talked
+// to over real HTTP and WebSocket (Beast's synchronous client).
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include "server/app.hpp"
+#include "server/app_config.hpp"
+#include "tests/test_paths.hpp"
+
+namespace we::server {
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using nlohmann::json;
+
+struct Reply {
+  unsigned status;
+  std::string body;
+  std::string content_type;
+};
+
+Reply request(std::uint16_t port, http::verb verb, const std::string& target, const std::string& body = "",
+              const std::string& content_type = "application/json") {
+  net::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  http::request<http::string_body> req{verb, target, 11};
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  if (!body.empty()) {
+    req.set(http::field::content_type, content_type);
+    req.body() = body;
+  }
+  req.prepare_payload();
+  http::write(stream, req);
+  beast::flat_buffer buffer;
+  http::response<http::string_body> res;
+  beast::error_code ec;
+  http::read(stream, buffer, res, ec);
+  if (ec) throw beast::system_error(ec);
+  stream.socket().shutdown(tcp::socket::shutdown_both, ec);
+  return {res.result_int(), res.body(), std::string(res[http::field::content_type])};
+}
+
+std::int64_t sql_count(const std::filesystem::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr);
+  std::int64_t n = -1;
+  if (st && sqlite3_step(st) == SQLITE_ROW) n = sqlite3_column_int64(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return n;
+}
+
+class ServerIntegration : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    db_path_ = dir_.path() / "it.db";
+    auto cfg = load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
+                               {"server.address=127.0.0.1", "server.port=0", "database.path=" + db_path_.string(),
+                                "robot.loop.executor.sim_speed=4", "logging.level=warn",
+                                std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+    app_ = std::make_unique<App>(cfg, WE_BUILD_DIR);
+    port_ = app_->start();
+  }
+  void TearDown() override { app_.reset(); }
+
+  test::TempDir dir_;
+  std::filesystem::path db_path_;
+  std::unique_ptr<App> app_;
+  std::uint16_t port_ = 0;
+};
+
+TEST_F(ServerIntegration, StatusHealthAndSite) {
+  ASSERT_NE(port_, 0);
+  const auto health = request(port_, http::verb::get, "/healthz");
+  EXPECT_EQ(health.status, 200u);
+  EXPECT_EQ(json::parse(health.body)["status"], "ok");
+
+  const auto status = request(port_, http::verb::get, "/api/v1/status");
+  ASSERT_EQ(status.status, 200u);
+  EXPECT_EQ(status.content_type, "application/json");
+  const auto s = json::parse(status.body);
+  EXPECT_EQ(s["mode"], "sim");
+  EXPECT_EQ(s["site"], "demo");
+  EXPECT_EQ(s["version"], "0.1.0");
+  for (const char* key : {"x_m", "y_m", "z_m", "yaw_rad"}) EXPECT_TRUE(s["pose"][key].is_number()) << key;
+  EXPECT_NEAR(s["wgs84"]["lat_deg"].get<double>(), 56.2295, 0.001);
+  EXPECT_NEAR(s["wgs84"]["lon_deg"].get<double>(), 9.5810, 0.001);
+  EXPECT_TRUE(s["twist"]["vx_mps"].is_number());
+  EXPECT_GT(s["battery"]["voltage_v"].get<double>(), 20.0);
+  EXPECT_GE(s["uptime_s"].get<double>(), 0.0);
+  EXPECT_GE(s["sim_time_s"].get<double>(), 0.0);
+
+  const auto site = json::parse(request(port_, http::verb::get, "/api/v1/site").body);
+  EXPECT_EQ(site["rings"].size(), 6u);
+  EXPECT_EQ(site["name"], "demo");
+}
+
+TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
+  auto r = request(port_, http::verb::post, "/api/v1/robot/demo", "{not json");
+  EXPECT_EQ(r.status, 400u);
+  EXPECT_NE(json::parse(r.body)["error"].get<std::string>().find("JSON"), std::string::npos);
+  r = request(port_, http::verb::post, "/api/v1/robot/demo", R"({"enabled": "yes"})");
+  EXPECT_EQ(r.status, 400u);
+  EXPECT_NE(r.body.find("enabled"), std::string::npos);
+  r = request(port_, http::verb::get, "/api/v1/nope");
+  EXPECT_EQ(r.status, 404u);
+  r = request(port_, http::verb::delete_, "/api/v1/status");
+  EXPECT_EQ(r.status, 405u);
+  r = request(port_, http::verb::post, "/api/v1/robot/demo", std::string(100 * 1024, 'x'));
+  EXPECT_EQ(r.status, 413u);
+  EXPECT_NE(r.body.find("65536"), std::string::npos);
+  r = request(port_, http::verb::get, "/../../etc/passwd");
+  EXPECT_NE(r.status, 200u);
+  // The server is still healthy after all of that.
+  EXPECT_EQ(request(port_, http::verb::get, "/healthz").status, 200u);
+}
+
+TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws(ioc);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
+
+  beast::flat_buffer buf;
+  ws.read(buf);
+  const auto hello = json::parse(beast::buffers_to_string(buf.data()));
+  buf.consume(buf.size());
+  EXPECT_EQ(hello["type"], "hello");
+
+  int telemetry = 0;
+  double last_t = -1.0;
+  std::uint64_t last_seq = 0;
+  while (telemetry < 10) {
+    ws.read(buf);
+    const auto m = json::parse(beast::buffers_to_string(buf.data()));
+    buf.consume(buf.size());
+    if (m["type"] != "telemetry") continue;
+    const double t = m["sim_time_s"].get<double>();
+    EXPECT_GT(t, last_t);
+    EXPECT_GT(m["seq"].get<std::uint64_t>(), last_seq);
+    last_t = t;
+    last_seq = m["seq"].get<std::uint64_t>();
+    ++telemetry;
+  }
+  EXPECT_EQ(telemetry, 10);
+
+  // A ping gets a pong; garbage gets an error message, not a dropped socket.
+  ws.write(net::buffer(std::string(R"({"type":"ping","id":7})")));
+  ws.write(net::buffer(std::string("garbage")));
+  bool pong = false;
+  bool error = false;
+  for (int i = 0; i < 50 && !(pong && error); ++i) {
+    ws.read(buf);
+    const auto m = json::parse(beast::buffers_to_string(buf.data()));
+    buf.consume(buf.size());
+    pong = pong || (m["type"] == "pong" && m["id"] == 7);
+    error = error || m["type"] == "error";
+  }
+  EXPECT_TRUE(pong);
+  EXPECT_TRUE(error);
+
+  // E-stop over REST shows up on the stream.
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  bool estopped = false;
+  for (int i = 0; i < 100 && !estopped; ++i) {
+    ws.read(buf);
+    const auto m = json::parse(beast::buffers_to_string(buf.data()));
+    buf.consume(buf.size());
+    estopped = m["type"] == "telemetry" && m["robot_mode"] == "estop";
+  }
+  EXPECT_TRUE(estopped);
+  ws.close(websocket::close_code::normal);
+
+  app_->stop();
+  EXPECT_GT(sql_count(db_path_, "SELECT count(*) FROM poses"), 0);
+  EXPECT_EQ(sql_count(db_path_, "SELECT count(*) FROM sites WHERE name = 'demo'"), 1);
+  EXPECT_EQ(sql_count(db_path_, "SELECT count(*) FROM rings"), 6);
+  EXPECT_GE(sql_count(db_path_, "SELECT count(*) FROM events WHERE message LIKE '%emergency stop%'"), 1);
+}
+
+TEST_F(ServerIntegration, CrossOriginWebSocketIsRefused) {
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws(ioc);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  ws.set_option(websocket::stream_base::decorator(
+      [](websocket::request_type& req) { req.set(http::field::origin, "http://evil.example"); }));
+  beast::error_code ec;
+  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws", ec);
+  EXPECT_TRUE(ec);
+}
+
+TEST_F(ServerIntegration, ServesTheDashboardWithMimeTypes) {
+  if (!std::filesystem::exists(std::filesystem::path(WE_BUILD_DIR) / "web" / "index.html")) {
+    GTEST_SKIP() << "dashboard not built (WE_BUILD_WEB=OFF)";
+  }
+  const auto index = request(port_, http::verb::get, "/");
+  EXPECT_EQ(index.status, 200u);
+  EXPECT_EQ(index.content_type, "text/html; charset=utf-8");
+  EXPECT_NE(index.body.find("WetExplorer"), std::string::npos);
+  const auto pos = index.body.find("assets/");
+  ASSERT_NE(pos, std::string::npos);
+  const auto end = index.body.find('"', pos);
+  const auto asset = request(port_, http::verb::get, "/" + index.body.substr(pos, end - pos));
+  EXPECT_EQ(asset.status, 200u);
+  EXPECT_TRUE(asset.content_type.starts_with("application/javascript") || asset.content_type.starts_with("text/css"))
+      << asset.content_type;
+}
+
+}  // namespace
+}  // namespace we::server

@@ -1,0 +1,119 @@
+import "./style.css";
+import { MapView } from "./map_view";
+import type { RobotEvent, ServerMessage, Site, Telemetry } from "./types";
+
+const $ = <T extends HTMLElement = HTMLElement>(id: string): T => {
+  const el = document.getElementById(id);
+  if (!el) throw new Error(`missing #${id}`);
+  return el as T;
+};
+
+const map = new MapView($<HTMLCanvasElement>("map"));
+const link = $("link");
+const STALE_MS = 2000;
+let lastMessage = 0;
+
+function setLink(state: "live" | "stale" | "offline"): void {
+  link.textContent = state;
+  link.className = `badge badge-${state === "live" ? "on" : state === "stale" ? "warn" : "off"}`;
+}
+
+function fmt(v: number, digits = 2): string {
+  return Number.isFinite(v) ? v.toFixed(digits) : "-";
+}
+
+function showTelemetry(t: Telemetry): void {
+  $("mode").textContent = `${t.robot_mode} (${t.mode})`;
+  $("sim-time").textContent = `${fmt(t.sim_time_s, 1)} s`;
+  const pose = $("pose");
+  const yawDeg = (t.pose.yaw_rad * 180) / Math.PI;
+  pose.textContent = `x ${fmt(t.pose.x_m)} m  y ${fmt(t.pose.y_m)} m  yaw ${fmt(yawDeg, 1)}°`;
+  pose.dataset.x = String(t.pose.x_m);
+  pose.dataset.y = String(t.pose.y_m);
+  pose.dataset.yaw = String(t.pose.yaw_rad);
+  pose.dataset.seq = String(t.seq);
+  $("wgs84").textContent = `${fmt(t.wgs84.lat_deg, 7)}, ${fmt(t.wgs84.lon_deg, 7)}`;
+  $("speed").textContent = `${fmt(t.twist.vx_mps)} m/s`;
+  $("battery").textContent = `${fmt(t.battery.state_of_charge * 100, 0)} % · ${fmt(t.battery.voltage_v, 1)} V`;
+  $("distance").textContent = `${fmt(t.odometry_distance_m, 1)} m`;
+  $("overruns").textContent = String(t.loop_overruns);
+  document.body.classList.toggle("estopped", t.robot_mode === "estop");
+  map.setRobot(t);
+}
+
+function showEvent(e: RobotEvent): void {
+  const li = document.createElement("li");
+  li.className = `ev-${e.level}`;
+  li.textContent = `${fmt(e.sim_time_s, 1)} s · ${e.message}`;
+  const list = $("events");
+  list.prepend(li);
+  while (list.children.length > 30) list.lastElementChild?.remove();
+}
+
+async function post(path: string, body?: unknown): Promise<void> {
+  try {
+    const res = await fetch(path, {
+      method: "POST",
+      headers: body === undefined ? {} : { "Content-Type": "application/json" },
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+    if (!res.ok) {
+      const err = (await res.json().catch(() => ({}))) as { error?: string };
+      showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: err.error ?? res.statusText });
+    }
+  } catch (e) {
+    showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: `request failed: ${e}` });
+  }
+}
+
+$("estop").addEventListener("click", () => void post("api/v1/robot/estop"));
+$("release").addEventListener("click", () => void post("api/v1/robot/estop/release"));
+$("demo-on").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: true }));
+$("demo-off").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: false }));
+
+async function loadSite(): Promise<void> {
+  for (let attempt = 0; ; attempt++) {
+    try {
+      const res = await fetch("api/v1/site");
+      if (res.ok) {
+        const site = (await res.json()) as Site;
+        $("site-name").textContent = site.name;
+        map.setSite(site);
+        return;
+      }
+    } catch {
+      // Retried below: the robot may still be starting.
+    }
+    await new Promise((r) => setTimeout(r, Math.min(5000, 500 * 2 ** attempt)));
+  }
+}
+
+function connect(attempt = 0): void {
+  const proto = location.protocol === "https:" ? "wss:" : "ws:";
+  const url = new URL("api/v1/ws", location.href);
+  url.protocol = proto;
+  const ws = new WebSocket(url);
+  ws.onopen = () => {
+    attempt = 0;
+    setLink("live");
+  };
+  ws.onmessage = (ev) => {
+    lastMessage = Date.now();
+    const msg = JSON.parse(String(ev.data)) as ServerMessage;
+    if (msg.type === "telemetry") showTelemetry(msg);
+    else if (msg.type === "event") showEvent(msg);
+    else if (msg.type === "hello") $("footer").textContent = `server ${msg.version}`;
+  };
+  ws.onclose = () => {
+    setLink("offline");
+    setTimeout(() => connect(attempt + 1), Math.min(5000, 300 * 2 ** attempt));
+  };
+}
+
+setInterval(() => {
+  if (link.textContent !== "offline" && Date.now() - lastMessage > STALE_MS) setLink("stale");
+  else if (link.textContent === "stale" && Date.now() - lastMessage <= STALE_MS) setLink("live");
+}, 500);
+
+void loadSite();
+connect();

@@ -1,0 +1,58 @@
+// Shapes of the server's JSON (server/json_codec.cpp). Map frame: ENU metres
+// at the site datum, x east, y north; angles in radians.
+
+export type Point = [number, number];
+
+export interface Ring {
+  name: string;
+  x_m: number;
+  y_m: number;
+  inner_diameter_m: number;
+  collar_height_m: number;
+}
+
+export interface NoGoZone {
+  name: string;
+  kind: "vegetation" | "pond" | "collar" | "boundary" | "other";
+  polygon_m: Point[];
+}
+
+export interface Site {
+  name: string;
+  datum: { lat_deg: number; lon_deg: number; alt_m: number };
+  start_pose: { x_m: number; y_m: number; yaw_rad: number };
+  rings: Ring[];
+  no_go_zones: NoGoZone[];
+  demo_route_m: Point[];
+}
+
+export interface Telemetry {
+  type: "telemetry";
+  seq: number;
+  mode: "sim" | "real";
+  robot_mode: "idle" | "demo" | "teleop" | "estop";
+  sim_time_s: number;
+  pose: { x_m: number; y_m: number; z_m: number; roll_rad: number; pitch_rad: number; yaw_rad: number };
+  wgs84: { lat_deg: number; lon_deg: number; alt_m: number };
+  twist: { vx_mps: number; wz_rps: number };
+  battery: { voltage_v: number; current_a: number; state_of_charge: number };
+  odometry_distance_m: number;
+  loop_overruns: number;
+  records_dropped: number;
+}
+
+export interface RobotEvent {
+  type: "event";
+  sim_time_s: number;
+  level: "info" | "warning" | "error";
+  kind: string;
+  message: string;
+}
+
+export interface Hello {
+  type: "hello";
+  version: string;
+  site: string;
+}
+
+export type ServerMessage = Telemetry | RobotEvent | Hello | { type: "pong" | "error" };
