@@ -15,6 +15,12 @@ robot:
     gear_ratio: 30             # motor turns per sprocket turn (1:30 spur gearbox)
     max_motor_rpm: 3000        # motor-side limit; 3000 r/min -> 1.05 m/s at the track
 
+  # The chassis outline for collision checks: a rectangle in base_link.
+  footprint:
+    length_m: 0.90
+    width_m: 0.70
+    center_offset_x_m: 0.0   # rectangle centre ahead of base_link
+
   # Static transforms T_parent_child from base_link (x forward, y left, z up,
   # origin on the ground between the tracks). rpy is roll, pitch, yaw (ZYX).
   frames:
@@ -52,6 +58,41 @@ robot:
     timeout_s: 0.5
     max_speed_mps: 0.5
     max_yaw_rate_rps: 1.0
+
+# Global planning on the site (Nav2 Smac Hybrid-A* style; paper's penalties).
+planning:
+  costmap:
+    resolution_m: 0.05         # cell size
+    padding_m: 1.0             # margin around the site's zones and rings
+    inflation_radius_m: 0.80   # >= the footprint's circumscribed radius (0.57 m here)
+    cost_scaling_factor: 3.0   # k in 252 exp(-k (d - r_inscribed)) [1/m]: low and wide
+    collar_radius_m: 0.15      # every ring is a no-go disc of this radius for driving
+  hybrid_astar:
+    angle_bins: 72             # 5 deg heading bins
+    min_turning_radius_m: 0.20 # paper
+    cost_penalty: 3.0          # paper
+    reverse_penalty: 2.0       # paper
+    non_straight_penalty: 1.0  # paper
+    change_penalty: 5.0        # paper; applied on a change of turn or of gear
+    allow_reverse: true
+    max_iterations: 1000000
+    max_planning_time_s: 2.0
+    analytic_expansion_ratio: 3.5
+    analytic_expansion_max_length_m: 3.0
+    lookup_table_half_window_m: 1.5   # Reeds-Shepp distance table around the goal
+    goal_tolerance_m: 0.0
+  smoother:
+    w_smooth: 0.3
+    w_data: 0.2
+    tolerance: 1.0e-10
+    max_iterations: 1000
+    spacing_m: 0.05            # path resampling step
+  staging:
+    tcp_distance_m: 0.45       # TCP to ring centre at the staging pose (paper: 45 cm)
+    tcp_offset_x_m: 0.60       # TCP ahead of base_link (the tcp frame above)
+    final_tcp_distance_m: 0.10 # the straight approach is checked until the TCP is this close
+    headings: 72               # candidate approach headings
+    approach_step_m: 0.05
 
 # The digital twin (used whenever no robot is attached; the default).
 sim:

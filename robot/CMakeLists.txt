@@ -25,19 +25,28 @@ we_library(we_control
   SOURCES control/waypoint_follower.cpp
   PUBLIC we_kinematics)
 
-# Placeholders for later issues (localization, mapping, planning, perception,
-# lift, gas, mission): no sources yet, dependencies fixed.
+# Placeholders for later issues (localization, perception, lift, gas,
+# mission): no sources yet, dependencies fixed.
+we_library(we_mapping
+  SOURCES mapping/footprint.cpp mapping/costmap.cpp mapping/footprint_checker.cpp
+  PUBLIC we_site
+  PRIVATE we_dep_opencv)
+
+we_library(we_planning
+  SOURCES planning/path.cpp planning/obstacle_heuristic.cpp planning/reeds_shepp.cpp planning/hybrid_a_star.cpp
+          planning/smoother.cpp planning/staging.cpp planning/ompl_planner.cpp planning/planning_benchmark.cpp
+  PUBLIC we_mapping
+  PRIVATE we_dep_ompl)
+
 we_library(we_localization PUBLIC we_kinematics we_time)
-we_library(we_mapping PUBLIC we_site we_dep_opencv)
-we_library(we_planning PUBLIC we_mapping we_dep_ompl)
 we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
 we_library(we_lift PUBLIC we_time)
 we_library(we_gas PUBLIC we_time)
 we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim
-  SOURCES sim/twin.cpp
-  PUBLIC we_hal we_kinematics)
+  SOURCES sim/twin.cpp sim/site_generator.cpp
+  PUBLIC we_hal we_kinematics we_site)
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp
@@ -45,4 +54,4 @@ we_library(we_runtime
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp
-  PUBLIC yaml-cpp we_runtime we_sim we_site)
+  PUBLIC yaml-cpp we_runtime we_sim we_site we_planning)

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "robot/config/yaml_reader.hpp"
+#include "server/bench_commands.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "server/version.hpp"
@@ -104,6 +105,23 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("--web-root", so.web_root, "Folder with the built dashboard (server.web_root)");
   serve_cmd->add_option("--log-level", so.log_level, "trace, debug, info, warn, error or off (logging.level)");
 
+  auto* bench_cmd = cli.add_subcommand("bench", "Benchmarks that reproduce the paper's tables and performance figures");
+  bench_cmd->require_subcommand(1);
+  we::server::PlanningBenchCli pb;
+  auto* planning_cmd = bench_cmd->add_subcommand(
+      "planning", "Hybrid-A* against OMPL RRT*, BIT*, Informed RRT* on the paper's grid and a 100 m wetland");
+  planning_cmd->add_flag("--json", pb.json, "Print one JSON object instead of a table");
+  planning_cmd->add_option("--pairs", pb.pairs, "Seeded start/goal pairs per map")->check(CLI::Range(1, 10000));
+  planning_cmd->add_option("--seed", pb.seed, "Seed of the pairs and the generated wetland");
+  planning_cmd->add_option("--ompl-budget-s", pb.ompl_fixed_budget_s, "Fixed OMPL time budget [s]")
+      ->check(CLI::PositiveNumber);
+  planning_cmd->add_flag("--no-ompl", pb.no_ompl, "Run Hybrid-A* only");
+  planning_cmd->add_option("--config", pb.config, "Configuration file (for the site of map (a))");
+
   CLI11_PARSE(cli, argc, argv);
+  if (*planning_cmd) {
+    if (pb.config.empty()) pb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_planning_bench(pb);
+  }
   return serve(so, exe_dir(argv[0]));
 }

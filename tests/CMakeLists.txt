@@ -3,6 +3,8 @@ include(GoogleTest)
 we_test(time_test SOURCES time/periodic_executor_test.cpp DEPS we_time)
 we_test(geometry_test SOURCES geometry/geodesy_test.cpp geometry/frames_tree_test.cpp DEPS we_geometry)
 we_test(kinematics_test SOURCES kinematics/tracked_kinematics_test.cpp DEPS we_kinematics)
+we_test(mapping_test SOURCES mapping/costmap_test.cpp DEPS we_mapping)
+we_test(planning_test SOURCES planning/hybrid_a_star_test.cpp DEPS we_planning we_config we_sim)
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config)
@@ -21,4 +23,21 @@ if(WE_BUILD_WEB)
             --chromium "${WE_CHROMIUM}" --out "${CMAKE_BINARY_DIR}/browser"
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}/web")
   set_tests_properties(browser.dashboard_shows_moving_robot PROPERTIES TIMEOUT 120)
+endif()
+
+if(WE_BUILD_BENCH)
+  add_executable(planning_bench bench/planning_bench.cpp)
+  target_compile_options(planning_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(planning_bench PRIVATE we_planning we_sim we_config benchmark::benchmark)
+  set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  # A short run keeps the benchmark building and working; real numbers come
+  # from running it alone (see README, Benchmarks).
+  add_test(NAME bench.planning_bench_smoke
+    COMMAND planning_bench --benchmark_min_time=0.01 --benchmark_filter=Inflate|Grid
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  add_test(NAME bench.wetexplorer_bench_planning_smoke
+    COMMAND wetexplorer bench planning --json --pairs 2 --ompl-budget-s 0.05
+            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
+  set_tests_properties(bench.wetexplorer_bench_planning_smoke PROPERTIES TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "\"maps\"")
 endif()

@@ -75,6 +75,76 @@ void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path, 
   r.add_validation(n, path, errors);
 }
 
+void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
+  if (!r.expect_map(n, "planning") || !n.IsDefined()) return;
+  r.expect_keys(n, "planning", {"costmap", "hybrid_astar", "smoother", "staging"});
+  const YAML::Node c = n["costmap"];
+  if (r.expect_map(c, "planning.costmap")) {
+    const std::string p = "planning.costmap";
+    auto& cm = out.costmap;
+    r.expect_keys(c, p, {"resolution_m", "padding_m", "inflation_radius_m", "cost_scaling_factor", "collar_radius_m"});
+    r.get(c, "resolution_m", p, cm.resolution_m);
+    r.get(c, "padding_m", p, cm.padding_m);
+    r.get(c, "inflation_radius_m", p, cm.inflation_radius_m);
+    r.get(c, "cost_scaling_factor", p, cm.cost_scaling_factor);
+    r.get(c, "collar_radius_m", p, cm.collar_radius_m);
+    std::vector<std::string> errors;
+    for (const auto& e : cm.validate(out.footprint)) {
+      if (e.rfind("footprint.", 0) != 0) errors.push_back(e);  // reported under robot.footprint
+    }
+    r.add_validation(c, p, errors);
+  }
+  const YAML::Node h = n["hybrid_astar"];
+  if (r.expect_map(h, "planning.hybrid_astar")) {
+    const std::string p = "planning.hybrid_astar";
+    auto& ha = out.hybrid;
+    r.expect_keys(h, p, {"angle_bins", "min_turning_radius_m", "cost_penalty", "reverse_penalty",
+                         "non_straight_penalty", "change_penalty", "allow_reverse", "max_iterations",
+                         "max_planning_time_s", "analytic_expansion_ratio", "analytic_expansion_max_length_m",
+                         "lookup_table_half_window_m", "goal_tolerance_m"});
+    r.get(h, "angle_bins", p, ha.angle_bins);
+    r.get(h, "min_turning_radius_m", p, ha.min_turning_radius_m);
+    r.get(h, "cost_penalty", p, ha.cost_penalty);
+    r.get(h, "reverse_penalty", p, ha.reverse_penalty);
+    r.get(h, "non_straight_penalty", p, ha.non_straight_penalty);
+    r.get(h, "change_penalty", p, ha.change_penalty);
+    r.get(h, "allow_reverse", p, ha.allow_reverse);
+    r.get(h, "max_iterations", p, ha.max_iterations);
+    r.get(h, "max_planning_time_s", p, ha.max_planning_time_s);
+    r.get(h, "analytic_expansion_ratio", p, ha.analytic_expansion_ratio);
+    r.get(h, "analytic_expansion_max_length_m", p, ha.analytic_expansion_max_length_m);
+    r.get(h, "lookup_table_half_window_m", p, ha.lookup_table_half_window_m);
+    r.get(h, "goal_tolerance_m", p, ha.goal_tolerance_m);
+    r.add_validation(h, p, ha.validate());
+    if (ha.min_turning_radius_m < out.costmap.resolution_m) {
+      r.add(p + ".min_turning_radius_m", "must be at least one costmap cell (" +
+                std::to_string(out.costmap.resolution_m) + " m)", h["min_turning_radius_m"]);
+    }
+  }
+  const YAML::Node sm = n["smoother"];
+  if (r.expect_map(sm, "planning.smoother")) {
+    const std::string p = "planning.smoother";
+    r.expect_keys(sm, p, {"w_smooth", "w_data", "tolerance", "max_iterations", "spacing_m"});
+    r.get(sm, "w_smooth", p, out.smoother.w_smooth);
+    r.get(sm, "w_data", p, out.smoother.w_data);
+    r.get(sm, "tolerance", p, out.smoother.tolerance);
+    r.get(sm, "max_iterations", p, out.smoother.max_iterations);
+    r.get(sm, "spacing_m", p, out.smoother.spacing_m);
+    r.add_validation(sm, p, out.smoother.validate());
+  }
+  const YAML::Node st = n["staging"];
+  if (r.expect_map(st, "planning.staging")) {
+    const std::string p = "planning.staging";
+    r.expect_keys(st, p, {"tcp_distance_m", "tcp_offset_x_m", "final_tcp_distance_m", "headings", "approach_step_m"});
+    r.get(st, "tcp_distance_m", p, out.staging.tcp_distance_m);
+    r.get(st, "tcp_offset_x_m", p, out.staging.tcp_offset_x_m);
+    r.get(st, "final_tcp_distance_m", p, out.staging.final_tcp_distance_m);
+    r.get(st, "headings", p, out.staging.headings);
+    r.get(st, "approach_step_m", p, out.staging.approach_step_m);
+    r.add_validation(st, p, out.staging.validate());
+  }
+}
+
 }  // namespace
 
 RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir, YamlReader& r) {
@@ -89,7 +159,16 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 
   const YAML::Node robot = root["robot"];
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
-    r.expect_keys(robot, "robot", {"kinematics", "frames", "loop", "demo", "teleop"});
+    r.expect_keys(robot, "robot", {"kinematics", "footprint", "frames", "loop", "demo", "teleop"});
+    const YAML::Node fp = robot["footprint"];
+    if (r.expect_map(fp, "robot.footprint")) {
+      auto& f = cfg.planning.footprint;
+      r.expect_keys(fp, "robot.footprint", {"length_m", "width_m", "center_offset_x_m"});
+      r.get(fp, "length_m", "robot.footprint", f.length_m);
+      r.get(fp, "width_m", "robot.footprint", f.width_m);
+      r.get(fp, "center_offset_x_m", "robot.footprint", f.center_offset_x_m);
+      r.add_validation(fp, "robot.footprint", f.validate());
+    }
     auto& p = cfg.robot;
 
     const YAML::Node k = robot["kinematics"];
@@ -160,6 +239,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       pos("max_yaw_rate_rps", p.max_teleop_yaw_rate_rps);
     }
   }
+
+  read_planning(r, root["planning"], cfg.planning);
 
   const YAML::Node sim = root["sim"];
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {

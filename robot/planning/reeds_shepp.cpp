@@ -1,0 +1,133 @@
+#include "robot/planning/reeds_shepp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <tuple>
+
+#include "robot/geometry/angles.hpp"
+
+namespace we::planning {
+
+namespace ob = ompl::base;
+
+struct ReedsShepp::Impl {
+  explicit Impl(double r) : space(std::make_shared<ob::ReedsSheppStateSpace>(r)) {
+    ob::RealVectorBounds b(2);
+    b.setLow(-1e6);
+    b.setHigh(1e6);
+    space->setBounds(b);
+    a = space->allocState();
+    b_ = space->allocState();
+    s = space->allocState();
+  }
+  ~Impl() {
+    space->freeState(a);
+    space->freeState(b_);
+    space->freeState(s);
+  }
+  void set(ob::State* st, const geometry::Pose2& p) const {
+    auto* se2 = st->as<ob::SE2StateSpace::StateType>();
+    se2->setXY(p.x, p.y);
+    se2->setYaw(p.yaw);
+  }
+  std::shared_ptr<ob::ReedsSheppStateSpace> space;
+  ob::State* a;
+  ob::State* b_;
+  ob::State* s;
+};
+
+ReedsShepp::ReedsShepp(double turning_radius_m) : impl_(std::make_unique<Impl>(turning_radius_m)), radius_(turning_radius_m) {}
+ReedsShepp::~ReedsShepp() = default;
+
+double ReedsShepp::distance(const geometry::Pose2& from, const geometry::Pose2& to) const {
+  impl_->set(impl_->a, from);
+  impl_->set(impl_->b_, to);
+  return impl_->space->distance(impl_->a, impl_->b_);
+}
+
+Path ReedsShepp::sample(const geometry::Pose2& from, const geometry::Pose2& to, double step_m) const {
+  impl_->set(impl_->a, from);
+  impl_->set(impl_->b_, to);
+  const auto rs = impl_->space->reedsShepp(impl_->a, impl_->b_);
+  const double length = rs.length() * radius_;
+  Path out;
+  if (!(length > 0.0)) {
+    out.push_back({to.x, to.y, to.yaw, false, 0.0});
+    return out;
+  }
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step_m)));
+  // Arc-length boundaries of the (up to five) signed segments tell the direction.
+  double seg_end[5];
+  bool seg_rev[5];
+  double acc = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    acc += std::abs(rs.length_[i]) * radius_;
+    seg_end[i] = acc;
+    seg_rev[i] = rs.length_[i] < 0.0;
+  }
+  bool first = true;
+  ob::ReedsSheppStateSpace::ReedsSheppPath cached;
+  for (int i = 1; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    impl_->space->interpolate(impl_->a, impl_->b_, t, first, cached, impl_->s);
+    const auto* se2 = impl_->s->as<ob::SE2StateSpace::StateType>();
+    const double s_mid = (t - 0.5 / n) * length;
+    bool rev = false;
+    for (int k = 0; k < 5; ++k) {
+      if (s_mid <= seg_end[k] + 1e-12) {
+        rev = seg_rev[k];
+        break;
+      }
+    }
+    out.push_back({se2->getX(), se2->getY(), se2->getYaw(), rev, 0.0});
+  }
+  return out;
+}
+
+namespace {
+using TableKey = std::tuple<double, double, double, int>;
+std::mutex g_tables_mutex;
+std::map<TableKey, std::weak_ptr<const std::vector<float>>> g_tables;
+}  // namespace
+
+DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, double cell_m, int angle_bins)
+    : half_window_(half_window_m), cell_(cell_m), bins_(angle_bins) {
+  side_ = 2 * static_cast<int>(std::ceil(half_window_m / cell_m)) + 1;
+  const TableKey key{turning_radius_m, half_window_m, cell_m, angle_bins};
+  std::lock_guard lock(g_tables_mutex);
+  if (auto existing = g_tables[key].lock()) {
+    table_ = existing;
+    return;
+  }
+  auto table = std::make_shared<std::vector<float>>(static_cast<std::size_t>(side_) * side_ * bins_);
+  const ReedsShepp rs(turning_radius_m);
+  const int half = side_ / 2;
+  for (int iy = 0; iy < side_; ++iy) {
+    for (int ix = 0; ix < side_; ++ix) {
+      for (int b = 0; b < bins_; ++b) {
+        const geometry::Pose2 from{(ix - half) * cell_, (iy - half) * cell_, 2.0 * geometry::kPi * b / bins_};
+        (*table)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ + b] =
+            static_cast<float>(rs.distance(from, {0.0, 0.0, 0.0}));
+      }
+    }
+  }
+  g_tables[key] = table;
+  table_ = std::move(table);
+}
+
+double DistanceTable::lookup(double x_rel, double y_rel, int rel_bin) const {
+  const int half = side_ / 2;
+  const int ix = static_cast<int>(std::lround(x_rel / cell_)) + half;
+  const int iy = static_cast<int>(std::lround(y_rel / cell_)) + half;
+  if (ix < 0 || iy < 0 || ix >= side_ || iy >= side_) return std::hypot(x_rel, y_rel);
+  // Snapping to the table cell can overstate the distance by up to half a
+  // cell diagonal; subtracting it keeps the heuristic a lower bound.
+  const double d = (*table_)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ + ((rel_bin % bins_) + bins_) % bins_];
+  return std::max(0.0, d - 0.7072 * cell_);
+}
+
+}  // namespace we::planning

@@ -1,0 +1,86 @@
+#include "server/bench_commands.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "robot/config/robot_config.hpp"
+#include "robot/planning/ompl_planner.hpp"
+#include "robot/planning/planning_benchmark.hpp"
+#include "robot/sim/site_generator.hpp"
+#include "server/app_config.hpp"
+
+namespace we::server {
+
+namespace {
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
+
+int run_planning_bench(const PlanningBenchCli& cli) {
+  std::vector<planning::BenchmarkMap> maps;
+  planning::PlanningBenchmarkOptions opt;
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    const auto cfg = load_app_config(cli.config);
+    opt.costmap = cfg.robot.planning.costmap;
+    opt.footprint = cfg.robot.planning.footprint;
+    opt.hybrid = cfg.robot.planning.hybrid;
+    opt.smoother = cfg.robot.planning.smoother;
+    maps.push_back({"grid_5m", config::load_site_file(cfg.robot.site_file), 1.5});
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer bench planning: " << e.what() << "\n";
+    return 2;
+  }
+  sim::WetlandSpec spec;
+  spec.seed = cli.seed;
+  maps.push_back({"wetland_100m", sim::generate_wetland_site(spec), 3.0});
+  opt.pairs = cli.pairs;
+  opt.seed = cli.seed;
+  opt.run_ompl = !cli.no_ompl;
+  opt.ompl_fixed_budget_s = cli.ompl_fixed_budget_s;
+  planning::set_ompl_seed(cli.seed);
+
+  const auto rows = planning::run_planning_benchmark(maps, opt, [](const std::string& line) {
+    std::cerr << "  " << line << std::endl;
+  });
+
+  if (cli.json) {
+    nlohmann::json out{{"maps", nlohmann::json::array()}};
+    for (const auto& m : rows) {
+      nlohmann::json jm{{"name", m.name},
+                        {"width_cells", m.width_cells},
+                        {"height_cells", m.height_cells},
+                        {"inflate_ms", m.inflate_ms},
+                        {"planners", nlohmann::json::array()}};
+      for (const auto& p : m.planners) {
+        jm["planners"].push_back({{"name", p.name},
+                                  {"budget_s", p.budget_s},
+                                  {"runs", p.runs},
+                                  {"success", p.runs ? static_cast<double>(p.successes) / p.runs : 0.0},
+                                  {"time_ms_median", number(p.time_ms_median)},
+                                  {"time_ms_p95", number(p.time_ms_p95)},
+                                  {"length_m_median", number(p.length_m_median)},
+                                  {"cost_median", number(p.cost_median)},
+                                  {"min_clearance_m", number(p.min_clearance_m)}});
+      }
+      out["maps"].push_back(jm);
+    }
+    std::cout << out.dump(2) << std::endl;
+    return 0;
+  }
+  for (const auto& m : rows) {
+    std::printf("\n%s (%d x %d cells, inflation %.1f ms)\n", m.name.c_str(), m.width_cells, m.height_cells,
+                m.inflate_ms);
+    std::printf("%-28s %9s %8s %10s %10s %10s %10s %11s\n", "planner", "budget_s", "success", "t_med_ms", "t_p95_ms",
+                "len_med_m", "cost_med", "min_clear_m");
+    for (const auto& p : m.planners) {
+      std::printf("%-28s %9.3f %7.0f%% %10.2f %10.2f %10.2f %10.2f %11.3f\n", p.name.c_str(), p.budget_s,
+                  p.runs ? 100.0 * p.successes / p.runs : 0.0, p.time_ms_median, p.time_ms_p95, p.length_m_median,
+                  p.cost_median, p.min_clearance_m);
+    }
+  }
+  return 0;
+}
+
+}  // namespace we::server
