@@ -50,7 +50,7 @@ we_library(we_sim
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp
-  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry)
+  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp

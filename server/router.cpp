@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "server/json_codec.hpp"
+#include "server/plan_handler.hpp"
 #include "server/static_files.hpp"
 
 namespace we::server {
@@ -118,6 +119,11 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/robot/demo") {
       if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
       return demo(req, ctx);
+    }
+    if (path == "/api/v1/plan") {
+      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      const PlanReply reply = handle_plan(req.body(), ctx);
+      return json_response(req, static_cast<http::status>(reply.http_status), reply.body);
     }
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");

@@ -241,6 +241,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   }
 
   read_planning(r, root["planning"], cfg.planning);
+  cfg.robot.footprint = cfg.planning.footprint;
+  cfg.robot.costmap = cfg.planning.costmap;
 
   const YAML::Node sim = root["sim"];
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {

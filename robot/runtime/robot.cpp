@@ -46,6 +46,7 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "kinematics.", kinematics.validate());
   prefixed(errors, "executor.", executor.validate());
   prefixed(errors, "demo.", demo.validate());
+  prefixed(errors, "costmap.", costmap.validate(footprint));
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -93,6 +94,7 @@ Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<
   frames_.set_dynamic("odom", "base_link", geometry::Isometry3::Identity());
 
   if (site.demo_route.size() >= 2) demo_.emplace(params.demo, site.demo_route);
+  costmap_ = std::make_shared<const mapping::Costmap>(mapping::Costmap::from_site(site, params.costmap, params.footprint));
 
   {
     std::lock_guard lock(shared_->mutex);
@@ -103,6 +105,7 @@ Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<
       executor_.post([this, c] { apply(c, clock_.now()); });
     };
     shared_->latest.simulated = devices_->simulated();
+    shared_->costmap = costmap_;
   }
   add_tasks();
   const auto now = clock_.now();

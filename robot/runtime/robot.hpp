@@ -11,6 +11,7 @@
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/mapping/costmap.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/site/site.hpp"
@@ -43,6 +44,8 @@ struct RobotParams {
   double teleop_timeout_s = 0.5;    ///< dead-man: stop without a fresh teleop twist [s]
   double max_teleop_speed_mps = 0.5;  ///< teleop speed limit [m/s]
   double max_teleop_yaw_rate_rps = 1.0;  ///< teleop yaw-rate limit [rad/s]
+  mapping::Footprint footprint;     ///< chassis outline for collision checks
+  mapping::CostmapParams costmap;   ///< the site costmap built at start-up
 
   std::vector<std::string> validate() const;
 };
@@ -72,6 +75,7 @@ class Robot {
   hal::DeviceSet& devices() { return *devices_; }
   const geometry::FramesTree& frames() const { return frames_; }
   const site::Site& site() const { return site_; }
+  std::shared_ptr<const mapping::Costmap> costmap() const { return costmap_; }
 
  private:
   void add_tasks();
@@ -96,6 +100,7 @@ class Robot {
   geometry::FramesTree frames_;
   time::PeriodicExecutor executor_;
   std::shared_ptr<RobotShared> shared_;
+  std::shared_ptr<const mapping::Costmap> costmap_;
   std::optional<control::WaypointFollower> demo_;
   std::thread thread_;
 

@@ -42,6 +42,11 @@ std::vector<time::TaskStats> RobotHandle::loop_stats() const {
   return shared_->executor->stats();
 }
 
+std::shared_ptr<const mapping::Costmap> RobotHandle::costmap() const {
+  std::lock_guard lock(shared_->mutex);
+  return shared_->costmap;
+}
+
 std::uint64_t RobotHandle::subscribe_telemetry(TelemetryFn fn) const {
   std::lock_guard lock(shared_->mutex);
   const auto id = shared_->next_id++;

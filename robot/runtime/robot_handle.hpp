@@ -6,6 +6,10 @@
 #include <vector>
 
 #include "robot/runtime/types.hpp"
+
+namespace we::mapping {
+class Costmap;
+}
 #include "robot/time/periodic_executor.hpp"
 
 namespace we::runtime {
@@ -27,6 +31,8 @@ class RobotHandle {
   CommandResult post(const Command& command) const;
   Telemetry telemetry() const;
   std::vector<time::TaskStats> loop_stats() const;
+  /// The site costmap (immutable snapshot; safe to read from any thread).
+  std::shared_ptr<const mapping::Costmap> costmap() const;
 
   std::uint64_t subscribe_telemetry(TelemetryFn fn) const;
   std::uint64_t subscribe_events(EventFn fn) const;

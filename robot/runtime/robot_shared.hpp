@@ -5,6 +5,7 @@
 #include <map>
 #include <mutex>
 
+#include "robot/mapping/costmap.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/time/periodic_executor.hpp"
@@ -22,6 +23,7 @@ struct RobotShared {
   /// Set while the Robot lives; commands are posted onto its executor.
   std::function<void(const Command&)> post_to_loop;
   time::PeriodicExecutor* executor = nullptr;
+  std::shared_ptr<const mapping::Costmap> costmap;
   double max_teleop_speed_mps = 0.0;
   double max_teleop_yaw_rate_rps = 0.0;
 };

@@ -102,6 +102,12 @@ try {
     return colours.size;
   });
   if (painted < 5) fail(`map canvas looks empty (${painted} colours)`);
+  // Plan a path to ring R6 and see it reported (and drawn).
+  await page.selectOption("#ring-select", "R6");
+  await page.tap("#plan");
+  await page.waitForFunction(() => document.querySelector("#plan-status")?.dataset.status === "found", null,
+                             { timeout: 15000 });
+  console.log(`plan: ${await page.textContent("#plan-status")}`);
   await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
 
   await page.tap("#estop");

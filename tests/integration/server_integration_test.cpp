@@ -191,6 +191,28 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   EXPECT_GE(sql_count(db_path_, "SELECT count(*) FROM events WHERE message LIKE '%emergency stop%'"), 1);
 }
 
+TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
+  const auto r = request(port_, http::verb::post, "/api/v1/plan", R"({"ring": "R6"})");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  const auto j = json::parse(r.body);
+  EXPECT_EQ(j["status"], "found");
+  ASSERT_GT(j["path"].size(), 10u);
+  const auto& last = j["path"].back();
+  EXPECT_NEAR(last[0].get<double>(), j["goal"]["x_m"].get<double>(), 1e-6);
+  EXPECT_NEAR(last[1].get<double>(), j["goal"]["y_m"].get<double>(), 1e-6);
+  // The staging pose is 0.45 m (TCP) + 0.60 m (lift offset) from ring R6 at (5, 5).
+  EXPECT_NEAR(std::hypot(j["goal"]["x_m"].get<double>() - 5.0, j["goal"]["y_m"].get<double>() - 5.0), 1.05, 1e-6);
+  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.35);
+  EXPECT_GT(j["length_m"].get<double>(), 1.0);
+
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", R"({"ring": "R99"})").status, 404u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", R"({"ring": 3})").status, 400u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", "[1,2]").status, 400u);
+  const auto pond = request(port_, http::verb::post, "/api/v1/plan", R"({"goal": {"x_m": 3.8, "y_m": 2.5}})");
+  EXPECT_EQ(pond.status, 422u);
+  EXPECT_EQ(json::parse(pond.body)["status"], "goal_in_collision");
+}
+
 TEST_F(ServerIntegration, CrossOriginWebSocketIsRefused) {
   net::io_context ioc;
   websocket::stream<beast::tcp_stream> ws(ioc);

@@ -1,6 +1,6 @@
 import "./style.css";
 import { MapView } from "./map_view";
-import type { RobotEvent, ServerMessage, Site, Telemetry } from "./types";
+import type { PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string): T => {
   const el = document.getElementById(id);
@@ -71,6 +71,34 @@ $("release").addEventListener("click", () => void post("api/v1/robot/estop/relea
 $("demo-on").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: true }));
 $("demo-off").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: false }));
 
+async function planToRing(): Promise<void> {
+  const ring = $<HTMLSelectElement>("ring-select").value;
+  const status = $("plan-status");
+  status.textContent = `planning to ${ring}...`;
+  try {
+    const res = await fetch("api/v1/plan", {
+      method: "POST",
+      headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ ring }),
+    });
+    const reply = (await res.json()) as PlanReply;
+    status.dataset.status = reply.status ?? "error";
+    if (res.ok && reply.path) {
+      map.setPlan(reply.path.map(([x, y]) => [x, y]));
+      status.textContent = `${ring}: ${fmt(reply.length_m ?? NaN)} m, clearance ${fmt(reply.min_clearance_m ?? NaN)} m, ` +
+        `search ${fmt(reply.search_ms, 1)} ms`;
+    } else {
+      map.setPlan([]);
+      status.textContent = `${ring}: ${reply.error ?? reply.message ?? reply.status}`;
+    }
+  } catch (e) {
+    status.dataset.status = "error";
+    status.textContent = `request failed: ${e}`;
+  }
+}
+
+$("plan").addEventListener("click", () => void planToRing());
+
 async function loadSite(): Promise<void> {
   for (let attempt = 0; ; attempt++) {
     try {
@@ -79,6 +107,8 @@ async function loadSite(): Promise<void> {
         const site = (await res.json()) as Site;
         $("site-name").textContent = site.name;
         map.setSite(site);
+        const select = $<HTMLSelectElement>("ring-select");
+        select.replaceChildren(...site.rings.map((r) => new Option(r.name, r.name)));
         return;
       }
     } catch {

@@ -7,6 +7,7 @@ export class MapView {
   private site: Site | null = null;
   private trail: Point[] = [];
   private robot: Telemetry | null = null;
+  private plan: Point[] = [];
   private bounds = { minX: -1, minY: -1, maxX: 1, maxY: 1 };
   private readonly ctx: CanvasRenderingContext2D;
 
@@ -46,6 +47,11 @@ export class MapView {
       this.trail.push(p);
       if (this.trail.length > TRAIL_MAX) this.trail.splice(0, this.trail.length - TRAIL_MAX);
     }
+    this.draw();
+  }
+
+  setPlan(points: Point[]): void {
+    this.plan = points;
     this.draw();
   }
 
@@ -115,6 +121,16 @@ export class MapView {
         ctx.fillStyle = "#14312a";
         ctx.fillText(r.name, px(r.x_m) + rad + 3, py(r.y_m) - rad);
       }
+    }
+
+    if (this.plan.length > 1) {
+      ctx.beginPath();
+      this.plan.forEach(([x, y], i) => (i === 0 ? ctx.moveTo(px(x), py(y)) : ctx.lineTo(px(x), py(y))));
+      ctx.strokeStyle = "rgba(41,98,255,0.9)";
+      ctx.lineWidth = 3;
+      ctx.setLineDash([8, 4]);
+      ctx.stroke();
+      ctx.setLineDash([]);
     }
 
     if (this.trail.length > 1) {

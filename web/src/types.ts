@@ -56,3 +56,13 @@ export interface Hello {
 }
 
 export type ServerMessage = Telemetry | RobotEvent | Hello | { type: "pong" | "error" };
+
+export interface PlanReply {
+  status: string;
+  message: string;
+  search_ms: number;
+  length_m?: number;
+  min_clearance_m?: number;
+  path?: [number, number, number, boolean][];
+  error?: string;
+}
