@@ -74,6 +74,7 @@ planning:
     reverse_penalty: 2.0       # paper
     non_straight_penalty: 1.0  # paper
     change_penalty: 5.0        # paper; applied on a change of turn or of gear
+    retrospective_penalty: 0.015  # Smac default: favours deeper nodes among equal costs
     allow_reverse: true
     max_iterations: 1000000
     max_planning_time_s: 2.0

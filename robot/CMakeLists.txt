@@ -41,7 +41,10 @@ we_library(we_planning
 we_library(we_localization PUBLIC we_kinematics we_time)
 we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
 we_library(we_lift PUBLIC we_time)
-we_library(we_gas PUBLIC we_time)
+we_library(we_gas
+  SOURCES gas/flux.cpp gas/licor_file.cpp
+  PUBLIC we_time
+  PRIVATE Boost::headers)
 we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim

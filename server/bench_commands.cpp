@@ -62,22 +62,25 @@ int run_planning_bench(const PlanningBenchCli& cli) {
                                   {"time_ms_p95", number(p.time_ms_p95)},
                                   {"length_m_median", number(p.length_m_median)},
                                   {"cost_median", number(p.cost_median)},
+                                  {"hybrid_cost_median_same_pairs", number(p.hybrid_cost_median_same_pairs)},
                                   {"min_clearance_m", number(p.min_clearance_m)}});
       }
       out["maps"].push_back(jm);
     }
     std::cout << out.dump(2) << std::endl;
+    std::cerr << "hA*_same / hybrid_cost_median_same_pairs: Hybrid-A*'s median cost on the pairs that planner solved"
+              << std::endl;
     return 0;
   }
   for (const auto& m : rows) {
     std::printf("\n%s (%d x %d cells, inflation %.1f ms)\n", m.name.c_str(), m.width_cells, m.height_cells,
                 m.inflate_ms);
-    std::printf("%-28s %9s %8s %10s %10s %10s %10s %11s\n", "planner", "budget_s", "success", "t_med_ms", "t_p95_ms",
-                "len_med_m", "cost_med", "min_clear_m");
+    std::printf("%-28s %9s %8s %10s %10s %10s %10s %10s %11s\n", "planner", "budget_s", "success", "t_med_ms",
+                "t_p95_ms", "len_med_m", "cost_med", "hA*_same", "min_clear_m");
     for (const auto& p : m.planners) {
-      std::printf("%-28s %9.3f %7.0f%% %10.2f %10.2f %10.2f %10.2f %11.3f\n", p.name.c_str(), p.budget_s,
+      std::printf("%-28s %9.3f %7.0f%% %10.2f %10.2f %10.2f %10.2f %10.2f %11.3f\n", p.name.c_str(), p.budget_s,
                   p.runs ? 100.0 * p.successes / p.runs : 0.0, p.time_ms_median, p.time_ms_p95, p.length_m_median,
-                  p.cost_median, p.min_clearance_m);
+                  p.cost_median, p.hybrid_cost_median_same_pairs, p.min_clearance_m);
     }
   }
   return 0;

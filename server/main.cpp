@@ -11,6 +11,7 @@
 
 #include "robot/config/yaml_reader.hpp"
 #include "server/bench_commands.hpp"
+#include "server/flux_command.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "server/version.hpp"
@@ -118,7 +119,28 @@ int main(int argc, char** argv) {
   planning_cmd->add_flag("--no-ompl", pb.no_ompl, "Run Hybrid-A* only");
   planning_cmd->add_option("--config", pb.config, "Configuration file (for the site of map (a))");
 
+  we::server::FluxCli fc;
+  auto* flux_cmd = cli.add_subcommand("flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
+  flux_cmd->add_option("files", fc.files, "LI-7810/LI-7820 .data, LI-8200 .json, or CSV time_s,conc[,h2o_ppm]")
+      ->required();
+  flux_cmd->add_option("--start", fc.start_iso, "Closure start, ISO-8601 (UTC unless an offset is given)");
+  flux_cmd->add_option("--duration", fc.duration_s, "Closure length [s]");
+  flux_cmd->add_option("--aux", fc.aux, "goFlux aux table: UniqueID, start.time, Area, Vtot, Tcham, Pcham");
+  flux_cmd->add_option("--area-cm2", fc.area_cm2, "Collar area [cm2]");
+  flux_cmd->add_option("--volume-l", fc.volume_l, "Total chamber volume [L]");
+  flux_cmd->add_option("--dead-band", fc.dead_band_s, "Dead band after closure [s] (default 20, or the file's)");
+  flux_cmd->add_option("--crop-end", fc.crop_end_s, "Seconds dropped before opening");
+  flux_cmd->add_option("--pressure-kpa", fc.pressure_kpa, "Chamber pressure [kPa] (default 101.325)");
+  flux_cmd->add_option("--temperature-c", fc.temperature_c, "Chamber temperature [C] (default 15)");
+  flux_cmd->add_option("--gas", fc.gas, "CSV input: co2, ch4 or n2o");
+  flux_cmd->add_option("--units", fc.units, "CSV input: ppm or ppb");
+  flux_cmd->add_flag("--no-kappa-cap", fc.no_kappa_cap, "Do not bound kappa by kappa_max (LI-COR's fit)");
+  flux_cmd->add_flag("--wet", fc.wet, "Concentrations are wet: correct them to dry with H2O first");
+  auto* fj = flux_cmd->add_flag("--json", fc.json, "Print JSON");
+  flux_cmd->add_flag("--csv", fc.csv, "Print CSV")->excludes(fj);
+
   CLI11_PARSE(cli, argc, argv);
+  if (*flux_cmd) return we::server::run_flux(fc);
   if (*planning_cmd) {
     if (pb.config.empty()) pb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_planning_bench(pb);

@@ -5,6 +5,11 @@ we_test(geometry_test SOURCES geometry/geodesy_test.cpp geometry/frames_tree_tes
 we_test(kinematics_test SOURCES kinematics/tracked_kinematics_test.cpp DEPS we_kinematics)
 we_test(mapping_test SOURCES mapping/costmap_test.cpp DEPS we_mapping)
 we_test(planning_test SOURCES planning/hybrid_a_star_test.cpp DEPS we_planning we_config we_sim)
+we_test(gas_test SOURCES gas/flux_test.cpp DEPS we_gas we_server)
+add_test(NAME cli.flux_rejects_a_corrupt_file
+  COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
+          --area-cm2 300 --volume-l 6)
+set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config)
@@ -29,6 +34,11 @@ if(WE_BUILD_BENCH)
   add_executable(planning_bench bench/planning_bench.cpp)
   target_compile_options(planning_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(planning_bench PRIVATE we_planning we_sim we_config benchmark::benchmark)
+  add_executable(flux_bench bench/flux_bench.cpp)
+  target_compile_options(flux_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(flux_bench PRIVATE we_gas benchmark::benchmark)
+  set_target_properties(flux_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  add_test(NAME bench.flux_bench_smoke COMMAND flux_bench --benchmark_min_time=0.01)
   set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   # A short run keeps the benchmark building and working; real numbers come
   # from running it alone (see README, Benchmarks).

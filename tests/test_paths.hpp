@@ -15,6 +15,15 @@ inline std::filesystem::path source_dir() {
   return std::filesystem::current_path();
 }
 
+/// The shared instrument data ($WETEXPLORER_DATA, else ../shared/data beside
+/// the repository). Empty when absent: tests skip with a message.
+inline std::filesystem::path data_dir() {
+  if (const char* d = std::getenv("WETEXPLORER_DATA")) return d;
+  const auto p = source_dir().parent_path() / "shared" / "data";
+  std::error_code ec;
+  return std::filesystem::is_directory(p, ec) ? p : std::filesystem::path();
+}
+
 /// A fresh folder under the system temp dir, removed on destruction.
 class TempDir {
  public:

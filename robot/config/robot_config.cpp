@@ -99,7 +99,7 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
     const std::string p = "planning.hybrid_astar";
     auto& ha = out.hybrid;
     r.expect_keys(h, p, {"angle_bins", "min_turning_radius_m", "cost_penalty", "reverse_penalty",
-                         "non_straight_penalty", "change_penalty", "allow_reverse", "max_iterations",
+                         "non_straight_penalty", "change_penalty", "retrospective_penalty", "allow_reverse", "max_iterations",
                          "max_planning_time_s", "analytic_expansion_ratio", "analytic_expansion_max_length_m",
                          "lookup_table_half_window_m", "goal_tolerance_m"});
     r.get(h, "angle_bins", p, ha.angle_bins);
@@ -108,6 +108,7 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
     r.get(h, "reverse_penalty", p, ha.reverse_penalty);
     r.get(h, "non_straight_penalty", p, ha.non_straight_penalty);
     r.get(h, "change_penalty", p, ha.change_penalty);
+    r.get(h, "retrospective_penalty", p, ha.retrospective_penalty);
     r.get(h, "allow_reverse", p, ha.allow_reverse);
     r.get(h, "max_iterations", p, ha.max_iterations);
     r.get(h, "max_planning_time_s", p, ha.max_planning_time_s);

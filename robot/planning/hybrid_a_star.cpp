@@ -29,6 +29,9 @@ std::vector<std::string> HybridAStarParams::validate() const {
   if (!(reverse_penalty >= 1.0)) bad("reverse_penalty", "must be >= 1", reverse_penalty);
   if (!(non_straight_penalty >= 1.0)) bad("non_straight_penalty", "must be >= 1", non_straight_penalty);
   if (!(change_penalty >= 0.0)) bad("change_penalty", "must be >= 0", change_penalty);
+  if (!(retrospective_penalty >= 0.0 && retrospective_penalty < 0.5)) {
+    bad("retrospective_penalty", "must be within [0, 0.5)", retrospective_penalty);
+  }
   if (max_iterations < 1) bad("max_iterations", "must be >= 1", max_iterations);
   if (!(max_planning_time_s > 0.0)) bad("max_planning_time_s", "must be > 0 s", max_planning_time_s);
   if (!(analytic_expansion_ratio > 0.0)) bad("analytic_expansion_ratio", "must be > 0", analytic_expansion_ratio);
@@ -357,7 +360,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       }
       if (is_reverse(m)) mult *= params_.reverse_penalty;
       if (is_reverse(m) != is_reverse(parent_motion)) mult *= 1.0 + params_.change_penalty;
-      const double ng = cur.g + mo.length * (1.0 + params_.cost_penalty * c) * mult;
+      const double ng =
+          cur.g + mo.length * (1.0 - params_.retrospective_penalty + params_.cost_penalty * c) * mult;
 
       bool inserted = false;
       std::int32_t* slot = im.index.find_or_insert(key_of(ncx, ncy, mo.bin), inserted);

@@ -21,6 +21,7 @@ struct HybridAStarParams {
   double reverse_penalty = 2.0;               ///< multiplier on reversing steps
   double non_straight_penalty = 1.0;          ///< multiplier on turning steps
   double change_penalty = 5.0;                ///< added to the turning multiplier when the turn (or gear) changes
+  double retrospective_penalty = 0.015;       ///< Smac's: g counts each metre as (1 - this), favouring deeper nodes
   bool allow_reverse = true;                  ///< Reeds-Shepp (true) or Dubins-like forward-only primitives
   int max_iterations = 1'000'000;             ///< expansions before giving up
   double max_planning_time_s = 2.0;           ///< wall-clock limit [s]

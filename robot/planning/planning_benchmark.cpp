@@ -25,12 +25,14 @@ double quantile(std::vector<double> v, double q) {
 
 struct Samples {
   std::vector<double> time_ms, length, cost;
+  std::vector<double> cost_per_pair;  // NaN where the planner failed
   double min_clearance = std::numeric_limits<double>::max();
   int successes = 0;
   int runs = 0;
   void add(const PlanResult& r, const PathMetrics& m) {
     ++runs;
     time_ms.push_back(r.time_s * 1e3);
+    cost_per_pair.push_back(r.ok() ? m.cost : std::numeric_limits<double>::quiet_NaN());
     if (!r.ok()) return;
     ++successes;
     length.push_back(m.length_m);
@@ -119,6 +121,7 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
       hs.add(r, measure(r.path, map, opt.hybrid.cost_penalty));
     }
     row.planners.push_back(hs.row("hybrid_astar", 0.0));
+    row.planners.back().hybrid_cost_median_same_pairs = row.planners.back().cost_median;
     if (progress) progress(bm.name + " " + describe(row.planners.back()));
 
     if (opt.run_ompl) {
@@ -140,6 +143,11 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
             name << opt.ompl_fixed_budget_s << "s";
           }
           row.planners.push_back(os.row(name.str(), budget));
+          std::vector<double> same;
+          for (std::size_t i = 0; i < os.cost_per_pair.size(); ++i) {
+            if (std::isfinite(os.cost_per_pair[i]) && std::isfinite(hs.cost_per_pair[i])) same.push_back(hs.cost_per_pair[i]);
+          }
+          row.planners.back().hybrid_cost_median_same_pairs = quantile(same, 0.5);
           if (progress) progress(bm.name + " " + describe(row.planners.back()));
         }
       }

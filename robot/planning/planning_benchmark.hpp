@@ -22,6 +22,9 @@ struct PlannerRow {
   double time_ms_p95 = 0.0;
   double length_m_median = 0.0;   ///< successful runs
   double cost_median = 0.0;       ///< PathMetrics::cost, successful runs
+  /// Hybrid-A*'s median cost on the pairs this planner solved: the paired
+  /// comparison (a planner that solves only the easy pairs has a low median).
+  double hybrid_cost_median_same_pairs = 0.0;
   double min_clearance_m = 0.0;   ///< smallest clearance over every successful path
 };
 

@@ -1,0 +1,212 @@
+#include "robot/gas/flux.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "robot/gas/licor_file.hpp"
+#include "server/licor_json.hpp"
+#include "tests/test_paths.hpp"
+
+namespace we::gas {
+namespace {
+
+TEST(LinearModel, MatchesAHandComputedCase) {
+  Closure c;
+  c.gas = Gas::kCo2;
+  c.t_s = {0, 1, 2, 3, 4};
+  c.conc = {1, 3, 2, 5, 4};
+  FluxParams p;
+  p.dead_band_s = 0.0;
+  p.min_observations = 3;
+  const auto r = compute_flux(c, p);
+  // Sxx = 10, Sxy = 8: slope 0.8, intercept 1.4, RSS 3.6, TSS 10.
+  EXPECT_NEAR(r.lm.dcdt_per_s, 0.8, 1e-12);
+  EXPECT_NEAR(r.lm.intercept, 1.4, 1e-12);
+  EXPECT_NEAR(r.lm.rss, 3.6, 1e-12);
+  EXPECT_NEAR(r.lm.r2, 0.64, 1e-12);
+  EXPECT_NEAR(r.lm.r2_adj, 0.52, 1e-12);
+  EXPECT_NEAR(r.lm.rmse, std::sqrt(3.6 / 5), 1e-12);
+  EXPECT_NEAR(r.lm.p_value, 0.10409, 1e-4);  // t = 2.3094 with 3 degrees of freedom
+  EXPECT_NEAR(r.lm.aicc, 5 * (std::log(2 * M_PI * 0.72) + 1) + 30, 1e-9);
+  EXPECT_NEAR(r.lm.flux, 0.8 * flux_term(c.chamber, 0.0), 1e-12);
+  EXPECT_NEAR(r.lm.se, std::sqrt(0.12) * flux_term(c.chamber, 0.0), 1e-12);
+}
+
+TEST(FluxTerm, IsTheIdealGasColumnPerArea) {
+  Chamber ch{0.0318, 682.96e-6, 101541.0, 12.8077 + 273.15};
+  // LI-8200 footer: V P (1 - W) / (R A T) = 0.90521 mol m-2 with W = 13.1478 mmol/mol.
+  EXPECT_NEAR(flux_term(ch, 0.0131478), 0.90521, 2e-4);
+}
+
+TEST(ExponentialModel, RecoversKnownParameters) {
+  Closure c;
+  c.gas = Gas::kCh4;
+  const double cs = 2100.0, c0 = 2000.0, kappa = 0.01;
+  for (int i = 0; i <= 300; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(cs + (c0 - cs) * std::exp(-kappa * i));
+  }
+  FluxParams p;
+  p.dead_band_s = 0.0;
+  p.cap_kappa = false;
+  const auto r = compute_flux(c, p);
+  ASSERT_TRUE(r.hm.ok);
+  EXPECT_NEAR(r.hm.kappa_per_s, kappa, 1e-6);
+  EXPECT_NEAR(r.hm.cs, cs, 1e-3);
+  EXPECT_NEAR(r.hm.c0, c0, 1e-3);
+  EXPECT_NEAR(r.hm.dcdt0_per_s, kappa * (cs - c0), 1e-5);
+  EXPECT_LT(r.hm.rss, 1e-6);
+  EXPECT_GT(r.g_factor, 1.0);  // the linear slope underestimates a saturating curve
+}
+
+TEST(ExponentialModel, NoisyLinearRiseIsJudgedLinear) {
+  Closure c;
+  c.gas = Gas::kCo2;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int i = 0; i <= 300; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(420.0 + 0.05 * i + noise(rng));
+  }
+  const auto r = compute_flux(c);
+  EXPECT_NEAR(r.lm.dcdt_per_s, 0.05, 0.003);
+  EXPECT_EQ(r.n, 281);  // 20 s dead band
+  EXPECT_LT(r.lm.p_value, 1e-6);
+  EXPECT_TRUE(std::isfinite(r.mdf));
+  EXPECT_NEAR(r.best_flux, r.lm.flux, std::abs(r.lm.flux) * 0.25);
+}
+
+TEST(Flux, FlatSeriesIsFlaggedNotDetectable) {
+  Closure c;
+  c.gas = Gas::kN2o;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.4);
+  for (int i = 0; i <= 300; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(335.0 + noise(rng));
+  }
+  const auto r = compute_flux(c);
+  bool not_detectable = false;
+  for (const auto& f : r.flags) not_detectable |= f.find("no detectable flux") != std::string::npos;
+  EXPECT_TRUE(not_detectable);
+}
+
+TEST(Flux, MisuseThrowsWithTheValues) {
+  Closure c;
+  c.t_s = {0, 1};
+  c.conc = {1};
+  EXPECT_THROW(compute_flux(c), std::invalid_argument);
+  c.conc = {1, 2};
+  c.chamber.area_m2 = -1;
+  EXPECT_THROW(compute_flux(c), std::invalid_argument);
+  c.chamber.area_m2 = 0.03;
+  const auto r = compute_flux(c);  // two points: a value with a flag, not an exception
+  EXPECT_FALSE(r.lm.ok);
+  ASSERT_FALSE(r.flags.empty());
+}
+
+class SharedData : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::data_dir();
+    if (dir_.empty()) GTEST_SKIP() << "no ../shared/data (set WETEXPLORER_DATA): instrument files not available";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(SharedData, Li7810FileImportsEveryRowInUtc) {
+  const auto s = read_licor_data(dir_ / "goflux" / "LI7810.data");
+  EXPECT_EQ(s.model, "LI-7810");
+  EXPECT_EQ(s.serial, "TG10-01449");
+  EXPECT_EQ(s.timezone, "Europe/Copenhagen");
+  ASSERT_EQ(s.t_unix_s.size(), 330u);
+  // SECONDS 1670229510 = 2022-12-05 08:38:30 UTC (09:38:30 in Copenhagen).
+  EXPECT_NEAR(s.t_unix_s.front(), 1670229510.836930990, 1e-6);
+  EXPECT_NEAR(s.t_unix_s.back() - s.t_unix_s.front(), 329.0, 0.05);
+  EXPECT_EQ(s.units.at("CO2"), "ppm");
+  EXPECT_EQ(s.units.at("CH4"), "ppb");
+  EXPECT_EQ(s.units.at("H2O"), "ppm");
+  EXPECT_NEAR(s.column("CO2")->front(), 459.38455, 1e-9);
+  EXPECT_EQ(s.gases().size(), 2u);
+  EXPECT_EQ(*parse_iso8601_utc("2022-12-05T08:38:30Z"), 1670229510.0);
+}
+
+TEST_F(SharedData, Li7820FileImportsEveryRow) {
+  const auto s = read_licor_data(dir_ / "goflux" / "LI7820.data");
+  EXPECT_EQ(s.model, "LI-7820");
+  ASSERT_EQ(s.t_unix_s.size(), 461u);
+  EXPECT_EQ(s.units.at("N2O"), "ppb");
+  EXPECT_NEAR(s.column("N2O")->front(), 347.71262, 1e-9);
+  EXPECT_NEAR(s.column("CHK")->front(), 93.0, 0.0);  // space-padded checksum
+  EXPECT_EQ(*parse_iso8601_utc("2022-09-28 12:37:50+02:00"), 1664361470.0);
+}
+
+// LI-COR's procedure on the Smart Chamber file agrees with its own footer.
+TEST_F(SharedData, SmartChamberFluxAgreesWithTheLicorFooter) {
+  const auto reps = server::read_smart_chamber_json(dir_ / "goflux" / "LI8200.json");
+  ASSERT_EQ(reps.size(), 1u);
+  const auto& rep = reps[0];
+  EXPECT_EQ(rep.id, "Farum_C_E/REP_1");
+  EXPECT_DOUBLE_EQ(rep.dead_band_s, 20.0);
+  ASSERT_EQ(rep.closures.size(), 1u);
+  ASSERT_EQ(rep.footer.size(), 1u);
+  const auto& closure = rep.closures[0];
+  EXPECT_EQ(closure.gas, Gas::kN2o);
+  EXPECT_EQ(closure.t_s.size(), 180u);
+  FluxParams p;
+  p.dead_band_s = rep.dead_band_s;
+  const auto r = compute_flux(closure, p);
+  const auto& licor = rep.footer[0];
+  // goFlux takes H2O at the window start, LI-COR at closure (W_o): 0.03 % apart here.
+  EXPECT_NEAR(r.flux_term, 0.90521, 5e-4);
+  EXPECT_NEAR(r.hm.c0, licor.c_o, 1e-3);  // the intercept of the first 10 s
+  EXPECT_NEAR(r.hm.flux / licor.f_o, 1.0, 0.05);
+  // The least-squares optimum is at least as good as LI-COR's early-stopped fit.
+  double rss_licor = 0.0;
+  for (std::size_t i = 0; i < closure.t_s.size(); ++i) {
+    const double t = closure.t_s[i];
+    if (t < r.window_start_s || t > r.window_end_s) continue;
+    const double f = licor.c_x + (licor.c_o - licor.c_x) * std::exp(-licor.a * (t - licor.t_o));
+    rss_licor += (closure.conc[i] - f) * (closure.conc[i] - f);
+  }
+  EXPECT_LE(r.hm.rss, rss_licor);
+  EXPECT_NEAR(r.hm.r2, licor.r2, 0.02);
+}
+
+TEST(LicorFile, ToleratesRepeatedUnitsAndEmptyRemarks) {
+  std::istringstream in(
+      "Model:\tLI-7820\nSN:\tX\nSoftware Version:\t1\nTimestamp:\t2022-01-01 00:00:00\nTimezone:\tUTC\n"
+      "DATAH\tSECONDS\tNANOSECONDS\tREMARK\tN2O\n"
+      "DATAU\tsecs\tnsecs\t\tppb\n"
+      "DATA\t100\t500000000\t\t330.5\n"
+      "DATAU\tsecs\tnsecs\t\tppb\n"
+      "DATA\t101\t500000000\t\"note\"\t\n");
+  const auto s = parse_licor_data(in, "mem");
+  ASSERT_EQ(s.t_unix_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.t_unix_s[1], 101.5);
+  EXPECT_TRUE(std::isnan((*s.column("N2O"))[1]));
+  EXPECT_EQ(s.remarks[1], "note");
+}
+
+TEST(LicorFile, BadInputNamesFileLineAndField) {
+  std::istringstream bad_number("DATAH\tSECONDS\tNANOSECONDS\tCO2\nDATAU\ts\tns\tppm\nDATA\t1\t0\t4x0\n");
+  try {
+    parse_licor_data(bad_number, "f.data");
+    FAIL();
+  } catch (const ImportError& e) {
+    EXPECT_STREQ(e.what(), "f.data:3: field CO2: expected a number (got '4x0')");
+  }
+  std::istringstream truncated("DATAH\tSECONDS\tNANOSECONDS\tCO2\nDATA\t1\t0\n");
+  EXPECT_THROW(parse_licor_data(truncated, "t.data"), ImportError);
+  std::istringstream not_licor("hello world\n");
+  EXPECT_THROW(parse_licor_data(not_licor, "x.data"), ImportError);
+  EXPECT_THROW(read_licor_data("/nonexistent.data"), ImportError);
+  EXPECT_FALSE(parse_iso8601_utc("2022-13-01T00:00:00Z"));
+  EXPECT_FALSE(parse_iso8601_utc("yesterday"));
+}
+
+}  // namespace
+}  // namespace we::gas
