@@ -95,6 +95,31 @@ planning:
     headings: 72               # candidate approach headings
     approach_step_m: 0.05
 
+# Chamber lift: STM32 stepper controller (protocol in docs/lift_protocol.md).
+lift:
+  steps_per_mm: 80            # stepper steps per mm of carriage travel
+  max_speed_mm_s: 25
+  accel_mm_s2: 50
+  soft_limit_mm: 440          # never command below this (the bottom switch is at 450 mm)
+  lower_max_mm: 430           # no contact down to here is a fault
+  overtravel_mm: 15           # keep lowering after contact: cable slack, gasket under the chamber's weight
+  home_timeout_s: 30
+  move_margin_s: 5            # a move may take its ideal time plus this
+  link_timeout_s: 0.5         # no reply from the controller for this long is a fault
+  top_clear_mm: 5             # the top switch must open once the carriage is this far down
+
+# One sampling cycle at a ring: lower, close, compute fluxes, raise.
+sampling:
+  closure_s: 300              # the paper's five-minute closure
+  max_tcp_ring_distance_m: 0.25  # a ring must be this close under the chamber to start
+  chamber_area_cm2: 318       # LI-COR 8200-01S collar area
+  chamber_volume_l: 4.244     # chamber + tubing + analyzer cells
+  chamber_pressure_kpa: 101.325  # until the chamber reports its own
+  chamber_temperature_c: 15
+  dead_band_s: 20             # mixing after closure, left out of the fits
+  crop_end_s: 0
+  gas_poll_hz: 2              # analyzer intake (they report at 1 Hz)
+
 # The digital twin (used whenever no robot is attached; the default).
 sim:
   enabled: true                # false needs hardware drivers (not in this build yet)

@@ -11,7 +11,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 1> kMigrations = {
+constexpr std::array<const char*, 2> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -170,6 +170,15 @@ CREATE TABLE tokens (
   expires_utc TEXT NOT NULL,
   revoked INTEGER NOT NULL DEFAULT 0 CHECK (revoked IN (0, 1))
 ) STRICT;
+)sql",
+    // 2: keys the robot loop gives runs and visits, so that samples and
+    // fluxes written later in the same batch can refer to their visit.
+    R"sql(
+ALTER TABLE runs ADD COLUMN run_key TEXT;
+CREATE UNIQUE INDEX runs_by_key ON runs (run_key);
+ALTER TABLE ring_visits ADD COLUMN visit_key TEXT;
+CREATE UNIQUE INDEX ring_visits_by_key ON ring_visits (visit_key);
+CREATE INDEX fluxes_by_visit ON fluxes (visit_id);
 )sql",
 };
 

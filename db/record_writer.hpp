@@ -25,6 +25,9 @@ struct WriterParams {
 struct WriterStats {
   std::uint64_t poses_written = 0;
   std::uint64_t events_written = 0;
+  std::uint64_t gas_samples_written = 0;
+  std::uint64_t fluxes_written = 0;
+  std::uint64_t visits_written = 0;
   std::uint64_t dropped = 0;         ///< refused by offer() because the queue was full
   std::uint64_t failed = 0;          ///< lost to a database error (logged)
   std::uint64_t batches = 0;

@@ -40,7 +40,9 @@ we_library(we_planning
 
 we_library(we_localization PUBLIC we_kinematics we_time)
 we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
-we_library(we_lift PUBLIC we_time)
+we_library(we_lift
+  SOURCES lift/lift_protocol.cpp lift/lift_controller.cpp
+  PUBLIC we_time we_hal)
 we_library(we_gas
   SOURCES gas/flux.cpp gas/licor_file.cpp
   PUBLIC we_time
@@ -48,12 +50,12 @@ we_library(we_gas
 we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim
-  SOURCES sim/twin.cpp sim/site_generator.cpp
-  PUBLIC we_hal we_kinematics we_site)
+  SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp
+  PUBLIC we_hal we_kinematics we_site we_lift)
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp
-  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping)
+  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp

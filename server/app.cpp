@@ -33,7 +33,8 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
         "sim.enabled: false needs hardware drivers, which this build does not have yet; set sim.enabled: true");
   }
   auto sim_clock = std::make_unique<time::SimClock>();
-  auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics, site.start_pose);
+  // The twin's world is the same site (with the true fluxes under its collars).
+  auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics, site.start_pose, site);
   robot_ = std::make_unique<runtime::Robot>(config.robot.robot, site, std::move(twin), *sim_clock, writer_.get());
   clock_ = std::move(sim_clock);
 

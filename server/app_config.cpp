@@ -13,7 +13,7 @@ AppConfig load_app_config(const std::filesystem::path& file, const std::vector<s
     r.add("(root)", "the configuration must be a map of sections");
     r.throw_if_errors();
   }
-  r.expect_keys(root, "", {"site_file", "robot", "sim", "planning", "server", "database", "logging"});
+  r.expect_keys(root, "", {"site_file", "robot", "sim", "planning", "lift", "sampling", "server", "database", "logging"});
   cfg.robot = config::read_robot_config(root, cfg.file.parent_path(), r);
 
   const YAML::Node s = root["server"];

@@ -33,6 +33,8 @@ json telemetry_to_json(const runtime::Telemetry& t) {
       {"demo_laps", t.demo_laps},
       {"loop_overruns", t.loop_overruns},
       {"records_dropped", t.records_dropped},
+      {"lift", {{"state", t.lift_state}, {"position_mm", t.lift_mm}}},
+      {"sampling", {{"what", t.sampling}, {"closure_elapsed_s", t.closure_elapsed_s}}},
   };
 }
 

@@ -120,6 +120,18 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
       return demo(req, ctx);
     }
+    if (path == "/api/v1/robot/sample") {
+      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      std::string ring;
+      if (!req.body().empty()) {
+        const auto body = nlohmann::json::parse(req.body(), nullptr, false);
+        if (body.is_discarded() || !body.is_object() || (body.contains("ring") && !body["ring"].is_string())) {
+          return error_response(req, http::status::bad_request, "body must be {} or {\"ring\": NAME}");
+        }
+        ring = body.value("ring", "");
+      }
+      return command_response(req, ctx.robot.post(runtime::Sample{ring}));
+    }
     if (path == "/api/v1/plan") {
       if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
       const PlanReply reply = handle_plan(req.body(), ctx);

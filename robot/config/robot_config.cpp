@@ -75,6 +75,53 @@ void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path, 
   r.add_validation(n, path, errors);
 }
 
+void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node& sm, runtime::RobotParams& out) {
+  if (r.expect_map(l, "lift") && l.IsDefined()) {
+    auto& p = out.lift;
+    r.expect_keys(l, "lift", {"steps_per_mm", "max_speed_mm_s", "accel_mm_s2", "soft_limit_mm", "lower_max_mm",
+                              "overtravel_mm", "home_timeout_s", "move_margin_s", "link_timeout_s", "top_clear_mm"});
+    r.get(l, "steps_per_mm", "lift", p.steps_per_mm);
+    r.get(l, "max_speed_mm_s", "lift", p.max_speed_mm_s);
+    r.get(l, "accel_mm_s2", "lift", p.accel_mm_s2);
+    r.get(l, "soft_limit_mm", "lift", p.soft_limit_mm);
+    r.get(l, "lower_max_mm", "lift", p.lower_max_mm);
+    r.get(l, "overtravel_mm", "lift", p.overtravel_mm);
+    r.get(l, "home_timeout_s", "lift", p.home_timeout_s);
+    r.get(l, "move_margin_s", "lift", p.move_margin_s);
+    r.get(l, "link_timeout_s", "lift", p.link_timeout_s);
+    r.get(l, "top_clear_mm", "lift", p.top_clear_mm);
+    r.add_validation(l, "lift", p.validate());
+  }
+  if (r.expect_map(sm, "sampling") && sm.IsDefined()) {
+    auto& p = out.sampling;
+    r.expect_keys(sm, "sampling", {"closure_s", "max_tcp_ring_distance_m", "chamber_area_cm2", "chamber_volume_l",
+                                   "chamber_pressure_kpa", "chamber_temperature_c", "dead_band_s", "crop_end_s",
+                                   "gas_poll_hz"});
+    double area_cm2 = p.chamber.area_m2 * 1e4, volume_l = p.chamber.volume_m3 * 1e3;
+    double p_kpa = p.chamber.pressure_pa * 1e-3, t_c = p.chamber.temperature_k - 273.15;
+    r.get(sm, "closure_s", "sampling", p.closure_s);
+    r.get(sm, "max_tcp_ring_distance_m", "sampling", p.max_tcp_ring_distance_m);
+    r.get(sm, "chamber_area_cm2", "sampling", area_cm2);
+    r.get(sm, "chamber_volume_l", "sampling", volume_l);
+    r.get(sm, "chamber_pressure_kpa", "sampling", p_kpa);
+    r.get(sm, "chamber_temperature_c", "sampling", t_c);
+    r.get(sm, "dead_band_s", "sampling", p.flux.dead_band_s);
+    r.get(sm, "crop_end_s", "sampling", p.flux.crop_end_s);
+    r.get(sm, "gas_poll_hz", "sampling", p.gas_poll_hz);
+    p.chamber = {area_cm2 * 1e-4, volume_l * 1e-3, p_kpa * 1e3, t_c + 273.15};
+    std::vector<std::string> errors;
+    for (auto e : p.validate()) {
+      for (const auto& [from, to] : {std::pair{"chamber.area_m2", "chamber_area_cm2"}, {"chamber.volume_m3", "chamber_volume_l"},
+                                    {"chamber.pressure_pa", "chamber_pressure_kpa"}, {"chamber.temperature_k", "chamber_temperature_c"},
+                                    {"flux.dead_band_s", "dead_band_s"}, {"flux.crop_end_s", "crop_end_s"}}) {
+        if (e.rfind(from, 0) == 0) e.replace(0, std::string(from).size(), to);
+      }
+      errors.push_back(e);
+    }
+    r.add_validation(sm, "sampling", errors);
+  }
+}
+
 void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   if (!r.expect_map(n, "planning") || !n.IsDefined()) return;
   r.expect_keys(n, "planning", {"costmap", "hybrid_astar", "smoother", "staging"});
@@ -242,6 +289,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   }
 
   read_planning(r, root["planning"], cfg.planning);
+  read_lift_and_sampling(r, root["lift"], root["sampling"], cfg.robot);
   cfg.robot.footprint = cfg.planning.footprint;
   cfg.robot.costmap = cfg.planning.costmap;
 
@@ -333,7 +381,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     const YAML::Node n = rings[i];
     const std::string p = "rings[" + std::to_string(i) + "]";
     if (!r.expect_map(n, p)) continue;
-    r.expect_keys(n, p, {"name", "x_m", "y_m", "lat_deg", "lon_deg", "collar_height_m", "inner_diameter_m", "tilt_rad"});
+    r.expect_keys(n, p, {"name", "x_m", "y_m", "lat_deg", "lon_deg", "collar_height_m", "inner_diameter_m", "tilt_rad",
+                         "sim_flux"});
     site::Ring ring;
     r.get(n, "name", p, ring.name);
     const bool metric = n["x_m"].IsDefined() || n["y_m"].IsDefined();
@@ -355,6 +404,13 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     r.get(n, "collar_height_m", p, ring.collar_height_m);
     r.get(n, "inner_diameter_m", p, ring.inner_diameter_m);
     r.get(n, "tilt_rad", p, ring.tilt_rad);
+    const YAML::Node sf = n["sim_flux"];
+    if (r.expect_map(sf, p + ".sim_flux")) {
+      r.expect_keys(sf, p + ".sim_flux", {"co2_umol_m2_s", "ch4_nmol_m2_s", "n2o_nmol_m2_s"});
+      r.get(sf, "co2_umol_m2_s", p + ".sim_flux", ring.sim_flux_co2);
+      r.get(sf, "ch4_nmol_m2_s", p + ".sim_flux", ring.sim_flux_ch4);
+      r.get(sf, "n2o_nmol_m2_s", p + ".sim_flux", ring.sim_flux_n2o);
+    }
     s.rings.push_back(ring);
   }
 

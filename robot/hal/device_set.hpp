@@ -1,7 +1,11 @@
 #pragma once
 
+#include <vector>
+
+#include "robot/hal/analyzer.hpp"
 #include "robot/hal/battery.hpp"
 #include "robot/hal/drive.hpp"
+#include "robot/hal/lift_link.hpp"
 #include "robot/time/clock.hpp"
 
 namespace we::hal {
@@ -14,6 +18,10 @@ class DeviceSet {
   virtual ~DeviceSet() = default;
   virtual DriveController& drive() = 0;
   virtual Battery& battery() = 0;
+  /// The lift controller's serial line; null when the robot has no lift.
+  virtual LiftLink* lift() { return nullptr; }
+  /// The gas analyzers on the chamber line.
+  virtual std::vector<Analyzer*> analyzers() { return {}; }
   virtual bool simulated() const = 0;
   /// A simulated world must be stepped on the robot loop at this rate [Hz];
   /// 0 for real hardware (drivers run on their own).

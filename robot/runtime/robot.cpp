@@ -1,6 +1,7 @@
 #include "robot/runtime/robot.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,6 +15,7 @@ const char* to_string(RobotMode mode) {
     case RobotMode::kDemo: return "demo";
     case RobotMode::kTeleop: return "teleop";
     case RobotMode::kEStop: return "estop";
+    case RobotMode::kSampling: return "sampling";
   }
   return "unknown";
 }
@@ -41,12 +43,39 @@ std::string join_errors(const std::string& what, const std::vector<std::string>&
 
 }  // namespace
 
+std::vector<std::string> SamplingParams::validate() const {
+  std::vector<std::string> errors;
+  auto positive = [&](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      std::ostringstream m;
+      m << name << ": must be a positive number (got " << v << ")";
+      errors.push_back(m.str());
+    }
+  };
+  positive("closure_s", closure_s);
+  positive("max_tcp_ring_distance_m", max_tcp_ring_distance_m);
+  positive("chamber.area_m2", chamber.area_m2);
+  positive("chamber.volume_m3", chamber.volume_m3);
+  positive("chamber.pressure_pa", chamber.pressure_pa);
+  positive("chamber.temperature_k", chamber.temperature_k);
+  positive("gas_poll_hz", gas_poll_hz);
+  prefixed(errors, "flux.", flux.validate());
+  if (closure_s <= flux.dead_band_s + flux.crop_end_s) {
+    std::ostringstream m;
+    m << "closure_s: must exceed the dead band plus crop (got " << closure_s << ")";
+    errors.push_back(m.str());
+  }
+  return errors;
+}
+
 std::vector<std::string> RobotParams::validate() const {
   std::vector<std::string> errors;
   prefixed(errors, "kinematics.", kinematics.validate());
   prefixed(errors, "executor.", executor.validate());
   prefixed(errors, "demo.", demo.validate());
   prefixed(errors, "costmap.", costmap.validate(footprint));
+  prefixed(errors, "lift.", lift.validate());
+  prefixed(errors, "sampling.", sampling.validate());
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -107,8 +136,10 @@ Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<
     shared_->latest.simulated = devices_->simulated();
     shared_->costmap = costmap_;
   }
+  if (devices_->lift() != nullptr) lift_.emplace(params.lift, *devices_->lift());
   add_tasks();
   const auto now = clock_.now();
+  if (lift_) lift_->home(now);  // the robot may not drive until the lift is home and locked
   if (params.demo_on_start && demo_) {
     set_mode(RobotMode::kDemo, now, "demo route on start");
   } else {
@@ -135,6 +166,9 @@ void Robot::add_tasks() {
   executor_.add_task("drive.encoders", params_.rates.encoders_hz, [this](time::Time now) { on_encoders(now); });
   executor_.add_task("control", params_.rates.control_hz, [this](time::Time now) { on_control(now); });
   executor_.add_task("battery", params_.rates.battery_hz, [this](time::Time now) { on_battery(now); });
+  if (!devices_->analyzers().empty()) {
+    executor_.add_task("gas", params_.sampling.gas_poll_hz, [this](time::Time now) { on_gas(now); });
+  }
   executor_.add_task("telemetry", params_.rates.telemetry_hz, [this](time::Time now) { on_telemetry(now); });
   executor_.add_task("log.poses", params_.rates.pose_log_hz, [this](time::Time now) { on_pose_log(now); });
 }
@@ -176,12 +210,16 @@ void Robot::on_encoders(time::Time /*now*/) {
 }
 
 void Robot::on_control(time::Time now) {
+  if (lift_) lift_->tick(now);
   kinematics::Twist2 cmd;
   switch (mode_) {
     case RobotMode::kEStop:
       rpm_cmd_ = {};
       devices_->drive().stop();
       return;
+    case RobotMode::kSampling:
+      step_sampling(now);
+      break;
     case RobotMode::kTeleop:
       if (time::to_seconds(now - teleop_stamp_) > params_.teleop_timeout_s) {
         set_mode(RobotMode::kIdle, now, "teleop timed out (dead-man)");
@@ -194,6 +232,17 @@ void Robot::on_control(time::Time now) {
       break;
     case RobotMode::kIdle:
       break;
+  }
+  // Interlock: no driving unless the chamber is up and locked.
+  if (lift_ && !lift_->home_locked() && (cmd.vx != 0.0 || cmd.wz != 0.0)) {
+    cmd = {};
+    if (!lift_wait_reported_) {
+      emit(EventLevel::kInfo, "lift", std::string("waiting for the lift (") + lift::to_string(lift_->state()) +
+                                          ") to be home and locked before driving", now);
+      lift_wait_reported_ = true;
+    }
+  } else if (lift_ && lift_->home_locked()) {
+    lift_wait_reported_ = false;
   }
   rpm_cmd_ = kinematics_.inverse(cmd);
   // Sent every tick, zero included, so the controller's watchdog stays fed.
@@ -226,6 +275,15 @@ void Robot::on_telemetry(time::Time now) {
   t.demo_laps = demo_ ? demo_->laps() : 0;
   t.loop_overruns = executor_.total_overruns();
   t.records_dropped = records_dropped_;
+  if (lift_) {
+    t.lift_state = lift::to_string(lift_->state());
+    t.lift_mm = lift_->position_mm();
+  }
+  if (sampling_) {
+    static constexpr const char* kPhase[] = {"lowering", "closure", "raising"};
+    t.sampling = sampling_->ring + ": " + kPhase[static_cast<int>(sampling_->phase)];
+    if (sampling_->contact) t.closure_elapsed_s = time::to_seconds(now - *sampling_->contact);
+  }
 
   std::vector<RobotHandle::TelemetryFn> subs;
   {
@@ -265,25 +323,177 @@ void Robot::apply(const Command& command, time::Time now) {
         if constexpr (std::is_same_v<T, EStop>) {
           rpm_cmd_ = {};
           devices_->drive().stop();
+          if (lift_) lift_->estop(now);
+          if (sampling_) abort_sampling("emergency stop", now);
           if (mode_ != RobotMode::kEStop) set_mode(RobotMode::kEStop, now, "emergency stop");
         } else if constexpr (std::is_same_v<T, ReleaseEStop>) {
-          if (mode_ == RobotMode::kEStop) set_mode(RobotMode::kIdle, now, "emergency stop released");
-        } else if constexpr (std::is_same_v<T, SetDemo>) {
           if (mode_ == RobotMode::kEStop) {
-            emit(EventLevel::kWarning, "command", "demo ignored: emergency stop is latched", now);
+            if (lift_) lift_->home(now);  // the lift re-homes before anything moves again
+            set_mode(RobotMode::kIdle, now, "emergency stop released");
+          }
+        } else if constexpr (std::is_same_v<T, SetDemo>) {
+          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
+            emit(EventLevel::kWarning, "command",
+                 std::string("demo ignored: the robot is ") + to_string(mode_), now);
           } else if (c.enabled && !demo_) {
             emit(EventLevel::kWarning, "command", "demo ignored: the site has no demo route", now);
           } else {
             set_mode(c.enabled ? RobotMode::kDemo : RobotMode::kIdle, now, c.enabled ? "demo started" : "demo stopped");
           }
         } else if constexpr (std::is_same_v<T, Teleop>) {
-          if (mode_ == RobotMode::kEStop) return;  // silently: teleop streams at 10+ Hz
+          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) return;  // silently: teleop streams at 10+ Hz
           teleop_twist_ = c.twist;
           teleop_stamp_ = now;
           if (mode_ != RobotMode::kTeleop) set_mode(RobotMode::kTeleop, now, "teleop");
+        } else if constexpr (std::is_same_v<T, Sample>) {
+          start_sampling(c, now);
         }
       },
       command);
+}
+
+void Robot::start_sampling(const Sample& cmd, time::Time now) {
+  auto refuse = [&](const std::string& why) { emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now); };
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) return refuse(std::string("the robot is ") + to_string(mode_));
+  if (!lift_ || devices_->analyzers().empty()) return refuse("this robot has no lift or no analyzers");
+  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02) return refuse("the robot is moving");
+  if (!lift_->home_locked()) return refuse(std::string("the lift is ") + lift::to_string(lift_->state()));
+  // The chamber centre (tcp) from the estimate; the nearest ring, or the named one.
+  const auto T_map_tcp = frames_.lookup("map", "tcp");
+  const geometry::Vec3 p_map_tcp = T_map_tcp ? geometry::Vec3(T_map_tcp->translation()) : geometry::Vec3(T_map_base().translation());
+  const site::Ring* ring = nullptr;
+  double best = std::numeric_limits<double>::max();
+  for (const auto& r : site_.rings) {
+    const double d = std::hypot(r.p_map.x() - p_map_tcp.x(), r.p_map.y() - p_map_tcp.y());
+    if ((cmd.ring.empty() || r.name == cmd.ring) && d < best) {
+      best = d;
+      ring = &r;
+    }
+  }
+  if (ring == nullptr) return refuse(cmd.ring.empty() ? "the site has no rings" : "no ring named '" + cmd.ring + "'");
+  if (best > params_.sampling.max_tcp_ring_distance_m) {
+    std::ostringstream m;
+    m << "ring " << ring->name << " is " << best << " m from the chamber (at most "
+      << params_.sampling.max_tcp_ring_distance_m << " m)";
+    return refuse(m.str());
+  }
+  std::string why;
+  if (!lift_->lower(now, false, &why)) return refuse(why);
+  SamplingRun run;
+  run.ring = ring->name;
+  ++visits_;
+  run.run_key = "sample-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(visits_);
+  run.visit_key = run.run_key + "-" + ring->name;
+  run.tcp_error_m = best;
+  sampling_ = std::move(run);
+  set_mode(RobotMode::kSampling, now, "sampling ring " + ring->name);
+  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, ring->name, "sampling", false, best, ""});
+}
+
+void Robot::step_sampling(time::Time now) {
+  if (!sampling_) return set_mode(RobotMode::kIdle, now, "no sampling run");
+  auto& s = *sampling_;
+  if (lift_->state() == lift::LiftState::kFault) return abort_sampling("lift fault: " + lift_->fault(), now);
+  switch (s.phase) {
+    case SamplingRun::Phase::kLowering:
+      if (!s.contact && (lift_->state() == lift::LiftState::kContact || lift_->state() == lift::LiftState::kSealed)) {
+        s.contact = now;  // the closure starts when the chamber touches down
+      }
+      if (lift_->state() == lift::LiftState::kSealed) {
+        s.phase = SamplingRun::Phase::kClosure;
+        std::ostringstream m;
+        m << "closure started on " << s.ring << " (chamber down at " << lift_->contact_mm() << " mm)";
+        emit(EventLevel::kInfo, "sampling", m.str(), now);
+      }
+      break;
+    case SamplingRun::Phase::kClosure:
+      if (time::to_seconds(now - *s.contact) >= params_.sampling.closure_s) {
+        finish_closure(now);
+        std::string why;
+        if (!lift_->raise(now, &why)) return abort_sampling("cannot raise the lift: " + why, now);
+        s.phase = SamplingRun::Phase::kRaising;
+      }
+      break;
+    case SamplingRun::Phase::kRaising:
+      if (lift_->home_locked()) {
+        offer(VisitRecord{s.run_key, s.visit_key, site_.name, s.ring, "done", true, s.tcp_error_m, ""});
+        const std::string ring = s.ring;
+        sampling_.reset();
+        set_mode(RobotMode::kIdle, now, "sampling " + ring + " done, chamber up and locked");
+      }
+      break;
+  }
+}
+
+void Robot::finish_closure(time::Time now) {
+  auto& s = *sampling_;
+  std::ostringstream summary;
+  summary << "fluxes at " << s.ring << ":";
+  auto run_gas = [&](gas::Gas g, const std::vector<SamplingRun::Point>& pts, double SamplingRun::Point::*member) {
+    gas::Closure c;
+    c.id = s.visit_key;
+    c.gas = g;
+    c.chamber = params_.sampling.chamber;
+    for (const auto& p : pts) {
+      if (!std::isfinite(p.*member)) continue;
+      c.t_s.push_back(p.t);
+      c.conc.push_back(p.*member);
+      c.h2o_ppm.push_back(p.h2o);
+    }
+    const auto r = gas::compute_flux(c, params_.sampling.flux);
+    std::string flags;
+    for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
+    const std::string name(gas::to_string(g));
+    const std::string units(gas::flux_units(g));
+    offer(FluxRecord{s.visit_key, name, "lm", r.lm.flux, units, r.lm.r2, r.lm.rmse, r.lm.p_value, r.mdf, r.g_factor,
+                     r.kappa_max, r.n, r.best == "lm", flags});
+    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse, r.lm.p_value, r.mdf, r.g_factor,
+                     r.kappa_max, r.n, r.best == "hm", flags});
+    summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
+  };
+  run_gas(gas::Gas::kCo2, s.li7810, &SamplingRun::Point::co2);
+  run_gas(gas::Gas::kCh4, s.li7810, &SamplingRun::Point::ch4);
+  run_gas(gas::Gas::kN2o, s.li7820, &SamplingRun::Point::n2o);
+  emit(EventLevel::kInfo, "flux", summary.str(), now);
+}
+
+void Robot::abort_sampling(const std::string& why, time::Time now) {
+  if (!sampling_) return;
+  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, sampling_->ring, "failed", true,
+                    sampling_->tcp_error_m, why});
+  emit(EventLevel::kError, "sampling", "sampling " + sampling_->ring + " aborted: " + why, now);
+  sampling_.reset();
+  if (lift_ && lift_->state() != lift::LiftState::kFault) {
+    std::string ignored;
+    lift_->raise(now, &ignored);
+  }
+  if (mode_ == RobotMode::kSampling) set_mode(RobotMode::kIdle, now, "sampling aborted");
+}
+
+void Robot::on_gas(time::Time /*now*/) {
+  const auto analyzers = devices_->analyzers();
+  for (auto* a : analyzers) {
+    const auto rec = a->poll();
+    if (!rec || !sampling_ || !sampling_->contact) continue;
+    const double t = time::to_seconds(rec->stamp - *sampling_->contact);
+    if (t < 0.0) continue;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    SamplingRun::Point p{t, rec->co2_ppm.value_or(nan), rec->ch4_ppb.value_or(nan), rec->n2o_ppb.value_or(nan),
+                         rec->h2o_ppm.value_or(nan)};
+    (a->model() == "LI-7820" ? sampling_->li7820 : sampling_->li7810).push_back(p);
+    GasSampleRecord g;
+    g.visit_key = sampling_->visit_key;
+    g.analyzer = a->model();
+    g.t_s = t;
+    g.co2_ppm = p.co2;
+    g.ch4_ppb = p.ch4;
+    g.n2o_ppb = p.n2o;
+    g.h2o_ppm = p.h2o;
+    g.cell_temperature_k = rec->cell_temperature_k;
+    g.cell_pressure_pa = rec->cell_pressure_pa;
+    g.diag = rec->diag;
+    offer(std::move(g));
+  }
 }
 
 void Robot::set_mode(RobotMode mode, time::Time now, const std::string& why) {

@@ -8,8 +8,10 @@
 
 #include "robot/control/waypoint_follower.hpp"
 #include "robot/geometry/frames_tree.hpp"
+#include "robot/gas/flux.hpp"
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
+#include "robot/lift/lift_controller.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/mapping/costmap.hpp"
 #include "robot/runtime/robot_handle.hpp"
@@ -34,6 +36,16 @@ struct LoopRates {
   double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
 };
 
+/// The sampling cycle at a ring (DESIGN.md section 6 step 5).
+struct SamplingParams {
+  double closure_s = 300.0;             ///< chamber closed this long (the paper's five minutes) [s]
+  double max_tcp_ring_distance_m = 0.25;  ///< a ring must be this close under the chamber to start [m]
+  gas::Chamber chamber;                 ///< the robot's chamber: area, volume, and P and T until sensors report them
+  gas::FluxParams flux;                 ///< dead band, crop, model choice
+  double gas_poll_hz = 2.0;             ///< analyzer intake (they report at 1 Hz) [Hz]
+  std::vector<std::string> validate() const;
+};
+
 struct RobotParams {
   kinematics::TrackedKinematicsParams kinematics;
   time::ExecutorParams executor;
@@ -46,6 +58,8 @@ struct RobotParams {
   double max_teleop_yaw_rate_rps = 1.0;  ///< teleop yaw-rate limit [rad/s]
   mapping::Footprint footprint;     ///< chassis outline for collision checks
   mapping::CostmapParams costmap;   ///< the site costmap built at start-up
+  lift::LiftParams lift;
+  SamplingParams sampling;
 
   std::vector<std::string> validate() const;
 };
@@ -84,6 +98,11 @@ class Robot {
   void on_battery(time::Time now);
   void on_telemetry(time::Time now);
   void on_pose_log(time::Time now);
+  void on_gas(time::Time now);
+  void start_sampling(const Sample& s, time::Time now);
+  void step_sampling(time::Time now);
+  void finish_closure(time::Time now);
+  void abort_sampling(const std::string& why, time::Time now);
   void apply(const Command& command, time::Time now);
   void set_mode(RobotMode mode, time::Time now, const std::string& why);
   void emit(EventLevel level, std::string kind, std::string message, time::Time now);
@@ -117,6 +136,25 @@ class Robot {
   std::uint64_t telemetry_seq_ = 0;
   std::uint64_t records_dropped_ = 0;
   std::uint64_t drops_reported_ = 0;
+  std::optional<lift::LiftController> lift_;
+  bool lift_wait_reported_ = false;
+
+  // The sampling cycle in progress (loop thread only).
+  struct SamplingRun {
+    enum class Phase { kLowering, kClosure, kRaising } phase = Phase::kLowering;
+    std::string ring;
+    std::string run_key;
+    std::string visit_key;
+    double tcp_error_m = 0.0;
+    std::optional<time::Time> contact;
+    struct Point {
+      double t, co2, ch4, n2o, h2o;
+    };
+    std::vector<Point> li7810;
+    std::vector<Point> li7820;
+  };
+  std::optional<SamplingRun> sampling_;
+  std::uint64_t visits_ = 0;
 };
 
 }  // namespace we::runtime

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <variant>
 
@@ -16,6 +17,7 @@ enum class RobotMode {
   kDemo,    ///< driving the site's scripted demo route
   kTeleop,  ///< following operator twists (dead-man timeout)
   kEStop,   ///< emergency stop latched: motors zero until released
+  kSampling,  ///< standing still with the chamber down for a closure
 };
 const char* to_string(RobotMode mode);
 
@@ -39,6 +41,10 @@ struct Telemetry {
   std::uint64_t demo_laps = 0;
   std::uint64_t loop_overruns = 0;
   std::uint64_t records_dropped = 0;                   ///< storage queue overflow count
+  std::string lift_state = "none";                     ///< lift::to_string of the lift controller
+  double lift_mm = 0.0;                                ///< carriage below the top switch [mm]
+  std::string sampling;                                ///< "" or "<ring>: <phase>"
+  double closure_elapsed_s = 0.0;
 };
 
 enum class EventLevel { kInfo, kWarning, kError };
@@ -61,7 +67,13 @@ struct SetDemo {
 struct Teleop {
   kinematics::Twist2 twist;
 };
-using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop>;
+/// Sample at the ring under the chamber (the nearest one within reach, or
+/// the named one): lower, close for the closure time, compute and store the
+/// fluxes, raise.
+struct Sample {
+  std::string ring;
+};
+using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample>;
 
 struct CommandResult {
   bool accepted = false;
@@ -79,7 +91,43 @@ struct PoseRecord {
 struct EventRecord {
   Event event;
 };
-using Record = std::variant<PoseRecord, EventRecord>;
+/// A ring visit (a sampling cycle); written when it starts and when it ends.
+struct VisitRecord {
+  std::string run_key;
+  std::string visit_key;
+  std::string site;
+  std::string ring;
+  std::string status;       ///< ring_visits.status: sampling, done, failed
+  bool final = false;       ///< the visit (and its run) ended
+  double tcp_error_m = 0.0; ///< estimated chamber-to-ring distance at the start [m]
+  std::string message;
+};
+/// One analyzer record during a closure (concentrations in the analyzer's units).
+struct GasSampleRecord {
+  std::string visit_key;
+  std::string analyzer;
+  double t_s = 0.0;  ///< since the chamber touched down [s]
+  double co2_ppm = std::numeric_limits<double>::quiet_NaN();
+  double ch4_ppb = std::numeric_limits<double>::quiet_NaN();
+  double n2o_ppb = std::numeric_limits<double>::quiet_NaN();
+  double h2o_ppm = std::numeric_limits<double>::quiet_NaN();
+  double cell_temperature_k = 0.0;
+  double cell_pressure_pa = 0.0;
+  int diag = 0;
+};
+/// One model's flux for one gas of a closure.
+struct FluxRecord {
+  std::string visit_key;
+  std::string gas;    ///< co2, ch4, n2o
+  std::string model;  ///< lm, hm
+  double flux = 0.0;
+  std::string units;
+  double r2 = 0.0, rmse = 0.0, p_value = 0.0, mdf = 0.0, g_factor = 0.0, kappa_max = 0.0;
+  int n = 0;
+  bool best = false;
+  std::string flags;
+};
+using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord>;
 
 /// Where the loop sends records. offer() must never block: it returns false
 /// when the record had to be dropped (queue full).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -82,8 +83,8 @@ class Twin::SimBattery final : public hal::Battery {
 };
 
 Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
-           const geometry::Pose2& T_map_base_start)
-    : params_(params), vehicle_(vehicle), rng_(params.seed) {
+           const geometry::Pose2& T_map_base_start, const site::Site& world)
+    : params_(params), vehicle_(vehicle), rng_(params.seed), world_(world) {
   if (auto errors = params.validate(); !errors.empty()) {
     std::string msg = "twin:";
     for (const auto& e : errors) msg += " " + e + ";";
@@ -91,6 +92,8 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   }
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
   battery_ = std::make_unique<SimBattery>();
+  lift_ = std::make_unique<SimLift>(params.lift);
+  gas_ = std::make_unique<ChamberGas>(params.gas, params.seed ^ 0x9e3779b97f4a7c15ULL);
   truth_.T_map_base = T_map_base_start;
   battery_->sample_.state_of_charge = params.initial_state_of_charge;
   battery_->sample_.voltage_v =
@@ -117,7 +120,10 @@ void Twin::step(time::Time now) {
     drive_->stop();
   }
   const double dt = time::to_seconds(now - *last_step_);
-  if (dt > 0.0) integrate(dt);
+  if (dt > 0.0) {
+    integrate(dt);
+    step_chamber(dt, now);
+  }
   last_step_ = now;
   truth_.stamp = now;
 
@@ -150,6 +156,39 @@ void Twin::step(time::Time now) {
   b.current_a = current_a_;
   b.voltage_v = params_.battery_empty_v + (params_.battery_full_v - params_.battery_empty_v) * soc -
                 params_.battery_internal_ohm * current_a_;
+}
+
+void Twin::step_chamber(double dt, time::Time now) {
+  // Chamber centre below the lift, in the plane (flat ground: no gimbal swing).
+  const auto& p = truth_.T_map_base;
+  const double tx = p.x + params_.tcp_offset_x_m * std::cos(p.yaw);
+  const double ty = p.y + params_.tcp_offset_x_m * std::sin(p.yaw);
+  int nearest = -1;
+  double best = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < world_.rings.size(); ++i) {
+    const double d = std::hypot(world_.rings[i].p_map.x() - tx, world_.rings[i].p_map.y() - ty);
+    if (d < best) {
+      best = d;
+      nearest = static_cast<int>(i);
+    }
+  }
+  const site::Ring* ring = nearest >= 0 ? &world_.rings[static_cast<std::size_t>(nearest)] : nullptr;
+  // The rim lands on the collar while the two circles overlap (chamber and
+  // collar of similar diameter); otherwise on the ground.
+  const bool over_collar = ring != nullptr && best < ring->inner_diameter_m;
+  const double surface = over_collar ? ring->collar_height_m : 0.0;
+  lift_->step(dt, surface);
+  const bool resting = lift_->in_contact();
+  const bool sealed = resting && over_collar && best <= params_.seal_radius_m &&
+                      std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
+  gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0, over_collar ? ring->sim_flux_ch4 : 0.0,
+             over_collar ? ring->sim_flux_n2o : 0.0);
+  gas_->sample(time::to_seconds(now), now);
+  truth_.lift_carriage_mm = lift_->carriage_mm();
+  truth_.chamber_resting = resting;
+  truth_.chamber_sealed = sealed;
+  truth_.nearest_ring = nearest;
+  truth_.tcp_radial_error_m = ring ? best : 0.0;
 }
 
 void Twin::integrate(double dt) {

@@ -10,6 +10,9 @@
 #include "robot/geometry/pose.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/sim/chamber_gas.hpp"
+#include "robot/sim/sim_lift.hpp"
+#include "robot/site/site.hpp"
 
 namespace we::sim {
 
@@ -29,6 +32,11 @@ struct TwinParams {
   double idle_current_a = 4.0;           ///< computers, sensors, router [A]
   double drive_current_a_per_mps = 20.0; ///< extra current per m/s of mean track speed [A s/m]
   double initial_state_of_charge = 1.0;  ///< [0, 1]
+  SimLiftParams lift;
+  ChamberGasParams gas;
+  double tcp_offset_x_m = 0.60;          ///< chamber centre ahead of base_link (true mounting) [m]
+  double seal_radius_m = 0.070;          ///< the collar's spherical profile seals up to this radial error [m]
+  double gimbal_compliance_rad = 0.087;  ///< tilt the two-cable gimbal absorbs (5 deg) [rad]
 
   std::vector<std::string> validate() const;
 };
@@ -42,6 +50,11 @@ struct GroundTruth {
   double distance_m = 0.0;      ///< path length driven so far [m]
   double left_motor_rpm = 0.0;  ///< true motor speeds [r/min]
   double right_motor_rpm = 0.0;
+  double lift_carriage_mm = 0.0;   ///< below the top switch
+  bool chamber_resting = false;
+  bool chamber_sealed = false;
+  int nearest_ring = -1;           ///< index into the world's rings
+  double tcp_radial_error_m = 0.0; ///< chamber centre to nearest ring centre, in the plane
 };
 
 /// The digital twin as a hal::DeviceSet: stepped on the robot loop at
@@ -52,27 +65,38 @@ class Twin final : public hal::DeviceSet {
   /// core is configured with, to model calibration error). Throws
   /// std::invalid_argument for invalid params.
   Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
-       const geometry::Pose2& T_map_base_start);
+       const geometry::Pose2& T_map_base_start, const site::Site& world = {});
   ~Twin() override;
 
   hal::DriveController& drive() override;
   hal::Battery& battery() override;
+  hal::LiftLink* lift() override { return lift_.get(); }
+  std::vector<hal::Analyzer*> analyzers() override { return {&gas_->li7810(), &gas_->li7820()}; }
   bool simulated() const override { return true; }
   double step_rate_hz() const override { return params_.physics_rate_hz; }
   void step(time::Time now) override;
 
   const GroundTruth& ground_truth() const { return truth_; }
+  /// Test access to inject lift faults and read the true chamber state.
+  SimLift& sim_lift() { return *lift_; }
+  const ChamberGas& chamber_gas() const { return *gas_; }
+  /// Moves the robot (ground truth) for test set-ups; the core is not told.
+  void teleport(const geometry::Pose2& T_map_base) { truth_.T_map_base = T_map_base; }
 
  private:
   class Drive;
   class SimBattery;
   void integrate(double dt);
+  void step_chamber(double dt, time::Time now);
 
   TwinParams params_;
   kinematics::TrackedKinematics vehicle_;
   std::mt19937_64 rng_;
   std::unique_ptr<Drive> drive_;
   std::unique_ptr<SimBattery> battery_;
+  std::unique_ptr<SimLift> lift_;
+  std::unique_ptr<ChamberGas> gas_;
+  site::Site world_;
   GroundTruth truth_;
   std::optional<time::Time> last_step_;
   time::Time next_encoder_{0};

@@ -4,7 +4,12 @@
 
 #include <atomic>
 #include <cmath>
+#include <iostream>
 
+#include "db/database.hpp"
+#include "db/migrations.hpp"
+#include "db/record_writer.hpp"
+#include "db/site_repository.hpp"
 #include "robot/config/robot_config.hpp"
 #include "robot/sim/twin.hpp"
 #include "tests/test_paths.hpp"
@@ -19,19 +24,31 @@ class CountingSink : public RecordSink {
   bool offer(Record r) noexcept override {
     if (std::holds_alternative<PoseRecord>(r)) ++poses;
     if (const auto* e = std::get_if<EventRecord>(&r)) events.push_back(e->event);
+    if (const auto* f = std::get_if<FluxRecord>(&r)) fluxes.push_back(*f);
+    if (std::holds_alternative<GasSampleRecord>(r)) ++gas_samples;
+    if (const auto* v = std::get_if<VisitRecord>(&r)) visits.push_back(*v);
+    if (next != nullptr) next->offer(std::move(r));
     return true;
   }
   int poses = 0;
+  int gas_samples = 0;
   std::vector<Event> events;
+  std::vector<FluxRecord> fluxes;
+  std::vector<VisitRecord> visits;
+  RecordSink* next = nullptr;  // optionally pass records on (to the database)
 };
 
 struct Rig {
-  explicit Rig(std::uint64_t seed = 1) {
+  explicit Rig(std::uint64_t seed = 1, RecordSink* next = nullptr) {
+    sink.next = next;
     site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
     params.executor = {time::ExecutorMode::kLockstep, 1.0};
+    params.frames = {{"base_link", "tcp", geometry::make_isometry(geometry::Vec3(0.60, 0.0, 0.30), {})}};
+    params.sampling.chamber = {0.0318, 0.004244, 101325.0, 288.15};  // as the twin's chamber
+    params.demo_on_start = false;
     sim::TwinParams tp;
     tp.seed = seed;
-    auto t = std::make_unique<sim::Twin>(tp, params.kinematics, site.start_pose);
+    auto t = std::make_unique<sim::Twin>(tp, params.kinematics, site.start_pose, site);
     twin = t.get();
     robot = std::make_unique<Robot>(params, site, std::move(t), clock, &sink);
   }
@@ -45,6 +62,7 @@ struct Rig {
 
 TEST(Robot, DrivesTheDemoRouteAndItsOdometryTracksTheTwin) {
   Rig rig;
+  rig.robot->handle().post(SetDemo{true});
   rig.robot->run_for(seconds(120));
   const auto t = rig.robot->handle().telemetry();
   const auto& truth = rig.twin->ground_truth();
@@ -61,6 +79,7 @@ TEST(Robot, DrivesTheDemoRouteAndItsOdometryTracksTheTwin) {
 
 TEST(Robot, StaysInsideTheSiteAndOutOfNoGoZonesOnTheDemoRoute) {
   Rig rig;
+  rig.robot->handle().post(SetDemo{true});
   for (int i = 0; i < 300; ++i) {
     rig.robot->run_for(std::chrono::milliseconds(500));
     const auto& p = rig.twin->ground_truth().T_map_base;
@@ -78,6 +97,7 @@ TEST(Robot, StaysInsideTheSiteAndOutOfNoGoZonesOnTheDemoRoute) {
 TEST(Robot, EStopZeroesTheMotorsUntilReleased) {
   Rig rig;
   const auto h = rig.robot->handle();
+  h.post(SetDemo{true});
   rig.robot->run_for(seconds(5));
   ASSERT_GT(std::abs(rig.twin->ground_truth().twist.vx), 0.1);
   EXPECT_TRUE(h.post(EStop{}).accepted);
@@ -103,6 +123,7 @@ TEST(Robot, TeleopStopsWhenTheDeadManTimesOut) {
   Rig rig;
   const auto h = rig.robot->handle();
   h.post(SetDemo{false});
+  rig.robot->run_for(seconds(2));  // the lift homes and locks first: no driving before
   h.post(Teleop{{0.4, 0.0}});
   rig.robot->run_for(std::chrono::milliseconds(400));
   EXPECT_EQ(h.telemetry().mode, RobotMode::kTeleop);
@@ -117,6 +138,7 @@ TEST(Robot, TeleopStopsWhenTheDeadManTimesOut) {
 TEST(Robot, SameSeedGivesTheSameRunAndAnotherSeedADifferentOne) {
   auto final_pose = [](std::uint64_t seed) {
     Rig rig(seed);
+    rig.robot->handle().post(SetDemo{true});
     rig.robot->run_for(seconds(60));
     return rig.robot->handle().telemetry().p_map_base;
   };
@@ -143,6 +165,117 @@ TEST(Robot, TelemetrySubscribersGetEverySnapshot) {
   rig.robot->handle().unsubscribe(id);
   rig.robot->run_for(seconds(1));
   EXPECT_EQ(n, 200);
+}
+
+TEST(Robot, WaitsForTheLiftBeforeDriving) {
+  Rig rig;
+  rig.robot->handle().post(SetDemo{true});
+  rig.robot->run_for(std::chrono::milliseconds(300));
+  EXPECT_NE(rig.robot->handle().telemetry().lift_state, "home_locked");
+  EXPECT_NEAR(rig.twin->ground_truth().distance_m, 0.0, 1e-9);
+  rig.robot->run_for(seconds(3));
+  EXPECT_EQ(rig.robot->handle().telemetry().lift_state, "home_locked");
+  EXPECT_GT(rig.twin->ground_truth().distance_m, 0.3);
+}
+
+// The robot parked so that the chamber is `offset_m` from ring R1 at (0, 0).
+std::unique_ptr<Rig> parked_at_r1(double offset_m, RecordSink* next = nullptr) {
+  auto rig = std::make_unique<Rig>(1, next);
+  rig->site.start_pose = {-0.60 - offset_m, 0.0, 0.0};
+  // Rebuild with the new start pose (the twin and the estimate agree on it).
+  auto t = std::make_unique<sim::Twin>(sim::TwinParams{}, rig->params.kinematics, rig->site.start_pose, rig->site);
+  rig->twin = t.get();
+  rig->robot.reset();
+  rig->robot = std::make_unique<Robot>(rig->params, rig->site, std::move(t), rig->clock, &rig->sink);
+  rig->robot->run_for(seconds(2));  // lift homes
+  return rig;
+}
+
+double truth(const site::Ring& r, const std::string& gas) {
+  return gas == "co2" ? r.sim_flux_co2 : gas == "ch4" ? r.sim_flux_ch4 : r.sim_flux_n2o;
+}
+
+TEST(Robot, SamplingARingRecoversTheTwinsTrueFluxes) {
+  auto rig = parked_at_r1(0.02);
+  const auto h = rig->robot->handle();
+  h.post(Sample{});
+  rig->robot->run_for(seconds(20));
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kSampling);
+  EXPECT_TRUE(rig->twin->ground_truth().chamber_sealed);
+  rig->robot->run_for(seconds(330));
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kIdle);
+  EXPECT_EQ(h.telemetry().lift_state, "home_locked");
+  ASSERT_EQ(rig->sink.fluxes.size(), 6u);  // LM and HM for three gases
+  EXPECT_GE(rig->sink.gas_samples, 2 * 290);
+  const auto& r1 = rig->site.rings[0];
+  for (const auto& f : rig->sink.fluxes) {
+    std::cout << "  " << f.gas << " " << f.model << (f.best ? " (best)" : "") << ": " << f.flux << " " << f.units
+              << ", true " << truth(r1, f.gas) << ", MDF " << f.mdf << "\n";
+    if (!f.best) continue;
+    EXPECT_NEAR(f.flux / truth(r1, f.gas), 1.0, 0.05) << f.gas << " " << f.model << " " << f.flux << " flags: " << f.flags;
+  }
+  ASSERT_EQ(rig->sink.visits.size(), 2u);
+  EXPECT_EQ(rig->sink.visits.back().status, "done");
+}
+
+TEST(Robot, AChamberNinetyMillimetresOffDoesNotSeal) {
+  auto rig = parked_at_r1(0.09);
+  const auto h = rig->robot->handle();
+  h.post(Sample{});
+  rig->robot->run_for(seconds(20));
+  EXPECT_TRUE(rig->twin->ground_truth().chamber_resting);
+  EXPECT_FALSE(rig->twin->ground_truth().chamber_sealed);
+  rig->robot->run_for(seconds(330));
+  for (const auto& f : rig->sink.fluxes) {
+    if (f.best) {
+      EXPECT_LT(std::abs(f.flux), 0.2 * truth(rig->site.rings[0], f.gas)) << f.gas;
+    }
+  }
+}
+
+TEST(Robot, SamplingIsRefusedAwayFromRingsAndWhileMoving) {
+  Rig rig;
+  const auto h = rig.robot->handle();
+  rig.robot->run_for(seconds(2));
+  h.post(Sample{});
+  rig.robot->run_for(seconds(1));
+  EXPECT_NE(h.telemetry().mode, RobotMode::kSampling);
+  bool refused = false;
+  for (const auto& e : rig.sink.events) refused |= e.message.find("sampling refused") != std::string::npos;
+  EXPECT_TRUE(refused);
+}
+
+TEST(Robot, ClosuresReachTheDatabase) {
+  test::TempDir dir;
+  const auto path = dir.path() / "s.db";
+  auto site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
+  {
+    db::Database database(path);
+    db::migrate(database);
+    db::SiteRepository(database).upsert(site);
+  }
+  db::RecordWriter writer(path, {});
+  {
+    auto rig = parked_at_r1(0.0, &writer);
+    rig->robot->handle().post(Sample{"R1"});
+    rig->robot->run_for(seconds(350));
+  }
+  writer.flush();
+  const auto s = writer.stats();
+  EXPECT_EQ(s.failed, 0u);
+  EXPECT_EQ(s.fluxes_written, 6u);
+  db::Database database(path);
+  auto count = [&](const std::string& sql) {
+    auto st = database.prepare(sql);
+    st.step();
+    return st.column_int(0);
+  };
+  EXPECT_EQ(count("SELECT count(*) FROM ring_visits v JOIN rings r ON v.ring_id = r.id WHERE r.name = 'R1' AND "
+                  "v.status = 'done' AND v.ended_utc IS NOT NULL"),
+            1);
+  EXPECT_EQ(count("SELECT count(*) FROM runs WHERE status = 'completed'"), 1);
+  EXPECT_GE(count("SELECT count(*) FROM gas_samples WHERE visit_id IS NOT NULL AND analyzer = 'LI-7810'"), 290);
+  EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE best = 1"), 3);
 }
 
 TEST(Robot, PostAfterTheRobotIsGoneIsRefused) {

@@ -37,6 +37,8 @@ function showTelemetry(t: Telemetry): void {
   $("battery").textContent = `${fmt(t.battery.state_of_charge * 100, 0)} % · ${fmt(t.battery.voltage_v, 1)} V`;
   $("distance").textContent = `${fmt(t.odometry_distance_m, 1)} m`;
   $("overruns").textContent = String(t.loop_overruns);
+  $("lift").textContent = `${t.lift.state} · ${fmt(t.lift.position_mm, 0)} mm`;
+  $("sampling").textContent = t.sampling.what ? `${t.sampling.what} · ${fmt(t.sampling.closure_elapsed_s, 0)} s` : "-";
   document.body.classList.toggle("estopped", t.robot_mode === "estop");
   map.setRobot(t);
 }
@@ -68,6 +70,7 @@ async function post(path: string, body?: unknown): Promise<void> {
 
 $("estop").addEventListener("click", () => void post("api/v1/robot/estop"));
 $("release").addEventListener("click", () => void post("api/v1/robot/estop/release"));
+$("sample").addEventListener("click", () => void post("api/v1/robot/sample", {}));
 $("demo-on").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: true }));
 $("demo-off").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: false }));
 

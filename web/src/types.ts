@@ -30,7 +30,7 @@ export interface Telemetry {
   type: "telemetry";
   seq: number;
   mode: "sim" | "real";
-  robot_mode: "idle" | "demo" | "teleop" | "estop";
+  robot_mode: "idle" | "demo" | "teleop" | "estop" | "sampling";
   sim_time_s: number;
   pose: { x_m: number; y_m: number; z_m: number; roll_rad: number; pitch_rad: number; yaw_rad: number };
   wgs84: { lat_deg: number; lon_deg: number; alt_m: number };
@@ -39,6 +39,8 @@ export interface Telemetry {
   odometry_distance_m: number;
   loop_overruns: number;
   records_dropped: number;
+  lift: { state: string; position_mm: number };
+  sampling: { what: string; closure_elapsed_s: number };
 }
 
 export interface RobotEvent {
