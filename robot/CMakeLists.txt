@@ -21,6 +21,11 @@ we_library(we_site
 
 we_library(we_hal PUBLIC we_time)
 
+# Drivers for the real devices (byte-level protocols; no I/O of their own).
+we_library(we_drivers
+  SOURCES hal/drivers/gnss_decoder.cpp
+  PUBLIC we_hal)
+
 we_library(we_control
   SOURCES control/waypoint_follower.cpp
   PUBLIC we_kinematics)

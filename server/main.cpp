@@ -12,6 +12,7 @@
 #include "robot/config/yaml_reader.hpp"
 #include "server/bench_commands.hpp"
 #include "server/flux_command.hpp"
+#include "server/gnss_command.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "server/version.hpp"
@@ -139,8 +140,17 @@ int main(int argc, char** argv) {
   auto* fj = flux_cmd->add_flag("--json", fc.json, "Print JSON");
   flux_cmd->add_flag("--csv", fc.csv, "Print CSV")->excludes(fj);
 
+  auto* gnss_cmd = cli.add_subcommand("gnss", "GNSS receiver tools");
+  gnss_cmd->require_subcommand(1);
+  std::string gnss_file;
+  std::string gnss_format = "jsonl";
+  auto* decode_cmd = gnss_cmd->add_subcommand("decode", "Decode a u-blox UBX / NMEA capture, one record per message");
+  decode_cmd->add_option("file", gnss_file, "Capture file")->required();
+  decode_cmd->add_option("--format", gnss_format, "jsonl (default) or csv");
+
   CLI11_PARSE(cli, argc, argv);
   if (*flux_cmd) return we::server::run_flux(fc);
+  if (*decode_cmd) return we::server::run_gnss_decode(gnss_file, gnss_format);
   if (*planning_cmd) {
     if (pb.config.empty()) pb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_planning_bench(pb);

@@ -10,6 +10,9 @@ add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
 set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
+we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
+add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
+set_tests_properties(cli.gnss_decode_unreadable_file_fails PROPERTIES WILL_FAIL TRUE)
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config we_db)

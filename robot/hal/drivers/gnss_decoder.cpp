@@ -1,0 +1,313 @@
+#include "robot/hal/drivers/gnss_decoder.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+namespace we::hal::drivers {
+
+namespace {
+
+constexpr std::size_t kMaxUbxPayload = 8192;
+constexpr std::size_t kMaxNmea = 120;  // 82 by the standard; high-precision u-blox output is longer
+
+std::uint32_t u4(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
+         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
+}
+std::int32_t i4(const std::uint8_t* p) { return static_cast<std::int32_t>(u4(p)); }
+std::uint16_t u2(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | p[1] << 8); }
+std::int8_t i1(const std::uint8_t* p) { return static_cast<std::int8_t>(p[0]); }
+
+std::optional<double> to_double(const std::string& s) {
+  if (s.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+// ddmm.mmmm (or dddmm.mmmm) and a hemisphere letter -> signed degrees.
+std::optional<double> nmea_angle(const std::string& v, const std::string& hemi) {
+  const auto x = to_double(v);
+  if (!x || hemi.empty()) return std::nullopt;
+  const double deg = static_cast<int>(*x / 100.0);
+  const double out = deg + (*x - deg * 100.0) / 60.0;
+  return (hemi == "S" || hemi == "W") ? -out : out;
+}
+
+std::vector<std::string> fields_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+std::pair<std::uint8_t, std::uint8_t> ubx_checksum(const std::uint8_t* data, std::size_t n) {
+  std::uint8_t a = 0, b = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    a = static_cast<std::uint8_t>(a + data[i]);
+    b = static_cast<std::uint8_t>(b + a);
+  }
+  return {a, b};
+}
+
+std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std::vector<std::uint8_t>& payload) {
+  std::vector<std::uint8_t> out;
+  out.reserve(payload.size() + 8);
+  for (std::uint8_t b : {std::uint8_t{0xB5}, std::uint8_t{0x62}, cls, id, static_cast<std::uint8_t>(payload.size() & 0xFF),
+                         static_cast<std::uint8_t>(payload.size() >> 8)}) {
+    out.push_back(b);
+  }
+  for (std::uint8_t b : payload) out.push_back(b);
+  const auto [a, b] = ubx_checksum(out.data() + 2, out.size() - 2);
+  out.push_back(a);
+  out.push_back(b);
+  return out;
+}
+
+std::string message_name(const GnssMessage& m) {
+  struct V {
+    std::string operator()(const UbxNavPvt&) const { return "NAV-PVT"; }
+    std::string operator()(const UbxRelPosNed&) const { return "NAV-RELPOSNED"; }
+    std::string operator()(const UbxPosLlh&) const { return "NAV-POSLLH"; }
+    std::string operator()(const UbxHpPosLlh&) const { return "NAV-HPPOSLLH"; }
+    std::string operator()(const UbxOther& o) const {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "UBX-0x%02X-0x%02X", o.cls, o.id);
+      return buf;
+    }
+    std::string operator()(const NmeaGga&) const { return "GGA"; }
+    std::string operator()(const NmeaRmc&) const { return "RMC"; }
+    std::string operator()(const NmeaGst&) const { return "GST"; }
+    std::string operator()(const NmeaHeading& h) const { return h.sentence; }
+    std::string operator()(const NmeaOther& o) const { return o.sentence; }
+  };
+  return std::visit(V{}, m);
+}
+
+std::optional<GnssMessage> GnssDecoder::decode_ubx(std::uint8_t cls, std::uint8_t id, const std::uint8_t* p,
+                                                   std::size_t len) {
+  if (cls == 0x01 && id == 0x07) {
+    if (len != 92) return std::nullopt;
+    UbxNavPvt m;
+    m.itow_ms = u4(p);
+    m.year = u2(p + 4);
+    m.month = p[6];
+    m.day = p[7];
+    m.hour = p[8];
+    m.minute = p[9];
+    m.second = p[10];
+    m.valid_date = p[11] & 1;
+    m.valid_time = p[11] & 2;
+    m.nano = i4(p + 16);
+    m.fix_type = p[20];
+    m.gnss_fix_ok = p[21] & 1;
+    m.diff_soln = p[21] & 2;
+    m.head_veh_valid = p[21] & 32;
+    m.carr_soln = (p[21] >> 6) & 3;
+    m.num_sv = p[23];
+    m.lon_deg = i4(p + 24) * 1e-7;
+    m.lat_deg = i4(p + 28) * 1e-7;
+    m.height_m = i4(p + 32) * 1e-3;
+    m.hmsl_m = i4(p + 36) * 1e-3;
+    m.h_acc_m = u4(p + 40) * 1e-3;
+    m.v_acc_m = u4(p + 44) * 1e-3;
+    m.vel_n_mps = i4(p + 48) * 1e-3;
+    m.vel_e_mps = i4(p + 52) * 1e-3;
+    m.vel_d_mps = i4(p + 56) * 1e-3;
+    m.ground_speed_mps = i4(p + 60) * 1e-3;
+    m.head_mot_deg = i4(p + 64) * 1e-5;
+    m.head_acc_deg = u4(p + 72) * 1e-5;
+    m.pdop = u2(p + 76) * 0.01;
+    m.head_veh_deg = i4(p + 84) * 1e-5;
+    return m;
+  }
+  if (cls == 0x01 && id == 0x3C) {
+    if (len != 64 || p[0] != 1) return std::nullopt;  // the F9P's version 1
+    UbxRelPosNed m;
+    m.version = p[0];
+    m.ref_station_id = u2(p + 2);
+    m.itow_ms = u4(p + 4);
+    m.rel_n_m = i4(p + 8) * 1e-2 + i1(p + 32) * 1e-4;
+    m.rel_e_m = i4(p + 12) * 1e-2 + i1(p + 33) * 1e-4;
+    m.rel_d_m = i4(p + 16) * 1e-2 + i1(p + 34) * 1e-4;
+    m.length_m = i4(p + 20) * 1e-2 + i1(p + 35) * 1e-4;
+    m.heading_deg = i4(p + 24) * 1e-5;
+    m.acc_n_m = u4(p + 36) * 1e-4;
+    m.acc_e_m = u4(p + 40) * 1e-4;
+    m.acc_d_m = u4(p + 44) * 1e-4;
+    m.acc_length_m = u4(p + 48) * 1e-4;
+    m.acc_heading_deg = u4(p + 52) * 1e-5;
+    m.flags = u4(p + 60);
+    return m;
+  }
+  if (cls == 0x01 && id == 0x02) {
+    if (len != 28) return std::nullopt;
+    UbxPosLlh m;
+    m.itow_ms = u4(p);
+    m.lon_deg = i4(p + 4) * 1e-7;
+    m.lat_deg = i4(p + 8) * 1e-7;
+    m.height_m = i4(p + 12) * 1e-3;
+    m.hmsl_m = i4(p + 16) * 1e-3;
+    m.h_acc_m = u4(p + 20) * 1e-3;
+    m.v_acc_m = u4(p + 24) * 1e-3;
+    return m;
+  }
+  if (cls == 0x01 && id == 0x14) {
+    if (len != 36) return std::nullopt;
+    UbxHpPosLlh m;
+    m.version = p[0];
+    m.invalid_llh = p[3] & 1;
+    m.itow_ms = u4(p + 4);
+    m.lon_deg = i4(p + 8) * 1e-7 + i1(p + 24) * 1e-9;
+    m.lat_deg = i4(p + 12) * 1e-7 + i1(p + 25) * 1e-9;
+    m.height_m = i4(p + 16) * 1e-3 + i1(p + 26) * 1e-4;
+    m.hmsl_m = i4(p + 20) * 1e-3 + i1(p + 27) * 1e-4;
+    m.h_acc_m = u4(p + 28) * 1e-4;
+    m.v_acc_m = u4(p + 32) * 1e-4;
+    return m;
+  }
+  return UbxOther{cls, id, len};
+}
+
+std::optional<GnssMessage> GnssDecoder::decode_nmea(const std::string& body) {
+  const auto f = fields_of(body);
+  if (f.empty() || f[0].size() < 3) return std::nullopt;
+  const std::string& addr = f[0];
+  const std::string sentence = addr.substr(addr.size() - 3);
+  const std::string talker = addr.substr(0, addr.size() - 3);
+  auto at = [&](std::size_t i) -> std::string { return i < f.size() ? f[i] : std::string(); };
+  if (sentence == "GGA") {
+    if (f.size() < 15) return std::nullopt;
+    NmeaGga m;
+    m.talker = talker;
+    m.utc = at(1);
+    m.lat_deg = nmea_angle(at(2), at(3));
+    m.lon_deg = nmea_angle(at(4), at(5));
+    m.quality = static_cast<int>(to_double(at(6)).value_or(0));
+    m.num_sv = static_cast<int>(to_double(at(7)).value_or(0));
+    m.hdop = to_double(at(8));
+    m.alt_msl_m = to_double(at(9));
+    m.geoid_sep_m = to_double(at(11));
+    return m;
+  }
+  if (sentence == "RMC") {
+    if (f.size() < 10) return std::nullopt;
+    NmeaRmc m;
+    m.talker = talker;
+    m.utc = at(1);
+    m.active = at(2) == "A";
+    m.lat_deg = nmea_angle(at(3), at(4));
+    m.lon_deg = nmea_angle(at(5), at(6));
+    if (auto kn = to_double(at(7))) m.speed_mps = *kn * 1852.0 / 3600.0;
+    m.course_deg = to_double(at(8));
+    m.date = at(9);
+    m.mode = at(12);
+    return m;
+  }
+  if (sentence == "GST") {
+    if (f.size() < 9) return std::nullopt;
+    NmeaGst m;
+    m.talker = talker;
+    m.utc = at(1);
+    m.rms_m = to_double(at(2));
+    m.sigma_lat_m = to_double(at(6));
+    m.sigma_lon_m = to_double(at(7));
+    m.sigma_alt_m = to_double(at(8));
+    return m;
+  }
+  if (sentence == "HDT" || sentence == "THS") {
+    NmeaHeading m;
+    m.talker = talker;
+    m.sentence = sentence;
+    m.heading_deg = to_double(at(1));
+    m.mode = sentence == "THS" ? at(2) : "";
+    return m;
+  }
+  return NmeaOther{talker, sentence};
+}
+
+std::vector<GnssMessage> GnssDecoder::feed(const std::uint8_t* data, std::size_t n) {
+  buf_.insert(buf_.end(), data, data + n);
+  std::vector<GnssMessage> out;
+  std::size_t i = 0;
+  auto emit = [&](GnssMessage m) {
+    ++stats_.messages[message_name(m)];
+    out.push_back(std::move(m));
+  };
+  while (i < buf_.size()) {
+    const std::uint8_t c = buf_[i];
+    if (c == 0xB5) {
+      if (buf_.size() - i < 2) break;
+      if (buf_[i + 1] != 0x62) {
+        ++i;
+        ++stats_.bytes_skipped;
+        continue;
+      }
+      if (buf_.size() - i < 6) break;
+      const std::size_t len = u2(&buf_[i + 4]);
+      if (len > kMaxUbxPayload) {
+        ++i;
+        ++stats_.bytes_skipped;
+        continue;
+      }
+      if (buf_.size() - i < len + 8) break;
+      const auto [a, b] = ubx_checksum(&buf_[i + 2], len + 4);
+      if (a != buf_[i + 6 + len] || b != buf_[i + 7 + len]) {
+        ++stats_.checksum_failures;
+        i += 2;  // resynchronise after this sync pair
+        continue;
+      }
+      if (auto m = decode_ubx(buf_[i + 2], buf_[i + 3], &buf_[i + 6], len)) {
+        emit(std::move(*m));
+      } else {
+        ++stats_.malformed;
+      }
+      i += len + 8;
+    } else if (c == '$') {
+      std::size_t end = i + 1;
+      while (end < buf_.size() && end - i <= kMaxNmea && buf_[end] != '\n' && buf_[end] != '$' && buf_[end] != 0xB5) ++end;
+      if (end == buf_.size() && end - i <= kMaxNmea) break;  // wait for the rest
+      std::string line(reinterpret_cast<const char*>(&buf_[i + 1]), end - i - 1);
+      while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
+      const auto star = line.rfind('*');
+      bool ok = false;
+      if (star != std::string::npos && star + 3 == line.size()) {
+        std::uint8_t x = 0;
+        for (std::size_t k = 0; k < star; ++k) x ^= static_cast<std::uint8_t>(line[k]);
+        unsigned want = 0;
+        ok = std::sscanf(line.c_str() + star + 1, "%2x", &want) == 1 && want == x;
+      }
+      if (!ok) {
+        ++stats_.checksum_failures;
+        ++i;
+        continue;
+      }
+      if (auto m = decode_nmea(line.substr(0, star))) {
+        emit(std::move(*m));
+      } else {
+        ++stats_.malformed;
+      }
+      i = end;
+    } else {
+      ++i;
+      ++stats_.bytes_skipped;
+    }
+  }
+  buf_.erase(buf_.begin(), buf_.begin() + static_cast<std::ptrdiff_t>(i));
+  return out;
+}
+
+}  // namespace we::hal::drivers
