@@ -2,14 +2,17 @@
 # links only the parts below it. Parts whose code arrives with a later issue
 # are INTERFACE targets that already carry their dependencies.
 
+# Header-only helpers every part may use (validation messages).
+we_library(we_common)
+
 we_library(we_geometry
   SOURCES geometry/pose.cpp geometry/frames_tree.cpp geometry/geodesy.cpp geometry/polygon.cpp
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen we_common
   PRIVATE we_dep_geographiclib)
 
 we_library(we_time
   SOURCES time/clock.cpp time/periodic_executor.cpp
-  PUBLIC Threads::Threads)
+  PUBLIC Threads::Threads we_common)
 
 we_library(we_kinematics
   SOURCES kinematics/tracked_kinematics.cpp

@@ -5,27 +5,19 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
 
 namespace we::control {
 
 std::vector<std::string> WaypointFollowerParams::validate() const {
   std::vector<std::string> errors;
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      std::ostringstream m;
-      m << name << ": must be a positive number (got " << v << ")";
-      errors.push_back(m.str());
-    }
-  };
-  positive("cruise_speed_mps", cruise_speed_mps);
-  positive("max_yaw_rate_rps", max_yaw_rate_rps);
-  positive("heading_gain", heading_gain);
-  positive("arrive_radius_m", arrive_radius_m);
+  common::require_positive(errors, "cruise_speed_mps", cruise_speed_mps);
+  common::require_positive(errors, "max_yaw_rate_rps", max_yaw_rate_rps);
+  common::require_positive(errors, "heading_gain", heading_gain);
+  common::require_positive(errors, "arrive_radius_m", arrive_radius_m);
   if (!(rotate_in_place_rad > 0.0 && rotate_in_place_rad < geometry::kPi)) {
-    std::ostringstream m;
-    m << "rotate_in_place_rad: must be within (0, pi) (got " << rotate_in_place_rad << ")";
-    errors.push_back(m.str());
+    common::fail(errors, "rotate_in_place_rad", "must be within (0, pi)", rotate_in_place_rad);
   }
   return errors;
 }
@@ -34,11 +26,7 @@ WaypointFollower::WaypointFollower(const WaypointFollowerParams& params, std::ve
     : params_(params), route_(std::move(route_map)) {
   auto errors = params.validate();
   if (route_.size() < 2) errors.push_back("route: needs at least 2 waypoints");
-  if (!errors.empty()) {
-    std::string msg = "waypoint follower:";
-    for (const auto& e : errors) msg += " " + e + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (!errors.empty()) throw std::invalid_argument(common::join_errors("waypoint follower", errors));
 }
 
 kinematics::Twist2 WaypointFollower::update(const geometry::Pose2& T_map_base) {

@@ -8,17 +8,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
+
 namespace we::gas {
 
 namespace {
 constexpr double kGasConstant = 8.314462618;  // R [J mol-1 K-1]
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+constexpr auto fmt = common::format_value;
 
 // Gaussian log-likelihood with sigma^2 = RSS / n, and the small-sample AIC
 // (AICcmodavg's AICc = -2 logLik + 2 K n / (n - K - 1); K counts sigma).
@@ -113,7 +111,7 @@ double default_precision(Gas gas) {
 
 std::vector<std::string> FluxParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* f, const std::string& rule, double v) { errors.push_back(std::string(f) + ": " + rule + " (got " + fmt(v) + ")"); };
+  auto bad = [&](const char* f, const char* rule, double v) { common::fail(errors, f, rule, v); };
   if (!(dead_band_s >= 0.0)) bad("dead_band_s", "must be >= 0 s", dead_band_s);
   if (!(crop_end_s >= 0.0)) bad("crop_end_s", "must be >= 0 s", crop_end_s);
   if (!(c0_window_s > 0.0)) bad("c0_window_s", "must be > 0 s", c0_window_s);

@@ -6,20 +6,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
 
 namespace we::kinematics {
 
 namespace {
 constexpr double kRadPerSecPerRpm = 2.0 * std::numbers::pi / 60.0;
-
-void require_positive(std::vector<std::string>& errors, const char* name, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) {
-    std::ostringstream m;
-    m << name << ": must be a positive number (got " << v << ")";
-    errors.push_back(m.str());
-  }
-}
+using common::require_positive;
 }  // namespace
 
 std::vector<std::string> TrackedKinematicsParams::validate() const {
@@ -32,11 +26,7 @@ std::vector<std::string> TrackedKinematicsParams::validate() const {
 }
 
 TrackedKinematics::TrackedKinematics(const TrackedKinematicsParams& params) : params_(params) {
-  if (auto errors = params.validate(); !errors.empty()) {
-    std::string msg = "kinematics:";
-    for (const auto& e : errors) msg += " " + e + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("kinematics", errors));
 }
 
 double TrackedKinematics::track_speed(double motor_rpm) const {

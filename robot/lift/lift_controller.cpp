@@ -4,21 +4,17 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
+
 namespace we::lift {
 
 namespace {
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+constexpr auto fmt = common::format_value;
 }  // namespace
 
 std::vector<std::string> LiftParams::validate() const {
   std::vector<std::string> errors;
-  auto positive = [&](const char* f, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) errors.push_back(std::string(f) + ": must be a positive number (got " + fmt(v) + ")");
-  };
+  auto positive = [&](const char* f, double v) { common::require_positive(errors, f, v); };
   positive("steps_per_mm", steps_per_mm);
   positive("max_speed_mm_s", max_speed_mm_s);
   positive("accel_mm_s2", accel_mm_s2);
@@ -50,11 +46,7 @@ const char* to_string(LiftState s) {
 }
 
 LiftController::LiftController(const LiftParams& params, hal::LiftLink& link) : params_(params), link_(link) {
-  if (auto errors = params.validate(); !errors.empty()) {
-    std::string msg = "lift:";
-    for (const auto& e : errors) msg += " " + e + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("lift", errors));
 }
 
 void LiftController::send(MsgType type, std::vector<std::uint8_t> payload) {

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
+
 namespace we::mapping {
 
 namespace {
@@ -15,21 +17,13 @@ namespace {
 constexpr int kShift = 8;  // fillPoly sub-pixel bits
 constexpr int kLutStepsPerCell = 16;
 
-std::string join(const std::vector<std::string>& errors) {
-  std::string msg = "costmap:";
-  for (const auto& e : errors) msg += " " + e + ";";
-  return msg;
-}
+std::string join(const std::vector<std::string>& errors) { return common::join_errors("costmap", errors); }
 
 }  // namespace
 
 std::vector<std::string> CostmapParams::validate(const Footprint& footprint) const {
   std::vector<std::string> errors;
-  auto fmt = [](double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-  };
+  constexpr auto fmt = common::format_value;
   if (!(resolution_m >= 0.005 && resolution_m <= 1.0)) {
     errors.push_back("resolution_m: must be within [0.005, 1] m (got " + fmt(resolution_m) + ")");
   }

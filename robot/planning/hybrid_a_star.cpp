@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
 #include "robot/planning/obstacle_heuristic.hpp"
 #include "robot/planning/reeds_shepp.hpp"
@@ -16,11 +17,7 @@ namespace we::planning {
 
 std::vector<std::string> HybridAStarParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* field, const std::string& rule, double v) {
-    std::ostringstream m;
-    m << field << ": " << rule << " (got " << v << ")";
-    errors.push_back(m.str());
-  };
+  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
   if (angle_bins < 8 || angle_bins > 360) bad("angle_bins", "must be within [8, 360]", angle_bins);
   if (!(min_turning_radius_m > 0.0 && min_turning_radius_m < 50.0)) {
     bad("min_turning_radius_m", "must be within (0, 50) m", min_turning_radius_m);
@@ -180,11 +177,7 @@ HybridAStar::HybridAStar(const mapping::Costmap& map, const HybridAStarParams& p
   if (params.min_turning_radius_m < map.resolution()) {
     errors.push_back("min_turning_radius_m: must be at least one cell (" + std::to_string(map.resolution()) + " m)");
   }
-  if (!errors.empty()) {
-    std::string msg = "hybrid A*:";
-    for (const auto& e : errors) msg += " " + e + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (!errors.empty()) throw std::invalid_argument(common::join_errors("hybrid A*", errors));
   impl_ = std::make_unique<Impl>(map, params);
 }
 

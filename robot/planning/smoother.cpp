@@ -4,15 +4,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
+
 namespace we::planning {
 
 std::vector<std::string> SmootherParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* f, const std::string& rule, double v) {
-    std::ostringstream m;
-    m << f << ": " << rule << " (got " << v << ")";
-    errors.push_back(m.str());
-  };
+  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
   if (!(w_smooth > 0.0 && w_smooth < 0.5)) bad("w_smooth", "must be within (0, 0.5)", w_smooth);
   if (!(w_data >= 0.0 && w_data < 1.0)) bad("w_data", "must be within [0, 1)", w_data);
   if (!(tolerance > 0.0)) bad("tolerance", "must be > 0", tolerance);

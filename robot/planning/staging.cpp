@@ -5,17 +5,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
 
 namespace we::planning {
 
 std::vector<std::string> StagingParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* f, const std::string& rule, double v) {
-    std::ostringstream m;
-    m << f << ": " << rule << " (got " << v << ")";
-    errors.push_back(m.str());
-  };
+  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
   if (!(tcp_distance_m > 0.0 && tcp_distance_m < 5.0)) bad("tcp_distance_m", "must be within (0, 5) m", tcp_distance_m);
   if (!(final_tcp_distance_m >= 0.0 && final_tcp_distance_m < tcp_distance_m)) {
     bad("final_tcp_distance_m", "must be within [0, tcp_distance_m)", final_tcp_distance_m);

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
 #include "robot/runtime/robot_shared.hpp"
 
 namespace we::runtime {
@@ -30,28 +31,13 @@ const char* to_string(EventLevel level) {
 }
 
 namespace {
-
-void prefixed(std::vector<std::string>& out, const std::string& prefix, const std::vector<std::string>& in) {
-  for (const auto& e : in) out.push_back(prefix + e);
-}
-
-std::string join_errors(const std::string& what, const std::vector<std::string>& errors) {
-  std::string msg = what + ":";
-  for (const auto& e : errors) msg += " " + e + ";";
-  return msg;
-}
-
+constexpr auto prefixed = common::add_prefixed;
+using common::join_errors;
 }  // namespace
 
 std::vector<std::string> SamplingParams::validate() const {
   std::vector<std::string> errors;
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      std::ostringstream m;
-      m << name << ": must be a positive number (got " << v << ")";
-      errors.push_back(m.str());
-    }
-  };
+  auto positive = [&](const char* name, double v) { common::require_positive(errors, name, v); };
   positive("closure_s", closure_s);
   positive("max_tcp_ring_distance_m", max_tcp_ring_distance_m);
   positive("chamber.area_m2", chamber.area_m2);
@@ -88,13 +74,7 @@ std::vector<std::string> RobotParams::validate() const {
   rate("telemetry_hz", rates.telemetry_hz);
   rate("battery_hz", rates.battery_hz);
   rate("pose_log_hz", rates.pose_log_hz);
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      std::ostringstream m;
-      m << name << ": must be a positive number (got " << v << ")";
-      errors.push_back(m.str());
-    }
-  };
+  auto positive = [&](const char* name, double v) { common::require_positive(errors, name, v); };
   positive("teleop_timeout_s", teleop_timeout_s);
   positive("max_teleop_speed_mps", max_teleop_speed_mps);
   positive("max_teleop_yaw_rate_rps", max_teleop_yaw_rate_rps);

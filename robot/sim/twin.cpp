@@ -6,16 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "robot/common/checks.hpp"
+
 namespace we::sim {
 
 namespace {
-void positive(std::vector<std::string>& errors, const char* name, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) {
-    std::ostringstream m;
-    m << name << ": must be a positive number (got " << v << ")";
-    errors.push_back(m.str());
-  }
-}
+constexpr auto positive = common::require_positive;
 }  // namespace
 
 std::vector<std::string> TwinParams::validate() const {
@@ -85,11 +81,7 @@ class Twin::SimBattery final : public hal::Battery {
 Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
            const geometry::Pose2& T_map_base_start, const site::Site& world)
     : params_(params), vehicle_(vehicle), rng_(params.seed), world_(world) {
-  if (auto errors = params.validate(); !errors.empty()) {
-    std::string msg = "twin:";
-    for (const auto& e : errors) msg += " " + e + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("twin", errors));
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
   battery_ = std::make_unique<SimBattery>();
   lift_ = std::make_unique<SimLift>(params.lift);
