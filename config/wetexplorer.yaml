@@ -43,6 +43,8 @@ robot:
       telemetry: 20      # telemetry snapshots (WebSocket, status)
       battery: 1         # battery monitor
       pose_log: 5        # pose rows written to the database
+      imu: 250           # IMU intake (PhidgetSpatial at 250 Hz)
+      gnss: 10           # GNSS byte intake (the receiver sends NAV-PVT + RELPOSNED at 5 Hz)
 
   # Scripted demo route (site file demo_route_m), driven when no mission runs.
   demo:
@@ -130,6 +132,28 @@ sim:
   encoder_counts_per_rev: 4096 # quadrature counts per motor revolution
   encoder_rpm_noise: 1.0       # white noise on reported speed, 1 sigma [r/min]
   drive_watchdog_s: 0.5        # controller stops the motors without fresh commands
+  # Track-ground interaction (kinematic skid-steer model). Ideal here: the
+  # pose estimate is encoder odometry until the UKFs arrive (issue 4), and a
+  # slipping twin would walk the demo off its route. Grass is about
+  # icr_factor 1.25, longitudinal_slip 0.03, slip_noise 0.01, lateral_gain 0.05.
+  slip:
+    icr_factor: 1.0            # effective track separation / b
+    longitudinal_slip: 0.0     # mean slip ratio of each track
+    slip_noise: 0.0            # random walk of the slip ratio per sqrt(s)
+    lateral_gain: 0.0          # sideways drift vy = gain * vx * wz [s]
+  imu:                         # PhidgetSpatial Precision 3/3/3
+    rate_hz: 250
+    gyro_bias_dps: 0.0015      # 1 sigma constant bias per axis (paper)
+    gyro_noise_dps: 0.095      # white noise per sample (datasheet)
+    accel_noise_g: 0.00028
+  gnss:                        # dual-antenna RTK (ZED-F9P moving base), UBX at 5 Hz
+    rate_hz: 5
+    horizontal_sigma_m: 0.015  # RTK fixed, main antenna (paper: about 1.5 cm)
+    vertical_sigma_m: 0.025
+    relative_sigma_m: 0.007    # moving-base vector: about 0.94 deg of heading at 0.6 m
+    float_sigma_m: 0.30        # RTK float
+    outages_s: []              # [[start_s, end_s], ...] without a fix
+    float_windows_s: []        # [[start_s, end_s], ...] with RTK float only
   battery:
     capacity_ah: 35            # 24 V 35 Ah Li-ion pack (paper)
     full_v: 29.4               # 7S open-circuit voltage, full

@@ -58,12 +58,13 @@ we_library(we_gas
 we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim
-  SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp
-  PUBLIC we_hal we_kinematics we_site we_lift)
+  SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
+  PUBLIC we_hal we_kinematics we_site we_lift
+  PRIVATE we_drivers)
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp
-  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas)
+  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas we_drivers)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp

@@ -35,6 +35,15 @@ json telemetry_to_json(const runtime::Telemetry& t) {
       {"records_dropped", t.records_dropped},
       {"lift", {{"state", t.lift_state}, {"position_mm", t.lift_mm}}},
       {"sampling", {{"what", t.sampling}, {"closure_elapsed_s", t.closure_elapsed_s}}},
+      {"gnss",
+       {{"fix_type", t.gnss_fix_type},
+        {"carr_soln", t.gnss_carr_soln},
+        {"lat_deg", t.gnss_wgs84.lat_deg},
+        {"lon_deg", t.gnss_wgs84.lon_deg},
+        {"h_acc_m", t.gnss_h_acc_m},
+        {"heading_deg", t.gnss_heading_deg},
+        {"heading_valid", t.gnss_heading_valid}}},
+      {"imu", {{"yaw_rate_rps", t.imu_yaw_rate_rps}}},
   };
 }
 

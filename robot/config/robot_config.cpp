@@ -238,7 +238,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       const YAML::Node rates = loop["rates_hz"];
       if (r.expect_map(rates, "robot.loop.rates_hz")) {
         const std::string rp = "robot.loop.rates_hz";
-        r.expect_keys(rates, rp, {"encoders", "control", "telemetry", "battery", "pose_log"});
+        r.expect_keys(rates, rp, {"encoders", "control", "telemetry", "battery", "pose_log", "imu", "gnss"});
+        r.get(rates, "imu", rp, p.rates.imu_hz);
+        r.get(rates, "gnss", rp, p.rates.gnss_hz);
         r.get(rates, "encoders", rp, p.rates.encoders_hz);
         r.get(rates, "control", rp, p.rates.control_hz);
         r.get(rates, "telemetry", rp, p.rates.telemetry_hz);
@@ -255,6 +257,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
         rate_ok("telemetry", p.rates.telemetry_hz);
         rate_ok("battery", p.rates.battery_hz);
         rate_ok("pose_log", p.rates.pose_log_hz);
+        rate_ok("imu", p.rates.imu_hz);
+        rate_ok("gnss", p.rates.gnss_hz);
       }
     }
 
@@ -297,7 +301,51 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {
     const std::string sp = "sim";
     r.expect_keys(sim, sp, {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
-                            "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery"});
+                            "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery", "slip",
+                            "imu", "gnss"});
+    const YAML::Node slip = sim["slip"];
+    if (r.expect_map(slip, "sim.slip")) {
+      r.expect_keys(slip, "sim.slip", {"icr_factor", "longitudinal_slip", "slip_noise", "lateral_gain"});
+      r.get(slip, "icr_factor", "sim.slip", cfg.twin.slip.icr_factor);
+      r.get(slip, "longitudinal_slip", "sim.slip", cfg.twin.slip.longitudinal_slip);
+      r.get(slip, "slip_noise", "sim.slip", cfg.twin.slip.slip_noise);
+      r.get(slip, "lateral_gain", "sim.slip", cfg.twin.slip.lateral_gain);
+    }
+    const YAML::Node imu = sim["imu"];
+    if (r.expect_map(imu, "sim.imu")) {
+      r.expect_keys(imu, "sim.imu", {"rate_hz", "gyro_bias_dps", "gyro_noise_dps", "accel_noise_g"});
+      r.get(imu, "rate_hz", "sim.imu", cfg.twin.imu.rate_hz);
+      r.get(imu, "gyro_bias_dps", "sim.imu", cfg.twin.imu.gyro_bias_dps);
+      r.get(imu, "gyro_noise_dps", "sim.imu", cfg.twin.imu.gyro_noise_dps);
+      r.get(imu, "accel_noise_g", "sim.imu", cfg.twin.imu.accel_noise_g);
+    }
+    const YAML::Node gnss = sim["gnss"];
+    if (r.expect_map(gnss, "sim.gnss")) {
+      const std::string gp = "sim.gnss";
+      r.expect_keys(gnss, gp, {"rate_hz", "horizontal_sigma_m", "vertical_sigma_m", "relative_sigma_m",
+                               "float_sigma_m", "outages_s", "float_windows_s"});
+      auto& g = cfg.twin.gnss;
+      r.get(gnss, "rate_hz", gp, g.rate_hz);
+      r.get(gnss, "horizontal_sigma_m", gp, g.horizontal_sigma_m);
+      r.get(gnss, "vertical_sigma_m", gp, g.vertical_sigma_m);
+      r.get(gnss, "relative_sigma_m", gp, g.relative_sigma_m);
+      r.get(gnss, "float_sigma_m", gp, g.float_sigma_m);
+      auto windows = [&](const char* key, std::vector<std::pair<double, double>>& out) {
+        const YAML::Node w = gnss[key];
+        if (!w.IsDefined()) return;
+        if (!is_sequence(w)) return r.add(gp + "." + key, "expected a list of [start_s, end_s]", w);
+        out.clear();
+        for (std::size_t i = 0; i < w.size(); ++i) {
+          std::vector<double> ab;
+          if (read_vec(r, w[i], gp + "." + key + "[" + std::to_string(i) + "]", 2, ab)) {
+            if (!(ab[1] > ab[0])) r.add(gp + "." + key + "[" + std::to_string(i) + "]", "end must be after start", w[i]);
+            out.emplace_back(ab[0], ab[1]);
+          }
+        }
+      };
+      windows("outages_s", g.outages);
+      windows("float_windows_s", g.float_windows);
+    }
     auto& t = cfg.twin;
     r.get(sim, "enabled", sp, cfg.simulate);
     r.get(sim, "seed", sp, t.seed);

@@ -5,6 +5,7 @@
 #include "robot/hal/analyzer.hpp"
 #include "robot/hal/battery.hpp"
 #include "robot/hal/drive.hpp"
+#include "robot/hal/imu.hpp"
 #include "robot/hal/lift_link.hpp"
 #include "robot/time/clock.hpp"
 
@@ -20,6 +21,10 @@ class DeviceSet {
   virtual Battery& battery() = 0;
   /// The lift controller's serial line; null when the robot has no lift.
   virtual LiftLink* lift() { return nullptr; }
+  /// The IMU; null when there is none.
+  virtual Imu* imu() { return nullptr; }
+  /// The dual-antenna RTK receiver's serial line; null when there is none.
+  virtual GnssReceiver* gnss() { return nullptr; }
   /// The gas analyzers on the chamber line.
   virtual std::vector<Analyzer*> analyzers() { return {}; }
   virtual bool simulated() const = 0;

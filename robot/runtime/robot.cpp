@@ -74,6 +74,8 @@ std::vector<std::string> RobotParams::validate() const {
   rate("telemetry_hz", rates.telemetry_hz);
   rate("battery_hz", rates.battery_hz);
   rate("pose_log_hz", rates.pose_log_hz);
+  rate("imu_hz", rates.imu_hz);
+  rate("gnss_hz", rates.gnss_hz);
   auto positive = [&](const char* name, double v) { common::require_positive(errors, name, v); };
   positive("teleop_timeout_s", teleop_timeout_s);
   positive("max_teleop_speed_mps", max_teleop_speed_mps);
@@ -146,6 +148,12 @@ void Robot::add_tasks() {
   executor_.add_task("drive.encoders", params_.rates.encoders_hz, [this](time::Time now) { on_encoders(now); });
   executor_.add_task("control", params_.rates.control_hz, [this](time::Time now) { on_control(now); });
   executor_.add_task("battery", params_.rates.battery_hz, [this](time::Time now) { on_battery(now); });
+  if (devices_->imu() != nullptr) {
+    executor_.add_task("imu", params_.rates.imu_hz, [this](time::Time now) { on_imu(now); });
+  }
+  if (devices_->gnss() != nullptr) {
+    executor_.add_task("gnss", params_.rates.gnss_hz, [this](time::Time now) { on_gnss(now); });
+  }
   if (!devices_->analyzers().empty()) {
     executor_.add_task("gas", params_.sampling.gas_poll_hz, [this](time::Time now) { on_gas(now); });
   }
@@ -259,6 +267,17 @@ void Robot::on_telemetry(time::Time now) {
     t.lift_state = lift::to_string(lift_->state());
     t.lift_mm = lift_->position_mm();
   }
+  if (last_pvt_) {
+    t.gnss_fix_type = last_pvt_->fix_type;
+    t.gnss_carr_soln = last_pvt_->carr_soln;
+    t.gnss_wgs84 = {last_pvt_->lat_deg, last_pvt_->lon_deg, last_pvt_->height_m};
+    t.gnss_h_acc_m = last_pvt_->h_acc_m;
+  }
+  if (last_relpos_) {
+    t.gnss_heading_deg = last_relpos_->heading_deg;
+    t.gnss_heading_valid = last_relpos_->heading_valid() && last_relpos_->carr_soln() == 2;
+  }
+  if (last_imu_) t.imu_yaw_rate_rps = last_imu_->angular_velocity.z();
   if (sampling_) {
     static constexpr const char* kPhase[] = {"lowering", "closure", "raising"};
     t.sampling = sampling_->ring + ": " + kPhase[static_cast<int>(sampling_->phase)];
@@ -448,6 +467,18 @@ void Robot::abort_sampling(const std::string& why, time::Time now) {
     lift_->raise(now, &ignored);
   }
   if (mode_ == RobotMode::kSampling) set_mode(RobotMode::kIdle, now, "sampling aborted");
+}
+
+void Robot::on_imu(time::Time /*now*/) {
+  auto samples = devices_->imu()->poll();
+  if (!samples.empty()) last_imu_ = samples.back();
+}
+
+void Robot::on_gnss(time::Time /*now*/) {
+  for (const auto& m : gnss_decoder_.feed(devices_->gnss()->read())) {
+    if (const auto* pvt = std::get_if<hal::drivers::UbxNavPvt>(&m)) last_pvt_ = *pvt;
+    if (const auto* rel = std::get_if<hal::drivers::UbxRelPosNed>(&m)) last_relpos_ = *rel;
+  }
 }
 
 void Robot::on_gas(time::Time /*now*/) {

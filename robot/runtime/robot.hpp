@@ -11,6 +11,7 @@
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
+#include "robot/hal/drivers/gnss_decoder.hpp"
 #include "robot/lift/lift_controller.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/mapping/costmap.hpp"
@@ -34,6 +35,8 @@ struct LoopRates {
   double telemetry_hz = 20.0;  ///< telemetry publication [Hz]
   double battery_hz = 1.0;     ///< battery monitor [Hz]
   double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
+  double imu_hz = 250.0;       ///< IMU intake [Hz]
+  double gnss_hz = 10.0;       ///< GNSS byte intake (the receiver sends 5 Hz) [Hz]
 };
 
 /// The sampling cycle at a ring (DESIGN.md section 6 step 5).
@@ -99,6 +102,8 @@ class Robot {
   void on_telemetry(time::Time now);
   void on_pose_log(time::Time now);
   void on_gas(time::Time now);
+  void on_imu(time::Time now);
+  void on_gnss(time::Time now);
   void start_sampling(const Sample& s, time::Time now);
   void step_sampling(time::Time now);
   void finish_closure(time::Time now);
@@ -137,6 +142,10 @@ class Robot {
   std::uint64_t records_dropped_ = 0;
   std::uint64_t drops_reported_ = 0;
   std::optional<lift::LiftController> lift_;
+  hal::drivers::GnssDecoder gnss_decoder_;
+  std::optional<hal::drivers::UbxNavPvt> last_pvt_;
+  std::optional<hal::drivers::UbxRelPosNed> last_relpos_;
+  std::optional<hal::ImuSample> last_imu_;
   bool lift_wait_reported_ = false;
 
   // The sampling cycle in progress (loop thread only).

@@ -44,6 +44,14 @@ struct Telemetry {
   std::string lift_state = "none";                     ///< lift::to_string of the lift controller
   double lift_mm = 0.0;                                ///< carriage below the top switch [mm]
   std::string sampling;                                ///< "" or "<ring>: <phase>"
+  // Raw sensors, as decoded (the estimate above does not fuse them yet).
+  int gnss_fix_type = -1;                              ///< UBX fixType of the last NAV-PVT; -1 none yet
+  int gnss_carr_soln = 0;                              ///< 0 none, 1 RTK float, 2 RTK fixed
+  geometry::Wgs84 gnss_wgs84;                          ///< main antenna
+  double gnss_h_acc_m = 0.0;
+  double gnss_heading_deg = 0.0;                       ///< moving-base heading, clockwise from north
+  bool gnss_heading_valid = false;
+  double imu_yaw_rate_rps = 0.0;
   double closure_elapsed_s = 0.0;
 };
 

@@ -7,12 +7,24 @@
 #include <stdexcept>
 
 #include "robot/common/checks.hpp"
+#include "robot/geometry/angles.hpp"
 
 namespace we::sim {
 
 namespace {
 constexpr auto positive = common::require_positive;
 }  // namespace
+
+std::vector<std::string> SlipParams::validate() const {
+  std::vector<std::string> errors;
+  if (!(icr_factor >= 1.0 && icr_factor <= 3.0)) common::fail(errors, "icr_factor", "must be within [1, 3]", icr_factor);
+  if (!(longitudinal_slip >= 0.0 && longitudinal_slip < 0.5)) {
+    common::fail(errors, "longitudinal_slip", "must be within [0, 0.5)", longitudinal_slip);
+  }
+  common::require_non_negative(errors, "slip_noise", slip_noise);
+  common::require_non_negative(errors, "lateral_gain", lateral_gain);
+  return errors;
+}
 
 std::vector<std::string> TwinParams::validate() const {
   std::vector<std::string> errors;
@@ -38,6 +50,19 @@ std::vector<std::string> TwinParams::validate() const {
     std::ostringstream m;
     m << "initial_state_of_charge: must be within [0, 1] (got " << initial_state_of_charge << ")";
     errors.push_back(m.str());
+  }
+  common::add_prefixed(errors, "slip.", slip.validate());
+  common::require_positive(errors, "imu.rate_hz", imu.rate_hz);
+  common::require_non_negative(errors, "imu.gyro_bias_dps", imu.gyro_bias_dps);
+  common::require_non_negative(errors, "imu.gyro_noise_dps", imu.gyro_noise_dps);
+  common::require_non_negative(errors, "imu.accel_noise_g", imu.accel_noise_g);
+  common::require_positive(errors, "gnss.rate_hz", gnss.rate_hz);
+  common::require_non_negative(errors, "gnss.horizontal_sigma_m", gnss.horizontal_sigma_m);
+  common::require_non_negative(errors, "gnss.vertical_sigma_m", gnss.vertical_sigma_m);
+  common::require_non_negative(errors, "gnss.relative_sigma_m", gnss.relative_sigma_m);
+  common::require_non_negative(errors, "gnss.float_sigma_m", gnss.float_sigma_m);
+  if (imu.rate_hz > physics_rate_hz || gnss.rate_hz > physics_rate_hz) {
+    errors.push_back("imu.rate_hz: sensors cannot report faster than physics_rate_hz");
   }
   if (encoder_rate_hz > physics_rate_hz) {
     errors.push_back("encoder_rate_hz: must not exceed physics_rate_hz");
@@ -86,6 +111,11 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   battery_ = std::make_unique<SimBattery>();
   lift_ = std::make_unique<SimLift>(params.lift);
   gas_ = std::make_unique<ChamberGas>(params.gas, params.seed ^ 0x9e3779b97f4a7c15ULL);
+  // Each sensor has its own stream from the seed, so adding one does not change the others.
+  imu_ = std::make_unique<SimImu>(params.imu, params.seed ^ 0xa0761d6478bd642fULL);
+  gnss_ = std::make_unique<SimGnss>(params.gnss, world.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
+  slip_l_ = slip_r_ = params.slip.longitudinal_slip;
+  truth_.gyro_bias = imu_->gyro_bias();
   truth_.T_map_base = T_map_base_start;
   battery_->sample_.state_of_charge = params.initial_state_of_charge;
   battery_->sample_.voltage_v =
@@ -116,6 +146,9 @@ void Twin::step(time::Time now) {
     integrate(dt);
     step_chamber(dt, now);
   }
+  const BodyState body{truth_.T_map_base, truth_.twist.vx, vy_, truth_.twist.wz, ax_, 0.0};
+  imu_->step(time::to_seconds(now), now, body);
+  gnss_->step(time::to_seconds(now), body);
   last_step_ = now;
   truth_.stamp = now;
 
@@ -189,9 +222,28 @@ void Twin::integrate(double dt) {
   truth_.right_motor_rpm += (drive_->target_right_ - truth_.right_motor_rpm) * alpha;
   left_rev_ += truth_.left_motor_rpm / 60.0 * dt;
   right_rev_ += truth_.right_motor_rpm / 60.0 * dt;
-  // Flat ground without slip: the body moves exactly as the tracks say.
-  truth_.twist = vehicle_.forward(truth_.left_motor_rpm, truth_.right_motor_rpm);
-  truth_.T_map_base = kinematics::integrate(truth_.T_map_base, truth_.twist, dt);
+  // Slip: each track moves the ground by (1 - slip) of its speed; the slip
+  // ratio wanders (seeded); the ICR factor widens the effective track.
+  const auto& sp = params_.slip;
+  if (sp.slip_noise > 0.0) {
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const double k = sp.slip_noise * std::sqrt(dt);
+    slip_l_ = std::clamp(slip_l_ + k * n01(rng_) + (sp.longitudinal_slip - slip_l_) * dt, 0.0, 0.45);
+    slip_r_ = std::clamp(slip_r_ + k * n01(rng_) + (sp.longitudinal_slip - slip_r_) * dt, 0.0, 0.45);
+  }
+  const double v_l = vehicle_.track_speed(truth_.left_motor_rpm) * (1.0 - slip_l_);
+  const double v_r = vehicle_.track_speed(truth_.right_motor_rpm) * (1.0 - slip_r_);
+  const double vx_prev = truth_.twist.vx;
+  truth_.twist.vx = 0.5 * (v_l + v_r);
+  truth_.twist.wz = (v_r - v_l) / (vehicle_.params().track_separation_m * sp.icr_factor);
+  vy_ = sp.lateral_gain * truth_.twist.vx * truth_.twist.wz;
+  ax_ = (truth_.twist.vx - vx_prev) / dt;
+  auto& p = truth_.T_map_base;
+  const double mid = p.yaw + 0.5 * truth_.twist.wz * dt;
+  p = kinematics::integrate(p, truth_.twist, dt);
+  p.x += -std::sin(mid) * vy_ * dt;
+  p.y += std::cos(mid) * vy_ * dt;
+  truth_.vy = vy_;
   truth_.distance_m += std::abs(truth_.twist.vx) * dt;
   const double mean_track_speed = 0.5 * (std::abs(vehicle_.track_speed(truth_.left_motor_rpm)) +
                                          std::abs(vehicle_.track_speed(truth_.right_motor_rpm)));

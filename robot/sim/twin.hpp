@@ -12,11 +12,26 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/sim/chamber_gas.hpp"
 #include "robot/sim/sim_lift.hpp"
+#include "robot/sim/sim_sensors.hpp"
 #include "robot/site/site.hpp"
 
 namespace we::sim {
 
-/// Settings of the first digital twin: a tracked vehicle on flat ground.
+/// Track-ground interaction, the kinematic skid-steer model (Pecka et al.
+/// 2017; the paper's Gazebo twin): the tracks slip longitudinally and the
+/// instantaneous centres of rotation sit outside the tracks, so the body
+/// turns slower than the encoders say and drifts sideways in turns.
+/// Defaults are ideal (no slip).
+struct SlipParams {
+  double icr_factor = 1.0;          ///< effective track separation / b (>= 1; 1.1 to 1.5 on grass)
+  double longitudinal_slip = 0.0;   ///< mean slip ratio of each track [0, 0.5)
+  double slip_noise = 0.0;          ///< random walk of the slip ratio per sqrt(s)
+  double lateral_gain = 0.0;        ///< sideways drift vy = gain * vx * wz [s]
+
+  std::vector<std::string> validate() const;
+};
+
+/// Settings of the digital twin: a tracked vehicle on flat ground.
 struct TwinParams {
   std::uint64_t seed = 1;                ///< every random draw comes from this seed
   double physics_rate_hz = 250.0;        ///< integration rate of the vehicle [Hz]
@@ -32,8 +47,11 @@ struct TwinParams {
   double idle_current_a = 4.0;           ///< computers, sensors, router [A]
   double drive_current_a_per_mps = 20.0; ///< extra current per m/s of mean track speed [A s/m]
   double initial_state_of_charge = 1.0;  ///< [0, 1]
+  SlipParams slip;
   SimLiftParams lift;
   ChamberGasParams gas;
+  ImuSimParams imu;
+  GnssSimParams gnss;
   double tcp_offset_x_m = 0.60;          ///< chamber centre ahead of base_link (true mounting) [m]
   double seal_radius_m = 0.070;          ///< the collar's spherical profile seals up to this radial error [m]
   double gimbal_compliance_rad = 0.087;  ///< tilt the two-cable gimbal absorbs (5 deg) [rad]
@@ -55,6 +73,8 @@ struct GroundTruth {
   bool chamber_sealed = false;
   int nearest_ring = -1;           ///< index into the world's rings
   double tcp_radial_error_m = 0.0; ///< chamber centre to nearest ring centre, in the plane
+  double vy = 0.0;                 ///< true sideways drift [m/s]
+  geometry::Vec3 gyro_bias = geometry::Vec3::Zero();  ///< the IMU's true bias [rad/s]
 };
 
 /// The digital twin as a hal::DeviceSet: stepped on the robot loop at
@@ -71,6 +91,8 @@ class Twin final : public hal::DeviceSet {
   hal::DriveController& drive() override;
   hal::Battery& battery() override;
   hal::LiftLink* lift() override { return lift_.get(); }
+  hal::Imu* imu() override { return imu_.get(); }
+  hal::GnssReceiver* gnss() override { return gnss_.get(); }
   std::vector<hal::Analyzer*> analyzers() override { return {&gas_->li7810(), &gas_->li7820()}; }
   bool simulated() const override { return true; }
   double step_rate_hz() const override { return params_.physics_rate_hz; }
@@ -96,6 +118,12 @@ class Twin final : public hal::DeviceSet {
   std::unique_ptr<SimBattery> battery_;
   std::unique_ptr<SimLift> lift_;
   std::unique_ptr<ChamberGas> gas_;
+  std::unique_ptr<SimImu> imu_;
+  std::unique_ptr<SimGnss> gnss_;
+  double slip_l_ = 0.0;
+  double slip_r_ = 0.0;
+  double vy_ = 0.0;
+  double ax_ = 0.0;
   site::Site world_;
   GroundTruth truth_;
   std::optional<time::Time> last_step_;

@@ -1,6 +1,8 @@
 #include "robot/hal/drivers/gnss_decoder.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -75,6 +77,71 @@ std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std
   out.push_back(a);
   out.push_back(b);
   return out;
+}
+
+namespace {
+void put(std::vector<std::uint8_t>& p, std::size_t off, std::uint32_t v, int bytes) {
+  for (int i = 0; i < bytes; ++i) p[off + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+std::uint32_t as_u(double v) { return static_cast<std::uint32_t>(static_cast<std::int32_t>(std::llround(v))); }
+}  // namespace
+
+std::vector<std::uint8_t> encode_payload(const UbxNavPvt& m) {
+  std::vector<std::uint8_t> p(92, 0);
+  put(p, 0, m.itow_ms, 4);
+  put(p, 4, static_cast<std::uint32_t>(m.year), 2);
+  p[6] = static_cast<std::uint8_t>(m.month);
+  p[7] = static_cast<std::uint8_t>(m.day);
+  p[8] = static_cast<std::uint8_t>(m.hour);
+  p[9] = static_cast<std::uint8_t>(m.minute);
+  p[10] = static_cast<std::uint8_t>(m.second);
+  p[11] = static_cast<std::uint8_t>((m.valid_date ? 1 : 0) | (m.valid_time ? 2 : 0));
+  put(p, 16, static_cast<std::uint32_t>(m.nano), 4);
+  p[20] = static_cast<std::uint8_t>(m.fix_type);
+  p[21] = static_cast<std::uint8_t>((m.gnss_fix_ok ? 1 : 0) | (m.diff_soln ? 2 : 0) | (m.head_veh_valid ? 32 : 0) |
+                                    (m.carr_soln & 3) << 6);
+  p[23] = static_cast<std::uint8_t>(m.num_sv);
+  put(p, 24, as_u(m.lon_deg * 1e7), 4);
+  put(p, 28, as_u(m.lat_deg * 1e7), 4);
+  put(p, 32, as_u(m.height_m * 1e3), 4);
+  put(p, 36, as_u(m.hmsl_m * 1e3), 4);
+  put(p, 40, as_u(m.h_acc_m * 1e3), 4);
+  put(p, 44, as_u(m.v_acc_m * 1e3), 4);
+  put(p, 48, as_u(m.vel_n_mps * 1e3), 4);
+  put(p, 52, as_u(m.vel_e_mps * 1e3), 4);
+  put(p, 56, as_u(m.vel_d_mps * 1e3), 4);
+  put(p, 60, as_u(m.ground_speed_mps * 1e3), 4);
+  put(p, 64, as_u(m.head_mot_deg * 1e5), 4);
+  put(p, 72, as_u(m.head_acc_deg * 1e5), 4);
+  put(p, 76, as_u(m.pdop * 100.0), 2);
+  put(p, 84, as_u(m.head_veh_deg * 1e5), 4);
+  return p;
+}
+
+std::vector<std::uint8_t> encode_payload(const UbxRelPosNed& m) {
+  std::vector<std::uint8_t> p(64, 0);
+  p[0] = 1;
+  put(p, 2, static_cast<std::uint32_t>(m.ref_station_id), 2);
+  put(p, 4, m.itow_ms, 4);
+  // Whole centimetres plus a 0.1 mm remainder, as the receiver sends them.
+  auto split = [&](double v_m, std::size_t off_cm, std::size_t off_hp) {
+    const auto cm = static_cast<std::int32_t>(std::trunc(v_m * 100.0));
+    const auto hp = static_cast<std::int32_t>(std::lround((v_m * 100.0 - cm) * 100.0));
+    put(p, off_cm, static_cast<std::uint32_t>(cm), 4);
+    p[off_hp] = static_cast<std::uint8_t>(static_cast<std::int8_t>(std::clamp(hp, -99, 99)));
+  };
+  split(m.rel_n_m, 8, 32);
+  split(m.rel_e_m, 12, 33);
+  split(m.rel_d_m, 16, 34);
+  split(m.length_m, 20, 35);
+  put(p, 24, as_u(m.heading_deg * 1e5), 4);
+  put(p, 36, as_u(m.acc_n_m * 1e4), 4);
+  put(p, 40, as_u(m.acc_e_m * 1e4), 4);
+  put(p, 44, as_u(m.acc_d_m * 1e4), 4);
+  put(p, 48, as_u(m.acc_length_m * 1e4), 4);
+  put(p, 52, as_u(m.acc_heading_deg * 1e5), 4);
+  put(p, 60, m.flags, 4);
+  return p;
 }
 
 std::string message_name(const GnssMessage& m) {

@@ -142,6 +142,10 @@ class GnssDecoder {
 
 /// Fletcher-8 checksum of a UBX frame (over class, id, length and payload).
 std::pair<std::uint8_t, std::uint8_t> ubx_checksum(const std::uint8_t* data, std::size_t n);
+/// UBX payloads from the typed messages (the inverse of the decoder), for the
+/// twin's receiver and tests.
+std::vector<std::uint8_t> encode_payload(const UbxNavPvt& m);
+std::vector<std::uint8_t> encode_payload(const UbxRelPosNed& m);
 /// Builds a UBX frame (for the twin's receiver and tests).
 std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std::vector<std::uint8_t>& payload);
 
