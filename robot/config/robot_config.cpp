@@ -234,8 +234,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     const YAML::Node loop = robot["loop"];
     if (r.expect_map(loop, "robot.loop")) {
       r.expect_keys(loop, "robot.loop", {"executor", "rates_hz"});
-      read_executor(r, loop["executor"], "robot.loop.executor", p.executor);
-      const YAML::Node rates = loop["rates_hz"];
+      read_executor(r, child(loop, "executor"), "robot.loop.executor", p.executor);
+      const YAML::Node rates = child(loop, "rates_hz");
       if (r.expect_map(rates, "robot.loop.rates_hz")) {
         const std::string rp = "robot.loop.rates_hz";
         r.expect_keys(rates, rp, {"encoders", "control", "telemetry", "battery", "pose_log", "imu", "gnss"});
@@ -248,8 +248,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
         r.get(rates, "pose_log", rp, p.rates.pose_log_hz);
         auto rate_ok = [&](const char* key, double hz) {
           if (!(hz > 0.0 && hz <= 1000.0)) {
-            r.add(rp + "." + key, "must be within (0, 1000] Hz (got " + YamlReader::dump(rates[key]) + ")",
-                  rates[key]);
+            r.add(rp + "." + key, "must be within (0, 1000] Hz (got " + YamlReader::dump(child(rates, key)) + ")",
+                  child(rates, key));
           }
         };
         rate_ok("encoders", p.rates.encoders_hz);
@@ -284,7 +284,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       r.get(teleop, "max_speed_mps", tp, p.max_teleop_speed_mps);
       r.get(teleop, "max_yaw_rate_rps", tp, p.max_teleop_yaw_rate_rps);
       auto pos = [&](const char* key, double v) {
-        if (!(v > 0.0)) r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")", teleop[key]);
+        if (!(v > 0.0)) r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")", child(teleop, key));
       };
       pos("timeout_s", p.teleop_timeout_s);
       pos("max_speed_mps", p.max_teleop_speed_mps);
@@ -331,7 +331,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       r.get(gnss, "relative_sigma_m", gp, g.relative_sigma_m);
       r.get(gnss, "float_sigma_m", gp, g.float_sigma_m);
       auto windows = [&](const char* key, std::vector<std::pair<double, double>>& out) {
-        const YAML::Node w = gnss[key];
+        const YAML::Node w = child(gnss, key);
         if (!w.IsDefined()) return;
         if (!is_sequence(w)) return r.add(gp + "." + key, "expected a list of [start_s, end_s]", w);
         out.clear();

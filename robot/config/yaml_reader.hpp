@@ -33,6 +33,11 @@ void apply_override(YAML::Node& root, const std::string& assignment);
 /// yaml-cpp throws on type queries of a missing key's node; these do not.
 inline bool is_map(const YAML::Node& n) { return n.IsDefined() && n.IsMap(); }
 inline bool is_sequence(const YAML::Node& n) { return n.IsDefined() && n.IsSequence(); }
+/// n[key] when n is a map, else an undefined node (yaml-cpp throws on
+/// indexing the node of a missing key).
+inline YAML::Node child(const YAML::Node& n, const char* key) {
+  return is_map(n) ? n[key] : YAML::Node(YAML::NodeType::Undefined);
+}
 
 /// Maps YAML onto plain Params structs while collecting every error with its
 /// path. Missing keys keep the struct's default; unknown keys are errors (a
