@@ -42,6 +42,17 @@ TEST(AppConfig, OverridesApplyInOrderAndAreTyped) {
   EXPECT_EQ(cfg.robot.robot.executor.mode, time::ExecutorMode::kLockstep);
 }
 
+TEST(AppConfig, AMinimalFileTakesEveryDefault) {
+  test::TempDir dir;
+  dir.write("site.yaml", site_yaml());
+  const auto f = dir.write("c.yaml", "site_file: site.yaml\nrobot: {kinematics: {gear_ratio: 30}}\nsim: {seed: 4}\n");
+  const auto cfg = server::load_app_config(f);
+  EXPECT_EQ(cfg.robot.twin.seed, 4u);
+  EXPECT_DOUBLE_EQ(cfg.robot.robot.rates.control_hz, 30.0);
+  EXPECT_DOUBLE_EQ(cfg.robot.twin.gnss.rate_hz, 5.0);
+  EXPECT_EQ(cfg.server.port, 8080);
+}
+
 TEST(AppConfig, BrokenYamlNamesFileAndLine) {
   test::TempDir dir;
   const auto f = dir.write("bad.yaml", "site_file: x.yaml\nrobot:\n  kinematics: [1, 2\n  other: 3\n");
