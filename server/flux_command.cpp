@@ -68,11 +68,7 @@ gas::Chamber chamber_from_flags(const FluxCli& cli, std::vector<std::string>& no
   return c;
 }
 
-struct AuxRow {
-  std::string id;
-  double start_unix_s;
-  gas::Chamber chamber;
-};
+}  // namespace
 
 std::vector<AuxRow> read_aux(const std::string& file) {
   std::ifstream in(file);
@@ -110,6 +106,8 @@ std::vector<AuxRow> read_aux(const std::string& file) {
   }
   return rows;
 }
+
+namespace {
 
 gas::FluxParams params_from(const FluxCli& cli) {
   gas::FluxParams p;

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "robot/gas/flux.hpp"
+
 namespace we::server {
 
 struct FluxCli {
@@ -24,6 +26,18 @@ struct FluxCli {
   bool no_kappa_cap = false;
   bool wet = false;
 };
+
+/// One row of a goFlux-style auxiliary table: a closure's start and chamber.
+struct AuxRow {
+  std::string id;
+  double start_unix_s = 0.0;  ///< start.time read as UTC unless it carries an offset
+  gas::Chamber chamber;       ///< Area [cm2], Vtot [L], Tcham [C], Pcham [kPa] converted to SI
+};
+
+/// Reads a tab- or comma-separated aux table with the columns UniqueID,
+/// start.time, Area, Vtot, Tcham, Pcham. Throws gas::ImportError naming the
+/// file, line and field.
+std::vector<AuxRow> read_aux(const std::string& file);
 
 /// `wetexplorer flux`: per closure and gas, LM and HM fluxes with goFlux-style
 /// diagnostics. Returns the exit code (2 for bad input, with the file, line

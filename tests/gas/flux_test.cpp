@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "robot/gas/licor_file.hpp"
+#include "server/flux_command.hpp"
 #include "server/licor_json.hpp"
 #include "tests/test_paths.hpp"
 
@@ -174,6 +175,18 @@ TEST_F(SharedData, SmartChamberFluxAgreesWithTheLicorFooter) {
   }
   EXPECT_LE(r.hm.rss, rss_licor);
   EXPECT_NEAR(r.hm.r2, licor.r2, 0.02);
+}
+
+TEST_F(SharedData, GofluxAuxTableImportsEveryRow) {
+  const auto rows = server::read_aux((dir_ / "goflux" / "aux_UGGA.txt").string());
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_EQ(rows[0].id, "733a_B_E");
+  EXPECT_EQ(rows[0].start_unix_s, *parse_iso8601_utc("2022-09-28T12:36:00Z"));
+  EXPECT_NEAR(rows[0].chamber.area_m2, 0.0324, 1e-12);
+  EXPECT_NEAR(rows[0].chamber.volume_m3, 0.00617, 1e-12);
+  EXPECT_NEAR(rows[0].chamber.temperature_k, 284.15, 1e-9);
+  EXPECT_NEAR(rows[0].chamber.pressure_pa, 99400.0, 1e-6);
+  EXPECT_NEAR(rows[5].chamber.volume_m3, 0.00636, 1e-12);
 }
 
 TEST(LicorFile, ToleratesRepeatedUnitsAndEmptyRemarks) {
