@@ -233,6 +233,17 @@ TEST(Robot, AChamberNinetyMillimetresOffDoesNotSeal) {
   }
 }
 
+TEST(Robot, TheCollarSealsUpTo70MillimetresOfPlacementError) {
+  for (const double offset : {0.069, 0.071}) {
+    auto rig = parked_at_r1(offset);
+    rig->robot->handle().post(Sample{});
+    rig->robot->run_for(seconds(20));
+    ASSERT_TRUE(rig->twin->ground_truth().chamber_resting) << offset;
+    EXPECT_NEAR(rig->twin->ground_truth().tcp_radial_error_m, offset, 1e-3);
+    EXPECT_EQ(rig->twin->ground_truth().chamber_sealed, offset <= 0.070) << offset;
+  }
+}
+
 TEST(Robot, SamplingIsRefusedAwayFromRingsAndWhileMoving) {
   Rig rig;
   const auto h = rig.robot->handle();
