@@ -10,6 +10,7 @@ add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
 set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
+we_test(localization_test SOURCES localization/ukf_test.cpp DEPS we_localization)
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
 add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
 set_tests_properties(cli.gnss_decode_unreadable_file_fails PROPERTIES WILL_FAIL TRUE)
@@ -44,6 +45,11 @@ if(WE_BUILD_BENCH)
   target_link_libraries(flux_bench PRIVATE we_gas benchmark::benchmark)
   set_target_properties(flux_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   add_test(NAME bench.flux_bench_smoke COMMAND flux_bench --benchmark_min_time=0.01)
+  add_executable(ukf_bench bench/ukf_bench.cpp)
+  target_compile_options(ukf_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(ukf_bench PRIVATE we_localization benchmark::benchmark)
+  set_target_properties(ukf_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  add_test(NAME bench.ukf_bench_smoke COMMAND ukf_bench --benchmark_min_time=0.01)
   set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   # A short run keeps the benchmark building and working; real numbers come
   # from running it alone (see README, Benchmarks).
