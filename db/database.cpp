@@ -6,13 +6,15 @@ namespace we::db {
 
 namespace {
 [[noreturn]] void fail(sqlite3* db, const std::filesystem::path& path, std::string_view what) {
-  throw DbError(path.string() + ": " + std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "out of memory"));
+  throw DbError(path.string() + ": " + std::string(what) + ": " +
+                (db ? sqlite3_errmsg(db) : "out of memory"));
 }
 }  // namespace
 
 Database::Database(const std::filesystem::path& path, int busy_timeout_ms) : path_(path) {
-  const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+  const int rc =
+      sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -28,7 +30,9 @@ Database::~Database() {
   if (db_) sqlite3_close_v2(db_);
 }
 
-Database::Database(Database&& other) noexcept : path_(std::move(other.path_)), db_(other.db_) { other.db_ = nullptr; }
+Database::Database(Database&& other) noexcept : path_(std::move(other.path_)), db_(other.db_) {
+  other.db_ = nullptr;
+}
 
 void Database::exec(std::string_view sql) {
   char* err = nullptr;
@@ -51,7 +55,8 @@ int Database::user_version() {
 std::int64_t Database::last_insert_rowid() { return sqlite3_last_insert_rowid(db_); }
 
 Statement::Statement(Database& db, std::string_view sql) : db_(&db) {
-  if (sqlite3_prepare_v2(db.raw(), sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK) {
+  if (sqlite3_prepare_v2(db.raw(), sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) !=
+      SQLITE_OK) {
     fail(db.raw(), db.path(), "cannot prepare '" + std::string(sql.substr(0, 80)) + "'");
   }
 }
@@ -60,7 +65,9 @@ Statement::~Statement() {
   if (stmt_) sqlite3_finalize(stmt_);
 }
 
-Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) { other.stmt_ = nullptr; }
+Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) {
+  other.stmt_ = nullptr;
+}
 
 Statement& Statement::bind(int index, double v) {
   if (sqlite3_bind_double(stmt_, index, v) != SQLITE_OK) fail(db_->raw(), db_->path(), "bind");
@@ -73,7 +80,8 @@ Statement& Statement::bind(int index, std::int64_t v) {
 }
 
 Statement& Statement::bind(int index, std::string_view v) {
-  if (sqlite3_bind_text(stmt_, index, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT) != SQLITE_OK) {
+  if (sqlite3_bind_text(stmt_, index, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT) !=
+      SQLITE_OK) {
     fail(db_->raw(), db_->path(), "bind");
   }
   return *this;
@@ -107,7 +115,8 @@ std::int64_t Statement::column_int(int i) { return sqlite3_column_int64(stmt_, i
 bool Statement::column_is_null(int i) { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 std::string Statement::column_text(int i) {
   const auto* p = sqlite3_column_text(stmt_, i);
-  return p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i)))
+  return p ? std::string(reinterpret_cast<const char*>(p),
+                         static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i)))
            : std::string();
 }
 

@@ -62,7 +62,9 @@ class Statement {
   Statement& bind(int index, int v) { return bind(index, static_cast<std::int64_t>(v)); }
   Statement& bind(int index, std::string_view v);
   Statement& bind_null(int index);
-  Statement& bind(int index, const std::optional<double>& v) { return v ? bind(index, *v) : bind_null(index); }
+  Statement& bind(int index, const std::optional<double>& v) {
+    return v ? bind(index, *v) : bind_null(index);
+  }
 
   /// Steps once: true when a row is available. Throws DbError on failure.
   bool step();

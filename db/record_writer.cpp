@@ -36,7 +36,8 @@ RecordWriter::RecordWriter(const std::filesystem::path& db_path, const WriterPar
 RecordWriter::~RecordWriter() { stop(); }
 
 bool RecordWriter::offer(runtime::Record record) noexcept {
-  const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   {
     std::lock_guard lock(mutex_);
     if (stopping_ || queue_.size() >= params_.queue_capacity) {
@@ -78,27 +79,36 @@ WriterStats RecordWriter::stats() const {
 void RecordWriter::run() {
   Database db(path_);
   auto pose = db.prepare(
-      "INSERT INTO poses (t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad, vx_mps, wz_rps, source) "
+      "INSERT INTO poses (t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad, vx_mps, "
+      "wz_rps, source) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
   auto event = db.prepare(
       "INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (?1, ?2, ?3, ?4, ?5)");
-  auto run = db.prepare("INSERT INTO runs (run_key, status) VALUES (?1, 'running') ON CONFLICT (run_key) DO NOTHING");
+  auto run = db.prepare(
+      "INSERT INTO runs (run_key, status) VALUES (?1, 'running') ON CONFLICT (run_key) DO NOTHING");
   auto run_end = db.prepare(
-      "UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), message = ?3 WHERE run_key = ?1");
+      "UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), message = "
+      "?3 WHERE run_key = ?1");
   auto visit = db.prepare(
-      "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, visit_key) VALUES ("
+      "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, "
+      "visit_key) VALUES ("
       "(SELECT id FROM runs WHERE run_key = ?1), "
-      "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id WHERE s.name = ?2 AND r.name = ?3), "
+      "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id WHERE s.name = ?2 AND r.name = "
+      "?3), "
       "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?4, ?5, ?6, ?7) "
       "ON CONFLICT (visit_key) DO UPDATE SET status = excluded.status, message = excluded.message, "
       "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE ended_utc END");
   auto sample = db.prepare(
-      "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, n2o_ppb, h2o_ppm, "
-      "cell_temperature_k, cell_pressure_pa, diag) VALUES ((SELECT id FROM ring_visits WHERE visit_key = ?1), "
+      "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, n2o_ppb, "
+      "h2o_ppm, "
+      "cell_temperature_k, cell_pressure_pa, diag) VALUES ((SELECT id FROM ring_visits WHERE "
+      "visit_key = ?1), "
       "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
   auto flux = db.prepare(
-      "INSERT INTO fluxes (visit_id, gas, model, flux, flux_units, r2, rmse, p_value, mdf, g_factor, kappa_max, n_obs, "
-      "best, flags) VALUES ((SELECT id FROM ring_visits WHERE visit_key = ?1), ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
+      "INSERT INTO fluxes (visit_id, gas, model, flux, flux_units, r2, rmse, p_value, mdf, "
+      "g_factor, kappa_max, n_obs, "
+      "best, flags) VALUES ((SELECT id FROM ring_visits WHERE visit_key = ?1), ?2, ?3, ?4, ?5, ?6, "
+      "?7, ?8, ?9, ?10, "
       "?11, ?12, ?13, ?14)");
   const auto interval = std::chrono::duration<double>(params_.flush_interval_s);
   std::vector<Item> batch;
@@ -138,27 +148,53 @@ void RecordWriter::run() {
             pose.run();
             ++done.poses_written;
           } else if (const auto* e = std::get_if<runtime::EventRecord>(&item.record)) {
-            event.bind(1, e->event.sim_time_s).bind(2, item.wall_utc_s).bind(3, runtime::to_string(e->event.level));
+            event.bind(1, e->event.sim_time_s)
+                .bind(2, item.wall_utc_s)
+                .bind(3, runtime::to_string(e->event.level));
             event.bind(4, e->event.kind).bind(5, e->event.message);
             event.run();
             ++done.events_written;
           } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
             run.bind(1, v->run_key).run();
-            visit.bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status).bind(5, v->tcp_error_m);
+            visit.bind(1, v->run_key)
+                .bind(2, v->site)
+                .bind(3, v->ring)
+                .bind(4, v->status)
+                .bind(5, v->tcp_error_m);
             visit.bind(6, v->message).bind(7, v->visit_key).bind(8, v->final ? 1 : 0);
             visit.run();
-            if (v->final) run_end.bind(1, v->run_key).bind(2, v->status == "done" ? "completed" : "failed").bind(3, v->message).run();
+            if (v->final)
+              run_end.bind(1, v->run_key)
+                  .bind(2, v->status == "done" ? "completed" : "failed")
+                  .bind(3, v->message)
+                  .run();
             ++done.visits_written;
           } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
-            sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, item.wall_utc_s);
-            sample.bind(5, opt(g->co2_ppm)).bind(6, opt(g->ch4_ppb)).bind(7, opt(g->n2o_ppb)).bind(8, opt(g->h2o_ppm));
+            sample.bind(1, g->visit_key)
+                .bind(2, g->analyzer)
+                .bind(3, g->t_s)
+                .bind(4, item.wall_utc_s);
+            sample.bind(5, opt(g->co2_ppm))
+                .bind(6, opt(g->ch4_ppb))
+                .bind(7, opt(g->n2o_ppb))
+                .bind(8, opt(g->h2o_ppm));
             sample.bind(9, g->cell_temperature_k).bind(10, g->cell_pressure_pa).bind(11, g->diag);
             sample.run();
             ++done.gas_samples_written;
           } else if (const auto* f = std::get_if<runtime::FluxRecord>(&item.record)) {
-            flux.bind(1, f->visit_key).bind(2, f->gas).bind(3, f->model).bind(4, opt(f->flux)).bind(5, f->units);
-            flux.bind(6, opt(f->r2)).bind(7, opt(f->rmse)).bind(8, opt(f->p_value)).bind(9, opt(f->mdf));
-            flux.bind(10, opt(f->g_factor)).bind(11, opt(f->kappa_max)).bind(12, f->n).bind(13, f->best ? 1 : 0);
+            flux.bind(1, f->visit_key)
+                .bind(2, f->gas)
+                .bind(3, f->model)
+                .bind(4, opt(f->flux))
+                .bind(5, f->units);
+            flux.bind(6, opt(f->r2))
+                .bind(7, opt(f->rmse))
+                .bind(8, opt(f->p_value))
+                .bind(9, opt(f->mdf));
+            flux.bind(10, opt(f->g_factor))
+                .bind(11, opt(f->kappa_max))
+                .bind(12, f->n)
+                .bind(13, f->best ? 1 : 0);
             flux.bind(14, f->flags);
             flux.run();
             ++done.fluxes_written;

@@ -28,8 +28,8 @@ struct WriterStats {
   std::uint64_t gas_samples_written = 0;
   std::uint64_t fluxes_written = 0;
   std::uint64_t visits_written = 0;
-  std::uint64_t dropped = 0;         ///< refused by offer() because the queue was full
-  std::uint64_t failed = 0;          ///< lost to a database error (logged)
+  std::uint64_t dropped = 0;  ///< refused by offer() because the queue was full
+  std::uint64_t failed = 0;   ///< lost to a database error (logged)
   std::uint64_t batches = 0;
   std::size_t max_batch = 0;
   double max_commit_s = 0.0;

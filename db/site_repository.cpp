@@ -16,7 +16,8 @@ std::string points_json(const std::vector<geometry::Vec2>& points) {
 
 std::vector<geometry::Vec2> points_from_json(const std::string& text) {
   std::vector<geometry::Vec2> out;
-  for (const auto& v : nlohmann::json::parse(text)) out.emplace_back(v.at(0).get<double>(), v.at(1).get<double>());
+  for (const auto& v : nlohmann::json::parse(text))
+    out.emplace_back(v.at(0).get<double>(), v.at(1).get<double>());
   return out;
 }
 }  // namespace
@@ -25,35 +26,47 @@ std::int64_t SiteRepository::upsert(const site::Site& s) {
   const geometry::LocalTangentPlane ltp(s.datum);
   Transaction tx(db_);
   auto up = db_.prepare(
-      "INSERT INTO sites (name, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, start_yaw_rad, "
+      "INSERT INTO sites (name, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, "
+      "start_yaw_rad, "
       "demo_route_json) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
       "ON CONFLICT (name) DO UPDATE SET datum_lat_deg = ?2, datum_lon_deg = ?3, datum_alt_m = ?4, "
       "start_x_m = ?5, start_y_m = ?6, start_yaw_rad = ?7, demo_route_json = ?8, "
       "updated_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') RETURNING id");
   up.bind(1, s.name).bind(2, s.datum.lat_deg).bind(3, s.datum.lon_deg).bind(4, s.datum.alt_m);
-  up.bind(5, s.start_pose.x).bind(6, s.start_pose.y).bind(7, s.start_pose.yaw).bind(8, points_json(s.demo_route));
+  up.bind(5, s.start_pose.x)
+      .bind(6, s.start_pose.y)
+      .bind(7, s.start_pose.yaw)
+      .bind(8, points_json(s.demo_route));
   up.step();
   const std::int64_t site_id = up.column_int(0);
   up.reset();
 
   db_.prepare("UPDATE rings SET retired = 1 WHERE site_id = ?1").bind(1, site_id).run();
   auto ring = db_.prepare(
-      "INSERT INTO rings (site_id, name, x_m, y_m, lat_deg, lon_deg, collar_height_m, inner_diameter_m, tilt_rad) "
+      "INSERT INTO rings (site_id, name, x_m, y_m, lat_deg, lon_deg, collar_height_m, "
+      "inner_diameter_m, tilt_rad) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
       "ON CONFLICT (site_id, name) DO UPDATE SET x_m = ?3, y_m = ?4, lat_deg = ?5, lon_deg = ?6, "
       "collar_height_m = ?7, inner_diameter_m = ?8, tilt_rad = ?9, retired = 0");
   for (const auto& r : s.rings) {
     const auto geo = ltp.to_wgs84(geometry::Vec3(r.p_map.x(), r.p_map.y(), 0.0));
     ring.bind(1, site_id).bind(2, r.name).bind(3, r.p_map.x()).bind(4, r.p_map.y());
-    ring.bind(5, geo.lat_deg).bind(6, geo.lon_deg).bind(7, r.collar_height_m).bind(8, r.inner_diameter_m);
+    ring.bind(5, geo.lat_deg)
+        .bind(6, geo.lon_deg)
+        .bind(7, r.collar_height_m)
+        .bind(8, r.inner_diameter_m);
     ring.bind(9, r.tilt_rad);
     ring.run();
   }
 
   db_.prepare("DELETE FROM no_go_zones WHERE site_id = ?1").bind(1, site_id).run();
-  auto zone = db_.prepare("INSERT INTO no_go_zones (site_id, name, kind, polygon_json) VALUES (?1, ?2, ?3, ?4)");
+  auto zone = db_.prepare(
+      "INSERT INTO no_go_zones (site_id, name, kind, polygon_json) VALUES (?1, ?2, ?3, ?4)");
   for (const auto& z : s.no_go_zones) {
-    zone.bind(1, site_id).bind(2, z.name).bind(3, site::to_string(z.kind)).bind(4, points_json(z.polygon));
+    zone.bind(1, site_id)
+        .bind(2, z.name)
+        .bind(3, site::to_string(z.kind))
+        .bind(4, points_json(z.polygon));
     zone.run();
   }
   tx.commit();
@@ -62,7 +75,8 @@ std::int64_t SiteRepository::upsert(const site::Site& s) {
 
 std::optional<site::Site> SiteRepository::load(const std::string& name) {
   auto st = db_.prepare(
-      "SELECT id, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, start_yaw_rad, demo_route_json "
+      "SELECT id, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, start_yaw_rad, "
+      "demo_route_json "
       "FROM sites "
       "WHERE name = ?1");
   st.bind(1, name);
@@ -87,7 +101,8 @@ std::optional<site::Site> SiteRepository::load(const std::string& name) {
     r.tilt_rad = rings.column_double(5);
     s.rings.push_back(r);
   }
-  auto zones = db_.prepare("SELECT name, kind, polygon_json FROM no_go_zones WHERE site_id = ?1 ORDER BY id");
+  auto zones = db_.prepare(
+      "SELECT name, kind, polygon_json FROM no_go_zones WHERE site_id = ?1 ORDER BY id");
   zones.bind(1, id);
   while (zones.step()) {
     site::NoGoZone z;

@@ -30,21 +30,30 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
 
   if (!config.robot.simulate) {
     throw std::invalid_argument(
-        "sim.enabled: false needs hardware drivers, which this build does not have yet; set sim.enabled: true");
+        "sim.enabled: false needs hardware drivers, which this build does not have yet; set "
+        "sim.enabled: true");
   }
   auto sim_clock = std::make_unique<time::SimClock>();
   // The twin's world is the same site (with the true fluxes under its collars).
-  auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics, site.start_pose, site);
-  robot_ = std::make_unique<runtime::Robot>(config.robot.robot, site, std::move(twin), *sim_clock, writer_.get());
+  auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics,
+                                          site.start_pose, site);
+  robot_ = std::make_unique<runtime::Robot>(config.robot.robot, site, std::move(twin), *sim_clock,
+                                            writer_.get());
   clock_ = std::move(sim_clock);
 
   ServerParams sp = config.server;
   if (sp.web_root.empty()) sp.web_root = exe_dir / "web";
   if (!std::filesystem::is_regular_file(sp.web_root / "index.html")) {
-    spdlog::warn("no dashboard at {} (build it with the web target); the API still works", sp.web_root.string());
+    spdlog::warn("no dashboard at {} (build it with the web target); the API still works",
+                 sp.web_root.string());
   }
-  AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, config.robot.planning.hybrid,
-               config.robot.planning.smoother, config.robot.planning.staging};
+  AppInfo info{kVersion,
+               site.name,
+               site_to_json(site).dump(),
+               site,
+               config.robot.planning.hybrid,
+               config.robot.planning.smoother,
+               config.robot.planning.staging};
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 
@@ -64,8 +73,8 @@ void App::stop() {
     writer_->flush();
     writer_->stop();
     const auto s = writer_->stats();
-    spdlog::info("database: {} poses, {} events written in {} batches; {} dropped, {} failed", s.poses_written,
-                 s.events_written, s.batches, s.dropped, s.failed);
+    spdlog::info("database: {} poses, {} events written in {} batches; {} dropped, {} failed",
+                 s.poses_written, s.events_written, s.batches, s.dropped, s.failed);
   }
 }
 

@@ -2,7 +2,8 @@
 
 namespace we::server {
 
-AppConfig load_app_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+AppConfig load_app_config(const std::filesystem::path& file,
+                          const std::vector<std::string>& overrides) {
   YAML::Node root = config::load_yaml_file(file);
   for (const auto& o : overrides) config::apply_override(root, o);
 
@@ -13,13 +14,16 @@ AppConfig load_app_config(const std::filesystem::path& file, const std::vector<s
     r.add("(root)", "the configuration must be a map of sections");
     r.throw_if_errors();
   }
-  r.expect_keys(root, "", {"site_file", "robot", "sim", "planning", "lift", "sampling", "server", "database", "logging"});
+  r.expect_keys(root, "",
+                {"site_file", "robot", "sim", "planning", "lift", "sampling", "server", "database",
+                 "logging"});
   cfg.robot = config::read_robot_config(root, cfg.file.parent_path(), r);
 
   const YAML::Node s = root["server"];
   if (r.expect_map(s, "server")) {
-    r.expect_keys(s, "server", {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
-                                "telemetry_max_rate_hz", "request_timeout_s"});
+    r.expect_keys(s, "server",
+                  {"address", "port", "web_root", "io_threads", "body_limit_bytes",
+                   "ws_queue_limit", "telemetry_max_rate_hz", "request_timeout_s"});
     auto& p = cfg.server;
     r.get(s, "address", "server", p.address);
     int port = p.port;
@@ -55,7 +59,10 @@ AppConfig load_app_config(const std::filesystem::path& file, const std::vector<s
       static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "off"};
       bool ok = false;
       for (const char* k : kLevels) ok = ok || cfg.log_level == k;
-      if (!ok) r.add("logging.level", "expected trace, debug, info, warn, error or off (got '" + cfg.log_level + "')", l["level"]);
+      if (!ok)
+        r.add("logging.level",
+              "expected trace, debug, info, warn, error or off (got '" + cfg.log_level + "')",
+              l["level"]);
     }
   }
   r.throw_if_errors();

@@ -11,7 +11,8 @@
 namespace we::server {
 
 struct DatabaseConfig {
-  std::filesystem::path path = "wetexplorer.db";  ///< SQLite file; relative to the working directory
+  std::filesystem::path path =
+      "wetexplorer.db";  ///< SQLite file; relative to the working directory
   db::WriterParams writer;
 };
 
@@ -27,7 +28,8 @@ struct AppConfig {
 /// Reads `file`, applies `overrides` ("key.path=value", in order) and maps the
 /// result onto the parts' Params. Throws config::ConfigError listing every
 /// problem with its YAML path and value.
-AppConfig load_app_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+AppConfig load_app_config(const std::filesystem::path& file,
+                          const std::vector<std::string>& overrides = {});
 
 /// config/wetexplorer.yaml under the working directory, else beside or above
 /// the executable's folder. Empty when none exists.

@@ -2,7 +2,9 @@
 
 // Internal to server/: the only place Beast and Asio are included from, so
 // that nothing outside server/ pays for their headers.
-// Asio 1.18 (Boost 1.74) uses std::exchange without including <utility>.
+// Asio 1.18 (Boost 1.74) uses std::exchange without including <utility>,
+// so <utility> must come first.
+// clang-format off
 #include <string_view>
 #include <utility>
 
@@ -10,6 +12,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+// clang-format on
 
 namespace we::server {
 namespace beast = boost::beast;

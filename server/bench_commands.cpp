@@ -14,7 +14,9 @@
 namespace we::server {
 
 namespace {
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 }  // namespace
 
 int run_planning_bench(const PlanningBenchCli& cli) {
@@ -41,9 +43,8 @@ int run_planning_bench(const PlanningBenchCli& cli) {
   opt.ompl_fixed_budget_s = cli.ompl_fixed_budget_s;
   planning::set_ompl_seed(cli.seed);
 
-  const auto rows = planning::run_planning_benchmark(maps, opt, [](const std::string& line) {
-    std::cerr << "  " << line << std::endl;
-  });
+  const auto rows = planning::run_planning_benchmark(
+      maps, opt, [](const std::string& line) { std::cerr << "  " << line << std::endl; });
 
   if (cli.json) {
     nlohmann::json out{{"maps", nlohmann::json::array()}};
@@ -54,33 +55,36 @@ int run_planning_bench(const PlanningBenchCli& cli) {
                         {"inflate_ms", m.inflate_ms},
                         {"planners", nlohmann::json::array()}};
       for (const auto& p : m.planners) {
-        jm["planners"].push_back({{"name", p.name},
-                                  {"budget_s", p.budget_s},
-                                  {"runs", p.runs},
-                                  {"success", p.runs ? static_cast<double>(p.successes) / p.runs : 0.0},
-                                  {"time_ms_median", number(p.time_ms_median)},
-                                  {"time_ms_p95", number(p.time_ms_p95)},
-                                  {"length_m_median", number(p.length_m_median)},
-                                  {"cost_median", number(p.cost_median)},
-                                  {"hybrid_cost_median_same_pairs", number(p.hybrid_cost_median_same_pairs)},
-                                  {"min_clearance_m", number(p.min_clearance_m)}});
+        jm["planners"].push_back(
+            {{"name", p.name},
+             {"budget_s", p.budget_s},
+             {"runs", p.runs},
+             {"success", p.runs ? static_cast<double>(p.successes) / p.runs : 0.0},
+             {"time_ms_median", number(p.time_ms_median)},
+             {"time_ms_p95", number(p.time_ms_p95)},
+             {"length_m_median", number(p.length_m_median)},
+             {"cost_median", number(p.cost_median)},
+             {"hybrid_cost_median_same_pairs", number(p.hybrid_cost_median_same_pairs)},
+             {"min_clearance_m", number(p.min_clearance_m)}});
       }
       out["maps"].push_back(jm);
     }
     std::cout << out.dump(2) << std::endl;
-    std::cerr << "hA*_same / hybrid_cost_median_same_pairs: Hybrid-A*'s median cost on the pairs that planner solved"
+    std::cerr << "hA*_same / hybrid_cost_median_same_pairs: Hybrid-A*'s median cost on the pairs "
+                 "that planner solved"
               << std::endl;
     return 0;
   }
   for (const auto& m : rows) {
-    std::printf("\n%s (%d x %d cells, inflation %.1f ms)\n", m.name.c_str(), m.width_cells, m.height_cells,
-                m.inflate_ms);
-    std::printf("%-28s %9s %8s %10s %10s %10s %10s %10s %11s\n", "planner", "budget_s", "success", "t_med_ms",
-                "t_p95_ms", "len_med_m", "cost_med", "hA*_same", "min_clear_m");
+    std::printf("\n%s (%d x %d cells, inflation %.1f ms)\n", m.name.c_str(), m.width_cells,
+                m.height_cells, m.inflate_ms);
+    std::printf("%-28s %9s %8s %10s %10s %10s %10s %10s %11s\n", "planner", "budget_s", "success",
+                "t_med_ms", "t_p95_ms", "len_med_m", "cost_med", "hA*_same", "min_clear_m");
     for (const auto& p : m.planners) {
-      std::printf("%-28s %9.3f %7.0f%% %10.2f %10.2f %10.2f %10.2f %10.2f %11.3f\n", p.name.c_str(), p.budget_s,
-                  p.runs ? 100.0 * p.successes / p.runs : 0.0, p.time_ms_median, p.time_ms_p95, p.length_m_median,
-                  p.cost_median, p.hybrid_cost_median_same_pairs, p.min_clearance_m);
+      std::printf("%-28s %9.3f %7.0f%% %10.2f %10.2f %10.2f %10.2f %10.2f %11.3f\n", p.name.c_str(),
+                  p.budget_s, p.runs ? 100.0 * p.successes / p.runs : 0.0, p.time_ms_median,
+                  p.time_ms_p95, p.length_m_median, p.cost_median, p.hybrid_cost_median_same_pairs,
+                  p.min_clearance_m);
     }
   }
   return 0;

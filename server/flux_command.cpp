@@ -47,9 +47,11 @@ double to_number(const std::string& text, const std::string& where) {
   return v;
 }
 
-gas::Chamber chamber_from_flags(const FluxCli& cli, std::vector<std::string>& notes, const std::string& file) {
+gas::Chamber chamber_from_flags(const FluxCli& cli, std::vector<std::string>& notes,
+                                const std::string& file) {
   if (!cli.area_cm2 || !cli.volume_l) {
-    throw gas::ImportError(file + ": the chamber is unknown: give --area-cm2 and --volume-l (or an --aux file)");
+    throw gas::ImportError(
+        file + ": the chamber is unknown: give --area-cm2 and --volume-l (or an --aux file)");
   }
   gas::Chamber c;
   c.area_m2 = *cli.area_cm2 * 1e-4;
@@ -83,25 +85,33 @@ std::vector<AuxRow> read_aux(const std::string& file) {
       while (!h.empty() && h.back() == '\r') h.pop_back();
       if (h == name) return static_cast<int>(i);
     }
-    throw gas::ImportError(file + ":1: missing column '" + name + "' (need UniqueID, start.time, Area, Vtot, Tcham, Pcham)");
+    throw gas::ImportError(file + ":1: missing column '" + name +
+                           "' (need UniqueID, start.time, Area, Vtot, Tcham, Pcham)");
   };
-  const int c_id = col("UniqueID"), c_start = col("start.time"), c_area = col("Area"), c_vtot = col("Vtot"),
-            c_t = col("Tcham"), c_p = col("Pcham");
+  const int c_id = col("UniqueID"), c_start = col("start.time"), c_area = col("Area"),
+            c_vtot = col("Vtot"), c_t = col("Tcham"), c_p = col("Pcham");
   std::vector<AuxRow> rows;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (line.empty() || line == "\r") continue;
     const auto f = split(line, sep);
     const std::string where = file + ":" + std::to_string(line_no);
-    if (f.size() < header.size()) throw gas::ImportError(where + ": expected " + std::to_string(header.size()) + " fields");
+    if (f.size() < header.size())
+      throw gas::ImportError(where + ": expected " + std::to_string(header.size()) + " fields");
     AuxRow r;
     r.id = f[static_cast<std::size_t>(c_id)];
     const auto start = gas::parse_iso8601_utc(f[static_cast<std::size_t>(c_start)]);
-    if (!start) throw gas::ImportError(where + ": field start.time: expected 'YYYY-MM-DD hh:mm:ss' (got '" + f[static_cast<std::size_t>(c_start)] + "')");
+    if (!start)
+      throw gas::ImportError(where + ": field start.time: expected 'YYYY-MM-DD hh:mm:ss' (got '" +
+                             f[static_cast<std::size_t>(c_start)] + "')");
     r.start_unix_s = *start;
-    r.chamber.area_m2 = to_number(f[static_cast<std::size_t>(c_area)], where + ": field Area") * 1e-4;
-    r.chamber.volume_m3 = to_number(f[static_cast<std::size_t>(c_vtot)], where + ": field Vtot") * 1e-3;
-    r.chamber.temperature_k = to_number(f[static_cast<std::size_t>(c_t)], where + ": field Tcham") + 273.15;
-    r.chamber.pressure_pa = to_number(f[static_cast<std::size_t>(c_p)], where + ": field Pcham") * 1e3;
+    r.chamber.area_m2 =
+        to_number(f[static_cast<std::size_t>(c_area)], where + ": field Area") * 1e-4;
+    r.chamber.volume_m3 =
+        to_number(f[static_cast<std::size_t>(c_vtot)], where + ": field Vtot") * 1e-3;
+    r.chamber.temperature_k =
+        to_number(f[static_cast<std::size_t>(c_t)], where + ": field Tcham") + 273.15;
+    r.chamber.pressure_pa =
+        to_number(f[static_cast<std::size_t>(c_p)], where + ": field Pcham") * 1e3;
     rows.push_back(r);
   }
   return rows;
@@ -125,17 +135,24 @@ void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>
     closures = read_aux(cli.aux);
   } else if (!cli.start_iso.empty()) {
     const auto start = gas::parse_iso8601_utc(cli.start_iso);
-    if (!start) throw gas::ImportError("--start: expected an ISO-8601 time such as 2022-12-05T08:39:31Z (got '" + cli.start_iso + "')");
+    if (!start)
+      throw gas::ImportError(
+          "--start: expected an ISO-8601 time such as 2022-12-05T08:39:31Z (got '" + cli.start_iso +
+          "')");
     std::vector<std::string> notes;
-    closures.push_back({std::filesystem::path(file).stem().string(), *start, chamber_from_flags(cli, notes, file)});
+    closures.push_back({std::filesystem::path(file).stem().string(), *start,
+                        chamber_from_flags(cli, notes, file)});
   } else {
-    throw gas::ImportError(file + ": say where the closure is: --start ISO --duration S, or --aux FILE");
+    throw gas::ImportError(file +
+                           ": say where the closure is: --start ISO --duration S, or --aux FILE");
   }
-  if (!(cli.duration_s > 0.0)) throw gas::ImportError("--duration: the closure length in seconds is needed for .data files");
+  if (!(cli.duration_s > 0.0))
+    throw gas::ImportError("--duration: the closure length in seconds is needed for .data files");
   for (const auto& c : closures) {
     for (const auto g : series.gases()) {
       Job job;
-      job.closure = gas::closure_from_series(series, g, c.start_unix_s, cli.duration_s, c.chamber, c.id);
+      job.closure =
+          gas::closure_from_series(series, g, c.start_unix_s, cli.duration_s, c.chamber, c.id);
       if (job.closure.t_s.empty()) continue;  // this aux row is not in this file
       job.params = params_from(cli);
       if (cli.aux.empty()) chamber_from_flags(cli, job.notes, file);
@@ -162,7 +179,8 @@ void add_json_file(const FluxCli& cli, const std::string& file, std::vector<Job>
 
 void add_csv_file(const FluxCli& cli, const std::string& file, std::vector<Job>& jobs) {
   const auto g = gas::gas_from_string(cli.gas);
-  if (!g) throw gas::ImportError(file + ": CSV input needs --gas co2|ch4|n2o (got '" + cli.gas + "')");
+  if (!g)
+    throw gas::ImportError(file + ": CSV input needs --gas co2|ch4|n2o (got '" + cli.gas + "')");
   double scale = 1.0;
   if (cli.units == "ppm") {
     scale = gas::concentration_units(*g) == "ppm" ? 1.0 : 1000.0;
@@ -176,7 +194,8 @@ void add_csv_file(const FluxCli& cli, const std::string& file, std::vector<Job>&
   std::string line;
   if (!std::getline(in, line)) throw gas::ImportError(file + ":1: empty file");
   const auto header = split(line, ',');
-  if (header.size() < 2 || header[0] != "time_s" || (header[1] != "conc" && header[1] != "conc\r")) {
+  if (header.size() < 2 || header[0] != "time_s" ||
+      (header[1] != "conc" && header[1] != "conc\r")) {
     throw gas::ImportError(file + ":1: expected the header 'time_s,conc' (optionally ',h2o_ppm')");
   }
   const bool has_h2o = header.size() >= 3;
@@ -188,7 +207,8 @@ void add_csv_file(const FluxCli& cli, const std::string& file, std::vector<Job>&
     if (line.empty() || line == "\r") continue;
     const auto f = split(line, ',');
     const std::string where = file + ":" + std::to_string(line_no);
-    if (f.size() < header.size()) throw gas::ImportError(where + ": expected " + std::to_string(header.size()) + " fields");
+    if (f.size() < header.size())
+      throw gas::ImportError(where + ": expected " + std::to_string(header.size()) + " fields");
     job.closure.t_s.push_back(to_number(f[0], where + ": field time_s"));
     job.closure.conc.push_back(to_number(f[1], where + ": field conc") * scale);
     if (has_h2o) job.closure.h2o_ppm.push_back(to_number(f[2], where + ": field h2o_ppm"));
@@ -235,12 +255,9 @@ json to_json(const Job& job, const gas::FluxResult& r) {
          {"flags", r.flags}};
   if (!job.notes.empty()) j["notes"] = job.notes;
   if (job.licor) {
-    j["licor"] = {{"F_o", job.licor->f_o},
-                  {"C_o", job.licor->c_o},
-                  {"C_x", job.licor->c_x},
-                  {"a", job.licor->a},
-                  {"t_o", job.licor->t_o},
-                  {"hm_vs_licor", num(r.hm.flux / job.licor->f_o - 1.0)}};
+    j["licor"] = {{"F_o", job.licor->f_o}, {"C_o", job.licor->c_o},
+                  {"C_x", job.licor->c_x}, {"a", job.licor->a},
+                  {"t_o", job.licor->t_o}, {"hm_vs_licor", num(r.hm.flux / job.licor->f_o - 1.0)}};
   }
   return j;
 }
@@ -279,21 +296,25 @@ int run_flux(const FluxCli& cli) {
     for (const auto& [job, r] : results) out["closures"].push_back(to_json(*job, r));
     std::cout << out.dump(2) << std::endl;
   } else if (cli.csv) {
-    std::cout << "id,gas,n,lm_flux,lm_r2,lm_p,hm_flux,hm_kappa_per_s,hm_r2,flux_units,mdf,g_factor,kappa_max,best,best_flux,flags\n";
+    std::cout << "id,gas,n,lm_flux,lm_r2,lm_p,hm_flux,hm_kappa_per_s,hm_r2,flux_units,mdf,g_factor,"
+                 "kappa_max,best,best_flux,flags\n";
     for (const auto& [job, r] : results) {
       std::string flags;
       for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
-      std::printf("%s,%s,%d,%.6g,%.4f,%.4g,%.6g,%.6g,%.4f,%s,%.6g,%.4g,%.6g,%s,%.6g,\"%s\"\n", r.id.c_str(),
-                  std::string(gas::to_string(r.gas)).c_str(), r.n, r.lm.flux, r.lm.r2, r.lm.p_value, r.hm.flux,
-                  r.hm.kappa_per_s, r.hm.r2, std::string(gas::flux_units(r.gas)).c_str(), r.mdf, r.g_factor,
-                  r.kappa_max, r.best.c_str(), r.best_flux, flags.c_str());
+      std::printf("%s,%s,%d,%.6g,%.4f,%.4g,%.6g,%.6g,%.4f,%s,%.6g,%.4g,%.6g,%s,%.6g,\"%s\"\n",
+                  r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.lm.flux, r.lm.r2,
+                  r.lm.p_value, r.hm.flux, r.hm.kappa_per_s, r.hm.r2,
+                  std::string(gas::flux_units(r.gas)).c_str(), r.mdf, r.g_factor, r.kappa_max,
+                  r.best.c_str(), r.best_flux, flags.c_str());
     }
   } else {
     for (const auto& [job, r] : results) {
-      std::printf("%s %s (n %d, window %.0f-%.0f s): LM %.6g, HM %.6g %s, best %s; MDF %.3g, g %.3g, kappa %.4g/%.4g 1/s\n",
-                  r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.window_start_s, r.window_end_s,
-                  r.lm.flux, r.hm.flux, std::string(gas::flux_units(r.gas)).c_str(), r.best.c_str(), r.mdf,
-                  r.g_factor, r.hm.kappa_per_s, r.kappa_max);
+      std::printf(
+          "%s %s (n %d, window %.0f-%.0f s): LM %.6g, HM %.6g %s, best %s; MDF %.3g, g %.3g, kappa "
+          "%.4g/%.4g 1/s\n",
+          r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.window_start_s,
+          r.window_end_s, r.lm.flux, r.hm.flux, std::string(gas::flux_units(r.gas)).c_str(),
+          r.best.c_str(), r.mdf, r.g_factor, r.hm.kappa_per_s, r.kappa_max);
       for (const auto& f : r.flags) std::printf("    flag: %s\n", f.c_str());
       if (job->licor) {
         std::printf("    LI-COR footer F_o %.6g (HM differs by %+.2f %%)\n", job->licor->f_o,

@@ -10,17 +10,17 @@ namespace we::server {
 
 struct FluxCli {
   std::vector<std::string> files;
-  std::string start_iso;           ///< closure start (UTC unless an offset is given)
-  double duration_s = 0.0;         ///< closure length
-  std::string aux;                 ///< goFlux-style aux table: UniqueID, start.time, Area, Vtot, Tcham, Pcham
+  std::string start_iso;    ///< closure start (UTC unless an offset is given)
+  double duration_s = 0.0;  ///< closure length
+  std::string aux;  ///< goFlux-style aux table: UniqueID, start.time, Area, Vtot, Tcham, Pcham
   std::optional<double> area_cm2;
   std::optional<double> volume_l;
   std::optional<double> dead_band_s;
   std::optional<double> crop_end_s;
   std::optional<double> pressure_kpa;
   std::optional<double> temperature_c;
-  std::string gas;                 ///< for CSV input: co2, ch4 or n2o
-  std::string units;               ///< for CSV input: ppm or ppb
+  std::string gas;    ///< for CSV input: co2, ch4 or n2o
+  std::string units;  ///< for CSV input: ppm or ppb
   bool json = false;
   bool csv = false;
   bool no_kappa_cap = false;

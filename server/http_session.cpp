@@ -7,10 +7,12 @@
 
 namespace we::server {
 
-HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx) : stream_(std::move(socket)), ctx_(ctx) {}
+HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx)
+    : stream_(std::move(socket)), ctx_(ctx) {}
 
 void HttpSession::run() {
-  net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+  net::dispatch(stream_.get_executor(),
+                beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
 }
 
 void HttpSession::do_read() {
@@ -20,7 +22,8 @@ void HttpSession::do_read() {
   parser_->header_limit(16 * 1024);
   stream_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(ctx_.params.request_timeout_s)));
-  http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+  http::async_read(stream_, buffer_, *parser_,
+                   beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
 }
 
 bool HttpSession::upgrade_allowed(const Request& req, std::string& why) const {
@@ -50,13 +53,15 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   if (ec == http::error::body_limit) {
     Request req;
     req.version(11);
-    auto res = error_response(req, http::status::payload_too_large,
-                              "request body larger than " + std::to_string(ctx_.params.body_limit_bytes) + " bytes");
+    auto res = error_response(
+        req, http::status::payload_too_large,
+        "request body larger than " + std::to_string(ctx_.params.body_limit_bytes) + " bytes");
     res.keep_alive(false);
     return send(std::move(res));
   }
   if (ec) {
-    if (ec != beast::error::timeout && ec != net::error::operation_aborted) spdlog::debug("http read: {}", ec.message());
+    if (ec != beast::error::timeout && ec != net::error::operation_aborted)
+      spdlog::debug("http read: {}", ec.message());
     return;
   }
   Request req = parser_->release();

@@ -18,7 +18,8 @@ json telemetry_to_json(const runtime::Telemetry& t) {
         {"roll_rad", t.rpy_map_base.roll},
         {"pitch_rad", t.rpy_map_base.pitch},
         {"yaw_rad", t.rpy_map_base.yaw}}},
-      {"wgs84", {{"lat_deg", t.wgs84.lat_deg}, {"lon_deg", t.wgs84.lon_deg}, {"alt_m", t.wgs84.alt_m}}},
+      {"wgs84",
+       {{"lat_deg", t.wgs84.lat_deg}, {"lon_deg", t.wgs84.lon_deg}, {"alt_m", t.wgs84.alt_m}}},
       {"twist", {{"vx_mps", t.twist.vx}, {"wz_rps", t.twist.wz}}},
       {"motors",
        {{"left_rpm", t.left_rpm},
@@ -71,12 +72,15 @@ json site_to_json(const site::Site& s) {
   }
   json route = json::array();
   for (const auto& v : s.demo_route) route.push_back({v.x(), v.y()});
-  return json{{"name", s.name},
-              {"datum", {{"lat_deg", s.datum.lat_deg}, {"lon_deg", s.datum.lon_deg}, {"alt_m", s.datum.alt_m}}},
-              {"start_pose", {{"x_m", s.start_pose.x}, {"y_m", s.start_pose.y}, {"yaw_rad", s.start_pose.yaw}}},
-              {"rings", rings},
-              {"no_go_zones", zones},
-              {"demo_route_m", route}};
+  return json{
+      {"name", s.name},
+      {"datum",
+       {{"lat_deg", s.datum.lat_deg}, {"lon_deg", s.datum.lon_deg}, {"alt_m", s.datum.alt_m}}},
+      {"start_pose",
+       {{"x_m", s.start_pose.x}, {"y_m", s.start_pose.y}, {"yaw_rad", s.start_pose.yaw}}},
+      {"rings", rings},
+      {"no_go_zones", zones},
+      {"demo_route_m", route}};
 }
 
 }  // namespace we::server

@@ -11,7 +11,8 @@ using nlohmann::json;
 
 namespace {
 
-double number_at(const json& obj, const std::string& key, const std::string& path, const std::string& file) {
+double number_at(const json& obj, const std::string& key, const std::string& path,
+                 const std::string& file) {
   if (!obj.is_object() || !obj.contains(key) || !obj[key].is_number()) {
     throw gas::ImportError(file + ": " + path + "." + key + ": expected a number");
   }
@@ -36,7 +37,8 @@ std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path
   std::vector<SmartChamberRep> out;
   for (std::size_t d = 0; d < doc["datasets"].size(); ++d) {
     const auto& ds = doc["datasets"][d];
-    if (!ds.is_object()) throw gas::ImportError(file + ": datasets[" + std::to_string(d) + "]: expected an object");
+    if (!ds.is_object())
+      throw gas::ImportError(file + ": datasets[" + std::to_string(d) + "]: expected an object");
     for (const auto& [collar, body] : ds.items()) {
       const std::string base = "datasets[" + std::to_string(d) + "]." + collar;
       if (!body.is_object() || !body.contains("reps") || !body["reps"].is_object()) {
@@ -52,30 +54,38 @@ std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path
         SmartChamberRep r;
         r.id = collar + "/" + rep_name;
         r.dead_band_s = number_at(header, "DeadBand", rp + ".header", file);
-        r.start_unix_s = header.contains("gps_time") && header["gps_time"].is_number() ? header["gps_time"].get<double>() : 0.0;
+        r.start_unix_s = header.contains("gps_time") && header["gps_time"].is_number()
+                             ? header["gps_time"].get<double>()
+                             : 0.0;
         gas::Chamber chamber;
-        chamber.area_m2 = number_at(header, "Area", rp + ".header", file) * 1e-4;          // cm2
+        chamber.area_m2 = number_at(header, "Area", rp + ".header", file) * 1e-4;           // cm2
         chamber.volume_m3 = number_at(header, "TotalVolume", rp + ".header", file) * 1e-6;  // cm3
         const auto& footer = rep.contains("footer") ? rep["footer"] : json::object();
         // Chamber P and T: LI-COR's footer values (at closure), else the first sample.
         auto first = [&](const char* key) {
-          if (!data.contains(key) || !data[key].is_array() || data[key].empty() || !data[key][0].is_number()) {
-            throw gas::ImportError(file + ": " + rp + ".data." + key + ": expected a list of numbers");
+          if (!data.contains(key) || !data[key].is_array() || data[key].empty() ||
+              !data[key][0].is_number()) {
+            throw gas::ImportError(file + ": " + rp + ".data." + key +
+                                   ": expected a list of numbers");
           }
           return data[key][0].get<double>();
         };
-        const double p_kpa = footer.contains("P_o") ? number_at(footer, "P_o", rp + ".footer", file) : first("chamber_p");
-        const double t_c = footer.contains("T_o") ? number_at(footer, "T_o", rp + ".footer", file) : first("chamber_t");
+        const double p_kpa = footer.contains("P_o") ? number_at(footer, "P_o", rp + ".footer", file)
+                                                    : first("chamber_p");
+        const double t_c = footer.contains("T_o") ? number_at(footer, "T_o", rp + ".footer", file)
+                                                  : first("chamber_t");
         chamber.pressure_pa = p_kpa * 1e3;
         chamber.temperature_k = t_c + 273.15;
         auto series = [&](const char* key) {
           std::vector<double> v;
           if (!data.contains(key)) return v;
-          if (!data[key].is_array()) throw gas::ImportError(file + ": " + rp + ".data." + key + ": expected a list");
+          if (!data[key].is_array())
+            throw gas::ImportError(file + ": " + rp + ".data." + key + ": expected a list");
           for (std::size_t i = 0; i < data[key].size(); ++i) {
             const auto& x = data[key][i];
             if (!x.is_number()) {
-              throw gas::ImportError(file + ": " + rp + ".data." + key + "[" + std::to_string(i) + "]: expected a number");
+              throw gas::ImportError(file + ": " + rp + ".data." + key + "[" + std::to_string(i) +
+                                     "]: expected a number");
             }
             v.push_back(x.get<double>());
           }
@@ -83,13 +93,16 @@ std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path
         };
         const auto t = series("timestamp");
         const auto h2o_mmol = series("h2o");  // mmol/mol
-        if (t.empty()) throw gas::ImportError(file + ": " + rp + ".data.timestamp: missing or empty");
-        for (const auto& [key, gas] : {std::pair{"co2", gas::Gas::kCo2}, {"ch4", gas::Gas::kCh4}, {"n2o", gas::Gas::kN2o}}) {
+        if (t.empty())
+          throw gas::ImportError(file + ": " + rp + ".data.timestamp: missing or empty");
+        for (const auto& [key, gas] :
+             {std::pair{"co2", gas::Gas::kCo2}, {"ch4", gas::Gas::kCh4}, {"n2o", gas::Gas::kN2o}}) {
           auto conc = series(key);
           if (conc.empty()) continue;
           if (conc.size() != t.size()) {
-            throw gas::ImportError(file + ": " + rp + ".data." + key + ": " + std::to_string(conc.size()) +
-                                   " values for " + std::to_string(t.size()) + " timestamps");
+            throw gas::ImportError(file + ": " + rp + ".data." + key + ": " +
+                                   std::to_string(conc.size()) + " values for " +
+                                   std::to_string(t.size()) + " timestamps");
           }
           gas::Closure c;
           c.id = r.id;

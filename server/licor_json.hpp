@@ -15,7 +15,7 @@ struct LicorFooterFlux {
   double f_o = 0.0;  ///< flux [nmol or umol m-2 s-1]
   double c_o = 0.0;
   double c_x = 0.0;
-  double a = 0.0;    ///< kappa [1/s]
+  double a = 0.0;  ///< kappa [1/s]
   double t_o = 0.0;
   double r2 = 0.0;
   double slope = 0.0;
@@ -26,9 +26,10 @@ struct LicorFooterFlux {
 /// every gas (dry values as the analyzer reports them), the dead band and
 /// LI-COR's footer fluxes.
 struct SmartChamberRep {
-  std::string id;             ///< "<collar>/REP_<n>"
+  std::string id;  ///< "<collar>/REP_<n>"
   double dead_band_s = 0.0;
-  double start_unix_s = 0.0;  ///< header Date in the header TimeZone is not converted; gps_time when present
+  double start_unix_s =
+      0.0;  ///< header Date in the header TimeZone is not converted; gps_time when present
   std::vector<gas::Closure> closures;
   std::vector<LicorFooterFlux> footer;
 };

@@ -1,20 +1,20 @@
 // wetexplorer: the robot server. One binary, subcommands sharing the config
 // and the core (DESIGN.md section 4a). Later issues add simulate, bench,
 // gnss, flux, register and export; only working subcommands are listed.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "robot/config/yaml_reader.hpp"
+#include "server/app.hpp"
+#include "server/app_config.hpp"
 #include "server/bench_commands.hpp"
 #include "server/flux_command.hpp"
 #include "server/gnss_command.hpp"
-#include "server/app.hpp"
-#include "server/app_config.hpp"
 #include "server/version.hpp"
 
 namespace {
@@ -37,17 +37,20 @@ std::filesystem::path exe_dir(const char* argv0) {
 }
 
 int serve(const ServeOptions& o, const std::filesystem::path& dir) {
-  std::filesystem::path config = o.config.empty() ? we::server::find_default_config(dir) : std::filesystem::path(o.config);
+  std::filesystem::path config =
+      o.config.empty() ? we::server::find_default_config(dir) : std::filesystem::path(o.config);
   if (config.empty()) {
-    std::cerr << "wetexplorer: no config/wetexplorer.yaml in the working directory or beside the binary; "
-                 "pass --config FILE\n";
+    std::cerr
+        << "wetexplorer: no config/wetexplorer.yaml in the working directory or beside the binary; "
+           "pass --config FILE\n";
     return 2;
   }
   std::vector<std::string> overrides = o.overrides;
   // Flags are shorthands for --set and win over it.
   if (!o.db.empty()) overrides.push_back("database.path=" + o.db);
   if (o.port >= 0) overrides.push_back("server.port=" + std::to_string(o.port));
-  if (o.sim_speed > 0.0) overrides.push_back("robot.loop.executor.sim_speed=" + std::to_string(o.sim_speed));
+  if (o.sim_speed > 0.0)
+    overrides.push_back("robot.loop.executor.sim_speed=" + std::to_string(o.sim_speed));
   if (!o.web_root.empty()) overrides.push_back("server.web_root=" + o.web_root);
   if (!o.log_level.empty()) overrides.push_back("logging.level=" + o.log_level);
 
@@ -73,8 +76,8 @@ int serve(const ServeOptions& o, const std::filesystem::path& dir) {
     const auto port = app.start();
     std::cout << "wetexplorer " << we::server::kVersion << ": site '" << app.site().name << "', "
               << (cfg.robot.simulate ? "simulated robot" : "robot") << ", listening on http://"
-              << (cfg.server.address == "0.0.0.0" ? "127.0.0.1" : cfg.server.address) << ":" << port << "/"
-              << std::endl;
+              << (cfg.server.address == "0.0.0.0" ? "127.0.0.1" : cfg.server.address) << ":" << port
+              << "/" << std::endl;
     int sig = 0;
     sigwait(&signals, &sig);
     spdlog::info("signal {}: shutting down", sig);
@@ -92,28 +95,40 @@ int serve(const ServeOptions& o, const std::filesystem::path& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"WetExplorer: autonomous greenhouse-gas sampling robot server (REST, WebSocket, dashboard)"};
+  CLI::App cli{
+      "WetExplorer: autonomous greenhouse-gas sampling robot server (REST, WebSocket, dashboard)"};
   cli.set_version_flag("--version", std::string("wetexplorer ") + we::server::kVersion);
   cli.require_subcommand(0, 1);
 
   ServeOptions so;
-  auto* serve_cmd = cli.add_subcommand("serve", "Run the robot (digital twin by default) and the server (the default)");
-  serve_cmd->add_option("--config", so.config, "Configuration file (default: config/wetexplorer.yaml)");
-  serve_cmd->add_option("--set", so.overrides, "Override a config value: key.path=value (repeatable)");
+  auto* serve_cmd = cli.add_subcommand(
+      "serve", "Run the robot (digital twin by default) and the server (the default)");
+  serve_cmd->add_option("--config", so.config,
+                        "Configuration file (default: config/wetexplorer.yaml)");
+  serve_cmd->add_option("--set", so.overrides,
+                        "Override a config value: key.path=value (repeatable)");
   serve_cmd->add_option("--db", so.db, "SQLite database file (database.path)");
-  serve_cmd->add_option("--port", so.port, "TCP port, 0 for any free one (server.port)")->check(CLI::Range(0, 65535));
-  serve_cmd->add_option("--sim-speed", so.sim_speed, "Simulated seconds per real second (robot.loop.executor.sim_speed)")
+  serve_cmd->add_option("--port", so.port, "TCP port, 0 for any free one (server.port)")
+      ->check(CLI::Range(0, 65535));
+  serve_cmd
+      ->add_option("--sim-speed", so.sim_speed,
+                   "Simulated seconds per real second (robot.loop.executor.sim_speed)")
       ->check(CLI::PositiveNumber);
-  serve_cmd->add_option("--web-root", so.web_root, "Folder with the built dashboard (server.web_root)");
-  serve_cmd->add_option("--log-level", so.log_level, "trace, debug, info, warn, error or off (logging.level)");
+  serve_cmd->add_option("--web-root", so.web_root,
+                        "Folder with the built dashboard (server.web_root)");
+  serve_cmd->add_option("--log-level", so.log_level,
+                        "trace, debug, info, warn, error or off (logging.level)");
 
-  auto* bench_cmd = cli.add_subcommand("bench", "Benchmarks that reproduce the paper's tables and performance figures");
+  auto* bench_cmd = cli.add_subcommand(
+      "bench", "Benchmarks that reproduce the paper's tables and performance figures");
   bench_cmd->require_subcommand(1);
   we::server::PlanningBenchCli pb;
   auto* planning_cmd = bench_cmd->add_subcommand(
-      "planning", "Hybrid-A* against OMPL RRT*, BIT*, Informed RRT* on the paper's grid and a 100 m wetland");
+      "planning",
+      "Hybrid-A* against OMPL RRT*, BIT*, Informed RRT* on the paper's grid and a 100 m wetland");
   planning_cmd->add_flag("--json", pb.json, "Print one JSON object instead of a table");
-  planning_cmd->add_option("--pairs", pb.pairs, "Seeded start/goal pairs per map")->check(CLI::Range(1, 10000));
+  planning_cmd->add_option("--pairs", pb.pairs, "Seeded start/goal pairs per map")
+      ->check(CLI::Range(1, 10000));
   planning_cmd->add_option("--seed", pb.seed, "Seed of the pairs and the generated wetland");
   planning_cmd->add_option("--ompl-budget-s", pb.ompl_fixed_budget_s, "Fixed OMPL time budget [s]")
       ->check(CLI::PositiveNumber);
@@ -121,21 +136,29 @@ int main(int argc, char** argv) {
   planning_cmd->add_option("--config", pb.config, "Configuration file (for the site of map (a))");
 
   we::server::FluxCli fc;
-  auto* flux_cmd = cli.add_subcommand("flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
-  flux_cmd->add_option("files", fc.files, "LI-7810/LI-7820 .data, LI-8200 .json, or CSV time_s,conc[,h2o_ppm]")
+  auto* flux_cmd = cli.add_subcommand(
+      "flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
+  flux_cmd
+      ->add_option("files", fc.files,
+                   "LI-7810/LI-7820 .data, LI-8200 .json, or CSV time_s,conc[,h2o_ppm]")
       ->required();
-  flux_cmd->add_option("--start", fc.start_iso, "Closure start, ISO-8601 (UTC unless an offset is given)");
+  flux_cmd->add_option("--start", fc.start_iso,
+                       "Closure start, ISO-8601 (UTC unless an offset is given)");
   flux_cmd->add_option("--duration", fc.duration_s, "Closure length [s]");
-  flux_cmd->add_option("--aux", fc.aux, "goFlux aux table: UniqueID, start.time, Area, Vtot, Tcham, Pcham");
+  flux_cmd->add_option("--aux", fc.aux,
+                       "goFlux aux table: UniqueID, start.time, Area, Vtot, Tcham, Pcham");
   flux_cmd->add_option("--area-cm2", fc.area_cm2, "Collar area [cm2]");
   flux_cmd->add_option("--volume-l", fc.volume_l, "Total chamber volume [L]");
-  flux_cmd->add_option("--dead-band", fc.dead_band_s, "Dead band after closure [s] (default 20, or the file's)");
+  flux_cmd->add_option("--dead-band", fc.dead_band_s,
+                       "Dead band after closure [s] (default 20, or the file's)");
   flux_cmd->add_option("--crop-end", fc.crop_end_s, "Seconds dropped before opening");
-  flux_cmd->add_option("--pressure-kpa", fc.pressure_kpa, "Chamber pressure [kPa] (default 101.325)");
+  flux_cmd->add_option("--pressure-kpa", fc.pressure_kpa,
+                       "Chamber pressure [kPa] (default 101.325)");
   flux_cmd->add_option("--temperature-c", fc.temperature_c, "Chamber temperature [C] (default 15)");
   flux_cmd->add_option("--gas", fc.gas, "CSV input: co2, ch4 or n2o");
   flux_cmd->add_option("--units", fc.units, "CSV input: ppm or ppb");
-  flux_cmd->add_flag("--no-kappa-cap", fc.no_kappa_cap, "Do not bound kappa by kappa_max (LI-COR's fit)");
+  flux_cmd->add_flag("--no-kappa-cap", fc.no_kappa_cap,
+                     "Do not bound kappa by kappa_max (LI-COR's fit)");
   flux_cmd->add_flag("--wet", fc.wet, "Concentrations are wet: correct them to dry with H2O first");
   auto* fj = flux_cmd->add_flag("--json", fc.json, "Print JSON");
   flux_cmd->add_flag("--csv", fc.csv, "Print CSV")->excludes(fj);
@@ -144,7 +167,8 @@ int main(int argc, char** argv) {
   gnss_cmd->require_subcommand(1);
   std::string gnss_file;
   std::string gnss_format = "jsonl";
-  auto* decode_cmd = gnss_cmd->add_subcommand("decode", "Decode a u-blox UBX / NMEA capture, one record per message");
+  auto* decode_cmd = gnss_cmd->add_subcommand(
+      "decode", "Decode a u-blox UBX / NMEA capture, one record per message");
   decode_cmd->add_option("file", gnss_file, "Capture file")->required();
   decode_cmd->add_option("--format", gnss_format, "jsonl (default) or csv");
 

@@ -13,13 +13,17 @@ namespace we::server {
 using nlohmann::json;
 
 namespace {
-PlanReply error(int status, const std::string& message) { return {status, json{{"error", message}}}; }
+PlanReply error(int status, const std::string& message) {
+  return {status, json{{"error", message}}};
+}
 }  // namespace
 
 PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
   const json req = json::parse(body, nullptr, false);
   if (req.is_discarded() || !req.is_object()) {
-    return error(400, "body must be a JSON object: {\"ring\": NAME} or {\"goal\": {\"x_m\", \"y_m\", \"yaw_rad\"}}");
+    return error(400,
+                 "body must be a JSON object: {\"ring\": NAME} or {\"goal\": {\"x_m\", \"y_m\", "
+                 "\"yaw_rad\"}}");
   }
   const auto costmap = ctx.robot.costmap();
   if (!costmap) return error(503, "the robot has no costmap");
@@ -33,10 +37,13 @@ PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
     if (!req["ring"].is_string()) return error(400, "'ring' must be a ring name (string)");
     const auto name = req["ring"].get<std::string>();
     const auto& rings = ctx.info.site.rings;
-    const auto it = std::find_if(rings.begin(), rings.end(), [&](const site::Ring& r) { return r.name == name; });
-    if (it == rings.end()) return error(404, "no ring named '" + name + "' on site '" + ctx.info.site.name + "'");
+    const auto it = std::find_if(rings.begin(), rings.end(),
+                                 [&](const site::Ring& r) { return r.name == name; });
+    if (it == rings.end())
+      return error(404, "no ring named '" + name + "' on site '" + ctx.info.site.name + "'");
     const double bearing = std::atan2(it->p_map.y() - start.y, it->p_map.x() - start.x);
-    const auto staging = planning::staging_pose(it->p_map, planner.checker(), ctx.info.staging, bearing);
+    const auto staging =
+        planning::staging_pose(it->p_map, planner.checker(), ctx.info.staging, bearing);
     if (!staging) return error(409, "no collision-free staging pose around ring '" + name + "'");
     goal = staging->T_map_base;
     target = {{"ring", name}};
@@ -61,8 +68,8 @@ PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
            {"goal", {{"x_m", goal.x}, {"y_m", goal.y}, {"yaw_rad", goal.yaw}}},
            {"target", target}};
   if (!result.ok()) return {422, out};
-  const auto path = planning::smooth(result.path, planner.checker(), ctx.info.hybrid.min_turning_radius_m,
-                                     ctx.info.smoother);
+  const auto path = planning::smooth(result.path, planner.checker(),
+                                     ctx.info.hybrid.min_turning_radius_m, ctx.info.smoother);
   const auto m = planning::measure(path, *costmap, ctx.info.hybrid.cost_penalty);
   json poses = json::array();
   for (const auto& p : path) poses.push_back({p.x, p.y, p.yaw, p.reverse});

@@ -32,7 +32,8 @@ Response status(const Request& req, ServerContext& ctx) {
   auto body = telemetry_to_json(ctx.robot.telemetry());
   body["version"] = ctx.info.version;
   body["site"] = ctx.info.site_name;
-  body["uptime_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
+  body["uptime_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
   body["websocket_clients"] = ctx.hub.size();
   return json_response(req, http::status::ok, body);
 }
@@ -42,7 +43,8 @@ Response demo(const Request& req, ServerContext& ctx) {
   try {
     body = nlohmann::json::parse(req.body());
   } catch (const nlohmann::json::parse_error& e) {
-    return error_response(req, http::status::bad_request, std::string("body is not JSON: ") + e.what());
+    return error_response(req, http::status::bad_request,
+                          std::string("body is not JSON: ") + e.what());
   }
   if (!body.is_object() || !body.contains("enabled") || !body["enabled"].is_boolean()) {
     return error_response(req, http::status::bad_request, "body must be {\"enabled\": true|false}");
@@ -60,7 +62,8 @@ Response static_file(const Request& req, ServerContext& ctx) {
       path = ctx.web_root / "index.html";
     }
     if (!std::filesystem::is_regular_file(*path, ec)) {
-      return error_response(req, http::status::not_found, "not found: " + std::string(to_std(req.target())));
+      return error_response(req, http::status::not_found,
+                            "not found: " + std::string(to_std(req.target())));
     }
   }
   std::ifstream in(*path, std::ios::binary);
@@ -75,7 +78,8 @@ Response static_file(const Request& req, ServerContext& ctx) {
   res.keep_alive(req.keep_alive());
   if (req.method() != http::verb::head) res.body() = ss.str();
   res.prepare_payload();
-  if (req.method() == http::verb::head) res.content_length(static_cast<std::uint64_t>(ss.str().size()));
+  if (req.method() == http::verb::head)
+    res.content_length(static_cast<std::uint64_t>(ss.str().size()));
   return res;
 }
 
@@ -109,31 +113,38 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     if (path == "/api/v1/robot/estop") {
       // E-stop has no precondition: the robot accepts it in every mode.
-      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
       return command_response(req, ctx.robot.post(runtime::EStop{}));
     }
     if (path == "/api/v1/robot/estop/release") {
-      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
       return command_response(req, ctx.robot.post(runtime::ReleaseEStop{}));
     }
     if (path == "/api/v1/robot/demo") {
-      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
       return demo(req, ctx);
     }
     if (path == "/api/v1/robot/sample") {
-      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
       std::string ring;
       if (!req.body().empty()) {
         const auto body = nlohmann::json::parse(req.body(), nullptr, false);
-        if (body.is_discarded() || !body.is_object() || (body.contains("ring") && !body["ring"].is_string())) {
-          return error_response(req, http::status::bad_request, "body must be {} or {\"ring\": NAME}");
+        if (body.is_discarded() || !body.is_object() ||
+            (body.contains("ring") && !body["ring"].is_string())) {
+          return error_response(req, http::status::bad_request,
+                                "body must be {} or {\"ring\": NAME}");
         }
         ring = body.value("ring", "");
       }
       return command_response(req, ctx.robot.post(runtime::Sample{ring}));
     }
     if (path == "/api/v1/plan") {
-      if (method != http::verb::post) return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
       const PlanReply reply = handle_plan(req.body(), ctx);
       return json_response(req, static_cast<http::status>(reply.http_status), reply.body);
     }

@@ -16,14 +16,19 @@ namespace we::server {
 
 std::vector<std::string> ServerParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const std::string& field, const std::string& msg) { errors.push_back(field + ": " + msg); };
+  auto bad = [&](const std::string& field, const std::string& msg) {
+    errors.push_back(field + ": " + msg);
+  };
   beast::error_code ec;
   net::ip::make_address(address, ec);
   if (ec) bad("address", "not an IP address (got '" + address + "')");
-  if (port < 0 || port > 65535) bad("port", "must be within [0, 65535] (got " + std::to_string(port) + ")");
-  if (io_threads < 1 || io_threads > 16) bad("io_threads", "must be within [1, 16] (got " + std::to_string(io_threads) + ")");
+  if (port < 0 || port > 65535)
+    bad("port", "must be within [0, 65535] (got " + std::to_string(port) + ")");
+  if (io_threads < 1 || io_threads > 16)
+    bad("io_threads", "must be within [1, 16] (got " + std::to_string(io_threads) + ")");
   if (body_limit_bytes < 1024 || body_limit_bytes > (1ull << 30)) {
-    bad("body_limit_bytes", "must be within [1024, 2^30] (got " + std::to_string(body_limit_bytes) + ")");
+    bad("body_limit_bytes",
+        "must be within [1024, 2^30] (got " + std::to_string(body_limit_bytes) + ")");
   }
   if (ws_queue_limit < 2 || ws_queue_limit > 1024) {
     bad("ws_queue_limit", "must be within [2, 1024] (got " + std::to_string(ws_queue_limit) + ")");
@@ -43,7 +48,9 @@ std::vector<std::string> ServerParams::validate() const {
 
 struct Server::Impl {
   Impl(const ServerParams& p, runtime::RobotHandle robot, AppInfo info)
-      : ioc(p.io_threads), acceptor(net::make_strand(ioc)), ctx(p, std::move(robot), std::move(info)) {}
+      : ioc(p.io_threads),
+        acceptor(net::make_strand(ioc)),
+        ctx(p, std::move(robot), std::move(info)) {}
 
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
@@ -121,11 +128,13 @@ std::uint16_t Server::start() {
                              std::to_string(im.ctx.params.port) + ": " + ec.message());
   }
   im.started = true;
-  im.telemetry_sub = im.ctx.robot.subscribe_telemetry([&im](const runtime::Telemetry& t) { im.on_telemetry(t); });
+  im.telemetry_sub =
+      im.ctx.robot.subscribe_telemetry([&im](const runtime::Telemetry& t) { im.on_telemetry(t); });
   im.event_sub = im.ctx.robot.subscribe_events([&im](const runtime::Event& e) { im.on_event(e); });
   im.do_accept();
   im.work.emplace(im.ioc.get_executor());
-  for (int i = 0; i < im.ctx.params.io_threads; ++i) im.threads.emplace_back([&im] { im.ioc.run(); });
+  for (int i = 0; i < im.ctx.params.io_threads; ++i)
+    im.threads.emplace_back([&im] { im.ioc.run(); });
   return im.acceptor.local_endpoint().port();
 }
 

@@ -15,14 +15,15 @@
 namespace we::server {
 
 struct ServerParams {
-  std::string address = "0.0.0.0";        ///< listen address (all interfaces: the robot's Wi-Fi)
-  int port = 8080;                        ///< TCP port; 0 picks a free one
-  std::filesystem::path web_root;         ///< built dashboard; empty = <executable dir>/web
-  int io_threads = 2;                     ///< threads running the io_context
-  std::uint64_t body_limit_bytes = 65536; ///< largest request body accepted [bytes]
-  std::size_t ws_queue_limit = 8;         ///< telemetry messages queued per WebSocket before dropping the oldest
-  double telemetry_max_rate_hz = 20.0;    ///< WebSocket telemetry rate cap in wall-clock time [Hz]
-  double request_timeout_s = 30.0;        ///< HTTP read/write timeout [s]
+  std::string address = "0.0.0.0";         ///< listen address (all interfaces: the robot's Wi-Fi)
+  int port = 8080;                         ///< TCP port; 0 picks a free one
+  std::filesystem::path web_root;          ///< built dashboard; empty = <executable dir>/web
+  int io_threads = 2;                      ///< threads running the io_context
+  std::uint64_t body_limit_bytes = 65536;  ///< largest request body accepted [bytes]
+  std::size_t ws_queue_limit =
+      8;  ///< telemetry messages queued per WebSocket before dropping the oldest
+  double telemetry_max_rate_hz = 20.0;  ///< WebSocket telemetry rate cap in wall-clock time [Hz]
+  double request_timeout_s = 30.0;      ///< HTTP read/write timeout [s]
 
   std::vector<std::string> validate() const;
 };

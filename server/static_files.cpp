@@ -26,7 +26,8 @@ std::string_view mime_type(std::string_view path) {
   const auto dot = path.rfind('.');
   if (dot != std::string_view::npos) {
     std::string ext(path.substr(dot));
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     for (const auto& [e, type] : kTypes) {
       if (e == ext) return type;
     }
@@ -34,10 +35,12 @@ std::string_view mime_type(std::string_view path) {
   return "application/octet-stream";
 }
 
-std::optional<std::filesystem::path> resolve_static(const std::filesystem::path& root, std::string_view target) {
+std::optional<std::filesystem::path> resolve_static(const std::filesystem::path& root,
+                                                    std::string_view target) {
   if (target.empty() || target.front() != '/') return std::nullopt;
   target = target.substr(0, target.find_first_of("?#"));
-  if (target.find('\0') != std::string_view::npos || target.find('\\') != std::string_view::npos) return std::nullopt;
+  if (target.find('\0') != std::string_view::npos || target.find('\\') != std::string_view::npos)
+    return std::nullopt;
   std::string rel(target.substr(1));
   if (rel.empty() || rel.back() == '/') rel += "index.html";
   const std::filesystem::path p = std::filesystem::path(rel).lexically_normal();

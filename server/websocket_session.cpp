@@ -1,13 +1,15 @@
 #include "server/websocket_session.hpp"
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+
+#include <nlohmann/json.hpp>
 
 #include "server/json_codec.hpp"
 
 namespace we::server {
 
-WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx) : ws_(std::move(socket)), ctx_(ctx) {}
+WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx)
+    : ws_(std::move(socket)), ctx_(ctx) {}
 
 WebSocketSession::~WebSocketSession() { ctx_.hub.leave(this); }
 
@@ -17,7 +19,8 @@ void WebSocketSession::run(Request req) {
       [](websocket::response_type& res) { res.set(http::field::server, "wetexplorer"); }));
   // Client messages are small commands; refuse anything large.
   ws_.read_message_max(64 * 1024);
-  ws_.async_accept(req, beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
+  ws_.async_accept(req,
+                   beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
 }
 
 void WebSocketSession::on_accept(beast::error_code ec) {
@@ -36,7 +39,8 @@ void WebSocketSession::on_accept(beast::error_code ec) {
 }
 
 void WebSocketSession::do_read() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
+  ws_.async_read(buffer_,
+                 beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
 }
 
 void WebSocketSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
@@ -54,15 +58,16 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   } else if (msg["type"] == "ping") {
     reply = {{"type", "pong"}, {"id", msg.value("id", nlohmann::json())}};
   } else {
-    reply = {{"type", "error"}, {"error", "unknown message type '" + msg["type"].get<std::string>() + "'"}};
+    reply = {{"type", "error"},
+             {"error", "unknown message type '" + msg["type"].get<std::string>() + "'"}};
   }
   on_send(std::make_shared<const std::string>(reply.dump()));
   do_read();
 }
 
 void WebSocketSession::send(std::shared_ptr<const std::string> message) {
-  net::post(ws_.get_executor(),
-            beast::bind_front_handler(&WebSocketSession::on_send, shared_from_this(), std::move(message)));
+  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::on_send,
+                                                          shared_from_this(), std::move(message)));
 }
 
 void WebSocketSession::close() {

@@ -17,7 +17,8 @@ inline std::string format_value(double v) {
 }
 
 /// Adds "name: rule (got v)" to `errors`.
-inline void fail(std::vector<std::string>& errors, std::string_view name, std::string_view rule, double v) {
+inline void fail(std::vector<std::string>& errors, std::string_view name, std::string_view rule,
+                 double v) {
   errors.push_back(std::string(name) + ": " + std::string(rule) + " (got " + format_value(v) + ")");
 }
 
@@ -27,12 +28,14 @@ inline void require_positive(std::vector<std::string>& errors, std::string_view 
 }
 
 /// v must be finite and at least zero.
-inline void require_non_negative(std::vector<std::string>& errors, std::string_view name, double v) {
+inline void require_non_negative(std::vector<std::string>& errors, std::string_view name,
+                                 double v) {
   if (!(v >= 0.0) || !std::isfinite(v)) fail(errors, name, "must be >= 0", v);
 }
 
 /// Appends `in` to `out` with `prefix` before each entry ("kinematics." + "gear_ratio: ...").
-inline void add_prefixed(std::vector<std::string>& out, std::string_view prefix, const std::vector<std::string>& in) {
+inline void add_prefixed(std::vector<std::string>& out, std::string_view prefix,
+                         const std::vector<std::string>& in) {
   for (const auto& e : in) out.push_back(std::string(prefix) + e);
 }
 

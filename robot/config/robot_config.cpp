@@ -10,9 +10,13 @@ namespace {
 
 using geometry::Vec2;
 
-bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size, std::vector<double>& out) {
+bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size,
+              std::vector<double>& out) {
   if (!is_sequence(n) || n.size() != size) {
-    r.add(path, "expected a list of " + std::to_string(size) + " numbers (got '" + YamlReader::dump(n) + "')", n);
+    r.add(path,
+          "expected a list of " + std::to_string(size) + " numbers (got '" + YamlReader::dump(n) +
+              "')",
+          n);
     return false;
   }
   out.clear();
@@ -20,14 +24,16 @@ bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::
     try {
       out.push_back(n[i].as<double>());
     } catch (const YAML::Exception&) {
-      r.add(path + "[" + std::to_string(i) + "]", "expected a number (got '" + YamlReader::dump(n[i]) + "')", n[i]);
+      r.add(path + "[" + std::to_string(i) + "]",
+            "expected a number (got '" + YamlReader::dump(n[i]) + "')", n[i]);
       return false;
     }
   }
   return true;
 }
 
-void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path, std::vector<runtime::StaticFrame>& out) {
+void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path,
+                 std::vector<runtime::StaticFrame>& out) {
   if (!n.IsDefined()) return;
   if (!is_sequence(n)) {
     r.add(path, "expected a list of frames", n);
@@ -53,7 +59,8 @@ void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path, st
   }
 }
 
-void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path, time::ExecutorParams& out) {
+void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path,
+                   time::ExecutorParams& out) {
   if (!r.expect_map(n, path)) return;
   r.expect_keys(n, path, {"mode", "sim_speed"});
   std::string mode;
@@ -75,11 +82,14 @@ void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path, 
   r.add_validation(n, path, errors);
 }
 
-void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node& sm, runtime::RobotParams& out) {
+void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node& sm,
+                            runtime::RobotParams& out) {
   if (r.expect_map(l, "lift") && l.IsDefined()) {
     auto& p = out.lift;
-    r.expect_keys(l, "lift", {"steps_per_mm", "max_speed_mm_s", "accel_mm_s2", "soft_limit_mm", "lower_max_mm",
-                              "overtravel_mm", "home_timeout_s", "move_margin_s", "link_timeout_s", "top_clear_mm"});
+    r.expect_keys(
+        l, "lift",
+        {"steps_per_mm", "max_speed_mm_s", "accel_mm_s2", "soft_limit_mm", "lower_max_mm",
+         "overtravel_mm", "home_timeout_s", "move_margin_s", "link_timeout_s", "top_clear_mm"});
     r.get(l, "steps_per_mm", "lift", p.steps_per_mm);
     r.get(l, "max_speed_mm_s", "lift", p.max_speed_mm_s);
     r.get(l, "accel_mm_s2", "lift", p.accel_mm_s2);
@@ -94,9 +104,10 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
   }
   if (r.expect_map(sm, "sampling") && sm.IsDefined()) {
     auto& p = out.sampling;
-    r.expect_keys(sm, "sampling", {"closure_s", "max_tcp_ring_distance_m", "chamber_area_cm2", "chamber_volume_l",
-                                   "chamber_pressure_kpa", "chamber_temperature_c", "dead_band_s", "crop_end_s",
-                                   "gas_poll_hz"});
+    r.expect_keys(sm, "sampling",
+                  {"closure_s", "max_tcp_ring_distance_m", "chamber_area_cm2", "chamber_volume_l",
+                   "chamber_pressure_kpa", "chamber_temperature_c", "dead_band_s", "crop_end_s",
+                   "gas_poll_hz"});
     double area_cm2 = p.chamber.area_m2 * 1e4, volume_l = p.chamber.volume_m3 * 1e3;
     double p_kpa = p.chamber.pressure_pa * 1e-3, t_c = p.chamber.temperature_k - 273.15;
     r.get(sm, "closure_s", "sampling", p.closure_s);
@@ -111,9 +122,12 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
     p.chamber = {area_cm2 * 1e-4, volume_l * 1e-3, p_kpa * 1e3, t_c + 273.15};
     std::vector<std::string> errors;
     for (auto e : p.validate()) {
-      for (const auto& [from, to] : {std::pair{"chamber.area_m2", "chamber_area_cm2"}, {"chamber.volume_m3", "chamber_volume_l"},
-                                    {"chamber.pressure_pa", "chamber_pressure_kpa"}, {"chamber.temperature_k", "chamber_temperature_c"},
-                                    {"flux.dead_band_s", "dead_band_s"}, {"flux.crop_end_s", "crop_end_s"}}) {
+      for (const auto& [from, to] : {std::pair{"chamber.area_m2", "chamber_area_cm2"},
+                                     {"chamber.volume_m3", "chamber_volume_l"},
+                                     {"chamber.pressure_pa", "chamber_pressure_kpa"},
+                                     {"chamber.temperature_k", "chamber_temperature_c"},
+                                     {"flux.dead_band_s", "dead_band_s"},
+                                     {"flux.crop_end_s", "crop_end_s"}}) {
         if (e.rfind(from, 0) == 0) e.replace(0, std::string(from).size(), to);
       }
       errors.push_back(e);
@@ -129,7 +143,9 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   if (r.expect_map(c, "planning.costmap")) {
     const std::string p = "planning.costmap";
     auto& cm = out.costmap;
-    r.expect_keys(c, p, {"resolution_m", "padding_m", "inflation_radius_m", "cost_scaling_factor", "collar_radius_m"});
+    r.expect_keys(c, p,
+                  {"resolution_m", "padding_m", "inflation_radius_m", "cost_scaling_factor",
+                   "collar_radius_m"});
     r.get(c, "resolution_m", p, cm.resolution_m);
     r.get(c, "padding_m", p, cm.padding_m);
     r.get(c, "inflation_radius_m", p, cm.inflation_radius_m);
@@ -145,10 +161,12 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   if (r.expect_map(h, "planning.hybrid_astar")) {
     const std::string p = "planning.hybrid_astar";
     auto& ha = out.hybrid;
-    r.expect_keys(h, p, {"angle_bins", "min_turning_radius_m", "cost_penalty", "reverse_penalty",
-                         "non_straight_penalty", "change_penalty", "retrospective_penalty", "allow_reverse", "max_iterations",
-                         "max_planning_time_s", "analytic_expansion_ratio", "analytic_expansion_max_length_m",
-                         "lookup_table_half_window_m", "goal_tolerance_m"});
+    r.expect_keys(
+        h, p,
+        {"angle_bins", "min_turning_radius_m", "cost_penalty", "reverse_penalty",
+         "non_straight_penalty", "change_penalty", "retrospective_penalty", "allow_reverse",
+         "max_iterations", "max_planning_time_s", "analytic_expansion_ratio",
+         "analytic_expansion_max_length_m", "lookup_table_half_window_m", "goal_tolerance_m"});
     r.get(h, "angle_bins", p, ha.angle_bins);
     r.get(h, "min_turning_radius_m", p, ha.min_turning_radius_m);
     r.get(h, "cost_penalty", p, ha.cost_penalty);
@@ -165,8 +183,10 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
     r.get(h, "goal_tolerance_m", p, ha.goal_tolerance_m);
     r.add_validation(h, p, ha.validate());
     if (ha.min_turning_radius_m < out.costmap.resolution_m) {
-      r.add(p + ".min_turning_radius_m", "must be at least one costmap cell (" +
-                std::to_string(out.costmap.resolution_m) + " m)", h["min_turning_radius_m"]);
+      r.add(
+          p + ".min_turning_radius_m",
+          "must be at least one costmap cell (" + std::to_string(out.costmap.resolution_m) + " m)",
+          h["min_turning_radius_m"]);
     }
   }
   const YAML::Node sm = n["smoother"];
@@ -183,7 +203,9 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   const YAML::Node st = n["staging"];
   if (r.expect_map(st, "planning.staging")) {
     const std::string p = "planning.staging";
-    r.expect_keys(st, p, {"tcp_distance_m", "tcp_offset_x_m", "final_tcp_distance_m", "headings", "approach_step_m"});
+    r.expect_keys(st, p,
+                  {"tcp_distance_m", "tcp_offset_x_m", "final_tcp_distance_m", "headings",
+                   "approach_step_m"});
     r.get(st, "tcp_distance_m", p, out.staging.tcp_distance_m);
     r.get(st, "tcp_offset_x_m", p, out.staging.tcp_offset_x_m);
     r.get(st, "final_tcp_distance_m", p, out.staging.final_tcp_distance_m);
@@ -195,7 +217,8 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
 
 }  // namespace
 
-RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir, YamlReader& r) {
+RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir,
+                              YamlReader& r) {
   RobotConfig cfg;
   std::string site_file;
   if (r.get(root, "site_file", "", site_file)) {
@@ -221,7 +244,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 
     const YAML::Node k = robot["kinematics"];
     if (r.expect_map(k, "robot.kinematics")) {
-      r.expect_keys(k, "robot.kinematics", {"track_separation_m", "sprocket_radius_m", "gear_ratio", "max_motor_rpm"});
+      r.expect_keys(k, "robot.kinematics",
+                    {"track_separation_m", "sprocket_radius_m", "gear_ratio", "max_motor_rpm"});
       r.get(k, "track_separation_m", "robot.kinematics", p.kinematics.track_separation_m);
       r.get(k, "sprocket_radius_m", "robot.kinematics", p.kinematics.sprocket_radius_m);
       r.get(k, "gear_ratio", "robot.kinematics", p.kinematics.gear_ratio);
@@ -238,7 +262,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       const YAML::Node rates = child(loop, "rates_hz");
       if (r.expect_map(rates, "robot.loop.rates_hz")) {
         const std::string rp = "robot.loop.rates_hz";
-        r.expect_keys(rates, rp, {"encoders", "control", "telemetry", "battery", "pose_log", "imu", "gnss"});
+        r.expect_keys(rates, rp,
+                      {"encoders", "control", "telemetry", "battery", "pose_log", "imu", "gnss"});
         r.get(rates, "imu", rp, p.rates.imu_hz);
         r.get(rates, "gnss", rp, p.rates.gnss_hz);
         r.get(rates, "encoders", rp, p.rates.encoders_hz);
@@ -248,7 +273,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
         r.get(rates, "pose_log", rp, p.rates.pose_log_hz);
         auto rate_ok = [&](const char* key, double hz) {
           if (!(hz > 0.0 && hz <= 1000.0)) {
-            r.add(rp + "." + key, "must be within (0, 1000] Hz (got " + YamlReader::dump(child(rates, key)) + ")",
+            r.add(rp + "." + key,
+                  "must be within (0, 1000] Hz (got " + YamlReader::dump(child(rates, key)) + ")",
                   child(rates, key));
           }
         };
@@ -265,8 +291,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     const YAML::Node demo = robot["demo"];
     if (r.expect_map(demo, "robot.demo")) {
       const std::string dp = "robot.demo";
-      r.expect_keys(demo, dp, {"on_start", "cruise_speed_mps", "max_yaw_rate_rps", "heading_gain", "arrive_radius_m",
-                               "rotate_in_place_rad"});
+      r.expect_keys(demo, dp,
+                    {"on_start", "cruise_speed_mps", "max_yaw_rate_rps", "heading_gain",
+                     "arrive_radius_m", "rotate_in_place_rad"});
       r.get(demo, "on_start", dp, p.demo_on_start);
       r.get(demo, "cruise_speed_mps", dp, p.demo.cruise_speed_mps);
       r.get(demo, "max_yaw_rate_rps", dp, p.demo.max_yaw_rate_rps);
@@ -284,7 +311,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       r.get(teleop, "max_speed_mps", tp, p.max_teleop_speed_mps);
       r.get(teleop, "max_yaw_rate_rps", tp, p.max_teleop_yaw_rate_rps);
       auto pos = [&](const char* key, double v) {
-        if (!(v > 0.0)) r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")", child(teleop, key));
+        if (!(v > 0.0))
+          r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")",
+                child(teleop, key));
       };
       pos("timeout_s", p.teleop_timeout_s);
       pos("max_speed_mps", p.max_teleop_speed_mps);
@@ -300,12 +329,14 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   const YAML::Node sim = root["sim"];
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {
     const std::string sp = "sim";
-    r.expect_keys(sim, sp, {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
-                            "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery", "slip",
-                            "imu", "gnss"});
+    r.expect_keys(sim, sp,
+                  {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
+                   "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery",
+                   "slip", "imu", "gnss"});
     const YAML::Node slip = sim["slip"];
     if (r.expect_map(slip, "sim.slip")) {
-      r.expect_keys(slip, "sim.slip", {"icr_factor", "longitudinal_slip", "slip_noise", "lateral_gain"});
+      r.expect_keys(slip, "sim.slip",
+                    {"icr_factor", "longitudinal_slip", "slip_noise", "lateral_gain"});
       r.get(slip, "icr_factor", "sim.slip", cfg.twin.slip.icr_factor);
       r.get(slip, "longitudinal_slip", "sim.slip", cfg.twin.slip.longitudinal_slip);
       r.get(slip, "slip_noise", "sim.slip", cfg.twin.slip.slip_noise);
@@ -313,7 +344,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     }
     const YAML::Node imu = sim["imu"];
     if (r.expect_map(imu, "sim.imu")) {
-      r.expect_keys(imu, "sim.imu", {"rate_hz", "gyro_bias_dps", "gyro_noise_dps", "accel_noise_g"});
+      r.expect_keys(imu, "sim.imu",
+                    {"rate_hz", "gyro_bias_dps", "gyro_noise_dps", "accel_noise_g"});
       r.get(imu, "rate_hz", "sim.imu", cfg.twin.imu.rate_hz);
       r.get(imu, "gyro_bias_dps", "sim.imu", cfg.twin.imu.gyro_bias_dps);
       r.get(imu, "gyro_noise_dps", "sim.imu", cfg.twin.imu.gyro_noise_dps);
@@ -322,8 +354,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     const YAML::Node gnss = sim["gnss"];
     if (r.expect_map(gnss, "sim.gnss")) {
       const std::string gp = "sim.gnss";
-      r.expect_keys(gnss, gp, {"rate_hz", "horizontal_sigma_m", "vertical_sigma_m", "relative_sigma_m",
-                               "float_sigma_m", "outages_s", "float_windows_s"});
+      r.expect_keys(gnss, gp,
+                    {"rate_hz", "horizontal_sigma_m", "vertical_sigma_m", "relative_sigma_m",
+                     "float_sigma_m", "outages_s", "float_windows_s"});
       auto& g = cfg.twin.gnss;
       r.get(gnss, "rate_hz", gp, g.rate_hz);
       r.get(gnss, "horizontal_sigma_m", gp, g.horizontal_sigma_m);
@@ -338,7 +371,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
         for (std::size_t i = 0; i < w.size(); ++i) {
           std::vector<double> ab;
           if (read_vec(r, w[i], gp + "." + key + "[" + std::to_string(i) + "]", 2, ab)) {
-            if (!(ab[1] > ab[0])) r.add(gp + "." + key + "[" + std::to_string(i) + "]", "end must be after start", w[i]);
+            if (!(ab[1] > ab[0]))
+              r.add(gp + "." + key + "[" + std::to_string(i) + "]", "end must be after start",
+                    w[i]);
             out.emplace_back(ab[0], ab[1]);
           }
         }
@@ -359,8 +394,9 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     std::vector<std::string> battery_errors;
     if (r.expect_map(b, "sim.battery")) {
       const std::string bp = "sim.battery";
-      r.expect_keys(b, bp, {"capacity_ah", "full_v", "empty_v", "internal_ohm", "idle_current_a",
-                            "drive_current_a_per_mps", "initial_state_of_charge"});
+      r.expect_keys(b, bp,
+                    {"capacity_ah", "full_v", "empty_v", "internal_ohm", "idle_current_a",
+                     "drive_current_a_per_mps", "initial_state_of_charge"});
       r.get(b, "capacity_ah", bp, t.battery_capacity_ah);
       r.get(b, "full_v", bp, t.battery_full_v);
       r.get(b, "empty_v", bp, t.battery_empty_v);
@@ -373,9 +409,12 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     std::vector<std::string> sim_errors;
     for (auto e : t.validate()) {
       static const std::pair<const char*, const char*> kBatteryKeys[] = {
-          {"battery_capacity_ah", "battery.capacity_ah"}, {"battery_full_v", "battery.full_v"},
-          {"battery_empty_v", "battery.empty_v"},         {"battery_internal_ohm", "battery.internal_ohm"},
-          {"idle_current_a", "battery.idle_current_a"},   {"drive_current_a_per_mps", "battery.drive_current_a_per_mps"},
+          {"battery_capacity_ah", "battery.capacity_ah"},
+          {"battery_full_v", "battery.full_v"},
+          {"battery_empty_v", "battery.empty_v"},
+          {"battery_internal_ohm", "battery.internal_ohm"},
+          {"idle_current_a", "battery.idle_current_a"},
+          {"drive_current_a_per_mps", "battery.drive_current_a_per_mps"},
           {"initial_state_of_charge", "battery.initial_state_of_charge"}};
       for (const auto& [field, key] : kBatteryKeys) {
         if (e.rfind(std::string(field) + ":", 0) == 0) {
@@ -410,7 +449,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     const bool has_lon = r.get(d, "lon_deg", "datum", s.datum.lon_deg);
     r.get(d, "alt_m", "datum", s.datum.alt_m);
     if (!has_lat || !has_lon) r.add("datum", "needs lat_deg and lon_deg", d);
-    datum_ok = has_lat && has_lon && std::abs(s.datum.lat_deg) <= 90 && std::abs(s.datum.lon_deg) <= 180;
+    datum_ok =
+        has_lat && has_lon && std::abs(s.datum.lat_deg) <= 90 && std::abs(s.datum.lon_deg) <= 180;
   }
   std::optional<geometry::LocalTangentPlane> ltp;
   if (datum_ok) ltp.emplace(s.datum);
@@ -429,8 +469,9 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     const YAML::Node n = rings[i];
     const std::string p = "rings[" + std::to_string(i) + "]";
     if (!r.expect_map(n, p)) continue;
-    r.expect_keys(n, p, {"name", "x_m", "y_m", "lat_deg", "lon_deg", "collar_height_m", "inner_diameter_m", "tilt_rad",
-                         "sim_flux"});
+    r.expect_keys(n, p,
+                  {"name", "x_m", "y_m", "lat_deg", "lon_deg", "collar_height_m",
+                   "inner_diameter_m", "tilt_rad", "sim_flux"});
     site::Ring ring;
     r.get(n, "name", p, ring.name);
     const bool metric = n["x_m"].IsDefined() || n["y_m"].IsDefined();
@@ -438,7 +479,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     if (metric == geo) {
       r.add(p, "give the position either as x_m/y_m or as lat_deg/lon_deg", n);
     } else if (metric) {
-      if (!r.get(n, "x_m", p, ring.p_map.x()) || !r.get(n, "y_m", p, ring.p_map.y())) r.add(p, "needs x_m and y_m", n);
+      if (!r.get(n, "x_m", p, ring.p_map.x()) || !r.get(n, "y_m", p, ring.p_map.y()))
+        r.add(p, "needs x_m and y_m", n);
     } else {
       geometry::Wgs84 g;
       g.alt_m = s.datum.alt_m;
@@ -476,7 +518,9 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
       if (auto k = site::no_go_kind_from_string(kind)) {
         z.kind = *k;
       } else {
-        r.add(p + ".kind", "expected vegetation, pond, collar, boundary or other (got '" + kind + "')", n["kind"]);
+        r.add(p + ".kind",
+              "expected vegetation, pond, collar, boundary or other (got '" + kind + "')",
+              n["kind"]);
       }
     }
     const YAML::Node poly = n["polygon_m"];
@@ -485,17 +529,20 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     } else {
       for (std::size_t v = 0; v < poly.size(); ++v) {
         std::vector<double> xy;
-        if (read_vec(r, poly[v], p + ".polygon_m[" + std::to_string(v) + "]", 2, xy)) z.polygon.emplace_back(xy[0], xy[1]);
+        if (read_vec(r, poly[v], p + ".polygon_m[" + std::to_string(v) + "]", 2, xy))
+          z.polygon.emplace_back(xy[0], xy[1]);
       }
     }
     s.no_go_zones.push_back(z);
   }
 
   const YAML::Node route = root["demo_route_m"];
-  if (route.IsDefined() && !is_sequence(route)) r.add("demo_route_m", "expected a list of [x, y] waypoints", route);
+  if (route.IsDefined() && !is_sequence(route))
+    r.add("demo_route_m", "expected a list of [x, y] waypoints", route);
   for (std::size_t v = 0; is_sequence(route) && v < route.size(); ++v) {
     std::vector<double> xy;
-    if (read_vec(r, route[v], "demo_route_m[" + std::to_string(v) + "]", 2, xy)) s.demo_route.emplace_back(xy[0], xy[1]);
+    if (read_vec(r, route[v], "demo_route_m[" + std::to_string(v) + "]", 2, xy))
+      s.demo_route.emplace_back(xy[0], xy[1]);
   }
 
   if (r.ok()) r.add_validation(root, "", s.validate());

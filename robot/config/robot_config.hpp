@@ -26,14 +26,15 @@ struct PlanningConfig {
 struct RobotConfig {
   PlanningConfig planning;
   runtime::RobotParams robot;
-  bool simulate = true;          ///< run against the digital twin (no hardware drivers yet)
+  bool simulate = true;  ///< run against the digital twin (no hardware drivers yet)
   sim::TwinParams twin;
   std::filesystem::path site_file;  ///< absolute, resolved against the config file's folder
 };
 
 /// Reads `robot:`, `sim:`, `planning:` and `site_file` from the root. `config_dir` resolves
 /// a relative site_file. Errors go into `reader`.
-RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir, YamlReader& reader);
+RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir,
+                              YamlReader& reader);
 
 /// Loads and validates a site file (config/sites/*.yaml). Positions may be in
 /// map metres (x_m, y_m) or WGS84 (lat_deg, lon_deg). Throws ConfigError

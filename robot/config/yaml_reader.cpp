@@ -36,8 +36,8 @@ YAML::Node load_yaml_file(const std::filesystem::path& file) {
 }
 
 namespace {
-void set_path(YAML::Node node, const std::vector<std::string>& keys, std::size_t i, const YAML::Node& value,
-              const std::string& assignment) {
+void set_path(YAML::Node node, const std::vector<std::string>& keys, std::size_t i,
+              const YAML::Node& value, const std::string& assignment) {
   if (i + 1 == keys.size()) {
     node[keys[i]] = value;
     return;
@@ -47,7 +47,8 @@ void set_path(YAML::Node node, const std::vector<std::string>& keys, std::size_t
   if (!child.IsMap()) {
     std::string prefix;
     for (std::size_t k = 0; k <= i; ++k) prefix += (k ? "." : "") + keys[k];
-    throw ConfigError("--set " + assignment, {prefix + ": is not a map, cannot set a key inside it"});
+    throw ConfigError("--set " + assignment,
+                      {prefix + ": is not a map, cannot set a key inside it"});
   }
   set_path(child, keys, i + 1, value, assignment);
 }
@@ -65,7 +66,8 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
     if (k.empty()) throw ConfigError("--set " + assignment, {"empty key in '" + key_path + "'"});
     keys.push_back(k);
   }
-  if (key_path.back() == '.') throw ConfigError("--set " + assignment, {"empty key in '" + key_path + "'"});
+  if (key_path.back() == '.')
+    throw ConfigError("--set " + assignment, {"empty key in '" + key_path + "'"});
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));
@@ -73,7 +75,8 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
     throw ConfigError("--set " + assignment, {"value is not valid YAML: " + e.msg});
   }
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ConfigError("--set " + assignment, {"the configuration root is not a map"});
+  if (!root.IsMap())
+    throw ConfigError("--set " + assignment, {"the configuration root is not a map"});
   set_path(root, keys, 0, value, assignment);
 }
 
@@ -103,7 +106,8 @@ void YamlReader::expect_keys(const YAML::Node& map, const std::string& path,
   if (!is_map(map)) return;
   for (const auto& kv : map) {
     const auto key = kv.first.as<std::string>();
-    const bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
+    const bool known =
+        std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
     if (!known) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);

@@ -56,19 +56,23 @@ class YamlReader {
       out = n.as<T>();
       return true;
     } catch (const YAML::Exception&) {
-      add(join(path, key), std::string("expected ") + type_name<T>() + " (got '" + dump(n) + "')", n);
+      add(join(path, key), std::string("expected ") + type_name<T>() + " (got '" + dump(n) + "')",
+          n);
       return false;
     }
   }
 
   /// Reports keys of `map` that are not in `allowed`.
-  void expect_keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed);
+  void expect_keys(const YAML::Node& map, const std::string& path,
+                   std::initializer_list<const char*> allowed);
   /// Requires `node` to be a map (or absent). Returns false and records an error otherwise.
   bool expect_map(const YAML::Node& node, const std::string& path);
   /// Adds the messages of a Params::validate() ("field: message") under `path`,
   /// with the line of the offending field when it is in `map`.
-  void add_validation(const YAML::Node& map, const std::string& path, const std::vector<std::string>& errors);
-  void add(const std::string& path, const std::string& message, const YAML::Node& at = YAML::Node());
+  void add_validation(const YAML::Node& map, const std::string& path,
+                      const std::vector<std::string>& errors);
+  void add(const std::string& path, const std::string& message,
+           const YAML::Node& at = YAML::Node());
 
   bool ok() const { return errors_.empty(); }
   const std::vector<std::string>& errors() const { return errors_; }

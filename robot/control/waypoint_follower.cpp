@@ -22,11 +22,13 @@ std::vector<std::string> WaypointFollowerParams::validate() const {
   return errors;
 }
 
-WaypointFollower::WaypointFollower(const WaypointFollowerParams& params, std::vector<geometry::Vec2> route_map)
+WaypointFollower::WaypointFollower(const WaypointFollowerParams& params,
+                                   std::vector<geometry::Vec2> route_map)
     : params_(params), route_(std::move(route_map)) {
   auto errors = params.validate();
   if (route_.size() < 2) errors.push_back("route: needs at least 2 waypoints");
-  if (!errors.empty()) throw std::invalid_argument(common::join_errors("waypoint follower", errors));
+  if (!errors.empty())
+    throw std::invalid_argument(common::join_errors("waypoint follower", errors));
 }
 
 kinematics::Twist2 WaypointFollower::update(const geometry::Pose2& T_map_base) {
@@ -38,7 +40,8 @@ kinematics::Twist2 WaypointFollower::update(const geometry::Pose2& T_map_base) {
   const geometry::Vec2 d = route_[index_] - p;
   const double bearing_error = geometry::angle_diff(std::atan2(d.y(), d.x()), T_map_base.yaw);
   kinematics::Twist2 cmd;
-  cmd.wz = std::clamp(params_.heading_gain * bearing_error, -params_.max_yaw_rate_rps, params_.max_yaw_rate_rps);
+  cmd.wz = std::clamp(params_.heading_gain * bearing_error, -params_.max_yaw_rate_rps,
+                      params_.max_yaw_rate_rps);
   if (std::abs(bearing_error) < params_.rotate_in_place_rad) {
     // Slow down as the error grows, and near the waypoint so we do not orbit it.
     const double align = std::cos(bearing_error);

@@ -15,11 +15,11 @@ namespace we::control {
 /// bearing error. Used for the scripted demo route while no mission runs;
 /// missions use Hybrid-A* + Regulated Pure Pursuit.
 struct WaypointFollowerParams {
-  double cruise_speed_mps = 0.30;        ///< forward speed on straight legs [m/s]
-  double max_yaw_rate_rps = 0.8;         ///< yaw-rate limit [rad/s]
-  double heading_gain = 1.5;             ///< yaw rate per rad of bearing error [1/s]
-  double arrive_radius_m = 0.20;         ///< a waypoint counts as reached inside this [m]
-  double rotate_in_place_rad = 0.785;    ///< turn on the spot above this bearing error [rad] (45 deg)
+  double cruise_speed_mps = 0.30;      ///< forward speed on straight legs [m/s]
+  double max_yaw_rate_rps = 0.8;       ///< yaw-rate limit [rad/s]
+  double heading_gain = 1.5;           ///< yaw rate per rad of bearing error [1/s]
+  double arrive_radius_m = 0.20;       ///< a waypoint counts as reached inside this [m]
+  double rotate_in_place_rad = 0.785;  ///< turn on the spot above this bearing error [rad] (45 deg)
 
   std::vector<std::string> validate() const;
 };

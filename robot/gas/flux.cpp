@@ -83,9 +83,12 @@ ExpAtKappa fit_at_kappa(const std::vector<double>& x, const std::vector<double>&
 
 std::string_view to_string(Gas gas) {
   switch (gas) {
-    case Gas::kCo2: return "co2";
-    case Gas::kCh4: return "ch4";
-    case Gas::kN2o: return "n2o";
+    case Gas::kCo2:
+      return "co2";
+    case Gas::kCh4:
+      return "ch4";
+    case Gas::kN2o:
+      return "n2o";
   }
   return "co2";
 }
@@ -102,9 +105,12 @@ std::string_view flux_units(Gas gas) { return gas == Gas::kCo2 ? "umol m-2 s-1" 
 
 double default_precision(Gas gas) {
   switch (gas) {
-    case Gas::kCo2: return 3.5;
-    case Gas::kCh4: return 0.6;
-    case Gas::kN2o: return 0.4;
+    case Gas::kCo2:
+      return 3.5;
+    case Gas::kCh4:
+      return 0.6;
+    case Gas::kN2o:
+      return 0.4;
   }
   return 1.0;
 }
@@ -118,7 +124,8 @@ std::vector<std::string> FluxParams::validate() const {
   if (precision && !(*precision > 0.0)) bad("precision", "must be > 0", *precision);
   if (!(g_factor_limit > 1.0)) bad("g_factor_limit", "must be > 1", g_factor_limit);
   if (!(kappa_ratio_limit > 0.0)) bad("kappa_ratio_limit", "must be > 0", kappa_ratio_limit);
-  if (!(p_value_limit > 0.0 && p_value_limit < 1.0)) bad("p_value_limit", "must be within (0, 1)", p_value_limit);
+  if (!(p_value_limit > 0.0 && p_value_limit < 1.0))
+    bad("p_value_limit", "must be within (0, 1)", p_value_limit);
   if (min_observations < 3) bad("min_observations", "must be >= 3", min_observations);
   return errors;
 }
@@ -130,17 +137,21 @@ double flux_term(const Chamber& c, double w) {
 }
 
 FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument("flux: " + errors.front());
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument("flux: " + errors.front());
   if (closure.t_s.size() != closure.conc.size() ||
       (!closure.h2o_ppm.empty() && closure.h2o_ppm.size() != closure.t_s.size())) {
-    throw std::invalid_argument("flux: closure '" + closure.id + "' has " + std::to_string(closure.t_s.size()) +
-                                " times, " + std::to_string(closure.conc.size()) + " concentrations and " +
+    throw std::invalid_argument("flux: closure '" + closure.id + "' has " +
+                                std::to_string(closure.t_s.size()) + " times, " +
+                                std::to_string(closure.conc.size()) + " concentrations and " +
                                 std::to_string(closure.h2o_ppm.size()) + " H2O values");
   }
   const auto& ch = closure.chamber;
   if (!(ch.area_m2 > 0.0 && ch.volume_m3 > 0.0 && ch.pressure_pa > 0.0 && ch.temperature_k > 0.0)) {
-    throw std::invalid_argument("flux: closure '" + closure.id + "': chamber area, volume, pressure and temperature "
-                                "must be positive (got " + fmt(ch.area_m2) + " m2, " + fmt(ch.volume_m3) + " m3, " +
+    throw std::invalid_argument("flux: closure '" + closure.id +
+                                "': chamber area, volume, pressure and temperature "
+                                "must be positive (got " +
+                                fmt(ch.area_m2) + " m2, " + fmt(ch.volume_m3) + " m3, " +
                                 fmt(ch.pressure_pa) + " Pa, " + fmt(ch.temperature_k) + " K)");
   }
 
@@ -208,13 +219,16 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
     lm.r2_adj = 1.0 - (1.0 - lm.r2) * (out.n - 1) / std::max(1, out.n - 2);
     lm.rmse = std::sqrt(l.rss / out.n);
     double mae = 0.0;
-    for (std::size_t i = 0; i < x.size(); ++i) mae += std::abs(y[i] - (l.intercept + l.slope * x[i]));
+    for (std::size_t i = 0; i < x.size(); ++i)
+      mae += std::abs(y[i] - (l.intercept + l.slope * x[i]));
     lm.mae = mae / out.n;
-    const double se_slope = out.n > 2 && l.sxx > 0.0 ? std::sqrt(l.rss / (out.n - 2) / l.sxx) : kNaN;
+    const double se_slope =
+        out.n > 2 && l.sxx > 0.0 ? std::sqrt(l.rss / (out.n - 2) / l.sxx) : kNaN;
     lm.se = se_slope * out.flux_term;
     if (se_slope > 0.0) {
       const boost::math::students_t dist(out.n - 2);
-      lm.p_value = 2.0 * boost::math::cdf(boost::math::complement(dist, std::abs(l.slope / se_slope)));
+      lm.p_value =
+          2.0 * boost::math::cdf(boost::math::complement(dist, std::abs(l.slope / se_slope)));
     } else {
       lm.p_value = l.slope != 0.0 ? 0.0 : 1.0;
     }
@@ -304,7 +318,8 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
           t0 = out.window_start_s - std::log(ratio) / best_k;
           c0_from_regression = true;
         } else {
-          out.flags.push_back("C0 of the first " + fmt(params.c0_window_s) + " s is outside the exponential model");
+          out.flags.push_back("C0 of the first " + fmt(params.c0_window_s) +
+                              " s is outside the exponential model");
         }
       }
       hm.c0 = c0;
@@ -314,7 +329,8 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
       hm.r2 = tss > 0.0 ? 1.0 - best.rss / tss : 0.0;
       hm.rmse = std::sqrt(best.rss / out.n);
       double mae = 0.0;
-      for (std::size_t i = 0; i < x.size(); ++i) mae += std::abs(y[i] - (best.cs + best.b * std::exp(-best_k * x[i])));
+      for (std::size_t i = 0; i < x.size(); ++i)
+        mae += std::abs(y[i] - (best.cs + best.b * std::exp(-best_k * x[i])));
       hm.mae = mae / out.n;
       hm.aicc = aicc(best.rss, out.n, 4);
       // Delta-method SE from the Gauss-Newton covariance of (Cs, B, kappa).
@@ -366,17 +382,21 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   if (hm.ok) {
     int hm_points = 0;
     int lm_points = 0;
-    auto score = [&](double h, double l, double limit) { (h > limit && h > l) ? ++hm_points : ++lm_points; };
+    auto score = [&](double h, double l, double limit) {
+      (h > limit && h > l) ? ++hm_points : ++lm_points;
+    };
     score(hm.mae, lm.mae, prec);
     score(hm.rmse, lm.rmse, prec);
-    score(hm.se / out.flux_term, lm.se / out.flux_term, prec / std::sqrt(static_cast<double>(out.n)));
+    score(hm.se / out.flux_term, lm.se / out.flux_term,
+          prec / std::sqrt(static_cast<double>(out.n)));
     (hm.aicc > lm.aicc) ? ++hm_points : ++lm_points;
     if (hm_points > lm_points) {
       out.best = "lm";
-      out.flags.push_back("noise or fit favours LM (" + std::to_string(hm_points) + ":" + std::to_string(lm_points) + ")");
+      out.flags.push_back("noise or fit favours LM (" + std::to_string(hm_points) + ":" +
+                          std::to_string(lm_points) + ")");
     }
-    if (std::isfinite(out.g_factor) &&
-        (std::abs(out.g_factor) > params.g_factor_limit || std::abs(out.g_factor) < 1.0 / params.g_factor_limit)) {
+    if (std::isfinite(out.g_factor) && (std::abs(out.g_factor) > params.g_factor_limit ||
+                                        std::abs(out.g_factor) < 1.0 / params.g_factor_limit)) {
       out.best = "lm";
       out.flags.push_back("exaggerated curvature (g-factor " + fmt(out.g_factor) + ")");
     }
@@ -388,9 +408,11 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   }
   out.best_flux = out.best == "hm" ? hm.flux : lm.flux;
   if (std::abs(out.best_flux) < out.mdf) out.flags.push_back("below MDF");
-  if (lm.p_value > params.p_value_limit) out.flags.push_back("no detectable flux (LM p " + fmt(lm.p_value) + ")");
+  if (lm.p_value > params.p_value_limit)
+    out.flags.push_back("no detectable flux (LM p " + fmt(lm.p_value) + ")");
   if (out.n < params.min_observations) {
-    out.flags.push_back("few observations (" + std::to_string(out.n) + " < " + std::to_string(params.min_observations) + ")");
+    out.flags.push_back("few observations (" + std::to_string(out.n) + " < " +
+                        std::to_string(params.min_observations) + ")");
   }
   const double c_first = y.front();
   const double c_last = y.back();

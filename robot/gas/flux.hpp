@@ -19,8 +19,8 @@ double default_precision(Gas gas);
 
 /// The chamber during one closure, SI units.
 struct Chamber {
-  double area_m2 = 0.0318;          ///< collar area
-  double volume_m3 = 0.00068296;    ///< headspace + tubing + analyzer cell
+  double area_m2 = 0.0318;        ///< collar area
+  double volume_m3 = 0.00068296;  ///< headspace + tubing + analyzer cell
   double pressure_pa = 101325.0;
   double temperature_k = 288.15;
 };
@@ -40,31 +40,32 @@ struct Closure {
 /// How to cut and judge a closure. Thresholds follow goFlux's best.flux()
 /// defaults (Rheault et al. 2024).
 struct FluxParams {
-  double dead_band_s = 20.0;       ///< ignore this long after closure (mixing) [s]
-  double crop_end_s = 0.0;         ///< ignore this long before opening [s]
-  double c0_window_s = 10.0;       ///< LI-COR: C0 is the intercept of a regression over the first 10 s [s]
-  std::optional<double> precision; ///< analyzer 1 sigma in gas units; default per gas
-  bool cap_kappa = true;           ///< bound the exponential's kappa by kappa_max (goFlux); false as LI-COR
+  double dead_band_s = 20.0;  ///< ignore this long after closure (mixing) [s]
+  double crop_end_s = 0.0;    ///< ignore this long before opening [s]
+  double c0_window_s =
+      10.0;  ///< LI-COR: C0 is the intercept of a regression over the first 10 s [s]
+  std::optional<double> precision;  ///< analyzer 1 sigma in gas units; default per gas
+  bool cap_kappa = true;  ///< bound the exponential's kappa by kappa_max (goFlux); false as LI-COR
   double g_factor_limit = 2.0;     ///< HM/LM ratio beyond which LM is chosen
   double kappa_ratio_limit = 1.0;  ///< |kappa / kappa_max| beyond which LM is chosen
-  double p_value_limit = 0.05;     ///< LM slope p-value above which the flux is flagged not detectable
-  int min_observations = 60;       ///< fewer observations are flagged
-  bool dry_correction = false;     ///< concentrations are wet: divide by (1 - H2O) first
+  double p_value_limit = 0.05;  ///< LM slope p-value above which the flux is flagged not detectable
+  int min_observations = 60;    ///< fewer observations are flagged
+  bool dry_correction = false;  ///< concentrations are wet: divide by (1 - H2O) first
 
   std::vector<std::string> validate() const;
 };
 
 struct LinearFit {
   bool ok = false;
-  double dcdt_per_s = 0.0;   ///< slope [gas units / s]
-  double intercept = 0.0;    ///< at the window start
+  double dcdt_per_s = 0.0;  ///< slope [gas units / s]
+  double intercept = 0.0;   ///< at the window start
   double r2 = 0.0;
   double r2_adj = 0.0;
-  double rmse = 0.0;         ///< sqrt(RSS / n), as goFlux
+  double rmse = 0.0;  ///< sqrt(RSS / n), as goFlux
   double mae = 0.0;
-  double se = 0.0;           ///< standard error of the flux (slope SE x flux term)
-  double p_value = 1.0;      ///< two-sided t-test of the slope
-  double aicc = 0.0;         ///< K = 3 (slope, intercept, sigma)
+  double se = 0.0;       ///< standard error of the flux (slope SE x flux term)
+  double p_value = 1.0;  ///< two-sided t-test of the slope
+  double aicc = 0.0;     ///< K = 3 (slope, intercept, sigma)
   double rss = 0.0;
   double flux = 0.0;
 };
@@ -74,14 +75,14 @@ struct ExponentialFit {
   bool ok = false;
   double dcdt0_per_s = 0.0;  ///< f'(t0) = kappa (Cs - C0)
   double kappa_per_s = 0.0;
-  double c0 = 0.0;           ///< concentration at closure (or window start)
-  double cs = 0.0;           ///< asymptote
-  double t0_s = 0.0;         ///< where f(t0) = C0, since closure
+  double c0 = 0.0;    ///< concentration at closure (or window start)
+  double cs = 0.0;    ///< asymptote
+  double t0_s = 0.0;  ///< where f(t0) = C0, since closure
   double r2 = 0.0;
   double rmse = 0.0;
   double mae = 0.0;
-  double se = 0.0;           ///< flux standard error (delta method)
-  double aicc = 0.0;         ///< K = 4
+  double se = 0.0;    ///< flux standard error (delta method)
+  double aicc = 0.0;  ///< K = 4
   double rss = 0.0;
   double flux = 0.0;
   int evaluations = 0;
@@ -90,16 +91,16 @@ struct ExponentialFit {
 struct FluxResult {
   std::string id;
   Gas gas = Gas::kCo2;
-  int n = 0;                     ///< observations in the window
+  int n = 0;  ///< observations in the window
   double window_start_s = 0.0;
   double window_end_s = 0.0;
-  double flux_term = 0.0;        ///< V P (1 - H2O) / (R A T) [mol m-2]
+  double flux_term = 0.0;  ///< V P (1 - H2O) / (R A T) [mol m-2]
   LinearFit lm;
   ExponentialFit hm;
-  double mdf = 0.0;              ///< minimal detectable flux (Christiansen 2015) [flux units]
-  double kappa_max = 0.0;        ///< [1/s] (Hueppi 2018)
-  double g_factor = 0.0;         ///< HM / LM
-  std::string best = "lm";       ///< "lm" or "hm"
+  double mdf = 0.0;         ///< minimal detectable flux (Christiansen 2015) [flux units]
+  double kappa_max = 0.0;   ///< [1/s] (Hueppi 2018)
+  double g_factor = 0.0;    ///< HM / LM
+  std::string best = "lm";  ///< "lm" or "hm"
   double best_flux = 0.0;
   std::vector<std::string> flags;
 };

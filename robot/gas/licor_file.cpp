@@ -41,7 +41,9 @@ bool parse_double(const std::string& text, double& out) {
   return r.ec == std::errc() && r.ptr == t.data() + t.size();
 }
 
-bool is_text_column(const std::string& name) { return name == "REMARK" || name == "DATE" || name == "TIME"; }
+bool is_text_column(const std::string& name) {
+  return name == "REMARK" || name == "DATE" || name == "TIME";
+}
 
 }  // namespace
 
@@ -52,7 +54,8 @@ const std::vector<double>* AnalyzerSeries::column(const std::string& name) const
 
 std::vector<Gas> AnalyzerSeries::gases() const {
   std::vector<Gas> out;
-  for (const auto& [name, gas] : {std::pair{"CO2", Gas::kCo2}, {"CH4", Gas::kCh4}, {"N2O", Gas::kN2o}}) {
+  for (const auto& [name, gas] :
+       {std::pair{"CO2", Gas::kCo2}, {"CH4", Gas::kCh4}, {"N2O", Gas::kN2o}}) {
     if (numeric.contains(name)) out.push_back(gas);
   }
   return out;
@@ -76,8 +79,9 @@ AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source) {
     if (tag == "DATAH") {
       if (have_header) throw fail("a second DATAH line");
       s.columns.assign(fields.begin() + 1, fields.end());
-      const bool has_time = std::find(s.columns.begin(), s.columns.end(), "SECONDS") != s.columns.end() &&
-                            std::find(s.columns.begin(), s.columns.end(), "NANOSECONDS") != s.columns.end();
+      const bool has_time =
+          std::find(s.columns.begin(), s.columns.end(), "SECONDS") != s.columns.end() &&
+          std::find(s.columns.begin(), s.columns.end(), "NANOSECONDS") != s.columns.end();
       if (!has_time) throw fail("DATAH has no SECONDS and NANOSECONDS columns");
       for (const auto& c : s.columns) {
         if (!is_text_column(c)) s.numeric[c];
@@ -87,7 +91,8 @@ AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source) {
       if (!have_header) throw fail("DATAU before DATAH");
       // Files may repeat DATAU; the first one counts.
       if (s.units.empty()) {
-        for (std::size_t i = 1; i < fields.size() && i - 1 < s.columns.size(); ++i) s.units[s.columns[i - 1]] = fields[i];
+        for (std::size_t i = 1; i < fields.size() && i - 1 < s.columns.size(); ++i)
+          s.units[s.columns[i - 1]] = fields[i];
       }
     } else if (tag == "DATA") {
       if (!have_header) throw fail("DATA before DATAH");
@@ -103,16 +108,20 @@ AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source) {
         }
         if (is_text_column(name)) continue;
         double v = 0.0;
-        if (!parse_double(fields[i + 1], v)) throw fail("field " + name + ": expected a number (got '" + fields[i + 1] + "')");
+        if (!parse_double(fields[i + 1], v))
+          throw fail("field " + name + ": expected a number (got '" + fields[i + 1] + "')");
         s.numeric[name].push_back(v);
       }
       const double sec = s.numeric["SECONDS"].back();
       const double nsec = s.numeric["NANOSECONDS"].back();
-      if (!std::isfinite(sec) || !std::isfinite(nsec)) throw fail("field SECONDS/NANOSECONDS: empty");
+      if (!std::isfinite(sec) || !std::isfinite(nsec))
+        throw fail("field SECONDS/NANOSECONDS: empty");
       s.t_unix_s.push_back(sec + nsec * 1e-9);
     } else if (!have_header) {
       const auto colon = line.find(':');
-      if (colon == std::string::npos) throw fail("expected a 'Key: value' header line or DATAH (got '" + line.substr(0, 40) + "')");
+      if (colon == std::string::npos)
+        throw fail("expected a 'Key: value' header line or DATAH (got '" + line.substr(0, 40) +
+                   "')");
       const std::string key = line.substr(0, colon);
       const std::string value = trim(line.substr(colon + 1));
       const std::string v = value.empty() ? value : value.substr(value.find_first_not_of(" \t"));
@@ -135,8 +144,8 @@ AnalyzerSeries read_licor_data(const std::filesystem::path& file) {
   return parse_licor_data(in, file.string());
 }
 
-Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s, double duration_s,
-                            const Chamber& chamber, const std::string& id) {
+Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s,
+                            double duration_s, const Chamber& chamber, const std::string& id) {
   const std::string col = gas == Gas::kCo2 ? "CO2" : gas == Gas::kCh4 ? "CH4" : "N2O";
   const auto* c = series.column(col);
   if (c == nullptr) throw ImportError(series.source + ": no " + col + " column");
@@ -160,10 +169,12 @@ std::optional<double> parse_iso8601_utc(const std::string& s) {
   double sec = 0.0;
   char sep = 0;
   int consumed = 0;
-  if (std::sscanf(s.c_str(), "%4d-%2d-%2d%c%2d:%2d:%lf%n", &y, &mo, &d, &sep, &h, &mi, &sec, &consumed) != 7) {
+  if (std::sscanf(s.c_str(), "%4d-%2d-%2d%c%2d:%2d:%lf%n", &y, &mo, &d, &sep, &h, &mi, &sec,
+                  &consumed) != 7) {
     return std::nullopt;
   }
-  if ((sep != 'T' && sep != ' ') || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || sec < 0 || sec >= 61) {
+  if ((sep != 'T' && sep != ' ') || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 ||
+      sec < 0 || sec >= 61) {
     return std::nullopt;
   }
   std::string rest = s.substr(static_cast<std::size_t>(consumed));
@@ -173,7 +184,9 @@ std::optional<double> parse_iso8601_utc(const std::string& s) {
   } else {
     int oh = 0, om = 0;
     char sign = 0;
-    if (std::sscanf(rest.c_str(), "%c%2d:%2d", &sign, &oh, &om) != 3 || (sign != '+' && sign != '-')) return std::nullopt;
+    if (std::sscanf(rest.c_str(), "%c%2d:%2d", &sign, &oh, &om) != 3 ||
+        (sign != '+' && sign != '-'))
+      return std::nullopt;
     offset = (sign == '+' ? 1 : -1) * (oh * 3600.0 + om * 60.0);
   }
   std::tm tm{};

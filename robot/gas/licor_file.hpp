@@ -25,10 +25,10 @@ struct AnalyzerSeries {
   std::string model;
   std::string serial;
   std::string software_version;
-  std::string timezone;       ///< of the DATE/TIME columns; times here are UTC
+  std::string timezone;  ///< of the DATE/TIME columns; times here are UTC
   std::vector<std::string> columns;
   std::map<std::string, std::string> units;
-  std::vector<double> t_unix_s;  ///< SECONDS + NANOSECONDS: UTC
+  std::vector<double> t_unix_s;                        ///< SECONDS + NANOSECONDS: UTC
   std::map<std::string, std::vector<double>> numeric;  ///< every numeric column, NaN where empty
   std::vector<std::string> remarks;
 
@@ -45,8 +45,8 @@ AnalyzerSeries read_licor_data(const std::filesystem::path& file);
 
 /// The samples of `gas` in [start, start + duration] as a closure (t = 0 at
 /// start), with H2O when the file has it. Empty concentrations are skipped.
-Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s, double duration_s,
-                            const Chamber& chamber, const std::string& id);
+Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s,
+                            double duration_s, const Chamber& chamber, const std::string& id);
 
 /// "2022-12-05T08:39:31Z", "2022-12-05 08:39:31" (UTC) or with a +hh:mm
 /// offset -> Unix seconds. Empty on a malformed string.

@@ -21,8 +21,8 @@ void FramesTree::set_edge(const std::string& parent, const std::string& child, c
   }
   if (auto it = edges_.find(child); it != edges_.end()) {
     if (it->second.parent != parent) {
-      throw std::invalid_argument("frames: '" + child + "' already has parent '" + it->second.parent +
-                                  "', cannot reparent to '" + parent + "'");
+      throw std::invalid_argument("frames: '" + child + "' already has parent '" +
+                                  it->second.parent + "', cannot reparent to '" + parent + "'");
     }
     if (it->second.is_static != is_static) {
       throw std::invalid_argument("frames: edge '" + parent + "' -> '" + child +
@@ -61,7 +61,8 @@ std::pair<std::string, Isometry3> FramesTree::to_root(const std::string& frame) 
   return {f, T_root_frame};
 }
 
-std::optional<Isometry3> FramesTree::lookup(const std::string& target, const std::string& source) const {
+std::optional<Isometry3> FramesTree::lookup(const std::string& target,
+                                            const std::string& source) const {
   if (!has_frame(target) || !has_frame(source)) return std::nullopt;
   const auto [root_t, T_root_target] = to_root(target);
   const auto [root_s, T_root_source] = to_root(source);

@@ -17,9 +17,11 @@ class FramesTree {
  public:
   /// Adds or replaces a static edge. Throws std::invalid_argument if it would
   /// reparent an existing frame, create a cycle, or overwrite a dynamic edge.
-  void set_static(const std::string& parent, const std::string& child, const Isometry3& T_parent_child);
+  void set_static(const std::string& parent, const std::string& child,
+                  const Isometry3& T_parent_child);
   /// Adds or updates a dynamic edge (same rules; a dynamic edge may be updated).
-  void set_dynamic(const std::string& parent, const std::string& child, const Isometry3& T_parent_child);
+  void set_dynamic(const std::string& parent, const std::string& child,
+                   const Isometry3& T_parent_child);
 
   bool has_frame(const std::string& frame) const;
   /// T_target_source: maps points in `source` into `target`. Empty when either
@@ -32,7 +34,8 @@ class FramesTree {
     Isometry3 T_parent_child;
     bool is_static;
   };
-  void set_edge(const std::string& parent, const std::string& child, const Isometry3& T, bool is_static);
+  void set_edge(const std::string& parent, const std::string& child, const Isometry3& T,
+                bool is_static);
   /// T_root_frame and the root's name.
   std::pair<std::string, Isometry3> to_root(const std::string& frame) const;
 

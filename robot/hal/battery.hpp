@@ -9,8 +9,8 @@ namespace we::hal {
 struct BatterySample {
   time::Time stamp{0};
   double voltage_v = 0.0;
-  double current_a = 0.0;          ///< discharge current [A]
-  double state_of_charge = 0.0;    ///< [0, 1]
+  double current_a = 0.0;        ///< discharge current [A]
+  double state_of_charge = 0.0;  ///< [0, 1]
 };
 
 class Battery {

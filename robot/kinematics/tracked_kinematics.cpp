@@ -26,7 +26,8 @@ std::vector<std::string> TrackedKinematicsParams::validate() const {
 }
 
 TrackedKinematics::TrackedKinematics(const TrackedKinematicsParams& params) : params_(params) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("kinematics", errors));
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(common::join_errors("kinematics", errors));
 }
 
 double TrackedKinematics::track_speed(double motor_rpm) const {
@@ -35,7 +36,8 @@ double TrackedKinematics::track_speed(double motor_rpm) const {
 
 TrackRpm TrackedKinematics::inverse(const Twist2& cmd) const {
   const double half_b = 0.5 * params_.track_separation_m;
-  const double omega_l = (cmd.vx - half_b * cmd.wz) / params_.sprocket_radius_m;  // sprocket [rad/s]
+  const double omega_l =
+      (cmd.vx - half_b * cmd.wz) / params_.sprocket_radius_m;  // sprocket [rad/s]
   const double omega_r = (cmd.vx + half_b * cmd.wz) / params_.sprocket_radius_m;
   TrackRpm out;
   out.left = omega_l / kRadPerSecPerRpm * params_.gear_ratio;

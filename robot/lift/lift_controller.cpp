@@ -23,30 +23,43 @@ std::vector<std::string> LiftParams::validate() const {
   positive("home_timeout_s", home_timeout_s);
   positive("link_timeout_s", link_timeout_s);
   positive("top_clear_mm", top_clear_mm);
-  if (!(overtravel_mm >= 0.0)) errors.push_back("overtravel_mm: must be >= 0 (got " + fmt(overtravel_mm) + ")");
-  if (!(move_margin_s >= 0.0)) errors.push_back("move_margin_s: must be >= 0 (got " + fmt(move_margin_s) + ")");
+  if (!(overtravel_mm >= 0.0))
+    errors.push_back("overtravel_mm: must be >= 0 (got " + fmt(overtravel_mm) + ")");
+  if (!(move_margin_s >= 0.0))
+    errors.push_back("move_margin_s: must be >= 0 (got " + fmt(move_margin_s) + ")");
   if (lower_max_mm > soft_limit_mm) {
-    errors.push_back("lower_max_mm: must not exceed soft_limit_mm (got " + fmt(lower_max_mm) + " > " + fmt(soft_limit_mm) + ")");
+    errors.push_back("lower_max_mm: must not exceed soft_limit_mm (got " + fmt(lower_max_mm) +
+                     " > " + fmt(soft_limit_mm) + ")");
   }
   return errors;
 }
 
 const char* to_string(LiftState s) {
   switch (s) {
-    case LiftState::kUnknown: return "unknown";
-    case LiftState::kHoming: return "homing";
-    case LiftState::kHomeLocked: return "home_locked";
-    case LiftState::kLowering: return "lowering";
-    case LiftState::kContact: return "contact";
-    case LiftState::kSealed: return "sealed";
-    case LiftState::kRaising: return "raising";
-    case LiftState::kFault: return "fault";
+    case LiftState::kUnknown:
+      return "unknown";
+    case LiftState::kHoming:
+      return "homing";
+    case LiftState::kHomeLocked:
+      return "home_locked";
+    case LiftState::kLowering:
+      return "lowering";
+    case LiftState::kContact:
+      return "contact";
+    case LiftState::kSealed:
+      return "sealed";
+    case LiftState::kRaising:
+      return "raising";
+    case LiftState::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
-LiftController::LiftController(const LiftParams& params, hal::LiftLink& link) : params_(params), link_(link) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("lift", errors));
+LiftController::LiftController(const LiftParams& params, hal::LiftLink& link)
+    : params_(params), link_(link) {
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(common::join_errors("lift", errors));
 }
 
 void LiftController::send(MsgType type, std::vector<std::uint8_t> payload) {
@@ -58,14 +71,15 @@ void LiftController::send(MsgType type, std::vector<std::uint8_t> payload) {
 void LiftController::send_move(double target_mm) {
   target_mm_ = target_mm;
   const auto steps = static_cast<std::int32_t>(std::lround(target_mm * params_.steps_per_mm));
-  link_.write(encode(make_move_to(++seq_, steps, static_cast<std::uint32_t>(params_.max_speed_mm_s * params_.steps_per_mm),
-                                  static_cast<std::uint32_t>(params_.accel_mm_s2 * params_.steps_per_mm))));
+  link_.write(encode(make_move_to(
+      ++seq_, steps, static_cast<std::uint32_t>(params_.max_speed_mm_s * params_.steps_per_mm),
+      static_cast<std::uint32_t>(params_.accel_mm_s2 * params_.steps_per_mm))));
   awaiting_ = true;
 }
 
 double LiftController::move_time_s(double distance_mm) const {
-  return std::abs(distance_mm) / params_.max_speed_mm_s + params_.max_speed_mm_s / params_.accel_mm_s2 +
-         params_.move_margin_s;
+  return std::abs(distance_mm) / params_.max_speed_mm_s +
+         params_.max_speed_mm_s / params_.accel_mm_s2 + params_.move_margin_s;
 }
 
 void LiftController::start(Step step, time::Time now, double timeout_s) {
@@ -111,7 +125,8 @@ bool LiftController::lower(time::Time now, bool robot_moving, std::string* why) 
 }
 
 bool LiftController::raise(time::Time now, std::string* why) {
-  if (state_ != LiftState::kSealed && state_ != LiftState::kContact && state_ != LiftState::kLowering) {
+  if (state_ != LiftState::kSealed && state_ != LiftState::kContact &&
+      state_ != LiftState::kLowering) {
     if (why) *why = std::string("the lift is ") + to_string(state_) + ", nothing to raise";
     return false;
   }
@@ -148,15 +163,18 @@ void LiftController::tick(time::Time now) {
     } else if (f.type == MsgType::kNack && f.payload.size() == 2) {
       awaiting_ = false;
       const auto err = static_cast<ErrorCode>(f.payload[1]);
-      set_fault("the lift controller refused command 0x" + [&] {
-        std::ostringstream s;
-        s << std::hex << static_cast<int>(f.payload[0]);
-        return s.str();
-      }() + ": " + to_string(err));
+      set_fault("the lift controller refused command 0x" +
+                [&] {
+                  std::ostringstream s;
+                  s << std::hex << static_cast<int>(f.payload[0]);
+                  return s.str();
+                }() +
+                ": " + to_string(err));
     }
   }
   if (time::to_seconds(now - last_reply_) > params_.link_timeout_s) {
-    set_fault("no reply from the lift controller for " + fmt(time::to_seconds(now - last_reply_)) + " s");
+    set_fault("no reply from the lift controller for " + fmt(time::to_seconds(now - last_reply_)) +
+              " s");
     return;
   }
   if (state_ == LiftState::kFault || !got_status) return;
@@ -167,7 +185,8 @@ void LiftController::tick(time::Time now) {
     return set_fault(step_ == Step::kHome ? "homing timed out: the top switch was not reached"
                                           : "lift move timed out at " + fmt(pos) + " mm");
   }
-  if (status_.has(status_flag::kBottomSwitch)) return set_fault("bottom limit switch reached at " + fmt(pos) + " mm");
+  if (status_.has(status_flag::kBottomSwitch))
+    return set_fault("bottom limit switch reached at " + fmt(pos) + " mm");
   // A top switch that stays closed well below the top is stuck.
   if (pos > params_.top_clear_mm && status_.has(status_flag::kTopSwitch)) {
     return set_fault("top limit switch still closed at " + fmt(pos) + " mm: switch stuck");
@@ -175,7 +194,8 @@ void LiftController::tick(time::Time now) {
 
   switch (step_) {
     case Step::kHome:
-      if (status_.state == DeviceState::kIdle && status_.has(status_flag::kHomed) && status_.has(status_flag::kTopSwitch)) {
+      if (status_.state == DeviceState::kIdle && status_.has(status_flag::kHomed) &&
+          status_.has(status_flag::kTopSwitch)) {
         send(MsgType::kSetBrackets, {1});
         start(Step::kLock, now, 2.0);
       }

@@ -12,27 +12,28 @@
 namespace we::lift {
 
 struct LiftParams {
-  double steps_per_mm = 80.0;        ///< stepper steps per mm of carriage travel
-  double max_speed_mm_s = 25.0;      ///< [mm/s]
-  double accel_mm_s2 = 50.0;         ///< [mm/s^2]
-  double soft_limit_mm = 440.0;      ///< never command below this [mm from the top switch]
-  double lower_max_mm = 430.0;       ///< give up looking for contact here [mm]
-  double overtravel_mm = 15.0;       ///< keep lowering after contact: cable slack, gasket under the chamber's weight [mm]
-  double home_timeout_s = 30.0;      ///< homing must end within this [s]
-  double move_margin_s = 5.0;        ///< a move may take its ideal time plus this [s]
-  double link_timeout_s = 0.5;       ///< no reply for this long is a fault [s]
-  double top_clear_mm = 5.0;         ///< after leaving home, the top switch must be open past this [mm]
+  double steps_per_mm = 80.0;    ///< stepper steps per mm of carriage travel
+  double max_speed_mm_s = 25.0;  ///< [mm/s]
+  double accel_mm_s2 = 50.0;     ///< [mm/s^2]
+  double soft_limit_mm = 440.0;  ///< never command below this [mm from the top switch]
+  double lower_max_mm = 430.0;   ///< give up looking for contact here [mm]
+  double overtravel_mm =
+      15.0;  ///< keep lowering after contact: cable slack, gasket under the chamber's weight [mm]
+  double home_timeout_s = 30.0;  ///< homing must end within this [s]
+  double move_margin_s = 5.0;    ///< a move may take its ideal time plus this [s]
+  double link_timeout_s = 0.5;   ///< no reply for this long is a fault [s]
+  double top_clear_mm = 5.0;     ///< after leaving home, the top switch must be open past this [mm]
 
   std::vector<std::string> validate() const;
 };
 
 enum class LiftState {
-  kUnknown,      ///< not homed since power-up or a fault reset
+  kUnknown,  ///< not homed since power-up or a fault reset
   kHoming,
-  kHomeLocked,   ///< at the top switch, brackets locked: the robot may drive
+  kHomeLocked,  ///< at the top switch, brackets locked: the robot may drive
   kLowering,
-  kContact,      ///< the chamber touched down; lowering the overtravel
-  kSealed,       ///< resting on the collar with slack cables
+  kContact,  ///< the chamber touched down; lowering the overtravel
+  kSealed,   ///< resting on the collar with slack cables
   kRaising,
   kFault,
 };

@@ -4,14 +4,22 @@ namespace we::lift {
 
 const char* to_string(ErrorCode e) {
   switch (e) {
-    case ErrorCode::kNone: return "none";
-    case ErrorCode::kBadChecksum: return "bad checksum";
-    case ErrorCode::kUnknownCommand: return "unknown command";
-    case ErrorCode::kBadArgument: return "bad argument";
-    case ErrorCode::kNotHomed: return "not homed";
-    case ErrorCode::kOutOfRange: return "target out of range";
-    case ErrorCode::kEStopLatched: return "e-stop latched";
-    case ErrorCode::kBracketsLocked: return "brackets locked";
+    case ErrorCode::kNone:
+      return "none";
+    case ErrorCode::kBadChecksum:
+      return "bad checksum";
+    case ErrorCode::kUnknownCommand:
+      return "unknown command";
+    case ErrorCode::kBadArgument:
+      return "bad argument";
+    case ErrorCode::kNotHomed:
+      return "not homed";
+    case ErrorCode::kOutOfRange:
+      return "target out of range";
+    case ErrorCode::kEStopLatched:
+      return "e-stop latched";
+    case ErrorCode::kBracketsLocked:
+      return "brackets locked";
   }
   return "unknown error";
 }
@@ -20,7 +28,9 @@ std::uint16_t crc16_ccitt(const std::uint8_t* data, std::size_t n) {
   std::uint16_t crc = 0xFFFF;
   for (std::size_t i = 0; i < n; ++i) {
     crc ^= static_cast<std::uint16_t>(data[i]) << 8;
-    for (int b = 0; b < 8; ++b) crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
+    for (int b = 0; b < 8; ++b)
+      crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021)
+                           : static_cast<std::uint16_t>(crc << 1);
   }
   return crc;
 }
@@ -49,7 +59,8 @@ std::uint32_t get32(const std::uint8_t* p) {
 }
 }  // namespace
 
-Frame make_move_to(std::uint8_t seq, std::int32_t target, std::uint32_t max_speed, std::uint32_t accel) {
+Frame make_move_to(std::uint8_t seq, std::int32_t target, std::uint32_t max_speed,
+                   std::uint32_t accel) {
   Frame f{seq, MsgType::kMoveTo, {}};
   put32(f.payload, static_cast<std::uint32_t>(target));
   put32(f.payload, max_speed);
@@ -77,7 +88,8 @@ std::optional<Status> parse_status(const Frame& f) {
 }
 
 Frame make_nack(std::uint8_t seq, MsgType refused, ErrorCode e) {
-  return Frame{seq, MsgType::kNack, {static_cast<std::uint8_t>(refused), static_cast<std::uint8_t>(e)}};
+  return Frame{
+      seq, MsgType::kNack, {static_cast<std::uint8_t>(refused), static_cast<std::uint8_t>(e)}};
 }
 
 std::vector<Frame> Decoder::feed(const std::uint8_t* data, std::size_t n) {
@@ -98,7 +110,8 @@ std::vector<Frame> Decoder::feed(const std::uint8_t* data, std::size_t n) {
     }
     if (buf_.size() - i < len + 6) break;
     const std::uint16_t crc = crc16_ccitt(&buf_[i + 1], len + 3);
-    const std::uint16_t got = static_cast<std::uint16_t>(buf_[i + 4 + len] << 8 | buf_[i + 5 + len]);
+    const std::uint16_t got =
+        static_cast<std::uint16_t>(buf_[i + 4 + len] << 8 | buf_[i + 5 + len]);
     if (crc != got) {
       ++crc_errors_;
       ++i;  // resynchronise on the next sync byte
@@ -107,7 +120,8 @@ std::vector<Frame> Decoder::feed(const std::uint8_t* data, std::size_t n) {
     Frame f;
     f.seq = buf_[i + 2];
     f.type = static_cast<MsgType>(buf_[i + 3]);
-    f.payload.assign(buf_.begin() + static_cast<std::ptrdiff_t>(i + 4), buf_.begin() + static_cast<std::ptrdiff_t>(i + 4 + len));
+    f.payload.assign(buf_.begin() + static_cast<std::ptrdiff_t>(i + 4),
+                     buf_.begin() + static_cast<std::ptrdiff_t>(i + 4 + len));
     out.push_back(std::move(f));
     i += len + 6;
   }

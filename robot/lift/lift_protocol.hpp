@@ -18,15 +18,15 @@ inline constexpr std::size_t kMaxPayload = 32;
 
 enum class MsgType : std::uint8_t {
   kPing = 0x01,
-  kHome = 0x02,        ///< move up to the top switch and zero the position
-  kMoveTo = 0x03,      ///< i32 target_steps (down positive), u32 max_speed_steps_s, u32 accel_steps_s2
-  kStop = 0x04,        ///< decelerate to standstill
-  kEStop = 0x05,       ///< stop at once and latch until the next HOME
-  kSetBrackets = 0x06, ///< u8 1 = lock, 0 = release
+  kHome = 0x02,    ///< move up to the top switch and zero the position
+  kMoveTo = 0x03,  ///< i32 target_steps (down positive), u32 max_speed_steps_s, u32 accel_steps_s2
+  kStop = 0x04,    ///< decelerate to standstill
+  kEStop = 0x05,   ///< stop at once and latch until the next HOME
+  kSetBrackets = 0x06,  ///< u8 1 = lock, 0 = release
   kStatusRequest = 0x07,
-  kAck = 0x81,         ///< u8 acknowledged type
-  kNack = 0x82,        ///< u8 refused type, u8 ErrorCode
-  kStatus = 0x83,      ///< u8 state, i32 position_steps, u8 flags, u8 last error
+  kAck = 0x81,     ///< u8 acknowledged type
+  kNack = 0x82,    ///< u8 refused type, u8 ErrorCode
+  kStatus = 0x83,  ///< u8 state, i32 position_steps, u8 flags, u8 last error
 };
 
 enum class ErrorCode : std::uint8_t {
@@ -72,7 +72,8 @@ std::uint16_t crc16_ccitt(const std::uint8_t* data, std::size_t n);
 std::vector<std::uint8_t> encode(const Frame& frame);
 
 // Payload helpers.
-Frame make_move_to(std::uint8_t seq, std::int32_t target_steps, std::uint32_t max_speed, std::uint32_t accel);
+Frame make_move_to(std::uint8_t seq, std::int32_t target_steps, std::uint32_t max_speed,
+                   std::uint32_t accel);
 Frame make_status(std::uint8_t seq, const Status& s);
 std::optional<Status> parse_status(const Frame& f);
 Frame make_nack(std::uint8_t seq, MsgType refused, ErrorCode e);
@@ -83,7 +84,9 @@ Frame make_nack(std::uint8_t seq, MsgType refused, ErrorCode e);
 class Decoder {
  public:
   std::vector<Frame> feed(const std::uint8_t* data, std::size_t n);
-  std::vector<Frame> feed(const std::vector<std::uint8_t>& bytes) { return feed(bytes.data(), bytes.size()); }
+  std::vector<Frame> feed(const std::vector<std::uint8_t>& bytes) {
+    return feed(bytes.data(), bytes.size());
+  }
   std::uint64_t crc_errors() const { return crc_errors_; }
   std::uint64_t bytes_skipped() const { return skipped_; }
 

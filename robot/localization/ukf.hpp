@@ -3,8 +3,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <array>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,15 +43,19 @@ class Ukf {
   using Cov = Eigen::Matrix<double, N, N>;
 
   /// Throws std::invalid_argument for invalid parameters or an angle index out of range.
-  Ukf(const UnscentedParams& params, const State& x0, const Cov& P0, std::vector<int> angle_indices = {})
+  Ukf(const UnscentedParams& params, const State& x0, const Cov& P0,
+      std::vector<int> angle_indices = {})
       : x_(x0), P_(P0), angles_(std::move(angle_indices)) {
-    if (!(params.alpha > 0.0 && params.alpha <= 1.0) || !(params.beta >= 0.0) || !(N + params.kappa > 0.0)) {
-      throw std::invalid_argument("ukf: alpha must be in (0, 1], beta >= 0 and N + kappa > 0 (got alpha " +
-                                  std::to_string(params.alpha) + ", beta " + std::to_string(params.beta) +
-                                  ", kappa " + std::to_string(params.kappa) + ")");
+    if (!(params.alpha > 0.0 && params.alpha <= 1.0) || !(params.beta >= 0.0) ||
+        !(N + params.kappa > 0.0)) {
+      throw std::invalid_argument(
+          "ukf: alpha must be in (0, 1], beta >= 0 and N + kappa > 0 (got alpha " +
+          std::to_string(params.alpha) + ", beta " + std::to_string(params.beta) + ", kappa " +
+          std::to_string(params.kappa) + ")");
     }
     for (int a : angles_) {
-      if (a < 0 || a >= N) throw std::invalid_argument("ukf: angle index " + std::to_string(a) + " out of range");
+      if (a < 0 || a >= N)
+        throw std::invalid_argument("ukf: angle index " + std::to_string(a) + " out of range");
     }
     lambda_ = params.alpha * params.alpha * (N + params.kappa) - N;
     wm0_ = lambda_ / (N + lambda_);
@@ -86,8 +90,9 @@ class Ukf {
   /// Mahalanobis distance exceeds `gate` (chi-square quantile; infinity to
   /// disable) is rejected and leaves the state alone.
   template <int M, class H>
-  UpdateResult update(H&& h, const Eigen::Matrix<double, M, 1>& z, const Eigen::Matrix<double, M, M>& R,
-                      const std::array<bool, M>& z_angle = {}, double gate = std::numeric_limits<double>::infinity()) {
+  UpdateResult update(H&& h, const Eigen::Matrix<double, M, 1>& z,
+                      const Eigen::Matrix<double, M, M>& R, const std::array<bool, M>& z_angle = {},
+                      double gate = std::numeric_limits<double>::infinity()) {
     using Meas = Eigen::Matrix<double, M, 1>;
     sigma_points();
     std::array<Meas, 2 * N + 1> Z;
@@ -165,7 +170,8 @@ class Ukf {
       A.diagonal().array() += jitter;
       llt.compute(A);
     }
-    if (llt.info() != Eigen::Success) throw std::runtime_error("ukf: covariance is not positive definite");
+    if (llt.info() != Eigen::Success)
+      throw std::runtime_error("ukf: covariance is not positive definite");
     const Cov L = llt.matrixL();
     X_[0] = x_;
     for (int i = 0; i < N; ++i) {

@@ -17,7 +17,9 @@ namespace {
 constexpr int kShift = 8;  // fillPoly sub-pixel bits
 constexpr int kLutStepsPerCell = 16;
 
-std::string join(const std::vector<std::string>& errors) { return common::join_errors("costmap", errors); }
+std::string join(const std::vector<std::string>& errors) {
+  return common::join_errors("costmap", errors);
+}
 
 }  // namespace
 
@@ -27,27 +29,35 @@ std::vector<std::string> CostmapParams::validate(const Footprint& footprint) con
   if (!(resolution_m >= 0.005 && resolution_m <= 1.0)) {
     errors.push_back("resolution_m: must be within [0.005, 1] m (got " + fmt(resolution_m) + ")");
   }
-  if (!(padding_m >= 0.0 && padding_m <= 100.0)) errors.push_back("padding_m: must be within [0, 100] m (got " + fmt(padding_m) + ")");
+  if (!(padding_m >= 0.0 && padding_m <= 100.0))
+    errors.push_back("padding_m: must be within [0, 100] m (got " + fmt(padding_m) + ")");
   if (!(cost_scaling_factor > 0.0 && cost_scaling_factor < 100.0)) {
-    errors.push_back("cost_scaling_factor: must be within (0, 100) (got " + fmt(cost_scaling_factor) + ")");
+    errors.push_back("cost_scaling_factor: must be within (0, 100) (got " +
+                     fmt(cost_scaling_factor) + ")");
   }
   if (!(collar_radius_m >= 0.0 && collar_radius_m < 1.0)) {
     errors.push_back("collar_radius_m: must be within [0, 1) m (got " + fmt(collar_radius_m) + ")");
   }
   if (!(inflation_radius_m >= footprint.circumscribed_radius() && inflation_radius_m < 20.0)) {
     errors.push_back("inflation_radius_m: must cover the footprint's circumscribed radius " +
-                     fmt(footprint.circumscribed_radius()) + " m (got " + fmt(inflation_radius_m) + ")");
+                     fmt(footprint.circumscribed_radius()) + " m (got " + fmt(inflation_radius_m) +
+                     ")");
   }
   for (const auto& e : footprint.validate()) errors.push_back("footprint." + e);
   return errors;
 }
 
-Costmap::Costmap(double origin_x_m, double origin_y_m, int width_cells, int height_cells, const CostmapParams& params,
-                 const Footprint& footprint)
-    : origin_x_(origin_x_m), origin_y_(origin_y_m), width_(width_cells), height_(height_cells), params_(params),
+Costmap::Costmap(double origin_x_m, double origin_y_m, int width_cells, int height_cells,
+                 const CostmapParams& params, const Footprint& footprint)
+    : origin_x_(origin_x_m),
+      origin_y_(origin_y_m),
+      width_(width_cells),
+      height_(height_cells),
+      params_(params),
       footprint_(footprint) {
   auto errors = params.validate(footprint);
-  if (width_cells < 1 || height_cells < 1 || static_cast<long long>(width_cells) * height_cells > 100'000'000LL) {
+  if (width_cells < 1 || height_cells < 1 ||
+      static_cast<long long>(width_cells) * height_cells > 100'000'000LL) {
     errors.push_back("size: must be 1..1e8 cells (got " + std::to_string(width_cells) + " x " +
                      std::to_string(height_cells) + ")");
   }
@@ -61,10 +71,12 @@ Costmap::Costmap(double origin_x_m, double origin_y_m, int width_cells, int heig
   components_.assign(n, 0);
   // Distances are between cell centres; half a cell diagonal more keeps the
   // skip rule conservative for the corners of both cells.
-  possibly_inscribed_ = cost_at_distance(footprint_.circumscribed_radius() + 0.5 * std::sqrt(2.0) * params.resolution_m);
+  possibly_inscribed_ = cost_at_distance(footprint_.circumscribed_radius() +
+                                         0.5 * std::sqrt(2.0) * params.resolution_m);
 }
 
-Costmap Costmap::from_site(const site::Site& site, const CostmapParams& params, const Footprint& footprint) {
+Costmap Costmap::from_site(const site::Site& site, const CostmapParams& params,
+                           const Footprint& footprint) {
   double min_x = std::numeric_limits<double>::max();
   double min_y = min_x;
   double max_x = std::numeric_limits<double>::lowest();
@@ -111,7 +123,8 @@ bool Costmap::world_to_cell(double x, double y, int& cx, int& cy) const {
 }
 
 geometry::Vec2 Costmap::cell_center(int cx, int cy) const {
-  return {origin_x_ + (cx + 0.5) * params_.resolution_m, origin_y_ + (cy + 0.5) * params_.resolution_m};
+  return {origin_x_ + (cx + 0.5) * params_.resolution_m,
+          origin_y_ + (cy + 0.5) * params_.resolution_m};
 }
 
 namespace {
@@ -146,7 +159,8 @@ void fill_disc(std::vector<std::uint8_t>& layer, int w, int h, double ox, double
 }  // namespace
 
 void Costmap::add_no_go(const geometry::Polygon& polygon_map) {
-  fill_polygon(static_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m, polygon_map);
+  fill_polygon(static_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m,
+               polygon_map);
 }
 
 void Costmap::add_keep_inside(const geometry::Polygon& polygon_map) {
@@ -158,11 +172,13 @@ void Costmap::add_keep_inside(const geometry::Polygon& polygon_map) {
 }
 
 void Costmap::add_no_go_disc(const geometry::Vec2& center_map, double radius_m) {
-  fill_disc(static_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m, center_map, radius_m);
+  fill_disc(static_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m, center_map,
+            radius_m);
 }
 
 void Costmap::add_obstacle_disc(const geometry::Vec2& center_map, double radius_m) {
-  fill_disc(obstacle_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m, center_map, radius_m);
+  fill_disc(obstacle_lethal_, width_, height_, origin_x_, origin_y_, params_.resolution_m,
+            center_map, radius_m);
 }
 
 void Costmap::clear_obstacles() { std::fill(obstacle_lethal_.begin(), obstacle_lethal_.end(), 0); }
@@ -181,10 +197,12 @@ double Costmap::distance_to_lethal(int cx, int cy) const {
 }
 
 void Costmap::update() {
-  for (std::size_t i = 0; i < lethal_.size(); ++i) lethal_[i] = static_lethal_[i] | obstacle_lethal_[i];
+  for (std::size_t i = 0; i < lethal_.size(); ++i)
+    lethal_[i] = static_lethal_[i] | obstacle_lethal_[i];
   inflate();
   cv::Mat free_mask(height_, width_, CV_8U);
-  for (std::size_t i = 0; i < costs_.size(); ++i) free_mask.data[i] = costs_[i] < kInscribedCost ? 1 : 0;
+  for (std::size_t i = 0; i < costs_.size(); ++i)
+    free_mask.data[i] = costs_[i] < kInscribedCost ? 1 : 0;
   cv::Mat labels(height_, width_, CV_32S, components_.data());
   cv::connectedComponents(free_mask, labels, 8, CV_32S);
   for (std::size_t i = 0; i < components_.size(); ++i) {
@@ -212,9 +230,11 @@ void Costmap::inflate() {
   cv::distanceTransform(src, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
 
   const double res = params_.resolution_m;
-  const int lut_size = static_cast<int>(std::ceil(params_.inflation_radius_m / res * kLutStepsPerCell)) + 2;
+  const int lut_size =
+      static_cast<int>(std::ceil(params_.inflation_radius_m / res * kLutStepsPerCell)) + 2;
   std::vector<std::uint8_t> lut(static_cast<std::size_t>(lut_size));
-  for (int i = 0; i < lut_size; ++i) lut[static_cast<std::size_t>(i)] = cost_at_distance(i * res / kLutStepsPerCell);
+  for (int i = 0; i < lut_size; ++i)
+    lut[static_cast<std::size_t>(i)] = cost_at_distance(i * res / kLutStepsPerCell);
   const float limit = static_cast<float>(lut_size - 1);
   for (std::size_t i = 0; i < n; ++i) {
     const float d = distance_cells_[i] * kLutStepsPerCell;

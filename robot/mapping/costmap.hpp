@@ -17,11 +17,13 @@ inline constexpr std::uint8_t kInscribedCost = 253;
 inline constexpr std::uint8_t kLethalCost = 254;
 
 struct CostmapParams {
-  double resolution_m = 0.05;         ///< cell size [m]
-  double padding_m = 1.0;             ///< margin around the site's zones and rings [m]
-  double inflation_radius_m = 0.80;   ///< inflate lethal cells this far [m]; >= the footprint's circumscribed radius
-  double cost_scaling_factor = 3.0;   ///< k of 252 exp(-k (d - r_inscribed)) [1/m]; low and wide, as Smac wants
-  double collar_radius_m = 0.15;      ///< every ring is a no-go disc of this radius (the collar) [m]
+  double resolution_m = 0.05;  ///< cell size [m]
+  double padding_m = 1.0;      ///< margin around the site's zones and rings [m]
+  double inflation_radius_m =
+      0.80;  ///< inflate lethal cells this far [m]; >= the footprint's circumscribed radius
+  double cost_scaling_factor =
+      3.0;  ///< k of 252 exp(-k (d - r_inscribed)) [1/m]; low and wide, as Smac wants
+  double collar_radius_m = 0.15;  ///< every ring is a no-go disc of this radius (the collar) [m]
 
   /// Problems as "field: message (value)". Needs the footprint for the
   /// circumscribed-radius rule (Nav2 #4735: a smaller inflation radius lets
@@ -37,11 +39,12 @@ struct CostmapParams {
 class Costmap {
  public:
   /// An empty map. Throws std::invalid_argument for invalid params or size.
-  Costmap(double origin_x_m, double origin_y_m, int width_cells, int height_cells, const CostmapParams& params,
-          const Footprint& footprint);
+  Costmap(double origin_x_m, double origin_y_m, int width_cells, int height_cells,
+          const CostmapParams& params, const Footprint& footprint);
   /// Sized from the site's zones and rings plus padding, with every no-go
   /// zone and collar rasterised and inflated.
-  static Costmap from_site(const site::Site& site, const CostmapParams& params, const Footprint& footprint);
+  static Costmap from_site(const site::Site& site, const CostmapParams& params,
+                           const Footprint& footprint);
 
   // Layers. Changes take effect at the next update().
   void add_no_go(const geometry::Polygon& polygon_map);
@@ -81,7 +84,8 @@ class Costmap {
   std::uint8_t cost_at_distance(double d) const;
 
   std::size_t index(int cx, int cy) const {
-    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(cx);
+    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(width_) +
+           static_cast<std::size_t>(cx);
   }
 
  private:

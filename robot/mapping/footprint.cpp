@@ -30,7 +30,8 @@ std::vector<std::string> Footprint::validate() const {
   positive("width_m", width_m);
   if (!(std::abs(center_offset_x_m) < 0.5 * length_m)) {
     std::ostringstream m;
-    m << "center_offset_x_m: base_link must lie inside the footprint (got " << center_offset_x_m << ")";
+    m << "center_offset_x_m: base_link must lie inside the footprint (got " << center_offset_x_m
+      << ")";
     errors.push_back(m.str());
   }
   return errors;

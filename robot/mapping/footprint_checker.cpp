@@ -7,7 +7,8 @@
 
 namespace we::mapping {
 
-FootprintChecker::FootprintChecker(const Costmap& map, int angle_bins) : map_(map), bins_(angle_bins) {
+FootprintChecker::FootprintChecker(const Costmap& map, int angle_bins)
+    : map_(map), bins_(angle_bins) {
   if (angle_bins < 1 || angle_bins > 3600) {
     throw std::invalid_argument("footprint checker: angle_bins must be within [1, 3600] (got " +
                                 std::to_string(angle_bins) + ")");
@@ -31,7 +32,8 @@ FootprintChecker::FootprintChecker(const Costmap& map, int angle_bins) : map_(ma
         const double py = dy * res;
         const double bx = c * px + s * py - fp.center_offset_x_m;
         const double by = -s * px + c * py;
-        if (std::abs(bx) <= hl && std::abs(by) <= hw) offsets_[static_cast<std::size_t>(b)].push_back({dx, dy});
+        if (std::abs(bx) <= hl && std::abs(by) <= hw)
+          offsets_[static_cast<std::size_t>(b)].push_back({dx, dy});
       }
     }
   }
@@ -43,7 +45,9 @@ int FootprintChecker::bin_of(double yaw) const {
   return static_cast<int>(std::lround(a / (2.0 * geometry::kPi) * bins_)) % bins_;
 }
 
-bool FootprintChecker::collides(double x, double y, double yaw) const { return collides(x, y, bin_of(yaw)); }
+bool FootprintChecker::collides(double x, double y, double yaw) const {
+  return collides(x, y, bin_of(yaw));
+}
 
 bool FootprintChecker::collides(double x, double y, int bin) const {
   int cx = 0;

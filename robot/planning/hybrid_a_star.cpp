@@ -17,21 +17,26 @@ namespace we::planning {
 
 std::vector<std::string> HybridAStarParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
+  auto bad = [&](const char* field, const char* rule, double v) {
+    common::fail(errors, field, rule, v);
+  };
   if (angle_bins < 8 || angle_bins > 360) bad("angle_bins", "must be within [8, 360]", angle_bins);
   if (!(min_turning_radius_m > 0.0 && min_turning_radius_m < 50.0)) {
     bad("min_turning_radius_m", "must be within (0, 50) m", min_turning_radius_m);
   }
   if (!(cost_penalty >= 0.0)) bad("cost_penalty", "must be >= 0", cost_penalty);
   if (!(reverse_penalty >= 1.0)) bad("reverse_penalty", "must be >= 1", reverse_penalty);
-  if (!(non_straight_penalty >= 1.0)) bad("non_straight_penalty", "must be >= 1", non_straight_penalty);
+  if (!(non_straight_penalty >= 1.0))
+    bad("non_straight_penalty", "must be >= 1", non_straight_penalty);
   if (!(change_penalty >= 0.0)) bad("change_penalty", "must be >= 0", change_penalty);
   if (!(retrospective_penalty >= 0.0 && retrospective_penalty < 0.5)) {
     bad("retrospective_penalty", "must be within [0, 0.5)", retrospective_penalty);
   }
   if (max_iterations < 1) bad("max_iterations", "must be >= 1", max_iterations);
-  if (!(max_planning_time_s > 0.0)) bad("max_planning_time_s", "must be > 0 s", max_planning_time_s);
-  if (!(analytic_expansion_ratio > 0.0)) bad("analytic_expansion_ratio", "must be > 0", analytic_expansion_ratio);
+  if (!(max_planning_time_s > 0.0))
+    bad("max_planning_time_s", "must be > 0 s", max_planning_time_s);
+  if (!(analytic_expansion_ratio > 0.0))
+    bad("analytic_expansion_ratio", "must be > 0", analytic_expansion_ratio);
   if (!(analytic_expansion_max_length_m > 0.0)) {
     bad("analytic_expansion_max_length_m", "must be > 0 m", analytic_expansion_max_length_m);
   }
@@ -119,7 +124,8 @@ struct HybridAStar::Impl {
   Impl(const mapping::Costmap& map, const HybridAStarParams& p)
       : obstacle(map, p.cost_penalty),
         rs(p.min_turning_radius_m),
-        table(p.min_turning_radius_m, p.lookup_table_half_window_m, map.resolution() * 2.0, p.angle_bins) {
+        table(p.min_turning_radius_m, p.lookup_table_half_window_m, map.resolution() * 2.0,
+              p.angle_bins) {
     const double res = map.resolution();
     const double r = p.min_turning_radius_m;
     const double bin_size = 2.0 * geometry::kPi / p.angle_bins;
@@ -175,7 +181,8 @@ HybridAStar::HybridAStar(const mapping::Costmap& map, const HybridAStarParams& p
     : map_(map), params_(params), checker_(map, params.angle_bins) {
   auto errors = params.validate();
   if (params.min_turning_radius_m < map.resolution()) {
-    errors.push_back("min_turning_radius_m: must be at least one cell (" + std::to_string(map.resolution()) + " m)");
+    errors.push_back("min_turning_radius_m: must be at least one cell (" +
+                     std::to_string(map.resolution()) + " m)");
   }
   if (!errors.empty()) throw std::invalid_argument(common::join_errors("hybrid A*", errors));
   impl_ = std::make_unique<Impl>(map, params);
@@ -251,16 +258,28 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
     const double phi = dtheta * t;
     const double sign = is_reverse(motion) ? -1.0 : 1.0;
     switch (motion % 3) {
-      case 0: lx = sign * im.straight_length * t; break;
-      case 1: lx = sign * r_turn * std::sin(phi); ly = r_turn * (1.0 - std::cos(phi)); dyaw = sign * phi; break;
-      default: lx = sign * r_turn * std::sin(phi); ly = -r_turn * (1.0 - std::cos(phi)); dyaw = -sign * phi; break;
+      case 0:
+        lx = sign * im.straight_length * t;
+        break;
+      case 1:
+        lx = sign * r_turn * std::sin(phi);
+        ly = r_turn * (1.0 - std::cos(phi));
+        dyaw = sign * phi;
+        break;
+      default:
+        lx = sign * r_turn * std::sin(phi);
+        ly = -r_turn * (1.0 - std::cos(phi));
+        dyaw = -sign * phi;
+        break;
     }
-    return PathPose{from.x + std::cos(th) * lx - std::sin(th) * ly, from.y + std::sin(th) * lx + std::cos(th) * ly,
-                    geometry::wrap_angle(th + dyaw), rev, 0.0};
+    return PathPose{from.x + std::cos(th) * lx - std::sin(th) * ly,
+                    from.y + std::sin(th) * lx + std::cos(th) * ly, geometry::wrap_angle(th + dyaw),
+                    rev, 0.0};
   };
   auto reconstruct = [&](std::int32_t last, const Path& tail) {
     std::vector<std::int32_t> chain;
-    for (std::int32_t n = last; n >= 0; n = im.nodes[static_cast<std::size_t>(n)].parent) chain.push_back(n);
+    for (std::int32_t n = last; n >= 0; n = im.nodes[static_cast<std::size_t>(n)].parent)
+      chain.push_back(n);
     std::reverse(chain.begin(), chain.end());
     Path path;
     path.push_back({start.x, start.y, start.yaw, false, 0.0});
@@ -269,7 +288,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       const Node& parent = im.nodes[static_cast<std::size_t>(chain[i - 1])];
       const Node& nd = im.nodes[static_cast<std::size_t>(chain[i])];
       for (int k = 1; k <= kSamplesPerPrimitive; ++k) {
-        path.push_back(along(parent, nd.motion, static_cast<double>(k) / kSamplesPerPrimitive, is_reverse(nd.motion)));
+        path.push_back(along(parent, nd.motion, static_cast<double>(k) / kSamplesPerPrimitive,
+                             is_reverse(nd.motion)));
       }
     }
     if (path.size() > 1) path.front().reverse = path[1].reverse;
@@ -303,11 +323,12 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       return finish(PlanStatus::kCancelled, "cancelled");
     }
     if ((iterations & 255) == 0 && std::chrono::steady_clock::now() > deadline) {
-      return finish(PlanStatus::kTimeout, "no path within " + std::to_string(params_.max_planning_time_s) + " s");
+      return finish(PlanStatus::kTimeout,
+                    "no path within " + std::to_string(params_.max_planning_time_s) + " s");
     }
     if (iterations > params_.max_iterations) {
-      return finish(PlanStatus::kIterationLimit, "no path within " + std::to_string(params_.max_iterations) +
-                                                     " expansions");
+      return finish(PlanStatus::kIterationLimit,
+                    "no path within " + std::to_string(params_.max_iterations) + " expansions");
     }
 
     // Reached the goal cell with the goal heading (or within tolerance).
@@ -322,13 +343,15 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
     // Analytic expansion: a collision-free Reeds-Shepp shot to the goal,
     // tried more often as the heuristic says the goal is nearer.
     if (--countdown <= 0) {
-      countdown = std::max(1, static_cast<int>((top.f - cur.g) / res / params_.analytic_expansion_ratio));
+      countdown =
+          std::max(1, static_cast<int>((top.f - cur.g) / res / params_.analytic_expansion_ratio));
       const geometry::Pose2 from{cur.x, cur.y, cur.bin * bin_size};
       if (to_goal <= params_.analytic_expansion_max_length_m &&
           im.rs.distance(from, goal) <= params_.analytic_expansion_max_length_m) {
         Path shot = im.rs.sample(from, goal, 0.25 * res);
-        const bool free = std::none_of(shot.begin(), shot.end(),
-                                       [&](const PathPose& p) { return checker_.collides(p.x, p.y, p.yaw); });
+        const bool free = std::none_of(shot.begin(), shot.end(), [&](const PathPose& p) {
+          return checker_.collides(p.x, p.y, p.yaw);
+        });
         if (free) {
           result.path = reconstruct(top.node, shot);
           return finish(PlanStatus::kFound, "found");
@@ -343,7 +366,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       int ncx = 0, ncy = 0;
       if (!map_.world_to_cell(nx, ny, ncx, ncy)) continue;
       if (checker_.collides(nx, ny, mo.bin)) continue;
-      const double c = costs[map_.index(ncx, ncy)] / static_cast<double>(mapping::kMaxNonObstacleCost);
+      const double c =
+          costs[map_.index(ncx, ncy)] / static_cast<double>(mapping::kMaxNonObstacleCost);
       // Smac's traversal cost, plus the change penalty on a change of gear.
       double mult = 1.0;
       const int parent_motion = cur.motion < 0 ? m : cur.motion;
@@ -354,14 +378,16 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       if (is_reverse(m)) mult *= params_.reverse_penalty;
       if (is_reverse(m) != is_reverse(parent_motion)) mult *= 1.0 + params_.change_penalty;
       const double ng =
-          cur.g + mo.length * (1.0 - params_.retrospective_penalty + params_.cost_penalty * c) * mult;
+          cur.g +
+          mo.length * (1.0 - params_.retrospective_penalty + params_.cost_penalty * c) * mult;
 
       bool inserted = false;
       std::int32_t* slot = im.index.find_or_insert(key_of(ncx, ncy, mo.bin), inserted);
       if (inserted) {
         *slot = static_cast<std::int32_t>(im.nodes.size());
-        im.nodes.push_back({static_cast<float>(nx), static_cast<float>(ny), std::numeric_limits<float>::infinity(),
-                            top.node, static_cast<std::int16_t>(mo.bin), static_cast<std::int8_t>(m), false});
+        im.nodes.push_back({static_cast<float>(nx), static_cast<float>(ny),
+                            std::numeric_limits<float>::infinity(), top.node,
+                            static_cast<std::int16_t>(mo.bin), static_cast<std::int8_t>(m), false});
       }
       Node& child = im.nodes[static_cast<std::size_t>(*slot)];
       if (child.closed || ng >= child.g) continue;

@@ -15,20 +15,23 @@ namespace we::planning {
 /// Hybrid-A* on SE2 in the manner of Nav2's Smac planner (Macenski et al.,
 /// arXiv 2401.13078; Dolgov et al. 2008). Defaults are the paper's.
 struct HybridAStarParams {
-  int angle_bins = 72;                        ///< heading bins (5 deg)
-  double min_turning_radius_m = 0.20;         ///< the paper's minimum turn radius [m]
-  double cost_penalty = 3.0;                  ///< weight of cell cost in the traversal cost
-  double reverse_penalty = 2.0;               ///< multiplier on reversing steps
-  double non_straight_penalty = 1.0;          ///< multiplier on turning steps
-  double change_penalty = 5.0;                ///< added to the turning multiplier when the turn (or gear) changes
-  double retrospective_penalty = 0.015;       ///< Smac's: g counts each metre as (1 - this), favouring deeper nodes
-  bool allow_reverse = true;                  ///< Reeds-Shepp (true) or Dubins-like forward-only primitives
-  int max_iterations = 1'000'000;             ///< expansions before giving up
-  double max_planning_time_s = 2.0;           ///< wall-clock limit [s]
-  double analytic_expansion_ratio = 3.5;      ///< try a Reeds-Shepp shot about every h / ratio expansions
+  int angle_bins = 72;                 ///< heading bins (5 deg)
+  double min_turning_radius_m = 0.20;  ///< the paper's minimum turn radius [m]
+  double cost_penalty = 3.0;           ///< weight of cell cost in the traversal cost
+  double reverse_penalty = 2.0;        ///< multiplier on reversing steps
+  double non_straight_penalty = 1.0;   ///< multiplier on turning steps
+  double change_penalty = 5.0;  ///< added to the turning multiplier when the turn (or gear) changes
+  double retrospective_penalty =
+      0.015;                  ///< Smac's: g counts each metre as (1 - this), favouring deeper nodes
+  bool allow_reverse = true;  ///< Reeds-Shepp (true) or Dubins-like forward-only primitives
+  int max_iterations = 1'000'000;    ///< expansions before giving up
+  double max_planning_time_s = 2.0;  ///< wall-clock limit [s]
+  double analytic_expansion_ratio =
+      3.5;  ///< try a Reeds-Shepp shot about every h / ratio expansions
   double analytic_expansion_max_length_m = 3.0;  ///< longest accepted analytic shot [m]
-  double lookup_table_half_window_m = 1.5;    ///< half size of the Reeds-Shepp distance table [m]
-  double goal_tolerance_m = 0.0;              ///< also accept an expansion this close to the goal [m] (0: exact)
+  double lookup_table_half_window_m = 1.5;  ///< half size of the Reeds-Shepp distance table [m]
+  double goal_tolerance_m =
+      0.0;  ///< also accept an expansion this close to the goal [m] (0: exact)
 
   std::vector<std::string> validate() const;
 };

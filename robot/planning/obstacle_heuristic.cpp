@@ -86,8 +86,9 @@ void ObstacleHeuristic::expand_until(std::int32_t target) {
       const auto ni = static_cast<std::size_t>(ny) * w_ + nx;
       const std::uint8_t c = cost_[ni];
       if (c >= mapping::kInscribedCost || closed_[ni]) continue;
-      const float step = (k < 4 ? 1.0f : diag) * static_cast<float>(res_) *
-                         (1.0f + static_cast<float>(cost_penalty_) * c / mapping::kMaxNonObstacleCost);
+      const float step =
+          (k < 4 ? 1.0f : diag) * static_cast<float>(res_) *
+          (1.0f + static_cast<float>(cost_penalty_) * c / mapping::kMaxNonObstacleCost);
       const float ng = g + step;
       if (stamp_[ni] != generation_ || ng < g_[ni]) {
         g_[ni] = ng;

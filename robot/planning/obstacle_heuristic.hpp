@@ -40,7 +40,7 @@ class ObstacleHeuristic {
   int w_ = 0;
   int h_ = 0;
   double res_ = 0.0;
-  std::vector<std::uint8_t> cost_;   // downsampled: min of the fine cells (optimistic, admissible)
+  std::vector<std::uint8_t> cost_;  // downsampled: min of the fine cells (optimistic, admissible)
   std::vector<float> g_;
   std::vector<std::uint32_t> stamp_;  // g_ is valid when stamp_ == generation_
   std::vector<std::uint8_t> closed_;

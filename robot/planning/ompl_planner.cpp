@@ -1,7 +1,5 @@
 #include "robot/planning/ompl_planner.hpp"
 
-#include <chrono>
-#include <cmath>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -15,6 +13,9 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <chrono>
+#include <cmath>
+
 namespace we::planning {
 
 namespace ob = ompl::base;
@@ -22,14 +23,19 @@ namespace og = ompl::geometric;
 
 const char* to_string(OmplPlannerType type) {
   switch (type) {
-    case OmplPlannerType::kRrtStar: return "ompl_rrtstar";
-    case OmplPlannerType::kBitStar: return "ompl_bitstar";
-    case OmplPlannerType::kInformedRrtStar: return "ompl_informed_rrtstar";
+    case OmplPlannerType::kRrtStar:
+      return "ompl_rrtstar";
+    case OmplPlannerType::kBitStar:
+      return "ompl_bitstar";
+    case OmplPlannerType::kInformedRrtStar:
+      return "ompl_informed_rrtstar";
   }
   return "ompl";
 }
 
-void set_ompl_seed(std::uint64_t seed) { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed)); }
+void set_ompl_seed(std::uint64_t seed) {
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+}
 
 struct OmplPlanner::Impl {
   const mapping::FootprintChecker& checker;
@@ -57,7 +63,8 @@ OmplPlanner::OmplPlanner(const mapping::FootprintChecker& checker, const OmplPar
     return !chk->collides(se2->getX(), se2->getY(), se2->getYaw());
   });
   // Check motions every cell along the curve.
-  impl_->si->setStateValidityCheckingResolution(map.resolution() / impl_->space->getMaximumExtent());
+  impl_->si->setStateValidityCheckingResolution(map.resolution() /
+                                                impl_->space->getMaximumExtent());
   impl_->si->setup();
 }
 
@@ -86,18 +93,26 @@ PlanResult OmplPlanner::plan(const geometry::Pose2& start, const geometry::Pose2
   pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(im.si));
   ob::PlannerPtr planner;
   switch (im.params.type) {
-    case OmplPlannerType::kRrtStar: planner = std::make_shared<og::RRTstar>(im.si); break;
-    case OmplPlannerType::kBitStar: planner = std::make_shared<og::BITstar>(im.si); break;
-    case OmplPlannerType::kInformedRrtStar: planner = std::make_shared<og::InformedRRTstar>(im.si); break;
+    case OmplPlannerType::kRrtStar:
+      planner = std::make_shared<og::RRTstar>(im.si);
+      break;
+    case OmplPlannerType::kBitStar:
+      planner = std::make_shared<og::BITstar>(im.si);
+      break;
+    case OmplPlannerType::kInformedRrtStar:
+      planner = std::make_shared<og::InformedRRTstar>(im.si);
+      break;
   }
   planner->setProblemDefinition(pdef);
   planner->setup();
-  const ob::PlannerStatus st = planner->solve(ob::timedPlannerTerminationCondition(im.params.time_budget_s));
+  const ob::PlannerStatus st =
+      planner->solve(ob::timedPlannerTerminationCondition(im.params.time_budget_s));
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (st != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution()) {
-    result.status = st == ob::PlannerStatus::TIMEOUT || st == ob::PlannerStatus::APPROXIMATE_SOLUTION
-                        ? PlanStatus::kTimeout
-                        : PlanStatus::kNoPath;
+    result.status =
+        st == ob::PlannerStatus::TIMEOUT || st == ob::PlannerStatus::APPROXIMATE_SOLUTION
+            ? PlanStatus::kTimeout
+            : PlanStatus::kNoPath;
     result.message = st.asString();
     return result;
   }

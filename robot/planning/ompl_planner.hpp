@@ -14,8 +14,8 @@ const char* to_string(OmplPlannerType type);
 
 struct OmplParams {
   OmplPlannerType type = OmplPlannerType::kRrtStar;
-  double time_budget_s = 1.0;        ///< anytime planners use all of it [s]
-  double turning_radius_m = 0.20;    ///< Reeds-Shepp radius, as Hybrid-A* [m]
+  double time_budget_s = 1.0;      ///< anytime planners use all of it [s]
+  double turning_radius_m = 0.20;  ///< Reeds-Shepp radius, as Hybrid-A* [m]
 };
 
 /// The same problem through OMPL: a ReedsSheppStateSpace over the map, a

@@ -11,13 +11,20 @@ namespace we::planning {
 
 const char* to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kFound: return "found";
-    case PlanStatus::kNoPath: return "no_path";
-    case PlanStatus::kStartInCollision: return "start_in_collision";
-    case PlanStatus::kGoalInCollision: return "goal_in_collision";
-    case PlanStatus::kTimeout: return "timeout";
-    case PlanStatus::kIterationLimit: return "iteration_limit";
-    case PlanStatus::kCancelled: return "cancelled";
+    case PlanStatus::kFound:
+      return "found";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kStartInCollision:
+      return "start_in_collision";
+    case PlanStatus::kGoalInCollision:
+      return "goal_in_collision";
+    case PlanStatus::kTimeout:
+      return "timeout";
+    case PlanStatus::kIterationLimit:
+      return "iteration_limit";
+    case PlanStatus::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -64,7 +71,8 @@ void fill_headings_and_curvature(Path& seg) {
     const double bx = seg[i].x, by = seg[i].y;
     const double cx = seg[i + 1].x, cy = seg[i + 1].y;
     const double cross = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
-    const double d = std::hypot(bx - ax, by - ay) * std::hypot(cx - bx, cy - by) * std::hypot(cx - ax, cy - ay);
+    const double d =
+        std::hypot(bx - ax, by - ay) * std::hypot(cx - bx, cy - by) * std::hypot(cx - ax, cy - ay);
     seg[i].curvature = d > 1e-12 ? 2.0 * cross / d : 0.0;
     if (seg[i].reverse) seg[i].curvature = -seg[i].curvature;
   }

@@ -56,19 +56,22 @@ struct Samples {
 
 std::string describe(const PlannerRow& r) {
   std::ostringstream m;
-  m << r.name << ": " << r.successes << "/" << r.runs << " found, median " << r.time_ms_median << " ms";
+  m << r.name << ": " << r.successes << "/" << r.runs << " found, median " << r.time_ms_median
+    << " ms";
   return m.str();
 }
 
 }  // namespace
 
-std::vector<std::pair<geometry::Pose2, geometry::Pose2>> sample_pairs(const mapping::FootprintChecker& checker,
-                                                                      int count, double min_distance_m,
-                                                                      std::uint64_t seed) {
+std::vector<std::pair<geometry::Pose2, geometry::Pose2>> sample_pairs(
+    const mapping::FootprintChecker& checker, int count, double min_distance_m,
+    std::uint64_t seed) {
   const auto& map = checker.map();
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(map.origin_x(), map.origin_x() + map.width() * map.resolution());
-  std::uniform_real_distribution<double> uy(map.origin_y(), map.origin_y() + map.height() * map.resolution());
+  std::uniform_real_distribution<double> ux(map.origin_x(),
+                                            map.origin_x() + map.width() * map.resolution());
+  std::uniform_real_distribution<double> uy(map.origin_y(),
+                                            map.origin_y() + map.height() * map.resolution());
   std::uniform_real_distribution<double> uyaw(-geometry::kPi, geometry::kPi);
   auto random_pose = [&](geometry::Pose2& p) {
     for (int tries = 0; tries < 100000; ++tries) {
@@ -97,8 +100,9 @@ std::vector<std::pair<geometry::Pose2, geometry::Pose2>> sample_pairs(const mapp
   return pairs;
 }
 
-std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps, const PlanningBenchmarkOptions& opt,
-                                           const std::function<void(const std::string&)>& progress) {
+std::vector<MapRow> run_planning_benchmark(
+    const std::vector<BenchmarkMap>& maps, const PlanningBenchmarkOptions& opt,
+    const std::function<void(const std::string&)>& progress) {
   std::vector<MapRow> out;
   for (const auto& bm : maps) {
     MapRow row;
@@ -108,7 +112,8 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
     row.height_cells = map.height();
     const auto t0 = std::chrono::steady_clock::now();
     map.inflate();
-    row.inflate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    row.inflate_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
     HybridAStar hybrid(map, opt.hybrid);
     const auto pairs = sample_pairs(hybrid.checker(), opt.pairs, bm.min_pair_distance_m, opt.seed);
@@ -116,7 +121,8 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
     for (const auto& [start, goal] : pairs) {
       const auto t1 = std::chrono::steady_clock::now();
       PlanResult r = hybrid.plan(start, goal);
-      if (r.ok()) r.path = smooth(r.path, hybrid.checker(), opt.hybrid.min_turning_radius_m, opt.smoother);
+      if (r.ok())
+        r.path = smooth(r.path, hybrid.checker(), opt.hybrid.min_turning_radius_m, opt.smoother);
       r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
       hs.add(r, measure(r.path, map, opt.hybrid.cost_penalty));
     }
@@ -125,9 +131,11 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
     if (progress) progress(bm.name + " " + describe(row.planners.back()));
 
     if (opt.run_ompl) {
-      const double scaled = std::max(0.001, row.planners.front().time_ms_median * 1e-3 * opt.ompl_time_factor);
+      const double scaled =
+          std::max(0.001, row.planners.front().time_ms_median * 1e-3 * opt.ompl_time_factor);
       for (double budget : {scaled, opt.ompl_fixed_budget_s}) {
-        for (auto type : {OmplPlannerType::kRrtStar, OmplPlannerType::kBitStar, OmplPlannerType::kInformedRrtStar}) {
+        for (auto type : {OmplPlannerType::kRrtStar, OmplPlannerType::kBitStar,
+                          OmplPlannerType::kInformedRrtStar}) {
           OmplPlanner ompl(hybrid.checker(), {type, budget, opt.hybrid.min_turning_radius_m});
           Samples os;
           for (const auto& [start, goal] : pairs) {
@@ -145,7 +153,8 @@ std::vector<MapRow> run_planning_benchmark(const std::vector<BenchmarkMap>& maps
           row.planners.push_back(os.row(name.str(), budget));
           std::vector<double> same;
           for (std::size_t i = 0; i < os.cost_per_pair.size(); ++i) {
-            if (std::isfinite(os.cost_per_pair[i]) && std::isfinite(hs.cost_per_pair[i])) same.push_back(hs.cost_per_pair[i]);
+            if (std::isfinite(os.cost_per_pair[i]) && std::isfinite(hs.cost_per_pair[i]))
+              same.push_back(hs.cost_per_pair[i]);
           }
           row.planners.back().hybrid_cost_median_same_pairs = quantile(same, 0.5);
           if (progress) progress(bm.name + " " + describe(row.planners.back()));

@@ -1,11 +1,12 @@
 #include "robot/planning/reeds_shepp.hpp"
 
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
-#include <ompl/base/ScopedState.h>
-#include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <tuple>
 
 #include "robot/geometry/angles.hpp"
@@ -40,7 +41,8 @@ struct ReedsShepp::Impl {
   ob::State* s;
 };
 
-ReedsShepp::ReedsShepp(double turning_radius_m) : impl_(std::make_unique<Impl>(turning_radius_m)), radius_(turning_radius_m) {}
+ReedsShepp::ReedsShepp(double turning_radius_m)
+    : impl_(std::make_unique<Impl>(turning_radius_m)), radius_(turning_radius_m) {}
 ReedsShepp::~ReedsShepp() = default;
 
 double ReedsShepp::distance(const geometry::Pose2& from, const geometry::Pose2& to) const {
@@ -49,7 +51,8 @@ double ReedsShepp::distance(const geometry::Pose2& from, const geometry::Pose2& 
   return impl_->space->distance(impl_->a, impl_->b_);
 }
 
-Path ReedsShepp::sample(const geometry::Pose2& from, const geometry::Pose2& to, double step_m) const {
+Path ReedsShepp::sample(const geometry::Pose2& from, const geometry::Pose2& to,
+                        double step_m) const {
   impl_->set(impl_->a, from);
   impl_->set(impl_->b_, to);
   const auto rs = impl_->space->reedsShepp(impl_->a, impl_->b_);
@@ -94,7 +97,8 @@ std::mutex g_tables_mutex;
 std::map<TableKey, std::weak_ptr<const std::vector<float>>> g_tables;
 }  // namespace
 
-DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, double cell_m, int angle_bins)
+DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, double cell_m,
+                             int angle_bins)
     : half_window_(half_window_m), cell_(cell_m), bins_(angle_bins) {
   side_ = 2 * static_cast<int>(std::ceil(half_window_m / cell_m)) + 1;
   const TableKey key{turning_radius_m, half_window_m, cell_m, angle_bins};
@@ -103,13 +107,15 @@ DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, doub
     table_ = existing;
     return;
   }
-  auto table = std::make_shared<std::vector<float>>(static_cast<std::size_t>(side_) * side_ * bins_);
+  auto table =
+      std::make_shared<std::vector<float>>(static_cast<std::size_t>(side_) * side_ * bins_);
   const ReedsShepp rs(turning_radius_m);
   const int half = side_ / 2;
   for (int iy = 0; iy < side_; ++iy) {
     for (int ix = 0; ix < side_; ++ix) {
       for (int b = 0; b < bins_; ++b) {
-        const geometry::Pose2 from{(ix - half) * cell_, (iy - half) * cell_, 2.0 * geometry::kPi * b / bins_};
+        const geometry::Pose2 from{(ix - half) * cell_, (iy - half) * cell_,
+                                   2.0 * geometry::kPi * b / bins_};
         (*table)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ + b] =
             static_cast<float>(rs.distance(from, {0.0, 0.0, 0.0}));
       }
@@ -126,7 +132,8 @@ double DistanceTable::lookup(double x_rel, double y_rel, int rel_bin) const {
   if (ix < 0 || iy < 0 || ix >= side_ || iy >= side_) return std::hypot(x_rel, y_rel);
   // Snapping to the table cell can overstate the distance by up to half a
   // cell diagonal; subtracting it keeps the heuristic a lower bound.
-  const double d = (*table_)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ + ((rel_bin % bins_) + bins_) % bins_];
+  const double d = (*table_)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ +
+                             ((rel_bin % bins_) + bins_) % bins_];
   return std::max(0.0, d - 0.7072 * cell_);
 }
 

@@ -10,7 +10,9 @@ namespace we::planning {
 
 std::vector<std::string> SmootherParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
+  auto bad = [&](const char* field, const char* rule, double v) {
+    common::fail(errors, field, rule, v);
+  };
   if (!(w_smooth > 0.0 && w_smooth < 0.5)) bad("w_smooth", "must be within (0, 0.5)", w_smooth);
   if (!(w_data >= 0.0 && w_data < 1.0)) bad("w_data", "must be within [0, 1)", w_data);
   if (!(tolerance > 0.0)) bad("tolerance", "must be > 0", tolerance);
@@ -28,8 +30,10 @@ Path smooth_segment(const Path& seg, const SmootherParams& p) {
   for (int it = 0; it < p.max_iterations; ++it) {
     double change = 0.0;
     for (std::size_t i = 1; i + 1 < n; ++i) {
-      const double dx = p.w_data * (seg[i].x - out[i].x) + p.w_smooth * (out[i - 1].x + out[i + 1].x - 2.0 * out[i].x);
-      const double dy = p.w_data * (seg[i].y - out[i].y) + p.w_smooth * (out[i - 1].y + out[i + 1].y - 2.0 * out[i].y);
+      const double dx = p.w_data * (seg[i].x - out[i].x) +
+                        p.w_smooth * (out[i - 1].x + out[i + 1].x - 2.0 * out[i].x);
+      const double dy = p.w_data * (seg[i].y - out[i].y) +
+                        p.w_smooth * (out[i - 1].y + out[i + 1].y - 2.0 * out[i].y);
       out[i].x += dx;
       out[i].y += dy;
       change += dx * dx + dy * dy;
@@ -43,7 +47,8 @@ Path smooth_segment(const Path& seg, const SmootherParams& p) {
 
 Path smooth(const Path& raw, const mapping::FootprintChecker& checker, double min_turning_radius_m,
             const SmootherParams& params) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument("smoother: " + errors.front());
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument("smoother: " + errors.front());
   const Path dense = resample(raw, params.spacing_m);
   if (dense.size() < 3) return dense;
   // Curvature estimates from 5 cm samples are noisy; allow 10 % over the limit.
@@ -53,7 +58,8 @@ Path smooth(const Path& raw, const mapping::FootprintChecker& checker, double mi
   while (start + 1 < dense.size()) {
     std::size_t end = start + 1;
     while (end + 1 < dense.size() && dense[end + 1].reverse == dense[start + 1].reverse) ++end;
-    Path seg(dense.begin() + static_cast<std::ptrdiff_t>(start), dense.begin() + static_cast<std::ptrdiff_t>(end) + 1);
+    Path seg(dense.begin() + static_cast<std::ptrdiff_t>(start),
+             dense.begin() + static_cast<std::ptrdiff_t>(end) + 1);
     for (auto& p : seg) p.reverse = dense[start + 1].reverse;
     Path smoothed = resample(smooth_segment(seg, params), params.spacing_m);
     bool ok = true;

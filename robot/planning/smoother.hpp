@@ -13,11 +13,11 @@ namespace we::planning {
 /// the ends fixed; a smoothed segment that collides or turns tighter than
 /// the minimum radius is replaced by its unsmoothed version.
 struct SmootherParams {
-  double w_smooth = 0.3;         ///< pull towards neighbours
-  double w_data = 0.2;           ///< pull towards the original point
-  double tolerance = 1e-10;      ///< stop when the total change per pass falls below this [m^2]
+  double w_smooth = 0.3;     ///< pull towards neighbours
+  double w_data = 0.2;       ///< pull towards the original point
+  double tolerance = 1e-10;  ///< stop when the total change per pass falls below this [m^2]
   int max_iterations = 1000;
-  double spacing_m = 0.05;       ///< resampling step before and after smoothing [m]
+  double spacing_m = 0.05;  ///< resampling step before and after smoothing [m]
 
   std::vector<std::string> validate() const;
 };

@@ -12,8 +12,11 @@ namespace we::planning {
 
 std::vector<std::string> StagingParams::validate() const {
   std::vector<std::string> errors;
-  auto bad = [&](const char* field, const char* rule, double v) { common::fail(errors, field, rule, v); };
-  if (!(tcp_distance_m > 0.0 && tcp_distance_m < 5.0)) bad("tcp_distance_m", "must be within (0, 5) m", tcp_distance_m);
+  auto bad = [&](const char* field, const char* rule, double v) {
+    common::fail(errors, field, rule, v);
+  };
+  if (!(tcp_distance_m > 0.0 && tcp_distance_m < 5.0))
+    bad("tcp_distance_m", "must be within (0, 5) m", tcp_distance_m);
   if (!(final_tcp_distance_m >= 0.0 && final_tcp_distance_m < tcp_distance_m)) {
     bad("final_tcp_distance_m", "must be within [0, tcp_distance_m)", final_tcp_distance_m);
   }
@@ -22,14 +25,17 @@ std::vector<std::string> StagingParams::validate() const {
   return errors;
 }
 
-std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map, const mapping::FootprintChecker& checker,
+std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map,
+                                        const mapping::FootprintChecker& checker,
                                         const StagingParams& params, double preferred_yaw) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument("staging: " + errors.front());
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument("staging: " + errors.front());
   const auto& map = checker.map();
   std::optional<StagingPose> best;
   double best_score = std::numeric_limits<double>::max();
   for (int k = 0; k < params.headings; ++k) {
-    const double yaw = 2.0 * geometry::kPi * k / params.headings;  // approach heading: facing the ring
+    const double yaw =
+        2.0 * geometry::kPi * k / params.headings;  // approach heading: facing the ring
     const double c = std::cos(yaw);
     const double s = std::sin(yaw);
     double max_cost = 0.0;
@@ -47,11 +53,13 @@ std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map, const ma
     }
     if (blocked) continue;
     // Clearance first; the preferred heading breaks ties (and near-ties).
-    const double score = max_cost + 5.0 * std::abs(geometry::angle_diff(yaw, preferred_yaw)) / geometry::kPi;
+    const double score =
+        max_cost + 5.0 * std::abs(geometry::angle_diff(yaw, preferred_yaw)) / geometry::kPi;
     if (score < best_score) {
       best_score = score;
       const double d = params.tcp_offset_x_m + params.tcp_distance_m;
-      best = StagingPose{{ring_map.x() - d * c, ring_map.y() - d * s, geometry::wrap_angle(yaw)}, max_cost};
+      best = StagingPose{{ring_map.x() - d * c, ring_map.y() - d * s, geometry::wrap_angle(yaw)},
+                         max_cost};
     }
   }
   return best;

@@ -30,7 +30,8 @@ struct StagingPose {
 /// the most clearance (lowest highest cost); ties go to the heading closest
 /// to `preferred_yaw` (e.g. the bearing from the robot). Empty when every
 /// heading is blocked.
-std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map, const mapping::FootprintChecker& checker,
+std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map,
+                                        const mapping::FootprintChecker& checker,
                                         const StagingParams& params, double preferred_yaw);
 
 }  // namespace we::planning

@@ -12,20 +12,28 @@ namespace we::runtime {
 
 const char* to_string(RobotMode mode) {
   switch (mode) {
-    case RobotMode::kIdle: return "idle";
-    case RobotMode::kDemo: return "demo";
-    case RobotMode::kTeleop: return "teleop";
-    case RobotMode::kEStop: return "estop";
-    case RobotMode::kSampling: return "sampling";
+    case RobotMode::kIdle:
+      return "idle";
+    case RobotMode::kDemo:
+      return "demo";
+    case RobotMode::kTeleop:
+      return "teleop";
+    case RobotMode::kEStop:
+      return "estop";
+    case RobotMode::kSampling:
+      return "sampling";
   }
   return "unknown";
 }
 
 const char* to_string(EventLevel level) {
   switch (level) {
-    case EventLevel::kInfo: return "info";
-    case EventLevel::kWarning: return "warning";
-    case EventLevel::kError: return "error";
+    case EventLevel::kInfo:
+      return "info";
+    case EventLevel::kWarning:
+      return "warning";
+    case EventLevel::kError:
+      return "error";
   }
   return "unknown";
 }
@@ -83,8 +91,8 @@ std::vector<std::string> RobotParams::validate() const {
   return errors;
 }
 
-Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<hal::DeviceSet> devices,
-             time::Clock& clock, RecordSink* sink)
+Robot::Robot(const RobotParams& params, const site::Site& site,
+             std::unique_ptr<hal::DeviceSet> devices, time::Clock& clock, RecordSink* sink)
     : params_(params),
       site_(site),
       devices_(std::move(devices)),
@@ -94,8 +102,10 @@ Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<
       ltp_(site.datum),
       executor_(clock, params.executor),
       shared_(std::make_shared<RobotShared>()) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(join_errors("robot", errors));
-  if (auto errors = site.validate(); !errors.empty()) throw std::invalid_argument(join_errors("site", errors));
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(join_errors("robot", errors));
+  if (auto errors = site.validate(); !errors.empty())
+    throw std::invalid_argument(join_errors("site", errors));
   if (!devices_) throw std::invalid_argument("robot: no devices");
 
   for (const auto& f : params.frames) frames_.set_static(f.parent, f.child, f.T_parent_child);
@@ -105,7 +115,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site, std::unique_ptr<
   frames_.set_dynamic("odom", "base_link", geometry::Isometry3::Identity());
 
   if (site.demo_route.size() >= 2) demo_.emplace(params.demo, site.demo_route);
-  costmap_ = std::make_shared<const mapping::Costmap>(mapping::Costmap::from_site(site, params.costmap, params.footprint));
+  costmap_ = std::make_shared<const mapping::Costmap>(
+      mapping::Costmap::from_site(site, params.costmap, params.footprint));
 
   {
     std::lock_guard lock(shared_->mutex);
@@ -143,11 +154,15 @@ void Robot::add_tasks() {
   // Order matters for ticks due at the same instant: world first, then
   // sensors, then control, then outputs.
   if (devices_->step_rate_hz() > 0.0) {
-    executor_.add_task("sim.step", devices_->step_rate_hz(), [this](time::Time now) { devices_->step(now); });
+    executor_.add_task("sim.step", devices_->step_rate_hz(),
+                       [this](time::Time now) { devices_->step(now); });
   }
-  executor_.add_task("drive.encoders", params_.rates.encoders_hz, [this](time::Time now) { on_encoders(now); });
-  executor_.add_task("control", params_.rates.control_hz, [this](time::Time now) { on_control(now); });
-  executor_.add_task("battery", params_.rates.battery_hz, [this](time::Time now) { on_battery(now); });
+  executor_.add_task("drive.encoders", params_.rates.encoders_hz,
+                     [this](time::Time now) { on_encoders(now); });
+  executor_.add_task("control", params_.rates.control_hz,
+                     [this](time::Time now) { on_control(now); });
+  executor_.add_task("battery", params_.rates.battery_hz,
+                     [this](time::Time now) { on_battery(now); });
   if (devices_->imu() != nullptr) {
     executor_.add_task("imu", params_.rates.imu_hz, [this](time::Time now) { on_imu(now); });
   }
@@ -155,10 +170,13 @@ void Robot::add_tasks() {
     executor_.add_task("gnss", params_.rates.gnss_hz, [this](time::Time now) { on_gnss(now); });
   }
   if (!devices_->analyzers().empty()) {
-    executor_.add_task("gas", params_.sampling.gas_poll_hz, [this](time::Time now) { on_gas(now); });
+    executor_.add_task("gas", params_.sampling.gas_poll_hz,
+                       [this](time::Time now) { on_gas(now); });
   }
-  executor_.add_task("telemetry", params_.rates.telemetry_hz, [this](time::Time now) { on_telemetry(now); });
-  executor_.add_task("log.poses", params_.rates.pose_log_hz, [this](time::Time now) { on_pose_log(now); });
+  executor_.add_task("telemetry", params_.rates.telemetry_hz,
+                     [this](time::Time now) { on_telemetry(now); });
+  executor_.add_task("log.poses", params_.rates.pose_log_hz,
+                     [this](time::Time now) { on_pose_log(now); });
 }
 
 void Robot::start() {
@@ -177,9 +195,7 @@ void Robot::run_for(time::Time duration) {
   executor_.run_for(duration);
 }
 
-geometry::Isometry3 Robot::T_map_base() const {
-  return *frames_.lookup("map", "base_link");
-}
+geometry::Isometry3 Robot::T_map_base() const { return *frames_.lookup("map", "base_link"); }
 
 void Robot::on_encoders(time::Time /*now*/) {
   auto sample = devices_->drive().poll_encoders();
@@ -225,8 +241,10 @@ void Robot::on_control(time::Time now) {
   if (lift_ && !lift_->home_locked() && (cmd.vx != 0.0 || cmd.wz != 0.0)) {
     cmd = {};
     if (!lift_wait_reported_) {
-      emit(EventLevel::kInfo, "lift", std::string("waiting for the lift (") + lift::to_string(lift_->state()) +
-                                          ") to be home and locked before driving", now);
+      emit(EventLevel::kInfo, "lift",
+           std::string("waiting for the lift (") + lift::to_string(lift_->state()) +
+               ") to be home and locked before driving",
+           now);
       lift_wait_reported_ = true;
     }
   } else if (lift_ && lift_->home_locked()) {
@@ -337,10 +355,12 @@ void Robot::apply(const Command& command, time::Time now) {
           } else if (c.enabled && !demo_) {
             emit(EventLevel::kWarning, "command", "demo ignored: the site has no demo route", now);
           } else {
-            set_mode(c.enabled ? RobotMode::kDemo : RobotMode::kIdle, now, c.enabled ? "demo started" : "demo stopped");
+            set_mode(c.enabled ? RobotMode::kDemo : RobotMode::kIdle, now,
+                     c.enabled ? "demo started" : "demo stopped");
           }
         } else if constexpr (std::is_same_v<T, Teleop>) {
-          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) return;  // silently: teleop streams at 10+ Hz
+          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
+            return;  // silently: teleop streams at 10+ Hz
           teleop_twist_ = c.twist;
           teleop_stamp_ = now;
           if (mode_ != RobotMode::kTeleop) set_mode(RobotMode::kTeleop, now, "teleop");
@@ -352,14 +372,21 @@ void Robot::apply(const Command& command, time::Time now) {
 }
 
 void Robot::start_sampling(const Sample& cmd, time::Time now) {
-  auto refuse = [&](const std::string& why) { emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now); };
-  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) return refuse(std::string("the robot is ") + to_string(mode_));
-  if (!lift_ || devices_->analyzers().empty()) return refuse("this robot has no lift or no analyzers");
-  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02) return refuse("the robot is moving");
-  if (!lift_->home_locked()) return refuse(std::string("the lift is ") + lift::to_string(lift_->state()));
+  auto refuse = [&](const std::string& why) {
+    emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now);
+  };
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
+    return refuse(std::string("the robot is ") + to_string(mode_));
+  if (!lift_ || devices_->analyzers().empty())
+    return refuse("this robot has no lift or no analyzers");
+  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02)
+    return refuse("the robot is moving");
+  if (!lift_->home_locked())
+    return refuse(std::string("the lift is ") + lift::to_string(lift_->state()));
   // The chamber centre (tcp) from the estimate; the nearest ring, or the named one.
   const auto T_map_tcp = frames_.lookup("map", "tcp");
-  const geometry::Vec3 p_map_tcp = T_map_tcp ? geometry::Vec3(T_map_tcp->translation()) : geometry::Vec3(T_map_base().translation());
+  const geometry::Vec3 p_map_tcp = T_map_tcp ? geometry::Vec3(T_map_tcp->translation())
+                                             : geometry::Vec3(T_map_base().translation());
   const site::Ring* ring = nullptr;
   double best = std::numeric_limits<double>::max();
   for (const auto& r : site_.rings) {
@@ -369,7 +396,8 @@ void Robot::start_sampling(const Sample& cmd, time::Time now) {
       ring = &r;
     }
   }
-  if (ring == nullptr) return refuse(cmd.ring.empty() ? "the site has no rings" : "no ring named '" + cmd.ring + "'");
+  if (ring == nullptr)
+    return refuse(cmd.ring.empty() ? "the site has no rings" : "no ring named '" + cmd.ring + "'");
   if (best > params_.sampling.max_tcp_ring_distance_m) {
     std::ostringstream m;
     m << "ring " << ring->name << " is " << best << " m from the chamber (at most "
@@ -386,22 +414,26 @@ void Robot::start_sampling(const Sample& cmd, time::Time now) {
   run.tcp_error_m = best;
   sampling_ = std::move(run);
   set_mode(RobotMode::kSampling, now, "sampling ring " + ring->name);
-  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, ring->name, "sampling", false, best, ""});
+  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, ring->name, "sampling",
+                    false, best, ""});
 }
 
 void Robot::step_sampling(time::Time now) {
   if (!sampling_) return set_mode(RobotMode::kIdle, now, "no sampling run");
   auto& s = *sampling_;
-  if (lift_->state() == lift::LiftState::kFault) return abort_sampling("lift fault: " + lift_->fault(), now);
+  if (lift_->state() == lift::LiftState::kFault)
+    return abort_sampling("lift fault: " + lift_->fault(), now);
   switch (s.phase) {
     case SamplingRun::Phase::kLowering:
-      if (!s.contact && (lift_->state() == lift::LiftState::kContact || lift_->state() == lift::LiftState::kSealed)) {
+      if (!s.contact && (lift_->state() == lift::LiftState::kContact ||
+                         lift_->state() == lift::LiftState::kSealed)) {
         s.contact = now;  // the closure starts when the chamber touches down
       }
       if (lift_->state() == lift::LiftState::kSealed) {
         s.phase = SamplingRun::Phase::kClosure;
         std::ostringstream m;
-        m << "closure started on " << s.ring << " (chamber down at " << lift_->contact_mm() << " mm)";
+        m << "closure started on " << s.ring << " (chamber down at " << lift_->contact_mm()
+          << " mm)";
         emit(EventLevel::kInfo, "sampling", m.str(), now);
       }
       break;
@@ -415,7 +447,8 @@ void Robot::step_sampling(time::Time now) {
       break;
     case SamplingRun::Phase::kRaising:
       if (lift_->home_locked()) {
-        offer(VisitRecord{s.run_key, s.visit_key, site_.name, s.ring, "done", true, s.tcp_error_m, ""});
+        offer(VisitRecord{s.run_key, s.visit_key, site_.name, s.ring, "done", true, s.tcp_error_m,
+                          ""});
         const std::string ring = s.ring;
         sampling_.reset();
         set_mode(RobotMode::kIdle, now, "sampling " + ring + " done, chamber up and locked");
@@ -428,7 +461,8 @@ void Robot::finish_closure(time::Time now) {
   auto& s = *sampling_;
   std::ostringstream summary;
   summary << "fluxes at " << s.ring << ":";
-  auto run_gas = [&](gas::Gas g, const std::vector<SamplingRun::Point>& pts, double SamplingRun::Point::*member) {
+  auto run_gas = [&](gas::Gas g, const std::vector<SamplingRun::Point>& pts,
+                     double SamplingRun::Point::*member) {
     gas::Closure c;
     c.id = s.visit_key;
     c.gas = g;
@@ -444,10 +478,10 @@ void Robot::finish_closure(time::Time now) {
     for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
     const std::string name(gas::to_string(g));
     const std::string units(gas::flux_units(g));
-    offer(FluxRecord{s.visit_key, name, "lm", r.lm.flux, units, r.lm.r2, r.lm.rmse, r.lm.p_value, r.mdf, r.g_factor,
-                     r.kappa_max, r.n, r.best == "lm", flags});
-    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse, r.lm.p_value, r.mdf, r.g_factor,
-                     r.kappa_max, r.n, r.best == "hm", flags});
+    offer(FluxRecord{s.visit_key, name, "lm", r.lm.flux, units, r.lm.r2, r.lm.rmse, r.lm.p_value,
+                     r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "lm", flags});
+    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse, r.lm.p_value,
+                     r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "hm", flags});
     summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
   };
   run_gas(gas::Gas::kCo2, s.li7810, &SamplingRun::Point::co2);
@@ -458,8 +492,8 @@ void Robot::finish_closure(time::Time now) {
 
 void Robot::abort_sampling(const std::string& why, time::Time now) {
   if (!sampling_) return;
-  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, sampling_->ring, "failed", true,
-                    sampling_->tcp_error_m, why});
+  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, sampling_->ring, "failed",
+                    true, sampling_->tcp_error_m, why});
   emit(EventLevel::kError, "sampling", "sampling " + sampling_->ring + " aborted: " + why, now);
   sampling_.reset();
   if (lift_ && lift_->state() != lift::LiftState::kFault) {
@@ -489,8 +523,8 @@ void Robot::on_gas(time::Time /*now*/) {
     const double t = time::to_seconds(rec->stamp - *sampling_->contact);
     if (t < 0.0) continue;
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    SamplingRun::Point p{t, rec->co2_ppm.value_or(nan), rec->ch4_ppb.value_or(nan), rec->n2o_ppb.value_or(nan),
-                         rec->h2o_ppm.value_or(nan)};
+    SamplingRun::Point p{t, rec->co2_ppm.value_or(nan), rec->ch4_ppb.value_or(nan),
+                         rec->n2o_ppb.value_or(nan), rec->h2o_ppm.value_or(nan)};
     (a->model() == "LI-7820" ? sampling_->li7820 : sampling_->li7810).push_back(p);
     GasSampleRecord g;
     g.visit_key = sampling_->visit_key;

@@ -7,13 +7,13 @@
 #include <vector>
 
 #include "robot/control/waypoint_follower.hpp"
-#include "robot/geometry/frames_tree.hpp"
 #include "robot/gas/flux.hpp"
+#include "robot/geometry/frames_tree.hpp"
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/hal/drivers/gnss_decoder.hpp"
-#include "robot/lift/lift_controller.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/lift/lift_controller.hpp"
 #include "robot/mapping/costmap.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/types.hpp"
@@ -41,11 +41,13 @@ struct LoopRates {
 
 /// The sampling cycle at a ring (DESIGN.md section 6 step 5).
 struct SamplingParams {
-  double closure_s = 300.0;             ///< chamber closed this long (the paper's five minutes) [s]
-  double max_tcp_ring_distance_m = 0.25;  ///< a ring must be this close under the chamber to start [m]
-  gas::Chamber chamber;                 ///< the robot's chamber: area, volume, and P and T until sensors report them
-  gas::FluxParams flux;                 ///< dead band, crop, model choice
-  double gas_poll_hz = 2.0;             ///< analyzer intake (they report at 1 Hz) [Hz]
+  double closure_s = 300.0;  ///< chamber closed this long (the paper's five minutes) [s]
+  double max_tcp_ring_distance_m =
+      0.25;  ///< a ring must be this close under the chamber to start [m]
+  gas::Chamber
+      chamber;  ///< the robot's chamber: area, volume, and P and T until sensors report them
+  gas::FluxParams flux;      ///< dead band, crop, model choice
+  double gas_poll_hz = 2.0;  ///< analyzer intake (they report at 1 Hz) [Hz]
   std::vector<std::string> validate() const;
 };
 
@@ -55,12 +57,12 @@ struct RobotParams {
   LoopRates rates;
   std::vector<StaticFrame> frames;
   control::WaypointFollowerParams demo;
-  bool demo_on_start = true;        ///< drive the demo route when nothing else runs
-  double teleop_timeout_s = 0.5;    ///< dead-man: stop without a fresh teleop twist [s]
-  double max_teleop_speed_mps = 0.5;  ///< teleop speed limit [m/s]
+  bool demo_on_start = true;             ///< drive the demo route when nothing else runs
+  double teleop_timeout_s = 0.5;         ///< dead-man: stop without a fresh teleop twist [s]
+  double max_teleop_speed_mps = 0.5;     ///< teleop speed limit [m/s]
   double max_teleop_yaw_rate_rps = 1.0;  ///< teleop yaw-rate limit [rad/s]
-  mapping::Footprint footprint;     ///< chassis outline for collision checks
-  mapping::CostmapParams costmap;   ///< the site costmap built at start-up
+  mapping::Footprint footprint;          ///< chassis outline for collision checks
+  mapping::CostmapParams costmap;        ///< the site costmap built at start-up
   lift::LiftParams lift;
   SamplingParams sampling;
 

@@ -15,15 +15,18 @@ CommandResult RobotHandle::post(const Command& command) const {
   if (!shared_->post_to_loop) return {false, "robot is not running"};
   if (const auto* t = std::get_if<Teleop>(&command)) {
     const auto& tw = t->twist;
-    if (!std::isfinite(tw.vx) || !std::isfinite(tw.wz)) return {false, "teleop: vx and wz must be finite numbers"};
+    if (!std::isfinite(tw.vx) || !std::isfinite(tw.wz))
+      return {false, "teleop: vx and wz must be finite numbers"};
     if (std::abs(tw.vx) > shared_->max_teleop_speed_mps) {
       std::ostringstream m;
-      m << "teleop: |vx| must be at most " << shared_->max_teleop_speed_mps << " m/s (got " << tw.vx << ")";
+      m << "teleop: |vx| must be at most " << shared_->max_teleop_speed_mps << " m/s (got " << tw.vx
+        << ")";
       return {false, m.str()};
     }
     if (std::abs(tw.wz) > shared_->max_teleop_yaw_rate_rps) {
       std::ostringstream m;
-      m << "teleop: |wz| must be at most " << shared_->max_teleop_yaw_rate_rps << " rad/s (got " << tw.wz << ")";
+      m << "teleop: |wz| must be at most " << shared_->max_teleop_yaw_rate_rps << " rad/s (got "
+        << tw.wz << ")";
       return {false, m.str()};
     }
   }

@@ -13,10 +13,10 @@
 namespace we::runtime {
 
 enum class RobotMode {
-  kIdle,    ///< motors held at zero, waiting for a command
-  kDemo,    ///< driving the site's scripted demo route
-  kTeleop,  ///< following operator twists (dead-man timeout)
-  kEStop,   ///< emergency stop latched: motors zero until released
+  kIdle,      ///< motors held at zero, waiting for a command
+  kDemo,      ///< driving the site's scripted demo route
+  kTeleop,    ///< following operator twists (dead-man timeout)
+  kEStop,     ///< emergency stop latched: motors zero until released
   kSampling,  ///< standing still with the chamber down for a closure
 };
 const char* to_string(RobotMode mode);
@@ -25,7 +25,7 @@ const char* to_string(RobotMode mode);
 /// Pose and twist are the core's estimate, never the twin's ground truth.
 struct Telemetry {
   std::uint64_t seq = 0;
-  double sim_time_s = 0.0;   ///< loop clock [s] (real time on hardware)
+  double sim_time_s = 0.0;  ///< loop clock [s] (real time on hardware)
   bool simulated = true;
   RobotMode mode = RobotMode::kIdle;
   geometry::Vec3 p_map_base = geometry::Vec3::Zero();  ///< [m]
@@ -34,22 +34,22 @@ struct Telemetry {
   kinematics::Twist2 twist;                            ///< estimated body twist [m/s, rad/s]
   double left_rpm_cmd = 0.0;                           ///< motor set-points [r/min]
   double right_rpm_cmd = 0.0;
-  double left_rpm = 0.0;                               ///< measured motor speeds [r/min]
+  double left_rpm = 0.0;  ///< measured motor speeds [r/min]
   double right_rpm = 0.0;
   hal::BatterySample battery;
-  double odometry_distance_m = 0.0;                    ///< distance driven per encoders [m]
+  double odometry_distance_m = 0.0;  ///< distance driven per encoders [m]
   std::uint64_t demo_laps = 0;
   std::uint64_t loop_overruns = 0;
-  std::uint64_t records_dropped = 0;                   ///< storage queue overflow count
-  std::string lift_state = "none";                     ///< lift::to_string of the lift controller
-  double lift_mm = 0.0;                                ///< carriage below the top switch [mm]
-  std::string sampling;                                ///< "" or "<ring>: <phase>"
+  std::uint64_t records_dropped = 0;  ///< storage queue overflow count
+  std::string lift_state = "none";    ///< lift::to_string of the lift controller
+  double lift_mm = 0.0;               ///< carriage below the top switch [mm]
+  std::string sampling;               ///< "" or "<ring>: <phase>"
   // Raw sensors, as decoded (the estimate above does not fuse them yet).
-  int gnss_fix_type = -1;                              ///< UBX fixType of the last NAV-PVT; -1 none yet
-  int gnss_carr_soln = 0;                              ///< 0 none, 1 RTK float, 2 RTK fixed
-  geometry::Wgs84 gnss_wgs84;                          ///< main antenna
+  int gnss_fix_type = -1;      ///< UBX fixType of the last NAV-PVT; -1 none yet
+  int gnss_carr_soln = 0;      ///< 0 none, 1 RTK float, 2 RTK fixed
+  geometry::Wgs84 gnss_wgs84;  ///< main antenna
   double gnss_h_acc_m = 0.0;
-  double gnss_heading_deg = 0.0;                       ///< moving-base heading, clockwise from north
+  double gnss_heading_deg = 0.0;  ///< moving-base heading, clockwise from north
   bool gnss_heading_valid = false;
   double imu_yaw_rate_rps = 0.0;
   double closure_elapsed_s = 0.0;
@@ -90,11 +90,11 @@ struct CommandResult {
 
 // Records the loop hands to storage.
 struct PoseRecord {
-  double t_s = 0.0;  ///< loop clock [s]
-  double x = 0.0, y = 0.0, z = 0.0;             ///< p_map_base [m]
-  double roll = 0.0, pitch = 0.0, yaw = 0.0;    ///< [rad]
-  double vx = 0.0, wz = 0.0;                    ///< [m/s, rad/s]
-  std::string source = "odometry";              ///< which estimate produced it
+  double t_s = 0.0;                           ///< loop clock [s]
+  double x = 0.0, y = 0.0, z = 0.0;           ///< p_map_base [m]
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;  ///< [rad]
+  double vx = 0.0, wz = 0.0;                  ///< [m/s, rad/s]
+  std::string source = "odometry";            ///< which estimate produced it
 };
 struct EventRecord {
   Event event;
@@ -105,9 +105,9 @@ struct VisitRecord {
   std::string visit_key;
   std::string site;
   std::string ring;
-  std::string status;       ///< ring_visits.status: sampling, done, failed
-  bool final = false;       ///< the visit (and its run) ended
-  double tcp_error_m = 0.0; ///< estimated chamber-to-ring distance at the start [m]
+  std::string status;        ///< ring_visits.status: sampling, done, failed
+  bool final = false;        ///< the visit (and its run) ended
+  double tcp_error_m = 0.0;  ///< estimated chamber-to-ring distance at the start [m]
   std::string message;
 };
 /// One analyzer record during a closure (concentrations in the analyzer's units).

@@ -5,14 +5,20 @@
 namespace we::sim {
 
 ChamberGas::ChamberGas(const ChamberGasParams& params, std::uint64_t seed)
-    : params_(params), rng_(seed), co2_(params.ambient_co2_ppm), ch4_(params.ambient_ch4_ppb), n2o_(params.ambient_n2o_ppb) {}
+    : params_(params),
+      rng_(seed),
+      co2_(params.ambient_co2_ppm),
+      ch4_(params.ambient_ch4_ppb),
+      n2o_(params.ambient_n2o_ppb) {}
 
 double ChamberGas::flux_term() const {
   const double w = params_.h2o_ppm * 1e-6;
-  return params_.volume_m3 * params_.pressure_pa * (1.0 - w) / (8.314462618 * params_.area_m2 * params_.temperature_k);
+  return params_.volume_m3 * params_.pressure_pa * (1.0 - w) /
+         (8.314462618 * params_.area_m2 * params_.temperature_k);
 }
 
-void ChamberGas::step(double dt, bool resting, bool sealed, double flux_co2, double flux_ch4, double flux_n2o) {
+void ChamberGas::step(double dt, bool resting, bool sealed, double flux_co2, double flux_ch4,
+                      double flux_n2o) {
   if (!resting) {
     co2_ = params_.ambient_co2_ppm;
     ch4_ = params_.ambient_ch4_ppb;

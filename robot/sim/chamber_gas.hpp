@@ -10,19 +10,19 @@ namespace we::sim {
 
 /// Headspace of the twin's chamber and its two analyzers.
 struct ChamberGasParams {
-  double volume_m3 = 0.004244;       ///< LI-8200-01S headspace + tubing [m3]
-  double area_m2 = 0.0318;           ///< collar area [m2]
+  double volume_m3 = 0.004244;  ///< LI-8200-01S headspace + tubing [m3]
+  double area_m2 = 0.0318;      ///< collar area [m2]
   double temperature_k = 288.15;
   double pressure_pa = 101325.0;
   double ambient_co2_ppm = 420.0;
   double ambient_ch4_ppb = 1950.0;
   double ambient_n2o_ppb = 335.0;
   double h2o_ppm = 12000.0;
-  double kappa_sealed_per_s = 0.002; ///< saturation of a sealed closure (diffusion feedback) [1/s]
-  double kappa_leak_per_s = 0.1;     ///< exchange with outside air when not sealed [1/s]
-  double co2_noise_ppm = 3.5;        ///< LI-7810 1 sigma at 1 Hz (goFlux's precision)
+  double kappa_sealed_per_s = 0.002;  ///< saturation of a sealed closure (diffusion feedback) [1/s]
+  double kappa_leak_per_s = 0.1;      ///< exchange with outside air when not sealed [1/s]
+  double co2_noise_ppm = 3.5;         ///< LI-7810 1 sigma at 1 Hz (goFlux's precision)
   double ch4_noise_ppb = 0.6;
-  double n2o_noise_ppb = 0.4;        ///< LI-7820
+  double n2o_noise_ppb = 0.4;  ///< LI-7820
   double h2o_noise_ppm = 45.0;
   double report_rate_hz = 1.0;
 };
@@ -36,7 +36,8 @@ class ChamberGas {
   ChamberGas(const ChamberGasParams& params, std::uint64_t seed);
 
   /// `flux_*` is what the soil under the chamber emits (0 outside collars).
-  void step(double dt, bool resting, bool sealed, double flux_co2, double flux_ch4, double flux_n2o);
+  void step(double dt, bool resting, bool sealed, double flux_co2, double flux_ch4,
+            double flux_n2o);
   void sample(double now_s, time::Time stamp);
 
   double co2_ppm() const { return co2_; }

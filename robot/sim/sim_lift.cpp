@@ -37,9 +37,11 @@ lift::Status SimLift::status() const {
             : moving_ ? lift::DeviceState::kMoving
                       : lift::DeviceState::kIdle;
   s.position_steps = static_cast<std::int32_t>(std::lround(position_steps_));
-  const bool top = faults_.top_switch_stuck_closed || (!faults_.top_switch_stuck_open && position_steps_ <= 0.5);
+  const bool top =
+      faults_.top_switch_stuck_closed || (!faults_.top_switch_stuck_open && position_steps_ <= 0.5);
   if (top) s.flags |= lift::status_flag::kTopSwitch;
-  if (position_steps_ >= params_.travel_mm * params_.steps_per_mm - 0.5) s.flags |= lift::status_flag::kBottomSwitch;
+  if (position_steps_ >= params_.travel_mm * params_.steps_per_mm - 0.5)
+    s.flags |= lift::status_flag::kBottomSwitch;
   if (brackets_) s.flags |= lift::status_flag::kBracketsLocked;
   if (contact_) s.flags |= lift::status_flag::kContact;
   if (faults_.stall && (moving_ || homing_)) s.flags |= lift::status_flag::kStall;
@@ -55,8 +57,10 @@ void SimLift::handle(const Frame& f) {
     reply(lift::make_nack(f.seq, f.type, e));
   };
   switch (f.type) {
-    case MsgType::kPing: return ack();
-    case MsgType::kStatusRequest: return reply(lift::make_status(f.seq, status()));
+    case MsgType::kPing:
+      return ack();
+    case MsgType::kStatusRequest:
+      return reply(lift::make_status(f.seq, status()));
     case MsgType::kHome:
       estopped_ = false;
       homing_ = true;
@@ -69,11 +73,14 @@ void SimLift::handle(const Frame& f) {
       if (!homed_) return nack(ErrorCode::kNotHomed);
       if (brackets_) return nack(ErrorCode::kBracketsLocked);
       auto get = [&](int o) {
-        return static_cast<std::uint32_t>(f.payload[o]) | static_cast<std::uint32_t>(f.payload[o + 1]) << 8 |
-               static_cast<std::uint32_t>(f.payload[o + 2]) << 16 | static_cast<std::uint32_t>(f.payload[o + 3]) << 24;
+        return static_cast<std::uint32_t>(f.payload[o]) |
+               static_cast<std::uint32_t>(f.payload[o + 1]) << 8 |
+               static_cast<std::uint32_t>(f.payload[o + 2]) << 16 |
+               static_cast<std::uint32_t>(f.payload[o + 3]) << 24;
       };
       const auto target = static_cast<std::int32_t>(get(0));
-      if (target < 0 || target > params_.travel_mm * params_.steps_per_mm) return nack(ErrorCode::kOutOfRange);
+      if (target < 0 || target > params_.travel_mm * params_.steps_per_mm)
+        return nack(ErrorCode::kOutOfRange);
       if (get(4) == 0 || get(8) == 0) return nack(ErrorCode::kBadArgument);
       target_ = target;
       max_speed_ = get(4);
@@ -94,7 +101,8 @@ void SimLift::handle(const Frame& f) {
       return ack();
     case MsgType::kSetBrackets:
       if (f.payload.size() != 1) return nack(ErrorCode::kBadArgument);
-      if (f.payload[0] == 1 && position_steps_ > 0.5) return nack(ErrorCode::kOutOfRange);  // locks only at the top
+      if (f.payload[0] == 1 && position_steps_ > 0.5)
+        return nack(ErrorCode::kOutOfRange);  // locks only at the top
       if (moving_ || homing_) return nack(ErrorCode::kBadArgument);
       brackets_ = f.payload[0] == 1;
       return ack();
@@ -108,7 +116,8 @@ void SimLift::step(double dt, double surface_height_m) {
     if (homing_) {
       // Up at homing speed until the top switch closes; that point becomes zero.
       position_steps_ -= max_speed_ * dt;
-      const bool top = faults_.top_switch_stuck_closed || (!faults_.top_switch_stuck_open && position_steps_ <= 0.0);
+      const bool top = faults_.top_switch_stuck_closed ||
+                       (!faults_.top_switch_stuck_open && position_steps_ <= 0.0);
       if (top) {
         if (!faults_.top_switch_stuck_closed) position_steps_ = 0.0;
         homing_ = false;
@@ -139,7 +148,8 @@ void SimLift::step(double dt, double surface_height_m) {
     }
   }
   // The chamber hangs from the carriage and stops on the surface below it.
-  const double free_rim = params_.rim_height_at_top_m - position_steps_ / params_.steps_per_mm * 1e-3;
+  const double free_rim =
+      params_.rim_height_at_top_m - position_steps_ / params_.steps_per_mm * 1e-3;
   contact_ = free_rim <= surface_height_m;
   rim_height_m_ = std::max(free_rim, surface_height_m);
 }

@@ -14,19 +14,19 @@ namespace we::sim {
 /// chamber at the top, and a chamber on a passive two-cable gimbal whose
 /// rim stops on whatever is below it (cable slack = contact).
 struct SimLiftParams {
-  double steps_per_mm = 80.0;          ///< the mechanism's true value
-  double travel_mm = 450.0;            ///< bottom switch position below the top switch
+  double steps_per_mm = 80.0;  ///< the mechanism's true value
+  double travel_mm = 450.0;    ///< bottom switch position below the top switch
   double homing_speed_mm_s = 20.0;
-  double rim_height_at_top_m = 0.40;   ///< chamber rim above the ground with the carriage at the top
-  double start_position_mm = 12.0;     ///< unknown position at power-up (not homed)
+  double rim_height_at_top_m = 0.40;  ///< chamber rim above the ground with the carriage at the top
+  double start_position_mm = 12.0;    ///< unknown position at power-up (not homed)
 };
 
 /// Faults a test can switch on (ground truth side).
 struct SimLiftFaults {
-  bool stall = false;                   ///< the motor does not move; the driver flags a stall
+  bool stall = false;  ///< the motor does not move; the driver flags a stall
   bool top_switch_stuck_closed = false;
   bool top_switch_stuck_open = false;
-  bool silent = false;                  ///< the controller stops answering
+  bool silent = false;  ///< the controller stops answering
 };
 
 class SimLift final : public hal::LiftLink {
@@ -57,7 +57,7 @@ class SimLift final : public hal::LiftLink {
   lift::Decoder decoder_;
   std::vector<std::uint8_t> out_;
   double position_steps_ = 0.0;
-  double velocity_ = 0.0;     // steps/s, down positive
+  double velocity_ = 0.0;  // steps/s, down positive
   double target_ = 0.0;
   double max_speed_ = 0.0;
   double accel_ = 0.0;

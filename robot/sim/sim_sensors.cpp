@@ -51,7 +51,8 @@ void SimImu::step(double t_s, time::Time stamp, const BodyState& s) {
   // Specific force = a - g; at the mounting height the centripetal term is
   // the body's (no lever arm along x or y).
   const geometry::Vec3 a(s.ax - s.vy * s.wz, s.ay + s.vx * s.wz, 0.0);
-  m.specific_force = a + geometry::Vec3(0.0, 0.0, kGravity) + acc_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
+  m.specific_force = a + geometry::Vec3(0.0, 0.0, kGravity) +
+                     acc_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
   const double dt = t_s - last_s_;
   last_s_ = t_s;
   yaw_ahrs_ += m.angular_velocity.z() * dt;
@@ -122,7 +123,8 @@ void SimGnss::step(double t_s, const BodyState& s) {
   rel.rel_n_m = d.y() + rs * n01(rng_);
   rel.rel_e_m = d.x() + rs * n01(rng_);
   rel.rel_d_m = -d.z() + rs * n01(rng_);
-  rel.length_m = std::sqrt(rel.rel_n_m * rel.rel_n_m + rel.rel_e_m * rel.rel_e_m + rel.rel_d_m * rel.rel_d_m);
+  rel.length_m =
+      std::sqrt(rel.rel_n_m * rel.rel_n_m + rel.rel_e_m * rel.rel_e_m + rel.rel_d_m * rel.rel_d_m);
   double heading = geometry::rad_to_deg(std::atan2(rel.rel_e_m, rel.rel_n_m));
   if (heading < 0.0) heading += 360.0;
   rel.heading_deg = heading;

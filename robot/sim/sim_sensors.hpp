@@ -15,19 +15,19 @@ namespace we::sim {
 /// 0.0015 deg/s (the paper), white noise from the datasheet.
 struct ImuSimParams {
   double rate_hz = 250.0;
-  double gyro_bias_dps = 0.0015;        ///< 1 sigma of each axis's constant bias [deg/s]
-  double gyro_noise_dps = 0.095;        ///< white noise per sample [deg/s]
-  double accel_noise_g = 280e-6;        ///< white noise per sample [g]
+  double gyro_bias_dps = 0.0015;  ///< 1 sigma of each axis's constant bias [deg/s]
+  double gyro_noise_dps = 0.095;  ///< white noise per sample [deg/s]
+  double accel_noise_g = 280e-6;  ///< white noise per sample [g]
   geometry::Vec3 p_base_imu = geometry::Vec3(0.0, 0.0, 0.30);  ///< true mounting [m]
 };
 
 /// Dual-antenna RTK (ArduSimple simpleRTK2B heading kit, ZED-F9P) at 5 Hz.
 struct GnssSimParams {
   double rate_hz = 5.0;
-  double horizontal_sigma_m = 0.015;    ///< main antenna, RTK fixed (the paper: about 1.5 cm)
+  double horizontal_sigma_m = 0.015;  ///< main antenna, RTK fixed (the paper: about 1.5 cm)
   double vertical_sigma_m = 0.025;
-  double relative_sigma_m = 0.007;      ///< moving-base vector per axis: 0.94 deg at a 0.6 m baseline
-  double float_sigma_m = 0.30;          ///< RTK float
+  double relative_sigma_m = 0.007;  ///< moving-base vector per axis: 0.94 deg at a 0.6 m baseline
+  double float_sigma_m = 0.30;      ///< RTK float
   geometry::Vec3 p_base_main = geometry::Vec3(-0.30, 0.0, 0.65);  ///< true antenna positions [m]
   geometry::Vec3 p_base_aux = geometry::Vec3(0.30, 0.0, 0.65);
   /// [start, end) windows of sim time [s] with no fix, and with RTK float only.

@@ -28,10 +28,13 @@ site::Site generate_wetland_site(const WetlandSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::uniform_real_distribution<double> pos(2.0, spec.size_m - 2.0);
   site::Site s;
-  s.name = "wetland_" + std::to_string(static_cast<int>(spec.size_m)) + "m_seed" + std::to_string(spec.seed);
+  s.name = "wetland_" + std::to_string(static_cast<int>(spec.size_m)) + "m_seed" +
+           std::to_string(spec.seed);
   s.datum = {56.2295, 9.5810, 62.0};
-  s.no_go_zones.push_back({"boundary", site::NoGoKind::kBoundary,
-                           {{0.0, 0.0}, {spec.size_m, 0.0}, {spec.size_m, spec.size_m}, {0.0, spec.size_m}}});
+  s.no_go_zones.push_back(
+      {"boundary",
+       site::NoGoKind::kBoundary,
+       {{0.0, 0.0}, {spec.size_m, 0.0}, {spec.size_m, spec.size_m}, {0.0, spec.size_m}}});
   struct Disc {
     geometry::Vec2 c;
     double r;
@@ -41,14 +44,16 @@ site::Site generate_wetland_site(const WetlandSpec& spec) {
   for (int i = 0; i < spec.ponds; ++i) {
     const geometry::Vec2 c(pos(rng), pos(rng));
     const double r = pond_r(rng);
-    s.no_go_zones.push_back({"pond " + std::to_string(i + 1), site::NoGoKind::kPond, blob(rng, c, r)});
+    s.no_go_zones.push_back(
+        {"pond " + std::to_string(i + 1), site::NoGoKind::kPond, blob(rng, c, r)});
     taken.push_back({c, r});
   }
   std::uniform_real_distribution<double> clump_r(0.3, 1.5);
   for (int i = 0; i < spec.vegetation_clumps; ++i) {
     const geometry::Vec2 c(pos(rng), pos(rng));
     const double r = clump_r(rng);
-    s.no_go_zones.push_back({"clump " + std::to_string(i + 1), site::NoGoKind::kVegetation, blob(rng, c, r)});
+    s.no_go_zones.push_back(
+        {"clump " + std::to_string(i + 1), site::NoGoKind::kVegetation, blob(rng, c, r)});
     taken.push_back({c, r});
   }
   std::uniform_real_distribution<double> ring_pos(5.0, spec.size_m - 5.0);

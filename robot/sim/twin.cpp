@@ -17,7 +17,8 @@ constexpr auto positive = common::require_positive;
 
 std::vector<std::string> SlipParams::validate() const {
   std::vector<std::string> errors;
-  if (!(icr_factor >= 1.0 && icr_factor <= 3.0)) common::fail(errors, "icr_factor", "must be within [1, 3]", icr_factor);
+  if (!(icr_factor >= 1.0 && icr_factor <= 3.0))
+    common::fail(errors, "icr_factor", "must be within [1, 3]", icr_factor);
   if (!(longitudinal_slip >= 0.0 && longitudinal_slip < 0.5)) {
     common::fail(errors, "longitudinal_slip", "must be within [0, 0.5)", longitudinal_slip);
   }
@@ -38,8 +39,8 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "battery_empty_v", battery_empty_v);
   if (battery_empty_v >= battery_full_v) {
     std::ostringstream m;
-    m << "battery_empty_v: must be below the full voltage (got " << battery_empty_v << " >= " << battery_full_v
-      << ")";
+    m << "battery_empty_v: must be below the full voltage (got " << battery_empty_v
+      << " >= " << battery_full_v << ")";
     errors.push_back(m.str());
   }
   if (!(encoder_rpm_noise >= 0.0)) errors.push_back("encoder_rpm_noise: must be >= 0");
@@ -106,7 +107,8 @@ class Twin::SimBattery final : public hal::Battery {
 Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
            const geometry::Pose2& T_map_base_start, const site::Site& world)
     : params_(params), vehicle_(vehicle), rng_(params.seed), world_(world) {
-  if (auto errors = params.validate(); !errors.empty()) throw std::invalid_argument(common::join_errors("twin", errors));
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(common::join_errors("twin", errors));
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
   battery_ = std::make_unique<SimBattery>();
   lift_ = std::make_unique<SimLift>(params.lift);
@@ -119,7 +121,8 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   truth_.T_map_base = T_map_base_start;
   battery_->sample_.state_of_charge = params.initial_state_of_charge;
   battery_->sample_.voltage_v =
-      params.battery_empty_v + (params.battery_full_v - params.battery_empty_v) * params.initial_state_of_charge;
+      params.battery_empty_v +
+      (params.battery_full_v - params.battery_empty_v) * params.initial_state_of_charge;
 }
 
 Twin::~Twin() = default;
@@ -164,8 +167,10 @@ void Twin::step(time::Time now) {
     std::normal_distribution<double> noise(0.0, params_.encoder_rpm_noise);
     if (window > 0.0) {
       // The controller derives speed from counts over its sample window.
-      s.left_motor_rpm = static_cast<double>(left_count - last_left_count_) / cpr / window * 60.0 + noise(rng_);
-      s.right_motor_rpm = static_cast<double>(right_count - last_right_count_) / cpr / window * 60.0 + noise(rng_);
+      s.left_motor_rpm =
+          static_cast<double>(left_count - last_left_count_) / cpr / window * 60.0 + noise(rng_);
+      s.right_motor_rpm =
+          static_cast<double>(right_count - last_right_count_) / cpr / window * 60.0 + noise(rng_);
     }
     last_left_count_ = left_count;
     last_right_count_ = right_count;
@@ -175,7 +180,8 @@ void Twin::step(time::Time now) {
   }
 
   auto& b = battery_->sample_;
-  const double soc = std::clamp(params_.initial_state_of_charge - charge_used_ah_ / params_.battery_capacity_ah, 0.0, 1.0);
+  const double soc = std::clamp(
+      params_.initial_state_of_charge - charge_used_ah_ / params_.battery_capacity_ah, 0.0, 1.0);
   b.stamp = now;
   b.state_of_charge = soc;
   b.current_a = current_a_;
@@ -197,7 +203,8 @@ void Twin::step_chamber(double dt, time::Time now) {
       nearest = static_cast<int>(i);
     }
   }
-  const site::Ring* ring = nearest >= 0 ? &world_.rings[static_cast<std::size_t>(nearest)] : nullptr;
+  const site::Ring* ring =
+      nearest >= 0 ? &world_.rings[static_cast<std::size_t>(nearest)] : nullptr;
   // The rim lands on the collar while the two circles overlap (chamber and
   // collar of similar diameter); otherwise on the ground.
   const bool over_collar = ring != nullptr && best < ring->inner_diameter_m;
@@ -206,8 +213,8 @@ void Twin::step_chamber(double dt, time::Time now) {
   const bool resting = lift_->in_contact();
   const bool sealed = resting && over_collar && best <= params_.seal_radius_m &&
                       std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
-  gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0, over_collar ? ring->sim_flux_ch4 : 0.0,
-             over_collar ? ring->sim_flux_n2o : 0.0);
+  gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0,
+             over_collar ? ring->sim_flux_ch4 : 0.0, over_collar ? ring->sim_flux_n2o : 0.0);
   gas_->sample(time::to_seconds(now), now);
   truth_.lift_carriage_mm = lift_->carriage_mm();
   truth_.chamber_resting = resting;
@@ -228,8 +235,10 @@ void Twin::integrate(double dt) {
   if (sp.slip_noise > 0.0) {
     std::normal_distribution<double> n01(0.0, 1.0);
     const double k = sp.slip_noise * std::sqrt(dt);
-    slip_l_ = std::clamp(slip_l_ + k * n01(rng_) + (sp.longitudinal_slip - slip_l_) * dt, 0.0, 0.45);
-    slip_r_ = std::clamp(slip_r_ + k * n01(rng_) + (sp.longitudinal_slip - slip_r_) * dt, 0.0, 0.45);
+    slip_l_ =
+        std::clamp(slip_l_ + k * n01(rng_) + (sp.longitudinal_slip - slip_l_) * dt, 0.0, 0.45);
+    slip_r_ =
+        std::clamp(slip_r_ + k * n01(rng_) + (sp.longitudinal_slip - slip_r_) * dt, 0.0, 0.45);
   }
   const double v_l = vehicle_.track_speed(truth_.left_motor_rpm) * (1.0 - slip_l_);
   const double v_r = vehicle_.track_speed(truth_.right_motor_rpm) * (1.0 - slip_r_);

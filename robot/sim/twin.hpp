@@ -23,37 +23,38 @@ namespace we::sim {
 /// turns slower than the encoders say and drifts sideways in turns.
 /// Defaults are ideal (no slip).
 struct SlipParams {
-  double icr_factor = 1.0;          ///< effective track separation / b (>= 1; 1.1 to 1.5 on grass)
-  double longitudinal_slip = 0.0;   ///< mean slip ratio of each track [0, 0.5)
-  double slip_noise = 0.0;          ///< random walk of the slip ratio per sqrt(s)
-  double lateral_gain = 0.0;        ///< sideways drift vy = gain * vx * wz [s]
+  double icr_factor = 1.0;         ///< effective track separation / b (>= 1; 1.1 to 1.5 on grass)
+  double longitudinal_slip = 0.0;  ///< mean slip ratio of each track [0, 0.5)
+  double slip_noise = 0.0;         ///< random walk of the slip ratio per sqrt(s)
+  double lateral_gain = 0.0;       ///< sideways drift vy = gain * vx * wz [s]
 
   std::vector<std::string> validate() const;
 };
 
 /// Settings of the digital twin: a tracked vehicle on flat ground.
 struct TwinParams {
-  std::uint64_t seed = 1;                ///< every random draw comes from this seed
-  double physics_rate_hz = 250.0;        ///< integration rate of the vehicle [Hz]
-  double motor_time_constant_s = 0.15;   ///< first-order motor speed response [s]
-  double encoder_rate_hz = 50.0;         ///< motor controller report rate [Hz]
-  int encoder_counts_per_rev = 4096;     ///< quadrature counts per motor revolution
-  double encoder_rpm_noise = 1.0;        ///< white noise on reported r/min, 1 sigma [r/min]
-  double drive_watchdog_s = 0.5;         ///< controller stops motors without commands [s]
-  double battery_capacity_ah = 35.0;     ///< [Ah]
-  double battery_full_v = 29.4;          ///< 7S Li-ion open-circuit voltage when full [V]
-  double battery_empty_v = 21.0;         ///< open-circuit voltage when empty [V]
-  double battery_internal_ohm = 0.05;    ///< [ohm]
-  double idle_current_a = 4.0;           ///< computers, sensors, router [A]
-  double drive_current_a_per_mps = 20.0; ///< extra current per m/s of mean track speed [A s/m]
-  double initial_state_of_charge = 1.0;  ///< [0, 1]
+  std::uint64_t seed = 1;                 ///< every random draw comes from this seed
+  double physics_rate_hz = 250.0;         ///< integration rate of the vehicle [Hz]
+  double motor_time_constant_s = 0.15;    ///< first-order motor speed response [s]
+  double encoder_rate_hz = 50.0;          ///< motor controller report rate [Hz]
+  int encoder_counts_per_rev = 4096;      ///< quadrature counts per motor revolution
+  double encoder_rpm_noise = 1.0;         ///< white noise on reported r/min, 1 sigma [r/min]
+  double drive_watchdog_s = 0.5;          ///< controller stops motors without commands [s]
+  double battery_capacity_ah = 35.0;      ///< [Ah]
+  double battery_full_v = 29.4;           ///< 7S Li-ion open-circuit voltage when full [V]
+  double battery_empty_v = 21.0;          ///< open-circuit voltage when empty [V]
+  double battery_internal_ohm = 0.05;     ///< [ohm]
+  double idle_current_a = 4.0;            ///< computers, sensors, router [A]
+  double drive_current_a_per_mps = 20.0;  ///< extra current per m/s of mean track speed [A s/m]
+  double initial_state_of_charge = 1.0;   ///< [0, 1]
   SlipParams slip;
   SimLiftParams lift;
   ChamberGasParams gas;
   ImuSimParams imu;
   GnssSimParams gnss;
-  double tcp_offset_x_m = 0.60;          ///< chamber centre ahead of base_link (true mounting) [m]
-  double seal_radius_m = 0.070;          ///< the collar's spherical profile seals up to this radial error [m]
+  double tcp_offset_x_m = 0.60;  ///< chamber centre ahead of base_link (true mounting) [m]
+  double seal_radius_m =
+      0.070;  ///< the collar's spherical profile seals up to this radial error [m]
   double gimbal_compliance_rad = 0.087;  ///< tilt the two-cable gimbal absorbs (5 deg) [rad]
 
   std::vector<std::string> validate() const;
@@ -68,12 +69,12 @@ struct GroundTruth {
   double distance_m = 0.0;      ///< path length driven so far [m]
   double left_motor_rpm = 0.0;  ///< true motor speeds [r/min]
   double right_motor_rpm = 0.0;
-  double lift_carriage_mm = 0.0;   ///< below the top switch
+  double lift_carriage_mm = 0.0;  ///< below the top switch
   bool chamber_resting = false;
   bool chamber_sealed = false;
-  int nearest_ring = -1;           ///< index into the world's rings
-  double tcp_radial_error_m = 0.0; ///< chamber centre to nearest ring centre, in the plane
-  double vy = 0.0;                 ///< true sideways drift [m/s]
+  int nearest_ring = -1;            ///< index into the world's rings
+  double tcp_radial_error_m = 0.0;  ///< chamber centre to nearest ring centre, in the plane
+  double vy = 0.0;                  ///< true sideways drift [m/s]
   geometry::Vec3 gyro_bias = geometry::Vec3::Zero();  ///< the IMU's true bias [rad/s]
 };
 
@@ -128,7 +129,7 @@ class Twin final : public hal::DeviceSet {
   GroundTruth truth_;
   std::optional<time::Time> last_step_;
   time::Time next_encoder_{0};
-  double left_rev_ = 0.0;   // motor shaft revolutions
+  double left_rev_ = 0.0;  // motor shaft revolutions
   double right_rev_ = 0.0;
   std::int64_t last_left_count_ = 0;
   std::int64_t last_right_count_ = 0;

@@ -34,7 +34,9 @@ std::optional<NoGoKind> no_go_kind_from_string(std::string_view s) {
 
 std::vector<std::string> Site::validate() const {
   std::vector<std::string> errors;
-  auto add = [&](const std::string& field, const std::string& msg) { errors.push_back(field + ": " + msg); };
+  auto add = [&](const std::string& field, const std::string& msg) {
+    errors.push_back(field + ": " + msg);
+  };
   if (name.empty()) add("name", "must not be empty");
   if (!(datum.lat_deg >= -90 && datum.lat_deg <= 90)) {
     add("datum.lat_deg", "must be within [-90, 90] (got " + std::to_string(datum.lat_deg) + ")");
@@ -49,18 +51,22 @@ std::vector<std::string> Site::validate() const {
     if (r.name.empty()) add(f + ".name", "must not be empty");
     if (!names.insert(r.name).second) add(f + ".name", "duplicate ring name '" + r.name + "'");
     if (!(r.inner_diameter_m > 0.05 && r.inner_diameter_m < 1.0)) {
-      add(f + ".inner_diameter_m", "must be within (0.05, 1.0) m (got " + std::to_string(r.inner_diameter_m) + ")");
+      add(f + ".inner_diameter_m",
+          "must be within (0.05, 1.0) m (got " + std::to_string(r.inner_diameter_m) + ")");
     }
     if (!(r.collar_height_m >= 0.0 && r.collar_height_m < 0.5)) {
-      add(f + ".collar_height_m", "must be within [0, 0.5) m (got " + std::to_string(r.collar_height_m) + ")");
+      add(f + ".collar_height_m",
+          "must be within [0, 0.5) m (got " + std::to_string(r.collar_height_m) + ")");
     }
-    if (!std::isfinite(r.p_map.x()) || !std::isfinite(r.p_map.y())) add(f, "position is not finite");
+    if (!std::isfinite(r.p_map.x()) || !std::isfinite(r.p_map.y()))
+      add(f, "position is not finite");
   }
   for (std::size_t i = 0; i < no_go_zones.size(); ++i) {
     const auto& z = no_go_zones[i];
     const std::string f = "no_go_zones[" + std::to_string(i) + "]";
     if (z.polygon.size() < 3) {
-      add(f + ".polygon", "needs at least 3 vertices (got " + std::to_string(z.polygon.size()) + ")");
+      add(f + ".polygon",
+          "needs at least 3 vertices (got " + std::to_string(z.polygon.size()) + ")");
     } else if (std::abs(geometry::signed_area(z.polygon)) < 1e-6) {
       add(f + ".polygon", "has zero area");
     }

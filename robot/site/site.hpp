@@ -22,9 +22,9 @@ std::optional<NoGoKind> no_go_kind_from_string(std::string_view s);
 struct Ring {
   std::string name;
   geometry::Vec2 p_map = geometry::Vec2::Zero();
-  double collar_height_m = 0.05;    ///< rim height above the ground [m]
-  double inner_diameter_m = 0.20;   ///< PVC pipe inner diameter [m]
-  double tilt_rad = 0.0;            ///< collar axis tilt from vertical [rad]
+  double collar_height_m = 0.05;   ///< rim height above the ground [m]
+  double inner_diameter_m = 0.20;  ///< PVC pipe inner diameter [m]
+  double tilt_rad = 0.0;           ///< collar axis tilt from vertical [rad]
   /// Twin only: what the digital twin's soil emits under this collar
   /// (CO2 [umol m-2 s-1], CH4 and N2O [nmol m-2 s-1]). The robot core never
   /// reads these; they are the ground truth the flux estimates are checked against.

@@ -21,9 +21,7 @@ Time PeriodicExecutor::Entry::deadline() const {
   return origin + Time(std::llround(static_cast<double>(tick) * 1e9 / stats.rate_hz));
 }
 
-Time PeriodicExecutor::Entry::period() const {
-  return Time(std::llround(1e9 / stats.rate_hz));
-}
+Time PeriodicExecutor::Entry::period() const { return Time(std::llround(1e9 / stats.rate_hz)); }
 
 PeriodicExecutor::PeriodicExecutor(Clock& clock, ExecutorParams params)
     : clock_(clock), params_(params) {
@@ -32,7 +30,8 @@ PeriodicExecutor::PeriodicExecutor(Clock& clock, ExecutorParams params)
   }
   if (clock.simulated()) {
     sim_clock_ = dynamic_cast<SimClock*>(&clock);
-    if (sim_clock_ == nullptr) throw std::invalid_argument("executor: simulated clock must be a SimClock");
+    if (sim_clock_ == nullptr)
+      throw std::invalid_argument("executor: simulated clock must be a SimClock");
   } else if (params.mode == ExecutorMode::kLockstep || params.speed_factor != 1.0) {
     throw std::invalid_argument("executor: lockstep or sped-up execution needs a simulated clock");
   }
@@ -93,8 +92,8 @@ Time PeriodicExecutor::lateness(Time deadline) const {
   if (params_.mode == ExecutorMode::kLockstep) return Time(0);
   const auto wall_elapsed = std::chrono::steady_clock::now() - wall0_;
   const auto mapped_now =
-      t0_ + Time(static_cast<std::int64_t>(
-                std::chrono::duration_cast<Time>(wall_elapsed).count() * params_.speed_factor));
+      t0_ + Time(static_cast<std::int64_t>(std::chrono::duration_cast<Time>(wall_elapsed).count() *
+                                           params_.speed_factor));
   return mapped_now - deadline;
 }
 
@@ -105,8 +104,8 @@ bool PeriodicExecutor::wait_until(Time t) {
     return !stopped();
   }
   const auto wall_target =
-      wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(
-                   to_seconds(t - t0_) / params_.speed_factor));
+      wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                   std::chrono::duration<double>(to_seconds(t - t0_) / params_.speed_factor));
   std::unique_lock lock(mutex_);
   while (true) {
     if (stop_) return false;
@@ -153,7 +152,8 @@ void PeriodicExecutor::run_until(Time end, bool bounded) {
       }
       const auto w0 = std::chrono::steady_clock::now();
       e.fn(clock_.now());
-      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       ++e.tick;
       ++e.stats.runs;
       e.stats.total_run_wall_s += dt;

@@ -77,8 +77,8 @@ class PeriodicExecutor {
  private:
   struct Entry {
     Task fn;
-    std::int64_t tick = 0;   // index of the next tick
-    Time origin{0};          // time of tick 0
+    std::int64_t tick = 0;  // index of the next tick
+    Time origin{0};         // time of tick 0
     TaskStats stats;
     Time deadline() const;
     Time period() const;

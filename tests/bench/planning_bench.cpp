@@ -19,7 +19,8 @@ const mapping::Costmap& wetland() {
 }
 
 const mapping::Costmap& grid() {
-  static const auto map = mapping::Costmap::from_site(config::load_site_file("config/sites/demo.yaml"), {}, {});
+  static const auto map =
+      mapping::Costmap::from_site(config::load_site_file("config/sites/demo.yaml"), {}, {});
   return map;
 }
 

@@ -34,9 +34,10 @@ TEST(AppConfig, TheShippedConfigLoads) {
 }
 
 TEST(AppConfig, OverridesApplyInOrderAndAreTyped) {
-  const auto cfg = server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
-                                           {"server.port=9001", "robot.loop.executor.sim_speed=12.5",
-                                            "robot.loop.executor.mode=lockstep", "server.port=9002"});
+  const auto cfg =
+      server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
+                              {"server.port=9001", "robot.loop.executor.sim_speed=12.5",
+                               "robot.loop.executor.mode=lockstep", "server.port=9002"});
   EXPECT_EQ(cfg.server.port, 9002);
   EXPECT_DOUBLE_EQ(cfg.robot.robot.executor.speed_factor, 12.5);
   EXPECT_EQ(cfg.robot.robot.executor.mode, time::ExecutorMode::kLockstep);
@@ -45,7 +46,8 @@ TEST(AppConfig, OverridesApplyInOrderAndAreTyped) {
 TEST(AppConfig, AMinimalFileTakesEveryDefault) {
   test::TempDir dir;
   dir.write("site.yaml", site_yaml());
-  const auto f = dir.write("c.yaml", "site_file: site.yaml\nrobot: {kinematics: {gear_ratio: 30}}\nsim: {seed: 4}\n");
+  const auto f = dir.write(
+      "c.yaml", "site_file: site.yaml\nrobot: {kinematics: {gear_ratio: 30}}\nsim: {seed: 4}\n");
   const auto cfg = server::load_app_config(f);
   EXPECT_EQ(cfg.robot.twin.seed, 4u);
   EXPECT_DOUBLE_EQ(cfg.robot.robot.rates.control_hz, 30.0);
@@ -55,7 +57,8 @@ TEST(AppConfig, AMinimalFileTakesEveryDefault) {
 
 TEST(AppConfig, BrokenYamlNamesFileAndLine) {
   test::TempDir dir;
-  const auto f = dir.write("bad.yaml", "site_file: x.yaml\nrobot:\n  kinematics: [1, 2\n  other: 3\n");
+  const auto f =
+      dir.write("bad.yaml", "site_file: x.yaml\nrobot:\n  kinematics: [1, 2\n  other: 3\n");
   try {
     server::load_app_config(f);
     FAIL() << "expected ConfigError";
@@ -98,7 +101,8 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
     EXPECT_TRUE(has_error(e, "typo_section: unknown key")) << all;
     EXPECT_EQ(e.errors().size(), 10u) << all;
     // The offending line is given where the field is in the file.
-    EXPECT_TRUE(has_error(e, "robot.kinematics.track_separation_m: must be a positive number (got -0.5) [line 3]"))
+    EXPECT_TRUE(has_error(
+        e, "robot.kinematics.track_separation_m: must be a positive number (got -0.5) [line 3]"))
         << all;
   }
 }
@@ -113,10 +117,11 @@ TEST(AppConfig, MalformedOverridesAreRejected) {
 }
 
 TEST(SiteFile, RingsMayBeGivenInWgs84) {
-  const auto s = config::read_site(YAML::Load("name: t\n"
-                                              "datum: {lat_deg: 56.0, lon_deg: 10.0, alt_m: 0}\n"
-                                              "rings:\n  - {name: A, lat_deg: 56.0001, lon_deg: 10.0}\n"),
-                                   "inline");
+  const auto s =
+      config::read_site(YAML::Load("name: t\n"
+                                   "datum: {lat_deg: 56.0, lon_deg: 10.0, alt_m: 0}\n"
+                                   "rings:\n  - {name: A, lat_deg: 56.0001, lon_deg: 10.0}\n"),
+                        "inline");
   ASSERT_EQ(s.rings.size(), 1u);
   EXPECT_NEAR(s.rings[0].p_map.y(), 11.134, 0.005);  // 1e-4 deg of latitude at 56 N
   EXPECT_NEAR(s.rings[0].p_map.x(), 0.0, 1e-6);
@@ -137,23 +142,29 @@ TEST(SiteFile, ProblemsAreAllReported) {
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
     const std::string all = e.what();
-    EXPECT_TRUE(has_error(e, "rings[1]: give the position either as x_m/y_m or as lat_deg/lon_deg")) << all;
-    EXPECT_TRUE(has_error(e, "no_go_zones[0].kind: expected vegetation, pond, collar, boundary or other (got 'lava')"))
+    EXPECT_TRUE(has_error(e, "rings[1]: give the position either as x_m/y_m or as lat_deg/lon_deg"))
+        << all;
+    EXPECT_TRUE(has_error(
+        e,
+        "no_go_zones[0].kind: expected vegetation, pond, collar, boundary or other (got 'lava')"))
         << all;
     EXPECT_TRUE(has_error(e, "no_go_zones[1].polygon_m[1][1]: expected a number (got 'x')")) << all;
   }
   // Validation errors (after parsing succeeded) are reported too.
   try {
-    config::read_site(YAML::Load("name: t\n"
-                                 "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
-                                 "rings: [{name: A, x_m: 1, y_m: 2}, {name: A, x_m: 2, y_m: 2, inner_diameter_m: 3}]\n"
-                                 "no_go_zones: [{name: z, kind: pond, polygon_m: [[0, 0], [1, 0]]}]\n"),
-                      "inline");
+    config::read_site(
+        YAML::Load(
+            "name: t\n"
+            "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+            "rings: [{name: A, x_m: 1, y_m: 2}, {name: A, x_m: 2, y_m: 2, inner_diameter_m: 3}]\n"
+            "no_go_zones: [{name: z, kind: pond, polygon_m: [[0, 0], [1, 0]]}]\n"),
+        "inline");
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_TRUE(has_error(e, "rings[1].name: duplicate ring name 'A'")) << e.what();
     EXPECT_TRUE(has_error(e, "rings[1].inner_diameter_m")) << e.what();
-    EXPECT_TRUE(has_error(e, "no_go_zones[0].polygon: needs at least 3 vertices (got 2)")) << e.what();
+    EXPECT_TRUE(has_error(e, "no_go_zones[0].polygon: needs at least 3 vertices (got 2)"))
+        << e.what();
   }
 }
 

@@ -21,10 +21,13 @@ TEST(Migrations, FreshFileGetsTheWholeSchemaInWalMode) {
   EXPECT_EQ(db.user_version(), 0);
   EXPECT_EQ(migrate(db), latest_schema_version());
   EXPECT_EQ(db.user_version(), latest_schema_version());
-  for (const char* table : {"sites", "rings", "no_go_zones", "missions", "schedules", "runs", "ring_visits", "poses",
-                            "gas_samples", "fluxes", "events", "users", "tokens"}) {
-    EXPECT_EQ(count(db, std::string("SELECT count(*) FROM sqlite_master WHERE type='table' AND name='") + table + "'"),
-              1)
+  for (const char* table :
+       {"sites", "rings", "no_go_zones", "missions", "schedules", "runs", "ring_visits", "poses",
+        "gas_samples", "fluxes", "events", "users", "tokens"}) {
+    EXPECT_EQ(
+        count(db, std::string("SELECT count(*) FROM sqlite_master WHERE type='table' AND name='") +
+                      table + "'"),
+        1)
         << table;
   }
   auto mode = db.prepare("PRAGMA journal_mode");
@@ -40,7 +43,9 @@ TEST(Migrations, ReopenKeepsDataAndDoesNothing) {
   {
     Database db(path);
     migrate(db);
-    db.exec("INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (1, 2, 'info', 'k', 'm')");
+    db.exec(
+        "INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (1, 2, 'info', 'k', "
+        "'m')");
   }
   Database db(path);
   EXPECT_EQ(migrate(db), latest_schema_version());
@@ -59,13 +64,16 @@ TEST(Schema, StrictTablesRejectWrongTypesAndBadEnums) {
   test::TempDir dir;
   Database db(dir.path() / "a.db");
   migrate(db);
-  EXPECT_THROW(db.exec("INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES ('x', 2, 'info', 'k', 'm')"),
+  EXPECT_THROW(db.exec("INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES ('x', 2, "
+                       "'info', 'k', 'm')"),
                DbError);
-  EXPECT_THROW(db.exec("INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (1, 2, 'loud', 'k', 'm')"),
+  EXPECT_THROW(db.exec("INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (1, 2, "
+                       "'loud', 'k', 'm')"),
                DbError);
-  EXPECT_THROW(db.exec("INSERT INTO rings (site_id, name, x_m, y_m, collar_height_m, inner_diameter_m) "
-                       "VALUES (42, 'r', 0, 0, 0.05, 0.2)"),
-               DbError);  // no site 42: foreign keys are on
+  EXPECT_THROW(
+      db.exec("INSERT INTO rings (site_id, name, x_m, y_m, collar_height_m, inner_diameter_m) "
+              "VALUES (42, 'r', 0, 0, 0.05, 0.2)"),
+      DbError);  // no site 42: foreign keys are on
 }
 
 TEST(Database, OpenFailureNamesThePath) {
@@ -117,8 +125,8 @@ TEST(SiteRepository, UpsertKeepsRingIdsAndRetiresInsteadOfDeleting) {
   const auto id_a = count(db, "SELECT id FROM rings WHERE name = 'A'");
   // A visit refers to ring A; re-importing a site without A must keep both.
   db.exec("INSERT INTO runs (status) VALUES ('completed')");
-  db.exec("INSERT INTO ring_visits (run_id, ring_id, started_utc, status) VALUES (1, " + std::to_string(id_a) +
-          ", 'x', 'done')");
+  db.exec("INSERT INTO ring_visits (run_id, ring_id, started_utc, status) VALUES (1, " +
+          std::to_string(id_a) + ", 'x', 'done')");
   auto s = demo_site();
   s.rings.erase(s.rings.begin());
   s.rings[0].p_map = {9.0, 9.0};

@@ -48,7 +48,8 @@ TEST(RecordWriter, CommitsEverythingInBatches) {
   EXPECT_LE(s.max_batch, 500u);
   EXPECT_GE(s.batches, 40u);
   EXPECT_EQ(count(path, "SELECT count(*) FROM poses"), 20000);
-  EXPECT_EQ(count(path, "SELECT count(*) FROM events WHERE level = 'warning' AND message = 'hello'"), 1);
+  EXPECT_EQ(
+      count(path, "SELECT count(*) FROM events WHERE level = 'warning' AND message = 'hello'"), 1);
   EXPECT_EQ(count(path, "SELECT CAST(max(x_m) AS INTEGER) FROM poses"), 19999);
 }
 
@@ -63,7 +64,9 @@ TEST(RecordWriter, UnderLoadOfferNeverBlocksAndCountsDrops) {
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     accepted += w.offer(pose(i)) ? 1 : 0;
-    worst_offer_s = std::max(worst_offer_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    worst_offer_s =
+        std::max(worst_offer_s,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   w.flush();
   const auto s = w.stats();

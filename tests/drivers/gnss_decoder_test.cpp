@@ -29,10 +29,13 @@ class GnssCaptures : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto d = test::data_dir();
-    if (d.empty()) GTEST_SKIP() << "no ../shared/data (set WETEXPLORER_DATA): GNSS captures not available";
+    if (d.empty())
+      GTEST_SKIP() << "no ../shared/data (set WETEXPLORER_DATA): GNSS captures not available";
     dir_ = d / "gnss";
   }
-  std::vector<GnssMessage> decode(const std::string& name, GnssDecoder& dec) { return dec.feed(read_bytes(dir_ / name)); }
+  std::vector<GnssMessage> decode(const std::string& name, GnssDecoder& dec) {
+    return dec.feed(read_bytes(dir_ / name));
+  }
   std::filesystem::path dir_;
 };
 
@@ -75,7 +78,8 @@ TEST_F(GnssCaptures, MovingBaseRelPosNedMatchesTheReadme) {
   EXPECT_TRUE(r.is_moving());
   // Heading over both files stays in 345.49 .. 346.11 deg.
   GnssDecoder dec2;
-  auto more = all_of<UbxRelPosNed>(decode("iotech_f9p_movingbase_relposned_20210922-125342.ubx", dec2));
+  auto more =
+      all_of<UbxRelPosNed>(decode("iotech_f9p_movingbase_relposned_20210922-125342.ubx", dec2));
   more.insert(more.end(), rel.begin(), rel.end());
   ASSERT_EQ(more.size(), 11u);
   for (const auto& x : more) {
@@ -162,7 +166,8 @@ TEST_F(GnssCaptures, NmeaSentences) {
   EXPECT_EQ(hpg[0].quality, 2);
   GnssDecoder trimble;
   bool rtk_fixed = false;
-  for (const auto& g : all_of<NmeaGga>(decode("gpsd_nmea-rtk_trimble.log", trimble))) rtk_fixed |= g.quality == 4;
+  for (const auto& g : all_of<NmeaGga>(decode("gpsd_nmea-rtk_trimble.log", trimble)))
+    rtk_fixed |= g.quality == 4;
   EXPECT_TRUE(rtk_fixed);
 }
 
@@ -182,7 +187,8 @@ TEST_F(GnssCaptures, TruncatedAndCorruptedCapturesAreReportedNotCrashed) {
   auto bytes = read_bytes(dir_ / "iotech_f9p_movingbase_relposned_20210922-125248.ubx");
   // Truncated in the middle of the last frame.
   GnssDecoder cut;
-  const auto part = cut.feed(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() - 20)));
+  const auto part = cut.feed(std::vector<std::uint8_t>(
+      bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() - 20)));
   EXPECT_LT(part.size(), 15u);
   EXPECT_GT(cut.pending(), 0u);
   // A flipped payload byte fails its checksum; the frames after it still decode.
@@ -204,9 +210,10 @@ TEST_F(GnssCaptures, TruncatedAndCorruptedCapturesAreReportedNotCrashed) {
 TEST(GnssDecoder, ChunkedFeedingGivesTheSameMessages) {
   std::vector<std::uint8_t> stream;
   for (int i = 0; i < 5; ++i) {
-    const auto f = ubx_frame(0x01, 0x02, std::vector<std::uint8_t>(28, static_cast<std::uint8_t>(i)));
+    const auto f =
+        ubx_frame(0x01, 0x02, std::vector<std::uint8_t>(28, static_cast<std::uint8_t>(i)));
     stream.insert(stream.end(), f.begin(), f.end());
-    const std::string nmea = "$GPHDT,123.4,T*" ;
+    const std::string nmea = "$GPHDT,123.4,T*";
     std::uint8_t x = 0;
     for (char c : std::string("GPHDT,123.4,T")) x ^= static_cast<std::uint8_t>(c);
     char cs[8];

@@ -113,7 +113,8 @@ class SharedData : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = test::data_dir();
-    if (dir_.empty()) GTEST_SKIP() << "no ../shared/data (set WETEXPLORER_DATA): instrument files not available";
+    if (dir_.empty())
+      GTEST_SKIP() << "no ../shared/data (set WETEXPLORER_DATA): instrument files not available";
   }
   std::filesystem::path dir_;
 };
@@ -191,7 +192,8 @@ TEST_F(SharedData, GofluxAuxTableImportsEveryRow) {
 
 TEST(LicorFile, ToleratesRepeatedUnitsAndEmptyRemarks) {
   std::istringstream in(
-      "Model:\tLI-7820\nSN:\tX\nSoftware Version:\t1\nTimestamp:\t2022-01-01 00:00:00\nTimezone:\tUTC\n"
+      "Model:\tLI-7820\nSN:\tX\nSoftware Version:\t1\nTimestamp:\t2022-01-01 "
+      "00:00:00\nTimezone:\tUTC\n"
       "DATAH\tSECONDS\tNANOSECONDS\tREMARK\tN2O\n"
       "DATAU\tsecs\tnsecs\t\tppb\n"
       "DATA\t100\t500000000\t\t330.5\n"
@@ -205,7 +207,8 @@ TEST(LicorFile, ToleratesRepeatedUnitsAndEmptyRemarks) {
 }
 
 TEST(LicorFile, BadInputNamesFileLineAndField) {
-  std::istringstream bad_number("DATAH\tSECONDS\tNANOSECONDS\tCO2\nDATAU\ts\tns\tppm\nDATA\t1\t0\t4x0\n");
+  std::istringstream bad_number(
+      "DATAH\tSECONDS\tNANOSECONDS\tCO2\nDATAU\ts\tns\tppm\nDATA\t1\t0\t4x0\n");
   try {
     parse_licor_data(bad_number, "f.data");
     FAIL();

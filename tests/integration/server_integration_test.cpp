@@ -29,8 +29,8 @@ struct Reply {
   std::string content_type;
 };
 
-Reply request(std::uint16_t port, http::verb verb, const std::string& target, const std::string& body = "",
-              const std::string& content_type = "application/json") {
+Reply request(std::uint16_t port, http::verb verb, const std::string& target,
+              const std::string& body = "", const std::string& content_type = "application/json") {
   net::io_context ioc;
   beast::tcp_stream stream(ioc);
   stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
@@ -67,10 +67,11 @@ class ServerIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
     db_path_ = dir_.path() / "it.db";
-    auto cfg = load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
-                               {"server.address=127.0.0.1", "server.port=0", "database.path=" + db_path_.string(),
-                                "robot.loop.executor.sim_speed=4", "logging.level=warn",
-                                std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+    auto cfg = load_app_config(
+        test::source_dir() / "config" / "wetexplorer.yaml",
+        {"server.address=127.0.0.1", "server.port=0", "database.path=" + db_path_.string(),
+         "robot.loop.executor.sim_speed=4", "logging.level=warn",
+         std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
     app_ = std::make_unique<App>(cfg, WE_BUILD_DIR);
     port_ = app_->start();
   }
@@ -95,7 +96,8 @@ TEST_F(ServerIntegration, StatusHealthAndSite) {
   EXPECT_EQ(s["mode"], "sim");
   EXPECT_EQ(s["site"], "demo");
   EXPECT_EQ(s["version"], "0.1.0");
-  for (const char* key : {"x_m", "y_m", "z_m", "yaw_rad"}) EXPECT_TRUE(s["pose"][key].is_number()) << key;
+  for (const char* key : {"x_m", "y_m", "z_m", "yaw_rad"})
+    EXPECT_TRUE(s["pose"][key].is_number()) << key;
   EXPECT_NEAR(s["wgs84"]["lat_deg"].get<double>(), 56.2295, 0.001);
   EXPECT_NEAR(s["wgs84"]["lon_deg"].get<double>(), 9.5810, 0.001);
   EXPECT_TRUE(s["twist"]["vx_mps"].is_number());
@@ -188,7 +190,8 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   EXPECT_GT(sql_count(db_path_, "SELECT count(*) FROM poses"), 0);
   EXPECT_EQ(sql_count(db_path_, "SELECT count(*) FROM sites WHERE name = 'demo'"), 1);
   EXPECT_EQ(sql_count(db_path_, "SELECT count(*) FROM rings"), 6);
-  EXPECT_GE(sql_count(db_path_, "SELECT count(*) FROM events WHERE message LIKE '%emergency stop%'"), 1);
+  EXPECT_GE(
+      sql_count(db_path_, "SELECT count(*) FROM events WHERE message LIKE '%emergency stop%'"), 1);
 }
 
 TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
@@ -201,14 +204,17 @@ TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
   EXPECT_NEAR(last[0].get<double>(), j["goal"]["x_m"].get<double>(), 1e-6);
   EXPECT_NEAR(last[1].get<double>(), j["goal"]["y_m"].get<double>(), 1e-6);
   // The staging pose is 0.45 m (TCP) + 0.60 m (lift offset) from ring R6 at (5, 5).
-  EXPECT_NEAR(std::hypot(j["goal"]["x_m"].get<double>() - 5.0, j["goal"]["y_m"].get<double>() - 5.0), 1.05, 1e-6);
+  EXPECT_NEAR(
+      std::hypot(j["goal"]["x_m"].get<double>() - 5.0, j["goal"]["y_m"].get<double>() - 5.0), 1.05,
+      1e-6);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.35);
   EXPECT_GT(j["length_m"].get<double>(), 1.0);
 
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", R"({"ring": "R99"})").status, 404u);
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", R"({"ring": 3})").status, 400u);
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", "[1,2]").status, 400u);
-  const auto pond = request(port_, http::verb::post, "/api/v1/plan", R"({"goal": {"x_m": 3.8, "y_m": 2.5}})");
+  const auto pond =
+      request(port_, http::verb::post, "/api/v1/plan", R"({"goal": {"x_m": 3.8, "y_m": 2.5}})");
   EXPECT_EQ(pond.status, 422u);
   EXPECT_EQ(json::parse(pond.body)["status"], "goal_in_collision");
 }
@@ -237,7 +243,8 @@ TEST_F(ServerIntegration, ServesTheDashboardWithMimeTypes) {
   const auto end = index.body.find('"', pos);
   const auto asset = request(port_, http::verb::get, "/" + index.body.substr(pos, end - pos));
   EXPECT_EQ(asset.status, 200u);
-  EXPECT_TRUE(asset.content_type.starts_with("application/javascript") || asset.content_type.starts_with("text/css"))
+  EXPECT_TRUE(asset.content_type.starts_with("application/javascript") ||
+              asset.content_type.starts_with("text/css"))
       << asset.content_type;
 }
 

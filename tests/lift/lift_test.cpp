@@ -18,7 +18,8 @@ TEST(LiftProtocol, FramesRoundTripThroughTheDecoder) {
   st.state = DeviceState::kMoving;
   st.position_steps = -42;
   st.flags = status_flag::kContact | status_flag::kHomed;
-  for (const auto& f : {move, make_status(8, st), make_nack(9, MsgType::kMoveTo, ErrorCode::kNotHomed)}) {
+  for (const auto& f :
+       {move, make_status(8, st), make_nack(9, MsgType::kMoveTo, ErrorCode::kNotHomed)}) {
     const auto b = encode(f);
     stream.insert(stream.end(), b.begin(), b.end());
   }

@@ -27,7 +27,8 @@ TEST(Ukf, OnALinearSystemEqualsTheKalmanFilter) {
     ukf.predict([&](const V& x) { return V(F * x); }, Q);
     xk = F * xk;
     Pk = F * Pk * F.transpose() + Q;
-    const Eigen::Matrix<double, 1, 1> z = Eigen::Matrix<double, 1, 1>::Constant(1.0 * k * dt + n(rng));
+    const Eigen::Matrix<double, 1, 1> z =
+        Eigen::Matrix<double, 1, 1>::Constant(1.0 * k * dt + n(rng));
     ukf.update<1>([](const V& x) { return Eigen::Matrix<double, 1, 1>(x(0)); }, z, R);
     const Eigen::RowVector2d H(1.0, 0.0);
     const double S = H * Pk * H.transpose() + R(0, 0);
@@ -46,7 +47,8 @@ TEST(Ukf, GatingRejectsAnOutlierAndKeepsTheState) {
   const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 0.0001;
   const double gate = 13.8;  // chi-square, 2 degrees of freedom, 0.999
   const auto before = ukf.x();
-  const auto jump = ukf.update<2>(h, V(1.0, 0.0), R, {false, false}, gate);  // a 1 m jump against 0.1 m sigma
+  const auto jump =
+      ukf.update<2>(h, V(1.0, 0.0), R, {false, false}, gate);  // a 1 m jump against 0.1 m sigma
   EXPECT_FALSE(jump.accepted);
   EXPECT_GT(jump.mahalanobis2, 90.0);
   EXPECT_EQ(ukf.x(), before);
@@ -74,10 +76,14 @@ TEST(Ukf, CovarianceStaysSymmetricPositiveDefinite) {
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 2000; ++k) {
-    ukf.predict([](const V& x) { return V(x(0) + 0.1 * std::cos(x(2)), x(1) + 0.1 * std::sin(x(2)), x(2)); },
-                C::Identity() * 1e-9);
+    ukf.predict(
+        [](const V& x) {
+          return V(x(0) + 0.1 * std::cos(x(2)), x(1) + 0.1 * std::sin(x(2)), x(2));
+        },
+        C::Identity() * 1e-9);
     const Eigen::Vector2d z(n(rng) * 1e-4, n(rng) * 1e-4);
-    ukf.update<2>([](const V& x) { return Eigen::Vector2d(x(0), x(1)); }, z, Eigen::Matrix2d::Identity() * 1e-10);
+    ukf.update<2>([](const V& x) { return Eigen::Vector2d(x(0), x(1)); }, z,
+                  Eigen::Matrix2d::Identity() * 1e-10);
     ASSERT_TRUE(ukf.P().isApprox(ukf.P().transpose(), 1e-12));
     ASSERT_EQ(Eigen::LLT<C>(ukf.P()).info(), Eigen::Success) << k;
   }
@@ -86,7 +92,8 @@ TEST(Ukf, CovarianceStaysSymmetricPositiveDefinite) {
 
 TEST(Ukf, InvalidParametersAreRejected) {
   using V = Eigen::Matrix<double, 2, 1>;
-  EXPECT_THROW(Ukf<2>({0.0, 2.0, 0.0}, V::Zero(), Eigen::Matrix2d::Identity()), std::invalid_argument);
+  EXPECT_THROW(Ukf<2>({0.0, 2.0, 0.0}, V::Zero(), Eigen::Matrix2d::Identity()),
+               std::invalid_argument);
   EXPECT_THROW(Ukf<2>({}, V::Zero(), Eigen::Matrix2d::Identity(), {5}), std::invalid_argument);
 }
 

@@ -10,8 +10,8 @@ namespace we::mapping {
 namespace {
 
 Costmap empty_map(double size_m = 6.0) {
-  return Costmap(0.0, 0.0, static_cast<int>(size_m / 0.05), static_cast<int>(size_m / 0.05), CostmapParams{},
-                 Footprint{});
+  return Costmap(0.0, 0.0, static_cast<int>(size_m / 0.05), static_cast<int>(size_m / 0.05),
+                 CostmapParams{}, Footprint{});
 }
 
 TEST(Costmap, PolygonBecomesLethalCellsAndInflationFollowsNav2) {

@@ -16,12 +16,15 @@
 namespace we::planning {
 namespace {
 
-site::Site demo_site() { return config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml"); }
+site::Site demo_site() {
+  return config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
+}
 
 class DemoSitePlanning : public ::testing::Test {
  protected:
   DemoSitePlanning()
-      : map_(mapping::Costmap::from_site(demo_site(), {}, {})), planner_(map_, HybridAStarParams{}) {}
+      : map_(mapping::Costmap::from_site(demo_site(), {}, {})),
+        planner_(map_, HybridAStarParams{}) {}
   mapping::Costmap map_;
   HybridAStar planner_;
 };
@@ -32,15 +35,18 @@ TEST_F(DemoSitePlanning, PathsAreCollisionFreeRespectTheRadiusAndEndAtTheGoal) {
   for (const auto& [start, goal] : pairs) {
     const auto r = planner_.plan(start, goal);
     ASSERT_TRUE(r.ok()) << to_string(r.status) << " " << r.message;
-    for (const auto& p : r.path) ASSERT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw)) << p.x << "," << p.y;
+    for (const auto& p : r.path)
+      ASSERT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw)) << p.x << "," << p.y;
     EXPECT_NEAR(r.path.back().x, goal.x, 1e-6);
     EXPECT_NEAR(r.path.back().y, goal.y, 1e-6);
     EXPECT_NEAR(geometry::angle_diff(r.path.back().yaw, goal.yaw), 0.0, 1e-6);
     // Raw search poses are at most one primitive apart and never turn tighter than 0.2 m.
     const auto dense = resample(r.path, 0.02);
     for (std::size_t i = 1; i + 1 < dense.size(); ++i) {
-      if (dense[i].reverse != dense[i - 1].reverse || dense[i].reverse != dense[i + 1].reverse) continue;
-      EXPECT_LE(std::abs(dense[i].curvature), 1.0 / 0.2 * 1.15) << "at " << dense[i].x << "," << dense[i].y;
+      if (dense[i].reverse != dense[i - 1].reverse || dense[i].reverse != dense[i + 1].reverse)
+        continue;
+      EXPECT_LE(std::abs(dense[i].curvature), 1.0 / 0.2 * 1.15)
+          << "at " << dense[i].x << "," << dense[i].y;
     }
     const auto smoothed = smooth(r.path, planner_.checker(), 0.2);
     for (const auto& p : smoothed) ASSERT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw));
@@ -66,11 +72,15 @@ TEST_F(DemoSitePlanning, SameInputsGiveTheSamePath) {
 }
 
 TEST_F(DemoSitePlanning, CollisionsAndCancellationAreReportedAsStatus) {
-  EXPECT_EQ(planner_.plan({1.25, 2.5, 0.0}, {6.0, 6.0, 0.0}).status, PlanStatus::kStartInCollision);  // in the reeds
-  EXPECT_EQ(planner_.plan({6.0, 6.0, 0.0}, {3.8, 2.5, 0.0}).status, PlanStatus::kGoalInCollision);    // in the pond
-  EXPECT_EQ(planner_.plan({6.0, 6.0, 0.0}, {100.0, 100.0, 0.0}).status, PlanStatus::kGoalInCollision);  // off the map
+  EXPECT_EQ(planner_.plan({1.25, 2.5, 0.0}, {6.0, 6.0, 0.0}).status,
+            PlanStatus::kStartInCollision);  // in the reeds
+  EXPECT_EQ(planner_.plan({6.0, 6.0, 0.0}, {3.8, 2.5, 0.0}).status,
+            PlanStatus::kGoalInCollision);  // in the pond
+  EXPECT_EQ(planner_.plan({6.0, 6.0, 0.0}, {100.0, 100.0, 0.0}).status,
+            PlanStatus::kGoalInCollision);  // off the map
   const std::atomic<bool> cancel{true};
-  EXPECT_EQ(planner_.plan({-1.5, -1.0, 0.0}, {6.0, 6.0, 0.0}, &cancel).status, PlanStatus::kCancelled);
+  EXPECT_EQ(planner_.plan({-1.5, -1.0, 0.0}, {6.0, 6.0, 0.0}, &cancel).status,
+            PlanStatus::kCancelled);
 }
 
 TEST_F(DemoSitePlanning, StagingPoseFacesTheRingFromClearGround) {
@@ -102,10 +112,14 @@ TEST_F(DemoSitePlanning, OmplAdapterSolvesTheSameProblem) {
 TEST(HybridAStar, UnreachableGoalOnTheLargeWetlandIsReportedFast) {
   auto site = sim::generate_wetland_site({});
   // Wall a goal in: four no-go bars around (50, 50).
-  site.no_go_zones.push_back({"n", site::NoGoKind::kOther, {{46, 53}, {54, 53}, {54, 54}, {46, 54}}});
-  site.no_go_zones.push_back({"s", site::NoGoKind::kOther, {{46, 46}, {54, 46}, {54, 47}, {46, 47}}});
-  site.no_go_zones.push_back({"w", site::NoGoKind::kOther, {{46, 46}, {47, 46}, {47, 54}, {46, 54}}});
-  site.no_go_zones.push_back({"e", site::NoGoKind::kOther, {{53, 46}, {54, 46}, {54, 54}, {53, 54}}});
+  site.no_go_zones.push_back(
+      {"n", site::NoGoKind::kOther, {{46, 53}, {54, 53}, {54, 54}, {46, 54}}});
+  site.no_go_zones.push_back(
+      {"s", site::NoGoKind::kOther, {{46, 46}, {54, 46}, {54, 47}, {46, 47}}});
+  site.no_go_zones.push_back(
+      {"w", site::NoGoKind::kOther, {{46, 46}, {47, 46}, {47, 54}, {46, 54}}});
+  site.no_go_zones.push_back(
+      {"e", site::NoGoKind::kOther, {{53, 46}, {54, 46}, {54, 54}, {53, 54}}});
   auto map = mapping::Costmap::from_site(site, {}, {});
   ASSERT_EQ(map.width(), 2047);
   HybridAStar planner(map, {});

@@ -43,7 +43,8 @@ struct Rig {
     sink.next = next;
     site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
     params.executor = {time::ExecutorMode::kLockstep, 1.0};
-    params.frames = {{"base_link", "tcp", geometry::make_isometry(geometry::Vec3(0.60, 0.0, 0.30), {})}};
+    params.frames = {
+        {"base_link", "tcp", geometry::make_isometry(geometry::Vec3(0.60, 0.0, 0.30), {})}};
     params.sampling.chamber = {0.0318, 0.004244, 101325.0, 288.15};  // as the twin's chamber
     params.demo_on_start = false;
     sim::TwinParams tp;
@@ -115,7 +116,8 @@ TEST(Robot, EStopZeroesTheMotorsUntilReleased) {
   EXPECT_EQ(h.telemetry().mode, RobotMode::kDemo);
   EXPECT_GT(std::abs(rig.twin->ground_truth().twist.vx), 0.05);
   bool saw_estop_event = false;
-  for (const auto& e : rig.sink.events) saw_estop_event |= e.message.find("emergency stop") != std::string::npos;
+  for (const auto& e : rig.sink.events)
+    saw_estop_event |= e.message.find("emergency stop") != std::string::npos;
   EXPECT_TRUE(saw_estop_event);
 }
 
@@ -183,10 +185,12 @@ std::unique_ptr<Rig> parked_at_r1(double offset_m, RecordSink* next = nullptr) {
   auto rig = std::make_unique<Rig>(1, next);
   rig->site.start_pose = {-0.60 - offset_m, 0.0, 0.0};
   // Rebuild with the new start pose (the twin and the estimate agree on it).
-  auto t = std::make_unique<sim::Twin>(sim::TwinParams{}, rig->params.kinematics, rig->site.start_pose, rig->site);
+  auto t = std::make_unique<sim::Twin>(sim::TwinParams{}, rig->params.kinematics,
+                                       rig->site.start_pose, rig->site);
   rig->twin = t.get();
   rig->robot.reset();
-  rig->robot = std::make_unique<Robot>(rig->params, rig->site, std::move(t), rig->clock, &rig->sink);
+  rig->robot =
+      std::make_unique<Robot>(rig->params, rig->site, std::move(t), rig->clock, &rig->sink);
   rig->robot->run_for(seconds(2));  // lift homes
   return rig;
 }
@@ -209,10 +213,11 @@ TEST(Robot, SamplingARingRecoversTheTwinsTrueFluxes) {
   EXPECT_GE(rig->sink.gas_samples, 2 * 290);
   const auto& r1 = rig->site.rings[0];
   for (const auto& f : rig->sink.fluxes) {
-    std::cout << "  " << f.gas << " " << f.model << (f.best ? " (best)" : "") << ": " << f.flux << " " << f.units
-              << ", true " << truth(r1, f.gas) << ", MDF " << f.mdf << "\n";
+    std::cout << "  " << f.gas << " " << f.model << (f.best ? " (best)" : "") << ": " << f.flux
+              << " " << f.units << ", true " << truth(r1, f.gas) << ", MDF " << f.mdf << "\n";
     if (!f.best) continue;
-    EXPECT_NEAR(f.flux / truth(r1, f.gas), 1.0, 0.05) << f.gas << " " << f.model << " " << f.flux << " flags: " << f.flags;
+    EXPECT_NEAR(f.flux / truth(r1, f.gas), 1.0, 0.05)
+        << f.gas << " " << f.model << " " << f.flux << " flags: " << f.flags;
   }
   ASSERT_EQ(rig->sink.visits.size(), 2u);
   EXPECT_EQ(rig->sink.visits.back().status, "done");
@@ -252,7 +257,8 @@ TEST(Robot, SamplingIsRefusedAwayFromRingsAndWhileMoving) {
   rig.robot->run_for(seconds(1));
   EXPECT_NE(h.telemetry().mode, RobotMode::kSampling);
   bool refused = false;
-  for (const auto& e : rig.sink.events) refused |= e.message.find("sampling refused") != std::string::npos;
+  for (const auto& e : rig.sink.events)
+    refused |= e.message.find("sampling refused") != std::string::npos;
   EXPECT_TRUE(refused);
 }
 
@@ -281,11 +287,14 @@ TEST(Robot, ClosuresReachTheDatabase) {
     st.step();
     return st.column_int(0);
   };
-  EXPECT_EQ(count("SELECT count(*) FROM ring_visits v JOIN rings r ON v.ring_id = r.id WHERE r.name = 'R1' AND "
+  EXPECT_EQ(count("SELECT count(*) FROM ring_visits v JOIN rings r ON v.ring_id = r.id WHERE "
+                  "r.name = 'R1' AND "
                   "v.status = 'done' AND v.ended_utc IS NOT NULL"),
             1);
   EXPECT_EQ(count("SELECT count(*) FROM runs WHERE status = 'completed'"), 1);
-  EXPECT_GE(count("SELECT count(*) FROM gas_samples WHERE visit_id IS NOT NULL AND analyzer = 'LI-7810'"), 290);
+  EXPECT_GE(
+      count("SELECT count(*) FROM gas_samples WHERE visit_id IS NOT NULL AND analyzer = 'LI-7810'"),
+      290);
   EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE best = 1"), 3);
 }
 

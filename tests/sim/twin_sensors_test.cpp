@@ -51,8 +51,8 @@ TEST(TwinGnss, EmitsUbxThatTheRealDecoderReadsWithValidChecksums) {
   ASSERT_EQ(pvts.size(), 75u);  // 5 Hz for 15 s
   ASSERT_EQ(rels.size(), 75u);
   // The main antenna sits 0.30 m behind base_link: at 30 deg yaw from (3, 4).
-  const geometry::Vec3 truth(3.0 - 0.30 * std::cos(geometry::deg_to_rad(30.0)), 4.0 - 0.30 * std::sin(geometry::deg_to_rad(30.0)),
-                             0.65);
+  const geometry::Vec3 truth(3.0 - 0.30 * std::cos(geometry::deg_to_rad(30.0)),
+                             4.0 - 0.30 * std::sin(geometry::deg_to_rad(30.0)), 0.65);
   int fixed = 0;
   double sum_e = 0.0;
   for (std::size_t i = 0; i < pvts.size(); ++i) {
@@ -68,8 +68,9 @@ TEST(TwinGnss, EmitsUbxThatTheRealDecoderReadsWithValidChecksums) {
     EXPECT_LT((p_map - truth).head<2>().norm(), 5 * 0.015 * std::sqrt(2.0));
     sum_e += p_map.x() - truth.x();
     // Heading of the moving-base vector (NED, from north) = pi/2 - yaw.
-    EXPECT_NEAR(geometry::angle_diff(geometry::deg_to_rad(90.0 - rels[i].heading_deg), geometry::deg_to_rad(30.0)), 0.0,
-                geometry::deg_to_rad(5 * rels[i].acc_heading_deg));
+    EXPECT_NEAR(geometry::angle_diff(geometry::deg_to_rad(90.0 - rels[i].heading_deg),
+                                     geometry::deg_to_rad(30.0)),
+                0.0, geometry::deg_to_rad(5 * rels[i].acc_heading_deg));
     EXPECT_TRUE(rels[i].heading_valid());
     EXPECT_NEAR(rels[i].length_m, 0.60, 0.05);
   }
@@ -109,7 +110,8 @@ TEST(TwinSlip, GrowsWithTurnRateAndTheIcrFactor) {
     drive(twin, now, 5.0, left, right);
     // What the encoders say the body turned, against what it really turned.
     const kinematics::TrackedKinematics kin(k);
-    const double wz_kin = kin.forward(twin.ground_truth().left_motor_rpm, twin.ground_truth().right_motor_rpm).wz;
+    const double wz_kin =
+        kin.forward(twin.ground_truth().left_motor_rpm, twin.ground_truth().right_motor_rpm).wz;
     return std::abs(wz_kin - twin.ground_truth().twist.wz);
   };
   EXPECT_NEAR(heading_error_after_turn(1.0, 300, 900), 0.0, 1e-9);  // ideal tracks

@@ -16,7 +16,8 @@ TEST(PeriodicExecutor, LockstepRunsEachTaskAtItsRate) {
   PeriodicExecutor ex(clock, {ExecutorMode::kLockstep, 1.0});
   std::vector<int> counts(5, 0);
   const double rates[] = {250, 50, 30, 20, 5};
-  for (int i = 0; i < 5; ++i) ex.add_task("t" + std::to_string(i), rates[i], [&counts, i](Time) { ++counts[i]; });
+  for (int i = 0; i < 5; ++i)
+    ex.add_task("t" + std::to_string(i), rates[i], [&counts, i](Time) { ++counts[i]; });
   ex.run_for(seconds(10));
   EXPECT_EQ(counts[0], 2500);
   EXPECT_EQ(counts[1], 500);
@@ -99,7 +100,7 @@ TEST(PeriodicExecutor, SlowTaskIsCountedAsOverrunAndSkipsTicks) {
   const auto stats = ex.stats();
   ASSERT_EQ(stats.size(), 1u);
   EXPECT_EQ(stats[0].runs, static_cast<std::uint64_t>(slow_runs));
-  EXPECT_LT(slow_runs, 15);        // 40 ticks were due; most were skipped
+  EXPECT_LT(slow_runs, 15);  // 40 ticks were due; most were skipped
   EXPECT_GE(stats[0].overruns, 20u);
   EXPECT_GE(stats[0].max_run_wall_s, 0.035);
   EXPECT_EQ(ex.total_overruns(), stats[0].overruns);

@@ -65,10 +65,12 @@ std::pair<std::uint8_t, std::uint8_t> ubx_checksum(const std::uint8_t* data, std
   return {a, b};
 }
 
-std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std::vector<std::uint8_t>& payload) {
+std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id,
+                                    const std::vector<std::uint8_t>& payload) {
   std::vector<std::uint8_t> out;
   out.reserve(payload.size() + 8);
-  for (std::uint8_t b : {std::uint8_t{0xB5}, std::uint8_t{0x62}, cls, id, static_cast<std::uint8_t>(payload.size() & 0xFF),
+  for (std::uint8_t b : {std::uint8_t{0xB5}, std::uint8_t{0x62}, cls, id,
+                         static_cast<std::uint8_t>(payload.size() & 0xFF),
                          static_cast<std::uint8_t>(payload.size() >> 8)}) {
     out.push_back(b);
   }
@@ -81,9 +83,12 @@ std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std
 
 namespace {
 void put(std::vector<std::uint8_t>& p, std::size_t off, std::uint32_t v, int bytes) {
-  for (int i = 0; i < bytes; ++i) p[off + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+  for (int i = 0; i < bytes; ++i)
+    p[off + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
 }
-std::uint32_t as_u(double v) { return static_cast<std::uint32_t>(static_cast<std::int32_t>(std::llround(v))); }
+std::uint32_t as_u(double v) {
+  return static_cast<std::uint32_t>(static_cast<std::int32_t>(std::llround(v)));
+}
 }  // namespace
 
 std::vector<std::uint8_t> encode_payload(const UbxNavPvt& m) {
@@ -98,8 +103,8 @@ std::vector<std::uint8_t> encode_payload(const UbxNavPvt& m) {
   p[11] = static_cast<std::uint8_t>((m.valid_date ? 1 : 0) | (m.valid_time ? 2 : 0));
   put(p, 16, static_cast<std::uint32_t>(m.nano), 4);
   p[20] = static_cast<std::uint8_t>(m.fix_type);
-  p[21] = static_cast<std::uint8_t>((m.gnss_fix_ok ? 1 : 0) | (m.diff_soln ? 2 : 0) | (m.head_veh_valid ? 32 : 0) |
-                                    (m.carr_soln & 3) << 6);
+  p[21] = static_cast<std::uint8_t>((m.gnss_fix_ok ? 1 : 0) | (m.diff_soln ? 2 : 0) |
+                                    (m.head_veh_valid ? 32 : 0) | (m.carr_soln & 3) << 6);
   p[23] = static_cast<std::uint8_t>(m.num_sv);
   put(p, 24, as_u(m.lon_deg * 1e7), 4);
   put(p, 28, as_u(m.lat_deg * 1e7), 4);
@@ -164,8 +169,8 @@ std::string message_name(const GnssMessage& m) {
   return std::visit(V{}, m);
 }
 
-std::optional<GnssMessage> GnssDecoder::decode_ubx(std::uint8_t cls, std::uint8_t id, const std::uint8_t* p,
-                                                   std::size_t len) {
+std::optional<GnssMessage> GnssDecoder::decode_ubx(std::uint8_t cls, std::uint8_t id,
+                                                   const std::uint8_t* p, std::size_t len) {
   if (cls == 0x01 && id == 0x07) {
     if (len != 92) return std::nullopt;
     UbxNavPvt m;
@@ -345,7 +350,9 @@ std::vector<GnssMessage> GnssDecoder::feed(const std::uint8_t* data, std::size_t
       i += len + 8;
     } else if (c == '$') {
       std::size_t end = i + 1;
-      while (end < buf_.size() && end - i <= kMaxNmea && buf_[end] != '\n' && buf_[end] != '$' && buf_[end] != 0xB5) ++end;
+      while (end < buf_.size() && end - i <= kMaxNmea && buf_[end] != '\n' && buf_[end] != '$' &&
+             buf_[end] != 0xB5)
+        ++end;
       if (end == buf_.size() && end - i <= kMaxNmea) break;  // wait for the rest
       std::string line(reinterpret_cast<const char*>(&buf_[i + 1]), end - i - 1);
       while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();

@@ -19,14 +19,14 @@ struct UbxNavPvt {
   int year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
   std::int32_t nano = 0;
   bool valid_date = false, valid_time = false;
-  int fix_type = 0;          ///< 0 none, 1 DR, 2 2D, 3 3D, 4 GNSS+DR, 5 time only
+  int fix_type = 0;  ///< 0 none, 1 DR, 2 2D, 3 3D, 4 GNSS+DR, 5 time only
   bool gnss_fix_ok = false;
   bool diff_soln = false;
-  int carr_soln = 0;         ///< 0 none, 1 float, 2 fixed
+  int carr_soln = 0;  ///< 0 none, 1 float, 2 fixed
   bool head_veh_valid = false;
   int num_sv = 0;
   double lat_deg = 0, lon_deg = 0;
-  double height_m = 0;       ///< above the ellipsoid
+  double height_m = 0;  ///< above the ellipsoid
   double hmsl_m = 0;
   double h_acc_m = 0, v_acc_m = 0;
   double vel_n_mps = 0, vel_e_mps = 0, vel_d_mps = 0;
@@ -42,7 +42,7 @@ struct UbxRelPosNed {
   std::uint32_t itow_ms = 0;
   double rel_n_m = 0, rel_e_m = 0, rel_d_m = 0;  ///< cm + 0.1 mm parts
   double length_m = 0;
-  double heading_deg = 0;    ///< NED, clockwise from north
+  double heading_deg = 0;  ///< NED, clockwise from north
   double acc_n_m = 0, acc_e_m = 0, acc_d_m = 0, acc_length_m = 0;
   double acc_heading_deg = 0;
   std::uint32_t flags = 0;
@@ -77,9 +77,9 @@ struct UbxOther {
 /// NMEA GGA.
 struct NmeaGga {
   std::string talker;
-  std::string utc;           ///< hhmmss.ss as sent
+  std::string utc;  ///< hhmmss.ss as sent
   std::optional<double> lat_deg, lon_deg;
-  int quality = 0;           ///< 0 none, 1 GPS, 2 DGPS, 4 RTK fixed, 5 RTK float, 6 DR
+  int quality = 0;  ///< 0 none, 1 GPS, 2 DGPS, 4 RTK fixed, 5 RTK float, 6 DR
   int num_sv = 0;
   std::optional<double> hdop, alt_msl_m, geoid_sep_m;
 };
@@ -87,7 +87,7 @@ struct NmeaGga {
 /// NMEA RMC.
 struct NmeaRmc {
   std::string talker, utc, date;
-  bool active = false;       ///< status A
+  bool active = false;  ///< status A
   std::optional<double> lat_deg, lon_deg, speed_mps, course_deg;
   std::string mode;
 };
@@ -102,7 +102,7 @@ struct NmeaGst {
 struct NmeaHeading {
   std::string talker, sentence;  ///< "HDT" or "THS"
   std::optional<double> heading_deg;
-  std::string mode;              ///< THS mode indicator (A autonomous, ... V invalid)
+  std::string mode;  ///< THS mode indicator (A autonomous, ... V invalid)
 };
 
 /// Any other NMEA sentence with a valid checksum.
@@ -110,16 +110,16 @@ struct NmeaOther {
   std::string talker, sentence;
 };
 
-using GnssMessage = std::variant<UbxNavPvt, UbxRelPosNed, UbxPosLlh, UbxHpPosLlh, UbxOther, NmeaGga, NmeaRmc, NmeaGst,
-                                 NmeaHeading, NmeaOther>;
+using GnssMessage = std::variant<UbxNavPvt, UbxRelPosNed, UbxPosLlh, UbxHpPosLlh, UbxOther, NmeaGga,
+                                 NmeaRmc, NmeaGst, NmeaHeading, NmeaOther>;
 /// "NAV-PVT", "GGA", "UBX-0x0A-0x04", ...
 std::string message_name(const GnssMessage& m);
 
 struct GnssDecoderStats {
   std::map<std::string, std::uint64_t> messages;
   std::uint64_t checksum_failures = 0;
-  std::uint64_t bytes_skipped = 0;   ///< not part of any valid frame (comments, garbage)
-  std::uint64_t malformed = 0;       ///< valid checksum but a payload of the wrong size or fields
+  std::uint64_t bytes_skipped = 0;  ///< not part of any valid frame (comments, garbage)
+  std::uint64_t malformed = 0;      ///< valid checksum but a payload of the wrong size or fields
 };
 
 /// Streaming decoder for mixed UBX + NMEA byte streams. Feed bytes in any
@@ -128,13 +128,16 @@ struct GnssDecoderStats {
 class GnssDecoder {
  public:
   std::vector<GnssMessage> feed(const std::uint8_t* data, std::size_t n);
-  std::vector<GnssMessage> feed(const std::vector<std::uint8_t>& b) { return feed(b.data(), b.size()); }
+  std::vector<GnssMessage> feed(const std::vector<std::uint8_t>& b) {
+    return feed(b.data(), b.size());
+  }
   /// Bytes held back waiting for the rest of a frame (a truncated tail when the input ended).
   std::size_t pending() const { return buf_.size(); }
   const GnssDecoderStats& stats() const { return stats_; }
 
  private:
-  std::optional<GnssMessage> decode_ubx(std::uint8_t cls, std::uint8_t id, const std::uint8_t* p, std::size_t len);
+  std::optional<GnssMessage> decode_ubx(std::uint8_t cls, std::uint8_t id, const std::uint8_t* p,
+                                        std::size_t len);
   std::optional<GnssMessage> decode_nmea(const std::string& body);
   std::vector<std::uint8_t> buf_;
   GnssDecoderStats stats_;
@@ -147,6 +150,7 @@ std::pair<std::uint8_t, std::uint8_t> ubx_checksum(const std::uint8_t* data, std
 std::vector<std::uint8_t> encode_payload(const UbxNavPvt& m);
 std::vector<std::uint8_t> encode_payload(const UbxRelPosNed& m);
 /// Builds a UBX frame (for the twin's receiver and tests).
-std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id, const std::vector<std::uint8_t>& payload);
+std::vector<std::uint8_t> ubx_frame(std::uint8_t cls, std::uint8_t id,
+                                    const std::vector<std::uint8_t>& payload);
 
 }  // namespace we::hal::drivers
