@@ -14,7 +14,10 @@
 namespace we::server {
 
 App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config_(config) {
-  site::Site site = config::load_site_file(config.robot.site_file);
+  // The file is the twin's world (with the true fluxes under its collars);
+  // the robot works from what the database stored.
+  const site::Site world = config::load_site_file(config.robot.site_file);
+  site::Site site = world;
 
   // The site goes through the database, so what the robot and the API use is
   // what was stored.
@@ -34,9 +37,8 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
         "sim.enabled: true");
   }
   auto sim_clock = std::make_unique<time::SimClock>();
-  // The twin's world is the same site (with the true fluxes under its collars).
   auto twin = std::make_unique<sim::Twin>(config.robot.twin, config.robot.robot.kinematics,
-                                          site.start_pose, site);
+                                          world.start_pose, world);
   robot_ = std::make_unique<runtime::Robot>(config.robot.robot, site, std::move(twin), *sim_clock,
                                             writer_.get());
   clock_ = std::move(sim_clock);
