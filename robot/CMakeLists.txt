@@ -33,8 +33,6 @@ we_library(we_control
   SOURCES control/waypoint_follower.cpp
   PUBLIC we_kinematics)
 
-# Placeholders for later issues (localization, perception, lift, gas,
-# mission): no sources yet, dependencies fixed.
 we_library(we_mapping
   SOURCES mapping/footprint.cpp mapping/costmap.cpp mapping/footprint_checker.cpp
   PUBLIC we_site
@@ -46,7 +44,9 @@ we_library(we_planning
   PUBLIC we_mapping
   PRIVATE we_dep_ompl)
 
+# Header-only so far (the generic UKF); the velocity and position UKFs come with issue 4.
 we_library(we_localization PUBLIC we_kinematics we_time)
+# Placeholders for later issues: no sources yet, dependencies fixed.
 we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
 we_library(we_lift
   SOURCES lift/lift_protocol.cpp lift/lift_controller.cpp
