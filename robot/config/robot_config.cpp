@@ -86,39 +86,33 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                             runtime::RobotParams& out) {
   if (r.expect_map(l, "lift") && l.IsDefined()) {
     auto& p = out.lift;
-    r.expect_keys(
-        l, "lift",
-        {"steps_per_mm", "max_speed_mm_s", "accel_mm_s2", "soft_limit_mm", "lower_max_mm",
-         "overtravel_mm", "home_timeout_s", "move_margin_s", "link_timeout_s", "top_clear_mm"});
-    r.get(l, "steps_per_mm", "lift", p.steps_per_mm);
-    r.get(l, "max_speed_mm_s", "lift", p.max_speed_mm_s);
-    r.get(l, "accel_mm_s2", "lift", p.accel_mm_s2);
-    r.get(l, "soft_limit_mm", "lift", p.soft_limit_mm);
-    r.get(l, "lower_max_mm", "lift", p.lower_max_mm);
-    r.get(l, "overtravel_mm", "lift", p.overtravel_mm);
-    r.get(l, "home_timeout_s", "lift", p.home_timeout_s);
-    r.get(l, "move_margin_s", "lift", p.move_margin_s);
-    r.get(l, "link_timeout_s", "lift", p.link_timeout_s);
-    r.get(l, "top_clear_mm", "lift", p.top_clear_mm);
+    r.read_fields(l, "lift",
+                  {{"steps_per_mm", &p.steps_per_mm},
+                   {"max_speed_mm_s", &p.max_speed_mm_s},
+                   {"accel_mm_s2", &p.accel_mm_s2},
+                   {"soft_limit_mm", &p.soft_limit_mm},
+                   {"lower_max_mm", &p.lower_max_mm},
+                   {"overtravel_mm", &p.overtravel_mm},
+                   {"home_timeout_s", &p.home_timeout_s},
+                   {"move_margin_s", &p.move_margin_s},
+                   {"link_timeout_s", &p.link_timeout_s},
+                   {"top_clear_mm", &p.top_clear_mm}});
     r.add_validation(l, "lift", p.validate());
   }
   if (r.expect_map(sm, "sampling") && sm.IsDefined()) {
     auto& p = out.sampling;
-    r.expect_keys(sm, "sampling",
-                  {"closure_s", "max_tcp_ring_distance_m", "chamber_area_cm2", "chamber_volume_l",
-                   "chamber_pressure_kpa", "chamber_temperature_c", "dead_band_s", "crop_end_s",
-                   "gas_poll_hz"});
     double area_cm2 = p.chamber.area_m2 * 1e4, volume_l = p.chamber.volume_m3 * 1e3;
     double p_kpa = p.chamber.pressure_pa * 1e-3, t_c = p.chamber.temperature_k - 273.15;
-    r.get(sm, "closure_s", "sampling", p.closure_s);
-    r.get(sm, "max_tcp_ring_distance_m", "sampling", p.max_tcp_ring_distance_m);
-    r.get(sm, "chamber_area_cm2", "sampling", area_cm2);
-    r.get(sm, "chamber_volume_l", "sampling", volume_l);
-    r.get(sm, "chamber_pressure_kpa", "sampling", p_kpa);
-    r.get(sm, "chamber_temperature_c", "sampling", t_c);
-    r.get(sm, "dead_band_s", "sampling", p.flux.dead_band_s);
-    r.get(sm, "crop_end_s", "sampling", p.flux.crop_end_s);
-    r.get(sm, "gas_poll_hz", "sampling", p.gas_poll_hz);
+    r.read_fields(sm, "sampling",
+                  {{"closure_s", &p.closure_s},
+                   {"max_tcp_ring_distance_m", &p.max_tcp_ring_distance_m},
+                   {"chamber_area_cm2", &area_cm2},
+                   {"chamber_volume_l", &volume_l},
+                   {"chamber_pressure_kpa", &p_kpa},
+                   {"chamber_temperature_c", &t_c},
+                   {"dead_band_s", &p.flux.dead_band_s},
+                   {"crop_end_s", &p.flux.crop_end_s},
+                   {"gas_poll_hz", &p.gas_poll_hz}});
     p.chamber = {area_cm2 * 1e-4, volume_l * 1e-3, p_kpa * 1e3, t_c + 273.15};
     std::vector<std::string> errors;
     for (auto e : p.validate()) {
@@ -143,14 +137,12 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   if (r.expect_map(c, "planning.costmap")) {
     const std::string p = "planning.costmap";
     auto& cm = out.costmap;
-    r.expect_keys(c, p,
-                  {"resolution_m", "padding_m", "inflation_radius_m", "cost_scaling_factor",
-                   "collar_radius_m"});
-    r.get(c, "resolution_m", p, cm.resolution_m);
-    r.get(c, "padding_m", p, cm.padding_m);
-    r.get(c, "inflation_radius_m", p, cm.inflation_radius_m);
-    r.get(c, "cost_scaling_factor", p, cm.cost_scaling_factor);
-    r.get(c, "collar_radius_m", p, cm.collar_radius_m);
+    r.read_fields(c, p,
+                  {{"resolution_m", &cm.resolution_m},
+                   {"padding_m", &cm.padding_m},
+                   {"inflation_radius_m", &cm.inflation_radius_m},
+                   {"cost_scaling_factor", &cm.cost_scaling_factor},
+                   {"collar_radius_m", &cm.collar_radius_m}});
     std::vector<std::string> errors;
     for (const auto& e : cm.validate(out.footprint)) {
       if (e.rfind("footprint.", 0) != 0) errors.push_back(e);  // reported under robot.footprint
@@ -161,26 +153,21 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   if (r.expect_map(h, "planning.hybrid_astar")) {
     const std::string p = "planning.hybrid_astar";
     auto& ha = out.hybrid;
-    r.expect_keys(
-        h, p,
-        {"angle_bins", "min_turning_radius_m", "cost_penalty", "reverse_penalty",
-         "non_straight_penalty", "change_penalty", "retrospective_penalty", "allow_reverse",
-         "max_iterations", "max_planning_time_s", "analytic_expansion_ratio",
-         "analytic_expansion_max_length_m", "lookup_table_half_window_m", "goal_tolerance_m"});
-    r.get(h, "angle_bins", p, ha.angle_bins);
-    r.get(h, "min_turning_radius_m", p, ha.min_turning_radius_m);
-    r.get(h, "cost_penalty", p, ha.cost_penalty);
-    r.get(h, "reverse_penalty", p, ha.reverse_penalty);
-    r.get(h, "non_straight_penalty", p, ha.non_straight_penalty);
-    r.get(h, "change_penalty", p, ha.change_penalty);
-    r.get(h, "retrospective_penalty", p, ha.retrospective_penalty);
-    r.get(h, "allow_reverse", p, ha.allow_reverse);
-    r.get(h, "max_iterations", p, ha.max_iterations);
-    r.get(h, "max_planning_time_s", p, ha.max_planning_time_s);
-    r.get(h, "analytic_expansion_ratio", p, ha.analytic_expansion_ratio);
-    r.get(h, "analytic_expansion_max_length_m", p, ha.analytic_expansion_max_length_m);
-    r.get(h, "lookup_table_half_window_m", p, ha.lookup_table_half_window_m);
-    r.get(h, "goal_tolerance_m", p, ha.goal_tolerance_m);
+    r.read_fields(h, p,
+                  {{"angle_bins", &ha.angle_bins},
+                   {"min_turning_radius_m", &ha.min_turning_radius_m},
+                   {"cost_penalty", &ha.cost_penalty},
+                   {"reverse_penalty", &ha.reverse_penalty},
+                   {"non_straight_penalty", &ha.non_straight_penalty},
+                   {"change_penalty", &ha.change_penalty},
+                   {"retrospective_penalty", &ha.retrospective_penalty},
+                   {"allow_reverse", &ha.allow_reverse},
+                   {"max_iterations", &ha.max_iterations},
+                   {"max_planning_time_s", &ha.max_planning_time_s},
+                   {"analytic_expansion_ratio", &ha.analytic_expansion_ratio},
+                   {"analytic_expansion_max_length_m", &ha.analytic_expansion_max_length_m},
+                   {"lookup_table_half_window_m", &ha.lookup_table_half_window_m},
+                   {"goal_tolerance_m", &ha.goal_tolerance_m}});
     r.add_validation(h, p, ha.validate());
     if (ha.min_turning_radius_m < out.costmap.resolution_m) {
       r.add(
@@ -192,25 +179,25 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
   const YAML::Node sm = n["smoother"];
   if (r.expect_map(sm, "planning.smoother")) {
     const std::string p = "planning.smoother";
-    r.expect_keys(sm, p, {"w_smooth", "w_data", "tolerance", "max_iterations", "spacing_m"});
-    r.get(sm, "w_smooth", p, out.smoother.w_smooth);
-    r.get(sm, "w_data", p, out.smoother.w_data);
-    r.get(sm, "tolerance", p, out.smoother.tolerance);
-    r.get(sm, "max_iterations", p, out.smoother.max_iterations);
-    r.get(sm, "spacing_m", p, out.smoother.spacing_m);
+    auto& so = out.smoother;
+    r.read_fields(sm, p,
+                  {{"w_smooth", &so.w_smooth},
+                   {"w_data", &so.w_data},
+                   {"tolerance", &so.tolerance},
+                   {"max_iterations", &so.max_iterations},
+                   {"spacing_m", &so.spacing_m}});
     r.add_validation(sm, p, out.smoother.validate());
   }
   const YAML::Node st = n["staging"];
   if (r.expect_map(st, "planning.staging")) {
     const std::string p = "planning.staging";
-    r.expect_keys(st, p,
-                  {"tcp_distance_m", "tcp_offset_x_m", "final_tcp_distance_m", "headings",
-                   "approach_step_m"});
-    r.get(st, "tcp_distance_m", p, out.staging.tcp_distance_m);
-    r.get(st, "tcp_offset_x_m", p, out.staging.tcp_offset_x_m);
-    r.get(st, "final_tcp_distance_m", p, out.staging.final_tcp_distance_m);
-    r.get(st, "headings", p, out.staging.headings);
-    r.get(st, "approach_step_m", p, out.staging.approach_step_m);
+    auto& sg = out.staging;
+    r.read_fields(st, p,
+                  {{"tcp_distance_m", &sg.tcp_distance_m},
+                   {"tcp_offset_x_m", &sg.tcp_offset_x_m},
+                   {"final_tcp_distance_m", &sg.final_tcp_distance_m},
+                   {"headings", &sg.headings},
+                   {"approach_step_m", &sg.approach_step_m}});
     r.add_validation(st, p, out.staging.validate());
   }
 }
@@ -335,34 +322,33 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                    "slip", "imu", "gnss"});
     const YAML::Node slip = sim["slip"];
     if (r.expect_map(slip, "sim.slip")) {
-      r.expect_keys(slip, "sim.slip",
-                    {"icr_factor", "longitudinal_slip", "slip_noise", "lateral_gain"});
-      r.get(slip, "icr_factor", "sim.slip", cfg.twin.slip.icr_factor);
-      r.get(slip, "longitudinal_slip", "sim.slip", cfg.twin.slip.longitudinal_slip);
-      r.get(slip, "slip_noise", "sim.slip", cfg.twin.slip.slip_noise);
-      r.get(slip, "lateral_gain", "sim.slip", cfg.twin.slip.lateral_gain);
+      auto& sl = cfg.twin.slip;
+      r.read_fields(slip, "sim.slip",
+                    {{"icr_factor", &sl.icr_factor},
+                     {"longitudinal_slip", &sl.longitudinal_slip},
+                     {"slip_noise", &sl.slip_noise},
+                     {"lateral_gain", &sl.lateral_gain}});
     }
     const YAML::Node imu = sim["imu"];
     if (r.expect_map(imu, "sim.imu")) {
-      r.expect_keys(imu, "sim.imu",
-                    {"rate_hz", "gyro_bias_dps", "gyro_noise_dps", "accel_noise_g"});
-      r.get(imu, "rate_hz", "sim.imu", cfg.twin.imu.rate_hz);
-      r.get(imu, "gyro_bias_dps", "sim.imu", cfg.twin.imu.gyro_bias_dps);
-      r.get(imu, "gyro_noise_dps", "sim.imu", cfg.twin.imu.gyro_noise_dps);
-      r.get(imu, "accel_noise_g", "sim.imu", cfg.twin.imu.accel_noise_g);
+      auto& im = cfg.twin.imu;
+      r.read_fields(imu, "sim.imu",
+                    {{"rate_hz", &im.rate_hz},
+                     {"gyro_bias_dps", &im.gyro_bias_dps},
+                     {"gyro_noise_dps", &im.gyro_noise_dps},
+                     {"accel_noise_g", &im.accel_noise_g}});
     }
     const YAML::Node gnss = sim["gnss"];
     if (r.expect_map(gnss, "sim.gnss")) {
       const std::string gp = "sim.gnss";
-      r.expect_keys(gnss, gp,
-                    {"rate_hz", "horizontal_sigma_m", "vertical_sigma_m", "relative_sigma_m",
-                     "float_sigma_m", "outages_s", "float_windows_s"});
       auto& g = cfg.twin.gnss;
-      r.get(gnss, "rate_hz", gp, g.rate_hz);
-      r.get(gnss, "horizontal_sigma_m", gp, g.horizontal_sigma_m);
-      r.get(gnss, "vertical_sigma_m", gp, g.vertical_sigma_m);
-      r.get(gnss, "relative_sigma_m", gp, g.relative_sigma_m);
-      r.get(gnss, "float_sigma_m", gp, g.float_sigma_m);
+      r.read_fields(gnss, gp,
+                    {{"rate_hz", &g.rate_hz},
+                     {"horizontal_sigma_m", &g.horizontal_sigma_m},
+                     {"vertical_sigma_m", &g.vertical_sigma_m},
+                     {"relative_sigma_m", &g.relative_sigma_m},
+                     {"float_sigma_m", &g.float_sigma_m}},
+                    {"outages_s", "float_windows_s"});
       auto windows = [&](const char* key, std::vector<std::pair<double, double>>& out) {
         const YAML::Node w = child(gnss, key);
         if (!w.IsDefined()) return;

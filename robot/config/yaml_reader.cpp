@@ -101,8 +101,25 @@ bool YamlReader::expect_map(const YAML::Node& node, const std::string& path) {
   return false;
 }
 
+void YamlReader::read_fields(const YAML::Node& map, const std::string& path,
+                             std::initializer_list<Field> fields,
+                             std::initializer_list<const char*> other_keys) {
+  if (!is_map(map)) return;
+  std::vector<const char*> allowed(other_keys);
+  for (const auto& f : fields) {
+    allowed.push_back(f.key);
+    std::visit([&](auto* target) { get(map, f.key, path, *target); }, f.target);
+  }
+  report_unknown(map, path, allowed);
+}
+
 void YamlReader::expect_keys(const YAML::Node& map, const std::string& path,
                              std::initializer_list<const char*> allowed) {
+  report_unknown(map, path, std::vector<const char*>(allowed));
+}
+
+void YamlReader::report_unknown(const YAML::Node& map, const std::string& path,
+                                const std::vector<const char*>& allowed) {
   if (!is_map(map)) return;
   for (const auto& kv : map) {
     const auto key = kv.first.as<std::string>();

@@ -2,10 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace we::config {
@@ -63,6 +65,18 @@ class YamlReader {
   }
 
   /// Reports keys of `map` that are not in `allowed`.
+  /// A key of a map section and the Params field it fills.
+  struct Field {
+    const char* key;
+    std::variant<double*, int*, bool*, std::uint64_t*, std::size_t*, std::string*> target;
+  };
+  /// Reads every field present in `map` and reports keys that are neither a
+  /// field nor in `other_keys` (sub-sections read separately): each key is
+  /// named once, for both the read and the unknown-key check.
+  void read_fields(const YAML::Node& map, const std::string& path,
+                   std::initializer_list<Field> fields,
+                   std::initializer_list<const char*> other_keys = {});
+
   void expect_keys(const YAML::Node& map, const std::string& path,
                    std::initializer_list<const char*> allowed);
   /// Requires `node` to be a map (or absent). Returns false and records an error otherwise.
@@ -97,6 +111,9 @@ class YamlReader {
       return "a value of the right type";
     }
   }
+
+  void report_unknown(const YAML::Node& map, const std::string& path,
+                      const std::vector<const char*>& allowed);
 
   std::string source_;
   std::vector<std::string> errors_;
