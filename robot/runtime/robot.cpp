@@ -461,13 +461,12 @@ void Robot::finish_closure(time::Time now) {
   auto& s = *sampling_;
   std::ostringstream summary;
   summary << "fluxes at " << s.ring << ":";
-  auto run_gas = [&](gas::Gas g, const std::vector<SamplingRun::Point>& pts,
-                     double SamplingRun::Point::*member) {
+  auto run_gas = [&](gas::Gas g, double SamplingRun::Point::*member) {
     gas::Closure c;
     c.id = s.visit_key;
     c.gas = g;
     c.chamber = params_.sampling.chamber;
-    for (const auto& p : pts) {
+    for (const auto& p : s.samples) {
       if (!std::isfinite(p.*member)) continue;
       c.t_s.push_back(p.t);
       c.conc.push_back(p.*member);
@@ -484,9 +483,9 @@ void Robot::finish_closure(time::Time now) {
                      r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "hm", flags});
     summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
   };
-  run_gas(gas::Gas::kCo2, s.li7810, &SamplingRun::Point::co2);
-  run_gas(gas::Gas::kCh4, s.li7810, &SamplingRun::Point::ch4);
-  run_gas(gas::Gas::kN2o, s.li7820, &SamplingRun::Point::n2o);
+  run_gas(gas::Gas::kCo2, &SamplingRun::Point::co2);
+  run_gas(gas::Gas::kCh4, &SamplingRun::Point::ch4);
+  run_gas(gas::Gas::kN2o, &SamplingRun::Point::n2o);
   emit(EventLevel::kInfo, "flux", summary.str(), now);
 }
 
@@ -525,7 +524,7 @@ void Robot::on_gas(time::Time /*now*/) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     SamplingRun::Point p{t, rec->co2_ppm.value_or(nan), rec->ch4_ppb.value_or(nan),
                          rec->n2o_ppb.value_or(nan), rec->h2o_ppm.value_or(nan)};
-    (a->model() == "LI-7820" ? sampling_->li7820 : sampling_->li7810).push_back(p);
+    sampling_->samples.push_back(p);
     GasSampleRecord g;
     g.visit_key = sampling_->visit_key;
     g.analyzer = a->model();

@@ -161,8 +161,9 @@ class Robot {
     struct Point {
       double t, co2, ch4, n2o, h2o;
     };
-    std::vector<Point> li7810;
-    std::vector<Point> li7820;
+    /// Every analyzer record of the closure; a gas an analyzer does not
+    /// measure is NaN, so each record carries its own analyzer's H2O.
+    std::vector<Point> samples;
   };
   std::optional<SamplingRun> sampling_;
   std::uint64_t visits_ = 0;
