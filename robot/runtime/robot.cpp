@@ -479,8 +479,10 @@ void Robot::finish_closure(time::Time now) {
     const std::string units(gas::flux_units(g));
     offer(FluxRecord{s.visit_key, name, "lm", r.lm.flux, units, r.lm.r2, r.lm.rmse, r.lm.p_value,
                      r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "lm", flags});
-    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse, r.lm.p_value,
-                     r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "hm", flags});
+    // The exponential model has no slope test: its p-value is stored as NULL.
+    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse,
+                     std::numeric_limits<double>::quiet_NaN(), r.mdf, r.g_factor, r.kappa_max, r.n,
+                     r.best == "hm", flags});
     summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
   };
   run_gas(gas::Gas::kCo2, &SamplingRun::Point::co2);
