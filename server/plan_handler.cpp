@@ -30,7 +30,12 @@ PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
   const auto t = ctx.robot.telemetry();
   const geometry::Pose2 start{t.p_map_base.x(), t.p_map_base.y(), t.rpy_map_base.yaw};
 
-  planning::HybridAStar planner(*costmap, ctx.info.hybrid);
+  std::lock_guard lock(ctx.planning.mutex);
+  if (ctx.planning.map != costmap) {
+    ctx.planning.planner = std::make_unique<planning::HybridAStar>(*costmap, ctx.info.hybrid);
+    ctx.planning.map = costmap;  // keeps the snapshot alive as long as its planner
+  }
+  planning::HybridAStar& planner = *ctx.planning.planner;
   geometry::Pose2 goal;
   json target;
   if (req.contains("ring")) {

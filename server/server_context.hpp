@@ -2,7 +2,11 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 
+#include "robot/mapping/costmap.hpp"
+#include "robot/planning/hybrid_a_star.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "server/server.hpp"
 #include "server/telemetry_hub.hpp"
@@ -20,6 +24,16 @@ struct ServerContext {
   std::filesystem::path web_root;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   TelemetryHub hub;
+
+  /// One planner for the robot's costmap snapshot, built on the first plan
+  /// request and rebuilt when the snapshot changes (its heuristic grid and
+  /// footprint tables cost more than a plan on a large site). A planner is
+  /// not thread-safe: hold the mutex while using it.
+  struct Planning {
+    std::mutex mutex;
+    std::shared_ptr<const mapping::Costmap> map;
+    std::unique_ptr<planning::HybridAStar> planner;
+  } planning;
 };
 
 }  // namespace we::server
