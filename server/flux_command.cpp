@@ -131,6 +131,7 @@ gas::FluxParams params_from(const FluxCli& cli) {
 void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>& jobs) {
   const auto series = gas::read_licor_data(file);
   std::vector<AuxRow> closures;
+  std::vector<std::string> notes;  // defaults assumed for a chamber given by flags
   if (!cli.aux.empty()) {
     closures = read_aux(cli.aux);
   } else if (!cli.start_iso.empty()) {
@@ -139,7 +140,6 @@ void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>
       throw gas::ImportError(
           "--start: expected an ISO-8601 time such as 2022-12-05T08:39:31Z (got '" + cli.start_iso +
           "')");
-    std::vector<std::string> notes;
     closures.push_back({std::filesystem::path(file).stem().string(), *start,
                         chamber_from_flags(cli, notes, file)});
   } else {
@@ -155,7 +155,7 @@ void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>
           gas::closure_from_series(series, g, c.start_unix_s, cli.duration_s, c.chamber, c.id);
       if (job.closure.t_s.empty()) continue;  // this aux row is not in this file
       job.params = params_from(cli);
-      if (cli.aux.empty()) chamber_from_flags(cli, job.notes, file);
+      job.notes = notes;
       jobs.push_back(std::move(job));
     }
   }
