@@ -55,6 +55,9 @@ we_require(spdlog_FOUND libspdlog-dev "spdlog (logging)")
 find_package(CLI11 QUIET)
 we_require(CLI11_FOUND libcli11-dev "CLI11 (command line)")
 
+find_package(OpenSSL 3 QUIET COMPONENTS Crypto)
+we_require(OpenSSL_FOUND libssl-dev "OpenSSL libcrypto (SHA-256 of twin trajectories)")
+
 find_package(Threads REQUIRED)
 
 if(WE_BUILD_TESTS)

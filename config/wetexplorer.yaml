@@ -125,6 +125,10 @@ sampling:
 # The digital twin (used whenever no robot is attached; the default).
 sim:
   enabled: true                # false needs hardware drivers (not in this build yet)
+  # Noise profile: config/sim/indoor.yaml (lab floor, no GPS, little slip) or
+  # config/sim/outdoor.yaml (fen: 10 cm peat bumps, grass slip, RTK GPS). It
+  # sets terrain, slip, IMU, GNSS and camera noise; keys given here win over it.
+  profile: outdoor
   seed: 1                      # every random draw of the twin comes from this seed
   physics_rate_hz: 250         # vehicle integration rate
   motor_time_constant_s: 0.15  # first-order motor speed response
@@ -132,28 +136,16 @@ sim:
   encoder_counts_per_rev: 4096 # quadrature counts per motor revolution
   encoder_rpm_noise: 1.0       # white noise on reported speed, 1 sigma [r/min]
   drive_watchdog_s: 0.5        # controller stops the motors without fresh commands
-  # Track-ground interaction (kinematic skid-steer model). Ideal here: the
-  # pose estimate is encoder odometry until the UKFs arrive (issue 4), and a
-  # slipping twin would walk the demo off its route. Grass is about
-  # icr_factor 1.25, longitudinal_slip 0.03, slip_noise 0.01, lateral_gain 0.05.
-  slip:
-    icr_factor: 1.0            # effective track separation / b
-    longitudinal_slip: 0.0     # mean slip ratio of each track
-    slip_noise: 0.0            # random walk of the slip ratio per sqrt(s)
-    lateral_gain: 0.0          # sideways drift vy = gain * vx * wz [s]
-  imu:                         # PhidgetSpatial Precision 3/3/3
-    rate_hz: 250
-    gyro_bias_dps: 0.0015      # 1 sigma constant bias per axis (paper)
-    gyro_noise_dps: 0.095      # white noise per sample (datasheet)
-    accel_noise_g: 0.00028
-  gnss:                        # dual-antenna RTK (ZED-F9P moving base), UBX at 5 Hz
-    rate_hz: 5
-    horizontal_sigma_m: 0.015  # RTK fixed, main antenna (paper: about 1.5 cm)
-    vertical_sigma_m: 0.025
-    relative_sigma_m: 0.007    # moving-base vector: about 0.94 deg of heading at 0.6 m
-    float_sigma_m: 0.30        # RTK float
-    outages_s: []              # [[start_s, end_s], ...] without a fix
-    float_windows_s: []        # [[start_s, end_s], ...] with RTK float only
+  body:                        # the true chassis, for contacts and terrain
+    length_m: 0.90
+    width_m: 0.70
+    track_length_m: 0.80       # ground contact length of each track
+  # The rest comes from the profile; every key can be given here as well:
+  #   terrain: {bump_amplitude_m, bump_wavelength_m, resolution_m, margin_m}
+  #   slip: {icr_factor, longitudinal_slip, slip_noise, lateral_gain, turn_slip_per_rps}
+  #   imu: {rate_hz, gyro_bias_dps, gyro_noise_dps, accel_noise_g, ahrs_tilt_noise_deg}
+  #   gnss: {rate_hz, horizontal_sigma_m, vertical_sigma_m, relative_sigma_m,
+  #          float_sigma_m, outages_s: [[start_s, end_s]], float_windows_s: [...]}
   battery:
     capacity_ah: 35            # 24 V 35 Ah Li-ion pack (paper)
     full_v: 29.4               # 7S open-circuit voltage, full

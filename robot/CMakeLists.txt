@@ -59,6 +59,7 @@ we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
+          sim/terrain.cpp sim/contact_monitor.cpp sim/route_runner.cpp
   PUBLIC we_hal we_kinematics we_site we_lift
   PRIVATE we_drivers)
 

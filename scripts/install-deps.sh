@@ -18,6 +18,7 @@ PACKAGES=(
   libyaml-cpp-dev                                             # config files
   libspdlog-dev                                               # logging
   libcli11-dev                                                # command line
+  libssl-dev                                                  # SHA-256 (trajectory hashes)
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests

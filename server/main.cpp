@@ -15,6 +15,7 @@
 #include "server/bench_commands.hpp"
 #include "server/flux_command.hpp"
 #include "server/gnss_command.hpp"
+#include "server/simulate_command.hpp"
 #include "server/version.hpp"
 
 namespace {
@@ -172,7 +173,27 @@ int main(int argc, char** argv) {
   decode_cmd->add_option("file", gnss_file, "Capture file")->required();
   decode_cmd->add_option("--format", gnss_format, "jsonl (default) or csv");
 
+  we::server::SimulateCli sc;
+  auto* simulate_cmd = cli.add_subcommand(
+      "simulate", "Drive a scripted route in the digital twin, as fast as possible (lockstep)");
+  simulate_cmd->add_option("--config", sc.config,
+                           "Configuration file (default: config/wetexplorer.yaml)");
+  simulate_cmd->add_option("--site", sc.site, "Site file (default: the config's site_file)");
+  simulate_cmd->add_option("--profile", sc.profile,
+                           "Noise profile: indoor, outdoor or a .yaml file (sim.profile)");
+  simulate_cmd->add_option("--seed", sc.seed, "Seed of every random draw (sim.seed)")
+      ->check(CLI::NonNegativeNumber);
+  simulate_cmd->add_option("--route", sc.route, "loop7m (default) or grid5m");
+  simulate_cmd->add_option("--duration", sc.duration_s, "Simulated seconds (default 60)")
+      ->check(CLI::PositiveNumber);
+  simulate_cmd->add_option("--set", sc.overrides, "Override a config value: key.path=value");
+  simulate_cmd->add_flag("--json", sc.json, "Print one JSON object");
+
   CLI11_PARSE(cli, argc, argv);
+  if (*simulate_cmd) {
+    if (sc.config.empty()) sc.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_simulate(sc);
+  }
   if (*flux_cmd) return we::server::run_flux(fc);
   if (*decode_cmd) return we::server::run_gnss_decode(gnss_file, gnss_format);
   if (*planning_cmd) {

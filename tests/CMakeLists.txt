@@ -18,7 +18,8 @@ we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config we_db)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
-we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp DEPS we_sim we_drivers)
+we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp
+  DEPS we_sim we_drivers)
 we_test(server_integration_test SOURCES integration/server_integration_test.cpp
   DEPS we_server SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
 target_compile_definitions(server_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")

@@ -32,3 +32,25 @@ no_go_zones:
 # Closed loop driven when no mission runs: around the grid, 1 m outside the
 # rows of rings, clear of every no-go zone.
 demo_route_m: [[-1.0, -1.0], [6.0, -1.0], [6.0, 6.0], [-1.0, 6.0]]
+
+# Twin only: the physical world beyond what the operator maps (not stored in
+# the database, never read by the robot core). Vegetation bends and is pushed
+# through; a post stops the robot. Soft and wet ground slip more and sink.
+sim:
+  slope: {east_m_per_m: 0.0, north_m_per_m: 0.01}   # the fen falls 1 cm per metre to the south
+  obstacles:
+    - {name: reed 1, kind: vegetation, x_m: 1.1, y_m: 2.5, radius_m: 0.25, height_m: 1.4}
+    - {name: reed 2, kind: vegetation, x_m: 1.5, y_m: 2.7, radius_m: 0.2, height_m: 1.2}
+    - {name: willow, kind: vegetation, x_m: 6.9, y_m: 2.5, radius_m: 0.3, height_m: 2.5}
+    - {name: fence post, kind: post, x_m: 7.6, y_m: -2.2, radius_m: 0.05, height_m: 1.2}
+  ground:
+    - name: wet hollow
+      kind: soft
+      polygon_m: [[1.5, -1.8], [3.5, -1.8], [3.5, -0.4], [1.5, -0.4]]
+      slip_factor: 2.0
+      sinkage_m: 0.04
+    - name: pond
+      kind: water
+      polygon_m: [[3.2, 1.9], [4.4, 2.0], [4.5, 3.0], [3.9, 3.3], [3.1, 2.9]]
+      slip_factor: 4.0
+      sinkage_m: 0.15

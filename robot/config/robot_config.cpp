@@ -32,6 +32,109 @@ bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::
   return true;
 }
 
+// `polygon_m` of the map `n` at `path`: a list of [x, y] vertices [m].
+void read_polygon(YamlReader& r, const YAML::Node& n, const std::string& path,
+                  geometry::Polygon& out) {
+  const YAML::Node poly = n["polygon_m"];
+  if (!is_sequence(poly)) {
+    r.add(path + ".polygon_m", "expected a list of [x, y] vertices", poly.IsDefined() ? poly : n);
+    return;
+  }
+  for (std::size_t v = 0; v < poly.size(); ++v) {
+    std::vector<double> xy;
+    if (read_vec(r, poly[v], path + ".polygon_m[" + std::to_string(v) + "]", 2, xy))
+      out.emplace_back(xy[0], xy[1]);
+  }
+}
+
+// The site file's twin-only `sim:` section (site::SimWorld).
+void read_sim_world(YamlReader& r, const YAML::Node& n, site::SimWorld& out) {
+  if (!r.expect_map(n, "sim") || !n.IsDefined()) return;
+  r.expect_keys(n, "sim", {"slope", "obstacles", "ground"});
+  const YAML::Node slope = n["slope"];
+  if (r.expect_map(slope, "sim.slope"))
+    r.read_fields(slope, "sim.slope",
+                  {{"east_m_per_m", &out.slope_east}, {"north_m_per_m", &out.slope_north}});
+  const YAML::Node obstacles = n["obstacles"];
+  if (obstacles.IsDefined() && !is_sequence(obstacles))
+    r.add("sim.obstacles", "expected a list", obstacles);
+  for (std::size_t i = 0; is_sequence(obstacles) && i < obstacles.size(); ++i) {
+    const YAML::Node o = obstacles[i];
+    const std::string p = "sim.obstacles[" + std::to_string(i) + "]";
+    if (!r.expect_map(o, p)) continue;
+    site::Obstacle ob;
+    std::string kind = "vegetation";
+    r.read_fields(o, p,
+                  {{"name", &ob.name},
+                   {"kind", &kind},
+                   {"x_m", &ob.p_map.x()},
+                   {"y_m", &ob.p_map.y()},
+                   {"radius_m", &ob.radius_m},
+                   {"height_m", &ob.height_m}});
+    if (auto k = site::obstacle_kind_from_string(kind)) {
+      ob.kind = *k;
+    } else {
+      r.add(p + ".kind", "expected vegetation or post (got '" + kind + "')", o["kind"]);
+    }
+    if (!o["x_m"].IsDefined() || !o["y_m"].IsDefined()) r.add(p, "needs x_m and y_m", o);
+    out.obstacles.push_back(ob);
+  }
+  const YAML::Node ground = n["ground"];
+  if (ground.IsDefined() && !is_sequence(ground)) r.add("sim.ground", "expected a list", ground);
+  for (std::size_t i = 0; is_sequence(ground) && i < ground.size(); ++i) {
+    const YAML::Node g = ground[i];
+    const std::string p = "sim.ground[" + std::to_string(i) + "]";
+    if (!r.expect_map(g, p)) continue;
+    site::GroundZone z;
+    std::string kind = "soft";
+    r.read_fields(g, p,
+                  {{"name", &z.name},
+                   {"kind", &kind},
+                   {"slip_factor", &z.slip_factor},
+                   {"sinkage_m", &z.sinkage_m}},
+                  {"polygon_m"});
+    if (auto k = site::ground_kind_from_string(kind)) {
+      z.kind = *k;
+    } else {
+      r.add(p + ".kind", "expected soft or water (got '" + kind + "')", g["kind"]);
+    }
+    read_polygon(r, g, p, z.polygon);
+    out.ground.push_back(z);
+  }
+}
+
+// `sim.profile` names a noise profile (config/sim/<name>.yaml, or a path
+// relative to the config folder) holding sim keys; the config's own sim keys
+// are laid over it, so a profile sets the scene and the config tunes it.
+YAML::Node with_profile(YamlReader& r, const YAML::Node& sim,
+                        const std::filesystem::path& config_dir) {
+  std::string profile;
+  if (!r.get(sim, "profile", "sim", profile) || profile.empty()) return sim;
+  std::filesystem::path file = profile;
+  if (file.extension() != ".yaml" && file.extension() != ".yml")
+    file = std::filesystem::path("sim") / (profile + ".yaml");
+  if (file.is_relative()) file = config_dir / file;
+  if (!std::filesystem::exists(file)) {
+    r.add("sim.profile",
+          "no profile file " + file.string() + " (expected indoor, outdoor or a .yaml path)",
+          sim["profile"]);
+    return sim;
+  }
+  YAML::Node base;
+  try {
+    base = load_yaml_file(file);
+  } catch (const ConfigError& e) {
+    r.add("sim.profile", e.what(), sim["profile"]);
+    return sim;
+  }
+  if (!is_map(base)) {
+    r.add("sim.profile", file.string() + " must be a map of sim keys", sim["profile"]);
+    return sim;
+  }
+  if (base["profile"]) r.add("sim.profile", file.string() + " must not name another profile");
+  return merge_over(base, sim);
+}
+
 void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path,
                  std::vector<runtime::StaticFrame>& out) {
   if (!n.IsDefined()) return;
@@ -313,13 +416,29 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   cfg.robot.footprint = cfg.planning.footprint;
   cfg.robot.costmap = cfg.planning.costmap;
 
-  const YAML::Node sim = root["sim"];
+  const YAML::Node sim = with_profile(r, root["sim"], config_dir);
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {
     const std::string sp = "sim";
     r.expect_keys(sim, sp,
                   {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
                    "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery",
-                   "slip", "imu", "gnss"});
+                   "slip", "imu", "gnss", "terrain", "body", "profile"});
+    const YAML::Node terrain = sim["terrain"];
+    if (r.expect_map(terrain, "sim.terrain")) {
+      auto& te = cfg.twin.terrain;
+      r.read_fields(terrain, "sim.terrain",
+                    {{"bump_amplitude_m", &te.bump_amplitude_m},
+                     {"bump_wavelength_m", &te.bump_wavelength_m},
+                     {"resolution_m", &te.resolution_m},
+                     {"margin_m", &te.margin_m}});
+    }
+    const YAML::Node body = sim["body"];
+    if (r.expect_map(body, "sim.body")) {
+      r.read_fields(body, "sim.body",
+                    {{"length_m", &cfg.twin.body_length_m},
+                     {"width_m", &cfg.twin.body_width_m},
+                     {"track_length_m", &cfg.twin.track_length_m}});
+    }
     const YAML::Node slip = sim["slip"];
     if (r.expect_map(slip, "sim.slip")) {
       auto& sl = cfg.twin.slip;
@@ -327,7 +446,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                     {{"icr_factor", &sl.icr_factor},
                      {"longitudinal_slip", &sl.longitudinal_slip},
                      {"slip_noise", &sl.slip_noise},
-                     {"lateral_gain", &sl.lateral_gain}});
+                     {"lateral_gain", &sl.lateral_gain},
+                     {"turn_slip_per_rps", &sl.turn_slip_per_rps}});
     }
     const YAML::Node imu = sim["imu"];
     if (r.expect_map(imu, "sim.imu")) {
@@ -336,7 +456,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                     {{"rate_hz", &im.rate_hz},
                      {"gyro_bias_dps", &im.gyro_bias_dps},
                      {"gyro_noise_dps", &im.gyro_noise_dps},
-                     {"accel_noise_g", &im.accel_noise_g}});
+                     {"accel_noise_g", &im.accel_noise_g},
+                     {"ahrs_tilt_noise_deg", &im.ahrs_tilt_noise_deg}});
     }
     const YAML::Node gnss = sim["gnss"];
     if (r.expect_map(gnss, "sim.gnss")) {
@@ -401,7 +522,10 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
           {"battery_internal_ohm", "battery.internal_ohm"},
           {"idle_current_a", "battery.idle_current_a"},
           {"drive_current_a_per_mps", "battery.drive_current_a_per_mps"},
-          {"initial_state_of_charge", "battery.initial_state_of_charge"}};
+          {"initial_state_of_charge", "battery.initial_state_of_charge"},
+          {"body_length_m", "body.length_m"},
+          {"body_width_m", "body.width_m"},
+          {"track_length_m", "body.track_length_m"}};
       for (const auto& [field, key] : kBatteryKeys) {
         if (e.rfind(std::string(field) + ":", 0) == 0) {
           e.replace(0, std::string(field).size(), key);
@@ -422,7 +546,8 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     r.add("(root)", "a site file must be a map with name, datum, rings, no_go_zones");
     r.throw_if_errors();
   }
-  r.expect_keys(root, "", {"name", "datum", "start_pose", "rings", "no_go_zones", "demo_route_m"});
+  r.expect_keys(root, "",
+                {"name", "datum", "start_pose", "rings", "no_go_zones", "demo_route_m", "sim"});
   r.get(root, "name", "", s.name);
 
   const YAML::Node d = root["datum"];
@@ -509,18 +634,11 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
               n["kind"]);
       }
     }
-    const YAML::Node poly = n["polygon_m"];
-    if (!is_sequence(poly)) {
-      r.add(p + ".polygon_m", "expected a list of [x, y] vertices", poly.IsDefined() ? poly : n);
-    } else {
-      for (std::size_t v = 0; v < poly.size(); ++v) {
-        std::vector<double> xy;
-        if (read_vec(r, poly[v], p + ".polygon_m[" + std::to_string(v) + "]", 2, xy))
-          z.polygon.emplace_back(xy[0], xy[1]);
-      }
-    }
+    read_polygon(r, n, p, z.polygon);
     s.no_go_zones.push_back(z);
   }
+
+  read_sim_world(r, root["sim"], s.sim);
 
   const YAML::Node route = root["demo_route_m"];
   if (route.IsDefined() && !is_sequence(route))

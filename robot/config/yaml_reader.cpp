@@ -101,6 +101,16 @@ bool YamlReader::expect_map(const YAML::Node& node, const std::string& path) {
   return false;
 }
 
+YAML::Node merge_over(const YAML::Node& base, const YAML::Node& over) {
+  if (!is_map(base) || !is_map(over)) return YAML::Clone(over.IsDefined() ? over : base);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const auto key = kv.first.as<std::string>();
+    out[key] = merge_over(base[key], kv.second);
+  }
+  return out;
+}
+
 void YamlReader::read_fields(const YAML::Node& map, const std::string& path,
                              std::initializer_list<Field> fields,
                              std::initializer_list<const char*> other_keys) {

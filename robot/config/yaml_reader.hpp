@@ -32,6 +32,10 @@ YAML::Node load_yaml_file(const std::filesystem::path& file);
 /// assignment is malformed or walks through a non-map.
 void apply_override(YAML::Node& root, const std::string& assignment);
 
+/// A copy of `base` with `over` laid on top: maps merge key by key (recursively),
+/// anything else in `over` replaces what `base` has.
+YAML::Node merge_over(const YAML::Node& base, const YAML::Node& over);
+
 /// yaml-cpp throws on type queries of a missing key's node; these do not.
 inline bool is_map(const YAML::Node& n) { return n.IsDefined() && n.IsMap(); }
 inline bool is_sequence(const YAML::Node& n) { return n.IsDefined() && n.IsSequence(); }

@@ -20,6 +20,11 @@ bool inside(const std::vector<std::pair<double, double>>& windows, double t) {
 }
 }  // namespace
 
+geometry::Isometry3 BodyState::T_map_base_3d() const {
+  return geometry::make_isometry(geometry::Vec3(T_map_base.x, T_map_base.y, z),
+                                 geometry::Rpy{roll, pitch, T_map_base.yaw});
+}
+
 SimImu::SimImu(const ImuSimParams& params, std::uint64_t seed) : params_(params), rng_(seed) {
   std::normal_distribution<double> b(0.0, geometry::deg_to_rad(params.gyro_bias_dps));
   bias_ = geometry::Vec3(b(rng_), b(rng_), b(rng_));
@@ -45,18 +50,32 @@ void SimImu::step(double t_s, time::Time stamp, const BodyState& s) {
   const double acc_sigma = params_.accel_noise_g * kGravity;
   hal::ImuSample m;
   m.stamp = stamp;
-  // Flat ground: rates about z only; the IMU sits on the body axis.
-  const geometry::Vec3 omega(0.0, 0.0, s.wz);
+  // Body rates from the ZYX Euler angle rates (the IMU is aligned with base_link).
+  const double sr = std::sin(s.roll), cr = std::cos(s.roll);
+  const double sp = std::sin(s.pitch), cp = std::cos(s.pitch);
+  const geometry::Vec3 omega(s.roll_rate - sp * s.wz, cr * s.pitch_rate + sr * cp * s.wz,
+                             -sr * s.pitch_rate + cr * cp * s.wz);
   m.angular_velocity = omega + bias_ + gyro_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
-  // Specific force = a - g; at the mounting height the centripetal term is
-  // the body's (no lever arm along x or y).
-  const geometry::Vec3 a(s.ax - s.vy * s.wz, s.ay + s.vx * s.wz, 0.0);
-  m.specific_force = a + geometry::Vec3(0.0, 0.0, kGravity) +
-                     acc_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
+  // Specific force = R^T (a + g up): the planar acceleration (with the
+  // centripetal term) in map, gravity, seen in the tilted body. The vertical
+  // acceleration of riding over bumps is not modelled. The lever arm of the
+  // mounting is small (0.3 m straight up) and left out.
+  const double cy = std::cos(s.T_map_base.yaw), sy = std::sin(s.T_map_base.yaw);
+  const double ah = s.ax - s.vy * s.wz, al = s.ay + s.vx * s.wz;
+  const geometry::Vec3 a_map(cy * ah - sy * al, sy * ah + cy * al, kGravity);
+  const geometry::Mat3 R = geometry::rotation_from_rpy({s.roll, s.pitch, s.T_map_base.yaw});
+  m.specific_force =
+      R.transpose() * a_map + acc_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
+  // AHRS: roll and pitch from gravity (small noise), yaw integrated from the
+  // measured rates, so it drifts with the gyro bias as the real one does.
   const double dt = t_s - last_s_;
   last_s_ = t_s;
-  yaw_ahrs_ += m.angular_velocity.z() * dt;
-  m.orientation = geometry::Quat(Eigen::AngleAxisd(yaw_ahrs_, geometry::Vec3::UnitZ()));
+  const geometry::Vec3& w = m.angular_velocity;
+  yaw_ahrs_ += (sr * w.y() + cr * w.z()) / cp * dt;
+  const double tilt_sigma = geometry::deg_to_rad(params_.ahrs_tilt_noise_deg);
+  const geometry::Mat3 R_ahrs = geometry::rotation_from_rpy(
+      {s.roll + tilt_sigma * n01(rng_), s.pitch + tilt_sigma * n01(rng_), yaw_ahrs_});
+  m.orientation = geometry::Quat(R_ahrs);
   pending_.push_back(m);
 }
 
@@ -73,7 +92,7 @@ void SimGnss::step(double t_s, const BodyState& s) {
   if (t_s + 1e-12 < next_s_) return;
   next_s_ = std::floor(t_s * params_.rate_hz + 1e-9) / params_.rate_hz + 1.0 / params_.rate_hz;
   std::normal_distribution<double> n01(0.0, 1.0);
-  const auto T = geometry::to_isometry(s.T_map_base);
+  const auto T = s.T_map_base_3d();
   const geometry::Vec3 p_main = T * params_.p_base_main;
   const geometry::Vec3 p_aux = T * params_.p_base_aux;
   const bool outage = inside(params_.outages, t_s);

@@ -18,6 +18,7 @@ struct ImuSimParams {
   double gyro_bias_dps = 0.0015;  ///< 1 sigma of each axis's constant bias [deg/s]
   double gyro_noise_dps = 0.095;  ///< white noise per sample [deg/s]
   double accel_noise_g = 280e-6;  ///< white noise per sample [g]
+  double ahrs_tilt_noise_deg = 0.02;  ///< white noise on the AHRS roll and pitch [deg]
   geometry::Vec3 p_base_imu = geometry::Vec3(0.0, 0.0, 0.30);  ///< true mounting [m]
 };
 
@@ -37,9 +38,14 @@ struct GnssSimParams {
 
 /// What the sensors measure, given the true state.
 struct BodyState {
-  geometry::Pose2 T_map_base;
-  double vx = 0.0, vy = 0.0, wz = 0.0;  ///< body twist [m/s, rad/s]
-  double ax = 0.0, ay = 0.0;            ///< body acceleration [m/s^2]
+  geometry::Pose2 T_map_base;  ///< planar part: x, y, yaw
+  double z = 0.0;              ///< [m]
+  double roll = 0.0, pitch = 0.0;            ///< [rad], ZYX with the planar yaw
+  double roll_rate = 0.0, pitch_rate = 0.0;  ///< Euler angle rates [rad/s]
+  double vx = 0.0, vy = 0.0, wz = 0.0;  ///< planar twist in the heading frame [m/s, rad/s]
+  double ax = 0.0, ay = 0.0;            ///< planar acceleration in the heading frame [m/s^2]
+
+  geometry::Isometry3 T_map_base_3d() const;
 };
 
 class SimImu final : public hal::Imu {

@@ -24,6 +24,8 @@ std::vector<std::string> SlipParams::validate() const {
   }
   common::require_non_negative(errors, "slip_noise", slip_noise);
   common::require_non_negative(errors, "lateral_gain", lateral_gain);
+  if (!(turn_slip_per_rps >= 0.0 && turn_slip_per_rps <= 0.5))
+    common::fail(errors, "turn_slip_per_rps", "must be within [0, 0.5] s/rad", turn_slip_per_rps);
   return errors;
 }
 
@@ -53,6 +55,11 @@ std::vector<std::string> TwinParams::validate() const {
     errors.push_back(m.str());
   }
   common::add_prefixed(errors, "slip.", slip.validate());
+  common::add_prefixed(errors, "terrain.", terrain.validate());
+  positive(errors, "body_length_m", body_length_m);
+  positive(errors, "body_width_m", body_width_m);
+  positive(errors, "track_length_m", track_length_m);
+  positive(errors, "chamber_height_m", chamber_height_m);
   common::require_positive(errors, "imu.rate_hz", imu.rate_hz);
   common::require_non_negative(errors, "imu.gyro_bias_dps", imu.gyro_bias_dps);
   common::require_non_negative(errors, "imu.gyro_noise_dps", imu.gyro_noise_dps);
@@ -116,9 +123,12 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   // Each sensor has its own stream from the seed, so adding one does not change the others.
   imu_ = std::make_unique<SimImu>(params.imu, params.seed ^ 0xa0761d6478bd642fULL);
   gnss_ = std::make_unique<SimGnss>(params.gnss, world.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
+  terrain_ = std::make_unique<Terrain>(params.terrain, world, params.seed ^ 0x8ebc6af09c88c6e3ULL);
+  contacts_ = std::make_unique<ContactMonitor>(world, params.body_length_m, params.body_width_m);
   slip_l_ = slip_r_ = params.slip.longitudinal_slip;
   truth_.gyro_bias = imu_->gyro_bias();
   truth_.T_map_base = T_map_base_start;
+  settle_on_terrain();
   battery_->sample_.state_of_charge = params.initial_state_of_charge;
   battery_->sample_.voltage_v =
       params.battery_empty_v +
@@ -126,6 +136,44 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
 }
 
 Twin::~Twin() = default;
+
+geometry::Isometry3 GroundTruth::T_map_base_3d() const {
+  return geometry::make_isometry(geometry::Vec3(T_map_base.x, T_map_base.y, z_m),
+                                 geometry::Rpy{roll_rad, pitch_rad, T_map_base.yaw});
+}
+
+void Twin::teleport(const geometry::Pose2& T_map_base) {
+  truth_.T_map_base = T_map_base;
+  settle_on_terrain();
+}
+
+std::vector<ContactEvent> Twin::take_contacts() {
+  std::vector<ContactEvent> out;
+  out.swap(contact_log_);
+  return out;
+}
+
+// The body rests on the terrain under its tracks: a plane through the four
+// ends of the two contact patches gives roll and pitch; the tracks sink in
+// soft ground.
+void Twin::settle_on_terrain() {
+  auto& p = truth_.T_map_base;
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  const double hx = 0.5 * params_.track_length_m;
+  const double hy = 0.5 * vehicle_.params().track_separation_m;
+  auto h = [&](double bx, double by) {
+    return terrain_->height(p.x + c * bx - s * by, p.y + s * bx + c * by);
+  };
+  const double fl = h(hx, hy), fr = h(hx, -hy), rl = h(-hx, hy), rr = h(-hx, -hy);
+  const double front = 0.5 * (fl + fr), rear = 0.5 * (rl + rr);
+  const double left = 0.5 * (fl + rl), right = 0.5 * (fr + rr);
+  // REP-103: positive pitch lowers the nose; positive roll lowers the right side.
+  truth_.pitch_rad = -std::atan2(front - rear, 2.0 * hx);
+  truth_.roll_rad = std::atan2(left - right, 2.0 * hy);
+  truth_.ground_zone = terrain_->zone_at(p.x, p.y);
+  const double sink = truth_.ground_zone ? truth_.ground_zone->sinkage_m : 0.0;
+  truth_.z_m = 0.25 * (fl + fr + rl + rr) - sink;
+}
 
 hal::DriveController& Twin::drive() { return *drive_; }
 hal::Battery& Twin::battery() { return *battery_; }
@@ -146,10 +194,20 @@ void Twin::step(time::Time now) {
   }
   const double dt = time::to_seconds(now - *last_step_);
   if (dt > 0.0) {
-    integrate(dt);
+    integrate(dt, now);
     step_chamber(dt, now);
   }
-  const BodyState body{truth_.T_map_base, truth_.twist.vx, vy_, truth_.twist.wz, ax_, 0.0};
+  BodyState body;
+  body.T_map_base = truth_.T_map_base;
+  body.z = truth_.z_m;
+  body.roll = truth_.roll_rad;
+  body.pitch = truth_.pitch_rad;
+  body.roll_rate = roll_rate_;
+  body.pitch_rate = pitch_rate_;
+  body.vx = truth_.twist.vx;
+  body.vy = vy_;
+  body.wz = truth_.twist.wz;
+  body.ax = ax_;
   imu_->step(time::to_seconds(now), now, body);
   gnss_->step(time::to_seconds(now), body);
   last_step_ = now;
@@ -190,10 +248,14 @@ void Twin::step(time::Time now) {
 }
 
 void Twin::step_chamber(double dt, time::Time now) {
-  // Chamber centre below the lift, in the plane (flat ground: no gimbal swing).
-  const auto& p = truth_.T_map_base;
-  const double tx = p.x + params_.tcp_offset_x_m * std::cos(p.yaw);
-  const double ty = p.y + params_.tcp_offset_x_m * std::sin(p.yaw);
+  // The chamber hangs plumb from a gimbal pivot on the lift carriage, so a
+  // tilted body swings the pivot (and the chamber under it) sideways.
+  const double pivot_z_base = lift_->rim_height_m() + params_.chamber_height_m;
+  const geometry::Vec3 p_map_pivot =
+      truth_.T_map_base_3d() * geometry::Vec3(params_.tcp_offset_x_m, 0.0, pivot_z_base);
+  const double tx = p_map_pivot.x();
+  const double ty = p_map_pivot.y();
+  truth_.p_map_chamber = geometry::Vec2(tx, ty);
   int nearest = -1;
   double best = std::numeric_limits<double>::max();
   for (std::size_t i = 0; i < world_.rings.size(); ++i) {
@@ -208,8 +270,11 @@ void Twin::step_chamber(double dt, time::Time now) {
   // The rim lands on the collar while the two circles overlap (chamber and
   // collar of similar diameter); otherwise on the ground.
   const bool over_collar = ring != nullptr && best < ring->inner_diameter_m;
-  const double surface = over_collar ? ring->collar_height_m : 0.0;
-  lift_->step(dt, surface);
+  // What the rim lands on, as a height in the lift's frame (the ground under
+  // an untilted body is 0): the world surface relative to the pivot.
+  const double surface_map =
+      terrain_->height(tx, ty) + (over_collar ? ring->collar_height_m : 0.0);
+  lift_->step(dt, surface_map - (p_map_pivot.z() - pivot_z_base));
   const bool resting = lift_->in_contact();
   const bool sealed = resting && over_collar && best <= params_.seal_radius_m &&
                       std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
@@ -223,14 +288,15 @@ void Twin::step_chamber(double dt, time::Time now) {
   truth_.tcp_radial_error_m = ring ? best : 0.0;
 }
 
-void Twin::integrate(double dt) {
+void Twin::integrate(double dt, time::Time now) {
   const double alpha = 1.0 - std::exp(-dt / params_.motor_time_constant_s);
   truth_.left_motor_rpm += (drive_->target_left_ - truth_.left_motor_rpm) * alpha;
   truth_.right_motor_rpm += (drive_->target_right_ - truth_.right_motor_rpm) * alpha;
   left_rev_ += truth_.left_motor_rpm / 60.0 * dt;
   right_rev_ += truth_.right_motor_rpm / 60.0 * dt;
-  // Slip: each track moves the ground by (1 - slip) of its speed; the slip
-  // ratio wanders (seeded); the ICR factor widens the effective track.
+  // Kinematic skid-steer model: each track moves the ground by (1 - slip) of
+  // its speed; the slip ratio wanders (seeded) and grows with the turn rate;
+  // the ICR factor widens the effective track; soft ground scales every term.
   const auto& sp = params_.slip;
   if (sp.slip_noise > 0.0) {
     std::normal_distribution<double> n01(0.0, 1.0);
@@ -240,22 +306,50 @@ void Twin::integrate(double dt) {
     slip_r_ =
         std::clamp(slip_r_ + k * n01(rng_) + (sp.longitudinal_slip - slip_r_) * dt, 0.0, 0.45);
   }
-  const double v_l = vehicle_.track_speed(truth_.left_motor_rpm) * (1.0 - slip_l_);
-  const double v_r = vehicle_.track_speed(truth_.right_motor_rpm) * (1.0 - slip_r_);
+  const double soft = truth_.ground_zone ? truth_.ground_zone->slip_factor : 1.0;
+  const double track_l = vehicle_.track_speed(truth_.left_motor_rpm);
+  const double track_r = vehicle_.track_speed(truth_.right_motor_rpm);
+  const double b = vehicle_.params().track_separation_m;
+  const double turn_slip = sp.turn_slip_per_rps * std::abs(track_r - track_l) / b;
+  truth_.slip_left = std::min(0.9, (slip_l_ + turn_slip) * soft);
+  truth_.slip_right = std::min(0.9, (slip_r_ + turn_slip) * soft);
+  // On a slope the tracks' speed is along the ground: its plane projection shrinks by cos(pitch).
+  const double v_l = track_l * (1.0 - truth_.slip_left) * std::cos(truth_.pitch_rad);
+  const double v_r = track_r * (1.0 - truth_.slip_right) * std::cos(truth_.pitch_rad);
   const double vx_prev = truth_.twist.vx;
-  truth_.twist.vx = 0.5 * (v_l + v_r);
-  truth_.twist.wz = (v_r - v_l) / (vehicle_.params().track_separation_m * sp.icr_factor);
-  vy_ = sp.lateral_gain * truth_.twist.vx * truth_.twist.wz;
-  ax_ = (truth_.twist.vx - vx_prev) / dt;
+  const double icr = 1.0 + (sp.icr_factor - 1.0) * soft;
+  kinematics::Twist2 twist{0.5 * (v_l + v_r), (v_r - v_l) / (b * icr)};
+  double vy = sp.lateral_gain * soft * twist.vx * twist.wz;
+
   auto& p = truth_.T_map_base;
-  const double mid = p.yaw + 0.5 * truth_.twist.wz * dt;
-  p = kinematics::integrate(p, truth_.twist, dt);
-  p.x += -std::sin(mid) * vy_ * dt;
-  p.y += std::cos(mid) * vy_ * dt;
+  const geometry::Pose2 before = p;
+  const double mid = p.yaw + 0.5 * twist.wz * dt;
+  geometry::Pose2 next = kinematics::integrate(p, twist, dt);
+  next.x += -std::sin(mid) * vy * dt;
+  next.y += std::cos(mid) * vy * dt;
+  const auto post = contacts_->blocking(before, next);
+  if (post) {
+    // Against a post: the body stays, the tracks spin (the encoders still count).
+    next = before;
+    twist = {};
+    vy = 0.0;
+  }
+  p = next;
+  truth_.twist = twist;
+  vy_ = vy;
+  ax_ = (truth_.twist.vx - vx_prev) / dt;
+  const double roll_before = truth_.roll_rad, pitch_before = truth_.pitch_rad;
+  settle_on_terrain();
+  roll_rate_ = (truth_.roll_rad - roll_before) / dt;
+  pitch_rate_ = (truth_.pitch_rad - pitch_before) / dt;
+  for (auto& e : contacts_->update(p, now, post)) {
+    if (contact_log_.size() < 1000) contact_log_.push_back(std::move(e));
+  }
+  truth_.collisions = contacts_->collisions();
+  truth_.no_go_entries = contacts_->no_go_entries();
   truth_.vy = vy_;
-  truth_.distance_m += std::abs(truth_.twist.vx) * dt;
-  const double mean_track_speed = 0.5 * (std::abs(vehicle_.track_speed(truth_.left_motor_rpm)) +
-                                         std::abs(vehicle_.track_speed(truth_.right_motor_rpm)));
+  truth_.distance_m += std::hypot(p.x - before.x, p.y - before.y);
+  const double mean_track_speed = 0.5 * (std::abs(track_l) + std::abs(track_r));
   current_a_ = params_.idle_current_a + params_.drive_current_a_per_mps * mean_track_speed;
   charge_used_ah_ += current_a_ * dt / 3600.0;
 }

@@ -12,7 +12,9 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/sim/chamber_gas.hpp"
 #include "robot/sim/sim_lift.hpp"
+#include "robot/sim/contact_monitor.hpp"
 #include "robot/sim/sim_sensors.hpp"
+#include "robot/sim/terrain.hpp"
 #include "robot/site/site.hpp"
 
 namespace we::sim {
@@ -27,11 +29,14 @@ struct SlipParams {
   double longitudinal_slip = 0.0;  ///< mean slip ratio of each track [0, 0.5)
   double slip_noise = 0.0;         ///< random walk of the slip ratio per sqrt(s)
   double lateral_gain = 0.0;       ///< sideways drift vy = gain * vx * wz [s]
+  /// Extra slip ratio per rad/s of commanded turn rate: skid steering scrubs
+  /// the tracks sideways, so a tighter turn slips more [s/rad].
+  double turn_slip_per_rps = 0.0;
 
   std::vector<std::string> validate() const;
 };
 
-/// Settings of the digital twin: a tracked vehicle on flat ground.
+/// Settings of the digital twin: a tracked vehicle on the site's terrain.
 struct TwinParams {
   std::uint64_t seed = 1;                 ///< every random draw comes from this seed
   double physics_rate_hz = 250.0;         ///< integration rate of the vehicle [Hz]
@@ -48,6 +53,10 @@ struct TwinParams {
   double drive_current_a_per_mps = 20.0;  ///< extra current per m/s of mean track speed [A s/m]
   double initial_state_of_charge = 1.0;   ///< [0, 1]
   SlipParams slip;
+  TerrainParams terrain;
+  double body_length_m = 0.90;   ///< true chassis outline for contacts, centred on base_link [m]
+  double body_width_m = 0.70;
+  double track_length_m = 0.80;  ///< ground contact length of each track [m]
   SimLiftParams lift;
   ChamberGasParams gas;
   ImuSimParams imu;
@@ -55,7 +64,8 @@ struct TwinParams {
   double tcp_offset_x_m = 0.60;  ///< chamber centre ahead of base_link (true mounting) [m]
   double seal_radius_m =
       0.070;  ///< the collar's spherical profile seals up to this radial error [m]
-  double gimbal_compliance_rad = 0.087;  ///< tilt the two-cable gimbal absorbs (5 deg) [rad]
+  double gimbal_compliance_rad = 0.087;  ///< collar tilt the two-cable gimbal absorbs (5 deg) [rad]
+  double chamber_height_m = 0.25;  ///< gimbal pivot above the chamber rim [m]
 
   std::vector<std::string> validate() const;
 };
@@ -64,7 +74,10 @@ struct TwinParams {
 /// robot core sees the simulated sensors alone.
 struct GroundTruth {
   time::Time stamp{0};
-  geometry::Pose2 T_map_base;   ///< true planar pose [m, rad]
+  geometry::Pose2 T_map_base;   ///< true pose projected on the plane [m, rad]
+  double z_m = 0.0;             ///< base_link height above the datum [m]
+  double roll_rad = 0.0;        ///< from the terrain under the tracks (REP-103 ZYX)
+  double pitch_rad = 0.0;
   kinematics::Twist2 twist;     ///< true body twist [m/s, rad/s]
   double distance_m = 0.0;      ///< path length driven so far [m]
   double left_motor_rpm = 0.0;  ///< true motor speeds [r/min]
@@ -76,6 +89,15 @@ struct GroundTruth {
   double tcp_radial_error_m = 0.0;  ///< chamber centre to nearest ring centre, in the plane
   double vy = 0.0;                  ///< true sideways drift [m/s]
   geometry::Vec3 gyro_bias = geometry::Vec3::Zero();  ///< the IMU's true bias [rad/s]
+  double slip_left = 0.0;          ///< slip ratio of each track at the last step
+  double slip_right = 0.0;
+  const site::GroundZone* ground_zone = nullptr;  ///< soft or wet zone under base_link
+  int collisions = 0;     ///< obstacle and collar contacts so far
+  int no_go_entries = 0;  ///< no-go zone entries and boundary exits so far
+  geometry::Vec2 p_map_chamber = geometry::Vec2::Zero();  ///< chamber rim centre (gimbal) [m]
+
+  /// The full 3D pose T_map_base.
+  geometry::Isometry3 T_map_base_3d() const;
 };
 
 /// The digital twin as a hal::DeviceSet: stepped on the robot loop at
@@ -103,13 +125,17 @@ class Twin final : public hal::DeviceSet {
   /// Test access to inject lift faults and read the true chamber state.
   SimLift& sim_lift() { return *lift_; }
   const ChamberGas& chamber_gas() const { return *gas_; }
+  const Terrain& terrain() const { return *terrain_; }
+  /// Contacts since the last call, oldest first (kept up to 1000).
+  std::vector<ContactEvent> take_contacts();
   /// Moves the robot (ground truth) for test set-ups; the core is not told.
-  void teleport(const geometry::Pose2& T_map_base) { truth_.T_map_base = T_map_base; }
+  void teleport(const geometry::Pose2& T_map_base);
 
  private:
   class Drive;
   class SimBattery;
-  void integrate(double dt);
+  void integrate(double dt, time::Time now);
+  void settle_on_terrain();
   void step_chamber(double dt, time::Time now);
 
   TwinParams params_;
@@ -121,6 +147,11 @@ class Twin final : public hal::DeviceSet {
   std::unique_ptr<ChamberGas> gas_;
   std::unique_ptr<SimImu> imu_;
   std::unique_ptr<SimGnss> gnss_;
+  std::unique_ptr<Terrain> terrain_;
+  std::unique_ptr<ContactMonitor> contacts_;
+  std::vector<ContactEvent> contact_log_;
+  double roll_rate_ = 0.0;
+  double pitch_rate_ = 0.0;
   double slip_l_ = 0.0;
   double slip_r_ = 0.0;
   double vy_ = 0.0;

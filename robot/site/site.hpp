@@ -39,6 +39,45 @@ struct NoGoZone {
   geometry::Polygon polygon;  ///< vertices in `map` [m]
 };
 
+/// A vegetation clump is pushed through (it bends, the tracks slip); a post
+/// is rigid and stops the robot.
+enum class ObstacleKind { kVegetation, kPost };
+std::string_view to_string(ObstacleKind kind);
+std::optional<ObstacleKind> obstacle_kind_from_string(std::string_view s);
+
+/// An upright obstacle modelled as a vertical cylinder.
+struct Obstacle {
+  std::string name;
+  ObstacleKind kind = ObstacleKind::kVegetation;
+  geometry::Vec2 p_map = geometry::Vec2::Zero();  ///< axis position [m]
+  double radius_m = 0.15;
+  double height_m = 0.6;
+};
+
+/// Soft peat and standing water: more track slip and the tracks sink in.
+enum class GroundKind { kSoft, kWater };
+std::string_view to_string(GroundKind kind);
+std::optional<GroundKind> ground_kind_from_string(std::string_view s);
+
+struct GroundZone {
+  std::string name;
+  GroundKind kind = GroundKind::kSoft;
+  geometry::Polygon polygon;  ///< vertices in `map` [m]
+  double slip_factor = 2.0;   ///< multiplies every slip term of the ground model (>= 1)
+  double sinkage_m = 0.03;    ///< how far the tracks sink below the surface [m]
+};
+
+/// Twin only: the physical world beyond what the operator maps. The robot
+/// core never reads it (it is not stored in the database); the digital twin
+/// builds its terrain, collisions and rendering from it, so an unmapped post
+/// is a real hazard in simulation as it would be in the fen.
+struct SimWorld {
+  std::vector<Obstacle> obstacles;
+  std::vector<GroundZone> ground;
+  double slope_east = 0.0;   ///< terrain rise per metre towards +x (east) [m/m]
+  double slope_north = 0.0;  ///< terrain rise per metre towards +y (north) [m/m]
+};
+
 /// A sampling site: the datum of the `map` frame, the rings, the no-go zones,
 /// where the robot starts and a scripted demo route used when no mission runs.
 struct Site {
@@ -48,6 +87,7 @@ struct Site {
   std::vector<NoGoZone> no_go_zones;
   geometry::Pose2 start_pose;              ///< T_map_base at start [m, rad]
   std::vector<geometry::Vec2> demo_route;  ///< closed loop of map waypoints [m]
+  SimWorld sim;                            ///< twin only (see SimWorld)
 
   /// Problems as "field: message (value)"; empty when valid.
   std::vector<std::string> validate() const;

@@ -1,0 +1,18 @@
+# Outdoor noise profile: the paper's fen site. Peat hummocks up to 10 cm,
+# grass that makes the tracks slip (Pecka et al. 2017 report ICR factors of
+# 1.1-1.5 on grass), dual-antenna RTK fixed at about 1.5 cm, and the depth
+# camera's noisier daylight behaviour. Keys are those of the `sim:` section
+# of config/wetexplorer.yaml; that section's own keys are laid over these.
+terrain:
+  bump_amplitude_m: 0.10
+  bump_wavelength_m: 0.8
+slip:
+  icr_factor: 1.25
+  longitudinal_slip: 0.03
+  slip_noise: 0.01
+  lateral_gain: 0.05
+  turn_slip_per_rps: 0.03
+gnss:
+  horizontal_sigma_m: 0.015
+  vertical_sigma_m: 0.025
+  relative_sigma_m: 0.007

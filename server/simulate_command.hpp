@@ -1,0 +1,24 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace we::server {
+
+struct SimulateCli {
+  std::string config;   ///< configuration file (robot geometry and the sim section)
+  std::string site;     ///< site file; default: the config's site_file
+  std::string profile;  ///< indoor, outdoor or a profile .yaml; default: the config's sim.profile
+  std::int64_t seed = -1;  ///< -1: the config's sim.seed
+  std::string route = "loop7m";
+  double duration_s = 60.0;
+  bool json = false;
+  std::vector<std::string> overrides;
+};
+
+/// `wetexplorer simulate`: drives a scripted route in the twin in lockstep and
+/// prints what happened (one JSON object with --json); returns the exit code.
+int run_simulate(const SimulateCli& cli);
+
+}  // namespace we::server

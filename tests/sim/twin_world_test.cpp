@@ -1,0 +1,211 @@
+// The twin's world: terrain under the tracks, slip on soft ground, contacts
+// with obstacles and no-go zones, the gimbal, scripted routes, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "robot/geometry/angles.hpp"
+#include "robot/sim/route_runner.hpp"
+#include "robot/sim/twin.hpp"
+
+namespace we::sim {
+namespace {
+
+using time::Time;
+
+site::Site open_site() {
+  site::Site s;
+  s.name = "t";
+  s.datum = {56.2295, 9.5810, 62.0};
+  s.no_go_zones.push_back(
+      {"boundary", site::NoGoKind::kBoundary, {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}}});
+  return s;
+}
+
+void drive(Twin& twin, Time& now, double seconds, double left_rpm, double right_rpm) {
+  const int n = static_cast<int>(seconds * 250.0);
+  for (int i = 0; i < n; ++i) {
+    twin.drive().command_motor_rpm(left_rpm, right_rpm);
+    twin.step(now);
+    now += std::chrono::milliseconds(4);
+  }
+}
+
+// Fraction of the encoder (no-slip) yaw rate the body does not turn, in a
+// steady turn with the given motor set-points.
+double yaw_deficit(const TwinParams& p, const site::Site& site, double left, double right) {
+  Twin twin(p, {}, {0, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 2.0, left, right);
+  const kinematics::TrackedKinematics k({});
+  const double wz_encoders = k.forward(left, right).wz;
+  return 1.0 - twin.ground_truth().twist.wz / wz_encoders;
+}
+
+TEST(TwinSlip, TurnSlipGrowsWithTheTurnRateAndOnSoftGround) {
+  TwinParams p;
+  p.slip.icr_factor = 1.25;
+  p.slip.turn_slip_per_rps = 0.03;
+  auto site = open_site();
+  const double slow = yaw_deficit(p, site, 1000, 1400);
+  const double fast = yaw_deficit(p, site, 600, 1800);
+  EXPECT_GT(slow, 0.19);  // 1 - 1/1.25 = 0.2 from the ICR shift alone
+  EXPECT_GT(fast, slow + 0.01);
+  site.sim.ground.push_back(
+      {"bog", site::GroundKind::kSoft, {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}, 2.0, 0.05});
+  const double soft = yaw_deficit(p, site, 1000, 1400);
+  EXPECT_GT(soft, slow + 0.1);
+}
+
+TEST(TwinTerrain, TheBodyFollowsASlopeInRollAndPitch) {
+  TwinParams p;
+  auto site = open_site();
+  site.sim.slope_north = 0.10;  // rises 10 cm per metre to the north
+  // Facing north (nose up-hill): pitch is negative in REP-103.
+  Twin north(p, {}, {0, 0, geometry::deg_to_rad(90.0)}, site);
+  EXPECT_NEAR(north.ground_truth().pitch_rad, -std::atan(0.10), 1e-6);
+  EXPECT_NEAR(north.ground_truth().roll_rad, 0.0, 1e-6);
+  // Facing east: the left (north) side is higher, roll is positive.
+  Twin east(p, {}, {0, 2.0, 0}, site);
+  EXPECT_NEAR(east.ground_truth().roll_rad, std::atan(0.10), 1e-6);
+  EXPECT_NEAR(east.ground_truth().z_m, 0.2, 1e-6);
+  // The IMU feels gravity in the tilted body: x reads +g sin(slope) up-hill.
+  Time now{0};
+  north.step(now);
+  now += std::chrono::milliseconds(4);
+  north.step(now);
+  const auto imu = north.imu()->poll();
+  ASSERT_FALSE(imu.empty());
+  EXPECT_NEAR(imu.back().specific_force.x(), 9.80665 * std::sin(std::atan(0.10)), 0.02);
+  geometry::Rpy rpy = geometry::rpy_from_rotation(imu.back().orientation.toRotationMatrix());
+  EXPECT_NEAR(rpy.pitch, -std::atan(0.10), geometry::deg_to_rad(0.2));
+}
+
+TEST(TwinTerrain, PeatBumpsStayWithinTheirAmplitudeAndTiltTheBody) {
+  TwinParams p;
+  p.terrain.bump_amplitude_m = 0.10;
+  const auto site = open_site();
+  Twin twin(p, {}, {-5, 0, 0}, site);
+  Time now{0};
+  double max_tilt = 0.0, max_z = 0.0;
+  for (int i = 0; i < 40; ++i) {
+    drive(twin, now, 0.5, 1400, 1400);
+    const auto& t = twin.ground_truth();
+    max_tilt = std::max({max_tilt, std::abs(t.roll_rad), std::abs(t.pitch_rad)});
+    max_z = std::max(max_z, std::abs(t.z_m));
+  }
+  EXPECT_GT(max_tilt, geometry::deg_to_rad(1.0));
+  EXPECT_LE(max_z, 0.10 + 1e-9);
+  for (double x = -10; x <= 10; x += 0.37) {
+    for (double y = -10; y <= 10; y += 0.41) EXPECT_LE(std::abs(twin.terrain().height(x, y)), 0.1);
+  }
+}
+
+TEST(TwinContacts, APostStopsTheRobotAndCountsOneCollision) {
+  auto site = open_site();
+  site.sim.obstacles.push_back({"fence post", site::ObstacleKind::kPost, {2.0, 0.0}, 0.05, 1.2});
+  Twin twin({}, {}, {0, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 8.0, 1000, 1000);  // 0.35 m/s for 8 s: would reach x = 2.8
+  const auto& t = twin.ground_truth();
+  EXPECT_EQ(t.collisions, 1);
+  EXPECT_LT(t.T_map_base.x, 2.0 - 0.05 - 0.45 + 0.01);  // the front of the chassis at the post
+  const auto events = twin.take_contacts();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ContactEvent::Kind::kCollision);
+  EXPECT_NE(events[0].what.find("fence post"), std::string::npos);
+}
+
+TEST(TwinContacts, VegetationAndNoGoZonesAreCountedOnEntryButDoNotBlock) {
+  auto site = open_site();
+  site.sim.obstacles.push_back({"reed", site::ObstacleKind::kVegetation, {2.0, 0.0}, 0.2, 1.4});
+  site.no_go_zones.push_back({"pond", site::NoGoKind::kPond, {{4, -1}, {5, -1}, {5, 1}, {4, 1}}});
+  site.rings.push_back({"R1", {7.0, 0.0}});
+  Twin twin({}, {}, {0, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 26.0, 1000, 1000);  // 0.35 m/s: through the reed, the pond, over the collar
+  const auto& t = twin.ground_truth();
+  EXPECT_GT(t.T_map_base.x, 8.0);
+  EXPECT_EQ(t.collisions, 2);  // the reed and the collar, once each
+  EXPECT_EQ(t.no_go_entries, 1);
+}
+
+TEST(TwinContacts, LeavingTheBoundaryIsAnEntry) {
+  const auto site = open_site();
+  Twin twin({}, {}, {18.0, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 6.0, 1000, 1000);
+  EXPECT_EQ(twin.ground_truth().no_go_entries, 1);
+}
+
+TEST(TwinGimbal, TheChamberHangsPlumbSoATiltedBodySwingsItSideways) {
+  TwinParams p;
+  auto site = open_site();
+  site.sim.slope_north = 0.2;
+  Twin twin(p, {}, {0, 0, 0}, site);  // facing east, rolled left-up by atan(0.2)
+  Time now{0};
+  twin.step(now);
+  twin.step(now + std::chrono::milliseconds(4));
+  const auto& t = twin.ground_truth();
+  // The pivot sits rim height + chamber height above base_link; a roll of
+  // phi moves it sideways by that height times sin(phi), to the low (right) side.
+  const double pivot = p.lift.rim_height_at_top_m + p.chamber_height_m;
+  EXPECT_NEAR(t.p_map_chamber.x(), p.tcp_offset_x_m, 1e-6);
+  EXPECT_NEAR(t.p_map_chamber.y(), -pivot * std::sin(std::atan(0.2)), 0.01);
+}
+
+TEST(ScriptedRoute, Loop7mIsAClosedSevenMetreLoop) {
+  const auto route = scripted_route("loop7m", {1.0, 2.0, 0.3});
+  ASSERT_GT(route.size(), 100u);
+  double length = 0.0;
+  for (std::size_t i = 0; i < route.size(); ++i)
+    length += (route[(i + 1) % route.size()] - route[i]).norm();
+  EXPECT_NEAR(length, 7.0, 0.01);
+  EXPECT_NEAR(route.front().x(), 1.0, 1e-12);
+  EXPECT_TRUE(scripted_route("figure8", {}).empty());
+}
+
+// The true trajectory of a 20 s outdoor-like run, every physics step.
+std::vector<double> trajectory(std::uint64_t seed) {
+  TwinParams p;
+  p.seed = seed;
+  p.terrain.bump_amplitude_m = 0.1;
+  p.slip = {1.25, 0.03, 0.01, 0.05, 0.03};
+  const auto site = open_site();
+  Twin twin(p, {}, {0, 0, 0}, site);
+  std::vector<double> out;
+  RouteObserver obs;
+  obs.on_step = [&](const GroundTruth& t) {
+    out.insert(out.end(), {t.T_map_base.x, t.T_map_base.y, t.T_map_base.yaw, t.z_m, t.roll_rad});
+  };
+  const auto stats = run_route(twin, kinematics::TrackedKinematics({}),
+                               scripted_route("loop7m", {0, 0, 0}), 20.0, {}, obs);
+  EXPECT_EQ(stats.physics_steps, 5001u);
+  EXPECT_GT(stats.gnss_bytes, 0u);
+  return out;
+}
+
+TEST(TwinDeterminism, SameSeedGivesABitIdenticalTrajectoryAnotherSeedADifferentOne) {
+  const auto a = trajectory(7);
+  const auto b = trajectory(7);
+  const auto c = trajectory(8);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  ASSERT_EQ(a.size(), c.size());
+  EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
+}
+
+TEST(ScriptedRoute, TheDriverCompletesLapsOfLoop7m) {
+  const auto site = open_site();
+  Twin twin({}, {}, {0, 0, 0}, site);
+  const auto stats = run_route(twin, kinematics::TrackedKinematics({}),
+                               scripted_route("loop7m", {0, 0, 0}), 60.0, {});
+  // 0.5 m/s for 60 s is 30 m, a little over four laps of 7 m (slower in the turns).
+  EXPECT_GE(stats.laps, 3);
+  EXPECT_NEAR(twin.ground_truth().distance_m, 29.0, 2.0);
+  EXPECT_EQ(twin.ground_truth().collisions, 0);
+}
+
+}  // namespace
+}  // namespace we::sim
