@@ -24,7 +24,7 @@ add_library(we_dep_pcl INTERFACE)
 target_include_directories(we_dep_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(we_dep_pcl INTERFACE ${PCL_LIBRARIES})
 
-find_package(OpenCV 4 QUIET COMPONENTS core imgproc dnn)
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs dnn)
 we_require(OpenCV_FOUND libopencv-dev "OpenCV 4 (images, DNN, distance transform)")
 add_library(we_dep_opencv INTERFACE)
 target_include_directories(we_dep_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})

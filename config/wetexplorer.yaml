@@ -28,10 +28,21 @@ robot:
     # Dual-antenna RTK: main antenna at the back, moving-base baseline 0.60 m along x.
     - {parent: base_link, child: gps_main, xyz_m: [-0.30, 0.0, 0.65], rpy_rad: [0.0, 0.0, 0.0]}
     - {parent: base_link, child: gps_aux, xyz_m: [0.30, 0.0, 0.65], rpy_rad: [0.0, 0.0, 0.0]}
-    # Target-view RGB-D camera, optical frame (z forward), looking 50 deg down.
+    # RGB-D cameras, optical frames (x right, y down, z forward). The target
+    # view looks 50 deg down at the ground ahead of the chamber; the terrain
+    # view, on a bracket ahead of the chamber, looks ahead 25 deg down.
     - {parent: base_link, child: camera_target, xyz_m: [0.45, 0.0, 0.55], rpy_rad: [-2.4435, 0.0, -1.5708]}
+    - {parent: base_link, child: camera_terrain, xyz_m: [0.80, 0.0, 0.50], rpy_rad: [-2.0071, 0.0, -1.5708]}
     # Tool centre point: centre of the chamber rim with the lift at the top.
     - {parent: base_link, child: tcp, xyz_m: [0.60, 0.0, 0.30], rpy_rad: [0.0, 0.0, 0.0]}
+
+  # Orbbec Gemini 335L-like RGB-D cameras at 640 x 400 (about 90 x 64 deg),
+  # colour registered to depth. `frame` is the optical frame above.
+  cameras:
+    - {name: target, frame: camera_target, width_px: 640, height_px: 400, fx_px: 320, fy_px: 320,
+       cx_px: 319.5, cy_px: 199.5, min_range_m: 0.15, max_range_m: 6.0}
+    - {name: terrain, frame: camera_terrain, width_px: 640, height_px: 400, fx_px: 320, fy_px: 320,
+       cx_px: 319.5, cy_px: 199.5, min_range_m: 0.15, max_range_m: 6.0}
 
   loop:
     executor:
@@ -146,6 +157,8 @@ sim:
   #   imu: {rate_hz, gyro_bias_dps, gyro_noise_dps, accel_noise_g, ahrs_tilt_noise_deg}
   #   gnss: {rate_hz, horizontal_sigma_m, vertical_sigma_m, relative_sigma_m,
   #          float_sigma_m, outages_s: [[start_s, end_s]], float_windows_s: [...]}
+  #   camera: {depth_noise_per_m2, hole_fraction, edge_hole_fraction, edge_threshold,
+  #            sun_variation, sun_elevation_deg, rgb_noise}
   battery:
     capacity_ah: 35            # 24 V 35 Ah Li-ion pack (paper)
     full_v: 29.4               # 7S open-circuit voltage, full

@@ -19,7 +19,7 @@ we_library(we_kinematics
   PUBLIC we_geometry)
 
 we_library(we_site
-  SOURCES site/site.cpp
+  SOURCES site/site.cpp site/collar_model.cpp
   PUBLIC we_geometry)
 
 we_library(we_hal PUBLIC we_time)
@@ -59,9 +59,10 @@ we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
 
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
-          sim/terrain.cpp sim/contact_monitor.cpp sim/route_runner.cpp
+          sim/terrain.cpp sim/contact_monitor.cpp sim/route_runner.cpp sim/scene_renderer.cpp
+          sim/frame_io.cpp
   PUBLIC we_hal we_kinematics we_site we_lift
-  PRIVATE we_drivers)
+  PRIVATE we_drivers we_dep_opencv)
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp

@@ -188,6 +188,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   simulate_cmd->add_option("--set", sc.overrides, "Override a config value: key.path=value");
   simulate_cmd->add_flag("--json", sc.json, "Print one JSON object");
+  simulate_cmd->add_option("--frames", sc.frames_dir,
+                           "Poll every camera at the end and write RGB and depth PNGs here");
 
   CLI11_PARSE(cli, argc, argv);
   if (*simulate_cmd) {

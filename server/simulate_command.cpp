@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robot/config/robot_config.hpp"
+#include "robot/sim/frame_io.hpp"
 #include "robot/sim/route_runner.hpp"
 #include "server/app_config.hpp"
 
@@ -118,6 +119,23 @@ int run_simulate(const SimulateCli& cli) {
                       {"what", c.what}});
   }
   out["contacts"] = events;
+  if (!cli.frames_dir.empty()) {
+    nlohmann::json frames = nlohmann::json::array();
+    for (auto* camera : twin.cameras()) {
+      const auto t_render = std::chrono::steady_clock::now();
+      const auto frame = camera->capture();
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                  t_render)
+                            .count();
+      if (!frame) continue;
+      if (auto err = sim::write_rgbd_png(*frame, cli.frames_dir, camera->name()); !err.empty()) {
+        std::cerr << "wetexplorer simulate: " << err << "\n";
+        return 1;
+      }
+      frames.push_back({{"camera", camera->name()}, {"render_ms", ms}});
+    }
+    out["frames"] = frames;
+  }
   if (cli.json) {
     std::cout << out.dump() << "\n";
     return 0;

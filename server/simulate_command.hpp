@@ -14,6 +14,7 @@ struct SimulateCli {
   std::string route = "loop7m";
   double duration_s = 60.0;
   bool json = false;
+  std::string frames_dir;  ///< when set: poll every camera at the end, write PNGs here
   std::vector<std::string> overrides;
 };
 

@@ -18,7 +18,7 @@ we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config we_db)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
-we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp
+we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
   DEPS we_sim we_drivers)
 we_test(server_integration_test SOURCES integration/server_integration_test.cpp
   DEPS we_server SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
@@ -46,6 +46,17 @@ if(WE_BUILD_BENCH)
   target_link_libraries(flux_bench PRIVATE we_gas benchmark::benchmark)
   set_target_properties(flux_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   add_test(NAME bench.flux_bench_smoke COMMAND flux_bench --benchmark_min_time=0.01)
+  add_executable(twin_bench bench/twin_bench.cpp)
+  target_compile_options(twin_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(twin_bench PRIVATE we_sim we_config benchmark::benchmark)
+  set_target_properties(twin_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  add_test(NAME bench.twin_bench_smoke COMMAND twin_bench --benchmark_min_time=0.01)
+  set_tests_properties(bench.twin_bench_smoke PROPERTIES
+    ENVIRONMENT "WETEXPLORER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_test(NAME cli.simulate_is_deterministic
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_check.cmake")
   add_executable(ukf_bench bench/ukf_bench.cpp)
   target_compile_options(ukf_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(ukf_bench PRIVATE we_localization benchmark::benchmark)

@@ -12,3 +12,9 @@ slip:
   turn_slip_per_rps: 0.005
 gnss:
   outages_s: [[0, 1.0e9]]     # indoors: no fix at all
+camera:
+  depth_noise_per_m2: 0.0015   # clean indoor active stereo: 1.5 mm at 1 m
+  hole_fraction: 0.002
+  edge_hole_fraction: 0.2
+  sun_variation: 0.03          # ceiling lights
+  rgb_noise: 1.5

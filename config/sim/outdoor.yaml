@@ -16,3 +16,9 @@ gnss:
   horizontal_sigma_m: 0.015
   vertical_sigma_m: 0.025
   relative_sigma_m: 0.007
+camera:
+  depth_noise_per_m2: 0.006    # daylight washes out the projector: 6 mm at 1 m
+  hole_fraction: 0.02
+  edge_hole_fraction: 0.4
+  sun_variation: 0.35          # sun and cloud shadow
+  rgb_noise: 3.0

@@ -1,5 +1,6 @@
 #include "robot/config/robot_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "robot/geometry/geodesy.hpp"
@@ -100,6 +101,41 @@ void read_sim_world(YamlReader& r, const YAML::Node& n, site::SimWorld& out) {
     }
     read_polygon(r, g, p, z.polygon);
     out.ground.push_back(z);
+  }
+}
+
+void read_cameras(YamlReader& r, const YAML::Node& n,
+                  const std::vector<runtime::StaticFrame>& frames,
+                  std::vector<runtime::CameraConfig>& out) {
+  if (!n.IsDefined()) return;
+  if (!is_sequence(n)) return r.add("robot.cameras", "expected a list of cameras", n);
+  out.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string p = "robot.cameras[" + std::to_string(i) + "]";
+    if (!r.expect_map(n[i], p)) continue;
+    runtime::CameraConfig c;
+    auto& k = c.intrinsics;
+    r.read_fields(n[i], p,
+                  {{"name", &c.name},
+                   {"frame", &c.frame_id},
+                   {"width_px", &k.width},
+                   {"height_px", &k.height},
+                   {"fx_px", &k.fx},
+                   {"fy_px", &k.fy},
+                   {"cx_px", &k.cx},
+                   {"cy_px", &k.cy},
+                   {"min_range_m", &k.min_range_m},
+                   {"max_range_m", &k.max_range_m}});
+    if (c.name.empty()) r.add(p + ".name", "is required", n[i]);
+    const bool mounted = std::any_of(frames.begin(), frames.end(), [&](const auto& f) {
+      return f.parent == "base_link" && f.child == c.frame_id;
+    });
+    if (!mounted)
+      r.add(p + ".frame",
+            "must name a child of base_link in robot.frames (got '" + c.frame_id + "')",
+            n[i]["frame"]);
+    r.add_validation(n[i], p, k.validate());
+    out.push_back(c);
   }
 }
 
@@ -320,7 +356,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 
   const YAML::Node robot = root["robot"];
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
-    r.expect_keys(robot, "robot", {"kinematics", "footprint", "frames", "loop", "demo", "teleop"});
+    r.expect_keys(robot, "robot",
+                  {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop"});
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
@@ -344,6 +381,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     }
 
     read_frames(r, robot["frames"], "robot.frames", p.frames);
+    read_cameras(r, robot["cameras"], p.frames, p.cameras);
 
     const YAML::Node loop = robot["loop"];
     if (r.expect_map(loop, "robot.loop")) {
@@ -422,7 +460,19 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     r.expect_keys(sim, sp,
                   {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
                    "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery",
-                   "slip", "imu", "gnss", "terrain", "body", "profile"});
+                   "slip", "imu", "gnss", "terrain", "body", "profile", "camera"});
+    const YAML::Node camera = sim["camera"];
+    if (r.expect_map(camera, "sim.camera")) {
+      auto& cn = cfg.twin.camera_noise;
+      r.read_fields(camera, "sim.camera",
+                    {{"depth_noise_per_m2", &cn.depth_noise_per_m2},
+                     {"hole_fraction", &cn.hole_fraction},
+                     {"edge_hole_fraction", &cn.edge_hole_fraction},
+                     {"edge_threshold", &cn.edge_threshold},
+                     {"sun_variation", &cn.sun_variation},
+                     {"sun_elevation_deg", &cn.sun_elevation_deg},
+                     {"rgb_noise", &cn.rgb_noise}});
+    }
     const YAML::Node terrain = sim["terrain"];
     if (r.expect_map(terrain, "sim.terrain")) {
       auto& te = cfg.twin.terrain;
@@ -515,6 +565,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     // TwinParams names its battery fields battery_*; map them back to YAML keys.
     std::vector<std::string> sim_errors;
     for (auto e : t.validate()) {
+      if (e.rfind("camera_noise.", 0) == 0) e.replace(0, 13, "camera.");
       static const std::pair<const char*, const char*> kBatteryKeys[] = {
           {"battery_capacity_ah", "battery.capacity_ah"},
           {"battery_full_v", "battery.full_v"},
@@ -535,6 +586,13 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       sim_errors.push_back(e);
     }
     r.add_validation(sim, sp, sim_errors);
+  }
+  // The twin mounts its cameras where the calibration says they are.
+  for (const auto& c : cfg.robot.cameras) {
+    for (const auto& f : cfg.robot.frames) {
+      if (f.parent == "base_link" && f.child == c.frame_id && c.intrinsics.validate().empty())
+        cfg.twin.cameras.push_back({c.name, c.frame_id, c.intrinsics, f.T_parent_child});
+    }
   }
   return cfg;
 }

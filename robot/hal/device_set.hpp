@@ -4,6 +4,7 @@
 
 #include "robot/hal/analyzer.hpp"
 #include "robot/hal/battery.hpp"
+#include "robot/hal/camera.hpp"
 #include "robot/hal/drive.hpp"
 #include "robot/hal/imu.hpp"
 #include "robot/hal/lift_link.hpp"
@@ -25,6 +26,8 @@ class DeviceSet {
   virtual Imu* imu() { return nullptr; }
   /// The dual-antenna RTK receiver's serial line; null when there is none.
   virtual GnssReceiver* gnss() { return nullptr; }
+  /// The RGB-D cameras (forward terrain view, target view).
+  virtual std::vector<RgbdCamera*> cameras() { return {}; }
   /// The gas analyzers on the chamber line.
   virtual std::vector<Analyzer*> analyzers() { return {}; }
   virtual bool simulated() const = 0;

@@ -9,6 +9,7 @@
 #include "robot/control/waypoint_follower.hpp"
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/frames_tree.hpp"
+#include "robot/hal/camera.hpp"
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/hal/drivers/gnss_decoder.hpp"
@@ -27,6 +28,14 @@ struct StaticFrame {
   std::string parent;
   std::string child;
   geometry::Isometry3 T_parent_child = geometry::Isometry3::Identity();
+};
+
+/// An RGB-D camera from config: intrinsics and the optical frame it reports in
+/// (a child of base_link in `frames`, the calibrated mounting).
+struct CameraConfig {
+  std::string name;
+  std::string frame_id;
+  hal::CameraIntrinsics intrinsics;
 };
 
 struct LoopRates {
@@ -56,6 +65,7 @@ struct RobotParams {
   time::ExecutorParams executor;
   LoopRates rates;
   std::vector<StaticFrame> frames;
+  std::vector<CameraConfig> cameras;
   control::WaypointFollowerParams demo;
   bool demo_on_start = true;             ///< drive the demo route when nothing else runs
   double teleop_timeout_s = 0.5;         ///< dead-man: stop without a fresh teleop twist [s]

@@ -34,7 +34,7 @@ inline constexpr std::string_view kScriptedRoutes = "loop7m, grid5m";
 struct ScriptedDriveParams {
   double speed_mps = 0.5;           ///< the paper's localization runs [m/s]
   double lookahead_m = 0.30;        ///< pure-pursuit lookahead [m]
-  double max_yaw_rate_rps = 1.2;    ///< [rad/s]
+  double max_yaw_rate_rps = 1.8;    ///< room above the 1 rad/s of the turns for slip [rad/s]
   double rotate_in_place_rad = 0.9; ///< turn on the spot above this bearing error [rad]
   double control_rate_hz = 30.0;    ///< command rate (the robot's control loop) [Hz]
 

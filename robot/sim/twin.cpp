@@ -56,6 +56,11 @@ std::vector<std::string> TwinParams::validate() const {
   }
   common::add_prefixed(errors, "slip.", slip.validate());
   common::add_prefixed(errors, "terrain.", terrain.validate());
+  common::add_prefixed(errors, "camera_noise.", camera_noise.validate());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    common::add_prefixed(errors, "cameras[" + std::to_string(i) + "].",
+                         cameras[i].intrinsics.validate());
+  }
   positive(errors, "body_length_m", body_length_m);
   positive(errors, "body_width_m", body_width_m);
   positive(errors, "track_length_m", track_length_m);
@@ -105,6 +110,25 @@ class Twin::Drive final : public hal::DriveController {
   std::optional<hal::EncoderSample> pending_;
 };
 
+// Renders a frame from the twin's state when polled, never otherwise.
+class Twin::SimCamera final : public hal::RgbdCamera {
+ public:
+  SimCamera(Twin& twin, SimCameraParams params, std::uint64_t seed)
+      : twin_(twin), params_(std::move(params)), rng_(seed) {}
+  const std::string& name() const override { return params_.name; }
+  const hal::CameraIntrinsics& intrinsics() const override { return params_.intrinsics; }
+  std::optional<hal::RgbdFrame> capture() override {
+    hal::RgbdFrame frame;
+    twin_.render(params_, rng_, frame);
+    return frame;
+  }
+
+ private:
+  Twin& twin_;
+  SimCameraParams params_;
+  std::mt19937_64 rng_;
+};
+
 class Twin::SimBattery final : public hal::Battery {
  public:
   std::optional<hal::BatterySample> poll() override { return sample_; }
@@ -125,10 +149,15 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   gnss_ = std::make_unique<SimGnss>(params.gnss, world.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
   terrain_ = std::make_unique<Terrain>(params.terrain, world, params.seed ^ 0x8ebc6af09c88c6e3ULL);
   contacts_ = std::make_unique<ContactMonitor>(world, params.body_length_m, params.body_width_m);
+  for (std::size_t i = 0; i < params.cameras.size(); ++i) {
+    cameras_.push_back(std::make_unique<SimCamera>(
+        *this, params.cameras[i], params.seed ^ (0x2545f4914f6cdd1dULL * (i + 1))));
+  }
   slip_l_ = slip_r_ = params.slip.longitudinal_slip;
   truth_.gyro_bias = imu_->gyro_bias();
   truth_.T_map_base = T_map_base_start;
   settle_on_terrain();
+  locate_chamber();
   battery_->sample_.state_of_charge = params.initial_state_of_charge;
   battery_->sample_.voltage_v =
       params.battery_empty_v +
@@ -136,6 +165,24 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
 }
 
 Twin::~Twin() = default;
+
+std::vector<hal::RgbdCamera*> Twin::cameras() {
+  std::vector<hal::RgbdCamera*> out;
+  for (auto& c : cameras_) out.push_back(c.get());
+  return out;
+}
+
+void Twin::render(const SimCameraParams& camera, std::mt19937_64& rng, hal::RgbdFrame& out) {
+  if (!renderer_) renderer_ = std::make_unique<SceneRenderer>(*terrain_, world_);
+  DynamicScene scene;
+  scene.T_map_base = truth_.T_map_base_3d();
+  scene.p_map_chamber_rim =
+      geometry::Vec3(truth_.p_map_chamber.x(), truth_.p_map_chamber.y(), truth_.chamber_rim_z_m);
+  out.stamp = truth_.stamp;
+  out.frame_id = camera.frame_id;
+  renderer_->render(scene.T_map_base * camera.T_base_camera, camera.intrinsics, scene,
+                    params_.camera_noise, rng, out);
+}
 
 geometry::Isometry3 GroundTruth::T_map_base_3d() const {
   return geometry::make_isometry(geometry::Vec3(T_map_base.x, T_map_base.y, z_m),
@@ -145,6 +192,7 @@ geometry::Isometry3 GroundTruth::T_map_base_3d() const {
 void Twin::teleport(const geometry::Pose2& T_map_base) {
   truth_.T_map_base = T_map_base;
   settle_on_terrain();
+  locate_chamber();
 }
 
 std::vector<ContactEvent> Twin::take_contacts() {
@@ -247,15 +295,22 @@ void Twin::step(time::Time now) {
                 params_.battery_internal_ohm * current_a_;
 }
 
-void Twin::step_chamber(double dt, time::Time now) {
+geometry::Vec3 Twin::locate_chamber() {
   // The chamber hangs plumb from a gimbal pivot on the lift carriage, so a
   // tilted body swings the pivot (and the chamber under it) sideways.
   const double pivot_z_base = lift_->rim_height_m() + params_.chamber_height_m;
   const geometry::Vec3 p_map_pivot =
       truth_.T_map_base_3d() * geometry::Vec3(params_.tcp_offset_x_m, 0.0, pivot_z_base);
+  truth_.p_map_chamber = geometry::Vec2(p_map_pivot.x(), p_map_pivot.y());
+  truth_.chamber_rim_z_m = p_map_pivot.z() - params_.chamber_height_m;
+  return p_map_pivot;
+}
+
+void Twin::step_chamber(double dt, time::Time now) {
+  const geometry::Vec3 p_map_pivot = locate_chamber();
+  const double pivot_z_base = lift_->rim_height_m() + params_.chamber_height_m;
   const double tx = p_map_pivot.x();
   const double ty = p_map_pivot.y();
-  truth_.p_map_chamber = geometry::Vec2(tx, ty);
   int nearest = -1;
   double best = std::numeric_limits<double>::max();
   for (std::size_t i = 0; i < world_.rings.size(); ++i) {

@@ -12,7 +12,9 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/sim/chamber_gas.hpp"
 #include "robot/sim/sim_lift.hpp"
+#include "robot/hal/camera.hpp"
 #include "robot/sim/contact_monitor.hpp"
+#include "robot/sim/scene_renderer.hpp"
 #include "robot/sim/sim_sensors.hpp"
 #include "robot/sim/terrain.hpp"
 #include "robot/site/site.hpp"
@@ -36,6 +38,14 @@ struct SlipParams {
   std::vector<std::string> validate() const;
 };
 
+/// An RGB-D camera of the twin: what the config says plus its true mounting.
+struct SimCameraParams {
+  std::string name;      ///< "target", "terrain"
+  std::string frame_id;  ///< its optical frame in the frames tree
+  hal::CameraIntrinsics intrinsics;
+  geometry::Isometry3 T_base_camera = geometry::Isometry3::Identity();  ///< optical frame
+};
+
 /// Settings of the digital twin: a tracked vehicle on the site's terrain.
 struct TwinParams {
   std::uint64_t seed = 1;                 ///< every random draw comes from this seed
@@ -57,6 +67,8 @@ struct TwinParams {
   double body_length_m = 0.90;   ///< true chassis outline for contacts, centred on base_link [m]
   double body_width_m = 0.70;
   double track_length_m = 0.80;  ///< ground contact length of each track [m]
+  std::vector<SimCameraParams> cameras;
+  CameraNoiseParams camera_noise;
   SimLiftParams lift;
   ChamberGasParams gas;
   ImuSimParams imu;
@@ -95,6 +107,7 @@ struct GroundTruth {
   int collisions = 0;     ///< obstacle and collar contacts so far
   int no_go_entries = 0;  ///< no-go zone entries and boundary exits so far
   geometry::Vec2 p_map_chamber = geometry::Vec2::Zero();  ///< chamber rim centre (gimbal) [m]
+  double chamber_rim_z_m = 0.0;                           ///< its height [m]
 
   /// The full 3D pose T_map_base.
   geometry::Isometry3 T_map_base_3d() const;
@@ -117,6 +130,7 @@ class Twin final : public hal::DeviceSet {
   hal::Imu* imu() override { return imu_.get(); }
   hal::GnssReceiver* gnss() override { return gnss_.get(); }
   std::vector<hal::Analyzer*> analyzers() override { return {&gas_->li7810(), &gas_->li7820()}; }
+  std::vector<hal::RgbdCamera*> cameras() override;
   bool simulated() const override { return true; }
   double step_rate_hz() const override { return params_.physics_rate_hz; }
   void step(time::Time now) override;
@@ -134,8 +148,12 @@ class Twin final : public hal::DeviceSet {
  private:
   class Drive;
   class SimBattery;
+  class SimCamera;
+  void render(const SimCameraParams& camera, std::mt19937_64& rng, hal::RgbdFrame& out);
   void integrate(double dt, time::Time now);
   void settle_on_terrain();
+  /// Where the chamber hangs now (ground truth); returns the gimbal pivot in map.
+  geometry::Vec3 locate_chamber();
   void step_chamber(double dt, time::Time now);
 
   TwinParams params_;
@@ -150,6 +168,8 @@ class Twin final : public hal::DeviceSet {
   std::unique_ptr<Terrain> terrain_;
   std::unique_ptr<ContactMonitor> contacts_;
   std::vector<ContactEvent> contact_log_;
+  std::unique_ptr<SceneRenderer> renderer_;  // built on the first capture
+  std::vector<std::unique_ptr<SimCamera>> cameras_;
   double roll_rate_ = 0.0;
   double pitch_rate_ = 0.0;
   double slip_l_ = 0.0;

@@ -11,7 +11,8 @@ namespace we::time {
 /// up exactly.
 using Time = std::chrono::nanoseconds;
 
-inline constexpr double to_seconds(Time t) { return static_cast<double>(t.count()) * 1e-9; }
+// Division, not multiplication by 1e-9: whole seconds come out exact.
+inline constexpr double to_seconds(Time t) { return static_cast<double>(t.count()) / 1e9; }
 inline constexpr Time from_seconds(double s) {
   return Time(static_cast<std::int64_t>(s * 1e9 + (s >= 0 ? 0.5 : -0.5)));
 }

@@ -26,7 +26,7 @@ TEST(AppConfig, TheShippedConfigLoads) {
   const auto cfg = server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml");
   EXPECT_DOUBLE_EQ(cfg.robot.robot.kinematics.gear_ratio, 30.0);
   EXPECT_EQ(cfg.server.port, 8080);
-  EXPECT_EQ(cfg.robot.robot.frames.size(), 5u);
+  EXPECT_EQ(cfg.robot.robot.frames.size(), 6u);
   EXPECT_TRUE(std::filesystem::exists(cfg.robot.site_file));
   const auto site = config::load_site_file(cfg.robot.site_file);
   EXPECT_EQ(site.rings.size(), 6u);
@@ -175,6 +175,84 @@ TEST(SiteFile, MissingFileIsAClearError) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/site.yaml"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(SimProfile, OutdoorAndIndoorSetTheSceneAndTheConfigTunesIt) {
+  const auto file = test::source_dir() / "config" / "wetexplorer.yaml";
+  const auto outdoor = server::load_app_config(file, {"sim.profile=outdoor"});
+  EXPECT_DOUBLE_EQ(outdoor.robot.twin.terrain.bump_amplitude_m, 0.10);
+  EXPECT_DOUBLE_EQ(outdoor.robot.twin.slip.icr_factor, 1.25);
+  EXPECT_TRUE(outdoor.robot.twin.gnss.outages.empty());
+  EXPECT_DOUBLE_EQ(outdoor.robot.twin.camera_noise.depth_noise_per_m2, 0.006);
+  const auto indoor = server::load_app_config(file, {"sim.profile=indoor"});
+  EXPECT_DOUBLE_EQ(indoor.robot.twin.terrain.bump_amplitude_m, 0.0);
+  ASSERT_EQ(indoor.robot.twin.gnss.outages.size(), 1u);  // no sky indoors
+  EXPECT_LT(indoor.robot.twin.slip.icr_factor, outdoor.robot.twin.slip.icr_factor);
+  // A key in the config wins over the profile's.
+  const auto tuned =
+      server::load_app_config(file, {"sim.profile=outdoor", "sim.slip.icr_factor=1.4"});
+  EXPECT_DOUBLE_EQ(tuned.robot.twin.slip.icr_factor, 1.4);
+  EXPECT_DOUBLE_EQ(tuned.robot.twin.slip.longitudinal_slip, 0.03);
+  // The twin's cameras are the configured ones, mounted where the frames say.
+  ASSERT_EQ(outdoor.robot.twin.cameras.size(), 2u);
+  EXPECT_EQ(outdoor.robot.twin.cameras[0].frame_id, "camera_target");
+  EXPECT_NEAR(outdoor.robot.twin.cameras[0].T_base_camera.translation().x(), 0.45, 1e-12);
+}
+
+TEST(SimProfile, AnUnknownProfileOrBadNoiseIsReported) {
+  const auto file = test::source_dir() / "config" / "wetexplorer.yaml";
+  try {
+    server::load_app_config(file, {"sim.profile=lunar"});
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "sim.profile: no profile file")) << e.what();
+  }
+  try {
+    server::load_app_config(file, {"sim.camera.hole_fraction=1.5", "sim.terrain.bump_amplitude_m=-1",
+                                   "robot.cameras[0]=5"});
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "sim.camera.hole_fraction")) << e.what();
+    EXPECT_TRUE(has_error(e, "sim.terrain.bump_amplitude_m")) << e.what();
+  }
+}
+
+TEST(SiteFile, TheTwinOnlySimSectionIsReadAndChecked) {
+  test::TempDir dir;
+  const auto good = dir.write("good.yaml", site_yaml() +
+                                               "sim:\n"
+                                               "  slope: {north_m_per_m: 0.02}\n"
+                                               "  obstacles:\n"
+                                               "    - {name: p, kind: post, x_m: 1, y_m: 1, "
+                                               "radius_m: 0.05, height_m: 1.2}\n"
+                                               "  ground:\n"
+                                               "    - {name: bog, kind: water, polygon_m: [[0, 0], "
+                                               "[1, 0], [1, 1]], slip_factor: 3}\n");
+  const auto s = config::load_site_file(good);
+  ASSERT_EQ(s.sim.obstacles.size(), 1u);
+  EXPECT_EQ(s.sim.obstacles[0].kind, site::ObstacleKind::kPost);
+  ASSERT_EQ(s.sim.ground.size(), 1u);
+  EXPECT_EQ(s.sim.ground[0].kind, site::GroundKind::kWater);
+  EXPECT_DOUBLE_EQ(s.sim.ground[0].slip_factor, 3.0);
+  EXPECT_DOUBLE_EQ(s.sim.slope_north, 0.02);
+
+  const auto bad = dir.write("bad.yaml", site_yaml() +
+                                             "sim:\n"
+                                             "  obstacles:\n"
+                                             "    - {name: p, kind: tree, x_m: 1, radius_m: -1}\n"
+                                             "  ground:\n"
+                                             "    - {name: g, kind: soft, polygon_m: [[0, 0]], "
+                                             "slip_factor: 0.5}\n"
+                                             "  wind: 3\n");
+  try {
+    config::load_site_file(bad);
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "sim.obstacles[0].kind: expected vegetation or post (got 'tree')"))
+        << e.what();
+    EXPECT_TRUE(has_error(e, "sim.obstacles[0]: needs x_m and y_m")) << e.what();
+    EXPECT_TRUE(has_error(e, "sim.wind: unknown key")) << e.what();
   }
 }
 
