@@ -164,7 +164,7 @@ sim:
     full_v: 29.4               # 7S open-circuit voltage, full
     empty_v: 21.0              # 7S open-circuit voltage, empty
     internal_ohm: 0.05
-    idle_current_a: 4.0        # computers, sensors, router
+    idle_current_a: 6.5        # computers, both analyzers, sensors, router (about 160 W)
     drive_current_a_per_mps: 20.0  # extra current per m/s of mean track speed
     initial_state_of_charge: 1.0
 

@@ -44,8 +44,9 @@ we_library(we_planning
   PUBLIC we_mapping
   PRIVATE we_dep_ompl)
 
-# Header-only so far (the generic UKF); the velocity and position UKFs come with issue 4.
-we_library(we_localization PUBLIC we_kinematics we_time)
+we_library(we_localization
+  SOURCES localization/velocity_ukf.cpp localization/position_ukf.cpp localization/odometry_3d.cpp
+  PUBLIC we_kinematics we_time we_hal)
 # Placeholders for later issues: no sources yet, dependencies fixed.
 we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
 we_library(we_lift
@@ -65,9 +66,15 @@ we_library(we_sim
   PRIVATE we_drivers we_dep_opencv)
 
 we_library(we_runtime
-  SOURCES runtime/robot.cpp runtime/robot_handle.cpp
-  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas we_drivers)
+  SOURCES runtime/robot.cpp runtime/robot_handle.cpp runtime/localization_pipeline.cpp
+  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas we_drivers
+         we_localization)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp
   PUBLIC yaml-cpp we_runtime we_sim we_site we_planning)
+
+# Benchmarks that need the twin and the robot's pipelines together.
+we_library(we_benchmarks
+  SOURCES runtime/localization_benchmark.cpp
+  PUBLIC we_runtime we_sim we_drivers)

@@ -7,6 +7,7 @@
 
 #include "robot/config/robot_config.hpp"
 #include "robot/planning/ompl_planner.hpp"
+#include "robot/runtime/localization_benchmark.hpp"
 #include "robot/planning/planning_benchmark.hpp"
 #include "robot/sim/site_generator.hpp"
 #include "server/app_config.hpp"
@@ -87,6 +88,55 @@ int run_planning_bench(const PlanningBenchCli& cli) {
                   p.min_clearance_m);
     }
   }
+  return 0;
+}
+
+int run_localization_bench(const LocalizationBenchCli& cli) {
+  runtime::LocalizationBenchmarkOptions opt;
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    // The paper's table is from the fen: the outdoor profile, whatever the config's.
+    const auto cfg = load_app_config(cli.config, {"sim.profile=outdoor"});
+    opt.twin = cfg.robot.twin;
+    opt.kinematics = cfg.robot.robot.kinematics;
+    opt.localization = cfg.robot.robot.localization;
+    opt.site = config::load_site_file(cfg.robot.site_file);
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer bench localization: " << e.what() << "\n";
+    return 2;
+  }
+  opt.runs = cli.runs;
+  opt.seed = cli.seed;
+  opt.duration_s = cli.duration_s;
+  const auto r = runtime::run_localization_benchmark(opt);
+  if (cli.json) {
+    nlohmann::json out{{"rows", nlohmann::json::array()},
+                       {"ukf_update_us", r.ukf_update_us},
+                       {"runs", opt.runs},
+                       {"duration_s", opt.duration_s},
+                       {"distance_m", r.distance_m},
+                       {"gnss_rejected", r.gnss_rejected}};
+    for (const auto& row : r.rows) {
+      out["rows"].push_back({{"method", row.method},
+                             {"pos_err_m", number(row.pos_err_m)},
+                             {"pos_std_m", number(row.pos_std_m)},
+                             {"head_err_deg", number(row.head_err_deg)},
+                             {"head_std_deg", number(row.head_std_deg)},
+                             {"samples", row.samples}});
+    }
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+  std::printf("Localization in the twin, outdoor profile: %d runs of %s, %.0f s each, %.1f m driven\n",
+              opt.runs, opt.route.c_str(), opt.duration_s, r.distance_m);
+  std::printf("%-14s %12s %12s %14s %14s %8s\n", "method", "pos err [m]", "pos std [m]",
+              "head err [deg]", "head std [deg]", "samples");
+  for (const auto& row : r.rows) {
+    std::printf("%-14s %12.4f %12.4f %14.3f %14.3f %8zu\n", row.method.c_str(), row.pos_err_m,
+                row.pos_std_m, row.head_err_deg, row.head_std_deg, row.samples);
+  }
+  std::printf("position UKF: %.1f us per measurement (predict + update), %zu fixes rejected\n",
+              r.ukf_update_us, r.gnss_rejected);
   return 0;
 }
 

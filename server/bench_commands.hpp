@@ -14,6 +14,18 @@ struct PlanningBenchCli {
   std::string config;
 };
 
+struct LocalizationBenchCli {
+  bool json = false;
+  int runs = 3;
+  std::uint64_t seed = 1;
+  double duration_s = 60.0;
+  std::string config;
+};
+
+/// `wetexplorer bench localization`: the paper's localization table in the
+/// twin with the outdoor profile; returns the process exit code.
+int run_localization_bench(const LocalizationBenchCli& cli);
+
 /// `wetexplorer bench planning`: prints a table (or JSON with --json);
 /// returns the process exit code.
 int run_planning_bench(const PlanningBenchCli& cli);

@@ -136,6 +136,18 @@ int main(int argc, char** argv) {
   planning_cmd->add_flag("--no-ompl", pb.no_ompl, "Run Hybrid-A* only");
   planning_cmd->add_option("--config", pb.config, "Configuration file (for the site of map (a))");
 
+  we::server::LocalizationBenchCli lb;
+  auto* localization_cmd = bench_cmd->add_subcommand(
+      "localization",
+      "The paper's localization table: kinematics, odometry + IMU, + RTK GPS, raw GPS");
+  localization_cmd->add_flag("--json", lb.json, "Print one JSON object instead of a table");
+  localization_cmd->add_option("--runs", lb.runs, "Seeded loops (default 3)")
+      ->check(CLI::Range(1, 100));
+  localization_cmd->add_option("--seed", lb.seed, "Seed of the first run");
+  localization_cmd->add_option("--duration", lb.duration_s, "Simulated seconds per run")
+      ->check(CLI::PositiveNumber);
+  localization_cmd->add_option("--config", lb.config, "Configuration file");
+
   we::server::FluxCli fc;
   auto* flux_cmd = cli.add_subcommand(
       "flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
@@ -198,6 +210,10 @@ int main(int argc, char** argv) {
   }
   if (*flux_cmd) return we::server::run_flux(fc);
   if (*decode_cmd) return we::server::run_gnss_decode(gnss_file, gnss_format);
+  if (*localization_cmd) {
+    if (lb.config.empty()) lb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_localization_bench(lb);
+  }
   if (*planning_cmd) {
     if (pb.config.empty()) pb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_planning_bench(pb);

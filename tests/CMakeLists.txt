@@ -10,7 +10,8 @@ add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
 set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
-we_test(localization_test SOURCES localization/ukf_test.cpp DEPS we_localization)
+we_test(localization_test SOURCES localization/ukf_test.cpp localization/localization_test.cpp
+  DEPS we_localization)
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
 add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
 set_tests_properties(cli.gnss_decode_unreadable_file_fails PROPERTIES WILL_FAIL TRUE)

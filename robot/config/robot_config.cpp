@@ -139,6 +139,51 @@ void read_cameras(YamlReader& r, const YAML::Node& n,
   }
 }
 
+// robot.localization; the GNSS lever arms come from the gps_main and gps_aux frames.
+void read_localization(YamlReader& r, const YAML::Node& n,
+                       const std::vector<runtime::StaticFrame>& frames,
+                       runtime::LocalizationParams& out) {
+  for (const auto& f : frames) {
+    if (f.parent != "base_link") continue;
+    if (f.child == "gps_main") out.position.p_base_gnss_main = f.T_parent_child.translation();
+    if (f.child == "gps_aux") out.position.p_base_gnss_aux = f.T_parent_child.translation();
+  }
+  if (!r.expect_map(n, "robot.localization") || !n.IsDefined()) {
+    r.add_validation(n, "robot.localization", out.validate());
+    return;
+  }
+  const std::string p = "robot.localization";
+  r.read_fields(n, p, {{"output_rate_hz", &out.output_rate_hz}}, {"velocity_ukf", "position_ukf"});
+  auto& v = out.velocity;
+  r.read_fields(child(n, "velocity_ukf"), p + ".velocity_ukf",
+                {{"odom_vx_sigma_mps", &v.odom_vx_sigma_mps},
+                 {"odom_vx_sigma_per_mps", &v.odom_vx_sigma_per_mps},
+                 {"odom_vx_sigma_per_rps", &v.odom_vx_sigma_per_rps},
+                 {"odom_vy_sigma_mps", &v.odom_vy_sigma_mps},
+                 {"odom_vy_sigma_per_mps2", &v.odom_vy_sigma_per_mps2},
+                 {"odom_wz_sigma_rps", &v.odom_wz_sigma_rps},
+                 {"odom_wz_sigma_per_rps", &v.odom_wz_sigma_per_rps},
+                 {"gyro_sigma_dps", &v.gyro_sigma_dps},
+                 {"accel_sigma_mps2", &v.accel_sigma_mps2},
+                 {"odometry_timeout_s", &v.odometry_timeout_s},
+                 {"imu_timeout_s", &v.imu_timeout_s}});
+  auto& q = out.position;
+  r.read_fields(child(n, "position_ukf"), p + ".position_ukf",
+                {{"attitude_sigma_deg", &q.attitude_sigma_deg},
+                 {"float_inflation", &q.float_inflation},
+                 {"gate_position", &q.gate_position},
+                 {"gate_heading", &q.gate_heading},
+                 {"gate_after_outage", &q.gate_after_outage},
+                 {"recovery_window_s", &q.recovery_window_s},
+                 {"gnss_timeout_s", &q.gnss_timeout_s},
+                 {"twist_timeout_s", &q.twist_timeout_s},
+                 {"history_s", &q.history_s},
+                 {"max_output_step_m", &q.max_output_step_m},
+                 {"position_random_walk", &q.position_random_walk},
+                 {"velocity_random_walk", &q.velocity_random_walk}});
+  r.add_validation(n, p, out.validate());
+}
+
 // `sim.profile` names a noise profile (config/sim/<name>.yaml, or a path
 // relative to the config folder) holding sim keys; the config's own sim keys
 // are laid over it, so a profile sets the scene and the config tunes it.
@@ -357,7 +402,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   const YAML::Node robot = root["robot"];
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
     r.expect_keys(robot, "robot",
-                  {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop"});
+                  {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop",
+                   "localization"});
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
@@ -382,6 +428,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 
     read_frames(r, robot["frames"], "robot.frames", p.frames);
     read_cameras(r, robot["cameras"], p.frames, p.cameras);
+    read_localization(r, robot["localization"], p.frames, p.localization);
 
     const YAML::Node loop = robot["loop"];
     if (r.expect_map(loop, "robot.loop")) {

@@ -123,11 +123,20 @@ class Ukf {
       Pxz.noalias() += weight_c(i) * residual(X_[i], x_) * dz.transpose();
     }
     const Meas nu = z_res(z, z_mean);
-    const Eigen::LDLT<Eigen::Matrix<double, M, M>> S_ldlt(S);
     UpdateResult r;
-    r.mahalanobis2 = nu.dot(S_ldlt.solve(nu));
-    if (!(r.mahalanobis2 <= gate)) return r;
-    const Eigen::Matrix<double, N, M> K = S_ldlt.solve(Pxz.transpose()).transpose();
+    Eigen::Matrix<double, N, M> K;
+    if constexpr (M == 1) {
+      // Scalar innovation: a division (GCC 12 also misreads Eigen's 1x1 LDLT
+      // solve as out of bounds under -Werror=array-bounds).
+      r.mahalanobis2 = nu(0) * nu(0) / S(0, 0);
+      if (!(r.mahalanobis2 <= gate)) return r;
+      K = Pxz / S(0, 0);
+    } else {
+      const Eigen::LDLT<Eigen::Matrix<double, M, M>> S_ldlt(S);
+      r.mahalanobis2 = nu.dot(S_ldlt.solve(nu));
+      if (!(r.mahalanobis2 <= gate)) return r;
+      K = S_ldlt.solve(Pxz.transpose()).transpose();
+    }
     x_ += K * nu;
     for (int a : angles_) x_(a) = geometry::wrap_angle(x_(a));
     P_.noalias() -= K * S * K.transpose();

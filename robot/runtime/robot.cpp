@@ -70,6 +70,7 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "costmap.", costmap.validate(footprint));
   prefixed(errors, "lift.", lift.validate());
   prefixed(errors, "sampling.", sampling.validate());
+  prefixed(errors, "localization.", localization.validate());
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -100,6 +101,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
       sink_(sink),
       kinematics_(params.kinematics),
       ltp_(site.datum),
+      localization_(params.localization, kinematics_, site.datum,
+                    geometry::to_isometry(site.start_pose)),
       executor_(clock, params.executor),
       shared_(std::make_shared<RobotShared>()) {
   if (auto errors = params.validate(); !errors.empty())
@@ -109,10 +112,10 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
   if (!devices_) throw std::invalid_argument("robot: no devices");
 
   for (const auto& f : params.frames) frames_.set_static(f.parent, f.child, f.T_parent_child);
-  // REP-105: odom starts where the robot starts; map -> odom carries the
-  // start pose until a global estimate (position UKF) corrects it.
-  frames_.set_dynamic("map", "odom", geometry::to_isometry(site.start_pose));
-  frames_.set_dynamic("odom", "base_link", geometry::Isometry3::Identity());
+  // REP-105: odom -> base_link is the 3D odometry (continuous, drifts);
+  // map -> odom is what the position UKF says on top of it (it jumps).
+  frames_.set_dynamic("map", "odom", geometry::Isometry3::Identity());
+  frames_.set_dynamic("odom", "base_link", geometry::to_isometry(site.start_pose));
 
   if (site.demo_route.size() >= 2) demo_.emplace(params.demo, site.demo_route);
   costmap_ = std::make_shared<const mapping::Costmap>(
@@ -159,6 +162,8 @@ void Robot::add_tasks() {
   }
   executor_.add_task("drive.encoders", params_.rates.encoders_hz,
                      [this](time::Time now) { on_encoders(now); });
+  executor_.add_task("localization", params_.localization.output_rate_hz,
+                     [this](time::Time now) { on_localization(now); });
   executor_.add_task("control", params_.rates.control_hz,
                      [this](time::Time now) { on_control(now); });
   executor_.add_task("battery", params_.rates.battery_hz,
@@ -200,17 +205,18 @@ geometry::Isometry3 Robot::T_map_base() const { return *frames_.lookup("map", "b
 void Robot::on_encoders(time::Time /*now*/) {
   auto sample = devices_->drive().poll_encoders();
   if (!sample) return;
-  if (last_encoders_) {
-    const double dt = time::to_seconds(sample->stamp - last_encoders_->stamp);
-    if (dt > 0.0 && dt < 1.0) {
-      // The controller's r/min is the mean over its window, so it holds for the whole dt.
-      twist_ = kinematics_.forward(sample->left_motor_rpm, sample->right_motor_rpm);
-      T_odom_base_ = kinematics::integrate(T_odom_base_, twist_, dt);
-      odometry_distance_m_ += std::abs(twist_.vx) * dt;
-      frames_.set_dynamic("odom", "base_link", geometry::to_isometry(T_odom_base_));
-    }
-  }
+  localization_.on_encoders(*sample);
+  twist_ = localization_.encoder_twist();
   last_encoders_ = sample;
+}
+
+// The position UKF's output at its rate: the frames tree, then control and
+// telemetry read it from there.
+void Robot::on_localization(time::Time now) {
+  estimate_ = localization_.estimate(now);
+  const geometry::Isometry3 T_odom_base = localization_.T_odom_base();
+  frames_.set_dynamic("odom", "base_link", T_odom_base);
+  frames_.set_dynamic("map", "odom", estimate_->T_map_base * T_odom_base.inverse());
 }
 
 void Robot::on_control(time::Time now) {
@@ -277,7 +283,12 @@ void Robot::on_telemetry(time::Time now) {
     t.right_rpm = last_encoders_->right_motor_rpm;
   }
   t.battery = battery_;
-  t.odometry_distance_m = odometry_distance_m_;
+  t.odometry_distance_m = localization_.odometry_distance_m();
+  if (estimate_) {
+    t.position_sigma_m = estimate_->position_sigma_m;
+    t.yaw_sigma_rad = estimate_->yaw_sigma_rad;
+    t.localization_gnss_ok = estimate_->gnss_ok;
+  }
   t.demo_laps = demo_ ? demo_->laps() : 0;
   t.loop_overruns = executor_.total_overruns();
   t.records_dropped = records_dropped_;
@@ -506,11 +517,14 @@ void Robot::abort_sampling(const std::string& why, time::Time now) {
 
 void Robot::on_imu(time::Time /*now*/) {
   auto samples = devices_->imu()->poll();
+  localization_.on_imu(samples);
   if (!samples.empty()) last_imu_ = samples.back();
 }
 
-void Robot::on_gnss(time::Time /*now*/) {
-  for (const auto& m : gnss_decoder_.feed(devices_->gnss()->read())) {
+void Robot::on_gnss(time::Time now) {
+  const auto messages = gnss_decoder_.feed(devices_->gnss()->read());
+  localization_.on_gnss(messages, now);
+  for (const auto& m : messages) {
     if (const auto* pvt = std::get_if<hal::drivers::UbxNavPvt>(&m)) last_pvt_ = *pvt;
     if (const auto* rel = std::get_if<hal::drivers::UbxRelPosNed>(&m)) last_relpos_ = *rel;
   }

@@ -10,6 +10,7 @@
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/frames_tree.hpp"
 #include "robot/hal/camera.hpp"
+#include "robot/runtime/localization_pipeline.hpp"
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/hal/drivers/gnss_decoder.hpp"
@@ -75,6 +76,7 @@ struct RobotParams {
   mapping::CostmapParams costmap;        ///< the site costmap built at start-up
   lift::LiftParams lift;
   SamplingParams sampling;
+  LocalizationParams localization;
 
   std::vector<std::string> validate() const;
 };
@@ -116,6 +118,7 @@ class Robot {
   void on_gas(time::Time now);
   void on_imu(time::Time now);
   void on_gnss(time::Time now);
+  void on_localization(time::Time now);
   void start_sampling(const Sample& s, time::Time now);
   void step_sampling(time::Time now);
   void finish_closure(time::Time now);
@@ -133,6 +136,7 @@ class Robot {
   RecordSink* sink_;
   kinematics::TrackedKinematics kinematics_;
   geometry::LocalTangentPlane ltp_;
+  LocalizationPipeline localization_;  // loop thread only
   geometry::FramesTree frames_;
   time::PeriodicExecutor executor_;
   std::shared_ptr<RobotShared> shared_;
@@ -142,11 +146,9 @@ class Robot {
 
   // Loop state (loop thread only).
   RobotMode mode_ = RobotMode::kIdle;
-  geometry::Pose2 T_odom_base_;
-  kinematics::Twist2 twist_;
+  kinematics::Twist2 twist_;  // measured by the encoders
   std::optional<hal::EncoderSample> last_encoders_;
   hal::BatterySample battery_;
-  double odometry_distance_m_ = 0.0;
   kinematics::TrackRpm rpm_cmd_;
   kinematics::Twist2 teleop_twist_;
   time::Time teleop_stamp_{0};
@@ -158,6 +160,7 @@ class Robot {
   std::optional<hal::drivers::UbxNavPvt> last_pvt_;
   std::optional<hal::drivers::UbxRelPosNed> last_relpos_;
   std::optional<hal::ImuSample> last_imu_;
+  std::optional<localization::PositionUkf::Estimate> estimate_;
   bool lift_wait_reported_ = false;
 
   // The sampling cycle in progress (loop thread only).

@@ -38,6 +38,9 @@ struct Telemetry {
   double right_rpm = 0.0;
   hal::BatterySample battery;
   double odometry_distance_m = 0.0;  ///< distance driven per encoders [m]
+  double position_sigma_m = 0.0;     ///< position UKF: horizontal 1 sigma [m]
+  double yaw_sigma_rad = 0.0;        ///< position UKF: heading 1 sigma [rad]
+  bool localization_gnss_ok = false; ///< an RTK fix was fused within the timeout
   std::uint64_t demo_laps = 0;
   std::uint64_t loop_overruns = 0;
   std::uint64_t records_dropped = 0;  ///< storage queue overflow count

@@ -59,7 +59,7 @@ struct TwinParams {
   double battery_full_v = 29.4;           ///< 7S Li-ion open-circuit voltage when full [V]
   double battery_empty_v = 21.0;          ///< open-circuit voltage when empty [V]
   double battery_internal_ohm = 0.05;     ///< [ohm]
-  double idle_current_a = 4.0;            ///< computers, sensors, router [A]
+  double idle_current_a = 6.5;            ///< computers, analyzers, sensors, router [A]
   double drive_current_a_per_mps = 20.0;  ///< extra current per m/s of mean track speed [A s/m]
   double initial_state_of_charge = 1.0;   ///< [0, 1]
   SlipParams slip;

@@ -209,3 +209,26 @@ TEST(ScriptedRoute, TheDriverCompletesLapsOfLoop7m) {
 
 }  // namespace
 }  // namespace we::sim
+
+namespace we::sim {
+namespace {
+
+TEST(TwinBattery, StopAndGoLastsAboutFourAndAHalfHours) {
+  // The paper's working pattern: 30 s driving at 0.4 m/s to the next ring,
+  // two minutes parked (lowering, closure, raising), over and over.
+  Twin twin({}, {}, {0, 0, 0}, open_site());
+  Time now{0};
+  const kinematics::TrackedKinematics k({});
+  const auto rpm = k.inverse({0.4, 0.0});
+  for (int cycle = 0; cycle < 4; ++cycle) {
+    drive(twin, now, 30.0, rpm.left, rpm.right);
+    drive(twin, now, 120.0, 0.0, 0.0);
+  }
+  const double used = 1.0 - twin.battery().poll()->state_of_charge;
+  const double hours = time::to_seconds(now) / used / 3600.0;
+  EXPECT_GT(hours, 4.0);
+  EXPECT_LT(hours, 5.0);
+}
+
+}  // namespace
+}  // namespace we::sim

@@ -1,0 +1,254 @@
+#include "robot/localization/position_ukf.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "robot/common/checks.hpp"
+#include "robot/geometry/angles.hpp"
+
+namespace we::localization {
+
+namespace {
+using State = PositionUkf::State;
+using Cov = PositionUkf::Cov;
+using geometry::Vec3;
+}  // namespace
+
+std::vector<std::string> PositionUkfParams::validate() const {
+  std::vector<std::string> e;
+  using common::require_positive;
+  require_positive(e, "attitude_sigma_deg", attitude_sigma_deg);
+  require_positive(e, "twist_v_sigma_floor_mps", twist_v_sigma_floor_mps);
+  require_positive(e, "twist_vz_sigma_mps", twist_vz_sigma_mps);
+  common::require_non_negative(e, "twist_vx_sigma_per_mps", twist_vx_sigma_per_mps);
+  common::require_non_negative(e, "twist_vy_sigma_per_mps2", twist_vy_sigma_per_mps2);
+  if (!(float_inflation >= 1.0)) common::fail(e, "float_inflation", "must be >= 1", float_inflation);
+  require_positive(e, "min_position_sigma_m", min_position_sigma_m);
+  require_positive(e, "gate_position", gate_position);
+  require_positive(e, "gate_heading", gate_heading);
+  require_positive(e, "gate_after_outage", gate_after_outage);
+  common::require_non_negative(e, "recovery_window_s", recovery_window_s);
+  require_positive(e, "gnss_timeout_s", gnss_timeout_s);
+  require_positive(e, "twist_timeout_s", twist_timeout_s);
+  require_positive(e, "history_s", history_s);
+  require_positive(e, "max_output_step_m", max_output_step_m);
+  require_positive(e, "max_output_step_rad", max_output_step_rad);
+  require_positive(e, "position_random_walk", position_random_walk);
+  require_positive(e, "attitude_random_walk", attitude_random_walk);
+  require_positive(e, "velocity_random_walk", velocity_random_walk);
+  require_positive(e, "rate_random_walk", rate_random_walk);
+  require_positive(e, "accel_random_walk", accel_random_walk);
+  require_positive(e, "scale_random_walk", scale_random_walk);
+  if ((p_base_gnss_aux - p_base_gnss_main).head<2>().norm() < 0.1)
+    e.push_back("p_base_gnss_aux: the moving-base baseline must be at least 0.1 m long");
+  return e;
+}
+
+State propagate(const State& x, double dt) {
+  State y = x;
+  const double r = x(3), p = x(4);
+  const geometry::Mat3 R = geometry::rotation_from_rpy({r, p, x(5)});
+  const Vec3 v = x.segment<3>(6), w = x.segment<3>(9), a = x.segment<3>(12);
+  y.head<3>() += R * (v * dt + 0.5 * a * dt * dt);
+  // ZYX Euler angle rates from body rates.
+  const double sr = std::sin(r), cr = std::cos(r), cp = std::cos(p), tp = std::tan(p);
+  y(3) = geometry::wrap_angle(r + (w.x() + sr * tp * w.y() + cr * tp * w.z()) * dt);
+  y(4) = geometry::wrap_angle(p + (cr * w.y() - sr * w.z()) * dt);
+  y(5) = geometry::wrap_angle(x(5) + (sr * w.y() + cr * w.z()) / cp * dt);
+  y.segment<3>(6) += a * dt;
+  return y;
+}
+
+PositionUkf::PositionUkf(const PositionUkfParams& params, const geometry::Isometry3& T_map_base0,
+                         double position_sigma_m, double yaw_sigma_rad)
+    : params_(params), ukf_(params.unscented, State::Zero(), Cov::Identity(), {3, 4, 5}) {
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(common::join_errors("position ukf", errors));
+  State x = State::Zero();
+  x.head<3>() = T_map_base0.translation();
+  const auto rpy = geometry::rpy_from_rotation(T_map_base0.linear());
+  x(3) = rpy.roll;
+  x(4) = rpy.pitch;
+  x(5) = rpy.yaw;
+  Cov P = Cov::Zero();
+  const double ps = position_sigma_m * position_sigma_m;
+  x(15) = 1.0;  // odometry scale: encoder speed / true speed
+  P.diagonal() << ps, ps, ps, 1e-3, 1e-3, yaw_sigma_rad * yaw_sigma_rad, 0.01, 0.01, 0.01, 0.01,
+      0.01, 0.01, 0.1, 0.1, 0.1, 0.05 * 0.05;
+  ukf_.set(x, P);
+}
+
+void PositionUkf::predict_to(time::Time t) {
+  const double dt = time::to_seconds(t - t_);
+  if (dt <= 0.0) return;
+  t_ = t;
+  Cov Q = Cov::Zero();
+  auto q = [dt](double rw) { return rw * rw * dt; };
+  const double qp = q(params_.position_random_walk), qa = q(params_.attitude_random_walk);
+  const double qv = q(params_.velocity_random_walk), qw = q(params_.rate_random_walk);
+  const double qc = q(params_.accel_random_walk), qs = q(params_.scale_random_walk);
+  Q.diagonal() << qp, qp, qp, qa, qa, qa, qv, qv, qv, qw, qw, qw, qc, qc, qc, qs;
+  ukf_.predict([dt](const State& x) { return propagate(x, dt); }, Q);
+}
+
+void PositionUkf::add_twist(time::Time stamp, const Vec3& v, const Vec3& w,
+                            const Eigen::Matrix<double, 6, 6>& cov) {
+  add(stamp, TwistMeas{v, w, cov});
+}
+
+void PositionUkf::add_attitude(time::Time stamp, double roll, double pitch) {
+  add(stamp, AttitudeMeas{roll, pitch});
+}
+
+void PositionUkf::add_gnss(const GnssFix& fix) {
+  // The smoothed output must not see the correction as a jump: what the fix
+  // changes, at the filter's present time, goes into the output offset.
+  const State before = ukf_.x();
+  const time::Time t_before = t_;
+  add(fix.stamp, fix);
+  const State expected = propagate(before, time::to_seconds(t_ - t_before));
+  const State& after = ukf_.x();
+  offset_p_ -= after.head<3>() - expected.head<3>();
+  offset_yaw_ = geometry::wrap_angle(offset_yaw_ - geometry::angle_diff(after(5), expected(5)));
+}
+
+void PositionUkf::add(time::Time stamp, Measurement m) {
+  if (!started_) {
+    t_ = stamp;
+    started_ = true;
+  }
+  if (history_.empty() || stamp >= history_.back().stamp) {
+    fuse(stamp, m);
+    history_.push_back({stamp, std::move(m), ukf_.x(), ukf_.P()});
+  } else {
+    // Late: rewind to the last state before it, fuse it, replay the rest.
+    auto it = std::upper_bound(history_.begin(), history_.end(), stamp,
+                               [](time::Time s, const Entry& e) { return s < e.stamp; });
+    if (it == history_.begin()) {
+      ++stats_.too_late;
+      return;
+    }
+    ++stats_.replays;
+    const auto k = static_cast<std::size_t>(it - history_.begin());
+    ukf_.set(history_[k - 1].x, history_[k - 1].P);
+    t_ = history_[k - 1].stamp;
+    fuse(stamp, m);
+    history_.insert(history_.begin() + static_cast<std::ptrdiff_t>(k),
+                    {stamp, std::move(m), ukf_.x(), ukf_.P()});
+    replaying_ = true;
+    for (std::size_t j = k + 1; j < history_.size(); ++j) {
+      fuse(history_[j].stamp, history_[j].m);
+      history_[j].x = ukf_.x();
+      history_[j].P = ukf_.P();
+    }
+    replaying_ = false;
+  }
+  const auto keep = time::from_seconds(params_.history_s);
+  while (history_.size() > 1 && history_.back().stamp - history_.front().stamp > keep)
+    history_.pop_front();
+}
+
+void PositionUkf::fuse(time::Time stamp, const Measurement& m) {
+  predict_to(stamp);
+  if (const auto* t = std::get_if<TwistMeas>(&m)) {
+    Eigen::Matrix<double, 6, 1> z;
+    z << t->v, t->w;
+    Eigen::Matrix<double, 6, 6> R = t->cov;
+    R.diagonal().array() += 1e-6;
+    const double vx = std::abs(t->v.x()), wz = std::abs(t->w.z());
+    const double sx = params_.twist_v_sigma_floor_mps + params_.twist_vx_sigma_per_mps * vx;
+    const double sy = params_.twist_v_sigma_floor_mps + params_.twist_vy_sigma_per_mps2 * vx * wz;
+    R(0, 0) += sx * sx;
+    R(1, 1) += sy * sy;
+    R(2, 2) += params_.twist_vz_sigma_mps * params_.twist_vz_sigma_mps;
+    ukf_.update<6>(
+        [](const State& x) {
+          Eigen::Matrix<double, 6, 1> h = x.segment<6>(6);
+          h(0) *= x(15);  // the encoders see the track speed, the body moves slower
+          return h;
+        },
+        z, R);
+    last_twist_ = std::max(last_twist_.value_or(stamp), stamp);
+  } else if (const auto* a = std::get_if<AttitudeMeas>(&m)) {
+    const double s = geometry::deg_to_rad(params_.attitude_sigma_deg);
+    ukf_.update<2>([](const State& x) { return Eigen::Vector2d(x(3), x(4)); },
+                   Eigen::Vector2d(a->roll, a->pitch), Eigen::Matrix2d::Identity() * s * s,
+                   {true, true});
+  } else {
+    fuse_gnss(stamp, std::get<GnssFix>(m));
+  }
+}
+
+void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
+  if (!fix.position_valid) {
+    if (!replaying_) ++stats_.gnss_ignored;
+    return;
+  }
+  // An outage ends with this fix: the estimate may have drifted by more than
+  // the normal gate allows, so a wider gate holds for a while.
+  const bool was_out =
+      !last_gnss_accept_ ||
+      time::to_seconds(stamp - *last_gnss_accept_) > params_.gnss_timeout_s;
+  if (was_out && (!outage_end_ || *outage_end_ < stamp - time::from_seconds(params_.recovery_window_s)))
+    outage_end_ = stamp;
+  const bool recovering =
+      outage_end_ && time::to_seconds(stamp - *outage_end_) <= params_.recovery_window_s;
+
+  const double inflate = fix.carr_soln == 1 ? params_.float_inflation : 1.0;
+  const double sh = std::max(params_.min_position_sigma_m, fix.h_acc_m) * inflate;
+  const double sv = std::max(params_.min_position_sigma_m, fix.v_acc_m) * inflate;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+  R.diagonal() << sh * sh, sh * sh, sv * sv;
+  const Vec3 lever = params_.p_base_gnss_main;
+  const auto r = ukf_.update<3>(
+      [&lever](const State& x) {
+        return Vec3(x.head<3>() + geometry::rotation_from_rpy({x(3), x(4), x(5)}) * lever);
+      },
+      fix.p_map_antenna, R, {}, recovering ? params_.gate_after_outage : params_.gate_position);
+  if (!r.accepted) {
+    if (!replaying_) ++stats_.gnss_rejected;
+    return;
+  }
+  if (!replaying_) ++stats_.gnss_accepted;
+  last_gnss_accept_ = std::max(last_gnss_accept_.value_or(stamp), stamp);
+
+  // Moving-base heading: only when valid and RTK fixed (a float baseline can
+  // be off by a wavelength).
+  if (!fix.heading_valid || fix.carr_soln != 2) return;
+  const Vec3 baseline = params_.p_base_gnss_aux - params_.p_base_gnss_main;
+  const double sy = std::max(1e-4, fix.heading_acc_rad);
+  const auto rh = ukf_.update<1>(
+      [&baseline](const State& x) {
+        const Vec3 d = geometry::rotation_from_rpy({x(3), x(4), x(5)}) * baseline;
+        return Eigen::Matrix<double, 1, 1>(std::atan2(d.y(), d.x()));
+      },
+      Eigen::Matrix<double, 1, 1>(fix.yaw_baseline_rad), Eigen::Matrix<double, 1, 1>(sy * sy),
+      {true}, recovering ? params_.gate_after_outage : params_.gate_heading);
+  if (rh.accepted && !replaying_) ++stats_.headings_accepted;
+}
+
+PositionUkf::Estimate PositionUkf::estimate(time::Time now) {
+  // Pass at most one step of the pending correction to the output.
+  const double n = offset_p_.norm();
+  offset_p_ *= n > params_.max_output_step_m ? 1.0 - params_.max_output_step_m / n : 0.0;
+  offset_yaw_ = std::abs(offset_yaw_) > params_.max_output_step_rad
+                    ? offset_yaw_ - std::copysign(params_.max_output_step_rad, offset_yaw_)
+                    : 0.0;
+  const State x = now > t_ ? propagate(ukf_.x(), time::to_seconds(now - t_)) : ukf_.x();
+  Estimate e;
+  e.stamp = now;
+  e.T_map_base = geometry::make_isometry(x.head<3>() + offset_p_,
+                                         {x(3), x(4), geometry::wrap_angle(x(5) + offset_yaw_)});
+  e.v_base = x.segment<3>(6);
+  e.w_base = x.segment<3>(9);
+  const auto& P = ukf_.P();
+  e.position_sigma_m = std::sqrt(P(0, 0) + P(1, 1));
+  e.yaw_sigma_rad = std::sqrt(P(5, 5));
+  e.gnss_ok = last_gnss_accept_ &&
+              time::to_seconds(now - *last_gnss_accept_) <= params_.gnss_timeout_s;
+  e.twist_ok = last_twist_ && time::to_seconds(now - *last_twist_) <= params_.twist_timeout_s;
+  return e;
+}
+
+}  // namespace we::localization

@@ -1,0 +1,146 @@
+#pragma once
+
+#include <deque>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "robot/localization/measurements.hpp"
+#include "robot/localization/ukf.hpp"
+
+namespace we::localization {
+
+/// The position UKF's settings. Units in the names; chi-square gates at
+/// 99.9 % for the measurement's dimension.
+struct PositionUkfParams {
+  UnscentedParams unscented;
+  geometry::Vec3 p_base_gnss_main = geometry::Vec3(-0.30, 0.0, 0.65);  ///< lever arm [m]
+  geometry::Vec3 p_base_gnss_aux = geometry::Vec3(0.30, 0.0, 0.65);
+  double attitude_sigma_deg = 0.05;   ///< AHRS roll and pitch
+  /// The velocity UKF's covariance treats odometry errors as white; slip is
+  /// a bias that lasts a whole turn. These widen the twist's linear part so
+  /// that RTK can pull the velocity: sigma_vx = floor + k |vx|, sigma_vy =
+  /// floor + k |vx wz| [m/s, 1, s].
+  double twist_v_sigma_floor_mps = 0.005;
+  double twist_vx_sigma_per_mps = 0.3;
+  double twist_vy_sigma_per_mps2 = 1.1;
+  /// Tracks riding over hummocks lift the body along its own z: the
+  /// velocity UKF's vz = 0 is only good to about this [m/s].
+  double twist_vz_sigma_mps = 0.05;
+  double float_inflation = 3.0;       ///< RTK float: the receiver's accuracies times this
+  double min_position_sigma_m = 0.005;
+  double gate_position = 16.27;       ///< chi-square, 3 dof, 99.9 %
+  double gate_heading = 10.83;        ///< chi-square, 1 dof, 99.9 %
+  double gate_after_outage = 1e4;     ///< wider gate for the first fixes after an outage
+  double recovery_window_s = 3.0;     ///< how long after an outage the wider gate holds
+  double gnss_timeout_s = 1.0;        ///< no accepted fix for this long is an outage
+  double twist_timeout_s = 0.5;
+  double history_s = 1.0;             ///< late measurements up to this old are replayed
+  double max_output_step_m = 0.04;    ///< a correction reaches the output at most this per output
+  double max_output_step_rad = 0.005;
+  double position_random_walk = 0.002;  ///< process noise [m / sqrt(s)]
+  double attitude_random_walk = 0.0002;  ///< [rad / sqrt(s)]
+  double velocity_random_walk = 0.2;    ///< [m/s / sqrt(s)]
+  double rate_random_walk = 0.5;        ///< [rad/s / sqrt(s)]
+  double accel_random_walk = 2.0;       ///< [m/s^2 / sqrt(s)]
+  double scale_random_walk = 0.005;     ///< odometry scale (slip changes with the ground) [1 / sqrt(s)]
+
+  std::vector<std::string> validate() const;
+};
+
+/// The position UKF: the 3D pose in `map` (robot_localization's 15 states:
+/// position, roll/pitch/yaw, body velocity, body rates, body acceleration;
+/// plus a 16th, the odometry scale, so the tracks' mean slip is estimated
+/// instead of pulling the velocity)
+/// from the velocity UKF's twist, the AHRS roll and pitch, and the
+/// dual-antenna RTK fix: the main antenna's position through its lever arm,
+/// and the moving-base heading (used only when valid and RTK fixed).
+///
+/// Measurements may arrive late (GNSS epochs reach the robot up to 100 ms
+/// after their time of validity): the filter keeps `history_s` of
+/// measurements with the state after each, rewinds to just before a late
+/// one and replays. The output is smoothed: a correction is passed to the
+/// output at most `max_output_step_m` per call of estimate(), so the
+/// controller never sees a jump when RTK returns after an outage.
+class PositionUkf {
+ public:
+  static constexpr int kStates = 16;
+  using State = Eigen::Matrix<double, kStates, 1>;
+  using Cov = Eigen::Matrix<double, kStates, kStates>;
+
+  struct Estimate {
+    time::Time stamp{0};
+    geometry::Isometry3 T_map_base = geometry::Isometry3::Identity();
+    geometry::Vec3 v_base = geometry::Vec3::Zero();
+    geometry::Vec3 w_base = geometry::Vec3::Zero();
+    double position_sigma_m = 0.0;  ///< sqrt of the horizontal covariance trace [m]
+    double yaw_sigma_rad = 0.0;
+    bool gnss_ok = false;   ///< a fix accepted within gnss_timeout_s
+    bool twist_ok = false;  ///< a twist within twist_timeout_s
+  };
+  struct Stats {
+    std::size_t gnss_accepted = 0;
+    std::size_t gnss_rejected = 0;    ///< failed the gate
+    std::size_t gnss_ignored = 0;     ///< no fix, or no heading to use
+    std::size_t headings_accepted = 0;
+    std::size_t replays = 0;          ///< late measurements that rewound the filter
+    std::size_t too_late = 0;         ///< older than the history: dropped
+  };
+
+  /// Throws std::invalid_argument for invalid params.
+  PositionUkf(const PositionUkfParams& params, const geometry::Isometry3& T_map_base0,
+              double position_sigma_m = 0.5, double yaw_sigma_rad = 0.2);
+
+  void add_twist(time::Time stamp, const geometry::Vec3& v, const geometry::Vec3& w,
+                 const Eigen::Matrix<double, 6, 6>& cov);
+  void add_attitude(time::Time stamp, double roll, double pitch);
+  void add_gnss(const GnssFix& fix);
+
+  /// The smoothed output, predicted to `now` (call it at the output rate, 20 Hz).
+  Estimate estimate(time::Time now);
+  const Stats& stats() const { return stats_; }
+  /// The filter's own state (not smoothed), for tests.
+  const State& state() const { return ukf_.x(); }
+
+ private:
+  struct TwistMeas {
+    geometry::Vec3 v, w;
+    Eigen::Matrix<double, 6, 6> cov;
+  };
+  struct AttitudeMeas {
+    double roll, pitch;
+  };
+  using Measurement = std::variant<TwistMeas, AttitudeMeas, GnssFix>;
+  struct Entry {
+    time::Time stamp;
+    Measurement m;
+    State x;  // after fusing m
+    Cov P;
+  };
+
+  void add(time::Time stamp, Measurement m);
+  void predict_to(time::Time t);
+  void fuse(time::Time stamp, const Measurement& m);
+  void fuse_gnss(time::Time stamp, const GnssFix& fix);
+
+  PositionUkfParams params_;
+  Ukf<kStates> ukf_;
+  time::Time t_{0};
+  bool started_ = false;
+  std::deque<Entry> history_;
+  std::optional<time::Time> last_gnss_accept_;
+  std::optional<time::Time> last_twist_;
+  std::optional<time::Time> outage_end_;  // the first fix after an outage
+  Stats stats_;
+  bool replaying_ = false;
+  // Output smoothing: output = filter + offset; the offset decays to zero.
+  geometry::Vec3 offset_p_ = geometry::Vec3::Zero();
+  double offset_yaw_ = 0.0;
+};
+
+/// The process model: pose advanced by the body twist rotated by the
+/// attitude (ZYX), twist by the body acceleration, the odometry scale held.
+PositionUkf::State propagate(const PositionUkf::State& x, double dt);
+
+}  // namespace we::localization

@@ -1,0 +1,128 @@
+#include "robot/runtime/localization_pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "robot/common/checks.hpp"
+#include "robot/geometry/angles.hpp"
+
+namespace we::runtime {
+
+namespace {
+// Adds the wall time of `f` to `ns` and counts one call.
+template <class F>
+void timed(double& ns, std::size_t& count, F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+  ++count;
+}
+}  // namespace
+
+std::vector<std::string> LocalizationParams::validate() const {
+  std::vector<std::string> errors;
+  common::add_prefixed(errors, "velocity.", velocity.validate());
+  common::add_prefixed(errors, "position.", position.validate());
+  common::require_positive(errors, "output_rate_hz", output_rate_hz);
+  common::require_positive(errors, "twist_rate_hz", twist_rate_hz);
+  return errors;
+}
+
+LocalizationPipeline::LocalizationPipeline(const LocalizationParams& params,
+                                           const kinematics::TrackedKinematics& kinematics,
+                                           const geometry::Wgs84& datum,
+                                           const geometry::Isometry3& T_map_base0)
+    : params_(params),
+      kinematics_(kinematics),
+      ltp_(datum),
+      velocity_(params.velocity),
+      position_(params.position, T_map_base0),
+      odometry_(T_map_base0),
+      kinematic_pose_(geometry::to_pose2(T_map_base0)),
+      twist_period_(time::from_seconds(1.0 / params.twist_rate_hz)) {}
+
+void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
+  if (last_encoders_) {
+    const double dt = time::to_seconds(s.stamp - last_encoders_->stamp);
+    if (dt > 0.0 && dt < 1.0) {
+      // The controller's r/min is the mean over its window, so it holds for the whole dt.
+      encoder_twist_ = kinematics_.forward(s.left_motor_rpm, s.right_motor_rpm);
+      kinematic_pose_ = kinematics::integrate(kinematic_pose_, encoder_twist_, dt);
+      distance_m_ += std::abs(encoder_twist_.vx) * dt;
+      velocity_.add_odometry({s.stamp, encoder_twist_.vx, encoder_twist_.wz});
+    }
+  }
+  last_encoders_ = s;
+}
+
+// The twist is read after each gyro update: between the encoder update and
+// the next IMU sample the filter leans on the slipping odometry.
+void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
+  for (const auto& m : samples) {
+    velocity_.add_imu(m);
+    const auto rpy = geometry::rpy_from_rotation(m.orientation.toRotationMatrix());
+    if (last_imu_) {
+      const double dt = time::to_seconds(m.stamp - last_imu_->stamp);
+      if (dt > 0.0 && dt < 1.0) {
+        const auto twist = velocity_.twist(m.stamp);
+        odometry_.integrate(twist.v, twist.w, rpy.roll, rpy.pitch, dt);
+        if (twist.valid && m.stamp - last_twist_out_ >= twist_period_) {
+          last_twist_out_ = m.stamp;
+          timed(update_ns_, updates_, [&] {
+            position_.add_twist(m.stamp, twist.v, twist.w, twist.cov);
+          });
+          timed(update_ns_, updates_,
+                [&] { position_.add_attitude(m.stamp, rpy.roll, rpy.pitch); });
+        }
+      }
+    }
+    last_imu_ = m;
+  }
+}
+
+void LocalizationPipeline::on_gnss(const std::vector<hal::drivers::GnssMessage>& messages,
+                                   time::Time arrival) {
+  for (const auto& msg : messages) {
+    if (const auto* pvt = std::get_if<hal::drivers::UbxNavPvt>(&msg)) {
+      const std::int64_t offset =
+          arrival.count() - static_cast<std::int64_t>(pvt->itow_ms) * 1'000'000;
+      // The smallest delay seen is the transport latency; a week rollover
+      // (offset jumps by a week) restarts the estimate.
+      if (!itow_offset_ns_ || offset < *itow_offset_ns_ ||
+          offset - *itow_offset_ns_ > 3'600'000'000'000LL)
+        itow_offset_ns_ = offset;
+      if (pending_pvt_) emit_fix(*pending_pvt_, nullptr);  // its RELPOSNED never came
+      pending_pvt_ = *pvt;
+    } else if (const auto* rel = std::get_if<hal::drivers::UbxRelPosNed>(&msg)) {
+      if (pending_pvt_ && pending_pvt_->itow_ms == rel->itow_ms) {
+        emit_fix(*pending_pvt_, rel);
+        pending_pvt_.reset();
+      }
+    }
+  }
+}
+
+void LocalizationPipeline::emit_fix(const hal::drivers::UbxNavPvt& pvt,
+                                    const hal::drivers::UbxRelPosNed* rel) {
+  if (static_cast<std::int64_t>(pvt.itow_ms) == last_itow_ms_) return;
+  last_itow_ms_ = pvt.itow_ms;
+  localization::GnssFix fix;
+  fix.stamp = time::Time(static_cast<std::int64_t>(pvt.itow_ms) * 1'000'000 + *itow_offset_ns_);
+  fix.position_valid = pvt.gnss_fix_ok && pvt.fix_type >= 3 && pvt.fix_type != 5;
+  fix.carr_soln = pvt.carr_soln;
+  fix.p_map_antenna = ltp_.to_map({pvt.lat_deg, pvt.lon_deg, pvt.height_m});
+  fix.h_acc_m = pvt.h_acc_m;
+  fix.v_acc_m = pvt.v_acc_m;
+  if (rel != nullptr && rel->heading_valid() && rel->carr_soln() == 2) {
+    fix.heading_valid = true;
+    // NED heading clockwise from north -> ENU yaw counter-clockwise from east.
+    fix.yaw_baseline_rad =
+        geometry::wrap_angle(std::numbers::pi / 2.0 - geometry::deg_to_rad(rel->heading_deg));
+    fix.heading_acc_rad = geometry::deg_to_rad(rel->acc_heading_deg);
+  }
+  last_fix_ = fix;
+  timed(update_ns_, updates_, [&] { position_.add_gnss(fix); });
+}
+
+}  // namespace we::runtime

@@ -1,0 +1,92 @@
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/geometry/geodesy.hpp"
+#include "robot/hal/drive.hpp"
+#include "robot/hal/drivers/gnss_decoder.hpp"
+#include "robot/hal/imu.hpp"
+#include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/localization/odometry_3d.hpp"
+#include "robot/localization/position_ukf.hpp"
+#include "robot/localization/velocity_ukf.hpp"
+
+namespace we::runtime {
+
+struct LocalizationParams {
+  localization::VelocityUkfParams velocity;
+  localization::PositionUkfParams position;
+  double output_rate_hz = 20.0;  ///< position UKF output (the frames tree, control, telemetry)
+  double twist_rate_hz = 250.0;  ///< velocity UKF twist and AHRS attitude into the position UKF
+                                 ///< (every IMU sample: a held twist lags the yaw in turns)
+
+  std::vector<std::string> validate() const;
+};
+
+/// The robot's localization, sensor bytes in, pose out (DESIGN.md section 4;
+/// the paper's two UKFs): encoders -> forward kinematics -> velocity UKF
+/// (with the IMU) -> 3D odometry (odom -> base_link) and the position UKF
+/// (with the AHRS attitude and the RTK fix) -> map -> base_link.
+///
+/// GNSS epochs are stamped with their time of validity: the receiver's GPS
+/// time of week mapped onto the robot clock by the smallest arrival delay
+/// seen so far (a fixed transport latency cancels; jitter does not push
+/// stamps late).
+class LocalizationPipeline {
+ public:
+  /// `T_map_base0` is where the robot starts (the site's start pose).
+  LocalizationPipeline(const LocalizationParams& params,
+                       const kinematics::TrackedKinematics& kinematics,
+                       const geometry::Wgs84& datum, const geometry::Isometry3& T_map_base0);
+
+  void on_encoders(const hal::EncoderSample& s);
+  void on_imu(const std::vector<hal::ImuSample>& samples);
+  /// Decoded messages that arrived at `arrival` on the robot clock.
+  void on_gnss(const std::vector<hal::drivers::GnssMessage>& messages, time::Time arrival);
+
+  localization::PositionUkf::Estimate estimate(time::Time now) { return position_.estimate(now); }
+  /// odom -> base_link: the velocity UKF's twist integrated in 3D.
+  geometry::Isometry3 T_odom_base() const { return odometry_.pose(); }
+  /// Encoder odometry alone, integrated in the plane (the paper's "kinematics").
+  const geometry::Pose2& T_map_base_kinematics() const { return kinematic_pose_; }
+  /// The latest RTK epoch as given to the filter.
+  const std::optional<localization::GnssFix>& last_fix() const { return last_fix_; }
+  const localization::PositionUkf& position_ukf() const { return position_; }
+  const std::optional<hal::ImuSample>& last_imu() const { return last_imu_; }
+  const kinematics::Twist2& encoder_twist() const { return encoder_twist_; }
+  localization::VelocityUkf::Twist velocity_twist(time::Time now) const {
+    return velocity_.twist(now);
+  }
+  double odometry_distance_m() const { return distance_m_; }
+  /// Mean wall time of one position-UKF measurement (predict + update,
+  /// replays included) so far [us].
+  double position_update_us() const { return updates_ ? update_ns_ / 1e3 / updates_ : 0.0; }
+
+ private:
+  void emit_fix(const hal::drivers::UbxNavPvt& pvt, const hal::drivers::UbxRelPosNed* rel);
+
+  LocalizationParams params_;
+  kinematics::TrackedKinematics kinematics_;
+  geometry::LocalTangentPlane ltp_;
+  localization::VelocityUkf velocity_;
+  localization::PositionUkf position_;
+  localization::Odometry3d odometry_;
+  geometry::Pose2 kinematic_pose_;
+  kinematics::Twist2 encoder_twist_;
+  double distance_m_ = 0.0;
+  std::optional<hal::EncoderSample> last_encoders_;
+  std::optional<hal::ImuSample> last_imu_;
+  time::Time twist_period_;
+  time::Time last_twist_out_{std::numeric_limits<std::int64_t>::min() / 2};
+  std::optional<hal::drivers::UbxNavPvt> pending_pvt_;
+  std::optional<std::int64_t> itow_offset_ns_;  // robot clock minus GPS time of week
+  std::optional<localization::GnssFix> last_fix_;
+  std::int64_t last_itow_ms_ = -1;
+  double update_ns_ = 0.0;
+  std::size_t updates_ = 0;
+};
+
+}  // namespace we::runtime
