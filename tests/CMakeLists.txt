@@ -69,6 +69,11 @@ if(WE_BUILD_BENCH)
   add_test(NAME bench.planning_bench_smoke
     COMMAND planning_bench --benchmark_min_time=0.01 --benchmark_filter=Inflate|Grid
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  add_test(NAME bench.wetexplorer_bench_localization_smoke
+    COMMAND wetexplorer bench localization --json --runs 1 --duration 20
+            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
+  set_tests_properties(bench.wetexplorer_bench_localization_smoke PROPERTIES TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "\"odom_imu_gps\"")
   add_test(NAME bench.wetexplorer_bench_planning_smoke
     COMMAND wetexplorer bench planning --json --pairs 2 --ompl-budget-s 0.05
             --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")

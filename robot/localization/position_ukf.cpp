@@ -1,6 +1,7 @@
 #include "robot/localization/position_ukf.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -40,6 +41,7 @@ std::vector<std::string> PositionUkfParams::validate() const {
   require_positive(e, "rate_random_walk", rate_random_walk);
   require_positive(e, "accel_random_walk", accel_random_walk);
   require_positive(e, "scale_random_walk", scale_random_walk);
+  require_positive(e, "reset_position_sigma_m", reset_position_sigma_m);
   if ((p_base_gnss_aux - p_base_gnss_main).head<2>().norm() < 0.1)
     e.push_back("p_base_gnss_aux: the moving-base baseline must be at least 0.1 m long");
   return e;
@@ -71,12 +73,16 @@ PositionUkf::PositionUkf(const PositionUkfParams& params, const geometry::Isomet
   x(3) = rpy.roll;
   x(4) = rpy.pitch;
   x(5) = rpy.yaw;
+  x(15) = 1.0;  // odometry scale: encoder speed / true speed
+  ukf_.set(x, initial_covariance(position_sigma_m, yaw_sigma_rad));
+}
+
+PositionUkf::Cov PositionUkf::initial_covariance(double position_sigma_m, double yaw_sigma_rad) {
   Cov P = Cov::Zero();
   const double ps = position_sigma_m * position_sigma_m;
-  x(15) = 1.0;  // odometry scale: encoder speed / true speed
   P.diagonal() << ps, ps, ps, 1e-3, 1e-3, yaw_sigma_rad * yaw_sigma_rad, 0.01, 0.01, 0.01, 0.01,
       0.01, 0.01, 0.1, 0.1, 0.1, 0.05 * 0.05;
-  ukf_.set(x, P);
+  return P;
 }
 
 void PositionUkf::predict_to(time::Time t) {
@@ -90,6 +96,24 @@ void PositionUkf::predict_to(time::Time t) {
   const double qc = q(params_.accel_random_walk), qs = q(params_.scale_random_walk);
   Q.diagonal() << qp, qp, qp, qa, qa, qa, qv, qv, qv, qw, qw, qw, qc, qc, qc, qs;
   ukf_.predict([dt](const State& x) { return propagate(x, dt); }, Q);
+  // States nothing observes (no twist for a while) would grow without bound
+  // until the covariance is too ill-conditioned to factor. Cap each variance
+  // with D P D, D diagonal and positive, which keeps P positive definite.
+  static const std::array<double, kStates> kMaxVariance{
+      1e4, 1e4, 1e4, 1.0, 1.0, 10.0, 25.0, 25.0, 25.0, 25.0, 25.0, 25.0, 100.0, 100.0, 100.0, 0.25};
+  State x = ukf_.x();
+  Cov P = ukf_.P();
+  bool capped = false;
+  for (int i = 0; i < kStates; ++i) {
+    const double v = P(i, i);
+    if (v > kMaxVariance[static_cast<std::size_t>(i)]) {
+      const double k = std::sqrt(kMaxVariance[static_cast<std::size_t>(i)] / v);
+      P.row(i) *= k;
+      P.col(i) *= k;
+      capped = true;
+    }
+  }
+  if (capped) ukf_.set(x, P);
 }
 
 void PositionUkf::add_twist(time::Time stamp, const Vec3& v, const Vec3& w,
@@ -150,6 +174,19 @@ void PositionUkf::add(time::Time stamp, Measurement m) {
 }
 
 void PositionUkf::fuse(time::Time stamp, const Measurement& m) {
+  try {
+    fuse_one(stamp, m);
+  } catch (const std::runtime_error&) {
+    // The covariance could not be factored: keep the mean, start the
+    // uncertainty afresh (the GNSS gate is widened as after an outage).
+    ukf_.set(ukf_.x(), initial_covariance(params_.reset_position_sigma_m, 0.2));
+    t_ = std::max(t_, stamp);
+    last_gnss_accept_.reset();
+    ++stats_.resets;
+  }
+}
+
+void PositionUkf::fuse_one(time::Time stamp, const Measurement& m) {
   predict_to(stamp);
   if (const auto* t = std::get_if<TwistMeas>(&m)) {
     Eigen::Matrix<double, 6, 1> z;

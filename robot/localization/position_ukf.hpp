@@ -44,6 +44,7 @@ struct PositionUkfParams {
   double velocity_random_walk = 0.2;    ///< [m/s / sqrt(s)]
   double rate_random_walk = 0.5;        ///< [rad/s / sqrt(s)]
   double accel_random_walk = 2.0;       ///< [m/s^2 / sqrt(s)]
+  double reset_position_sigma_m = 1.0;  ///< after a numerical reset [m]
   double scale_random_walk = 0.005;     ///< odometry scale (slip changes with the ground) [1 / sqrt(s)]
 
   std::vector<std::string> validate() const;
@@ -86,6 +87,7 @@ class PositionUkf {
     std::size_t headings_accepted = 0;
     std::size_t replays = 0;          ///< late measurements that rewound the filter
     std::size_t too_late = 0;         ///< older than the history: dropped
+    std::size_t resets = 0;           ///< covariance restarted after a numerical failure
   };
 
   /// Throws std::invalid_argument for invalid params.
@@ -122,6 +124,8 @@ class PositionUkf {
   void add(time::Time stamp, Measurement m);
   void predict_to(time::Time t);
   void fuse(time::Time stamp, const Measurement& m);
+  void fuse_one(time::Time stamp, const Measurement& m);
+  static Cov initial_covariance(double position_sigma_m, double yaw_sigma_rad);
   void fuse_gnss(time::Time stamp, const GnssFix& fix);
 
   PositionUkfParams params_;

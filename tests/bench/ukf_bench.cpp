@@ -1,8 +1,10 @@
 // Google Benchmark: one predict + update of a 15-state UKF (the position
-// UKF's size, robot_localization's state) with a 6-D measurement.
+// UKF's size, robot_localization's state) with a 6-D measurement, and of the
+// position UKF itself (16 states) with its twist and its RTK measurements.
 // Target for the position UKF: at most 20 us. Run: build/bench/ukf_bench
 #include <benchmark/benchmark.h>
 
+#include "robot/localization/position_ukf.hpp"
 #include "robot/localization/ukf.hpp"
 
 namespace {
@@ -41,6 +43,41 @@ void BM_Ukf15PredictUpdate6(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Ukf15PredictUpdate6)->Unit(benchmark::kMicrosecond);
+
+// The position UKF at 250 Hz: predict 4 ms and fuse the velocity UKF's twist.
+void BM_PositionUkfTwist(benchmark::State& state) {
+  we::localization::PositionUkf ukf({}, we::geometry::Isometry3::Identity());
+  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  std::int64_t ns = 0;
+  for (auto _ : state) {
+    ns += 4'000'000;
+    ukf.add_twist(we::time::Time(ns), {0.5, 0.0, 0.0}, {0.0, 0.0, 0.3}, cov);
+  }
+  benchmark::DoNotOptimize(ukf.state());
+}
+BENCHMARK(BM_PositionUkfTwist)->Unit(benchmark::kMicrosecond);
+
+// One RTK epoch: predict, antenna position through the lever arm (3-D) and
+// the moving-base heading (1-D).
+void BM_PositionUkfRtkEpoch(benchmark::State& state) {
+  we::localization::PositionUkf ukf({}, we::geometry::Isometry3::Identity());
+  we::localization::GnssFix fix;
+  fix.position_valid = true;
+  fix.carr_soln = 2;
+  fix.h_acc_m = 0.015;
+  fix.v_acc_m = 0.025;
+  fix.heading_valid = true;
+  fix.heading_acc_rad = 0.01;
+  fix.p_map_antenna = {-0.30, 0.0, 0.65};
+  std::int64_t ns = 0;
+  for (auto _ : state) {
+    ns += 200'000'000;
+    fix.stamp = we::time::Time(ns);
+    ukf.add_gnss(fix);
+  }
+  benchmark::DoNotOptimize(ukf.state());
+}
+BENCHMARK(BM_PositionUkfRtkEpoch)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "robot/geometry/angles.hpp"
 #include "robot/localization/odometry_3d.hpp"
@@ -34,6 +35,149 @@ TEST(VelocityUkf, TrustsTheGyroOverOdometryThatSlipsInATurn) {
   EXPECT_TRUE(tw.valid);
   EXPECT_NEAR(tw.w.z(), 0.95, 0.005);
   EXPECT_NEAR(tw.v.x(), 0.5, 0.02);
+}
+
+// A robot driving east at 0.5 m/s, flat ground: what the velocity UKF and
+// the receiver would report. `fix_at` builds an RTK fixed epoch at time t
+// with the antenna where it truly is, plus `offset`.
+struct StraightRun {
+  PositionUkfParams params;
+  geometry::Vec3 p_base(double t) const { return {0.5 * t, 0.0, 0.0}; }
+  GnssFix fix_at(double t, const geometry::Vec3& offset = geometry::Vec3::Zero()) const {
+    GnssFix f;
+    f.stamp = time::from_seconds(t);
+    f.position_valid = true;
+    f.carr_soln = 2;
+    f.p_map_antenna = p_base(t) + params.p_base_gnss_main + offset;
+    f.h_acc_m = 0.015;
+    f.v_acc_m = 0.025;
+    f.heading_valid = true;
+    f.yaw_baseline_rad = 0.0;
+    f.heading_acc_rad = 0.01;
+    return f;
+  }
+  void twist(PositionUkf& ukf, double t, double vx = 0.5) const {
+    Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+    ukf.add_twist(time::from_seconds(t), {vx, 0, 0}, {0, 0, 0}, cov);
+    ukf.add_attitude(time::from_seconds(t), 0.0, 0.0);
+  }
+};
+
+TEST(PositionUkf, GatingRejectsAOneMetreJumpAndKeepsTheEstimate) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  for (int k = 0; k <= 250; ++k) {  // 5 s settling: 250 twists, 25 fixes
+    const double t = 0.02 * k;
+    run.twist(ukf, t);
+    if (k % 10 == 0) ukf.add_gnss(run.fix_at(t));
+  }
+  const auto accepted = ukf.stats().gnss_accepted;
+  const double x_before = ukf.state()(0);
+  ukf.add_gnss(run.fix_at(5.0, {1.0, 0.0, 0.0}));
+  EXPECT_EQ(ukf.stats().gnss_rejected, 1u);
+  EXPECT_EQ(ukf.stats().gnss_accepted, accepted);
+  EXPECT_DOUBLE_EQ(ukf.state()(0), x_before);
+  EXPECT_NEAR(ukf.estimate(time::from_seconds(5.0)).T_map_base.translation().x(), 2.5, 0.02);
+}
+
+TEST(PositionUkf, NoFixIsIgnoredFloatIsTrustedLessAndHeadingNeedsRtkFixed) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  run.twist(ukf, 0.0);
+  auto none = run.fix_at(0.0);
+  none.position_valid = false;
+  ukf.add_gnss(none);
+  EXPECT_EQ(ukf.stats().gnss_ignored, 1u);
+  auto rtk_float = run.fix_at(0.02, {0.05, 0, 0});
+  rtk_float.carr_soln = 1;
+  run.twist(ukf, 0.02);
+  ukf.add_gnss(rtk_float);
+  EXPECT_EQ(ukf.stats().gnss_accepted, 1u);
+  EXPECT_EQ(ukf.stats().headings_accepted, 0u);  // float: the heading is not used
+  run.twist(ukf, 0.04);
+  ukf.add_gnss(run.fix_at(0.04));
+  EXPECT_EQ(ukf.stats().headings_accepted, 1u);
+}
+
+TEST(PositionUkf, ALateEpochIsReplayedAndEqualsFusingItInOrder) {
+  StraightRun run;
+  PositionUkf in_order(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  PositionUkf late(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.02 * k;
+    run.twist(in_order, t);
+    run.twist(late, t);
+    if (k % 10 == 0) in_order.add_gnss(run.fix_at(t, {0.01, -0.01, 0.0}));
+    // The same epoch reaches `late` 60 ms (three twists) after its time of validity.
+    if (k >= 3 && (k - 3) % 10 == 0) late.add_gnss(run.fix_at(t - 0.06, {0.01, -0.01, 0.0}));
+  }
+  EXPECT_GT(late.stats().replays, 5u);
+  // The last in-order epoch (t = 2.0) has not reached `late` yet; compare at t = 1.9.
+  PositionUkf ref(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  PositionUkf replayed(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  for (int k = 0; k <= 95; ++k) {
+    const double t = 0.02 * k;
+    run.twist(ref, t);
+    run.twist(replayed, t);
+    if (k % 10 == 0) ref.add_gnss(run.fix_at(t));
+    if (k >= 3 && (k - 3) % 10 == 0) replayed.add_gnss(run.fix_at(t - 0.06));
+  }
+  for (int i = 0; i < PositionUkf::kStates; ++i)
+    EXPECT_NEAR(replayed.state()(i), ref.state()(i), 1e-9) << "state " << i;
+}
+
+TEST(PositionUkf, AfterAThirtySecondOutageItRecoversWithinTwoSecondsWithoutJumping) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  // Soft ground from t = 10 s: the tracks slip and the odometry over-reads
+  // by 4 %, so during the outage the estimate runs ahead (about 0.6 m).
+  double prev_x = 0.0, max_step = 0.0, err_after_2s = 1.0;
+  double err_at_end_of_outage = 0.0;
+  for (int k = 0; k <= 50 * 45; ++k) {
+    const double t = 0.02 * k;
+    run.twist(ukf, t, t < 10.0 ? 0.5 : 0.52);
+    const bool outage = t >= 10.0 && t < 40.0;
+    if (k % 10 == 0 && !outage) ukf.add_gnss(run.fix_at(t));
+    if (k % 2 == 0) {  // the 50 ms output
+      const auto e = ukf.estimate(time::from_seconds(t));
+      const double x = e.T_map_base.translation().x();
+      if (t > 5.0) max_step = std::max(max_step, std::abs((x - prev_x) - 0.5 * 0.04));
+      prev_x = x;
+      if (std::abs(t - 39.96) < 1e-6) err_at_end_of_outage = std::abs(x - run.p_base(t).x());
+      if (std::abs(t - 42.0) < 1e-6) err_after_2s = std::abs(x - run.p_base(t).x());
+    }
+  }
+  std::printf("outage: %.3f m off at its end, %.4f m 2 s later, largest output step %.4f m\n",
+              err_at_end_of_outage, err_after_2s, max_step);
+  EXPECT_GT(err_at_end_of_outage, 0.3);  // it did drift
+  EXPECT_LT(err_after_2s, 0.03);
+  EXPECT_LE(max_step, 0.05);  // no output jump above 5 cm (beyond the motion itself)
+}
+
+TEST(PositionUkf, HoursOfRtkWithoutOdometryStayFiniteAndPositiveDefinite) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  // Encoders dead: nothing observes the velocity, the rates or the scale.
+  for (int k = 0; k < 20000; ++k) {
+    ukf.add_gnss(run.fix_at(0.2 * k));
+    for (int i = 0; i < 4; ++i) ukf.estimate(time::from_seconds(0.2 * k + 0.05 * i));  // 20 Hz
+  }
+  EXPECT_TRUE(ukf.state().allFinite());
+  const auto e = ukf.estimate(time::from_seconds(4000.0));
+  EXPECT_FALSE(e.twist_ok);
+  // Without a twist the speed is only what successive fixes imply, and the
+  // tight RTK gate turns many of them away: the estimate lags, but it stays
+  // bounded and finite rather than throwing in the robot loop.
+  EXPECT_NEAR(e.T_map_base.translation().x(), run.p_base(0.2 * 19999).x(), 1.0);
+}
+
+TEST(Odometry3d, ClimbsASlopeItsPitchSays) {
+  Odometry3d odo;
+  const double pitch = -0.1;  // nose up
+  for (int i = 0; i < 100; ++i) odo.integrate({0.5, 0, 0}, {0, 0, 0}, 0.0, pitch, 0.02);
+  const auto p = odo.pose().translation();
+  EXPECT_NEAR(p.x(), 1.0 * std::cos(0.1), 1e-9);
+  EXPECT_NEAR(p.z(), 1.0 * std::sin(0.1), 1e-9);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ class CountingSink : public RecordSink {
 };
 
 struct Rig {
-  explicit Rig(std::uint64_t seed = 1, RecordSink* next = nullptr) {
+  explicit Rig(std::uint64_t seed = 1, RecordSink* next = nullptr, sim::TwinParams tp = {}) {
     sink.next = next;
     site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
     params.executor = {time::ExecutorMode::kLockstep, 1.0};
@@ -47,7 +47,6 @@ struct Rig {
         {"base_link", "tcp", geometry::make_isometry(geometry::Vec3(0.60, 0.0, 0.30), {})}};
     params.sampling.chamber = {0.0318, 0.004244, 101325.0, 288.15};  // as the twin's chamber
     params.demo_on_start = false;
-    sim::TwinParams tp;
     tp.seed = seed;
     auto t = std::make_unique<sim::Twin>(tp, params.kinematics, site.start_pose, site);
     twin = t.get();
@@ -76,6 +75,30 @@ TEST(Robot, DrivesTheDemoRouteAndItsOdometryTracksTheTwin) {
   // Telemetry at 20 Hz, poses logged at 5 Hz.
   EXPECT_NEAR(static_cast<double>(t.seq), 20.0 * 120, 2.0);
   EXPECT_NEAR(rig.sink.poses, 5 * 120, 1);
+}
+
+TEST(Robot, OnSlippingBumpyGroundThePositionUkfKeepsItsEstimateOnTheTwin) {
+  // The outdoor profile's ground: encoder odometry alone would be metres off
+  // after a lap; the fused estimate stays within a few centimetres.
+  sim::TwinParams tp;
+  tp.terrain.bump_amplitude_m = 0.10;
+  tp.slip = {1.25, 0.03, 0.01, 0.05, 0.03};
+  Rig rig(3, nullptr, tp);
+  rig.robot->handle().post(SetDemo{true});
+  double worst = 0.0;
+  for (int i = 0; i < 240; ++i) {
+    rig.robot->run_for(std::chrono::milliseconds(500));
+    if (i < 10) continue;  // the first fixes settle the height
+    const auto p = rig.robot->handle().telemetry().p_map_base;
+    const auto& truth = rig.twin->ground_truth().T_map_base;
+    worst = std::max(worst, std::hypot(p.x() - truth.x, p.y() - truth.y));
+  }
+  const auto t = rig.robot->handle().telemetry();
+  EXPECT_TRUE(t.localization_gnss_ok);
+  EXPECT_LT(worst, 0.08);
+  EXPECT_GT(rig.twin->ground_truth().distance_m, 25.0);
+  EXPECT_EQ(rig.twin->ground_truth().no_go_entries, 0);
+  EXPECT_EQ(rig.twin->ground_truth().collisions, 0);
 }
 
 TEST(Robot, StaysInsideTheSiteAndOutOfNoGoZonesOnTheDemoRoute) {
