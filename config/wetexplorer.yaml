@@ -44,6 +44,37 @@ robot:
     - {name: terrain, frame: camera_terrain, width_px: 640, height_px: 400, fx_px: 320, fy_px: 320,
        cx_px: 319.5, cy_px: 199.5, min_range_m: 0.15, max_range_m: 6.0}
 
+  # The paper's two UKFs (robot/localization). The GNSS lever arms are the
+  # gps_main and gps_aux frames above. Odometry noise grows with speed and
+  # turn rate: sigma = base + k |v| (+ k |w|), because that is when tracks slip.
+  localization:
+    output_rate_hz: 20               # map -> base_link for control and telemetry
+    velocity_ukf:                    # encoders + IMU -> body twist
+      odom_vx_sigma_mps: 0.01
+      odom_vx_sigma_per_mps: 0.05
+      odom_vx_sigma_per_rps: 0.03
+      odom_vy_sigma_mps: 0.005       # the no-side-slip constraint
+      odom_vy_sigma_per_mps2: 0.15
+      odom_wz_sigma_rps: 0.02
+      odom_wz_sigma_per_rps: 0.4     # the ICR shift: encoder yaw rate 10-50 % high on grass
+      gyro_sigma_dps: 0.1            # PhidgetSpatial white noise per sample
+      accel_sigma_mps2: 0.05
+      odometry_timeout_s: 0.5
+      imu_timeout_s: 0.1
+    position_ukf:                    # + AHRS attitude + dual-antenna RTK -> pose in map
+      attitude_sigma_deg: 0.05
+      float_inflation: 3.0           # RTK float: the receiver's accuracies times this
+      gate_position: 16.27           # chi-square 99.9 %, 3 dof: a 1 m jump at RTK fixed is rejected
+      gate_heading: 10.83            # chi-square 99.9 %, 1 dof
+      gate_after_outage: 1.0e4       # the first fixes after an outage may correct a drift
+      recovery_window_s: 3.0
+      gnss_timeout_s: 1.0            # no accepted fix for this long is an outage
+      twist_timeout_s: 0.5
+      history_s: 1.0                 # late GNSS epochs up to this old are replayed
+      max_output_step_m: 0.04        # corrections reach the output at most 4 cm per 50 ms
+      position_random_walk: 0.002
+      velocity_random_walk: 0.2
+
   loop:
     executor:
       mode: paced        # paced: follows the wall clock; lockstep: as fast as possible (batch runs)
