@@ -18,6 +18,10 @@ add_library(we_dep_ompl INTERFACE)
 target_include_directories(we_dep_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(we_dep_ompl INTERFACE ${OMPL_LIBRARIES})
 
+# Debian's VTK (pulled in by PCL's io) was built with MPI and names the
+# MPI::MPI_C target in its link interface: find MPI first so it exists.
+enable_language(C)  # FindMPI probes MPI::MPI_C with the C compiler
+find_package(MPI QUIET COMPONENTS C)
 find_package(PCL 1.13 QUIET COMPONENTS common io kdtree search filters features registration sample_consensus)
 we_require(PCL_FOUND libpcl-dev "PCL 1.13 (point clouds, registration)")
 add_library(we_dep_pcl INTERFACE)

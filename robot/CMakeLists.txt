@@ -47,8 +47,15 @@ we_library(we_planning
 we_library(we_localization
   SOURCES localization/velocity_ukf.cpp localization/position_ukf.cpp localization/odometry_3d.cpp
   PUBLIC we_kinematics we_time we_hal)
-# Placeholders for later issues: no sources yet, dependencies fixed.
-we_library(we_perception PUBLIC we_geometry we_dep_pcl we_dep_opencv)
+# PCL and OpenCV stay in the .cpp files: the headers speak Eigen and std.
+we_library(we_perception
+  SOURCES perception/point_cloud.cpp perception/registration.cpp perception/ring_template.cpp
+  PUBLIC we_geometry we_site
+  PRIVATE we_dep_pcl we_dep_opencv)
+# GCC 12 reports a false -Warray-bounds inside Eigen's umeyama() as PCL's SVD
+# transformation estimation instantiates it (fixed-size vectors read through
+# SSE loads); it is not in our code, so only this file relaxes it.
+set_source_files_properties(perception/registration.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 we_library(we_lift
   SOURCES lift/lift_protocol.cpp lift/lift_controller.cpp
   PUBLIC we_time we_hal)

@@ -15,6 +15,7 @@
 #include "server/bench_commands.hpp"
 #include "server/flux_command.hpp"
 #include "server/gnss_command.hpp"
+#include "server/register_command.hpp"
 #include "server/simulate_command.hpp"
 #include "server/version.hpp"
 
@@ -203,7 +204,19 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--frames", sc.frames_dir,
                            "Poll every camera at the end and write RGB and depth PNGs here");
 
+  we::server::RegisterCli rc;
+  auto* register_cmd = cli.add_subcommand(
+      "register", "Register two point clouds (PCD or PLY): FPFH + RANSAC and/or ICP");
+  register_cmd->add_option("--source", rc.source, "Source cloud (moved onto the target)")
+      ->required();
+  register_cmd->add_option("--target", rc.target, "Target cloud")->required();
+  register_cmd->add_option("--method", rc.method, "icp, global or global_icp (default)");
+  register_cmd->add_option("--voxel", rc.voxel_m,
+                           "Downsampling leaf [cloud units]; default: target diagonal / 60");
+  register_cmd->add_flag("--json", rc.json, "Print one JSON object");
+
   CLI11_PARSE(cli, argc, argv);
+  if (*register_cmd) return we::server::run_register(rc);
   if (*simulate_cmd) {
     if (sc.config.empty()) sc.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_simulate(sc);

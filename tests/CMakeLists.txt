@@ -15,6 +15,16 @@ we_test(localization_test SOURCES localization/ukf_test.cpp localization/localiz
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
 add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
 set_tests_properties(cli.gnss_decode_unreadable_file_fails PROPERTIES WILL_FAIL TRUE)
+we_test(perception_test SOURCES perception/registration_test.cpp DEPS we_perception)
+add_test(NAME cli.register_rejects_an_unreadable_cloud
+  COMMAND wetexplorer register --source "${PROJECT_SOURCE_DIR}/README.md" --target /nonexistent.pcd)
+set_tests_properties(cli.register_rejects_an_unreadable_cloud PROPERTIES WILL_FAIL TRUE)
+set(WE_BUNNY "${PROJECT_SOURCE_DIR}/../shared/data/pointcloud/pcl")
+if(EXISTS "${WE_BUNNY}/bun0.pcd")
+  add_test(NAME cli.register_the_pcl_bunny_pair
+    COMMAND wetexplorer register --source "${WE_BUNNY}/bun0.pcd" --target "${WE_BUNNY}/bun4.pcd" --json)
+  set_tests_properties(cli.register_the_pcl_bunny_pair PROPERTIES PASS_REGULAR_EXPRESSION "\"converged\":true")
+endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp DEPS we_runtime we_sim we_config we_db)

@@ -1,0 +1,223 @@
+#include "robot/perception/registration.hpp"
+
+#include <pcl/features/fpfh_omp.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/icp.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "robot/common/checks.hpp"
+
+namespace we::perception {
+
+namespace {
+
+using PointT = pcl::PointNormal;
+using Cloud = pcl::PointCloud<PointT>;
+using Features = pcl::PointCloud<pcl::FPFHSignature33>;
+
+Cloud::Ptr to_pcl(const PointCloud& in) {
+  Cloud::Ptr out(new Cloud);
+  out->reserve(in.points.size());
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    PointT p;
+    p.x = in.points[i].x();
+    p.y = in.points[i].y();
+    p.z = in.points[i].z();
+    p.normal_x = p.normal_y = p.normal_z = 0.0f;
+    out->push_back(p);
+  }
+  return out;
+}
+
+double diagonal(const PointCloud& c) {
+  Eigen::Vector3f lo = c.points.front(), hi = lo;
+  for (const auto& p : c.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return static_cast<double>((hi - lo).norm());
+}
+
+Cloud::Ptr downsample(const Cloud::Ptr& in, double leaf) {
+  Cloud::Ptr out(new Cloud);
+  pcl::VoxelGrid<PointT> grid;
+  grid.setInputCloud(in);
+  const auto l = static_cast<float>(leaf);
+  grid.setLeafSize(l, l, l);
+  grid.filter(*out);
+  return out;
+}
+
+// Normals by PCA over a radius, then only points whose normal is finite.
+Cloud::Ptr with_normals(const Cloud::Ptr& in, double radius) {
+  pcl::NormalEstimationOMP<PointT, PointT> ne;
+  ne.setNumberOfThreads(1);  // deterministic and one core, as the robot loop budget says
+  ne.setInputCloud(in);
+  ne.setRadiusSearch(radius);
+  ne.compute(*in);
+  Cloud::Ptr out(new Cloud);
+  for (const auto& p : *in) {
+    if (std::isfinite(p.normal_x) && std::isfinite(p.normal_y) && std::isfinite(p.normal_z))
+      out->push_back(p);
+  }
+  return out;
+}
+
+Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius) {
+  Features::Ptr f(new Features);
+  pcl::FPFHEstimationOMP<PointT, PointT, pcl::FPFHSignature33> est;
+  est.setNumberOfThreads(1);
+  est.setInputCloud(cloud);
+  est.setInputNormals(cloud);
+  est.setRadiusSearch(radius);
+  est.compute(*f);
+  return f;
+}
+
+}  // namespace
+
+std::string_view to_string(RegistrationMethod m) {
+  switch (m) {
+    case RegistrationMethod::kIcp:
+      return "icp";
+    case RegistrationMethod::kGlobal:
+      return "global";
+    case RegistrationMethod::kGlobalIcp:
+      return "global_icp";
+  }
+  return "global_icp";
+}
+
+bool registration_method_from_string(std::string_view s, RegistrationMethod& out) {
+  for (auto m : {RegistrationMethod::kIcp, RegistrationMethod::kGlobal,
+                 RegistrationMethod::kGlobalIcp}) {
+    if (to_string(m) == s) {
+      out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> RegistrationParams::validate() const {
+  std::vector<std::string> e;
+  using common::require_non_negative;
+  require_non_negative(e, "voxel_m", voxel_m);
+  require_non_negative(e, "normal_radius_m", normal_radius_m);
+  require_non_negative(e, "feature_radius_m", feature_radius_m);
+  require_non_negative(e, "max_correspondence_m", max_correspondence_m);
+  require_non_negative(e, "overlap_threshold_m", overlap_threshold_m);
+  common::require_positive(e, "sac_iterations", sac_iterations);
+  if (sac_samples < 3) common::fail(e, "sac_samples", "must be at least 3", sac_samples);
+  common::require_positive(e, "sac_correspondence_randomness", sac_correspondence_randomness);
+  if (!(sac_similarity > 0.0 && sac_similarity < 1.0))
+    common::fail(e, "sac_similarity", "must be within (0, 1)", sac_similarity);
+  if (!(sac_inlier_fraction > 0.0 && sac_inlier_fraction <= 1.0))
+    common::fail(e, "sac_inlier_fraction", "must be within (0, 1]", sac_inlier_fraction);
+  common::require_positive(e, "icp_iterations", icp_iterations);
+  return e;
+}
+
+RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
+                                   RegistrationMethod method, const RegistrationParams& params,
+                                   const geometry::Isometry3& initial) {
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(common::join_errors("registration", errors));
+  const auto t0 = std::chrono::steady_clock::now();
+  RegistrationResult r;
+  if (source.points.size() < 10 || target.points.size() < 10) {
+    r.message = "need at least 10 points in each cloud";
+    return r;
+  }
+  const double diag = diagonal(target);
+  const double voxel = params.voxel_m > 0.0 ? params.voxel_m : diag / 60.0;
+  const double normal_r = params.normal_radius_m > 0.0 ? params.normal_radius_m : 2.5 * voxel;
+  const double feature_r = params.feature_radius_m > 0.0 ? params.feature_radius_m : 6.0 * voxel;
+  const double max_corr =
+      params.max_correspondence_m > 0.0 ? params.max_correspondence_m : 1.5 * voxel;
+  const double overlap_d = params.overlap_threshold_m > 0.0 ? params.overlap_threshold_m : voxel;
+
+  const Cloud::Ptr src = with_normals(downsample(to_pcl(source), voxel), normal_r);
+  const Cloud::Ptr tgt = with_normals(downsample(to_pcl(target), voxel), normal_r);
+  r.source_points = src->size();
+  r.target_points = tgt->size();
+  if (src->size() < 10 || tgt->size() < 10) {
+    r.message = "fewer than 10 points with normals after downsampling";
+    return r;
+  }
+
+  Eigen::Matrix4f guess = initial.matrix().cast<float>();
+  if (method != RegistrationMethod::kIcp) {
+    const auto fs = fpfh(src, feature_r);
+    const auto ft = fpfh(tgt, feature_r);
+    pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> sac;
+    sac.setInputSource(src);
+    sac.setSourceFeatures(fs);
+    sac.setInputTarget(tgt);
+    sac.setTargetFeatures(ft);
+    sac.setMaximumIterations(params.sac_iterations);
+    sac.setNumberOfSamples(params.sac_samples);
+    sac.setCorrespondenceRandomness(params.sac_correspondence_randomness);
+    sac.setSimilarityThreshold(static_cast<float>(params.sac_similarity));
+    sac.setMaxCorrespondenceDistance(max_corr);
+    sac.setInlierFraction(static_cast<float>(params.sac_inlier_fraction));
+    // PCL's sampler draws from std::rand: seed it so a run repeats exactly.
+    std::srand(params.seed);
+    Cloud aligned;
+    sac.align(aligned);
+    if (!sac.hasConverged()) {
+      r.message = "global registration found no consistent correspondence set";
+      r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                      .count();
+      return r;
+    }
+    guess = sac.getFinalTransformation();
+  }
+  Eigen::Matrix4f T = guess;
+  if (method != RegistrationMethod::kGlobal) {
+    // Point-to-plane ICP (normals on both clouds).
+    pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
+    icp.setInputSource(src);
+    icp.setInputTarget(tgt);
+    icp.setMaxCorrespondenceDistance(3.0 * max_corr);
+    icp.setMaximumIterations(params.icp_iterations);
+    icp.setTransformationEpsilon(1e-10);
+    icp.setEuclideanFitnessEpsilon(1e-12);
+    Cloud aligned;
+    icp.align(aligned, guess);
+    T = icp.getFinalTransformation();
+  }
+  r.converged = true;
+  r.T_target_source.matrix() = T.cast<double>();
+
+  // Overlap and fitness: each moved source point against its nearest target point.
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(tgt);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  std::size_t matched = 0;
+  double sum = 0.0;
+  for (const auto& p : *src) {
+    PointT q = p;
+    q.getVector3fMap() = (T * Eigen::Vector4f(p.x, p.y, p.z, 1.0f)).head<3>();
+    if (tree.nearestKSearch(q, 1, idx, d2) == 1 && d2[0] <= overlap_d * overlap_d) {
+      ++matched;
+      sum += d2[0];
+    }
+  }
+  r.overlap = static_cast<double>(matched) / static_cast<double>(src->size());
+  r.fitness = matched ? sum / static_cast<double>(matched) : 0.0;
+  r.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace we::perception

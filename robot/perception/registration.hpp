@@ -1,0 +1,58 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "robot/perception/point_cloud.hpp"
+
+namespace we::perception {
+
+/// icp: point-to-plane ICP from the initial guess (the paper's centroid
+/// guess); global: FPFH features and SampleConsensusPrerejective, the robust
+/// global step (in place of the paper's learned Predator, which is not
+/// available here); global_icp: global, then ICP.
+enum class RegistrationMethod { kIcp, kGlobal, kGlobalIcp };
+std::string_view to_string(RegistrationMethod m);
+bool registration_method_from_string(std::string_view s, RegistrationMethod& out);
+
+/// Lengths are in the clouds' unit [m]; 0 means "from the cloud": a fraction
+/// of the target's bounding-box diagonal, so the same settings register a
+/// 20 cm collar and a 20 m room.
+struct RegistrationParams {
+  double voxel_m = 0.0;            ///< downsampling leaf; 0: diagonal / 60
+  double normal_radius_m = 0.0;    ///< 0: 2.5 voxels
+  double feature_radius_m = 0.0;   ///< FPFH support; 0: 6 voxels
+  double max_correspondence_m = 0.0;  ///< SAC inlier and ICP distance; 0: 1.5 voxels
+  double overlap_threshold_m = 0.0;   ///< a source point "matches" within this; 0: 1 voxel
+  int sac_iterations = 50000;
+  int sac_samples = 3;
+  int sac_correspondence_randomness = 5;
+  double sac_similarity = 0.9;     ///< edge-length ratio of the prerejection
+  double sac_inlier_fraction = 0.25;
+  int icp_iterations = 60;
+  unsigned seed = 1;               ///< SAC's sampling (PCL draws from std::rand)
+
+  std::vector<std::string> validate() const;
+};
+
+struct RegistrationResult {
+  bool converged = false;
+  geometry::Isometry3 T_target_source = geometry::Isometry3::Identity();
+  double fitness = 0.0;   ///< mean squared distance of matched source points [m^2]
+  double overlap = 0.0;   ///< fraction of source points with a target point within the threshold
+  double time_ms = 0.0;
+  std::size_t source_points = 0;  ///< after downsampling
+  std::size_t target_points = 0;
+  std::string message;  ///< why it did not converge, if it did not
+};
+
+/// Registers `source` onto `target` (p_target = T * p_source). Throws
+/// std::invalid_argument for invalid params; empty clouds come back as a
+/// result that did not converge.
+RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
+                                   RegistrationMethod method, const RegistrationParams& params,
+                                   const geometry::Isometry3& initial =
+                                       geometry::Isometry3::Identity());
+
+}  // namespace we::perception
