@@ -50,7 +50,8 @@ we_library(we_localization
 # PCL and OpenCV stay in the .cpp files: the headers speak Eigen and std.
 we_library(we_perception
   SOURCES perception/point_cloud.cpp perception/registration.cpp perception/ring_template.cpp
-  PUBLIC we_geometry we_site
+          perception/ring_detector.cpp perception/depth_projection.cpp perception/ring_pose_estimator.cpp
+  PUBLIC we_geometry we_site we_hal
   PRIVATE we_dep_pcl we_dep_opencv)
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama() as PCL's SVD
 # transformation estimation instantiates it (fixed-size vectors read through

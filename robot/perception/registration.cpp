@@ -1,5 +1,6 @@
 #include "robot/perception/registration.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/filters/voxel_grid.h>
@@ -27,11 +28,18 @@ Cloud::Ptr to_pcl(const PointCloud& in) {
   Cloud::Ptr out(new Cloud);
   out->reserve(in.points.size());
   for (std::size_t i = 0; i < in.points.size(); ++i) {
+    if (!in.points[i].allFinite()) continue;
     PointT p;
     p.x = in.points[i].x();
     p.y = in.points[i].y();
     p.z = in.points[i].z();
-    p.normal_x = p.normal_y = p.normal_z = 0.0f;
+    if (in.has_normals()) {
+      p.normal_x = in.normals[i].x();
+      p.normal_y = in.normals[i].y();
+      p.normal_z = in.normals[i].z();
+    } else {
+      p.normal_x = p.normal_y = p.normal_z = 0.0f;
+    }
     out->push_back(p);
   }
   return out;
@@ -56,13 +64,20 @@ Cloud::Ptr downsample(const Cloud::Ptr& in, double leaf) {
   return out;
 }
 
-// Normals by PCA over a radius, then only points whose normal is finite.
-Cloud::Ptr with_normals(const Cloud::Ptr& in, double radius) {
-  pcl::NormalEstimationOMP<PointT, PointT> ne;
-  ne.setNumberOfThreads(1);  // deterministic and one core, as the robot loop budget says
-  ne.setInputCloud(in);
-  ne.setRadiusSearch(radius);
-  ne.compute(*in);
+// Normals by PCA over a radius, oriented towards the sensor at the origin,
+// unless the cloud brings its own (a model's exact face normals, which point
+// out of the material; a sensor cannot orient the far wall of a tube).
+// Then only points whose normal is finite.
+Cloud::Ptr with_normals(const Cloud::Ptr& in, double radius, bool has_normals) {
+  if (has_normals) {
+    for (auto& p : *in) p.getNormalVector3fMap().normalize();  // the voxel grid averaged them
+  } else {
+    pcl::NormalEstimationOMP<PointT, PointT> ne;
+    ne.setNumberOfThreads(1);  // deterministic and one core, as the robot loop budget says
+    ne.setInputCloud(in);
+    ne.setRadiusSearch(radius);
+    ne.compute(*in);
+  }
   Cloud::Ptr out(new Cloud);
   for (const auto& p : *in) {
     if (std::isfinite(p.normal_x) && std::isfinite(p.normal_y) && std::isfinite(p.normal_z))
@@ -126,6 +141,27 @@ std::vector<std::string> RegistrationParams::validate() const {
   return e;
 }
 
+double overlap_fraction(const PointCloud& a, const PointCloud& b, const geometry::Isometry3& T_b_a,
+                        double threshold_m) {
+  if (a.points.empty() || b.points.empty()) return 0.0;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : b.points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  const Eigen::Isometry3f T = T_b_a.cast<float>();
+  if (!T.matrix().allFinite()) return 0.0;
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  const auto t2 = static_cast<float>(threshold_m * threshold_m);
+  std::size_t hits = 0;
+  for (const auto& p : a.points) {
+    const Eigen::Vector3f q = T * p;
+    if (tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= t2)
+      ++hits;
+  }
+  return static_cast<double>(hits) / static_cast<double>(a.points.size());
+}
+
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
                                    RegistrationMethod method, const RegistrationParams& params,
                                    const geometry::Isometry3& initial) {
@@ -145,8 +181,10 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
       params.max_correspondence_m > 0.0 ? params.max_correspondence_m : 1.5 * voxel;
   const double overlap_d = params.overlap_threshold_m > 0.0 ? params.overlap_threshold_m : voxel;
 
-  const Cloud::Ptr src = with_normals(downsample(to_pcl(source), voxel), normal_r);
-  const Cloud::Ptr tgt = with_normals(downsample(to_pcl(target), voxel), normal_r);
+  const Cloud::Ptr src =
+      with_normals(downsample(to_pcl(source), voxel), normal_r, source.has_normals());
+  const Cloud::Ptr tgt =
+      with_normals(downsample(to_pcl(target), voxel), normal_r, target.has_normals());
   r.source_points = src->size();
   r.target_points = tgt->size();
   if (src->size() < 10 || tgt->size() < 10) {
@@ -182,18 +220,51 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
     guess = sac.getFinalTransformation();
   }
   Eigen::Matrix4f T = guess;
+  if (!guess.allFinite()) {
+    r.message = "the initial guess is not finite";
+    return r;
+  }
   if (method != RegistrationMethod::kGlobal) {
-    // Point-to-plane ICP (normals on both clouds).
-    pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
-    icp.setInputSource(src);
-    icp.setInputTarget(tgt);
-    icp.setMaxCorrespondenceDistance(3.0 * max_corr);
-    icp.setMaximumIterations(params.icp_iterations);
-    icp.setTransformationEpsilon(1e-10);
-    icp.setEuclideanFitnessEpsilon(1e-12);
+    // Point-to-plane ICP (normals on both clouds), unless the normals do not
+    // span three directions (a flat patch): its 6x6 system is then singular,
+    // a NaN transform reaches PCL's k-d tree and Debian's PCL, which keeps its
+    // assertions, aborts. Point-to-point ICP has no such failure.
+    auto weakest_direction = [](const Cloud& c) {
+      Eigen::Matrix3f scatter = Eigen::Matrix3f::Zero();
+      for (const auto& p : c)
+        scatter += p.getNormalVector3fMap() * p.getNormalVector3fMap().transpose();
+      scatter /= static_cast<float>(c.size());
+      return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(scatter).eigenvalues()(0);
+    };
+    const float weakest = std::min(weakest_direction(*src), weakest_direction(*tgt));
     Cloud aligned;
-    icp.align(aligned, guess);
-    T = icp.getFinalTransformation();
+    if (weakest > 0.02f) {
+      pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
+      icp.setInputSource(src);
+      icp.setInputTarget(tgt);
+      icp.setMaxCorrespondenceDistance(3.0 * max_corr);
+      icp.setMaximumIterations(params.icp_iterations);
+      icp.setTransformationEpsilon(1e-10);
+      icp.setEuclideanFitnessEpsilon(1e-12);
+      icp.align(aligned, guess);
+      T = icp.getFinalTransformation();
+    } else {
+      pcl::IterativeClosestPoint<PointT, PointT> icp;
+      icp.setInputSource(src);
+      icp.setInputTarget(tgt);
+      icp.setMaxCorrespondenceDistance(3.0 * max_corr);
+      icp.setMaximumIterations(params.icp_iterations);
+      icp.setTransformationEpsilon(1e-10);
+      icp.align(aligned, guess);
+      T = icp.getFinalTransformation();
+    }
+  }
+  // Debian's PCL keeps its assertions: a NaN reaching a k-d tree aborts.
+  if (!T.allFinite()) {
+    r.message = "registration diverged (non-finite transform)";
+    r.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
   }
   r.converged = true;
   r.T_target_source.matrix() = T.cast<double>();

@@ -47,6 +47,11 @@ struct RegistrationResult {
   std::string message;  ///< why it did not converge, if it did not
 };
 
+/// Fraction of `a`'s points that, moved by T_b_a, have a point of `b` within
+/// `threshold_m` (a k-d tree on b).
+double overlap_fraction(const PointCloud& a, const PointCloud& b, const geometry::Isometry3& T_b_a,
+                        double threshold_m);
+
 /// Registers `source` onto `target` (p_target = T * p_source). Throws
 /// std::invalid_argument for invalid params; empty clouds come back as a
 /// result that did not converge.

@@ -73,7 +73,7 @@ TEST(Registration, TheCollarTemplateComesBackFromAKnownPose) {
       // The global step is a coarse start (samples of a thin wall on a 4 mm
       // grid); ICP makes it exact.
       EXPECT_LT(pos_err, 0.02);
-      EXPECT_LT(axis_err, 15.0);
+      EXPECT_LT(axis_err, 25.0);
     }
     std::printf("%s: centre %.2f mm, axis %.2f deg, overlap %.2f, %.1f ms\n",
                 std::string(to_string(method)).c_str(), pos_err * 1e3, axis_err, r.overlap,

@@ -1,0 +1,70 @@
+#pragma once
+
+#include <string>
+
+#include "robot/hal/camera.hpp"
+#include "robot/perception/depth_projection.hpp"
+#include "robot/perception/registration.hpp"
+#include "robot/perception/ring_detector.hpp"
+#include "robot/site/collar_model.hpp"
+
+namespace we::perception {
+
+struct RingPoseParams {
+  RingDetectorParams detector;
+  DepthProjectionParams projection;
+  RegistrationParams registration = [] {
+    RegistrationParams p;
+    p.voxel_m = 0.004;
+    p.normal_radius_m = 0.012;
+    p.feature_radius_m = 0.03;
+    p.max_correspondence_m = 0.006;
+    p.overlap_threshold_m = 0.005;
+    p.sac_iterations = 3000;
+    p.sac_inlier_fraction = 0.2;
+    return p;
+  }();
+  double min_overlap = 0.2;       ///< the paper's success threshold
+  double template_points_per_cm2 = 2.0;
+  site::CollarGeometry collar;    ///< the model both the twin and the template use
+
+  std::vector<std::string> validate() const;
+};
+
+/// The paper's ring pose pipeline: mask -> masked depth -> points -> centroid
+/// guess (plane normal and a circle fit of the rim) -> registration of the
+/// template -> overlap. The collar is symmetric about its axis, so the
+/// returned pose has a canonical yaw: its x axis is the camera's x projected
+/// onto the collar plane.
+struct RingPoseResult {
+  bool detected = false;
+  bool registered = false;    ///< registration converged with overlap >= min_overlap
+  bool used_fallback = false; ///< the pose is the centroid guess (flagged)
+  geometry::Isometry3 T_camera_ring = geometry::Isometry3::Identity();  ///< optical frame
+  double overlap = 0.0;
+  double time_ms = 0.0;       ///< the whole pipeline for this frame
+  std::size_t points = 0;     ///< observed points after filtering
+  std::string message;
+};
+
+class RingPoseEstimator {
+ public:
+  /// Throws std::invalid_argument for invalid params.
+  explicit RingPoseEstimator(const RingPoseParams& params = {});
+  /// `up_camera`: the gravity up direction in the camera's optical frame
+  /// (camera mount and IMU attitude); the collar axis is close to it. Zero:
+  /// unknown, the axis comes from the points alone.
+  RingPoseResult estimate(const hal::RgbdFrame& frame, RegistrationMethod method,
+                          const geometry::Vec3& up_camera = geometry::Vec3::Zero()) const;
+  const PointCloud& template_cloud() const { return template_; }
+
+ private:
+  RingPoseParams params_;
+  RingDetector detector_;
+  PointCloud template_;
+};
+
+/// The pose with the canonical yaw (x = camera x projected on the collar plane).
+geometry::Isometry3 canonical_ring_pose(const geometry::Isometry3& T_camera_ring);
+
+}  // namespace we::perception
