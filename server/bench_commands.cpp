@@ -8,6 +8,7 @@
 #include "robot/config/robot_config.hpp"
 #include "robot/planning/ompl_planner.hpp"
 #include "robot/runtime/localization_benchmark.hpp"
+#include "robot/runtime/registration_benchmark.hpp"
 #include "robot/planning/planning_benchmark.hpp"
 #include "robot/sim/site_generator.hpp"
 #include "server/app_config.hpp"
@@ -137,6 +138,54 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
   }
   std::printf("position UKF: %.1f us per measurement (predict + update), %zu fixes rejected\n",
               r.ukf_update_us, r.gnss_rejected);
+  return 0;
+}
+
+int run_registration_bench(const RegistrationBenchCli& cli) {
+  runtime::RegistrationBenchmarkOptions opt;
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    for (const char* profile : {"indoor", "outdoor"}) {
+      const auto cfg = load_app_config(cli.config, {std::string("sim.profile=") + profile});
+      runtime::RegistrationBenchmarkOptions::Environment env{profile, cfg.robot.twin};
+      // The target-view camera only.
+      std::erase_if(env.twin.cameras, [](const auto& c) { return c.name != "target"; });
+      if (env.twin.cameras.empty()) throw std::runtime_error("robot.cameras has no 'target' camera");
+      opt.environments.push_back(env);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer bench registration: " << e.what() << "\n";
+    return 2;
+  }
+  opt.setups = cli.setups;
+  opt.runs = cli.runs;
+  opt.seed = cli.seed;
+  const auto rows = runtime::run_registration_benchmark(opt);
+  if (cli.json) {
+    nlohmann::json out{{"rows", nlohmann::json::array()},
+                       {"setups", opt.setups},
+                       {"runs", opt.runs}};
+    for (const auto& r : rows) {
+      out["rows"].push_back({{"env", r.env},
+                             {"method", r.method},
+                             {"pos_err_mm", number(r.pos_err_mm)},
+                             {"rot_err_deg", number(r.rot_err_deg)},
+                             {"overlap", number(r.overlap)},
+                             {"success", r.success},
+                             {"time_ms_median", number(r.time_ms_median)},
+                             {"frames", r.frames}});
+    }
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+  std::printf("Ring registration in the twin: %d setups x %d runs per environment\n", opt.setups,
+              opt.runs);
+  std::printf("%-8s %-11s %12s %13s %8s %9s %14s\n", "env", "method", "pos err [mm]",
+              "axis err [deg]", "overlap", "success %", "time median ms");
+  for (const auto& r : rows) {
+    std::printf("%-8s %-11s %12.2f %13.2f %8.2f %9.0f %14.1f\n", r.env.c_str(), r.method.c_str(),
+                r.pos_err_mm, r.rot_err_deg, r.overlap, r.success, r.time_ms_median);
+  }
   return 0;
 }
 

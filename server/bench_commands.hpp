@@ -26,6 +26,18 @@ struct LocalizationBenchCli {
 /// twin with the outdoor profile; returns the process exit code.
 int run_localization_bench(const LocalizationBenchCli& cli);
 
+struct RegistrationBenchCli {
+  bool json = false;
+  int setups = 10;
+  int runs = 10;
+  std::uint64_t seed = 1;
+  std::string config;
+};
+
+/// `wetexplorer bench registration`: the paper's registration table in the
+/// twin, indoor and outdoor profiles; returns the process exit code.
+int run_registration_bench(const RegistrationBenchCli& cli);
+
 /// `wetexplorer bench planning`: prints a table (or JSON with --json);
 /// returns the process exit code.
 int run_planning_bench(const PlanningBenchCli& cli);

@@ -149,6 +149,17 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   localization_cmd->add_option("--config", lb.config, "Configuration file");
 
+  we::server::RegistrationBenchCli rb;
+  auto* registration_cmd = bench_cmd->add_subcommand(
+      "registration", "The paper's registration table: icp, global, global_icp, indoor and outdoor");
+  registration_cmd->add_flag("--json", rb.json, "Print one JSON object instead of a table");
+  registration_cmd->add_option("--setups", rb.setups, "Robot poses per environment (default 10)")
+      ->check(CLI::Range(1, 100));
+  registration_cmd->add_option("--runs", rb.runs, "Seeded frames per setup (default 10)")
+      ->check(CLI::Range(1, 100));
+  registration_cmd->add_option("--seed", rb.seed, "Seed of the setups and frames");
+  registration_cmd->add_option("--config", rb.config, "Configuration file");
+
   we::server::FluxCli fc;
   auto* flux_cmd = cli.add_subcommand(
       "flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
@@ -223,6 +234,10 @@ int main(int argc, char** argv) {
   }
   if (*flux_cmd) return we::server::run_flux(fc);
   if (*decode_cmd) return we::server::run_gnss_decode(gnss_file, gnss_format);
+  if (*registration_cmd) {
+    if (rb.config.empty()) rb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_registration_bench(rb);
+  }
   if (*localization_cmd) {
     if (lb.config.empty()) lb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_localization_bench(lb);

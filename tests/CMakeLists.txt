@@ -85,6 +85,11 @@ if(WE_BUILD_BENCH)
             --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
   set_tests_properties(bench.wetexplorer_bench_localization_smoke PROPERTIES TIMEOUT 120
     PASS_REGULAR_EXPRESSION "\"odom_imu_gps\"")
+  add_test(NAME bench.wetexplorer_bench_registration_smoke
+    COMMAND wetexplorer bench registration --json --setups 2 --runs 1
+            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
+  set_tests_properties(bench.wetexplorer_bench_registration_smoke PROPERTIES TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "\"global_icp\"")
   add_test(NAME bench.wetexplorer_bench_planning_smoke
     COMMAND wetexplorer bench planning --json --pairs 2 --ompl-budget-s 0.05
             --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")

@@ -1,6 +1,7 @@
 #include "robot/perception/registration.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <pcl/console/print.h>
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/filters/voxel_grid.h>
@@ -168,6 +169,8 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("registration", errors));
   const auto t0 = std::chrono::steady_clock::now();
+  // PCL prints its own warnings (too few correspondences, ...); the result says it instead.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   RegistrationResult r;
   if (source.points.size() < 10 || target.points.size() < 10) {
     r.message = "need at least 10 points in each cloud";
@@ -247,6 +250,10 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
       icp.setTransformationEpsilon(1e-10);
       icp.setEuclideanFitnessEpsilon(1e-12);
       icp.align(aligned, guess);
+      if (!icp.hasConverged()) {
+        r.message = "ICP found too few correspondences";
+        return r;
+      }
       T = icp.getFinalTransformation();
     } else {
       pcl::IterativeClosestPoint<PointT, PointT> icp;
@@ -256,6 +263,10 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
       icp.setMaximumIterations(params.icp_iterations);
       icp.setTransformationEpsilon(1e-10);
       icp.align(aligned, guess);
+      if (!icp.hasConverged()) {
+        r.message = "ICP found too few correspondences";
+        return r;
+      }
       T = icp.getFinalTransformation();
     }
   }

@@ -15,12 +15,12 @@ struct RingPoseParams {
   DepthProjectionParams projection;
   RegistrationParams registration = [] {
     RegistrationParams p;
-    p.voxel_m = 0.004;
+    p.voxel_m = 0.006;
     p.normal_radius_m = 0.012;
-    p.feature_radius_m = 0.03;
+    p.feature_radius_m = 0.02;
     p.max_correspondence_m = 0.006;
     p.overlap_threshold_m = 0.005;
-    p.sac_iterations = 3000;
+    p.sac_iterations = 1000;
     p.sac_inlier_fraction = 0.2;
     return p;
   }();

@@ -1,0 +1,108 @@
+#include "robot/runtime/registration_benchmark.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "robot/geometry/angles.hpp"
+
+namespace we::runtime {
+
+namespace {
+
+struct Accumulator {
+  std::vector<double> pos_mm, rot_deg, overlap, time_ms;
+  int frames = 0, successes = 0;
+};
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchmarkOptions& opt) {
+  if (opt.setups < 1 || opt.runs < 1)
+    throw std::invalid_argument("registration benchmark: setups and runs must be >= 1");
+  const perception::RingPoseEstimator estimator(opt.pose);
+  const perception::RegistrationMethod methods[] = {perception::RegistrationMethod::kIcp,
+                                                    perception::RegistrationMethod::kGlobal,
+                                                    perception::RegistrationMethod::kGlobalIcp};
+  std::vector<RegistrationRow> rows;
+  for (const auto& env : opt.environments) {
+    if (env.twin.cameras.empty())
+      throw std::invalid_argument("registration benchmark: environment '" + env.name +
+                                  "' has no camera");
+    Accumulator acc[3];
+    std::mt19937_64 rng(opt.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int s = 0; s < opt.setups; ++s) {
+      // Around the staging pose (chamber 0.45 m short of the collar); the
+      // last three setups turn the robot so the collar sits at the border.
+      site::Site site;
+      site.name = "bench";
+      site.datum = {56.2295, 9.5810, 62.0};
+      site::Ring ring{"R", {0.0, 0.0}, 0.05, 0.20};
+      ring.tilt_rad = geometry::deg_to_rad(2.0 * std::abs(u(rng)));
+      site.rings.push_back(ring);
+      const bool border = s >= opt.setups - 3;
+      const double yaw = geometry::deg_to_rad(border ? std::copysign(28.0, u(rng)) + 3.0 * u(rng)
+                                                     : 8.0 * u(rng));
+      const geometry::Pose2 base{-1.05 + 0.06 * u(rng), 0.06 * u(rng), yaw};
+      for (int r = 0; r < opt.runs; ++r) {
+        sim::TwinParams tp = env.twin;
+        tp.seed = opt.seed * 100000 + static_cast<std::uint64_t>(s) * 100 +
+                  static_cast<std::uint64_t>(r);
+        sim::Twin twin(tp, {}, base, site);
+        const auto frame = twin.cameras().front()->capture();
+        // Ground truth (the renderer's collar pose) and what the robot would
+        // know of gravity: the AHRS attitude through the camera mount.
+        const geometry::Isometry3 T_map_camera =
+            twin.ground_truth().T_map_base_3d() * tp.cameras.front().T_base_camera;
+        const geometry::Isometry3 T_map_ring = geometry::make_isometry(
+            {0.0, 0.0, twin.terrain().height(0.0, 0.0)}, {ring.tilt_rad, 0.0, 0.0});
+        const geometry::Isometry3 T_camera_ring = T_map_camera.inverse() * T_map_ring;
+        const geometry::Vec3 up = T_map_camera.linear().transpose() * geometry::Vec3::UnitZ();
+        for (int m = 0; m < 3; ++m) {
+          const auto res = estimator.estimate(*frame, methods[m], up);
+          auto& a = acc[m];
+          ++a.frames;
+          a.time_ms.push_back(res.time_ms);
+          if (res.detected) a.overlap.push_back(res.overlap);
+          if (!res.registered) continue;
+          ++a.successes;
+          a.pos_mm.push_back(
+              1e3 * (res.T_camera_ring.translation() - T_camera_ring.translation()).norm());
+          const double c = std::clamp(
+              res.T_camera_ring.linear().col(2).dot(T_camera_ring.linear().col(2)), -1.0, 1.0);
+          a.rot_deg.push_back(geometry::rad_to_deg(std::acos(c)));
+        }
+      }
+    }
+    for (int m = 0; m < 3; ++m) {
+      RegistrationRow row;
+      row.env = env.name;
+      row.method = std::string(perception::to_string(methods[m]));
+      row.pos_err_mm = mean(acc[m].pos_mm);
+      row.rot_err_deg = mean(acc[m].rot_deg);
+      row.overlap = mean(acc[m].overlap);
+      row.success = 100.0 * acc[m].successes / std::max(1, acc[m].frames);
+      row.time_ms_median = median(acc[m].time_ms);
+      row.frames = acc[m].frames;
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+}  // namespace we::runtime
