@@ -1,13 +1,12 @@
 #include "robot/perception/registration.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <pcl/console/print.h>
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
-#include <pcl/registration/icp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 
 #include <chrono>
@@ -96,6 +95,63 @@ Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius) {
   est.setRadiusSearch(radius);
   est.compute(*f);
   return f;
+}
+
+// Point-to-plane ICP, linearised (small angles) and damped: each step solves
+// (J^T J + lambda I) x = -J^T r for x = (rotation, translation) over the
+// correspondences within `max_dist`, residual r = n_t . (T p_s - p_t).
+// Written here rather than through pcl::IterativeClosestPointWithNormals:
+// its least-squares estimator returns NaN when the correspondences do not
+// constrain all six directions (a flat patch, a few points), and Debian's
+// PCL, built with assertions, aborts as soon as that NaN reaches a k-d tree.
+// The damping keeps the step finite; a step that is not finite anyway ends
+// the loop with the last good transform. Returns false with fewer than 6
+// correspondences.
+bool icp_point_to_plane(const Cloud& src, const Cloud& tgt, double max_dist, int iterations,
+                        Eigen::Matrix4f& T) {
+  Cloud::Ptr target(new Cloud(tgt));
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(target);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  const auto max_d2 = static_cast<float>(max_dist * max_dist);
+  Eigen::Matrix4d Td = T.cast<double>();
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    int used = 0;
+    for (const auto& p : src) {
+      const Eigen::Vector3d q = (Td * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>();
+      if (!q.allFinite()) continue;
+      PointT query;
+      query.x = static_cast<float>(q.x());
+      query.y = static_cast<float>(q.y());
+      query.z = static_cast<float>(q.z());
+      if (tree.nearestKSearch(query, 1, idx, d2) != 1 || d2[0] > max_d2) continue;
+      const auto& t = (*target)[static_cast<std::size_t>(idx[0])];
+      const Eigen::Vector3d n(t.normal_x, t.normal_y, t.normal_z);
+      const Eigen::Vector3d pt(t.x, t.y, t.z);
+      Eigen::Matrix<double, 6, 1> J;
+      J << q.cross(n), n;
+      const double res = n.dot(q - pt);
+      A += J * J.transpose();
+      b -= J * res;
+      ++used;
+    }
+    if (used < 6) return it > 0;
+    A.diagonal().array() += 1e-9 * A.trace() + 1e-12;
+    const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
+    if (!x.allFinite()) break;
+    Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+    const double angle = x.head<3>().norm();
+    if (angle > 1e-12)
+      step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, x.head<3>() / angle).toRotationMatrix();
+    step.block<3, 1>(0, 3) = x.tail<3>();
+    Td = step * Td;
+    if (angle < 1e-7 && x.tail<3>().norm() < 1e-7) break;
+  }
+  T = Td.cast<float>();
+  return true;
 }
 
 }  // namespace
@@ -228,46 +284,11 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
     return r;
   }
   if (method != RegistrationMethod::kGlobal) {
-    // Point-to-plane ICP (normals on both clouds), unless the normals do not
-    // span three directions (a flat patch): its 6x6 system is then singular,
-    // a NaN transform reaches PCL's k-d tree and Debian's PCL, which keeps its
-    // assertions, aborts. Point-to-point ICP has no such failure.
-    auto weakest_direction = [](const Cloud& c) {
-      Eigen::Matrix3f scatter = Eigen::Matrix3f::Zero();
-      for (const auto& p : c)
-        scatter += p.getNormalVector3fMap() * p.getNormalVector3fMap().transpose();
-      scatter /= static_cast<float>(c.size());
-      return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(scatter).eigenvalues()(0);
-    };
-    const float weakest = std::min(weakest_direction(*src), weakest_direction(*tgt));
-    Cloud aligned;
-    if (weakest > 0.02f) {
-      pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
-      icp.setInputSource(src);
-      icp.setInputTarget(tgt);
-      icp.setMaxCorrespondenceDistance(3.0 * max_corr);
-      icp.setMaximumIterations(params.icp_iterations);
-      icp.setTransformationEpsilon(1e-10);
-      icp.setEuclideanFitnessEpsilon(1e-12);
-      icp.align(aligned, guess);
-      if (!icp.hasConverged()) {
-        r.message = "ICP found too few correspondences";
-        return r;
-      }
-      T = icp.getFinalTransformation();
-    } else {
-      pcl::IterativeClosestPoint<PointT, PointT> icp;
-      icp.setInputSource(src);
-      icp.setInputTarget(tgt);
-      icp.setMaxCorrespondenceDistance(3.0 * max_corr);
-      icp.setMaximumIterations(params.icp_iterations);
-      icp.setTransformationEpsilon(1e-10);
-      icp.align(aligned, guess);
-      if (!icp.hasConverged()) {
-        r.message = "ICP found too few correspondences";
-        return r;
-      }
-      T = icp.getFinalTransformation();
+    if (!icp_point_to_plane(*src, *tgt, 3.0 * max_corr, params.icp_iterations, T)) {
+      r.message = "ICP found too few correspondences";
+      r.time_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return r;
     }
   }
   // Debian's PCL keeps its assertions: a NaN reaching a k-d tree aborts.
