@@ -94,6 +94,12 @@ try {
   if (!(moved > 0.3)) fail(`robot marker moved only ${moved} m in 3 s`);
   const link = await page.textContent("#link");
   if (link !== "live") fail(`link badge says '${link}', expected 'live'`);
+  // The twin's RTK is fixed on the demo site and the position UKF uses it.
+  await page.waitForFunction(() => document.querySelector("#localization")?.dataset.gnssOk === "true",
+                             null, { timeout: 15000 });
+  const loc = await page.textContent("#localization");
+  console.log(`localization: ${loc}`);
+  if (!loc.startsWith("RTK fixed")) fail(`localization card says '${loc}', expected 'RTK fixed ...'`);
   // The canvas drew something besides the background.
   const painted = await page.$eval("#map", (c) => {
     const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;

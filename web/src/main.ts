@@ -38,6 +38,12 @@ function showTelemetry(t: Telemetry): void {
   $("distance").textContent = `${fmt(t.odometry_distance_m, 1)} m`;
   $("overruns").textContent = String(t.loop_overruns);
   $("lift").textContent = `${t.lift.state} · ${fmt(t.lift.position_mm, 0)} mm`;
+  // What the position UKF fuses: RTK fixed / float / none, and its 1-sigma.
+  const rtk = ["no RTK", "RTK float", "RTK fixed"][t.gnss.carr_soln] ?? "no RTK";
+  const fix = t.gnss.fix_type >= 3 ? rtk : "no fix";
+  const loc = $("localization");
+  loc.textContent = `${fix} · ±${fmt(t.localization.position_sigma_m * 100, 1)} cm`;
+  loc.dataset.gnssOk = String(t.localization.gnss_ok);
   $("sampling").textContent = t.sampling.what ? `${t.sampling.what} · ${fmt(t.sampling.closure_elapsed_s, 0)} s` : "-";
   document.body.classList.toggle("estopped", t.robot_mode === "estop");
   map.setRobot(t);

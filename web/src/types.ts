@@ -41,6 +41,8 @@ export interface Telemetry {
   records_dropped: number;
   lift: { state: string; position_mm: number };
   sampling: { what: string; closure_elapsed_s: number };
+  localization: { position_sigma_m: number; yaw_sigma_rad: number; gnss_ok: boolean };
+  gnss: { fix_type: number; carr_soln: number; h_acc_m: number; heading_valid: boolean };
 }
 
 export interface RobotEvent {
