@@ -519,6 +519,9 @@ void Robot::on_imu(time::Time /*now*/) {
   auto samples = devices_->imu()->poll();
   localization_.on_imu(samples);
   if (!samples.empty()) last_imu_ = samples.back();
+  // odom -> base_link follows the odometry at the IMU rate; map -> odom
+  // moves only with the position UKF's output (on_localization).
+  frames_.set_dynamic("odom", "base_link", localization_.T_odom_base());
 }
 
 void Robot::on_gnss(time::Time now) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -60,13 +61,12 @@ TEST(RecordWriter, UnderLoadOfferNeverBlocksAndCountsDrops) {
   // A producer much faster than the disk: the queue fills, offers fail fast.
   const int n = 200000;
   int accepted = 0;
-  double worst_offer_s = 0.0;
+  std::vector<double> offer_s;
+  offer_s.reserve(n);
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     accepted += w.offer(pose(i)) ? 1 : 0;
-    worst_offer_s =
-        std::max(worst_offer_s,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    offer_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   w.flush();
   const auto s = w.stats();
@@ -74,8 +74,11 @@ TEST(RecordWriter, UnderLoadOfferNeverBlocksAndCountsDrops) {
   EXPECT_EQ(s.poses_written, static_cast<std::uint64_t>(accepted));
   EXPECT_GT(s.dropped, 0u);
   EXPECT_EQ(count(path, "SELECT count(*) FROM poses"), accepted);
-  // No offer waited on a commit (a commit takes milliseconds; an offer microseconds).
-  EXPECT_LT(worst_offer_s, 0.05);
+  // No offer waits on a commit (a commit takes milliseconds, an offer
+  // microseconds). The 99.9th percentile, not the worst: on a shared 2-core
+  // machine the scheduler may preempt this thread for tens of ms at any time.
+  std::nth_element(offer_s.begin(), offer_s.begin() + n / 1000 * 999, offer_s.end());
+  EXPECT_LT(offer_s[static_cast<std::size_t>(n / 1000 * 999)], 0.002);
 }
 
 TEST(RecordWriter, ConcurrentProducersLoseNothingWithRoom) {
