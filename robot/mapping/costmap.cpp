@@ -77,22 +77,7 @@ Costmap::Costmap(double origin_x_m, double origin_y_m, int width_cells, int heig
 
 Costmap Costmap::from_site(const site::Site& site, const CostmapParams& params,
                            const Footprint& footprint) {
-  double min_x = std::numeric_limits<double>::max();
-  double min_y = min_x;
-  double max_x = std::numeric_limits<double>::lowest();
-  double max_y = max_x;
-  auto grow = [&](const geometry::Vec2& p) {
-    min_x = std::min(min_x, p.x());
-    min_y = std::min(min_y, p.y());
-    max_x = std::max(max_x, p.x());
-    max_y = std::max(max_y, p.y());
-  };
-  for (const auto& z : site.no_go_zones) {
-    for (const auto& v : z.polygon) grow(v);
-  }
-  for (const auto& r : site.rings) grow(r.p_map);
-  for (const auto& p : site.demo_route) grow(p);
-  grow({site.start_pose.x, site.start_pose.y});
+  auto [min_x, min_y, max_x, max_y] = site::extent(site);
   const double pad = params.padding_m + params.collar_radius_m;
   min_x -= pad;
   min_y -= pad;

@@ -23,24 +23,16 @@ std::vector<std::string> TerrainParams::validate() const {
 }
 
 std::array<double, 4> site_extent(const site::Site& site) {
-  double min_x = site.start_pose.x, max_x = site.start_pose.x;
-  double min_y = site.start_pose.y, max_y = site.start_pose.y;
-  auto add = [&](double x, double y) {
-    min_x = std::min(min_x, x);
-    max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y);
-    max_y = std::max(max_y, y);
+  auto e = site::extent(site);
+  auto add = [&](const geometry::Vec2& p) {
+    e = {std::min(e[0], p.x()), std::min(e[1], p.y()), std::max(e[2], p.x()),
+         std::max(e[3], p.y())};
   };
-  for (const auto& r : site.rings) add(r.p_map.x(), r.p_map.y());
-  for (const auto& z : site.no_go_zones) {
-    for (const auto& v : z.polygon) add(v.x(), v.y());
-  }
-  for (const auto& o : site.sim.obstacles) add(o.p_map.x(), o.p_map.y());
+  for (const auto& o : site.sim.obstacles) add(o.p_map);
   for (const auto& g : site.sim.ground) {
-    for (const auto& v : g.polygon) add(v.x(), v.y());
+    for (const auto& v : g.polygon) add(v);
   }
-  for (const auto& w : site.demo_route) add(w.x(), w.y());
-  return {min_x, min_y, max_x, max_y};
+  return e;
 }
 
 Terrain::Terrain(const TerrainParams& params, const site::Site& site, std::uint64_t seed)

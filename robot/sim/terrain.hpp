@@ -57,8 +57,8 @@ class Terrain {
   std::vector<float> heights_;  // bumps and slope at the grid nodes
 };
 
-/// The axis-aligned extent of everything in a site (rings, zones, obstacles,
-/// route, start pose) [m]: {min_x, min_y, max_x, max_y}.
+/// site::extent grown by the twin-only obstacles and ground zones [m]:
+/// {min_x, min_y, max_x, max_y}.
 std::array<double, 4> site_extent(const site::Site& site);
 
 }  // namespace we::sim

@@ -1,5 +1,6 @@
 #include "robot/site/site.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <set>
@@ -73,6 +74,21 @@ std::optional<NoGoKind> no_go_kind_from_string(std::string_view s) {
     if (name == s) return k;
   }
   return std::nullopt;
+}
+
+std::array<double, 4> extent(const Site& site) {
+  std::array<double, 4> e{site.start_pose.x, site.start_pose.y, site.start_pose.x,
+                          site.start_pose.y};
+  auto grow = [&](const geometry::Vec2& p) {
+    e = {std::min(e[0], p.x()), std::min(e[1], p.y()), std::max(e[2], p.x()),
+         std::max(e[3], p.y())};
+  };
+  for (const auto& z : site.no_go_zones) {
+    for (const auto& v : z.polygon) grow(v);
+  }
+  for (const auto& r : site.rings) grow(r.p_map);
+  for (const auto& p : site.demo_route) grow(p);
+  return e;
 }
 
 std::vector<std::string> Site::validate() const {

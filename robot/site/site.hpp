@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -92,5 +93,10 @@ struct Site {
   /// Problems as "field: message (value)"; empty when valid.
   std::vector<std::string> validate() const;
 };
+
+/// The axis-aligned extent of what the operator maps (zone vertices, rings,
+/// demo route, start pose) [m]: {min_x, min_y, max_x, max_y}. The twin-only
+/// `sim` section is not included.
+std::array<double, 4> extent(const Site& site);
 
 }  // namespace we::site
