@@ -6,14 +6,13 @@
 
 #include "robot/sim/scene_renderer.hpp"
 #include "robot/sim/twin.hpp"
+#include "tests/sim/twin_test_rig.hpp"
 
 namespace we::sim {
 namespace {
 
 site::Site flat_site(bool with_ring) {
-  site::Site s;
-  s.name = "t";
-  s.datum = {56.2295, 9.5810, 62.0};
+  site::Site s = test::bare_site();
   if (with_ring) s.rings.push_back({"R1", {0.0, 0.0}, 0.05, 0.20});
   return s;
 }
@@ -39,38 +38,45 @@ CameraNoiseParams no_noise() {
   return n;
 }
 
+// A renderer over a flat site, default intrinsics, no chamber unless a test
+// hangs one; `rng` drives the noise.
+struct Scene {
+  Scene(bool with_ring, std::uint64_t seed)
+      : site(flat_site(with_ring)), terrain({}, site, 1), renderer(terrain, site), rng(seed) {
+    dyn.chamber = false;
+  }
+  hal::RgbdFrame shot(const geometry::Isometry3& T_map_camera,
+                      const CameraNoiseParams& noise = no_noise()) {
+    hal::RgbdFrame f;
+    renderer.render(T_map_camera, K, dyn, noise, rng, f);
+    return f;
+  }
+  site::Site site;
+  Terrain terrain;
+  SceneRenderer renderer;
+  hal::CameraIntrinsics K;
+  DynamicScene dyn;
+  std::mt19937_64 rng;
+};
+
 float depth_at(const hal::RgbdFrame& f, int u, int v) {
   return f.depth_m[static_cast<std::size_t>(v) * static_cast<std::size_t>(f.intrinsics.width) +
                    static_cast<std::size_t>(u)];
 }
 
 TEST(SceneRenderer, DepthOfAFlatFloorIsItsDistanceEverywhere) {
-  const auto site = flat_site(false);
-  const Terrain terrain({}, site, 1);
-  const SceneRenderer renderer(terrain, site);
-  hal::CameraIntrinsics K;
-  std::mt19937_64 rng(1);
-  hal::RgbdFrame f;
-  DynamicScene dyn;
-  dyn.chamber = false;
-  renderer.render(looking_down(0.3, -0.2, 1.0), K, dyn, no_noise(), rng, f);
+  Scene scene(false, 1);
+  const auto f = scene.shot(looking_down(0.3, -0.2, 1.0));
   ASSERT_EQ(f.depth_m.size(), 640u * 400u);
   for (float d : f.depth_m) ASSERT_NEAR(d, 1.0f, 1e-4f);
 }
 
 TEST(SceneRenderer, StereoNoiseGrowsWithRangeSquared) {
-  const auto site = flat_site(false);
-  const Terrain terrain({}, site, 1);
-  const SceneRenderer renderer(terrain, site);
-  hal::CameraIntrinsics K;
+  Scene scene(false, 3);
   CameraNoiseParams noise = no_noise();
   noise.depth_noise_per_m2 = 0.006;
-  std::mt19937_64 rng(3);
-  DynamicScene dyn;
-  dyn.chamber = false;
   for (double h : {1.0, 2.0}) {
-    hal::RgbdFrame f;
-    renderer.render(looking_down(0, 0, h), K, dyn, noise, rng, f);
+    const auto f = scene.shot(looking_down(0, 0, h), noise);
     double sum = 0, sum2 = 0;
     for (float d : f.depth_m) {
       sum += d - h;
@@ -84,15 +90,9 @@ TEST(SceneRenderer, StereoNoiseGrowsWithRangeSquared) {
 }
 
 TEST(SceneRenderer, TheCollarRimIsWhereItsModelSaysAndTheGroundShowsInside) {
-  const auto site = flat_site(true);
-  const Terrain terrain({}, site, 1);
-  const SceneRenderer renderer(terrain, site);
-  hal::CameraIntrinsics K;
-  std::mt19937_64 rng(1);
-  hal::RgbdFrame f;
-  DynamicScene dyn;
-  dyn.chamber = false;
-  renderer.render(looking_down(0, 0, 1.0), K, dyn, no_noise(), rng, f);
+  Scene scene(true, 1);
+  const auto f = scene.shot(looking_down(0, 0, 1.0));
+  const auto& K = scene.K;
   // The rim top: radius 0.100 + 0.003 (mid-wall), 0.05 m up, so 0.95 m away:
   // u = cx + fx r / z.
   const double r = 0.103, z = 0.95;
@@ -108,31 +108,19 @@ TEST(SceneRenderer, TheCollarRimIsWhereItsModelSaysAndTheGroundShowsInside) {
 }
 
 TEST(SceneRenderer, TheChamberOccludesTheRingBelowIt) {
-  const auto site = flat_site(true);
-  const Terrain terrain({}, site, 1);
-  const SceneRenderer renderer(terrain, site);
-  hal::CameraIntrinsics K;
-  std::mt19937_64 rng(1);
-  hal::RgbdFrame f;
-  DynamicScene dyn;
-  dyn.p_map_chamber_rim = geometry::Vec3(0.0, 0.0, 0.30);  // hanging 30 cm above the collar
-  renderer.render(looking_down(0, 0, 1.0), K, dyn, no_noise(), rng, f);
+  Scene scene(true, 1);
+  scene.dyn.chamber = true;
+  scene.dyn.p_map_chamber_rim = geometry::Vec3(0.0, 0.0, 0.30);  // hanging 30 cm above the collar
+  const auto f = scene.shot(looking_down(0, 0, 1.0));
   EXPECT_NEAR(depth_at(f, 320, 200), 1.0 - 0.55, 1e-3);  // the chamber's top at 0.55 m
 }
 
 TEST(SceneRenderer, TheSunChangesTheColoursButNotTheDepth) {
-  const auto site = flat_site(true);
-  const Terrain terrain({}, site, 1);
-  const SceneRenderer renderer(terrain, site);
-  hal::CameraIntrinsics K;
+  Scene scene(true, 5);
   CameraNoiseParams noise = no_noise();
   noise.sun_variation = 0.35;
-  std::mt19937_64 rng(5);
-  hal::RgbdFrame a, b;
-  DynamicScene dyn;
-  dyn.chamber = false;
-  renderer.render(looking_down(0, 0, 1.0), K, dyn, noise, rng, a);
-  renderer.render(looking_down(0, 0, 1.0), K, dyn, noise, rng, b);
+  const auto a = scene.shot(looking_down(0, 0, 1.0), noise);
+  const auto b = scene.shot(looking_down(0, 0, 1.0), noise);
   EXPECT_EQ(a.depth_m, b.depth_m);
   EXPECT_NE(a.rgb, b.rgb);
 }

@@ -5,31 +5,16 @@
 #include "robot/geometry/angles.hpp"
 #include "robot/hal/drivers/gnss_decoder.hpp"
 #include "robot/sim/twin.hpp"
+#include "tests/sim/twin_test_rig.hpp"
 
 namespace we::sim {
 namespace {
 
+using test::drive;
 using time::Time;
 
-site::Site flat_site() {
-  site::Site s;
-  s.name = "t";
-  s.datum = {56.2295, 9.5810, 62.0};
-  return s;
-}
-
-// Steps the twin at 250 Hz for `seconds` with constant motor set-points.
-void drive(Twin& twin, Time& now, double seconds, double left_rpm, double right_rpm) {
-  const int n = static_cast<int>(seconds * 250.0);
-  for (int i = 0; i < n; ++i) {
-    twin.drive().command_motor_rpm(left_rpm, right_rpm);
-    twin.step(now);
-    now += std::chrono::milliseconds(4);
-  }
-}
-
 TEST(TwinGnss, EmitsUbxThatTheRealDecoderReadsWithValidChecksums) {
-  const auto site = flat_site();
+  const auto site = test::bare_site();
   TwinParams p;
   p.gnss.outages = {{10.0, 12.0}};
   Twin twin(p, {}, {3.0, 4.0, geometry::deg_to_rad(30.0)}, site);
@@ -80,7 +65,7 @@ TEST(TwinGnss, EmitsUbxThatTheRealDecoderReadsWithValidChecksums) {
 
 TEST(TwinImu, MeasuresGravityAndTheTurnRateWithItsBias) {
   TwinParams p;
-  Twin twin(p, {}, {0.0, 0.0, 0.0}, flat_site());
+  Twin twin(p, {}, {0.0, 0.0, 0.0}, test::bare_site());
   Time now{0};
   drive(twin, now, 2.0, 0.0, 0.0);
   auto rest = twin.imu()->poll();
@@ -105,7 +90,7 @@ TEST(TwinSlip, GrowsWithTurnRateAndTheIcrFactor) {
     TwinParams p;
     p.slip.icr_factor = icr;
     const kinematics::TrackedKinematicsParams k;
-    Twin twin(p, k, {0.0, 0.0, 0.0}, flat_site());
+    Twin twin(p, k, {0.0, 0.0, 0.0}, test::bare_site());
     Time now{0};
     drive(twin, now, 5.0, left, right);
     // What the encoders say the body turned, against what it really turned.
@@ -125,7 +110,7 @@ TEST(TwinSlip, GrowsWithTurnRateAndTheIcrFactor) {
 TEST(TwinSlip, LongitudinalSlipShortensTheDistance) {
   TwinParams p;
   p.slip.longitudinal_slip = 0.1;
-  Twin twin(p, {}, {0.0, 0.0, 0.0}, flat_site());
+  Twin twin(p, {}, {0.0, 0.0, 0.0}, test::bare_site());
   Time now{0};
   drive(twin, now, 10.0, 900, 900);
   const kinematics::TrackedKinematics kin({});
@@ -138,7 +123,7 @@ TEST(TwinDeterminism, SameSeedSameTruthAndSensors) {
     TwinParams p;
     p.seed = seed;
     p.slip = {1.2, 0.03, 0.01, 0.05};
-    Twin twin(p, {}, {0.0, 0.0, 0.0}, flat_site());
+    Twin twin(p, {}, {0.0, 0.0, 0.0}, test::bare_site());
     Time now{0};
     drive(twin, now, 10.0, 400, 800);
     const auto bytes = twin.gnss()->read();

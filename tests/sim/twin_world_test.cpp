@@ -8,28 +8,19 @@
 #include "robot/geometry/angles.hpp"
 #include "robot/sim/route_runner.hpp"
 #include "robot/sim/twin.hpp"
+#include "tests/sim/twin_test_rig.hpp"
 
 namespace we::sim {
 namespace {
 
+using test::drive;
 using time::Time;
 
 site::Site open_site() {
-  site::Site s;
-  s.name = "t";
-  s.datum = {56.2295, 9.5810, 62.0};
+  site::Site s = test::bare_site();
   s.no_go_zones.push_back(
       {"boundary", site::NoGoKind::kBoundary, {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}}});
   return s;
-}
-
-void drive(Twin& twin, Time& now, double seconds, double left_rpm, double right_rpm) {
-  const int n = static_cast<int>(seconds * 250.0);
-  for (int i = 0; i < n; ++i) {
-    twin.drive().command_motor_rpm(left_rpm, right_rpm);
-    twin.step(now);
-    now += std::chrono::milliseconds(4);
-  }
 }
 
 // Fraction of the encoder (no-slip) yaw rate the body does not turn, in a
