@@ -189,6 +189,23 @@ std::vector<std::string> CameraNoiseParams::validate() const {
   return errors;
 }
 
+SceneRenderer::Colored::Colored(geometry::TriangleMesh m, const std::array<float, 3>& albedo)
+    : mesh(std::move(m)), rgb(albedo) {
+  Vec3 lo = mesh.vertices.front(), hi = lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  centre = 0.5 * (lo + hi);
+  radius = 0.5 * (hi - lo).norm();
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    normals.push_back(mesh.normal(t));
+    centroids.push_back((mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) /
+                        3.0);
+  }
+}
+
 SceneRenderer::SceneRenderer(const Terrain& terrain, const site::Site& world) : terrain_(terrain) {
   for (const auto& ring : world.rings) {
     auto mesh = site::collar_mesh(site::collar_geometry(ring));
@@ -196,16 +213,16 @@ SceneRenderer::SceneRenderer(const Terrain& terrain, const site::Site& world) : 
     const geometry::Isometry3 T =
         geometry::make_isometry(foot, geometry::Rpy{ring.tilt_rad, 0.0, 0.0});
     for (auto& v : mesh.vertices) v = T * v;
-    objects_.push_back({std::move(mesh), kPvc});
+    objects_.emplace_back(std::move(mesh), kPvc);
   }
   std::mt19937_64 jitter(0x5eed);
   for (const auto& o : world.sim.obstacles) {
     const Vec3 foot(o.p_map.x(), o.p_map.y(), terrain.height(o.p_map.x(), o.p_map.y()));
     if (o.kind == site::ObstacleKind::kPost) {
-      objects_.push_back({prism(foot, o.radius_m, o.radius_m, o.height_m, 12, nullptr), kPost});
+      objects_.emplace_back(prism(foot, o.radius_m, o.radius_m, o.height_m, 12, nullptr), kPost);
     } else {
-      objects_.push_back(
-          {prism(foot, o.radius_m, 0.6 * o.radius_m, o.height_m, 10, &jitter), kReed});
+      objects_.emplace_back(prism(foot, o.radius_m, 0.6 * o.radius_m, o.height_m, 10, &jitter),
+                            kReed);
     }
   }
   const auto nodes =
@@ -297,32 +314,23 @@ void SceneRenderer::render(const geometry::Isometry3& T_map_camera, const hal::C
     }
   }
 
-  auto draw = [&](const geometry::TriangleMesh& mesh, const std::array<float, 3>& albedo) {
+  auto draw = [&](const Colored& o) {
     // Whole-object cull on its bounding sphere.
-    Vec3 lo = mesh.vertices.front(), hi = lo;
-    for (const auto& v : mesh.vertices) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    const Vec3 centre = 0.5 * (lo + hi);
-    const double radius = 0.5 * (hi - lo).norm();
-    const Vec3f c_cam = T_cam_map * centre.cast<float>();
-    if (c_cam.z() < -radius || (centre - cam).norm() - radius > range) return;
-    std::vector<Vec3f> v_cam(mesh.vertices.size());
+    const Vec3f c_cam = T_cam_map * o.centre.cast<float>();
+    if (c_cam.z() < -o.radius || (o.centre - cam).norm() - o.radius > range) return;
+    std::vector<Vec3f> v_cam(o.mesh.vertices.size());
     for (std::size_t i = 0; i < v_cam.size(); ++i)
-      v_cam[i] = T_cam_map * mesh.vertices[i].cast<float>();
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-      const auto& tri = mesh.triangles[t];
-      const Vec3 centroid =
-          (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+      v_cam[i] = T_cam_map * o.mesh.vertices[i].cast<float>();
+    for (std::size_t t = 0; t < o.mesh.triangles.size(); ++t) {
+      const auto& tri = o.mesh.triangles[t];
       raster.fill(v_cam[tri[0]], v_cam[tri[1]], v_cam[tri[2]],
-                  light.shade(albedo, mesh.normal(t), centroid));
+                  light.shade(o.rgb, o.normals[t], o.centroids[t]));
     }
   };
-  for (const auto& o : objects_) draw(o.mesh, o.rgb);
+  for (const auto& o : objects_) draw(o);
   if (dynamic.chamber) {
     // The LI-COR 8200-01S-like chamber: a 0.25 m cylinder over its rim.
-    draw(prism(dynamic.p_map_chamber_rim, 0.125, 0.125, 0.25, 24, nullptr), kChamber);
+    draw(Colored(prism(dynamic.p_map_chamber_rim, 0.125, 0.125, 0.25, 24, nullptr), kChamber));
   }
 
   // The sensor: range limits, stereo noise growing with z^2, holes, edges.

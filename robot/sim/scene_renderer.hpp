@@ -43,9 +43,15 @@ struct DynamicScene {
 /// depth is perspective-correct (1/z interpolated). One thread, no GPU.
 class SceneRenderer {
  public:
+  /// A mesh with what shading and culling need, computed once.
   struct Colored {
+    Colored(geometry::TriangleMesh mesh, const std::array<float, 3>& rgb);
     geometry::TriangleMesh mesh;  ///< in map
     std::array<float, 3> rgb;     ///< albedo, 0-1
+    std::vector<geometry::Vec3> normals;    ///< per triangle
+    std::vector<geometry::Vec3> centroids;  ///< per triangle
+    geometry::Vec3 centre;                  ///< bounding sphere
+    double radius = 0.0;
   };
 
   SceneRenderer(const Terrain& terrain, const site::Site& world);
