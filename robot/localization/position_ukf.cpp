@@ -101,19 +101,20 @@ void PositionUkf::predict_to(time::Time t) {
   // with D P D, D diagonal and positive, which keeps P positive definite.
   static const std::array<double, kStates> kMaxVariance{
       1e4, 1e4, 1e4, 1.0, 1.0, 10.0, 25.0, 25.0, 25.0, 25.0, 25.0, 25.0, 100.0, 100.0, 100.0, 0.25};
-  State x = ukf_.x();
+  bool over = false;
+  for (int i = 0; i < kStates; ++i)
+    over = over || ukf_.P()(i, i) > kMaxVariance[static_cast<std::size_t>(i)];
+  if (!over) return;  // the usual case: no copy on the 250 Hz path
   Cov P = ukf_.P();
-  bool capped = false;
   for (int i = 0; i < kStates; ++i) {
     const double v = P(i, i);
     if (v > kMaxVariance[static_cast<std::size_t>(i)]) {
       const double k = std::sqrt(kMaxVariance[static_cast<std::size_t>(i)] / v);
       P.row(i) *= k;
       P.col(i) *= k;
-      capped = true;
     }
   }
-  if (capped) ukf_.set(x, P);
+  ukf_.set(ukf_.x(), P);
 }
 
 void PositionUkf::add_twist(time::Time stamp, const Vec3& v, const Vec3& w,
