@@ -609,11 +609,11 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       r.get(b, "drive_current_a_per_mps", bp, t.drive_current_a_per_mps);
       r.get(b, "initial_state_of_charge", bp, t.initial_state_of_charge);
     }
-    // TwinParams names its battery fields battery_*; map them back to YAML keys.
+    // Some TwinParams fields are named apart from their YAML keys (battery_*,
+    // body_*, camera_noise); map each message's leading field or section back.
     std::vector<std::string> sim_errors;
     for (auto e : t.validate()) {
-      if (e.rfind("camera_noise.", 0) == 0) e.replace(0, 13, "camera.");
-      static const std::pair<const char*, const char*> kBatteryKeys[] = {
+      static const std::pair<const char*, const char*> kYamlKeys[] = {
           {"battery_capacity_ah", "battery.capacity_ah"},
           {"battery_full_v", "battery.full_v"},
           {"battery_empty_v", "battery.empty_v"},
@@ -623,10 +623,12 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
           {"initial_state_of_charge", "battery.initial_state_of_charge"},
           {"body_length_m", "body.length_m"},
           {"body_width_m", "body.width_m"},
-          {"track_length_m", "body.track_length_m"}};
-      for (const auto& [field, key] : kBatteryKeys) {
-        if (e.rfind(std::string(field) + ":", 0) == 0) {
-          e.replace(0, std::string(field).size(), key);
+          {"track_length_m", "body.track_length_m"},
+          {"camera_noise", "camera"}};
+      for (const auto& [field, key] : kYamlKeys) {
+        const std::string f(field);
+        if (e.rfind(f + ":", 0) == 0 || e.rfind(f + ".", 0) == 0) {
+          e.replace(0, f.size(), key);
           break;
         }
       }
