@@ -45,6 +45,29 @@ Cloud::Ptr to_pcl(const PointCloud& in) {
   return out;
 }
 
+struct Matches {
+  std::size_t matched = 0;  // points with a neighbour within the threshold
+  double sum_d2 = 0.0;      // their squared distances [m^2]
+};
+
+// Each point of `a`, moved by T, against its nearest neighbour in `tree`.
+Matches nearest_matches(const Cloud& a, const pcl::KdTreeFLANN<PointT>& tree,
+                        const Eigen::Matrix4f& T, double threshold_m) {
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  const auto t2 = static_cast<float>(threshold_m * threshold_m);
+  Matches m;
+  for (const auto& p : a) {
+    PointT q = p;
+    q.getVector3fMap() = (T * Eigen::Vector4f(p.x, p.y, p.z, 1.0f)).head<3>();
+    if (tree.nearestKSearch(q, 1, idx, d2) == 1 && d2[0] <= t2) {
+      ++m.matched;
+      m.sum_d2 += d2[0];
+    }
+  }
+  return m;
+}
+
 double diagonal(const PointCloud& c) {
   Eigen::Vector3f lo = c.points.front(), hi = lo;
   for (const auto& p : c.points) {
@@ -201,22 +224,14 @@ std::vector<std::string> RegistrationParams::validate() const {
 double overlap_fraction(const PointCloud& a, const PointCloud& b, const geometry::Isometry3& T_b_a,
                         double threshold_m) {
   if (a.points.empty() || b.points.empty()) return 0.0;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  for (const auto& p : b.points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  const Eigen::Isometry3f T = T_b_a.cast<float>();
-  if (!T.matrix().allFinite()) return 0.0;
-  std::vector<int> idx(1);
-  std::vector<float> d2(1);
-  const auto t2 = static_cast<float>(threshold_m * threshold_m);
-  std::size_t hits = 0;
-  for (const auto& p : a.points) {
-    const Eigen::Vector3f q = T * p;
-    if (tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= t2)
-      ++hits;
-  }
-  return static_cast<double>(hits) / static_cast<double>(a.points.size());
+  const Eigen::Matrix4f T = T_b_a.matrix().cast<float>();
+  if (!T.allFinite()) return 0.0;
+  const Cloud::Ptr cb = to_pcl(b);
+  pcl::KdTreeFLANN<PointT> tree;
+  tree.setInputCloud(cb);
+  const Cloud::Ptr ca = to_pcl(a);
+  return static_cast<double>(nearest_matches(*ca, tree, T, threshold_m).matched) /
+         static_cast<double>(ca->size());
 }
 
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
@@ -304,20 +319,9 @@ RegistrationResult register_clouds(const PointCloud& source, const PointCloud& t
   // Overlap and fitness: each moved source point against its nearest target point.
   pcl::KdTreeFLANN<PointT> tree;
   tree.setInputCloud(tgt);
-  std::vector<int> idx(1);
-  std::vector<float> d2(1);
-  std::size_t matched = 0;
-  double sum = 0.0;
-  for (const auto& p : *src) {
-    PointT q = p;
-    q.getVector3fMap() = (T * Eigen::Vector4f(p.x, p.y, p.z, 1.0f)).head<3>();
-    if (tree.nearestKSearch(q, 1, idx, d2) == 1 && d2[0] <= overlap_d * overlap_d) {
-      ++matched;
-      sum += d2[0];
-    }
-  }
-  r.overlap = static_cast<double>(matched) / static_cast<double>(src->size());
-  r.fitness = matched ? sum / static_cast<double>(matched) : 0.0;
+  const Matches m = nearest_matches(*src, tree, T, overlap_d);
+  r.overlap = static_cast<double>(m.matched) / static_cast<double>(src->size());
+  r.fitness = m.matched ? m.sum_d2 / static_cast<double>(m.matched) : 0.0;
   r.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
