@@ -28,6 +28,12 @@ add_library(we_dep_pcl INTERFACE)
 target_include_directories(we_dep_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(we_dep_pcl INTERFACE ${PCL_LIBRARIES})
 
+# Header-only; Debian's package ships no CMake config.
+find_path(WE_NANOFLANN_INCLUDE nanoflann.hpp)
+we_require(WE_NANOFLANN_INCLUDE libnanoflann-dev "nanoflann (fast k-d tree for ICP)")
+add_library(we_dep_nanoflann INTERFACE)
+target_include_directories(we_dep_nanoflann SYSTEM INTERFACE ${WE_NANOFLANN_INCLUDE})
+
 find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs dnn)
 we_require(OpenCV_FOUND libopencv-dev "OpenCV 4 (images, DNN, distance transform)")
 add_library(we_dep_opencv INTERFACE)

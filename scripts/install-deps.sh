@@ -10,6 +10,7 @@ PACKAGES=(
   libeigen3-dev                                               # math, UKF
   libompl-dev                                                 # Reeds-Shepp, sampling planners
   libpcl-dev                                                  # point clouds, registration
+  libnanoflann-dev                                            # k-d tree for ICP's queries
   libopencv-dev                                               # images, DNN, distance transform
   libboost-dev libboost-system-dev                            # Asio + Beast
   nlohmann-json3-dev                                          # JSON at the API boundary

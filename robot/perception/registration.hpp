@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,11 +21,13 @@ bool registration_method_from_string(std::string_view s, RegistrationMethod& out
 /// of the target's bounding-box diagonal, so the same settings register a
 /// 20 cm collar and a 20 m room.
 struct RegistrationParams {
-  double voxel_m = 0.0;            ///< downsampling leaf; 0: diagonal / 60
-  double normal_radius_m = 0.0;    ///< 0: 2.5 voxels
+  double voxel_m = 0.0;            ///< leaf of the features and the global step; 0: diagonal / 60
+  double icp_voxel_m = 0.0;        ///< leaf of ICP and the overlap; 0: voxel_m
+  double normal_radius_m = 0.0;    ///< 0: 2.5 voxels (of each leaf)
   double feature_radius_m = 0.0;   ///< FPFH support; 0: 6 voxels
-  double max_correspondence_m = 0.0;  ///< SAC inlier and ICP distance; 0: 1.5 voxels
-  double overlap_threshold_m = 0.0;   ///< a source point "matches" within this; 0: 1 voxel
+  double max_correspondence_m = 0.0;  ///< SAC inlier distance; 0: 1.5 voxels
+  double icp_max_correspondence_m = 0.0;  ///< ICP's pairing distance; 0: 3 x max_correspondence_m
+  double overlap_threshold_m = 0.0;   ///< a source point "matches" within this; 0: 1 ICP voxel
   int sac_iterations = 50000;
   int sac_samples = 3;
   int sac_correspondence_randomness = 5;
@@ -42,7 +45,7 @@ struct RegistrationResult {
   double fitness = 0.0;   ///< mean squared distance of matched source points [m^2]
   double overlap = 0.0;   ///< fraction of source points with a target point within the threshold
   double time_ms = 0.0;
-  std::size_t source_points = 0;  ///< after downsampling
+  std::size_t source_points = 0;  ///< after downsampling to the ICP leaf
   std::size_t target_points = 0;
   std::string message;  ///< why it did not converge, if it did not
 };
@@ -52,9 +55,31 @@ struct RegistrationResult {
 double overlap_fraction(const PointCloud& a, const PointCloud& b, const geometry::Isometry3& T_b_a,
                         double threshold_m);
 
-/// Registers `source` onto `target` (p_target = T * p_source). Throws
-/// std::invalid_argument for invalid params; empty clouds come back as a
-/// result that did not converge.
+/// A target prepared once for many sources: downsampled to both leaves, with
+/// normals, FPFH features and k-d trees. The ring's template is registered
+/// against every camera frame, and its preparation is most of the cost.
+class RegistrationTarget {
+ public:
+  /// Throws std::invalid_argument for invalid params. A target of fewer than
+  /// 10 points is kept, and every alignment onto it fails with a message.
+  RegistrationTarget(const PointCloud& target, const RegistrationParams& params);
+  ~RegistrationTarget();
+  RegistrationTarget(RegistrationTarget&&) noexcept;
+  RegistrationTarget& operator=(RegistrationTarget&&) noexcept;
+
+  /// Registers `source` onto this target (p_target = T * p_source). Clouds
+  /// that are too small come back as a result that did not converge.
+  RegistrationResult align(const PointCloud& source, RegistrationMethod method,
+                           const geometry::Isometry3& initial = geometry::Isometry3::Identity()) const;
+  const RegistrationParams& params() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One registration of `source` onto `target` (p_target = T * p_source):
+/// RegistrationTarget(target, params).align(source, method, initial).
 RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
                                    RegistrationMethod method, const RegistrationParams& params,
                                    const geometry::Isometry3& initial =

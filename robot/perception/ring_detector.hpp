@@ -19,13 +19,21 @@ struct RingDetection {
 };
 
 /// The classical detector (the default): white PVC against grass and peat is
-/// bright and unsaturated. Brightness is taken relative to the frame's median,
-/// so a cloud over the sun does not change the answer; morphology closes the
-/// rim, and the largest blob must look like a rim (an ellipse, hollow, filled
-/// by the contour's outline rather than solid).
+/// unsaturated, and its sunlit rim is bright. Brightness is taken relative to
+/// the frame's median, so a cloud over the sun does not change the answer.
+/// The bright pale pixels are seeds; the collar's shaded walls, pale but dark,
+/// are grown from them across neighbours whose depth is continuous, so the
+/// chamber's dark (or lit) side that hides part of the collar, a step in depth
+/// away, does not join it. Morphology closes the rim, and the blob must look
+/// like a rim (an ellipse, hollow, filled by its outline rather than solid).
 struct RingDetectorParams {
   double max_saturation = 0.25;   ///< HSV S of PVC [0, 1]
-  double min_relative_value = 1.1;  ///< V over the frame's median V
+  double min_relative_value = 1.1;  ///< seed: V over the frame's median V
+  double grow_relative_value = 0.6;  ///< grown (shaded wall): V over the median V
+  double grow_depth_step_m = 0.02;   ///< largest depth step between grown neighbours [m] ...
+  double grow_depth_step_per_m = 0.03;  ///< ... plus this per metre of depth [m/m]
+  double rim_diameter_m = 0.212;  ///< the collar's outer diameter [m]; RingPoseEstimator sets it from its collar model
+  double diameter_tolerance = 0.5;  ///< relative; the ellipse's size from its depth
   int min_area_px = 150;          ///< smaller blobs are noise
   double min_confidence = 0.35;
 

@@ -79,6 +79,7 @@ geometry::Isometry3 canonical_ring_pose(const geometry::Isometry3& T) {
 std::vector<std::string> RingPoseParams::validate() const {
   std::vector<std::string> e;
   common::add_prefixed(e, "detector.", detector.validate());
+  common::add_prefixed(e, "projection.", projection.validate());
   common::add_prefixed(e, "registration.", registration.validate());
   common::add_prefixed(e, "collar.", collar.validate());
   if (!(min_overlap > 0.0 && min_overlap <= 1.0))
@@ -87,12 +88,28 @@ std::vector<std::string> RingPoseParams::validate() const {
   return e;
 }
 
-RingPoseEstimator::RingPoseEstimator(const RingPoseParams& params)
-    : params_(params), detector_(params.detector) {
-  if (auto errors = params.validate(); !errors.empty())
+namespace {
+
+const RingPoseParams& checked(const RingPoseParams& p) {
+  if (auto errors = p.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("ring pose", errors));
-  template_ = ring_template(params.collar, params.template_points_per_cm2, 1);
+  return p;
 }
+
+// The detector looks for the collar the template models.
+RingDetectorParams detector_for(const RingPoseParams& p) {
+  RingDetectorParams d = p.detector;
+  d.rim_diameter_m = p.collar.inner_diameter_m + 2.0 * p.collar.wall_thickness_m;
+  return d;
+}
+
+}  // namespace
+
+RingPoseEstimator::RingPoseEstimator(const RingPoseParams& params)
+    : params_(checked(params)),
+      detector_(detector_for(params)),
+      template_(ring_template(params.collar, params.template_points_per_cm2, 1)),
+      target_(template_, params.registration) {}
 
 RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
                                            RegistrationMethod method,
@@ -125,29 +142,59 @@ RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
   // the other way.
   const auto& rp = params_.registration;
   const geometry::Isometry3 guess_ring_camera = guess.inverse();
-  auto reg = register_clouds(obs, template_, method, rp, guess_ring_camera);
-  // A 5 cm tube looks much the same upside down, and features cannot tell:
-  // a solution whose axis leaves the guess's by more than 30 deg is wrong.
-  // global_icp then refines from the guess instead; global has failed.
-  const auto axis_off = [&](const geometry::Isometry3& T_ring_camera) {
-    const geometry::Vec3 axis = T_ring_camera.inverse().linear().col(2);
-    return axis.dot(guess.linear().col(2)) < std::cos(30.0 * 3.14159265358979 / 180.0);
+  const auto axis_cos = [&](const geometry::Isometry3& T_ring_camera) {
+    return T_ring_camera.inverse().linear().col(2).dot(guess.linear().col(2));
   };
-  if (reg.converged && axis_off(reg.T_target_source)) {
+  const double cos_30deg = std::cos(30.0 * 3.14159265358979 / 180.0);
+  RegistrationResult reg;
+  if (method == RegistrationMethod::kIcp) {
+    reg = target_.align(obs, method, guess_ring_camera);
+  } else {
+    // The global step alone, then the collar's near-symmetry: a 5 cm tube
+    // seen from above looks much the same upside down, and FPFH cannot tell.
+    // Gravity can: a solution whose axis points down is turned over through
+    // the flip z -> h - z (about the x axis at mid-height); one tilted
+    // sideways (past 30 deg from the guess's axis) is wrong, and global_icp
+    // refines from the centroid guess instead.
+    reg = target_.align(obs, RegistrationMethod::kGlobal, guess_ring_camera);
+    if (reg.converged && axis_cos(reg.T_target_source) < -cos_30deg) {
+      geometry::Isometry3 flip = geometry::Isometry3::Identity();
+      flip.linear() = Eigen::AngleAxisd(3.14159265358979, geometry::Vec3::UnitX()).toRotationMatrix();
+      flip.translation() = geometry::Vec3(0.0, 0.0, params_.collar.height_m);
+      reg.T_target_source = flip * reg.T_target_source;
+    }
+    const bool tilted = reg.converged && axis_cos(reg.T_target_source) < cos_30deg;
+    // global_icp refines what the global step found, and verifies it: along
+    // a tube's wall FPFH matches at any height, so SAC's best hypothesis can
+    // sit a few centimetres off, and ICP from there settles in the wrong
+    // place. ICP from the centroid guess is the other hypothesis; the one
+    // that explains more of the observation (the share of its points on the
+    // template) wins. When SAC found nothing, the guess's is the answer.
     if (method == RegistrationMethod::kGlobalIcp) {
-      reg = register_clouds(obs, template_, RegistrationMethod::kIcp, rp, guess_ring_camera);
-    } else {
+      auto from_guess = target_.align(obs, RegistrationMethod::kIcp, guess_ring_camera);
+      if (reg.converged && !tilted) {
+        auto from_global = target_.align(obs, RegistrationMethod::kIcp, reg.T_target_source);
+        reg = from_global.converged && from_global.overlap > from_guess.overlap
+                  ? std::move(from_global)
+                  : std::move(from_guess);
+      } else {
+        reg = std::move(from_guess);
+      }
+    } else if (tilted) {
       reg.converged = false;
       reg.message = "the global solution tilts the collar past 30 deg";
     }
   }
+ 
+  const bool axis_off = reg.converged && axis_cos(reg.T_target_source) < cos_30deg;
   const geometry::Isometry3 T_camera_ring = reg.T_target_source.inverse();
   // The paper's overlap: the share of the template that found the observation.
   r.overlap = reg.converged ? overlap_fraction(template_, obs, T_camera_ring,
                                                rp.overlap_threshold_m > 0 ? rp.overlap_threshold_m
                                                                           : 0.005)
                             : 0.0;
-  if (reg.converged && r.overlap >= params_.min_overlap && !axis_off(reg.T_target_source)) {
+ 
+  if (reg.converged && r.overlap >= params_.min_overlap && !axis_off) {
     r.registered = true;
     r.T_camera_ring = canonical_ring_pose(T_camera_ring);
   } else {

@@ -13,19 +13,24 @@ namespace we::perception {
 struct RingPoseParams {
   RingDetectorParams detector;
   DepthProjectionParams projection;
+  /// Features and the global step on a 1 cm grid (a few hundred points, so
+  /// FPFH and SAC stay within the frame budget); ICP on 4 mm, against a
+  /// template dense enough that the rounded rim's facets are all sampled.
   RegistrationParams registration = [] {
     RegistrationParams p;
-    p.voxel_m = 0.006;
-    p.normal_radius_m = 0.012;
-    p.feature_radius_m = 0.02;
-    p.max_correspondence_m = 0.006;
+    p.voxel_m = 0.01;
+    p.icp_voxel_m = 0.004;
+    p.normal_radius_m = 0.02;
+    p.feature_radius_m = 0.035;
+    p.max_correspondence_m = 0.01;
+    p.icp_max_correspondence_m = 0.012;
     p.overlap_threshold_m = 0.005;
-    p.sac_iterations = 1000;
+    p.sac_iterations = 400;
     p.sac_inlier_fraction = 0.2;
     return p;
   }();
   double min_overlap = 0.2;       ///< the paper's success threshold
-  double template_points_per_cm2 = 2.0;
+  double template_points_per_cm2 = 8.0;
   site::CollarGeometry collar;    ///< the model both the twin and the template use
 
   std::vector<std::string> validate() const;
@@ -62,6 +67,7 @@ class RingPoseEstimator {
   RingPoseParams params_;
   RingDetector detector_;
   PointCloud template_;
+  RegistrationTarget target_;  ///< the template, prepared once
 };
 
 /// The pose with the canonical yaw (x = camera x projected on the collar plane).

@@ -76,35 +76,78 @@ TEST(RingPose, FindsTheRingAtTheStagingPoseAndRecoversItsPose) {
   const double axis = axis_error_deg(r.T_camera_ring, shot.T_camera_ring);
   std::printf("clean: %.2f mm, %.2f deg, overlap %.2f, %zu points, %.1f ms %s\n", pos * 1e3,
               axis, r.overlap, r.points, r.time_ms, r.message.c_str());
-  EXPECT_LT(pos, 0.003);
+  EXPECT_LT(pos, 0.001);
   EXPECT_LT(axis, 1.0);
 }
 
-// Outdoor noise, bumps, the sun behind the collar and the chamber's rim over
-// part of it: the detector finds only part of the collar, registration does
-// not reach the overlap threshold, and the pipeline says so and hands back
-// its centroid guess. (Outdoor registration quality is issue 6's open work.)
-TEST(RingPose, APartlyOccludedRingInDaylightGetsAFlaggedCentroidFallback) {
-  const RingPoseEstimator est;
-  sim::CameraNoiseParams n;  // defaults: the outdoor-like noise is in the profile
+sim::CameraNoiseParams daylight() {
+  sim::CameraNoiseParams n;
   n.depth_noise_per_m2 = 0.006;
   n.hole_fraction = 0.02;
   n.edge_hole_fraction = 0.4;
   n.sun_variation = 0.35;
   n.rgb_noise = 3.0;
-  const auto shot = shoot({-1.08, 0.04, 0.05}, n, 0.10, 2);
+  return n;
+}
+
+// Outdoor noise, bumps, the sun and the chamber's rim over part of the
+// collar: the shaded walls are grown from the sunlit rim, and registration
+// meets the outdoor target.
+TEST(RingPose, APartlyOccludedRingInDaylightIsRegistered) {
+  const RingPoseEstimator est;
+  const auto shot = shoot({-1.08, 0.04, 0.05}, daylight(), 0.10, 2);
   const auto r = est.estimate(shot.frame, RegistrationMethod::kGlobalIcp, shot.up_camera);
   ASSERT_TRUE(r.detected) << r.message;
   const double pos = (r.T_camera_ring.translation() - shot.T_camera_ring.translation()).norm();
   const double axis = axis_error_deg(r.T_camera_ring, shot.T_camera_ring);
-  std::printf("outdoor: %.2f mm, %.2f deg, overlap %.2f, %zu points, %.1f ms, %s\n", pos * 1e3,
-              axis, r.overlap, r.points, r.time_ms, r.registered ? "registered" : "fallback");
-  EXPECT_TRUE(r.registered || r.used_fallback);
-  if (r.used_fallback) {
-    EXPECT_NE(r.message.find("centroid fallback"), std::string::npos);
+  std::printf("outdoor: %.2f mm, %.2f deg, overlap %.2f, %zu points, %.1f ms\n", pos * 1e3, axis,
+              r.overlap, r.points, r.time_ms);
+  EXPECT_TRUE(r.registered) << r.message;
+  EXPECT_FALSE(r.used_fallback);
+  EXPECT_GE(r.overlap, 0.2);
+  EXPECT_LT(pos, 0.005);
+  EXPECT_LT(axis, 2.5);
+}
+
+// When registration cannot reach the overlap threshold (here: a threshold
+// no partial view can reach), the pipeline says so and hands back its
+// centroid guess, flagged.
+TEST(RingPose, FailedRegistrationFallsBackToTheFlaggedCentroidGuess) {
+  RingPoseParams p;
+  p.min_overlap = 0.99;
+  const RingPoseEstimator est(p);
+  const auto shot = shoot({-1.05, 0.0, 0.0}, daylight(), 0.10, 3);
+  const auto r = est.estimate(shot.frame, RegistrationMethod::kGlobalIcp, shot.up_camera);
+  ASSERT_TRUE(r.detected) << r.message;
+  EXPECT_FALSE(r.registered);
+  EXPECT_TRUE(r.used_fallback);
+  EXPECT_NE(r.message.find("centroid fallback"), std::string::npos) << r.message;
+  // The rim circle fit: centimetres, not millimetres, but on the collar.
+  const double pos = (r.T_camera_ring.translation() - shot.T_camera_ring.translation()).norm();
+  std::printf("fallback: %.1f mm from the truth (%s)\n", pos * 1e3, r.message.c_str());
+  EXPECT_LT(pos, 0.03);
+  EXPECT_LT(axis_error_deg(r.T_camera_ring, shot.T_camera_ring), 5.0);
+}
+
+// The chamber's sunlit side touches the collar in the image when the robot
+// is turned; the detector keeps them apart by the step in depth and finds
+// the collar where the truth projects it.
+TEST(RingDetector, KeepsTheCollarApartFromTheChamberInFrontOfIt) {
+  const RingDetector det;
+  for (const double yaw : {0.49, -0.49}) {
+    const auto shot = shoot({-1.05, 0.0, yaw}, daylight(), 0.10, 4);
+    const auto d = det.detect(shot.frame);
+    ASSERT_TRUE(d) << "yaw " << yaw;
+    // The rim's centre, projected through the intrinsics.
+    const geometry::Vec3 c =
+        shot.T_camera_ring * geometry::Vec3(0.0, 0.0, 0.05);
+    const auto& K = shot.frame.intrinsics;
+    const double u = K.fx * c.x() / c.z() + K.cx, v = K.fy * c.y() / c.z() + K.cy;
+    EXPECT_NEAR(d->ellipse_cx, u, 12.0) << "yaw " << yaw;
+    EXPECT_NEAR(d->ellipse_cy, v, 12.0) << "yaw " << yaw;
+    EXPECT_LT(d->width, 200) << "a collar, not the chamber: yaw " << yaw;
+    EXPECT_GE(d->confidence, 0.35);
   }
-  EXPECT_LT(pos, 0.02);
-  EXPECT_LT(axis, 5.0);
 }
 
 TEST(RingPose, NoRingInViewIsReportedNotInvented) {
