@@ -14,6 +14,8 @@ std::vector<std::string> RingDetectorParams::validate() const {
   if (!(max_saturation > 0.0 && max_saturation <= 1.0))
     common::fail(e, "max_saturation", "must be within (0, 1]", max_saturation);
   common::require_positive(e, "min_relative_value", min_relative_value);
+  if (!(seed_max_saturation >= 0.0 && seed_max_saturation <= max_saturation))
+    common::fail(e, "seed_max_saturation", "must be within [0, max_saturation]", seed_max_saturation);
   common::require_positive(e, "grow_relative_value", grow_relative_value);
   if (grow_relative_value > min_relative_value)
     common::fail(e, "grow_relative_value", "must not exceed min_relative_value",
@@ -37,7 +39,8 @@ namespace {
 // right or below neighbour (both with depth, by more than step_m +
 // step_per_m z) are cut out, and the connected components of what is left
 // (OpenCV, 4-neighbours) are the regions. Only a region holding a seed (pale
-// with V >= v_seed: the sunlit rim) counts; its shaded walls join it through
+// with V >= v_seed: the sunlit rim; or grey with S <= s_seed: a collar in the
+// robot's shadow has no sunlit rim) counts; its shaded walls join it through
 // the pale pixels. Pixels without depth are cut too: depth cameras lose
 // pixels along exactly the edges that must separate regions.
 struct Regions {
@@ -48,7 +51,7 @@ struct Regions {
 };
 
 Regions pale_regions(const cv::Mat& sat, const cv::Mat& val, const std::vector<float>& depth,
-                     double v_seed, double v_grow, double s_max, double step_m,
+                     double v_seed, double s_seed, double v_grow, double s_max, double step_m,
                      double step_per_m) {
   const int w = sat.cols, h = sat.rows;
   cv::Mat low_sat, bright, pale;
@@ -87,11 +90,14 @@ Regions pale_regions(const cv::Mat& sat, const cv::Mat& val, const std::vector<f
                  stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
   }
   const auto seed = static_cast<std::uint8_t>(std::min(255.0, std::ceil(v_seed)));
+  const auto grey = static_cast<std::uint8_t>(std::max(0.0, std::floor(s_seed)));
   for (int v = 0; v < h; ++v) {
     const auto* value = val.ptr<std::uint8_t>(v);
+    const auto* saturation = sat.ptr<std::uint8_t>(v);
     const int* lab = r.label.ptr<int>(v);
     for (int u = 0; u < w; ++u)
-      if (lab[u] && value[u] >= seed) r.seeded[static_cast<std::size_t>(lab[u])] = true;
+      if (lab[u] && (value[u] >= seed || saturation[u] <= grey))
+        r.seeded[static_cast<std::size_t>(lab[u])] = true;
   }
   return r;
 }
@@ -134,6 +140,14 @@ double rim_confidence(const cv::Mat& blob, cv::RotatedRect& ellipse) {
   cv::bitwise_and(filled, blob, filled);
   const double fill = inside > 0 ? cv::countNonZero(filled) / inside : 1.0;
   const double hollow = std::clamp((1.0 - fill) / 0.25, 0.0, 1.0);
+  // And hollow where it matters: the ground shows at the rim's centre. The
+  // hull of a solid face (the chamber's sunlit side over the ground) is
+  // hollow beside the face, not at its middle.
+  const cv::Rect centre = cv::Rect(cv::Point(static_cast<int>(e.center.x) - 2,
+                                             static_cast<int>(e.center.y) - 2),
+                                   cv::Size(5, 5)) &
+                          cv::Rect(0, 0, blob.cols, blob.rows);
+  if (centre.area() > 0 && cv::countNonZero(blob(centre)) * 2 > centre.area()) return 0.0;
   ellipse = e;
   return shape * aspect * hollow;
 }
@@ -181,7 +195,8 @@ std::optional<RingDetection> RingDetector::detect(const hal::RgbdFrame& frame) c
   const double v_seed = std::min(250.0, std::max(40.0, params_.min_relative_value * median));
   const double v_grow = std::min(v_seed, std::max(20.0, params_.grow_relative_value * median));
   const Regions regions =
-      pale_regions(ch[1], ch[2], frame.depth_m, v_seed, v_grow, params_.max_saturation * 255.0,
+      pale_regions(ch[1], ch[2], frame.depth_m, v_seed, params_.seed_max_saturation * 255.0,
+                   v_grow, params_.max_saturation * 255.0,
                         params_.grow_depth_step_m, params_.grow_depth_step_per_m);
 
   std::optional<RingDetection> best;

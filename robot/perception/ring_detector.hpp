@@ -21,14 +21,17 @@ struct RingDetection {
 /// The classical detector (the default): white PVC against grass and peat is
 /// unsaturated, and its sunlit rim is bright. Brightness is taken relative to
 /// the frame's median, so a cloud over the sun does not change the answer.
-/// The bright pale pixels are seeds; the collar's shaded walls, pale but dark,
-/// are grown from them across neighbours whose depth is continuous, so the
-/// chamber's dark (or lit) side that hides part of the collar, a step in depth
-/// away, does not join it. Morphology closes the rim, and the blob must look
-/// like a rim (an ellipse, hollow, filled by its outline rather than solid).
+/// Pale pixels, cut wherever the depth steps, form regions; a region counts
+/// when it holds a seed (a bright pale pixel, or a neutral grey one for a
+/// collar in the robot's shadow), so the shaded walls join their sunlit rim
+/// while the chamber in front of the collar, a step in depth away, stays
+/// apart. Morphology closes the rim, and the region must look like a rim (an
+/// ellipse of the collar's size at its depth, hollow at its centre and
+/// filled by its outline rather than solid).
 struct RingDetectorParams {
   double max_saturation = 0.25;   ///< HSV S of PVC [0, 1]
-  double min_relative_value = 1.1;  ///< seed: V over the frame's median V
+  double min_relative_value = 1.1;  ///< seed: V over the frame's median V ...
+  double seed_max_saturation = 0.12;  ///< ... or a grey this neutral (HSV S) [0, 1]
   double grow_relative_value = 0.6;  ///< grown (shaded wall): V over the median V
   double grow_depth_step_m = 0.02;   ///< largest depth step between grown neighbours [m] ...
   double grow_depth_step_per_m = 0.03;  ///< ... plus this per metre of depth [m/m]

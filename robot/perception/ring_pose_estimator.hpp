@@ -18,14 +18,14 @@ struct RingPoseParams {
   /// template dense enough that the rounded rim's facets are all sampled.
   RegistrationParams registration = [] {
     RegistrationParams p;
-    p.voxel_m = 0.01;
+    p.voxel_m = 0.012;
     p.icp_voxel_m = 0.004;
-    p.normal_radius_m = 0.02;
+    p.normal_radius_m = 0.024;
     p.feature_radius_m = 0.035;
-    p.max_correspondence_m = 0.01;
+    p.max_correspondence_m = 0.012;
     p.icp_max_correspondence_m = 0.012;
     p.overlap_threshold_m = 0.005;
-    p.sac_iterations = 400;
+    p.sac_iterations = 600;
     p.sac_inlier_fraction = 0.2;
     return p;
   }();
