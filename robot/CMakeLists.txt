@@ -51,7 +51,7 @@ we_library(we_localization
 we_library(we_perception
   SOURCES perception/point_cloud.cpp perception/registration.cpp perception/ring_template.cpp
           perception/ring_detector.cpp perception/depth_projection.cpp perception/ring_pose_estimator.cpp
-          perception/nearest_neighbours.cpp
+          perception/nearest_neighbours.cpp perception/yolo_seg.cpp
   PUBLIC we_geometry we_site we_hal
   PRIVATE we_dep_pcl we_dep_opencv we_dep_nanoflann)
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama() as PCL's SVD

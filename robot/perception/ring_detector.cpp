@@ -172,12 +172,12 @@ double median_depth(const Regions& r, int id, const std::vector<float>& depth, i
 
 }  // namespace
 
-RingDetector::RingDetector(const RingDetectorParams& params) : params_(params) {
+ClassicalRingDetector::ClassicalRingDetector(const RingDetectorParams& params) : params_(params) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("ring detector", errors));
 }
 
-std::optional<RingDetection> RingDetector::detect(const hal::RgbdFrame& frame) const {
+std::optional<RingDetection> ClassicalRingDetector::detect(const hal::RgbdFrame& frame) const {
   const int w = frame.intrinsics.width, h = frame.intrinsics.height;
   if (w <= 0 || h <= 0 ||
       frame.rgb.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3)

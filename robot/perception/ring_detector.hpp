@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "robot/hal/camera.hpp"
@@ -43,10 +44,22 @@ struct RingDetectorParams {
   std::vector<std::string> validate() const;
 };
 
+/// Finds the collar in a frame: the classical detector or a segmentation
+/// model, behind one interface.
 class RingDetector {
  public:
-  explicit RingDetector(const RingDetectorParams& params = {});
-  std::optional<RingDetection> detect(const hal::RgbdFrame& frame) const;
+  virtual ~RingDetector() = default;
+  /// The best collar in the frame, or nothing.
+  virtual std::optional<RingDetection> detect(const hal::RgbdFrame& frame) const = 0;
+  virtual std::string_view name() const = 0;
+};
+
+class ClassicalRingDetector : public RingDetector {
+ public:
+  /// Throws std::invalid_argument for invalid params.
+  explicit ClassicalRingDetector(const RingDetectorParams& params = {});
+  std::optional<RingDetection> detect(const hal::RgbdFrame& frame) const override;
+  std::string_view name() const override { return "classical"; }
 
  private:
   RingDetectorParams params_;

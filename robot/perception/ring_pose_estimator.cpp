@@ -80,6 +80,7 @@ std::vector<std::string> RingPoseParams::validate() const {
   std::vector<std::string> e;
   common::add_prefixed(e, "detector.", detector.validate());
   common::add_prefixed(e, "projection.", projection.validate());
+  common::add_prefixed(e, "model.", model.validate());
   common::add_prefixed(e, "registration.", registration.validate());
   common::add_prefixed(e, "collar.", collar.validate());
   if (!(min_overlap > 0.0 && min_overlap <= 1.0))
@@ -107,7 +108,7 @@ RingDetectorParams detector_for(const RingPoseParams& p) {
 
 RingPoseEstimator::RingPoseEstimator(const RingPoseParams& params)
     : params_(checked(params)),
-      detector_(detector_for(params)),
+      detector_(make_ring_detector(detector_for(params), params.model, detector_message_)),
       template_(ring_template(params.collar, params.template_points_per_cm2, 1)),
       target_(template_, params.registration) {}
 
@@ -121,7 +122,7 @@ RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
-  const auto det = detector_.detect(frame);
+  const auto det = detector_->detect(frame);
   if (!det) {
     r.message = "no ring in the image";
     return done();

@@ -6,12 +6,14 @@
 #include "robot/perception/depth_projection.hpp"
 #include "robot/perception/registration.hpp"
 #include "robot/perception/ring_detector.hpp"
+#include "robot/perception/yolo_seg.hpp"
 #include "robot/site/collar_model.hpp"
 
 namespace we::perception {
 
 struct RingPoseParams {
-  RingDetectorParams detector;
+  RingDetectorParams detector;   ///< the classical detector
+  YoloSegParams model;           ///< a segmentation model instead, when its path is set
   DepthProjectionParams projection;
   /// Features and the global step on a 1 cm grid (a few hundred points, so
   /// FPFH and SAC stay within the frame budget); ICP on 4 mm, against a
@@ -62,10 +64,14 @@ class RingPoseEstimator {
   RingPoseResult estimate(const hal::RgbdFrame& frame, RegistrationMethod method,
                           const geometry::Vec3& up_camera = geometry::Vec3::Zero()) const;
   const PointCloud& template_cloud() const { return template_; }
+  /// Which detector runs, and why the configured model did not load, if so.
+  const std::string& detector_message() const { return detector_message_; }
+  std::string_view detector_name() const { return detector_->name(); }
 
  private:
   RingPoseParams params_;
-  RingDetector detector_;
+  std::string detector_message_;
+  std::unique_ptr<RingDetector> detector_;
   PointCloud template_;
   RegistrationTarget target_;  ///< the template, prepared once
 };

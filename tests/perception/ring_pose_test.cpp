@@ -133,7 +133,7 @@ TEST(RingPose, FailedRegistrationFallsBackToTheFlaggedCentroidGuess) {
 // is turned; the detector keeps them apart by the step in depth and finds
 // the collar where the truth projects it.
 TEST(RingDetector, KeepsTheCollarApartFromTheChamberInFrontOfIt) {
-  const RingDetector det;
+  const ClassicalRingDetector det;
   for (const double yaw : {0.49, -0.49}) {
     const auto shot = shoot({-1.05, 0.0, yaw}, daylight(), 0.10, 4);
     const auto d = det.detect(shot.frame);
