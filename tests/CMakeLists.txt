@@ -16,7 +16,7 @@ we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
 add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
 set_tests_properties(cli.gnss_decode_unreadable_file_fails PROPERTIES WILL_FAIL TRUE)
 we_test(perception_test SOURCES perception/registration_test.cpp perception/ring_pose_test.cpp
-  perception/depth_projection_test.cpp
+  perception/depth_projection_test.cpp perception/yolo_seg_test.cpp
   DEPS we_perception we_sim)
 add_test(NAME cli.register_rejects_an_unreadable_cloud
   COMMAND wetexplorer register --source "${PROJECT_SOURCE_DIR}/README.md" --target /nonexistent.pcd)
