@@ -70,6 +70,13 @@ if(WE_BUILD_BENCH)
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_check.cmake")
+  add_executable(perception_bench bench/perception_bench.cpp)
+  target_compile_options(perception_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(perception_bench PRIVATE we_perception we_sim we_config benchmark::benchmark)
+  set_target_properties(perception_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  add_test(NAME bench.perception_bench_smoke COMMAND perception_bench --benchmark_min_time=0.01)
+  set_tests_properties(bench.perception_bench_smoke PROPERTIES
+    ENVIRONMENT "WETEXPLORER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   add_executable(ukf_bench bench/ukf_bench.cpp)
   target_compile_options(ukf_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(ukf_bench PRIVATE we_localization benchmark::benchmark)

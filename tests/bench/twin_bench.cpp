@@ -8,36 +8,14 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
 
-#include "robot/config/robot_config.hpp"
 #include "robot/sim/route_runner.hpp"
 #include "robot/sim/twin.hpp"
+#include "tests/bench/bench_setup.hpp"
 
 namespace {
 
-struct Setup {
-  we::config::RobotConfig cfg;
-  we::site::Site site;
-};
-
-const Setup& setup() {
-  static const Setup s = [] {
-    const char* src = std::getenv("WETEXPLORER_SOURCE_DIR");
-    const std::filesystem::path root = src ? src : ".";
-    const auto file = root / "config/wetexplorer.yaml";
-    auto yaml = we::config::load_yaml_file(file);
-    yaml["sim"]["profile"] = "outdoor";
-    we::config::YamlReader r(file.string());
-    Setup out;
-    out.cfg = we::config::read_robot_config(yaml, file.parent_path(), r);
-    r.throw_if_errors();
-    out.site = we::config::load_site_file(out.cfg.site_file);
-    return out;
-  }();
-  return s;
-}
+using we::bench::setup;
 
 void BM_LockstepLoop7m(benchmark::State& state) {
   const auto& s = setup();
@@ -58,10 +36,7 @@ BENCHMARK(BM_LockstepLoop7m)->Unit(benchmark::kMillisecond);
 
 void render(benchmark::State& state, const char* camera_name) {
   const auto& s = setup();
-  // Staging at R1: the chamber 0.45 m short of the ring, facing it.
-  const auto& ring = s.site.rings.front();
-  const we::geometry::Pose2 staging{ring.p_map.x() - 1.05, ring.p_map.y(), 0.0};
-  we::sim::Twin twin(s.cfg.twin, s.cfg.robot.kinematics, staging, s.site);
+  we::sim::Twin twin(s.cfg.twin, s.cfg.robot.kinematics, we::bench::staging_pose(), s.site);
   we::hal::RgbdCamera* camera = nullptr;
   for (auto* c : twin.cameras()) {
     if (c->name() == camera_name) camera = c;
