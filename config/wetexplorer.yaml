@@ -75,6 +75,29 @@ robot:
       position_random_walk: 0.002
       velocity_random_walk: 0.2
 
+  # The paper's ring pose pipeline on the target camera (robot/perception):
+  # mask -> masked depth -> centroid guess -> FPFH + SAC -> point-to-plane ICP.
+  # It looks while a surveyed ring is within max_range_m of the camera; the
+  # estimate runs on its own thread and lands in map through the frames tree.
+  perception:
+    enabled: true
+    camera: target
+    rate_hz: 2
+    max_range_m: 1.5
+    max_survey_offset_m: 0.3     # farther from every surveyed ring: not one of them
+    method: global_icp           # icp | global | global_icp
+    min_overlap: 0.2             # the paper's success threshold
+    detector:                    # the classical detector (the default)
+      max_saturation: 0.25
+      min_relative_value: 1.1    # seed: V over the frame's median
+      seed_max_saturation: 0.12  # or a grey this neutral (a collar in the robot's shadow)
+      grow_relative_value: 0.6   # shaded walls
+    model:                       # a YOLO-seg ONNX model instead; empty path: classical
+      path: ""
+      input_size: 640
+      ring_class: 0
+      score_threshold: 0.5
+
   loop:
     executor:
       mode: paced        # paced: follows the wall clock; lockstep: as fast as possible (batch runs)

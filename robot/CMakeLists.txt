@@ -76,8 +76,9 @@ we_library(we_sim
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp runtime/localization_pipeline.cpp
+          runtime/ring_perception.cpp
   PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas we_drivers
-         we_localization)
+         we_localization we_perception)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp

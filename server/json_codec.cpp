@@ -49,6 +49,18 @@ json telemetry_to_json(const runtime::Telemetry& t) {
         {"heading_deg", t.gnss_heading_deg},
         {"heading_valid", t.gnss_heading_valid}}},
       {"imu", {{"yaw_rate_rps", t.imu_yaw_rate_rps}}},
+      {"perception",
+       {{"detector", t.perception_detector},
+        {"detected", t.perception_detected},
+        {"ring", t.perception_ring},
+        {"registered", t.perception_registered},
+        {"x_m", t.p_map_ring_seen.x()},
+        {"y_m", t.p_map_ring_seen.y()},
+        {"z_m", t.p_map_ring_seen.z()},
+        {"survey_offset_m", t.perception_survey_offset_m},
+        {"overlap", t.perception_overlap},
+        {"time_ms", t.perception_time_ms},
+        {"age_s", t.perception_age_s}}},
   };
 }
 

@@ -184,6 +184,50 @@ void read_localization(YamlReader& r, const YAML::Node& n,
   r.add_validation(n, p, out.validate());
 }
 
+// robot.perception: when to look, the detector (classical, or an ONNX model
+// whose path is relative to the config folder) and the registration method.
+void read_perception(YamlReader& r, const YAML::Node& n, const std::filesystem::path& config_dir,
+                     runtime::RingPerceptionParams& out) {
+  const std::string p = "robot.perception";
+  if (!r.expect_map(n, p) || !n.IsDefined()) {
+    r.add_validation(n, p, out.validate());
+    return;
+  }
+  std::string method(perception::to_string(out.method));
+  r.read_fields(n, p,
+                {{"enabled", &out.enabled},
+                 {"camera", &out.camera},
+                 {"rate_hz", &out.rate_hz},
+                 {"max_range_m", &out.max_range_m},
+                 {"max_survey_offset_m", &out.max_survey_offset_m},
+                 {"method", &method},
+                 {"min_overlap", &out.pose.min_overlap}},
+                {"detector", "model"});
+  if (!perception::registration_method_from_string(method, out.method))
+    r.add(p + ".method", "must be icp, global or global_icp (got '" + method + "')", n["method"]);
+  auto& d = out.pose.detector;
+  r.read_fields(child(n, "detector"), p + ".detector",
+                {{"max_saturation", &d.max_saturation},
+                 {"min_relative_value", &d.min_relative_value},
+                 {"seed_max_saturation", &d.seed_max_saturation},
+                 {"grow_relative_value", &d.grow_relative_value},
+                 {"grow_depth_step_m", &d.grow_depth_step_m},
+                 {"diameter_tolerance", &d.diameter_tolerance},
+                 {"min_area_px", &d.min_area_px},
+                 {"min_confidence", &d.min_confidence}});
+  auto& m = out.pose.model;
+  r.read_fields(child(n, "model"), p + ".model",
+                {{"path", &m.model_path},
+                 {"input_size", &m.input_size},
+                 {"ring_class", &m.ring_class},
+                 {"score_threshold", &m.score_threshold},
+                 {"nms_iou", &m.nms_iou},
+                 {"mask_threshold", &m.mask_threshold}});
+  if (!m.model_path.empty() && std::filesystem::path(m.model_path).is_relative())
+    m.model_path = (config_dir / m.model_path).lexically_normal().string();
+  r.add_validation(n, p, out.validate());
+}
+
 // `sim.profile` names a noise profile (config/sim/<name>.yaml, or a path
 // relative to the config folder) holding sim keys; the config's own sim keys
 // are laid over it, so a profile sets the scene and the config tunes it.
@@ -403,7 +447,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
     r.expect_keys(robot, "robot",
                   {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop",
-                   "localization"});
+                   "localization", "perception"});
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
@@ -429,6 +473,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     read_frames(r, robot["frames"], "robot.frames", p.frames);
     read_cameras(r, robot["cameras"], p.frames, p.cameras);
     read_localization(r, robot["localization"], p.frames, p.localization);
+    read_perception(r, robot["perception"], config_dir, p.perception);
 
     const YAML::Node loop = robot["loop"];
     if (r.expect_map(loop, "robot.loop")) {

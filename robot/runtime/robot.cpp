@@ -1,12 +1,14 @@
 #include "robot/runtime/robot.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "robot/common/checks.hpp"
 #include "robot/runtime/robot_shared.hpp"
+#include "robot/site/collar_model.hpp"
 
 namespace we::runtime {
 
@@ -71,6 +73,7 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "lift.", lift.validate());
   prefixed(errors, "sampling.", sampling.validate());
   prefixed(errors, "localization.", localization.validate());
+  if (perception.enabled) prefixed(errors, "perception.", perception.validate());
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -133,14 +136,37 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
     shared_->costmap = costmap_;
   }
   if (devices_->lift() != nullptr) lift_.emplace(params.lift, *devices_->lift());
+  std::string perception_note;
+  if (params.perception.enabled) {
+    for (auto* c : devices_->cameras())
+      if (c->name() == params.perception.camera) perception_camera_ = c;
+    for (const auto& c : params.cameras)
+      if (c.name == params.perception.camera) perception_frame_ = c.frame_id;
+    if (perception_camera_ == nullptr || !frames_.has_frame(perception_frame_)) {
+      perception_camera_ = nullptr;
+      perception_note = "ring perception off: no camera '" + params.perception.camera +
+                        "' with a frame in robot.frames";
+    } else {
+      auto pp = params.perception;
+      if (!site.rings.empty()) pp.pose.collar = site::collar_geometry(site.rings.front());
+      perception_ = std::make_unique<RingPerception>(pp, site);
+      perception_note = "ring perception on camera '" + pp.camera + "': " +
+                        perception_->detector_message();
+    }
+  }
   add_tasks();
   const auto now = clock_.now();
+  if (!perception_note.empty())
+    emit(perception_ ? EventLevel::kInfo : EventLevel::kWarning, "perception", perception_note, now);
   if (lift_) lift_->home(now);  // the robot may not drive until the lift is home and locked
   if (params.demo_on_start && demo_) {
     set_mode(RobotMode::kDemo, now, "demo route on start");
   } else {
     emit(EventLevel::kInfo, "mode", "robot idle", now);
   }
+  // The first snapshot already carries the battery: a status request may
+  // come before the loop's first battery tick.
+  on_battery(now);
   on_telemetry(now);
 }
 
@@ -178,6 +204,10 @@ void Robot::add_tasks() {
     executor_.add_task("gas", params_.sampling.gas_poll_hz,
                        [this](time::Time now) { on_gas(now); });
   }
+  if (perception_) {
+    executor_.add_task("perception", params_.perception.rate_hz,
+                       [this](time::Time now) { on_perception(now); });
+  }
   executor_.add_task("telemetry", params_.rates.telemetry_hz,
                      [this](time::Time now) { on_telemetry(now); });
   executor_.add_task("log.poses", params_.rates.pose_log_hz,
@@ -186,12 +216,14 @@ void Robot::add_tasks() {
 
 void Robot::start() {
   if (thread_.joinable()) throw std::logic_error("robot: already started");
+  if (perception_) perception_->start_worker();
   thread_ = std::thread([this] { executor_.run(); });
 }
 
 void Robot::stop() {
   executor_.stop();
   if (thread_.joinable()) thread_.join();
+  if (perception_) perception_->stop_worker();
   devices_->drive().stop();
 }
 
@@ -265,6 +297,50 @@ void Robot::on_battery(time::Time /*now*/) {
   if (auto b = devices_->battery().poll()) battery_ = *b;
 }
 
+void Robot::on_perception(time::Time now) {
+  if (auto o = perception_->take()) publish(*o, now);
+  if (perception_->busy()) return;
+  // Look only while a surveyed ring is within range of the camera: the
+  // frames tree gives the camera in map (map -> odom -> base_link -> mount).
+  const auto T_map_camera = frames_.lookup("map", perception_frame_);
+  if (!T_map_camera) return;
+  const geometry::Vec2 p_camera = T_map_camera->translation().head<2>();
+  bool near = false;
+  for (const auto& ring : site_.rings)
+    near = near || (ring.p_map - p_camera).norm() <= params_.perception.max_range_m;
+  if (!near) return;
+  auto frame = perception_camera_->capture();
+  if (!frame) return;
+  perception_->submit({std::move(*frame), *T_map_camera, now});
+  // Without a worker (lockstep) the result is ready at once.
+  if (auto o = perception_->take()) publish(*o, now);
+}
+
+void Robot::publish(const RingObservation& o, time::Time now) {
+  frames_.set_dynamic("map", "ring_seen", o.T_map_ring);
+  // One event when what is seen changes (another ring, or registration won
+  // or lost), not one per frame.
+  const bool changed = !last_observation_ || last_observation_->ring != o.ring ||
+                       last_observation_->registered != o.registered ||
+                       last_observation_->detected != o.detected;
+  last_observation_ = o;
+  if (!changed || !o.detected) return;
+  char text[200];
+  if (o.ring.empty()) {
+    std::snprintf(text, sizeof text, "a collar %.2f m from every surveyed ring (%s)",
+                  o.survey_offset_m, o.message.c_str());
+    emit(EventLevel::kWarning, "perception", text, now);
+  } else if (o.registered) {
+    std::snprintf(text, sizeof text, "ring %s registered %.1f cm from its survey (overlap %.2f)",
+                  o.ring.c_str(), 100.0 * o.survey_offset_m, o.overlap);
+    emit(EventLevel::kInfo, "perception", text, now);
+  } else {
+    std::snprintf(text, sizeof text, "ring %s seen, centroid fallback %.1f cm from its survey: %s",
+                  o.ring.c_str(), 100.0 * o.survey_offset_m, o.message.c_str());
+    emit(EventLevel::kWarning, "perception", text, now);
+  }
+}
+
 void Robot::on_telemetry(time::Time now) {
   Telemetry t;
   t.seq = ++telemetry_seq_;
@@ -307,6 +383,18 @@ void Robot::on_telemetry(time::Time now) {
     t.gnss_heading_valid = last_relpos_->heading_valid() && last_relpos_->carr_soln() == 2;
   }
   if (last_imu_) t.imu_yaw_rate_rps = last_imu_->angular_velocity.z();
+  if (perception_) t.perception_detector = std::string(perception_->detector_name());
+  if (last_observation_) {
+    const auto& o = *last_observation_;
+    t.perception_detected = o.detected;
+    t.perception_ring = o.ring;
+    t.perception_registered = o.registered;
+    t.p_map_ring_seen = o.T_map_ring.translation();
+    t.perception_survey_offset_m = o.survey_offset_m;
+    t.perception_overlap = o.overlap;
+    t.perception_time_ms = o.time_ms;
+    t.perception_age_s = time::to_seconds(now) - o.stamp_s;
+  }
   if (sampling_) {
     static constexpr const char* kPhase[] = {"lowering", "closure", "raising"};
     t.sampling = sampling_->ring + ": " + kPhase[static_cast<int>(sampling_->phase)];

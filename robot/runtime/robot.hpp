@@ -17,6 +17,7 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/lift/lift_controller.hpp"
 #include "robot/mapping/costmap.hpp"
+#include "robot/runtime/ring_perception.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/site/site.hpp"
@@ -77,6 +78,9 @@ struct RobotParams {
   lift::LiftParams lift;
   SamplingParams sampling;
   LocalizationParams localization;
+  /// Ring perception on the target camera; its collar model is the site's
+  /// first ring's (site::collar_geometry).
+  RingPerceptionParams perception;
 
   std::vector<std::string> validate() const;
 };
@@ -119,6 +123,8 @@ class Robot {
   void on_imu(time::Time now);
   void on_gnss(time::Time now);
   void on_localization(time::Time now);
+  void on_perception(time::Time now);
+  void publish(const RingObservation& o, time::Time now);
   void start_sampling(const Sample& s, time::Time now);
   void step_sampling(time::Time now);
   void finish_closure(time::Time now);
@@ -179,6 +185,12 @@ class Robot {
     std::vector<Point> samples;
   };
   std::optional<SamplingRun> sampling_;
+
+  // Ring perception (the estimate runs on its worker; the rest on the loop).
+  std::unique_ptr<RingPerception> perception_;
+  hal::RgbdCamera* perception_camera_ = nullptr;
+  std::string perception_frame_;  // the camera's optical frame in frames_
+  std::optional<RingObservation> last_observation_;
   std::uint64_t visits_ = 0;
 };
 

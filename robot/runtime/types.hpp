@@ -56,6 +56,16 @@ struct Telemetry {
   bool gnss_heading_valid = false;
   double imu_yaw_rate_rps = 0.0;
   double closure_elapsed_s = 0.0;
+  // Ring perception: the last collar the target camera saw.
+  std::string perception_detector;      ///< "classical", "onnx"; "" without perception
+  bool perception_detected = false;
+  std::string perception_ring;          ///< nearest surveyed ring; "" none
+  bool perception_registered = false;   ///< else the centroid fallback
+  geometry::Vec3 p_map_ring_seen = geometry::Vec3::Zero();  ///< [m]
+  double perception_survey_offset_m = 0.0;  ///< horizontal, from the surveyed position [m]
+  double perception_overlap = 0.0;
+  double perception_time_ms = 0.0;
+  double perception_age_s = -1.0;  ///< since the frame's capture [s]; -1 none yet
 };
 
 enum class EventLevel { kInfo, kWarning, kError };

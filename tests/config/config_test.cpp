@@ -107,6 +107,31 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
   }
 }
 
+TEST(AppConfig, ThePerceptionSectionIsReadAndChecked) {
+  const auto cfg = server::load_app_config(
+      test::source_dir() / "config" / "wetexplorer.yaml",
+      {"robot.perception.method=icp", "robot.perception.model.path=models/ring-seg.onnx"});
+  const auto& p = cfg.robot.robot.perception;
+  EXPECT_TRUE(p.enabled);
+  EXPECT_EQ(p.camera, "target");
+  EXPECT_EQ(p.method, perception::RegistrationMethod::kIcp);
+  // A relative model path is the config folder's.
+  EXPECT_EQ(p.pose.model.model_path,
+            (test::source_dir() / "config" / "models" / "ring-seg.onnx").lexically_normal().string());
+  try {
+    server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
+                            {"robot.perception.method=predator", "robot.perception.rate_hz=0",
+                             "robot.perception.detector.max_saturation=2"});
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string all = e.what();
+    EXPECT_TRUE(has_error(e, "robot.perception.method: must be icp, global or global_icp (got 'predator')"))
+        << all;
+    EXPECT_TRUE(has_error(e, "rate_hz")) << all;
+    EXPECT_TRUE(has_error(e, "detector.max_saturation")) << all;
+  }
+}
+
 TEST(AppConfig, MalformedOverridesAreRejected) {
   const auto f = test::source_dir() / "config" / "wetexplorer.yaml";
   EXPECT_THROW(server::load_app_config(f, {"no-equals-sign"}), ConfigError);

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "db/database.hpp"
@@ -328,6 +329,56 @@ TEST(Robot, PostAfterTheRobotIsGoneIsRefused) {
     h = rig.robot->handle();
   }
   EXPECT_FALSE(h->post(EStop{}).accepted);
+}
+
+// Parked at ring R1's staging pose, the target camera sees the collar: the
+// worker's estimate goes camera -> base_link -> map through the frames tree
+// and reaches telemetry, named after the surveyed ring it lies on.
+TEST(Robot, AtAStagingPoseTheTargetCameraFindsTheRingInMap) {
+  const geometry::Isometry3 T_base_camera =
+      geometry::make_isometry({0.45, 0.0, 0.55}, {-2.4435, 0.0, -1.5708});  // config: camera_target
+  site::Site site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
+  const auto& ring = site.rings.front();
+  site.start_pose = {ring.p_map.x() - 1.05, ring.p_map.y(), 0.0};
+  RobotParams params;
+  params.executor = {time::ExecutorMode::kLockstep, 1.0};
+  params.frames = {{"base_link", "camera_target", T_base_camera}};
+  params.cameras = {{"target", "camera_target", {}}};
+  params.demo_on_start = false;
+  sim::TwinParams tp;
+  tp.seed = 5;
+  tp.cameras.push_back({"target", "camera_target", {}, T_base_camera});
+  auto t = std::make_unique<sim::Twin>(tp, params.kinematics, site.start_pose, site);
+  const sim::Twin* twin = t.get();
+  time::SimClock clock;
+  CountingSink sink;
+  Robot robot(params, site, std::move(t), clock, &sink);
+  robot.run_for(seconds(3));
+  const auto tel = robot.handle().telemetry();
+  EXPECT_EQ(tel.perception_detector, "classical");
+  EXPECT_TRUE(tel.perception_detected);
+  EXPECT_EQ(tel.perception_ring, ring.name);
+  EXPECT_TRUE(tel.perception_registered);
+  EXPECT_GE(tel.perception_overlap, 0.2);
+  EXPECT_GE(tel.perception_age_s, 0.0);
+  EXPECT_LT(tel.perception_age_s, 1.0);  // a fresh frame every 0.5 s
+  // The collar's origin is on the ground at its surveyed position; the
+  // robot's own pose estimate is parked and exact to millimetres here.
+  const geometry::Vec3 truth(ring.p_map.x(), ring.p_map.y(),
+                             twin->terrain().height(ring.p_map.x(), ring.p_map.y()));
+  std::printf("ring seen %.1f mm from the truth, overlap %.2f, %.1f ms\n",
+              1e3 * (tel.p_map_ring_seen - truth).norm(), tel.perception_overlap,
+              tel.perception_time_ms);
+  EXPECT_LT((tel.p_map_ring_seen - truth).norm(), 0.01);
+  EXPECT_LT(tel.perception_survey_offset_m, 0.01);
+  const auto seen = robot.frames().lookup("map", "ring_seen");
+  ASSERT_TRUE(seen);
+  EXPECT_LT((seen->translation() - tel.p_map_ring_seen).norm(), 1e-9);
+  // One event for the registration, not one per frame.
+  int registered_events = 0;
+  for (const auto& e : sink.events)
+    registered_events += e.kind == "perception" && e.message.find("registered") != std::string::npos;
+  EXPECT_EQ(registered_events, 1);
 }
 
 }  // namespace

@@ -44,6 +44,16 @@ function showTelemetry(t: Telemetry): void {
   const loc = $("localization");
   loc.textContent = `${fix} · ±${fmt(t.localization.position_sigma_m * 100, 1)} cm`;
   loc.dataset.gnssOk = String(t.localization.gnss_ok);
+  // The last collar the target camera registered (or its centroid fallback).
+  const seen = $("perception");
+  const p = t.perception;
+  if (!p.detector) seen.textContent = "perception off";
+  else if (p.age_s < 0 || !p.detected) seen.textContent = `none yet (${p.detector})`;
+  else
+    seen.textContent =
+      `${p.ring || "unsurveyed collar"} · ${p.registered ? "registered" : "centroid fallback"}` +
+      ` · ${fmt(p.survey_offset_m * 100, 1)} cm from survey · ${fmt(p.age_s, 0)} s ago`;
+  seen.dataset.ring = p.detected ? p.ring : "";
   $("sampling").textContent = t.sampling.what ? `${t.sampling.what} · ${fmt(t.sampling.closure_elapsed_s, 0)} s` : "-";
   document.body.classList.toggle("estopped", t.robot_mode === "estop");
   map.setRobot(t);

@@ -43,6 +43,15 @@ export interface Telemetry {
   sampling: { what: string; closure_elapsed_s: number };
   localization: { position_sigma_m: number; yaw_sigma_rad: number; gnss_ok: boolean };
   gnss: { fix_type: number; carr_soln: number; h_acc_m: number; heading_valid: boolean };
+  perception: {
+    detector: string;
+    detected: boolean;
+    ring: string;
+    registered: boolean;
+    survey_offset_m: number;
+    overlap: number;
+    age_s: number;
+  };
 }
 
 export interface RobotEvent {
