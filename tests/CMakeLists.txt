@@ -26,6 +26,11 @@ if(EXISTS "${WE_BUNNY}/bun0.pcd")
   add_test(NAME cli.register_the_pcl_bunny_pair
     COMMAND wetexplorer register --source "${WE_BUNNY}/bun0.pcd" --target "${WE_BUNNY}/bun4.pcd" --json)
   set_tests_properties(cli.register_the_pcl_bunny_pair PROPERTIES PASS_REGULAR_EXPRESSION "\"converged\":true")
+  add_test(NAME cli.register_the_office_keypoint_pair
+    COMMAND wetexplorer register --source "${WE_BUNNY}/office1_keypoints.pcd"
+            --target "${WE_BUNNY}/office2_keypoints.pcd" --voxel 0.3 --json)
+  set_tests_properties(cli.register_the_office_keypoint_pair PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"converged\":true")
 endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)

@@ -47,6 +47,35 @@ TEST(Registration, GlobalThenIcpRecoversTheBunnyPairsGroundTruth) {
   EXPECT_GT(r.overlap, 0.5);
 }
 
+// The PCL office keypoint scans (1318 and 1123 points over about 20 m): the
+// README's ground truth is from PCL's K-4PCS test, which allows 10 deg and
+// 1 m. FPFH needs a scale where a room's corners differ: 0.3 m leaves (the
+// default, diagonal / 60, pairs the room with itself turned by 180 deg).
+TEST(Registration, GlobalThenIcpRecoversTheOfficeKeypointPairsGroundTruth) {
+  const auto dir = test::data_dir() / "pointcloud" / "pcl";
+  if (!std::filesystem::exists(dir / "office1_keypoints.pcd"))
+    GTEST_SKIP() << "no " << dir << " (shared data)";
+  const auto src = load_point_cloud(dir / "office1_keypoints.pcd");
+  const auto tgt = load_point_cloud(dir / "office2_keypoints.pcd");
+  ASSERT_TRUE(src.ok()) << src.error;
+  ASSERT_TRUE(tgt.ok()) << tgt.error;
+  EXPECT_EQ(src.cloud.points.size(), 1318u);
+  EXPECT_EQ(tgt.cloud.points.size(), 1123u);
+  Eigen::Matrix4d gt;
+  gt << -0.6946, -0.7194, -0.0051, -3.6352, 0.7194, -0.6945, -0.0100, -2.3865, 0.0037, -0.0106,
+      0.9999, 0.7778, 0, 0, 0, 1;
+  RegistrationParams p;
+  p.voxel_m = 0.3;
+  const auto r = register_clouds(src.cloud, tgt.cloud, RegistrationMethod::kGlobalIcp, p);
+  ASSERT_TRUE(r.converged) << r.message;
+  const Eigen::Matrix4d T = r.T_target_source.matrix();
+  const double rot = rotation_error_deg(T.topLeftCorner<3, 3>(), gt.topLeftCorner<3, 3>());
+  const double trans = (T.block<3, 1>(0, 3) - gt.block<3, 1>(0, 3)).norm();
+  std::printf("office: %.2f deg, %.3f m from the ground truth, %.0f ms\n", rot, trans, r.time_ms);
+  EXPECT_LT(rot, 2.0);
+  EXPECT_LT(trans, 0.1);
+}
+
 // The collar template moved by a known pose; the collar is symmetric about
 // its axis, so what must come back is the axis direction and the centre.
 TEST(Registration, TheCollarTemplateComesBackFromAKnownPose) {
