@@ -77,13 +77,13 @@ robot:
 
   # The paper's ring pose pipeline on the target camera (robot/perception):
   # mask -> masked depth -> centroid guess -> FPFH + SAC -> point-to-plane ICP.
-  # It looks while a surveyed ring is within max_range_m of the camera; the
+  # It looks while a surveyed ring is in view within max_range_m of the camera; the
   # estimate runs on its own thread and lands in map through the frames tree.
   perception:
     enabled: true
     camera: target
     rate_hz: 2
-    max_range_m: 1.5
+    max_range_m: 1.0             # beyond it the chamber hides the ground from this camera
     max_survey_offset_m: 0.3     # farther from every surveyed ring: not one of them
     method: global_icp           # icp | global | global_icp
     min_overlap: 0.2             # the paper's success threshold

@@ -20,7 +20,7 @@ struct RingPerceptionParams {
   bool enabled = true;
   std::string camera = "target";     ///< the camera looking at the collar (robot.cameras)
   double rate_hz = 2.0;              ///< frames looked at per second while a ring is near [Hz]
-  double max_range_m = 1.5;          ///< look while a surveyed ring is this close to the camera [m]
+  double max_range_m = 1.0;          ///< look while a surveyed ring in view is this close to the camera [m]
   double max_survey_offset_m = 0.3;  ///< farther from every surveyed ring is none of them [m]
   perception::RegistrationMethod method = perception::RegistrationMethod::kGlobalIcp;
   perception::RingPoseParams pose;

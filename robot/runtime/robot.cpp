@@ -140,8 +140,11 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
   if (params.perception.enabled) {
     for (auto* c : devices_->cameras())
       if (c->name() == params.perception.camera) perception_camera_ = c;
-    for (const auto& c : params.cameras)
-      if (c.name == params.perception.camera) perception_frame_ = c.frame_id;
+    for (const auto& c : params.cameras) {
+      if (c.name != params.perception.camera) continue;
+      perception_frame_ = c.frame_id;
+      perception_intrinsics_ = c.intrinsics;
+    }
     if (perception_camera_ == nullptr || !frames_.has_frame(perception_frame_)) {
       perception_camera_ = nullptr;
       perception_note = "ring perception off: no camera '" + params.perception.camera +
@@ -300,15 +303,28 @@ void Robot::on_battery(time::Time /*now*/) {
 void Robot::on_perception(time::Time now) {
   if (auto o = perception_->take()) publish(*o, now);
   if (perception_->busy()) return;
-  // Look only while a surveyed ring is within range of the camera: the
-  // frames tree gives the camera in map (map -> odom -> base_link -> mount).
+  // Look only while a surveyed ring is within range and in view of the
+  // camera (rendering a frame is the twin's costliest sensor, and a real
+  // camera's frames cost the worker): the frames tree gives the camera in map
+  // (map -> odom -> base_link -> mount); the ring is taken on the ground at
+  // base_link's height.
   const auto T_map_camera = frames_.lookup("map", perception_frame_);
   if (!T_map_camera) return;
-  const geometry::Vec2 p_camera = T_map_camera->translation().head<2>();
-  bool near = false;
-  for (const auto& ring : site_.rings)
-    near = near || (ring.p_map - p_camera).norm() <= params_.perception.max_range_m;
-  if (!near) return;
+  const geometry::Isometry3 T_camera_map = T_map_camera->inverse();
+  const double ground_z = T_map_base().translation().z();
+  const auto& K = perception_intrinsics_;
+  bool in_view = false;
+  for (const auto& ring : site_.rings) {
+    const geometry::Vec3 p_map(ring.p_map.x(), ring.p_map.y(), ground_z);
+    if ((p_map - T_map_camera->translation()).head<2>().norm() > params_.perception.max_range_m)
+      continue;
+    const geometry::Vec3 p = T_camera_map * p_map;
+    if (!(p.z() > 0.05)) continue;
+    const double margin = K.fx * 0.5 * ring.inner_diameter_m / p.z();
+    const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
+    in_view = in_view || (u > -margin && u < K.width + margin && v > -margin && v < K.height + margin);
+  }
+  if (!in_view) return;
   auto frame = perception_camera_->capture();
   if (!frame) return;
   perception_->submit({std::move(*frame), *T_map_camera, now});

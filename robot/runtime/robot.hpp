@@ -190,6 +190,7 @@ class Robot {
   std::unique_ptr<RingPerception> perception_;
   hal::RgbdCamera* perception_camera_ = nullptr;
   std::string perception_frame_;  // the camera's optical frame in frames_
+  hal::CameraIntrinsics perception_intrinsics_;
   std::optional<RingObservation> last_observation_;
   std::uint64_t visits_ = 0;
 };
