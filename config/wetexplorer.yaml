@@ -55,6 +55,7 @@ robot:
       odom_vx_sigma_per_rps: 0.03
       odom_vy_sigma_mps: 0.005       # the no-side-slip constraint
       odom_vy_sigma_per_mps2: 0.15
+      odom_vz_sigma_mps: 0.3         # loose: on hummocks the body heaves, the accelerometer sees it
       odom_wz_sigma_rps: 0.02
       odom_wz_sigma_per_rps: 0.4     # the ICR shift: encoder yaw rate 10-50 % high on grass
       gyro_sigma_dps: 0.1            # PhidgetSpatial white noise per sample

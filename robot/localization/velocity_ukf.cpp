@@ -23,6 +23,7 @@ std::vector<std::string> VelocityUkfParams::validate() const {
   require_non_negative(e, "odom_vx_sigma_per_rps", odom_vx_sigma_per_rps);
   require_positive(e, "odom_vy_sigma_mps", odom_vy_sigma_mps);
   require_non_negative(e, "odom_vy_sigma_per_mps2", odom_vy_sigma_per_mps2);
+  require_positive(e, "odom_vz_sigma_mps", odom_vz_sigma_mps);
   require_positive(e, "odom_wz_sigma_rps", odom_wz_sigma_rps);
   require_non_negative(e, "odom_wz_sigma_per_rps", odom_wz_sigma_per_rps);
   require_positive(e, "gyro_sigma_dps", gyro_sigma_dps);
@@ -72,10 +73,12 @@ void VelocityUkf::add_odometry(const OdometryTwist& m) {
   const double s_vx = p.odom_vx_sigma_mps + p.odom_vx_sigma_per_mps * avx + p.odom_vx_sigma_per_rps * awz;
   const double s_vy = p.odom_vy_sigma_mps + p.odom_vy_sigma_per_mps2 * avx * awz;
   const double s_wz = p.odom_wz_sigma_rps + p.odom_wz_sigma_per_rps * awz;
-  // Tracks hold the body on the ground: no side or vertical speed in base_link.
+  // Tracks hold the body on the ground: no side or vertical speed in base_link
+  // (on hummocks the body heaves; odom_vz_sigma_mps says how much).
   Eigen::Matrix<double, 4, 1> z(m.vx, 0.0, 0.0, m.wz);
   Eigen::Matrix<double, 4, 4> R = Eigen::Matrix<double, 4, 4>::Zero();
-  R.diagonal() << s_vx * s_vx, s_vy * s_vy, 0.02 * 0.02, s_wz * s_wz;
+  const double s_vz = p.odom_vz_sigma_mps;
+  R.diagonal() << s_vx * s_vx, s_vy * s_vy, s_vz * s_vz, s_wz * s_wz;
   ukf_.update<4>(
       [](const State& x) {
         return Eigen::Matrix<double, 4, 1>(x(0), x(1), x(2), x(5));

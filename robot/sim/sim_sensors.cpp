@@ -57,12 +57,12 @@ void SimImu::step(double t_s, time::Time stamp, const BodyState& s) {
                              -sr * s.pitch_rate + cr * cp * s.wz);
   m.angular_velocity = omega + bias_ + gyro_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));
   // Specific force = R^T (a + g up): the planar acceleration (with the
-  // centripetal term) in map, gravity, seen in the tilted body. The vertical
-  // acceleration of riding over bumps is not modelled. The lever arm of the
-  // mounting is small (0.3 m straight up) and left out.
+  // centripetal term) and the heave of riding over bumps, in map, plus
+  // gravity, seen in the tilted body. The lever arm of the mounting is small
+  // (0.3 m straight up) and left out.
   const double cy = std::cos(s.T_map_base.yaw), sy = std::sin(s.T_map_base.yaw);
   const double ah = s.ax - s.vy * s.wz, al = s.ay + s.vx * s.wz;
-  const geometry::Vec3 a_map(cy * ah - sy * al, sy * ah + cy * al, kGravity);
+  const geometry::Vec3 a_map(cy * ah - sy * al, sy * ah + cy * al, kGravity + s.az);
   const geometry::Mat3 R = geometry::rotation_from_rpy({s.roll, s.pitch, s.T_map_base.yaw});
   m.specific_force =
       R.transpose() * a_map + acc_sigma * geometry::Vec3(n01(rng_), n01(rng_), n01(rng_));

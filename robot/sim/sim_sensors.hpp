@@ -44,6 +44,7 @@ struct BodyState {
   double roll_rate = 0.0, pitch_rate = 0.0;  ///< Euler angle rates [rad/s]
   double vx = 0.0, vy = 0.0, wz = 0.0;  ///< planar twist in the heading frame [m/s, rad/s]
   double ax = 0.0, ay = 0.0;            ///< planar acceleration in the heading frame [m/s^2]
+  double az = 0.0;                      ///< vertical acceleration in map (heave) [m/s^2]
 
   geometry::Isometry3 T_map_base_3d() const;
 };

@@ -256,6 +256,7 @@ void Twin::step(time::Time now) {
   body.vy = vy_;
   body.wz = truth_.twist.wz;
   body.ax = ax_;
+  body.az = az_;
   imu_->step(time::to_seconds(now), now, body);
   gnss_->step(time::to_seconds(now), body);
   last_step_ = now;
@@ -394,9 +395,16 @@ void Twin::integrate(double dt, time::Time now) {
   vy_ = vy;
   ax_ = (truth_.twist.vx - vx_prev) / dt;
   const double roll_before = truth_.roll_rad, pitch_before = truth_.pitch_rad;
+  const double z_before = truth_.z_m;
   settle_on_terrain();
   roll_rate_ = (truth_.roll_rad - roll_before) / dt;
   pitch_rate_ = (truth_.pitch_rad - pitch_before) / dt;
+  // Heave: riding over the hummocks moves the body up and down, and the
+  // accelerometer feels it (second difference of the height).
+  const double vz = (truth_.z_m - z_before) / dt;
+  az_ = heave_started_ ? (vz - vz_) / dt : 0.0;
+  vz_ = vz;
+  heave_started_ = true;
   for (auto& e : contacts_->update(p, now, post)) {
     if (contact_log_.size() < 1000) contact_log_.push_back(std::move(e));
   }

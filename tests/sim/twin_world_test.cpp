@@ -93,6 +93,43 @@ TEST(TwinTerrain, PeatBumpsStayWithinTheirAmplitudeAndTiltTheBody) {
   }
 }
 
+// Riding over the hummocks heaves the body, and the accelerometer feels it:
+// the vertical specific force in map (through the true attitude) follows the
+// second difference of the true height, around g.
+TEST(TwinTerrain, TheAccelerometerFeelsTheHeaveOfTheBumps) {
+  TwinParams p;
+  p.terrain.bump_amplitude_m = 0.10;
+  p.imu.accel_noise_g = 0.0;
+  const auto site = open_site();
+  Twin twin(p, {}, {-5, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 2.0, 1400, 1400);  // up to speed
+  twin.imu()->poll();
+  double z_prev = twin.ground_truth().z_m, vz_prev = 0.0, sum_err2 = 0.0, sum_heave2 = 0.0;
+  int n = 0;
+  for (int i = 0; i < 2000; ++i) {
+    drive(twin, now, 0.004, 1400, 1400);
+    const auto& t = twin.ground_truth();
+    const double vz = (t.z_m - z_prev) / 0.004;
+    const double az = (vz - vz_prev) / 0.004;
+    z_prev = t.z_m;
+    const bool settled = i > 1;
+    vz_prev = vz;
+    const auto imu = twin.imu()->poll();
+    if (imu.empty() || !settled) continue;
+    const geometry::Mat3 R = geometry::rotation_from_rpy({t.roll_rad, t.pitch_rad, t.T_map_base.yaw});
+    const double f_up = (R * imu.back().specific_force).z() - 9.80665;
+    sum_err2 += (f_up - az) * (f_up - az);
+    sum_heave2 += az * az;
+    ++n;
+  }
+  ASSERT_GT(n, 1000);
+  EXPECT_GT(std::sqrt(sum_heave2 / n), 0.05);  // the bumps do heave the body [m/s^2]
+  // What the IMU reports is that heave (the rest: the planar terms' small
+  // vertical share through the tilt).
+  EXPECT_LT(std::sqrt(sum_err2 / n), 0.2 * std::sqrt(sum_heave2 / n));
+}
+
 TEST(TwinContacts, APostStopsTheRobotAndCountsOneCollision) {
   auto site = open_site();
   site.sim.obstacles.push_back({"fence post", site::ObstacleKind::kPost, {2.0, 0.0}, 0.05, 1.2});
