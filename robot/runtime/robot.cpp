@@ -333,7 +333,8 @@ void Robot::on_perception(time::Time now) {
 }
 
 void Robot::publish(const RingObservation& o, time::Time now) {
-  frames_.set_dynamic("map", "ring_seen", o.T_map_ring);
+  // The frame keeps the last collar seen; a frame without one moves nothing.
+  if (o.detected) frames_.set_dynamic("map", "ring_seen", o.T_map_ring);
   // One event when what is seen changes (another ring, or registration won
   // or lost), not one per frame.
   const bool changed = !last_observation_ || last_observation_->ring != o.ring ||
