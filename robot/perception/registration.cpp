@@ -338,7 +338,6 @@ RegistrationResult RegistrationTarget::align(const PointCloud& source, Registrat
   r.source_points = fine.size();
   r.target_points = m.fine->size();
   if (fine.size() < 10) return fail("fewer than 10 source points after downsampling");
- 
 
   Eigen::Matrix4f guess = initial.matrix().cast<float>();
   if (!guess.allFinite()) return fail("the initial guess is not finite");
@@ -346,7 +345,7 @@ RegistrationResult RegistrationTarget::align(const PointCloud& source, Registrat
     const Cloud::Ptr src =
         with_normals(downsample(all, m.len.voxel), m.len.normal_r, source.has_normals());
     if (src->size() < 10) return fail("fewer than 10 source points with normals after downsampling");
-   
+
     const auto fs = fpfh(src, m.len.feature_r);
     pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> sac;
     sac.setInputSource(src);
@@ -371,7 +370,7 @@ RegistrationResult RegistrationTarget::align(const PointCloud& source, Registrat
   if (method != RegistrationMethod::kGlobal &&
       !icp_point_to_plane(fine, *m.fine, *m.fine_tree, m.len.icp_corr, params.icp_iterations, T))
     return fail("ICP found too few correspondences");
- 
+
   // Debian's PCL keeps its assertions: a NaN reaching a k-d tree aborts.
   if (!T.allFinite()) return fail("registration diverged (non-finite transform)");
   r.converged = true;

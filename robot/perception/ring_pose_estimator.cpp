@@ -186,7 +186,7 @@ RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
       reg.message = "the global solution tilts the collar past 30 deg";
     }
   }
- 
+
   const bool axis_off = reg.converged && axis_cos(reg.T_target_source) < cos_30deg;
   const geometry::Isometry3 T_camera_ring = reg.T_target_source.inverse();
   // The paper's overlap: the share of the template that found the observation.
@@ -194,7 +194,7 @@ RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
                                                rp.overlap_threshold_m > 0 ? rp.overlap_threshold_m
                                                                           : 0.005)
                             : 0.0;
- 
+
   if (reg.converged && r.overlap >= params_.min_overlap && !axis_off) {
     r.registered = true;
     r.T_camera_ring = canonical_ring_pose(T_camera_ring);

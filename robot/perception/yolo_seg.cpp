@@ -17,9 +17,9 @@ std::vector<std::string> YoloSegParams::validate() const {
   if (input_size < 32 || input_size % 32 != 0)
     common::fail(e, "input_size", "must be a multiple of 32, at least 32", input_size);
   if (ring_class < 0) common::fail(e, "ring_class", "must be >= 0", ring_class);
-  for (const auto& [name, v] : {std::pair{"score_threshold", score_threshold},
-                                std::pair{"nms_iou", nms_iou},
-                                std::pair{"mask_threshold", mask_threshold}})
+  for (const auto& [name, v] :
+       {std::pair{"score_threshold", score_threshold}, std::pair{"nms_iou", nms_iou},
+        std::pair{"mask_threshold", mask_threshold}})
     if (!(v > 0.0 && v < 1.0)) common::fail(e, name, "must be within (0, 1)", v);
   return e;
 }
@@ -83,7 +83,8 @@ std::vector<YoloSegInstance> decode_yolo_seg(const YoloSegTensors& t, const Lett
   std::vector<YoloSegInstance> out;
   for (int k : keep) {
     cv::Mat coeff(1, t.coefficients, CV_32F);
-    for (int c = 0; c < t.coefficients; ++c) coeff.at<float>(0, c) = at(4 + classes + c, anchors[k]);
+    for (int c = 0; c < t.coefficients; ++c)
+      coeff.at<float>(0, c) = at(4 + classes + c, anchors[k]);
     // The mask logits at proto resolution; sigmoid(x) > m is x > logit(m).
     const cv::Mat product = coeff * protos;
     const cv::Mat logits = product.reshape(1, t.proto_h);
@@ -93,15 +94,16 @@ std::vector<YoloSegInstance> decode_yolo_seg(const YoloSegTensors& t, const Lett
     // The box in the image, through the letterbox.
     const double x0 = std::clamp((b.x - lb.pad_x) / lb.scale, 0.0, double(lb.image_width));
     const double y0 = std::clamp((b.y - lb.pad_y) / lb.scale, 0.0, double(lb.image_height));
-    const double x1 = std::clamp((b.x + b.width - lb.pad_x) / lb.scale, 0.0, double(lb.image_width));
-    const double y1 = std::clamp((b.y + b.height - lb.pad_y) / lb.scale, 0.0, double(lb.image_height));
+    const double x1 =
+        std::clamp((b.x + b.width - lb.pad_x) / lb.scale, 0.0, double(lb.image_width));
+    const double y1 =
+        std::clamp((b.y + b.height - lb.pad_y) / lb.scale, 0.0, double(lb.image_height));
     inst.x = static_cast<int>(std::floor(x0));
     inst.y = static_cast<int>(std::floor(y0));
     inst.width = std::max(0, static_cast<int>(std::ceil(x1)) - inst.x);
     inst.height = std::max(0, static_cast<int>(std::ceil(y1)) - inst.y);
-    inst.mask.assign(static_cast<std::size_t>(lb.image_width) *
-                         static_cast<std::size_t>(lb.image_height),
-                     0);
+    inst.mask.assign(
+        static_cast<std::size_t>(lb.image_width) * static_cast<std::size_t>(lb.image_height), 0);
     // Each image pixel in the box samples the logits bilinearly at its
     // input position; outside the box the mask is zero (YOLO's crop).
     for (int v = inst.y; v < inst.y + inst.height; ++v) {
@@ -114,7 +116,8 @@ std::vector<YoloSegInstance> decode_yolo_seg(const YoloSegTensors& t, const Lett
         const double fx = std::clamp(px - ix, 0.0, 1.0), fy = std::clamp(py - iy, 0.0, 1.0);
         const double l = (1 - fx) * (1 - fy) * logits.at<float>(iy, ix) +
                          fx * (1 - fy) * logits.at<float>(iy, jx) +
-                         (1 - fx) * fy * logits.at<float>(jy, ix) + fx * fy * logits.at<float>(jy, jx);
+                         (1 - fx) * fy * logits.at<float>(jy, ix) +
+                         fx * fy * logits.at<float>(jy, jx);
         if (l > logit)
           inst.mask[static_cast<std::size_t>(v) * static_cast<std::size_t>(lb.image_width) +
                     static_cast<std::size_t>(u)] = 1;
@@ -152,7 +155,8 @@ std::unique_ptr<OnnxRingDetector> OnnxRingDetector::load(const YoloSegParams& pa
     // OpenCV's message ends in a newline and names its own source file.
     std::string what = e.err.empty() ? e.what() : e.err;
     while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
-    error = "OpenCV " CV_VERSION " cannot load the ONNX model '" + params.model_path + "': " + what +
+    error = "OpenCV " CV_VERSION " cannot load the ONNX model '" + params.model_path +
+            "': " + what +
             " (if it is a YOLOv8/v11 export: OpenCV 4.6's importer fails on them in parseBias, "
             "a known failure of that version)";
     return nullptr;
@@ -176,8 +180,9 @@ std::optional<RingDetection> OnnxRingDetector::detect(const hal::RgbdFrame& fram
   // Letterbox: scale, then pad with YOLO's grey (114).
   const cv::Mat rgb(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
   cv::Mat scaled, input(p.input_size, p.input_size, CV_8UC3, cv::Scalar(114, 114, 114));
-  cv::resize(rgb, scaled, cv::Size(static_cast<int>(std::round(w * lb.scale)),
-                                   static_cast<int>(std::round(h * lb.scale))));
+  cv::resize(rgb, scaled,
+             cv::Size(static_cast<int>(std::round(w * lb.scale)),
+                      static_cast<int>(std::round(h * lb.scale))));
   scaled.copyTo(input(cv::Rect(static_cast<int>(std::round(lb.pad_x)),
                                static_cast<int>(std::round(lb.pad_y)), scaled.cols, scaled.rows) &
                       cv::Rect(0, 0, p.input_size, p.input_size)));

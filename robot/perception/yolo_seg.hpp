@@ -10,12 +10,12 @@ namespace we::perception {
 
 /// A YOLO segmentation model (Ultralytics YOLOv5/v8/v11-seg export, ONNX).
 struct YoloSegParams {
-  std::string model_path;       ///< ONNX file; empty: the classical detector
-  int input_size = 640;         ///< square network input [px]; the frame is letterboxed into it
-  int ring_class = 0;           ///< the class index of a collar
-  double score_threshold = 0.5; ///< class score to keep a box
-  double nms_iou = 0.45;        ///< boxes overlapping more are one collar
-  double mask_threshold = 0.5;  ///< sigmoid of the mask logit
+  std::string model_path;        ///< ONNX file; empty: the classical detector
+  int input_size = 640;          ///< square network input [px]; the frame is letterboxed into it
+  int ring_class = 0;            ///< the class index of a collar
+  double score_threshold = 0.5;  ///< class score to keep a box
+  double nms_iou = 0.45;         ///< boxes overlapping more are one collar
+  double mask_threshold = 0.5;   ///< sigmoid of the mask logit
 
   std::vector<std::string> validate() const;
 };

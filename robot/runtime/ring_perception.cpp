@@ -95,8 +95,7 @@ void RingPerception::worker_loop() {
 
 RingObservation RingPerception::process(const Job& job) const {
   // Gravity in the camera's optical frame, from the estimate's attitude.
-  const geometry::Vec3 up_camera =
-      job.T_map_camera.linear().transpose() * geometry::Vec3::UnitZ();
+  const geometry::Vec3 up_camera = job.T_map_camera.linear().transpose() * geometry::Vec3::UnitZ();
   const auto r = estimator_.estimate(job.frame, params_.method, up_camera);
   RingObservation o;
   o.stamp_s = time::to_seconds(job.stamp);

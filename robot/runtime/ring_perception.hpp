@@ -18,9 +18,9 @@ namespace we::runtime {
 /// When and how the robot looks for rings (DESIGN.md section 6 step 4).
 struct RingPerceptionParams {
   bool enabled = true;
-  std::string camera = "target";     ///< the camera looking at the collar (robot.cameras)
-  double rate_hz = 2.0;              ///< frames looked at per second while a ring is near [Hz]
-  double max_range_m = 1.0;          ///< look while a surveyed ring in view is this close to the camera [m]
+  std::string camera = "target";  ///< the camera looking at the collar (robot.cameras)
+  double rate_hz = 2.0;           ///< frames looked at per second while a ring is near [Hz]
+  double max_range_m = 1.0;  ///< look while a surveyed ring in view is this close to the camera [m]
   double max_survey_offset_m = 0.3;  ///< farther from every surveyed ring is none of them [m]
   perception::RegistrationMethod method = perception::RegistrationMethod::kGlobalIcp;
   perception::RingPoseParams pose;
@@ -33,8 +33,8 @@ struct RingPerceptionParams {
 /// camera's calibrated mount) at the frame's capture.
 struct RingObservation {
   bool detected = false;  ///< a collar was in the frame
-  std::string ring;  ///< the nearest surveyed ring; "" when none is within max_survey_offset_m
-  double stamp_s = 0.0;  ///< capture time on the loop clock [s]
+  std::string ring;       ///< the nearest surveyed ring; "" when none is within max_survey_offset_m
+  double stamp_s = 0.0;   ///< capture time on the loop clock [s]
   bool registered = false;     ///< overlap reached the threshold
   bool used_fallback = false;  ///< the pose is the centroid guess
   geometry::Isometry3 T_map_ring = geometry::Isometry3::Identity();

@@ -36,9 +36,10 @@ const std::vector<Shot>& shots() {
       we::sim::Twin twin(twin_params, s.cfg.robot.kinematics, pose, s.site);
       for (auto* c : twin.cameras()) {
         if (c->name() != "target") continue;
-        const auto T_map_camera = twin.ground_truth().T_map_base_3d() *
-                                  twin_params.cameras.front().T_base_camera;
-        v.push_back({*c->capture(), T_map_camera.linear().transpose() * we::geometry::Vec3::UnitZ()});
+        const auto T_map_camera =
+            twin.ground_truth().T_map_base_3d() * twin_params.cameras.front().T_base_camera;
+        v.push_back(
+            {*c->capture(), T_map_camera.linear().transpose() * we::geometry::Vec3::UnitZ()});
       }
     }
     return v;

@@ -75,7 +75,8 @@ TEST(NearestNeighbours, AgreesWithBruteForce) {
     tree.nearest_k(q, 5, hits);
     ASSERT_EQ(hits.size(), 5u);
     EXPECT_EQ(hits.front().index, best);
-    for (std::size_t k = 1; k < hits.size(); ++k) EXPECT_GE(hits[k].distance2, hits[k - 1].distance2);
+    for (std::size_t k = 1; k < hits.size(); ++k)
+      EXPECT_GE(hits[k].distance2, hits[k - 1].distance2);
   }
   EXPECT_EQ(NearestNeighbours({}).nearest(Eigen::Vector3f::Zero()).index, -1);
 }
