@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,16 @@ inline std::string join_errors(std::string_view what, const std::vector<std::str
   std::string msg = std::string(what) + ":";
   for (const auto& e : errors) msg += " " + e + ";";
   return msg;
+}
+
+/// `params` when its validate() finds nothing, else std::invalid_argument
+/// naming `what` and every problem: for constructors that check their
+/// Params in the member-initialiser list.
+template <class Params>
+const Params& validated(const Params& params, std::string_view what) {
+  if (auto errors = params.validate(); !errors.empty())
+    throw std::invalid_argument(join_errors(what, errors));
+  return params;
 }
 
 }  // namespace we::common

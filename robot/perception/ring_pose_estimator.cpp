@@ -91,12 +91,6 @@ std::vector<std::string> RingPoseParams::validate() const {
 
 namespace {
 
-const RingPoseParams& checked(const RingPoseParams& p) {
-  if (auto errors = p.validate(); !errors.empty())
-    throw std::invalid_argument(common::join_errors("ring pose", errors));
-  return p;
-}
-
 // The detector looks for the collar the template models.
 RingDetectorParams detector_for(const RingPoseParams& p) {
   RingDetectorParams d = p.detector;
@@ -107,7 +101,7 @@ RingDetectorParams detector_for(const RingPoseParams& p) {
 }  // namespace
 
 RingPoseEstimator::RingPoseEstimator(const RingPoseParams& params)
-    : params_(checked(params)),
+    : params_(common::validated(params, "ring pose")),
       detector_(make_ring_detector(detector_for(params), params.model, detector_message_)),
       template_(ring_template(params.collar, params.template_points_per_cm2, 1)),
       target_(template_, params.registration) {}
@@ -160,7 +154,8 @@ RingPoseResult RingPoseEstimator::estimate(const hal::RgbdFrame& frame,
     reg = target_.align(obs, RegistrationMethod::kGlobal, guess_ring_camera);
     if (reg.converged && axis_cos(reg.T_target_source) < -cos_30deg) {
       geometry::Isometry3 flip = geometry::Isometry3::Identity();
-      flip.linear() = Eigen::AngleAxisd(3.14159265358979, geometry::Vec3::UnitX()).toRotationMatrix();
+      flip.linear() =
+          Eigen::AngleAxisd(3.14159265358979, geometry::Vec3::UnitX()).toRotationMatrix();
       flip.translation() = geometry::Vec3(0.0, 0.0, params_.collar.height_m);
       reg.T_target_source = flip * reg.T_target_source;
     }

@@ -18,18 +18,8 @@ std::vector<std::string> RingPerceptionParams::validate() const {
   return e;
 }
 
-namespace {
-
-const RingPerceptionParams& checked(const RingPerceptionParams& p) {
-  if (auto errors = p.validate(); !errors.empty())
-    throw std::invalid_argument(common::join_errors("ring perception", errors));
-  return p;
-}
-
-}  // namespace
-
 RingPerception::RingPerception(const RingPerceptionParams& params, const site::Site& site)
-    : params_(checked(params)), site_(site), estimator_(params.pose) {}
+    : params_(common::validated(params, "ring perception")), site_(site), estimator_(params.pose) {}
 
 RingPerception::~RingPerception() { stop_worker(); }
 

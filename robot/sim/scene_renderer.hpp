@@ -25,6 +25,14 @@ struct CameraNoiseParams {
   double sun_elevation_deg = 45.0;    ///< mean sun elevation; it wanders +-15 deg
   double rgb_noise = 2.0;             ///< white noise per channel, 1 sigma [0-255 levels]
 
+  /// A perfect camera: no depth noise, no holes, a steady sun, exact colours.
+  static CameraNoiseParams none() {
+    CameraNoiseParams n;
+    n.depth_noise_per_m2 = n.hole_fraction = n.edge_hole_fraction = 0.0;
+    n.sun_variation = n.rgb_noise = 0.0;
+    return n;
+  }
+
   std::vector<std::string> validate() const;
 };
 

@@ -55,20 +55,10 @@ double axis_error_deg(const geometry::Isometry3& a, const geometry::Isometry3& b
   return geometry::rad_to_deg(std::acos(c));
 }
 
-sim::CameraNoiseParams clean() {
-  sim::CameraNoiseParams n;
-  n.depth_noise_per_m2 = 0.0;
-  n.hole_fraction = 0.0;
-  n.edge_hole_fraction = 0.0;
-  n.rgb_noise = 0.0;
-  n.sun_variation = 0.0;
-  return n;
-}
-
 TEST(RingPose, FindsTheRingAtTheStagingPoseAndRecoversItsPose) {
   const RingPoseEstimator est;
   // Staging: the chamber 0.45 m short of the ring, facing it.
-  const auto shot = shoot({-1.05, 0.0, 0.0}, clean(), 0.0, 1);
+  const auto shot = shoot({-1.05, 0.0, 0.0}, sim::CameraNoiseParams::none(), 0.0, 1);
   const auto r = est.estimate(shot.frame, RegistrationMethod::kGlobalIcp, shot.up_camera);
   ASSERT_TRUE(r.detected) << r.message;
   EXPECT_TRUE(r.registered) << r.message;
@@ -152,7 +142,8 @@ TEST(RingDetector, KeepsTheCollarApartFromTheChamberInFrontOfIt) {
 
 TEST(RingPose, NoRingInViewIsReportedNotInvented) {
   const RingPoseEstimator est;
-  const auto shot = shoot({-1.05, 0.0, 3.14159}, clean(), 0.0, 1);  // facing away
+  // Facing away from the ring.
+  const auto shot = shoot({-1.05, 0.0, 3.14159}, sim::CameraNoiseParams::none(), 0.0, 1);
   const auto r = est.estimate(shot.frame, RegistrationMethod::kGlobalIcp, shot.up_camera);
   EXPECT_FALSE(r.detected);
   EXPECT_FALSE(r.message.empty());

@@ -28,16 +28,6 @@ geometry::Isometry3 looking_down(double x, double y, double height_m) {
   return T;
 }
 
-CameraNoiseParams no_noise() {
-  CameraNoiseParams n;
-  n.depth_noise_per_m2 = 0.0;
-  n.hole_fraction = 0.0;
-  n.edge_hole_fraction = 0.0;
-  n.sun_variation = 0.0;
-  n.rgb_noise = 0.0;
-  return n;
-}
-
 // A renderer over a flat site, default intrinsics, no chamber unless a test
 // hangs one; `rng` drives the noise.
 struct Scene {
@@ -46,7 +36,7 @@ struct Scene {
     dyn.chamber = false;
   }
   hal::RgbdFrame shot(const geometry::Isometry3& T_map_camera,
-                      const CameraNoiseParams& noise = no_noise()) {
+                      const CameraNoiseParams& noise = CameraNoiseParams::none()) {
     hal::RgbdFrame f;
     renderer.render(T_map_camera, K, dyn, noise, rng, f);
     return f;
@@ -73,7 +63,7 @@ TEST(SceneRenderer, DepthOfAFlatFloorIsItsDistanceEverywhere) {
 
 TEST(SceneRenderer, StereoNoiseGrowsWithRangeSquared) {
   Scene scene(false, 3);
-  CameraNoiseParams noise = no_noise();
+  CameraNoiseParams noise = CameraNoiseParams::none();
   noise.depth_noise_per_m2 = 0.006;
   for (double h : {1.0, 2.0}) {
     const auto f = scene.shot(looking_down(0, 0, h), noise);
@@ -117,7 +107,7 @@ TEST(SceneRenderer, TheChamberOccludesTheRingBelowIt) {
 
 TEST(SceneRenderer, TheSunChangesTheColoursButNotTheDepth) {
   Scene scene(true, 5);
-  CameraNoiseParams noise = no_noise();
+  CameraNoiseParams noise = CameraNoiseParams::none();
   noise.sun_variation = 0.35;
   const auto a = scene.shot(looking_down(0, 0, 1.0), noise);
   const auto b = scene.shot(looking_down(0, 0, 1.0), noise);
