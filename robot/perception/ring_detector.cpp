@@ -194,10 +194,9 @@ std::optional<RingDetection> ClassicalRingDetector::detect(const hal::RgbdFrame&
   for (int acc = 0; median < 255 && acc + hist[median] < w * h / 2; ++median) acc += hist[median];
   const double v_seed = std::min(250.0, std::max(40.0, params_.min_relative_value * median));
   const double v_grow = std::min(v_seed, std::max(20.0, params_.grow_relative_value * median));
-  const Regions regions =
-      pale_regions(ch[1], ch[2], frame.depth_m, v_seed, params_.seed_max_saturation * 255.0,
-                   v_grow, params_.max_saturation * 255.0,
-                        params_.grow_depth_step_m, params_.grow_depth_step_per_m);
+  const Regions regions = pale_regions(
+      ch[1], ch[2], frame.depth_m, v_seed, params_.seed_max_saturation * 255.0, v_grow,
+      params_.max_saturation * 255.0, params_.grow_depth_step_m, params_.grow_depth_step_per_m);
 
   std::optional<RingDetection> best;
   const cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5});
