@@ -9,7 +9,8 @@ inline constexpr double kPi = std::numbers::pi;
 
 /// Wraps an angle [rad] into (-pi, pi].
 inline double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
+  if (a > -kPi && a <= kPi) return a;  // the usual case, and the same as below
+  a = std::remainder(a, 2.0 * kPi);    // [-pi, pi]
   return a <= -kPi ? a + 2.0 * kPi : a;
 }
 

@@ -6,9 +6,16 @@
 namespace we::geometry {
 
 Mat3 rotation_from_rpy(const Rpy& rpy) {
-  return (Eigen::AngleAxisd(rpy.yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.pitch, Vec3::UnitY()) *
-          Eigen::AngleAxisd(rpy.roll, Vec3::UnitX()))
-      .toRotationMatrix();
+  // Rz(yaw) Ry(pitch) Rx(roll) written out: the UKFs call this for every
+  // sigma point, and three AngleAxis products cost three matrix products.
+  const double sr = std::sin(rpy.roll), cr = std::cos(rpy.roll);
+  const double sp = std::sin(rpy.pitch), cp = std::cos(rpy.pitch);
+  const double sy = std::sin(rpy.yaw), cy = std::cos(rpy.yaw);
+  Mat3 R;
+  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return R;
 }
 
 Rpy rpy_from_rotation(const Mat3& R) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,8 +34,8 @@ struct UpdateResult {
 };
 
 /// A generic unscented Kalman filter over a fixed-size state. Angles (state
-/// indices in `angle_indices`) are averaged through their sines and cosines
-/// and their residuals wrapped; the covariance is kept symmetric, and a
+/// indices in `angle_indices`) are averaged in the tangent space at the
+/// centre point and their residuals wrapped; the covariance is kept symmetric, and a
 /// failed Cholesky factorisation is repaired with diagonal jitter.
 template <int N>
 class Ukf {
@@ -59,8 +60,10 @@ class Ukf {
     }
     lambda_ = params.alpha * params.alpha * (N + params.kappa) - N;
     wm0_ = lambda_ / (N + lambda_);
-    wc0_ = wm0_ + (1.0 - params.alpha * params.alpha + params.beta);
-    wi_ = 1.0 / (2.0 * (N + lambda_));
+    wm_.setConstant(1.0 / (2.0 * (N + lambda_)));
+    wc_ = wm_;
+    wm_(0) = wm0_;
+    wc_(0) = wm0_ + (1.0 - params.alpha * params.alpha + params.beta);
   }
 
   const State& x() const { return x_; }
@@ -75,13 +78,11 @@ class Ukf {
   template <class F>
   void predict(F&& f, const Cov& Q) {
     sigma_points();
-    for (int i = 0; i < 2 * N + 1; ++i) Y_[i] = f(X_[i]);
-    x_ = mean(Y_);
+    for (int i = 0; i < kPoints; ++i) Y_.col(i) = f(State(X_.col(i)));
+    x_ = mean(Y_, angles_);
+    const Points D = residuals(Y_, x_, angles_);
     P_ = Q;
-    for (int i = 0; i < 2 * N + 1; ++i) {
-      const State d = residual(Y_[i], x_);
-      P_.noalias() += weight_c(i) * d * d.transpose();
-    }
+    P_.noalias() += D * wc_.asDiagonal() * D.transpose();
     symmetrize();
   }
 
@@ -94,35 +95,24 @@ class Ukf {
                       const Eigen::Matrix<double, M, M>& R, const std::array<bool, M>& z_angle = {},
                       double gate = std::numeric_limits<double>::infinity()) {
     using Meas = Eigen::Matrix<double, M, 1>;
-    sigma_points();
-    std::array<Meas, 2 * N + 1> Z;
-    for (int i = 0; i < 2 * N + 1; ++i) Z[i] = h(X_[i]);
-    Meas z_mean = Meas::Zero();
-    for (int i = 0; i < 2 * N + 1; ++i) z_mean += weight_m(i) * Z[i];
+    using MeasPoints = Eigen::Matrix<double, M, kPoints>;
+    std::array<int, M> z_angle_rows{};
+    std::size_t n_angles = 0;
     for (int k = 0; k < M; ++k) {
-      if (!z_angle[static_cast<std::size_t>(k)]) continue;
-      double s = 0.0, c = 0.0;
-      for (int i = 0; i < 2 * N + 1; ++i) {
-        s += weight_m(i) * std::sin(Z[i](k));
-        c += weight_m(i) * std::cos(Z[i](k));
-      }
-      z_mean(k) = std::atan2(s, c);
+      if (z_angle[static_cast<std::size_t>(k)]) z_angle_rows[n_angles++] = k;
     }
-    auto z_res = [&](Meas a, const Meas& b) {
-      a -= b;
-      for (int k = 0; k < M; ++k) {
-        if (z_angle[static_cast<std::size_t>(k)]) a(k) = geometry::wrap_angle(a(k));
-      }
-      return a;
-    };
+    const std::span<const int> z_angles(z_angle_rows.data(), n_angles);
+    sigma_points();
+    MeasPoints Z;
+    for (int i = 0; i < kPoints; ++i) Z.col(i) = h(State(X_.col(i)));
+    const Meas z_mean = mean(Z, z_angles);
+    const MeasPoints Dz = residuals(Z, z_mean, z_angles);
+    const Points Dx = residuals(X_, x_, angles_);
     Eigen::Matrix<double, M, M> S = R;
-    Eigen::Matrix<double, N, M> Pxz = Eigen::Matrix<double, N, M>::Zero();
-    for (int i = 0; i < 2 * N + 1; ++i) {
-      const Meas dz = z_res(Z[i], z_mean);
-      S.noalias() += weight_c(i) * dz * dz.transpose();
-      Pxz.noalias() += weight_c(i) * residual(X_[i], x_) * dz.transpose();
-    }
-    const Meas nu = z_res(z, z_mean);
+    S.noalias() += Dz * wc_.asDiagonal() * Dz.transpose();
+    const Eigen::Matrix<double, N, M> Pxz = Dx * wc_.asDiagonal() * Dz.transpose();
+    Meas nu = z - z_mean;
+    for (int k : z_angles) nu(k) = geometry::wrap_angle(nu(k));
     UpdateResult r;
     Eigen::Matrix<double, N, M> K;
     if constexpr (M == 1) {
@@ -146,25 +136,32 @@ class Ukf {
   }
 
  private:
-  double weight_m(int i) const { return i == 0 ? wm0_ : wi_; }
-  double weight_c(int i) const { return i == 0 ? wc0_ : wi_; }
+  static constexpr int kPoints = 2 * N + 1;
+  using Points = Eigen::Matrix<double, N, kPoints>;  // one sigma point per column
 
-  State residual(State a, const State& b) const {
-    a -= b;
-    for (int k : angles_) a(k) = geometry::wrap_angle(a(k));
-    return a;
+  // Columns of `pts` minus `m`, the rows in `angles` wrapped.
+  template <int Rows>
+  static Eigen::Matrix<double, Rows, kPoints> residuals(
+      const Eigen::Matrix<double, Rows, kPoints>& pts, const Eigen::Matrix<double, Rows, 1>& m,
+      std::span<const int> angles) {
+    Eigen::Matrix<double, Rows, kPoints> d = pts.colwise() - m;
+    for (int k : angles) d.row(k) = d.row(k).unaryExpr([](double a) { return geometry::wrap_angle(a); });
+    return d;
   }
 
-  State mean(const std::array<State, 2 * N + 1>& pts) const {
-    State m = State::Zero();
-    for (int i = 0; i < 2 * N + 1; ++i) m += weight_m(i) * pts[i];
-    for (int k : angles_) {
-      double s = 0.0, c = 0.0;
-      for (int i = 0; i < 2 * N + 1; ++i) {
-        s += weight_m(i) * std::sin(pts[i](k));
-        c += weight_m(i) * std::cos(pts[i](k));
-      }
-      m(k) = std::atan2(s, c);
+  // The weighted mean of the columns. An angle row is averaged as residuals
+  // from the centre point (the mean in the tangent space there), wrapped:
+  // for spreads well under pi this equals the circular mean of sines and
+  // cosines to second order, without a sine or cosine per point.
+  template <int Rows>
+  Eigen::Matrix<double, Rows, 1> mean(const Eigen::Matrix<double, Rows, kPoints>& pts,
+                                      std::span<const int> angles) const {
+    Eigen::Matrix<double, Rows, 1> m = pts * wm_;
+    for (int k : angles) {
+      const double ref = pts(k, 0);
+      double d = 0.0;
+      for (int i = 0; i < kPoints; ++i) d += wm_(i) * geometry::wrap_angle(pts(k, i) - ref);
+      m(k) = geometry::wrap_angle(ref + d);
     }
     return m;
   }
@@ -182,19 +179,17 @@ class Ukf {
     if (llt.info() != Eigen::Success)
       throw std::runtime_error("ukf: covariance is not positive definite");
     const Cov L = llt.matrixL();
-    X_[0] = x_;
-    for (int i = 0; i < N; ++i) {
-      X_[1 + i] = x_ + L.col(i);
-      X_[1 + N + i] = x_ - L.col(i);
-    }
+    X_.col(0) = x_;
+    X_.template middleCols<N>(1) = L.colwise() + x_;
+    X_.template middleCols<N>(N + 1) = (-L).colwise() + x_;
   }
 
   State x_;
   Cov P_;
   std::vector<int> angles_;
-  double lambda_ = 0.0, wm0_ = 0.0, wc0_ = 0.0, wi_ = 0.0;
-  std::array<State, 2 * N + 1> X_;
-  std::array<State, 2 * N + 1> Y_;
+  double lambda_ = 0.0, wm0_ = 0.0;
+  Eigen::Matrix<double, kPoints, 1> wm_, wc_;  // mean and covariance weights
+  Points X_, Y_;
 };
 
 }  // namespace we::localization
