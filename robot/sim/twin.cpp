@@ -256,6 +256,7 @@ void Twin::step(time::Time now) {
   body.vy = vy_;
   body.wz = truth_.twist.wz;
   body.ax = ax_;
+  body.ay = ay_;
   body.az = az_;
   imu_->step(time::to_seconds(now), now, body);
   gnss_->step(time::to_seconds(now), body);
@@ -392,6 +393,8 @@ void Twin::integrate(double dt, time::Time now) {
   }
   p = next;
   truth_.twist = twist;
+  // The accelerometer feels the drift start and stop as the turn does.
+  ay_ = (vy - vy_) / dt;
   vy_ = vy;
   ax_ = (truth_.twist.vx - vx_prev) / dt;
   const double roll_before = truth_.roll_rad, pitch_before = truth_.pitch_rad;

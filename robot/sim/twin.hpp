@@ -176,6 +176,7 @@ class Twin final : public hal::DeviceSet {
   double slip_r_ = 0.0;
   double vy_ = 0.0;
   double ax_ = 0.0;
+  double ay_ = 0.0;
   double vz_ = 0.0, az_ = 0.0;  // heave: vertical speed and acceleration [m/s, m/s^2]
   bool heave_started_ = false;
   site::Site world_;

@@ -130,6 +130,47 @@ TEST(TwinTerrain, TheAccelerometerFeelsTheHeaveOfTheBumps) {
   EXPECT_LT(std::sqrt(sum_err2 / n), 0.2 * std::sqrt(sum_heave2 / n));
 }
 
+// The IMU is consistent with the motion it reports: its specific force,
+// turned into map by the true attitude and less gravity, integrates to the
+// true velocity through turns (the side drift starts and stops there) and
+// over the bumps.
+TEST(TwinImu, TheSpecificForceIntegratesToTheTrueVelocity) {
+  TwinParams p;
+  p.terrain.bump_amplitude_m = 0.10;
+  p.slip.lateral_gain = 0.05;
+  p.imu.accel_noise_g = 0.0;
+  const auto site = open_site();
+  Twin twin(p, {}, {-5, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 1.0, 1400, 1400);
+  twin.imu()->poll();
+  auto velocity = [](const GroundTruth& a, const GroundTruth& b, double dt) {
+    return geometry::Vec3((b.T_map_base.x - a.T_map_base.x) / dt,
+                          (b.T_map_base.y - a.T_map_base.y) / dt, (b.z_m - a.z_m) / dt);
+  };
+  GroundTruth before = twin.ground_truth();
+  drive(twin, now, 0.004, 1400, 1400);
+  twin.imu()->poll();
+  geometry::Vec3 v_int = velocity(before, twin.ground_truth(), 0.004);
+  // 4 s straight, then a left turn; the error is averaged over the turn's
+  // last 0.4 s, once the side drift has built up.
+  geometry::Vec3 err_sum = geometry::Vec3::Zero();
+  for (int i = 0; i < 1800; ++i) {
+    before = twin.ground_truth();
+    drive(twin, now, 0.004, i < 1000 ? 1400 : 700, 1400);
+    const geometry::Mat3 R =
+        geometry::rotation_from_rpy({before.roll_rad, before.pitch_rad, before.T_map_base.yaw});
+    for (const auto& m : twin.imu()->poll())
+      v_int += (R * m.specific_force - geometry::Vec3(0, 0, 9.80665)) * 0.004;
+    if (i >= 1700) err_sum += (v_int - velocity(before, twin.ground_truth(), 0.004)).cwiseAbs();
+  }
+  const geometry::Vec3 err = err_sum / 100.0;
+  const double drift = std::abs(twin.ground_truth().vy);
+  EXPECT_GT(drift, 0.005);  // the turn does make the body drift sideways [m/s]
+  EXPECT_LT(err.head<2>().norm(), 0.5 * drift);  // without the drift in it: about the drift
+  EXPECT_LT(err.z(), 0.002);  // [m/s]
+}
+
 TEST(TwinContacts, APostStopsTheRobotAndCountsOneCollision) {
   auto site = open_site();
   site.sim.obstacles.push_back({"fence post", site::ObstacleKind::kPost, {2.0, 0.0}, 0.05, 1.2});
