@@ -12,6 +12,11 @@
 namespace we::sim {
 
 namespace {
+
+// How long the tracks take to settle into a new ground zone (to sink, to
+// start slipping as it makes them): about a track length at driving speed [s].
+constexpr double kGroundSettleS = 0.3;
+
 constexpr auto positive = common::require_positive;
 }  // namespace
 
@@ -203,8 +208,9 @@ std::vector<ContactEvent> Twin::take_contacts() {
 
 // The body rests on the terrain under its tracks: a plane through the four
 // ends of the two contact patches gives roll and pitch; the tracks sink in
-// soft ground.
-void Twin::settle_on_terrain() {
+// soft ground, over a fraction of a second rather than in one physics step
+// (a step in height would be a shock of thousands of m/s^2 to the IMU).
+void Twin::settle_on_terrain(double dt) {
   auto& p = truth_.T_map_base;
   const double c = std::cos(p.yaw), s = std::sin(p.yaw);
   const double hx = 0.5 * params_.track_length_m;
@@ -220,7 +226,17 @@ void Twin::settle_on_terrain() {
   truth_.roll_rad = std::atan2(left - right, 2.0 * hy);
   truth_.ground_zone = terrain_->zone_at(p.x, p.y);
   const double sink = truth_.ground_zone ? truth_.ground_zone->sinkage_m : 0.0;
-  truth_.z_m = 0.25 * (fl + fr + rl + rr) - sink;
+  if (dt > 0.0) {
+    // Critically damped, so the sinking speed is continuous (the heave the
+    // IMU feels stays below sinkage / settle^2).
+    const double w = 1.0 / kGroundSettleS;
+    sink_rate_ += (w * w * (sink - sink_m_) - 2.0 * w * sink_rate_) * dt;
+    sink_m_ += sink_rate_ * dt;
+  } else {
+    sink_m_ = sink;
+    sink_rate_ = 0.0;
+  }
+  truth_.z_m = 0.25 * (fl + fr + rl + rr) - sink_m_;
 }
 
 hal::DriveController& Twin::drive() { return *drive_; }
@@ -363,7 +379,10 @@ void Twin::integrate(double dt, time::Time now) {
     slip_r_ =
         std::clamp(slip_r_ + k * n01(rng_) + (sp.longitudinal_slip - slip_r_) * dt, 0.0, 0.45);
   }
-  const double soft = truth_.ground_zone ? truth_.ground_zone->slip_factor : 1.0;
+  // The tracks meet soft ground over their length: its slip builds up as they enter.
+  const double soft_target = truth_.ground_zone ? truth_.ground_zone->slip_factor : 1.0;
+  soft_ += (soft_target - soft_) * (1.0 - std::exp(-dt / kGroundSettleS));
+  const double soft = soft_;
   const double track_l = vehicle_.track_speed(truth_.left_motor_rpm);
   const double track_r = vehicle_.track_speed(truth_.right_motor_rpm);
   const double b = vehicle_.params().track_separation_m;
@@ -399,7 +418,7 @@ void Twin::integrate(double dt, time::Time now) {
   ax_ = (truth_.twist.vx - vx_prev) / dt;
   const double roll_before = truth_.roll_rad, pitch_before = truth_.pitch_rad;
   const double z_before = truth_.z_m;
-  settle_on_terrain();
+  settle_on_terrain(dt);
   roll_rate_ = (truth_.roll_rad - roll_before) / dt;
   pitch_rate_ = (truth_.pitch_rad - pitch_before) / dt;
   // Heave: riding over the hummocks moves the body up and down, and the

@@ -151,7 +151,8 @@ class Twin final : public hal::DeviceSet {
   class SimCamera;
   void render(const SimCameraParams& camera, std::mt19937_64& rng, hal::RgbdFrame& out);
   void integrate(double dt, time::Time now);
-  void settle_on_terrain();
+  /// `dt` > 0: the tracks sink into soft ground over time; 0: at once (set-up).
+  void settle_on_terrain(double dt = 0.0);
   /// Where the chamber hangs now (ground truth); returns the gimbal pivot in map.
   geometry::Vec3 locate_chamber();
   void step_chamber(double dt, time::Time now);
@@ -178,6 +179,9 @@ class Twin final : public hal::DeviceSet {
   double ax_ = 0.0;
   double ay_ = 0.0;
   double vz_ = 0.0, az_ = 0.0;  // heave: vertical speed and acceleration [m/s, m/s^2]
+  double sink_m_ = 0.0;         // how far the tracks have sunk into soft ground [m]
+  double sink_rate_ = 0.0;      // [m/s]
+  double soft_ = 1.0;           // the slip factor the tracks have settled to [1]
   bool heave_started_ = false;
   site::Site world_;
   GroundTruth truth_;

@@ -171,6 +171,31 @@ TEST(TwinImu, TheSpecificForceIntegratesToTheTrueVelocity) {
   EXPECT_LT(err.z(), 0.002);  // [m/s]
 }
 
+// Driving into a bog the tracks sink 5 cm, over a fraction of a second: the
+// body goes down, and the IMU feels a settling, not a shock.
+TEST(TwinTerrain, TheTracksSinkIntoSoftGroundWithoutAShock) {
+  TwinParams p;
+  p.imu.accel_noise_g = 0.0;
+  auto site = open_site();
+  site.sim.ground.push_back(
+      {"bog", site::GroundKind::kSoft, {{0, -5}, {10, -5}, {10, 5}, {0, 5}}, 1.5, 0.05});
+  Twin twin(p, {}, {-1.5, 0, 0}, site);
+  Time now{0};
+  drive(twin, now, 1.0, 1400, 1400);  // up to speed, still outside
+  ASSERT_EQ(twin.ground_truth().ground_zone, nullptr);
+  const double z_before = twin.ground_truth().z_m;
+  twin.imu()->poll();
+  double worst = 0.0;
+  for (int i = 0; i < 1000; ++i) {  // 4 s at about 0.5 m/s: into the bog after about 2 s
+    drive(twin, now, 0.004, 1400, 1400);
+    for (const auto& m : twin.imu()->poll())
+      worst = std::max(worst, std::abs(m.specific_force.norm() - 9.80665));
+  }
+  ASSERT_NE(twin.ground_truth().ground_zone, nullptr);
+  EXPECT_NEAR(twin.ground_truth().z_m, z_before - 0.05, 0.005);
+  EXPECT_LT(worst, 1.0);  // [m/s^2]; sinking in one physics step was 3000
+}
+
 TEST(TwinContacts, APostStopsTheRobotAndCountsOneCollision) {
   auto site = open_site();
   site.sim.obstacles.push_back({"fence post", site::ObstacleKind::kPost, {2.0, 0.0}, 0.05, 1.2});
