@@ -74,7 +74,13 @@ robot:
       history_s: 1.0                 # late GNSS epochs up to this old are replayed
       max_output_step_m: 0.04        # corrections reach the output at most 4 cm per 50 ms
       position_random_walk: 0.002
-      velocity_random_walk: 0.2
+      velocity_random_walk: 0.001    # the accelerometer carries the velocity between twists
+      accel_sigma_mps2: 0.02         # accelerometer noise (0.0027 m/s^2 a sample) with room for vibration
+      # The tracks' slip, learnt from RTK: odometry scale, its growth with the
+      # yaw rate, and the side-slip gain k (vy = k vx wz).
+      scale_random_walk: 0.005
+      turn_slip_random_walk: 0.0015
+      lateral_slip_random_walk: 0.0015
 
   # The paper's ring pose pipeline on the target camera (robot/perception):
   # mask -> masked depth -> centroid guess -> FPFH + SAC -> point-to-plane ICP.

@@ -181,7 +181,11 @@ void read_localization(YamlReader& r, const YAML::Node& n,
                  {"history_s", &q.history_s},
                  {"max_output_step_m", &q.max_output_step_m},
                  {"position_random_walk", &q.position_random_walk},
-                 {"velocity_random_walk", &q.velocity_random_walk}});
+                 {"velocity_random_walk", &q.velocity_random_walk},
+                 {"accel_sigma_mps2", &q.accel_sigma_mps2},
+                 {"scale_random_walk", &q.scale_random_walk},
+                 {"turn_slip_random_walk", &q.turn_slip_random_walk},
+                 {"lateral_slip_random_walk", &q.lateral_slip_random_walk}});
   r.add_validation(n, p, out.validate());
 }
 

@@ -5,6 +5,8 @@
 
 namespace we::localization {
 
+inline constexpr double kStandardGravity = 9.80665;  ///< [m/s^2]
+
 /// Body twist from the track encoders through the forward kinematics.
 struct OdometryTwist {
   time::Time stamp{0};
@@ -14,9 +16,9 @@ struct OdometryTwist {
 
 /// One dual-antenna RTK epoch (NAV-PVT + NAV-RELPOSNED), already in `map`.
 struct GnssFix {
-  time::Time stamp{0};  ///< time of validity on the robot clock
-  bool position_valid = false;  ///< a 3D fix (no fix: nothing to fuse)
-  int carr_soln = 0;            ///< 0 none, 1 RTK float, 2 RTK fixed
+  time::Time stamp{0};                                    ///< time of validity on the robot clock
+  bool position_valid = false;                            ///< a 3D fix (no fix: nothing to fuse)
+  int carr_soln = 0;                                      ///< 0 none, 1 RTK float, 2 RTK fixed
   geometry::Vec3 p_map_antenna = geometry::Vec3::Zero();  ///< main antenna, ENU [m]
   double h_acc_m = 1.0;  ///< the receiver's horizontal and vertical accuracy [m]
   double v_acc_m = 1.0;

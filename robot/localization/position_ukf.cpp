@@ -22,9 +22,11 @@ std::vector<std::string> PositionUkfParams::validate() const {
   require_positive(e, "attitude_sigma_deg", attitude_sigma_deg);
   require_positive(e, "twist_v_sigma_floor_mps", twist_v_sigma_floor_mps);
   require_positive(e, "twist_vz_sigma_mps", twist_vz_sigma_mps);
+  require_positive(e, "accel_sigma_mps2", accel_sigma_mps2);
   common::require_non_negative(e, "twist_vx_sigma_per_mps", twist_vx_sigma_per_mps);
   common::require_non_negative(e, "twist_vy_sigma_per_mps2", twist_vy_sigma_per_mps2);
-  if (!(float_inflation >= 1.0)) common::fail(e, "float_inflation", "must be >= 1", float_inflation);
+  if (!(float_inflation >= 1.0))
+    common::fail(e, "float_inflation", "must be >= 1", float_inflation);
   require_positive(e, "min_position_sigma_m", min_position_sigma_m);
   require_positive(e, "gate_position", gate_position);
   require_positive(e, "gate_heading", gate_heading);
@@ -41,25 +43,68 @@ std::vector<std::string> PositionUkfParams::validate() const {
   require_positive(e, "rate_random_walk", rate_random_walk);
   require_positive(e, "accel_random_walk", accel_random_walk);
   require_positive(e, "scale_random_walk", scale_random_walk);
+  require_positive(e, "turn_slip_random_walk", turn_slip_random_walk);
+  require_positive(e, "lateral_slip_random_walk", lateral_slip_random_walk);
+  require_positive(e, "turn_slip_sigma", turn_slip_sigma);
+  require_positive(e, "lateral_slip_sigma", lateral_slip_sigma);
   require_positive(e, "reset_position_sigma_m", reset_position_sigma_m);
   if ((p_base_gnss_aux - p_base_gnss_main).head<2>().norm() < 0.1)
     e.push_back("p_base_gnss_aux: the moving-base baseline must be at least 0.1 m long");
   return e;
 }
 
-State propagate(const State& x, double dt) {
+namespace {
+
+// The attitude's rotation and trigonometry, kept while consecutive sigma
+// points share the attitude. The sigma points are the columns of a lower
+// triangular square root, so only those of the first six columns move the
+// attitude: 13 of the 37 points need the sines and cosines, which were half
+// the filter's time.
+class AttitudeCache {
+ public:
+  struct Trig {
+    geometry::Mat3 R;  // R_map_base, ZYX
+    double sr, cr, cp, tp;
+  };
+  const Trig& at(const State& x) {
+    if (!valid_ || x(3) != r_ || x(4) != p_ || x(5) != y_) {
+      r_ = x(3);
+      p_ = x(4);
+      y_ = x(5);
+      t_.R = geometry::rotation_from_rpy({r_, p_, y_});
+      t_.sr = std::sin(r_);
+      t_.cr = std::cos(r_);
+      t_.cp = std::cos(p_);
+      t_.tp = std::tan(p_);
+      valid_ = true;
+    }
+    return t_;
+  }
+
+ private:
+  bool valid_ = false;
+  double r_ = 0.0, p_ = 0.0, y_ = 0.0;
+  Trig t_;
+};
+
+State propagate(const State& x, double dt, AttitudeCache& cache) {
   State y = x;
-  const double r = x(3), p = x(4);
-  const geometry::Mat3 R = geometry::rotation_from_rpy({r, p, x(5)});
+  const auto& t = cache.at(x);
   const Vec3 v = x.segment<3>(6), w = x.segment<3>(9), a = x.segment<3>(12);
-  y.head<3>() += R * (v * dt + 0.5 * a * dt * dt);
+  y.head<3>() += t.R * (v * dt + 0.5 * a * dt * dt);
   // ZYX Euler angle rates from body rates.
-  const double sr = std::sin(r), cr = std::cos(r), cp = std::cos(p), tp = std::tan(p);
-  y(3) = geometry::wrap_angle(r + (w.x() + sr * tp * w.y() + cr * tp * w.z()) * dt);
-  y(4) = geometry::wrap_angle(p + (cr * w.y() - sr * w.z()) * dt);
-  y(5) = geometry::wrap_angle(x(5) + (sr * w.y() + cr * w.z()) / cp * dt);
+  y(3) = geometry::wrap_angle(x(3) + (w.x() + t.sr * t.tp * w.y() + t.cr * t.tp * w.z()) * dt);
+  y(4) = geometry::wrap_angle(x(4) + (t.cr * w.y() - t.sr * w.z()) * dt);
+  y(5) = geometry::wrap_angle(x(5) + (t.sr * w.y() + t.cr * w.z()) / t.cp * dt);
   y.segment<3>(6) += a * dt;
   return y;
+}
+
+}  // namespace
+
+State propagate(const State& x, double dt) {
+  AttitudeCache cache;
+  return propagate(x, dt, cache);
 }
 
 PositionUkf::PositionUkf(const PositionUkfParams& params, const geometry::Isometry3& T_map_base0,
@@ -73,15 +118,17 @@ PositionUkf::PositionUkf(const PositionUkfParams& params, const geometry::Isomet
   x(3) = rpy.roll;
   x(4) = rpy.pitch;
   x(5) = rpy.yaw;
-  x(15) = 1.0;  // odometry scale: encoder speed / true speed
+  x(15) = 1.0;  // odometry scale: encoder speed / true speed; no turn slip or side slip yet
   ukf_.set(x, initial_covariance(position_sigma_m, yaw_sigma_rad));
 }
 
-PositionUkf::Cov PositionUkf::initial_covariance(double position_sigma_m, double yaw_sigma_rad) {
+PositionUkf::Cov PositionUkf::initial_covariance(double position_sigma_m,
+                                                 double yaw_sigma_rad) const {
   Cov P = Cov::Zero();
   const double ps = position_sigma_m * position_sigma_m;
+  const double ts = params_.turn_slip_sigma, ls = params_.lateral_slip_sigma;
   P.diagonal() << ps, ps, ps, 1e-3, 1e-3, yaw_sigma_rad * yaw_sigma_rad, 0.01, 0.01, 0.01, 0.01,
-      0.01, 0.01, 0.1, 0.1, 0.1, 0.05 * 0.05;
+      0.01, 0.01, 0.1, 0.1, 0.1, 0.05 * 0.05, ts * ts, ls * ls;
   return P;
 }
 
@@ -94,13 +141,16 @@ void PositionUkf::predict_to(time::Time t) {
   const double qp = q(params_.position_random_walk), qa = q(params_.attitude_random_walk);
   const double qv = q(params_.velocity_random_walk), qw = q(params_.rate_random_walk);
   const double qc = q(params_.accel_random_walk), qs = q(params_.scale_random_walk);
-  Q.diagonal() << qp, qp, qp, qa, qa, qa, qv, qv, qv, qw, qw, qw, qc, qc, qc, qs;
-  ukf_.predict([dt](const State& x) { return propagate(x, dt); }, Q);
+  Q.diagonal() << qp, qp, qp, qa, qa, qa, qv, qv, qv, qw, qw, qw, qc, qc, qc, qs,
+      q(params_.turn_slip_random_walk), q(params_.lateral_slip_random_walk);
+  AttitudeCache cache;
+  ukf_.predict([dt, &cache](const State& x) { return propagate(x, dt, cache); }, Q);
   // States nothing observes (no twist for a while) would grow without bound
   // until the covariance is too ill-conditioned to factor. Cap each variance
   // with D P D, D diagonal and positive, which keeps P positive definite.
-  static const std::array<double, kStates> kMaxVariance{
-      1e4, 1e4, 1e4, 1.0, 1.0, 10.0, 25.0, 25.0, 25.0, 25.0, 25.0, 25.0, 100.0, 100.0, 100.0, 0.25};
+  static const std::array<double, kStates> kMaxVariance{1e4,   1e4,   1e4,   1.0,  1.0,  10.0,
+                                                        25.0,  25.0,  25.0,  25.0, 25.0, 25.0,
+                                                        100.0, 100.0, 100.0, 0.25, 0.25, 1.0};
   bool over = false;
   for (int i = 0; i < kStates; ++i)
     over = over || ukf_.P()(i, i) > kMaxVariance[static_cast<std::size_t>(i)];
@@ -118,8 +168,9 @@ void PositionUkf::predict_to(time::Time t) {
 }
 
 void PositionUkf::add_twist(time::Time stamp, const Vec3& v, const Vec3& w,
-                            const Eigen::Matrix<double, 6, 6>& cov) {
-  add(stamp, TwistMeas{v, w, cov});
+                            const Eigen::Matrix<double, 6, 6>& cov,
+                            const std::optional<Vec3>& specific_force) {
+  add(stamp, TwistMeas{v, w, cov, specific_force});
 }
 
 void PositionUkf::add_attitude(time::Time stamp, double roll, double pitch) {
@@ -190,23 +241,7 @@ void PositionUkf::fuse(time::Time stamp, const Measurement& m) {
 void PositionUkf::fuse_one(time::Time stamp, const Measurement& m) {
   predict_to(stamp);
   if (const auto* t = std::get_if<TwistMeas>(&m)) {
-    Eigen::Matrix<double, 6, 1> z;
-    z << t->v, t->w;
-    Eigen::Matrix<double, 6, 6> R = t->cov;
-    R.diagonal().array() += 1e-6;
-    const double vx = std::abs(t->v.x()), wz = std::abs(t->w.z());
-    const double sx = params_.twist_v_sigma_floor_mps + params_.twist_vx_sigma_per_mps * vx;
-    const double sy = params_.twist_v_sigma_floor_mps + params_.twist_vy_sigma_per_mps2 * vx * wz;
-    R(0, 0) += sx * sx;
-    R(1, 1) += sy * sy;
-    R(2, 2) += params_.twist_vz_sigma_mps * params_.twist_vz_sigma_mps;
-    ukf_.update<6>(
-        [](const State& x) {
-          Eigen::Matrix<double, 6, 1> h = x.segment<6>(6);
-          h(0) *= x(15);  // the encoders see the track speed, the body moves slower
-          return h;
-        },
-        z, R);
+    fuse_twist(*t);
     last_twist_ = std::max(last_twist_.value_or(stamp), stamp);
   } else if (const auto* a = std::get_if<AttitudeMeas>(&m)) {
     const double s = geometry::deg_to_rad(params_.attitude_sigma_deg);
@@ -218,6 +253,54 @@ void PositionUkf::fuse_one(time::Time stamp, const Measurement& m) {
   }
 }
 
+void PositionUkf::fuse_twist(const TwistMeas& t) {
+  Eigen::Matrix<double, 6, 6> R6 = t.cov;
+  R6.diagonal().array() += 1e-6;
+  const double vx = std::abs(t.v.x()), wz = std::abs(t.w.z());
+  const double sx = params_.twist_v_sigma_floor_mps + params_.twist_vx_sigma_per_mps * vx;
+  const double sy = params_.twist_v_sigma_floor_mps + params_.twist_vy_sigma_per_mps2 * vx * wz;
+  R6(0, 0) += sx * sx;
+  R6(1, 1) += sy * sy;
+  R6(2, 2) += params_.twist_vz_sigma_mps * params_.twist_vz_sigma_mps;
+  // The slip terms take the measured speed and yaw rate as known inputs, not
+  // the states': a product of three states (k vx wz) is far from linear over
+  // the sigma points when the yaw rate steps, as it does turning on the spot.
+  const double turn = std::abs(t.w.z()), drift = t.v.x() * t.w.z();
+  auto twist = [turn, drift](const State& x) {
+    Eigen::Matrix<double, 6, 1> h = x.segment<6>(6);
+    // The encoders see the track speed, the body moves slower, more so in a turn.
+    h(0) *= x(15) + x(16) * turn;
+    // The velocity UKF assumes no side slip: it sees the body's vy less the drift.
+    h(1) -= x(17) * drift;
+    return h;
+  };
+  if (!t.specific_force) {
+    Eigen::Matrix<double, 6, 1> z;
+    z << t.v, t.w;
+    ukf_.update<6>(twist, z, R6);
+    return;
+  }
+  // With the accelerometer, one 9-D update (one pass over the sigma points).
+  // It feels the body acceleration, the transport term w x v and gravity
+  // seen in the tilted body: a + w x v + R^T g.
+  Eigen::Matrix<double, 9, 1> z;
+  z << t.v, t.w, *t.specific_force;
+  Eigen::Matrix<double, 9, 9> R = Eigen::Matrix<double, 9, 9>::Zero();
+  R.topLeftCorner<6, 6>() = R6;
+  R.bottomRightCorner<3, 3>().diagonal().setConstant(params_.accel_sigma_mps2 *
+                                                     params_.accel_sigma_mps2);
+  AttitudeCache cache;
+  ukf_.update<9>(
+      [&twist, &cache](const State& x) {
+        Eigen::Matrix<double, 9, 1> h;
+        const Vec3 v = x.segment<3>(6), w = x.segment<3>(9);
+        h << twist(x), x.segment<3>(12) + w.cross(v) +
+                           cache.at(x).R.transpose() * Vec3(0.0, 0.0, kStandardGravity);
+        return h;
+      },
+      z, R);
+}
+
 void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
   if (!fix.position_valid) {
     if (!replaying_) ++stats_.gnss_ignored;
@@ -226,9 +309,9 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
   // An outage ends with this fix: the estimate may have drifted by more than
   // the normal gate allows, so a wider gate holds for a while.
   const bool was_out =
-      !last_gnss_accept_ ||
-      time::to_seconds(stamp - *last_gnss_accept_) > params_.gnss_timeout_s;
-  if (was_out && (!outage_end_ || *outage_end_ < stamp - time::from_seconds(params_.recovery_window_s)))
+      !last_gnss_accept_ || time::to_seconds(stamp - *last_gnss_accept_) > params_.gnss_timeout_s;
+  if (was_out &&
+      (!outage_end_ || *outage_end_ < stamp - time::from_seconds(params_.recovery_window_s)))
     outage_end_ = stamp;
   const bool recovering =
       outage_end_ && time::to_seconds(stamp - *outage_end_) <= params_.recovery_window_s;
@@ -239,10 +322,9 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
   Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
   R.diagonal() << sh * sh, sh * sh, sv * sv;
   const Vec3 lever = params_.p_base_gnss_main;
+  AttitudeCache cache;
   const auto r = ukf_.update<3>(
-      [&lever](const State& x) {
-        return Vec3(x.head<3>() + geometry::rotation_from_rpy({x(3), x(4), x(5)}) * lever);
-      },
+      [&lever, &cache](const State& x) { return Vec3(x.head<3>() + cache.at(x).R * lever); },
       fix.p_map_antenna, R, {}, recovering ? params_.gate_after_outage : params_.gate_position);
   if (!r.accepted) {
     if (!replaying_) ++stats_.gnss_rejected;
@@ -257,8 +339,8 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
   const Vec3 baseline = params_.p_base_gnss_aux - params_.p_base_gnss_main;
   const double sy = std::max(1e-4, fix.heading_acc_rad);
   const auto rh = ukf_.update<1>(
-      [&baseline](const State& x) {
-        const Vec3 d = geometry::rotation_from_rpy({x(3), x(4), x(5)}) * baseline;
+      [&baseline, &cache](const State& x) {
+        const Vec3 d = cache.at(x).R * baseline;
         return Eigen::Matrix<double, 1, 1>(std::atan2(d.y(), d.x()));
       },
       Eigen::Matrix<double, 1, 1>(fix.yaw_baseline_rad), Eigen::Matrix<double, 1, 1>(sy * sy),
@@ -283,8 +365,8 @@ PositionUkf::Estimate PositionUkf::estimate(time::Time now) {
   const auto& P = ukf_.P();
   e.position_sigma_m = std::sqrt(P(0, 0) + P(1, 1));
   e.yaw_sigma_rad = std::sqrt(P(5, 5));
-  e.gnss_ok = last_gnss_accept_ &&
-              time::to_seconds(now - *last_gnss_accept_) <= params_.gnss_timeout_s;
+  e.gnss_ok =
+      last_gnss_accept_ && time::to_seconds(now - *last_gnss_accept_) <= params_.gnss_timeout_s;
   e.twist_ok = last_twist_ && time::to_seconds(now - *last_twist_) <= params_.twist_timeout_s;
   return e;
 }

@@ -17,46 +17,61 @@ struct PositionUkfParams {
   UnscentedParams unscented;
   geometry::Vec3 p_base_gnss_main = geometry::Vec3(-0.30, 0.0, 0.65);  ///< lever arm [m]
   geometry::Vec3 p_base_gnss_aux = geometry::Vec3(0.30, 0.0, 0.65);
-  double attitude_sigma_deg = 0.05;   ///< AHRS roll and pitch
+  double attitude_sigma_deg = 0.05;  ///< AHRS roll and pitch
   /// The velocity UKF's covariance treats odometry errors as white; slip is
   /// a bias that lasts a whole turn. These widen the twist's linear part so
   /// that RTK can pull the velocity: sigma_vx = floor + k |vx|, sigma_vy =
   /// floor + k |vx wz| [m/s, 1, s].
   double twist_v_sigma_floor_mps = 0.005;
   double twist_vx_sigma_per_mps = 0.3;
-  double twist_vy_sigma_per_mps2 = 1.1;
+  double twist_vy_sigma_per_mps2 = 0.1;
   /// Tracks riding over hummocks lift the body along its own z: the
   /// velocity UKF's vz = 0 is only good to about this [m/s].
-  double twist_vz_sigma_mps = 0.05;
-  double float_inflation = 3.0;       ///< RTK float: the receiver's accuracies times this
+  double twist_vz_sigma_mps = 0.1;
+  /// The accelerometer, fused with each twist: PhidgetSpatial noise
+  /// (0.0027 m/s^2 a sample) with room for vibration [m/s^2]. It carries the
+  /// velocity between twists and RTK epochs, the heave above all.
+  double accel_sigma_mps2 = 0.02;
+  double float_inflation = 3.0;  ///< RTK float: the receiver's accuracies times this
   double min_position_sigma_m = 0.005;
-  double gate_position = 16.27;       ///< chi-square, 3 dof, 99.9 %
-  double gate_heading = 10.83;        ///< chi-square, 1 dof, 99.9 %
-  double gate_after_outage = 1e4;     ///< wider gate for the first fixes after an outage
-  double recovery_window_s = 3.0;     ///< how long after an outage the wider gate holds
-  double gnss_timeout_s = 1.0;        ///< no accepted fix for this long is an outage
+  double gate_position = 16.27;    ///< chi-square, 3 dof, 99.9 %
+  double gate_heading = 10.83;     ///< chi-square, 1 dof, 99.9 %
+  double gate_after_outage = 1e4;  ///< wider gate for the first fixes after an outage
+  double recovery_window_s = 3.0;  ///< how long after an outage the wider gate holds
+  double gnss_timeout_s = 1.0;     ///< no accepted fix for this long is an outage
   double twist_timeout_s = 0.5;
-  double history_s = 1.0;             ///< late measurements up to this old are replayed
-  double max_output_step_m = 0.04;    ///< a correction reaches the output at most this per output
+  double history_s = 1.0;           ///< late measurements up to this old are replayed
+  double max_output_step_m = 0.04;  ///< a correction reaches the output at most this per output
   double max_output_step_rad = 0.005;
-  double position_random_walk = 0.002;  ///< process noise [m / sqrt(s)]
-  double attitude_random_walk = 0.0002;  ///< [rad / sqrt(s)]
-  double velocity_random_walk = 0.2;    ///< [m/s / sqrt(s)]
-  double rate_random_walk = 0.5;        ///< [rad/s / sqrt(s)]
-  double accel_random_walk = 2.0;       ///< [m/s^2 / sqrt(s)]
-  double reset_position_sigma_m = 1.0;  ///< after a numerical reset [m]
-  double scale_random_walk = 0.005;     ///< odometry scale (slip changes with the ground) [1 / sqrt(s)]
+  double position_random_walk = 0.002;       ///< process noise [m / sqrt(s)]
+  double attitude_random_walk = 0.0002;      ///< [rad / sqrt(s)]
+  double velocity_random_walk = 0.001;       ///< beyond the acceleration states [m/s / sqrt(s)]
+  double rate_random_walk = 0.5;             ///< [rad/s / sqrt(s)]
+  double accel_random_walk = 2.0;            ///< [m/s^2 / sqrt(s)]
+  double reset_position_sigma_m = 1.0;       ///< after a numerical reset [m]
+  double scale_random_walk = 0.005;          ///< odometry scale (slip varies) [1 / sqrt(s)]
+  double turn_slip_random_walk = 0.0015;     ///< its growth with the yaw rate [1/(rad/s) / sqrt(s)]
+  double lateral_slip_random_walk = 0.0015;  ///< the side-slip gain [s / sqrt(s)]
+  double turn_slip_sigma = 0.05;             ///< initial uncertainty of the turn slip [1/(rad/s)]
+  double lateral_slip_sigma = 0.1;           ///< initial uncertainty of the side-slip gain [s]
 
   std::vector<std::string> validate() const;
 };
 
-/// The position UKF: the 3D pose in `map` (robot_localization's 15 states:
-/// position, roll/pitch/yaw, body velocity, body rates, body acceleration;
-/// plus a 16th, the odometry scale, so the tracks' mean slip is estimated
-/// instead of pulling the velocity)
-/// from the velocity UKF's twist, the AHRS roll and pitch, and the
-/// dual-antenna RTK fix: the main antenna's position through its lever arm,
-/// and the moving-base heading (used only when valid and RTK fixed).
+/// The position UKF: the 3D pose in `map` from the velocity UKF's twist with
+/// the accelerometer sample of the same instant, the AHRS roll and pitch, and
+/// the dual-antenna RTK fix: the main antenna's position through its lever
+/// arm, and the moving-base heading (used only when valid and RTK fixed).
+///
+/// States: robot_localization's 15 (position, roll/pitch/yaw, body velocity,
+/// body rates, body acceleration) and three of the tracks' slip, which RTK
+/// makes observable and which would otherwise pull the velocity for a whole
+/// turn (skid-steer slip, Pentzer et al. 2014; Pecka et al. 2017):
+///  - 15, the odometry scale: encoder speed over body speed when driving straight;
+///  - 16, the turn slip: the scale's growth with |yaw rate| (both tracks slip
+///    more while they skid sideways);
+///  - 17, the side-slip gain k: in a turn the body drifts sideways at
+///    vy = k vx wz, which the velocity UKF's no-side-slip constraint cannot see.
 ///
 /// Measurements may arrive late (GNSS epochs reach the robot up to 100 ms
 /// after their time of validity): the filter keeps `history_s` of
@@ -66,7 +81,7 @@ struct PositionUkfParams {
 /// controller never sees a jump when RTK returns after an outage.
 class PositionUkf {
  public:
-  static constexpr int kStates = 16;
+  static constexpr int kStates = 18;
   using State = Eigen::Matrix<double, kStates, 1>;
   using Cov = Eigen::Matrix<double, kStates, kStates>;
 
@@ -82,20 +97,24 @@ class PositionUkf {
   };
   struct Stats {
     std::size_t gnss_accepted = 0;
-    std::size_t gnss_rejected = 0;    ///< failed the gate
-    std::size_t gnss_ignored = 0;     ///< no fix, or no heading to use
+    std::size_t gnss_rejected = 0;  ///< failed the gate
+    std::size_t gnss_ignored = 0;   ///< no fix, or no heading to use
     std::size_t headings_accepted = 0;
-    std::size_t replays = 0;          ///< late measurements that rewound the filter
-    std::size_t too_late = 0;         ///< older than the history: dropped
-    std::size_t resets = 0;           ///< covariance restarted after a numerical failure
+    std::size_t replays = 0;   ///< late measurements that rewound the filter
+    std::size_t too_late = 0;  ///< older than the history: dropped
+    std::size_t resets = 0;    ///< covariance restarted after a numerical failure
   };
 
   /// Throws std::invalid_argument for invalid params.
   PositionUkf(const PositionUkfParams& params, const geometry::Isometry3& T_map_base0,
               double position_sigma_m = 0.5, double yaw_sigma_rad = 0.2);
 
+  /// The velocity UKF's body twist (base_link) with its covariance, and the
+  /// accelerometer sample of the same instant (specific force in base_link,
+  /// gravity included [m/s^2]) when there is one.
   void add_twist(time::Time stamp, const geometry::Vec3& v, const geometry::Vec3& w,
-                 const Eigen::Matrix<double, 6, 6>& cov);
+                 const Eigen::Matrix<double, 6, 6>& cov,
+                 const std::optional<geometry::Vec3>& specific_force = std::nullopt);
   void add_attitude(time::Time stamp, double roll, double pitch);
   void add_gnss(const GnssFix& fix);
 
@@ -109,6 +128,7 @@ class PositionUkf {
   struct TwistMeas {
     geometry::Vec3 v, w;
     Eigen::Matrix<double, 6, 6> cov;
+    std::optional<geometry::Vec3> specific_force;
   };
   struct AttitudeMeas {
     double roll, pitch;
@@ -125,7 +145,8 @@ class PositionUkf {
   void predict_to(time::Time t);
   void fuse(time::Time stamp, const Measurement& m);
   void fuse_one(time::Time stamp, const Measurement& m);
-  static Cov initial_covariance(double position_sigma_m, double yaw_sigma_rad);
+  Cov initial_covariance(double position_sigma_m, double yaw_sigma_rad) const;
+  void fuse_twist(const TwistMeas& t);
   void fuse_gnss(time::Time stamp, const GnssFix& fix);
 
   PositionUkfParams params_;
@@ -144,7 +165,7 @@ class PositionUkf {
 };
 
 /// The process model: pose advanced by the body twist rotated by the
-/// attitude (ZYX), twist by the body acceleration, the odometry scale held.
+/// attitude (ZYX), twist by the body acceleration, the slip states held.
 PositionUkf::State propagate(const PositionUkf::State& x, double dt);
 
 }  // namespace we::localization

@@ -9,7 +9,6 @@
 namespace we::localization {
 
 namespace {
-constexpr double kGravity = 9.80665;
 using State = Eigen::Matrix<double, 9, 1>;  // v (0-2), w (3-5), a (6-8), base_link
 using Cov = Eigen::Matrix<double, 9, 9>;
 }  // namespace
@@ -37,8 +36,7 @@ std::vector<std::string> VelocityUkfParams::validate() const {
 }
 
 VelocityUkf::VelocityUkf(const VelocityUkfParams& params)
-    : params_(params),
-      ukf_(params.unscented, State::Zero(), Cov::Identity() * 1e-2) {
+    : params_(params), ukf_(params.unscented, State::Zero(), Cov::Identity() * 1e-2) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("velocity ukf", errors));
 }
@@ -70,7 +68,8 @@ void VelocityUkf::add_odometry(const OdometryTwist& m) {
   last_odom_ = m.stamp;
   const auto& p = params_;
   const double avx = std::abs(m.vx), awz = std::abs(m.wz);
-  const double s_vx = p.odom_vx_sigma_mps + p.odom_vx_sigma_per_mps * avx + p.odom_vx_sigma_per_rps * awz;
+  const double s_vx =
+      p.odom_vx_sigma_mps + p.odom_vx_sigma_per_mps * avx + p.odom_vx_sigma_per_rps * awz;
   const double s_vy = p.odom_vy_sigma_mps + p.odom_vy_sigma_per_mps2 * avx * awz;
   const double s_wz = p.odom_wz_sigma_rps + p.odom_wz_sigma_per_rps * awz;
   // Tracks hold the body on the ground: no side or vertical speed in base_link
@@ -79,11 +78,8 @@ void VelocityUkf::add_odometry(const OdometryTwist& m) {
   Eigen::Matrix<double, 4, 4> R = Eigen::Matrix<double, 4, 4>::Zero();
   const double s_vz = p.odom_vz_sigma_mps;
   R.diagonal() << s_vx * s_vx, s_vy * s_vy, s_vz * s_vz, s_wz * s_wz;
-  ukf_.update<4>(
-      [](const State& x) {
-        return Eigen::Matrix<double, 4, 1>(x(0), x(1), x(2), x(5));
-      },
-      z, R);
+  ukf_.update<4>([](const State& x) { return Eigen::Matrix<double, 4, 1>(x(0), x(1), x(2), x(5)); },
+                 z, R);
 }
 
 void VelocityUkf::add_imu(const hal::ImuSample& m) {
@@ -93,7 +89,7 @@ void VelocityUkf::add_imu(const hal::ImuSample& m) {
   const double sa = params_.accel_sigma_mps2;
   // Gravity in the body frame from the AHRS attitude (its yaw does not matter).
   const geometry::Vec3 g_body =
-      m.orientation.toRotationMatrix().transpose() * geometry::Vec3(0.0, 0.0, kGravity);
+      m.orientation.toRotationMatrix().transpose() * geometry::Vec3(0.0, 0.0, kStandardGravity);
   Eigen::Matrix<double, 6, 1> z;
   z << m.angular_velocity, m.specific_force - g_body;
   Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();

@@ -70,7 +70,7 @@ void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
         if (twist.valid && m.stamp - last_twist_out_ >= twist_period_) {
           last_twist_out_ = m.stamp;
           timed(update_ns_, updates_, [&] {
-            position_.add_twist(m.stamp, twist.v, twist.w, twist.cov);
+            position_.add_twist(m.stamp, twist.v, twist.w, twist.cov, m.specific_force);
           });
           timed(update_ns_, updates_,
                 [&] { position_.add_attitude(m.stamp, rpy.roll, rpy.pitch); });

@@ -1,7 +1,8 @@
-// Google Benchmark: one predict + update of a 15-state UKF (the position
-// UKF's size, robot_localization's state) with a 6-D measurement, and of the
-// position UKF itself (16 states) with its twist and its RTK measurements.
-// Target for the position UKF: at most 20 us. Run: build/bench/ukf_bench
+// Google Benchmark: one predict + update of a 15-state UKF
+// (robot_localization's state) with a 6-D measurement, and of the position
+// UKF itself (18 states) with its twist, its twist and accelerometer, and its
+// RTK measurements. Target for the position UKF: at most 20 us.
+// Run: build/bench/ukf_bench
 #include <benchmark/benchmark.h>
 
 #include "robot/localization/position_ukf.hpp"
@@ -56,6 +57,21 @@ void BM_PositionUkfTwist(benchmark::State& state) {
   benchmark::DoNotOptimize(ukf.state());
 }
 BENCHMARK(BM_PositionUkfTwist)->Unit(benchmark::kMicrosecond);
+
+// As the robot runs it: the twist and the accelerometer sample of the same
+// instant, one 9-D update.
+void BM_PositionUkfTwistAndAccelerometer(benchmark::State& state) {
+  we::localization::PositionUkf ukf({}, we::geometry::Isometry3::Identity());
+  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  const we::geometry::Vec3 f(0.0, 0.15, we::localization::kStandardGravity);
+  std::int64_t ns = 0;
+  for (auto _ : state) {
+    ns += 4'000'000;
+    ukf.add_twist(we::time::Time(ns), {0.5, 0.0, 0.0}, {0.0, 0.0, 0.3}, cov, f);
+  }
+  benchmark::DoNotOptimize(ukf.state());
+}
+BENCHMARK(BM_PositionUkfTwistAndAccelerometer)->Unit(benchmark::kMicrosecond);
 
 // One RTK epoch: predict, antenna position through the lever arm (3-D) and
 // the moving-base heading (1-D).

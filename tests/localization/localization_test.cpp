@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <random>
 
 #include "robot/geometry/angles.hpp"
 #include "robot/localization/odometry_3d.hpp"
@@ -169,6 +171,106 @@ TEST(PositionUkf, HoursOfRtkWithoutOdometryStayFiniteAndPositiveDefinite) {
   // tight RTK gate turns many of them away: the estimate lags, but it stays
   // bounded and finite rather than throwing in the robot loop.
   EXPECT_NEAR(e.T_map_base.translation().x(), run.p_base(0.2 * 19999).x(), 1.0);
+}
+
+// A course of straights and turns both ways on flat ground, with the slip
+// of a tracked robot on grass: the encoders over-read by s0 + s1 |wz| and in
+// a turn the body drifts sideways at k vx wz, neither of which the velocity
+// UKF sees. RTK makes all three observable.
+TEST(PositionUkf, LearnsTheTracksSlipFromRtk) {
+  const double s0 = 1.04, s1 = 0.04, k = 0.05;  // the truth
+  PositionUkfParams params;
+  PositionUkf ukf(params, geometry::make_isometry({0, 0, 0}, {}));
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  double x = 0.0, y = 0.0, yaw = 0.0, err_sum = 0.0;
+  int err_n = 0;
+  const double dt = 0.004, vx = 0.5;
+  for (int i = 0; i < 250 * 240; ++i) {  // 240 s
+    const double t = i * dt, phase = std::fmod(t, 14.0);
+    const double wz = phase < 4.0 ? 0.0 : phase < 7.0 ? 0.8 : phase < 11.0 ? 0.0 : -0.4;
+    const double vy = k * vx * wz;
+    x += (std::cos(yaw) * vx - std::sin(yaw) * vy) * dt;
+    y += (std::sin(yaw) * vx + std::cos(yaw) * vy) * dt;
+    yaw = geometry::wrap_angle(yaw + wz * dt);
+    const Time stamp = time::from_seconds(t);
+    ukf.add_twist(stamp, {vx * (s0 + s1 * std::abs(wz)), 0, 0}, {0, 0, wz}, cov);
+    ukf.add_attitude(stamp, 0.0, 0.0);
+    if (i % 50 == 0) {  // 5 Hz
+      const geometry::Isometry3 T = geometry::make_isometry({x, y, 0.0}, {0.0, 0.0, yaw});
+      GnssFix f;
+      f.stamp = stamp;
+      f.position_valid = true;
+      f.carr_soln = 2;
+      f.p_map_antenna = T * params.p_base_gnss_main +
+                        geometry::Vec3(0.015 * n01(rng), 0.015 * n01(rng), 0.025 * n01(rng));
+      f.h_acc_m = 0.015;
+      f.v_acc_m = 0.025;
+      f.heading_valid = true;
+      f.yaw_baseline_rad = geometry::wrap_angle(yaw + 0.01 * n01(rng));
+      f.heading_acc_rad = 0.01;
+      ukf.add_gnss(f);
+    }
+    if (t > 180.0 && i % 12 == 0) {  // 20 Hz over the last minute
+      const auto e = ukf.estimate(stamp);
+      err_sum += (e.T_map_base.translation().head<2>() - geometry::Vec2(x, y)).norm();
+      ++err_n;
+    }
+  }
+  const auto& s = ukf.state();
+  std::printf("slip learnt: scale %.4f (%.2f), turn %.4f (%.2f), side %.4f (%.2f); %.4f m\n", s(15),
+              s0, s(16), s1, s(17), k, err_sum / err_n);
+  EXPECT_NEAR(s(15), s0, 0.01);
+  EXPECT_NEAR(s(16), s1, 0.015);
+  EXPECT_NEAR(s(17), k, 0.015);
+  EXPECT_LT(err_sum / err_n, 0.008);  // [m]
+}
+
+// The body heaves over hummocks without pitching (both track ends rise):
+// the velocity UKF's body vz = 0 cannot see it, the accelerometer does, and
+// with it the height follows between the noisy RTK heights.
+TEST(PositionUkf, TheAccelerometerCarriesTheHeaveBetweenRtkHeights) {
+  auto height_error = [](bool with_accelerometer) {
+    PositionUkfParams params;
+    PositionUkf ukf(params, geometry::make_isometry({0, 0, 0}, {}));
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+    const double dt = 0.004, a = 0.03, w = 2.0 * geometry::kPi / 1.6;  // 3 cm at 0.6 Hz
+    double sum2 = 0.0;
+    int n = 0;
+    for (int i = 0; i < 250 * 60; ++i) {
+      const double t = i * dt, z = a * std::sin(w * t), az = -a * w * w * std::sin(w * t);
+      const Time stamp = time::from_seconds(t);
+      std::optional<geometry::Vec3> f;
+      if (with_accelerometer) f = geometry::Vec3(0.0, 0.0, kStandardGravity + az);
+      ukf.add_twist(stamp, {0.5, 0, 0}, {0, 0, 0}, cov, f);
+      ukf.add_attitude(stamp, 0.0, 0.0);
+      if (i % 50 == 0) {
+        GnssFix fix;
+        fix.stamp = stamp;
+        fix.position_valid = true;
+        fix.carr_soln = 2;
+        fix.p_map_antenna = geometry::Vec3(0.5 * t, 0.0, z) + params.p_base_gnss_main +
+                            geometry::Vec3(0.015 * n01(rng), 0.015 * n01(rng), 0.025 * n01(rng));
+        fix.h_acc_m = 0.015;
+        fix.v_acc_m = 0.025;
+        ukf.add_gnss(fix);
+      }
+      if (t > 10.0 && i % 12 == 0) {
+        const double dz = ukf.estimate(stamp).T_map_base.translation().z() - z;
+        sum2 += dz * dz;
+        ++n;
+      }
+    }
+    return std::sqrt(sum2 / n);
+  };
+  const double with = height_error(true), without = height_error(false);
+  std::printf("heave: height error %.4f m rms with the accelerometer, %.4f m without\n", with,
+              without);
+  EXPECT_LT(with, 0.01);  // [m]
+  EXPECT_LT(with, 0.5 * without);
 }
 
 TEST(Odometry3d, ClimbsASlopeItsPitchSays) {
