@@ -33,6 +33,7 @@ std::vector<std::string> PositionUkfParams::validate() const {
   require_positive(e, "gate_after_outage", gate_after_outage);
   common::require_non_negative(e, "recovery_window_s", recovery_window_s);
   require_positive(e, "gnss_timeout_s", gnss_timeout_s);
+  require_positive(e, "reinit_after_s", reinit_after_s);
   require_positive(e, "twist_timeout_s", twist_timeout_s);
   require_positive(e, "history_s", history_s);
   require_positive(e, "max_output_step_m", max_output_step_m);
@@ -182,7 +183,9 @@ void PositionUkf::add_gnss(const GnssFix& fix) {
   // changes, at the filter's present time, goes into the output offset.
   const State before = ukf_.x();
   const time::Time t_before = t_;
+  const auto reinitialisations = stats_.reinitialisations;
   add(fix.stamp, fix);
+  if (stats_.reinitialisations != reinitialisations) return;  // the output restarts too
   const State expected = propagate(before, time::to_seconds(t_ - t_before));
   const State& after = ukf_.x();
   offset_p_ -= after.head<3>() - expected.head<3>();
@@ -196,7 +199,7 @@ void PositionUkf::add(time::Time stamp, Measurement m) {
   }
   if (history_.empty() || stamp >= history_.back().stamp) {
     fuse(stamp, m);
-    history_.push_back({stamp, std::move(m), ukf_.x(), ukf_.P()});
+    if (!restart_history(stamp, m)) history_.push_back({stamp, std::move(m), ukf_.x(), ukf_.P()});
   } else {
     // Late: rewind to the last state before it, fuse it, replay the rest.
     auto it = std::upper_bound(history_.begin(), history_.end(), stamp,
@@ -210,6 +213,7 @@ void PositionUkf::add(time::Time stamp, Measurement m) {
     ukf_.set(history_[k - 1].x, history_[k - 1].P);
     t_ = history_[k - 1].stamp;
     fuse(stamp, m);
+    if (restart_history(stamp, m)) return;
     history_.insert(history_.begin() + static_cast<std::ptrdiff_t>(k),
                     {stamp, std::move(m), ukf_.x(), ukf_.P()});
     replaying_ = true;
@@ -223,6 +227,14 @@ void PositionUkf::add(time::Time stamp, Measurement m) {
   const auto keep = time::from_seconds(params_.history_s);
   while (history_.size() > 1 && history_.back().stamp - history_.front().stamp > keep)
     history_.pop_front();
+}
+
+bool PositionUkf::restart_history(time::Time stamp, const Measurement& m) {
+  if (!reinitialised_) return false;
+  reinitialised_ = false;
+  history_.clear();
+  history_.push_back({stamp, m, ukf_.x(), ukf_.P()});
+  return true;
 }
 
 void PositionUkf::fuse(time::Time stamp, const Measurement& m) {
@@ -327,9 +339,14 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
       [&lever, &cache](const State& x) { return Vec3(x.head<3>() + cache.at(x).R * lever); },
       fix.p_map_antenna, R, {}, recovering ? params_.gate_after_outage : params_.gate_position);
   if (!r.accepted) {
-    if (!replaying_) ++stats_.gnss_rejected;
+    if (replaying_) return;
+    ++stats_.gnss_rejected;
+    if (fix.carr_soln != 2) return;
+    if (!rejecting_since_) rejecting_since_ = stamp;
+    if (time::to_seconds(stamp - *rejecting_since_) >= params_.reinit_after_s) reinitialise(fix);
     return;
   }
+  rejecting_since_.reset();
   if (!replaying_) ++stats_.gnss_accepted;
   last_gnss_accept_ = std::max(last_gnss_accept_.value_or(stamp), stamp);
 
@@ -346,6 +363,31 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
       Eigen::Matrix<double, 1, 1>(fix.yaw_baseline_rad), Eigen::Matrix<double, 1, 1>(sy * sy),
       {true}, recovering ? params_.gate_after_outage : params_.gate_heading);
   if (rh.accepted && !replaying_) ++stats_.headings_accepted;
+}
+
+// The pose from the fix itself: base_link is the antenna less the lever arm
+// turned by the attitude (the moving-base yaw when there is one). The slip
+// states and rates are kept; position, yaw and velocity start over, the
+// history is dropped (it holds the diverged states) and so is the output
+// smoothing: the old estimate was wrong, passing it on slowly would not help.
+void PositionUkf::reinitialise(const GnssFix& fix) {
+  State x = ukf_.x();
+  if (fix.heading_valid) {
+    const Vec3 b = params_.p_base_gnss_aux - params_.p_base_gnss_main;
+    x(5) = geometry::wrap_angle(fix.yaw_baseline_rad - std::atan2(b.y(), b.x()));
+  }
+  x.head<3>() = fix.p_map_antenna -
+                geometry::rotation_from_rpy({x(3), x(4), x(5)}) * params_.p_base_gnss_main;
+  x.segment<3>(6).setZero();
+  x.segment<3>(12).setZero();
+  const double yaw_sigma = fix.heading_valid ? std::max(1e-3, fix.heading_acc_rad) : 0.5;
+  ukf_.set(x, initial_covariance(std::max(params_.min_position_sigma_m, fix.h_acc_m), yaw_sigma));
+  reinitialised_ = true;  // add() drops the history
+  offset_p_.setZero();
+  offset_yaw_ = 0.0;
+  rejecting_since_.reset();
+  last_gnss_accept_ = fix.stamp;
+  ++stats_.reinitialisations;
 }
 
 PositionUkf::Estimate PositionUkf::estimate(time::Time now) {

@@ -39,6 +39,9 @@ struct PositionUkfParams {
   double gate_after_outage = 1e4;  ///< wider gate for the first fixes after an outage
   double recovery_window_s = 3.0;  ///< how long after an outage the wider gate holds
   double gnss_timeout_s = 1.0;     ///< no accepted fix for this long is an outage
+  /// RTK-fixed epochs turned away by every gate for this long mean the
+  /// estimate, not the receiver, is wrong: the filter restarts from the fix [s].
+  double reinit_after_s = 5.0;
   double twist_timeout_s = 0.5;
   double history_s = 1.0;           ///< late measurements up to this old are replayed
   double max_output_step_m = 0.04;  ///< a correction reaches the output at most this per output
@@ -100,9 +103,10 @@ class PositionUkf {
     std::size_t gnss_rejected = 0;  ///< failed the gate
     std::size_t gnss_ignored = 0;   ///< no fix, or no heading to use
     std::size_t headings_accepted = 0;
-    std::size_t replays = 0;   ///< late measurements that rewound the filter
-    std::size_t too_late = 0;  ///< older than the history: dropped
-    std::size_t resets = 0;    ///< covariance restarted after a numerical failure
+    std::size_t replays = 0;            ///< late measurements that rewound the filter
+    std::size_t too_late = 0;           ///< older than the history: dropped
+    std::size_t resets = 0;             ///< covariance restarted after a numerical failure
+    std::size_t reinitialisations = 0;  ///< restarted from RTK after reinit_after_s of rejections
   };
 
   /// Throws std::invalid_argument for invalid params.
@@ -148,6 +152,10 @@ class PositionUkf {
   Cov initial_covariance(double position_sigma_m, double yaw_sigma_rad) const;
   void fuse_twist(const TwistMeas& t);
   void fuse_gnss(time::Time stamp, const GnssFix& fix);
+  void reinitialise(const GnssFix& fix);
+  /// After a reinitialisation: the history holds the diverged states, so it
+  /// restarts with this measurement (true), and nothing is replayed.
+  bool restart_history(time::Time stamp, const Measurement& m);
 
   PositionUkfParams params_;
   Ukf<kStates> ukf_;
@@ -157,8 +165,11 @@ class PositionUkf {
   std::optional<time::Time> last_gnss_accept_;
   std::optional<time::Time> last_twist_;
   std::optional<time::Time> outage_end_;  // the first fix after an outage
+  std::optional<time::Time>
+      rejecting_since_;  // the first of the RTK-fixed epochs rejected in a row
   Stats stats_;
   bool replaying_ = false;
+  bool reinitialised_ = false;
   // Output smoothing: output = filter + offset; the offset decays to zero.
   geometry::Vec3 offset_p_ = geometry::Vec3::Zero();
   double offset_yaw_ = 0.0;

@@ -632,6 +632,12 @@ void Robot::on_imu(time::Time /*now*/) {
 void Robot::on_gnss(time::Time now) {
   const auto messages = gnss_decoder_.feed(devices_->gnss()->read());
   localization_.on_gnss(messages, now);
+  const auto restarts = localization_.position_ukf().stats().reinitialisations;
+  if (restarts != localization_restarts_) {
+    localization_restarts_ = restarts;
+    emit(EventLevel::kWarning, "localization",
+         "position estimate restarted from RTK: every fixed epoch had failed the gate", now);
+  }
   for (const auto& m : messages) {
     if (const auto* pvt = std::get_if<hal::drivers::UbxNavPvt>(&m)) last_pvt_ = *pvt;
     if (const auto* rel = std::get_if<hal::drivers::UbxRelPosNed>(&m)) last_relpos_ = *rel;

@@ -165,6 +165,7 @@ class Robot {
   hal::drivers::GnssDecoder gnss_decoder_;
   std::optional<hal::drivers::UbxNavPvt> last_pvt_;
   std::optional<hal::drivers::UbxRelPosNed> last_relpos_;
+  std::size_t localization_restarts_ = 0;  // the position UKF's reinitialisations reported so far
   std::optional<hal::ImuSample> last_imu_;
   std::optional<localization::PositionUkf::Estimate> estimate_;
   bool lift_wait_reported_ = false;

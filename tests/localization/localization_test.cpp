@@ -156,6 +156,31 @@ TEST(PositionUkf, AfterAThirtySecondOutageItRecoversWithinTwoSecondsWithoutJumpi
   EXPECT_LE(max_step, 0.05);  // no output jump above 5 cm (beyond the motion itself)
 }
 
+// An estimate that went wrong while believing itself (started 20 m off with
+// a 1 cm sigma): every RTK-fixed epoch fails the gate, and after
+// reinit_after_s of that the filter restarts from the fix instead of
+// rejecting the receiver for ever.
+TEST(PositionUkf, RestartsFromRtkWhenEveryFixedEpochIsRejectedForFiveSeconds) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({20.0, -5.0, 0.0}, {0.0, 0.0, 0.3}), 0.01,
+                  0.001);
+  double err_at_4s = 0.0;
+  for (int k = 0; k <= 50 * 10; ++k) {
+    const double t = 0.02 * k;
+    run.twist(ukf, t);
+    if (k % 10 == 0) ukf.add_gnss(run.fix_at(t));
+    if (std::abs(t - 4.0) < 1e-9)
+      err_at_4s =
+          (ukf.estimate(time::from_seconds(t)).T_map_base.translation() - run.p_base(t)).norm();
+  }
+  EXPECT_GT(err_at_4s, 10.0);  // rejected so far
+  EXPECT_EQ(ukf.stats().reinitialisations, 1u);
+  const auto e = ukf.estimate(time::from_seconds(10.0));
+  EXPECT_LT((e.T_map_base.translation() - run.p_base(10.0)).norm(), 0.05);
+  EXPECT_NEAR(geometry::to_pose2(e.T_map_base).yaw, 0.0, 0.01);
+  EXPECT_TRUE(e.gnss_ok);
+}
+
 TEST(PositionUkf, HoursOfRtkWithoutOdometryStayFiniteAndPositiveDefinite) {
   StraightRun run;
   PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));

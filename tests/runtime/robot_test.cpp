@@ -102,6 +102,29 @@ TEST(Robot, OnSlippingBumpyGroundThePositionUkfKeepsItsEstimateOnTheTwin) {
   EXPECT_EQ(rig.twin->ground_truth().collisions, 0);
 }
 
+// Kidnapped: the robot is carried 3 m while parked, and nothing it senses
+// but RTK says so. Every fix then fails the gate of an estimate that is
+// sure of itself; after reinit_after_s the estimate restarts from RTK and
+// says so in an event.
+TEST(Robot, AKidnappedRobotRestartsItsEstimateFromRtk) {
+  Rig rig;
+  rig.robot->run_for(seconds(5));
+  auto pose = rig.twin->ground_truth().T_map_base;
+  pose.x += 3.0;
+  rig.twin->teleport(pose);
+  rig.robot->run_for(seconds(3));
+  EXPECT_GT(std::abs(rig.robot->handle().telemetry().p_map_base.x() - pose.x), 2.0);
+  rig.robot->run_for(seconds(5));
+  const auto t = rig.robot->handle().telemetry();
+  EXPECT_NEAR(t.p_map_base.x(), pose.x, 0.05);
+  EXPECT_NEAR(t.p_map_base.y(), pose.y, 0.05);
+  int restarts = 0;
+  for (const auto& e : rig.sink.events)
+    restarts +=
+        e.kind == "localization" && e.message.find("restarted from RTK") != std::string::npos;
+  EXPECT_EQ(restarts, 1);
+}
+
 TEST(Robot, StaysInsideTheSiteAndOutOfNoGoZonesOnTheDemoRoute) {
   Rig rig;
   rig.robot->handle().post(SetDemo{true});
@@ -377,7 +400,8 @@ TEST(Robot, AtAStagingPoseTheTargetCameraFindsTheRingInMap) {
   // One event for the registration, not one per frame.
   int registered_events = 0;
   for (const auto& e : sink.events)
-    registered_events += e.kind == "perception" && e.message.find("registered") != std::string::npos;
+    registered_events +=
+        e.kind == "perception" && e.message.find("registered") != std::string::npos;
   EXPECT_EQ(registered_events, 1);
 }
 
