@@ -49,6 +49,7 @@ robot:
   # turn rate: sigma = base + k |v| (+ k |w|), because that is when tracks slip.
   localization:
     output_rate_hz: 20               # map -> base_link for control and telemetry
+    accel_range_mps2: 78.45          # the IMU's full scale (+-8 g): a sample at it is clipped
     velocity_ukf:                    # encoders + IMU -> body twist
       odom_vx_sigma_mps: 0.01
       odom_vx_sigma_per_mps: 0.05

@@ -153,7 +153,9 @@ void read_localization(YamlReader& r, const YAML::Node& n,
     return;
   }
   const std::string p = "robot.localization";
-  r.read_fields(n, p, {{"output_rate_hz", &out.output_rate_hz}}, {"velocity_ukf", "position_ukf"});
+  r.read_fields(
+      n, p, {{"output_rate_hz", &out.output_rate_hz}, {"accel_range_mps2", &out.accel_range_mps2}},
+      {"velocity_ukf", "position_ukf"});
   auto& v = out.velocity;
   r.read_fields(child(n, "velocity_ukf"), p + ".velocity_ukf",
                 {{"odom_vx_sigma_mps", &v.odom_vx_sigma_mps},

@@ -82,10 +82,15 @@ void VelocityUkf::add_odometry(const OdometryTwist& m) {
                  z, R);
 }
 
-void VelocityUkf::add_imu(const hal::ImuSample& m) {
+void VelocityUkf::add_imu(const hal::ImuSample& m, bool with_accelerometer) {
   predict_to(m.stamp);
   last_imu_ = m.stamp;
   const double sg = geometry::deg_to_rad(params_.gyro_sigma_dps);
+  if (!with_accelerometer) {
+    ukf_.update<3>([](const State& x) { return geometry::Vec3(x.segment<3>(3)); },
+                   m.angular_velocity, Eigen::Matrix3d::Identity() * sg * sg);
+    return;
+  }
   const double sa = params_.accel_sigma_mps2;
   // Gravity in the body frame from the AHRS attitude (its yaw does not matter).
   const geometry::Vec3 g_body =

@@ -15,20 +15,21 @@ namespace we::localization {
 /// ICR shift makes the encoder yaw rate 10-50 % too high on grass).
 struct VelocityUkfParams {
   UnscentedParams unscented;
-  double odom_vx_sigma_mps = 0.01;        ///< at rest [m/s]
-  double odom_vx_sigma_per_mps = 0.05;    ///< growth with |vx| [1]
-  double odom_vx_sigma_per_rps = 0.03;    ///< growth with |wz| [m/rad]
-  double odom_vy_sigma_mps = 0.005;       ///< the no-side-slip constraint at rest [m/s]
-  double odom_vy_sigma_per_mps2 = 0.15;   ///< growth with |vx wz| [s]
-  double odom_vz_sigma_mps = 0.02;        ///< the no-vertical-speed constraint; larger where the body heaves [m/s]
-  double odom_wz_sigma_rps = 0.02;        ///< [rad/s]
-  double odom_wz_sigma_per_rps = 0.4;     ///< growth with |wz| (the ICR shift) [1]
-  double gyro_sigma_dps = 0.1;            ///< PhidgetSpatial white noise per sample [deg/s]
-  double accel_sigma_mps2 = 0.05;         ///< accelerometer noise plus vibration [m/s^2]
-  double accel_random_walk = 4.0;         ///< process noise of the acceleration [m/s^3 / sqrt(Hz)]
-  double rate_random_walk = 1.0;          ///< process noise of the body rates [rad/s^2 / sqrt(Hz)]
-  double velocity_random_walk = 0.05;     ///< extra velocity process noise [m/s / sqrt(s)]
-  double odometry_timeout_s = 0.5;        ///< no encoders for this long: twist invalid
+  double odom_vx_sigma_mps = 0.01;       ///< at rest [m/s]
+  double odom_vx_sigma_per_mps = 0.05;   ///< growth with |vx| [1]
+  double odom_vx_sigma_per_rps = 0.03;   ///< growth with |wz| [m/rad]
+  double odom_vy_sigma_mps = 0.005;      ///< the no-side-slip constraint at rest [m/s]
+  double odom_vy_sigma_per_mps2 = 0.15;  ///< growth with |vx wz| [s]
+  double odom_vz_sigma_mps =
+      0.02;  ///< the no-vertical-speed constraint; larger where the body heaves [m/s]
+  double odom_wz_sigma_rps = 0.02;     ///< [rad/s]
+  double odom_wz_sigma_per_rps = 0.4;  ///< growth with |wz| (the ICR shift) [1]
+  double gyro_sigma_dps = 0.1;         ///< PhidgetSpatial white noise per sample [deg/s]
+  double accel_sigma_mps2 = 0.05;      ///< accelerometer noise plus vibration [m/s^2]
+  double accel_random_walk = 4.0;      ///< process noise of the acceleration [m/s^3 / sqrt(Hz)]
+  double rate_random_walk = 1.0;       ///< process noise of the body rates [rad/s^2 / sqrt(Hz)]
+  double velocity_random_walk = 0.05;  ///< extra velocity process noise [m/s / sqrt(s)]
+  double odometry_timeout_s = 0.5;     ///< no encoders for this long: twist invalid
   double imu_timeout_s = 0.1;
 
   std::vector<std::string> validate() const;
@@ -51,7 +52,8 @@ class VelocityUkf {
   explicit VelocityUkf(const VelocityUkfParams& params);
 
   void add_odometry(const OdometryTwist& m);
-  void add_imu(const hal::ImuSample& m);
+  /// `with_accelerometer` false: the gyro alone (a clipped accelerometer sample).
+  void add_imu(const hal::ImuSample& m, bool with_accelerometer = true);
   Twist twist(time::Time now) const;
 
  private:

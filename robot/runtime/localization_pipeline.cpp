@@ -26,6 +26,7 @@ std::vector<std::string> LocalizationParams::validate() const {
   common::add_prefixed(errors, "position.", position.validate());
   common::require_positive(errors, "output_rate_hz", output_rate_hz);
   common::require_positive(errors, "twist_rate_hz", twist_rate_hz);
+  common::require_positive(errors, "accel_range_mps2", accel_range_mps2);
   return errors;
 }
 
@@ -60,7 +61,9 @@ void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
 // the next IMU sample the filter leans on the slipping odometry.
 void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
   for (const auto& m : samples) {
-    velocity_.add_imu(m);
+    const bool clipped = m.specific_force.cwiseAbs().maxCoeff() >= params_.accel_range_mps2;
+    if (clipped) ++clipped_accel_;
+    velocity_.add_imu(m, !clipped);
     const auto rpy = geometry::rpy_from_rotation(m.orientation.toRotationMatrix());
     if (last_imu_) {
       const double dt = time::to_seconds(m.stamp - last_imu_->stamp);
@@ -70,7 +73,8 @@ void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
         if (twist.valid && m.stamp - last_twist_out_ >= twist_period_) {
           last_twist_out_ = m.stamp;
           timed(update_ns_, updates_, [&] {
-            position_.add_twist(m.stamp, twist.v, twist.w, twist.cov, m.specific_force);
+            position_.add_twist(m.stamp, twist.v, twist.w, twist.cov,
+                                clipped ? std::nullopt : std::optional(m.specific_force));
           });
           timed(update_ns_, updates_,
                 [&] { position_.add_attitude(m.stamp, rpy.roll, rpy.pitch); });

@@ -22,6 +22,9 @@ struct LocalizationParams {
   double output_rate_hz = 20.0;  ///< position UKF output (the frames tree, control, telemetry)
   double twist_rate_hz = 250.0;  ///< velocity UKF twist and AHRS attitude into the position UKF
                                  ///< (every IMU sample: a held twist lags the yaw in turns)
+  /// The accelerometer's full scale (PhidgetSpatial 1044: +-8 g). A sample
+  /// at it is clipped, not a measurement: both UKFs use its gyro alone [m/s^2].
+  double accel_range_mps2 = 8.0 * localization::kStandardGravity;
 
   std::vector<std::string> validate() const;
 };
@@ -61,6 +64,8 @@ class LocalizationPipeline {
     return velocity_.twist(now);
   }
   double odometry_distance_m() const { return distance_m_; }
+  /// IMU samples whose accelerometer was at its full scale (gyro used alone).
+  std::size_t clipped_accelerometer_samples() const { return clipped_accel_; }
   /// Mean wall time of one position-UKF measurement (predict + update,
   /// replays included) so far [us].
   double position_update_us() const { return updates_ ? update_ns_ / 1e3 / updates_ : 0.0; }
@@ -87,6 +92,7 @@ class LocalizationPipeline {
   std::int64_t last_itow_ms_ = -1;
   double update_ns_ = 0.0;
   std::size_t updates_ = 0;
+  std::size_t clipped_accel_ = 0;
 };
 
 }  // namespace we::runtime
