@@ -7,9 +7,9 @@
 
 #include "robot/config/robot_config.hpp"
 #include "robot/planning/ompl_planner.hpp"
+#include "robot/planning/planning_benchmark.hpp"
 #include "robot/runtime/localization_benchmark.hpp"
 #include "robot/runtime/registration_benchmark.hpp"
-#include "robot/planning/planning_benchmark.hpp"
 #include "robot/sim/site_generator.hpp"
 #include "server/app_config.hpp"
 
@@ -96,8 +96,9 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
   runtime::LocalizationBenchmarkOptions opt;
   try {
     if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
-    // The paper's table is from the fen: the outdoor profile, whatever the config's.
-    const auto cfg = load_app_config(cli.config, {"sim.profile=outdoor"});
+    // The paper's table is from the fen: the outdoor profile unless --profile
+    // says otherwise, whatever the config's.
+    const auto cfg = load_app_config(cli.config, {"sim.profile=" + cli.profile});
     opt.twin = cfg.robot.twin;
     opt.kinematics = cfg.robot.robot.kinematics;
     opt.localization = cfg.robot.robot.localization;
@@ -109,11 +110,14 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
   opt.runs = cli.runs;
   opt.seed = cli.seed;
   opt.duration_s = cli.duration_s;
+  opt.route = cli.route;
   const auto r = runtime::run_localization_benchmark(opt);
   if (cli.json) {
     nlohmann::json out{{"rows", nlohmann::json::array()},
                        {"ukf_update_us", r.ukf_update_us},
                        {"runs", opt.runs},
+                       {"route", opt.route},
+                       {"profile", cli.profile},
                        {"duration_s", opt.duration_s},
                        {"distance_m", r.distance_m},
                        {"gnss_rejected", r.gnss_rejected}};
@@ -128,8 +132,8 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
     std::cout << out.dump() << "\n";
     return 0;
   }
-  std::printf("Localization in the twin, outdoor profile: %d runs of %s, %.0f s each, %.1f m driven\n",
-              opt.runs, opt.route.c_str(), opt.duration_s, r.distance_m);
+  std::printf("Localization in the twin, %s profile: %d runs of %s, %.0f s each, %.1f m driven\n",
+              cli.profile.c_str(), opt.runs, opt.route.c_str(), opt.duration_s, r.distance_m);
   std::printf("%-14s %12s %12s %14s %14s %8s\n", "method", "pos err [m]", "pos std [m]",
               "head err [deg]", "head std [deg]", "samples");
   for (const auto& row : r.rows) {
@@ -150,7 +154,8 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
       runtime::RegistrationBenchmarkOptions::Environment env{profile, cfg.robot.twin};
       // The target-view camera only.
       std::erase_if(env.twin.cameras, [](const auto& c) { return c.name != "target"; });
-      if (env.twin.cameras.empty()) throw std::runtime_error("robot.cameras has no 'target' camera");
+      if (env.twin.cameras.empty())
+        throw std::runtime_error("robot.cameras has no 'target' camera");
       opt.environments.push_back(env);
     }
   } catch (const std::exception& e) {
@@ -162,9 +167,8 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
   opt.seed = cli.seed;
   const auto rows = runtime::run_registration_benchmark(opt);
   if (cli.json) {
-    nlohmann::json out{{"rows", nlohmann::json::array()},
-                       {"setups", opt.setups},
-                       {"runs", opt.runs}};
+    nlohmann::json out{
+        {"rows", nlohmann::json::array()}, {"setups", opt.setups}, {"runs", opt.runs}};
     for (const auto& r : rows) {
       out["rows"].push_back({{"env", r.env},
                              {"method", r.method},

@@ -19,11 +19,13 @@ struct LocalizationBenchCli {
   int runs = 3;
   std::uint64_t seed = 1;
   double duration_s = 60.0;
+  std::string route = "loop7m";     ///< loop7m (the paper's) or grid5m (turns on the spot)
+  std::string profile = "outdoor";  ///< the paper's fen; indoor has no RTK at all
   std::string config;
 };
 
 /// `wetexplorer bench localization`: the paper's localization table in the
-/// twin with the outdoor profile; returns the process exit code.
+/// twin (the outdoor profile unless told otherwise); returns the process exit code.
 int run_localization_bench(const LocalizationBenchCli& cli);
 
 struct RegistrationBenchCli {

@@ -147,11 +147,16 @@ int main(int argc, char** argv) {
   localization_cmd->add_option("--seed", lb.seed, "Seed of the first run");
   localization_cmd->add_option("--duration", lb.duration_s, "Simulated seconds per run")
       ->check(CLI::PositiveNumber);
+  localization_cmd->add_option("--route", lb.route, "loop7m (default, the paper's) or grid5m")
+      ->check(CLI::IsMember({"loop7m", "grid5m"}));
+  localization_cmd->add_option("--profile", lb.profile, "outdoor (default) or indoor (no RTK)")
+      ->check(CLI::IsMember({"outdoor", "indoor"}));
   localization_cmd->add_option("--config", lb.config, "Configuration file");
 
   we::server::RegistrationBenchCli rb;
   auto* registration_cmd = bench_cmd->add_subcommand(
-      "registration", "The paper's registration table: icp, global, global_icp, indoor and outdoor");
+      "registration",
+      "The paper's registration table: icp, global, global_icp, indoor and outdoor");
   registration_cmd->add_flag("--json", rb.json, "Print one JSON object instead of a table");
   registration_cmd->add_option("--setups", rb.setups, "Robot poses per environment (default 10)")
       ->check(CLI::Range(1, 100));

@@ -99,6 +99,15 @@ if(WE_BUILD_BENCH)
             --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
   set_tests_properties(bench.wetexplorer_bench_localization_smoke PROPERTIES TIMEOUT 120
     PASS_REGULAR_EXPRESSION "\"odom_imu_gps\"")
+  # Turns on the spot, without RTK: the route and profile options reach the run.
+  add_test(NAME bench.wetexplorer_bench_localization_grid_indoor_smoke
+    COMMAND wetexplorer bench localization --json --runs 1 --duration 10 --route grid5m
+            --profile indoor --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
+  set_tests_properties(bench.wetexplorer_bench_localization_grid_indoor_smoke PROPERTIES
+    TIMEOUT 120 PASS_REGULAR_EXPRESSION "\"profile\":\"indoor\",\"route\":\"grid5m\"")
+  add_test(NAME cli.bench_localization_rejects_an_unknown_route
+    COMMAND wetexplorer bench localization --route figure8)
+  set_tests_properties(cli.bench_localization_rejects_an_unknown_route PROPERTIES WILL_FAIL TRUE)
   add_test(NAME bench.wetexplorer_bench_registration_smoke
     COMMAND wetexplorer bench registration --json --setups 2 --runs 1
             --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
