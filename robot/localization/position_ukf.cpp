@@ -277,8 +277,8 @@ void PositionUkf::fuse_twist(const TwistMeas& t) {
   // The slip terms take the measured speed and yaw rate as known inputs, not
   // the states': a product of three states (k vx wz) is far from linear over
   // the sigma points when the yaw rate steps, as it does turning on the spot.
-  const double turn = std::abs(t.w.z()), drift = t.v.x() * t.w.z();
-  auto twist = [turn, drift](const State& x) {
+  const double drift = t.v.x() * t.w.z();
+  auto twist = [turn = wz, drift](const State& x) {
     Eigen::Matrix<double, 6, 1> h = x.segment<6>(6);
     // The encoders see the track speed, the body moves slower, more so in a turn.
     h(0) *= x(15) + x(16) * turn;
@@ -367,9 +367,10 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
 
 // The pose from the fix itself: base_link is the antenna less the lever arm
 // turned by the attitude (the moving-base yaw when there is one). The slip
-// states and rates are kept; position, yaw and velocity start over, the
-// history is dropped (it holds the diverged states) and so is the output
-// smoothing: the old estimate was wrong, passing it on slowly would not help.
+// states and rates keep their values; position, yaw and velocity start over,
+// every uncertainty restarts, the history is dropped (it holds the diverged
+// states) and so is the output smoothing: the old estimate was wrong,
+// passing it on slowly would not help.
 void PositionUkf::reinitialise(const GnssFix& fix) {
   State x = ukf_.x();
   if (fix.heading_valid) {
