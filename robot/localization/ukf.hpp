@@ -145,7 +145,8 @@ class Ukf {
       const Eigen::Matrix<double, Rows, kPoints>& pts, const Eigen::Matrix<double, Rows, 1>& m,
       std::span<const int> angles) {
     Eigen::Matrix<double, Rows, kPoints> d = pts.colwise() - m;
-    for (int k : angles) d.row(k) = d.row(k).unaryExpr([](double a) { return geometry::wrap_angle(a); });
+    for (int k : angles)
+      d.row(k) = d.row(k).unaryExpr([](double a) { return geometry::wrap_angle(a); });
     return d;
   }
 

@@ -153,14 +153,15 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
       auto pp = params.perception;
       if (!site.rings.empty()) pp.pose.collar = site::collar_geometry(site.rings.front());
       perception_ = std::make_unique<RingPerception>(pp, site);
-      perception_note = "ring perception on camera '" + pp.camera + "': " +
-                        perception_->detector_message();
+      perception_note =
+          "ring perception on camera '" + pp.camera + "': " + perception_->detector_message();
     }
   }
   add_tasks();
   const auto now = clock_.now();
   if (!perception_note.empty())
-    emit(perception_ ? EventLevel::kInfo : EventLevel::kWarning, "perception", perception_note, now);
+    emit(perception_ ? EventLevel::kInfo : EventLevel::kWarning, "perception", perception_note,
+         now);
   if (lift_) lift_->home(now);  // the robot may not drive until the lift is home and locked
   if (params.demo_on_start && demo_) {
     set_mode(RobotMode::kDemo, now, "demo route on start");
@@ -322,7 +323,8 @@ void Robot::on_perception(time::Time now) {
     if (!(p.z() > 0.05)) continue;
     const double margin = K.fx * 0.5 * ring.inner_diameter_m / p.z();
     const double u = K.fx * p.x() / p.z() + K.cx, v = K.fy * p.y() / p.z() + K.cy;
-    in_view = in_view || (u > -margin && u < K.width + margin && v > -margin && v < K.height + margin);
+    in_view =
+        in_view || (u > -margin && u < K.width + margin && v > -margin && v < K.height + margin);
   }
   if (!in_view) return;
   auto frame = perception_camera_->capture();

@@ -345,8 +345,7 @@ void Twin::step_chamber(double dt, time::Time now) {
   const bool over_collar = ring != nullptr && best < ring->inner_diameter_m;
   // What the rim lands on, as a height in the lift's frame (the ground under
   // an untilted body is 0): the world surface relative to the pivot.
-  const double surface_map =
-      terrain_->height(tx, ty) + (over_collar ? ring->collar_height_m : 0.0);
+  const double surface_map = terrain_->height(tx, ty) + (over_collar ? ring->collar_height_m : 0.0);
   lift_->step(dt, surface_map - (p_map_pivot.z() - pivot_z_base));
   const bool resting = lift_->in_contact();
   const bool sealed = resting && over_collar && best <= params_.seal_radius_m &&

@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "robot/geometry/pose.hpp"
+#include "robot/hal/camera.hpp"
 #include "robot/hal/device_set.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/sim/chamber_gas.hpp"
-#include "robot/sim/sim_lift.hpp"
-#include "robot/hal/camera.hpp"
 #include "robot/sim/contact_monitor.hpp"
 #include "robot/sim/scene_renderer.hpp"
+#include "robot/sim/sim_lift.hpp"
 #include "robot/sim/sim_sensors.hpp"
 #include "robot/sim/terrain.hpp"
 #include "robot/site/site.hpp"
@@ -64,7 +64,7 @@ struct TwinParams {
   double initial_state_of_charge = 1.0;   ///< [0, 1]
   SlipParams slip;
   TerrainParams terrain;
-  double body_length_m = 0.90;   ///< true chassis outline for contacts, centred on base_link [m]
+  double body_length_m = 0.90;  ///< true chassis outline for contacts, centred on base_link [m]
   double body_width_m = 0.70;
   double track_length_m = 0.80;  ///< ground contact length of each track [m]
   std::vector<SimCameraParams> cameras;
@@ -77,7 +77,7 @@ struct TwinParams {
   double seal_radius_m =
       0.070;  ///< the collar's spherical profile seals up to this radial error [m]
   double gimbal_compliance_rad = 0.087;  ///< collar tilt the two-cable gimbal absorbs (5 deg) [rad]
-  double chamber_height_m = 0.25;  ///< gimbal pivot above the chamber rim [m]
+  double chamber_height_m = 0.25;        ///< gimbal pivot above the chamber rim [m]
 
   std::vector<std::string> validate() const;
 };
@@ -86,9 +86,9 @@ struct TwinParams {
 /// robot core sees the simulated sensors alone.
 struct GroundTruth {
   time::Time stamp{0};
-  geometry::Pose2 T_map_base;   ///< true pose projected on the plane [m, rad]
-  double z_m = 0.0;             ///< base_link height above the datum [m]
-  double roll_rad = 0.0;        ///< from the terrain under the tracks (REP-103 ZYX)
+  geometry::Pose2 T_map_base;  ///< true pose projected on the plane [m, rad]
+  double z_m = 0.0;            ///< base_link height above the datum [m]
+  double roll_rad = 0.0;       ///< from the terrain under the tracks (REP-103 ZYX)
   double pitch_rad = 0.0;
   kinematics::Twist2 twist;     ///< true body twist [m/s, rad/s]
   double distance_m = 0.0;      ///< path length driven so far [m]
@@ -101,11 +101,11 @@ struct GroundTruth {
   double tcp_radial_error_m = 0.0;  ///< chamber centre to nearest ring centre, in the plane
   double vy = 0.0;                  ///< true sideways drift [m/s]
   geometry::Vec3 gyro_bias = geometry::Vec3::Zero();  ///< the IMU's true bias [rad/s]
-  double slip_left = 0.0;          ///< slip ratio of each track at the last step
+  double slip_left = 0.0;                             ///< slip ratio of each track at the last step
   double slip_right = 0.0;
   const site::GroundZone* ground_zone = nullptr;  ///< soft or wet zone under base_link
-  int collisions = 0;     ///< obstacle and collar contacts so far
-  int no_go_entries = 0;  ///< no-go zone entries and boundary exits so far
+  int collisions = 0;                             ///< obstacle and collar contacts so far
+  int no_go_entries = 0;                          ///< no-go zone entries and boundary exits so far
   geometry::Vec2 p_map_chamber = geometry::Vec2::Zero();  ///< chamber rim centre (gimbal) [m]
   double chamber_rim_z_m = 0.0;                           ///< its height [m]
 

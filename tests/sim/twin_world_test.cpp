@@ -117,7 +117,8 @@ TEST(TwinTerrain, TheAccelerometerFeelsTheHeaveOfTheBumps) {
     vz_prev = vz;
     const auto imu = twin.imu()->poll();
     if (imu.empty() || !settled) continue;
-    const geometry::Mat3 R = geometry::rotation_from_rpy({t.roll_rad, t.pitch_rad, t.T_map_base.yaw});
+    const geometry::Mat3 R =
+        geometry::rotation_from_rpy({t.roll_rad, t.pitch_rad, t.T_map_base.yaw});
     const double f_up = (R * imu.back().specific_force).z() - 9.80665;
     sum_err2 += (f_up - az) * (f_up - az);
     sum_heave2 += az * az;
@@ -166,9 +167,9 @@ TEST(TwinImu, TheSpecificForceIntegratesToTheTrueVelocity) {
   }
   const geometry::Vec3 err = err_sum / 100.0;
   const double drift = std::abs(twin.ground_truth().vy);
-  EXPECT_GT(drift, 0.005);  // the turn does make the body drift sideways [m/s]
+  EXPECT_GT(drift, 0.005);                       // the turn does make the body drift sideways [m/s]
   EXPECT_LT(err.head<2>().norm(), 0.5 * drift);  // without the drift in it: about the drift
-  EXPECT_LT(err.z(), 0.002);  // [m/s]
+  EXPECT_LT(err.z(), 0.002);                     // [m/s]
 }
 
 // Driving into a bog the tracks sink 5 cm, over a fraction of a second: the
