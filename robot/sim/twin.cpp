@@ -210,6 +210,7 @@ std::vector<ContactEvent> Twin::take_contacts() {
 // ends of the two contact patches gives roll and pitch; the tracks sink in
 // soft ground, over a fraction of a second rather than in one physics step
 // (a step in height would be a shock of thousands of m/s^2 to the IMU).
+// dt = 0 (set-up, teleport) settles at once, slip included.
 void Twin::settle_on_terrain(double dt) {
   auto& p = truth_.T_map_base;
   const double c = std::cos(p.yaw), s = std::sin(p.yaw);
@@ -235,6 +236,7 @@ void Twin::settle_on_terrain(double dt) {
   } else {
     sink_m_ = sink;
     sink_rate_ = 0.0;
+    soft_ = truth_.ground_zone ? truth_.ground_zone->slip_factor : 1.0;
   }
   truth_.z_m = 0.25 * (fl + fr + rl + rr) - sink_m_;
 }
