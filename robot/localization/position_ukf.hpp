@@ -165,8 +165,8 @@ class PositionUkf {
   std::optional<time::Time> last_gnss_accept_;
   std::optional<time::Time> last_twist_;
   std::optional<time::Time> outage_end_;  // the first fix after an outage
-  std::optional<time::Time>
-      rejecting_since_;  // the first of the RTK-fixed epochs rejected in a row
+  // The first of the RTK-fixed epochs rejected in a row.
+  std::optional<time::Time> rejecting_since_;
   Stats stats_;
   bool replaying_ = false;
   bool reinitialised_ = false;

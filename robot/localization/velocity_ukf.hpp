@@ -20,8 +20,8 @@ struct VelocityUkfParams {
   double odom_vx_sigma_per_rps = 0.03;   ///< growth with |wz| [m/rad]
   double odom_vy_sigma_mps = 0.005;      ///< the no-side-slip constraint at rest [m/s]
   double odom_vy_sigma_per_mps2 = 0.15;  ///< growth with |vx wz| [s]
-  double odom_vz_sigma_mps =
-      0.02;  ///< the no-vertical-speed constraint; larger where the body heaves [m/s]
+  /// The no-vertical-speed constraint; larger where the body heaves [m/s].
+  double odom_vz_sigma_mps = 0.02;
   double odom_wz_sigma_rps = 0.02;     ///< [rad/s]
   double odom_wz_sigma_per_rps = 0.4;  ///< growth with |wz| (the ICR shift) [1]
   double gyro_sigma_dps = 0.1;         ///< PhidgetSpatial white noise per sample [deg/s]
