@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include <utility>
+#include <cmath>
 
 namespace we::runtime {
 namespace {
