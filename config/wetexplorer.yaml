@@ -158,6 +158,8 @@ planning:
     analytic_expansion_max_length_m: 3.0
     lookup_table_half_window_m: 1.5   # Reeds-Shepp distance table around the goal
     goal_tolerance_m: 0.0
+    relax_after_iterations: 20000     # a search still running after this many expansions goes on
+    relaxed_heuristic_weight: 1.1     #   as weighted A* (f = g + 1.1 h): bounds the slow tail
   smoother:
     w_smooth: 0.3
     w_data: 0.2

@@ -39,7 +39,7 @@ we_library(we_mapping
   PRIVATE we_dep_opencv)
 
 we_library(we_planning
-  SOURCES planning/path.cpp planning/obstacle_heuristic.cpp planning/reeds_shepp.cpp planning/hybrid_a_star.cpp
+  SOURCES planning/path.cpp planning/obstacle_heuristic.cpp planning/steering_curve.cpp planning/hybrid_a_star.cpp
           planning/smoother.cpp planning/staging.cpp planning/ompl_planner.cpp planning/planning_benchmark.cpp
   PUBLIC we_mapping
   PRIVATE we_dep_ompl)

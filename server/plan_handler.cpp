@@ -75,7 +75,7 @@ PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
   if (!result.ok()) return {422, out};
   const auto path = planning::smooth(result.path, planner.checker(),
                                      ctx.info.hybrid.min_turning_radius_m, ctx.info.smoother);
-  const auto m = planning::measure(path, *costmap, ctx.info.hybrid.cost_penalty);
+  const auto m = planning::measure(path, planner.checker(), ctx.info.hybrid.cost_penalty);
   json poses = json::array();
   for (const auto& p : path) poses.push_back({p.x, p.y, p.yaw, p.reverse});
   out["path"] = poses;

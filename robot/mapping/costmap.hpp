@@ -73,6 +73,8 @@ class Costmap {
   const std::vector<std::uint8_t>& costs() const { return costs_; }
   /// Distance from the cell centre to the nearest lethal cell [m] (large when none).
   double distance_to_lethal(int cx, int cy) const;
+  /// The same for every cell, in cells (row-major, as costs()).
+  const std::vector<float>& distance_cells() const { return distance_cells_; }
   /// Id of the 8-connected region of cells whose cost is below kInscribedCost
   /// (where the robot centre can be); -1 for blocked cells. Two cells with
   /// different ids are not connected for any heading.

@@ -5,13 +5,14 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
 #include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
 #include "robot/planning/obstacle_heuristic.hpp"
-#include "robot/planning/reeds_shepp.hpp"
+#include "robot/planning/steering_curve.hpp"
 
 namespace we::planning {
 
@@ -44,12 +45,18 @@ std::vector<std::string> HybridAStarParams::validate() const {
     bad("lookup_table_half_window_m", "must be within (0, 10] m", lookup_table_half_window_m);
   }
   if (!(goal_tolerance_m >= 0.0)) bad("goal_tolerance_m", "must be >= 0 m", goal_tolerance_m);
+  if (relax_after_iterations < 0)
+    bad("relax_after_iterations", "must be >= 0", relax_after_iterations);
+  if (!(relaxed_heuristic_weight >= 1.0 && relaxed_heuristic_weight <= 5.0)) {
+    bad("relaxed_heuristic_weight", "must be within [1, 5]", relaxed_heuristic_weight);
+  }
   return errors;
 }
 
 namespace {
 
-constexpr int kMotions = 6;  // forward straight/left/right, reverse straight/left/right
+constexpr int kMotions = 6;      // forward straight/left/right, reverse straight/left/right
+constexpr int kMaxSamples = 72;  // poses per primitive (an arc has one per bin it turns)
 bool is_reverse(int motion) { return motion >= 3; }
 bool is_straight(int motion) { return motion % 3 == 0; }
 
@@ -57,6 +64,7 @@ struct Node {
   float x;
   float y;
   float g;
+  float h;
   std::int32_t parent;
   std::int16_t bin;
   std::int8_t motion;  // how this node was reached; -1 for the start
@@ -121,11 +129,14 @@ struct OpenItem {
 }  // namespace
 
 struct HybridAStar::Impl {
-  Impl(const mapping::Costmap& map, const HybridAStarParams& p)
+  Impl(const mapping::Costmap& map, const HybridAStarParams& p,
+       const mapping::FootprintChecker& checker)
       : obstacle(map, p.cost_penalty),
-        rs(p.min_turning_radius_m),
-        table(p.min_turning_radius_m, p.lookup_table_half_window_m, map.resolution() * 2.0,
-              p.angle_bins) {
+        // Forward only: the analytic shot and the distance heuristic are Dubins.
+        curve(p.allow_reverse ? CurveKind::kReedsShepp : CurveKind::kDubins,
+              p.min_turning_radius_m),
+        table(p.allow_reverse ? CurveKind::kReedsShepp : CurveKind::kDubins, p.min_turning_radius_m,
+              p.lookup_table_half_window_m, map.resolution() * 2.0, p.angle_bins) {
     const double res = map.resolution();
     const double r = p.min_turning_radius_m;
     const double bin_size = 2.0 * geometry::kPi / p.angle_bins;
@@ -155,6 +166,29 @@ struct HybridAStar::Impl {
         const int db = static_cast<int>(local[m][2]) * bins_per_turn;
         mo.bin = ((b + db) % p.angle_bins + p.angle_bins) % p.angle_bins;
         mo.length = is_straight(m) ? straight_length : arc_length;
+        // Poses along the primitive for the swept-footprint check: every
+        // heading bin of an arc (5 deg), the middle and end of a straight.
+        mo.first_sample = samples.size();
+        const int n = is_straight(m) ? 2 : std::min(bins_per_turn, kMaxSamples);
+        const double sign = is_reverse(m) ? -1.0 : 1.0;
+        for (int k = 1; k <= n; ++k) {
+          const double f = static_cast<double>(k) / n;
+          double lx = 0.0, ly = 0.0, dyaw = 0.0;
+          if (is_straight(m)) {
+            lx = sign * straight_length * f;
+          } else {
+            const double phi = dtheta * f;
+            const double turn = (m % 3 == 1) ? 1.0 : -1.0;  // left or right
+            lx = sign * r * std::sin(phi);
+            ly = turn * r * (1.0 - std::cos(phi));
+            dyaw = sign * turn * phi;
+          }
+          samples.push_back({c * lx - s * ly, s * lx + c * ly, th + dyaw});
+        }
+        mo.samples = n;
+        std::vector<geometry::Pose2> sweep{{0.0, 0.0, th}};
+        for (int k = 0; k < n; ++k) sweep.push_back(samples[mo.first_sample + k]);
+        mo.travel = checker.travel(sweep);
       }
     }
   }
@@ -164,17 +198,24 @@ struct HybridAStar::Impl {
     double dy;
     int bin;
     double length;
+    std::size_t first_sample;  // into samples
+    int samples;
+    double travel;  // the farthest any point of the body moves along it [m]
   };
   ObstacleHeuristic obstacle;
-  ReedsShepp rs;
+  SteeringCurve curve;
   DistanceTable table;
   std::vector<Motion> motions;
+  /// Displacement and heading of each primitive's intermediate poses from
+  /// its parent (the heading absolute), per heading bin.
+  std::vector<geometry::Pose2> samples;
   int bins_per_turn = 1;
   double arc_length = 0.0;
   double straight_length = 0.0;
   std::vector<Node> nodes;
   NodeMap index;
   std::vector<OpenItem> open;
+  std::vector<geometry::Pose2> shot_poses;
 };
 
 HybridAStar::HybridAStar(const mapping::Costmap& map, const HybridAStarParams& params)
@@ -185,7 +226,7 @@ HybridAStar::HybridAStar(const mapping::Costmap& map, const HybridAStarParams& p
                      std::to_string(map.resolution()) + " m)");
   }
   if (!errors.empty()) throw std::invalid_argument(common::join_errors("hybrid A*", errors));
-  impl_ = std::make_unique<Impl>(map, params);
+  impl_ = std::make_unique<Impl>(map, params, checker_);
 }
 
 HybridAStar::~HybridAStar() = default;
@@ -236,6 +277,14 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
   im.open.clear();
   im.index.clear(4096);
   const int start_bin = checker_.bin_of(start.yaw);
+  {
+    // The search starts on the nearest heading bin: the turn there is part of the path.
+    const geometry::Pose2 turn[2] = {start, {start.x, start.y, start_bin * bin_size}};
+    if (checker_.motion_collides(turn, true)) {
+      return finish(PlanStatus::kStartInCollision,
+                    "turning the start onto its heading bin collides");
+    }
+  }
   auto key_of = [&](int cx, int cy, int bin) {
     return (static_cast<std::uint64_t>(map_.index(cx, cy)) * static_cast<std::uint64_t>(bins)) +
            static_cast<std::uint64_t>(bin);
@@ -243,9 +292,10 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
   {
     bool ins = false;
     *im.index.find_or_insert(key_of(sx, sy, start_bin), ins) = 0;
-    im.nodes.push_back({static_cast<float>(start.x), static_cast<float>(start.y), 0.0f, -1,
+    const auto h0 = static_cast<float>(heuristic(start.x, start.y, start_bin));
+    im.nodes.push_back({static_cast<float>(start.x), static_cast<float>(start.y), 0.0f, h0, -1,
                         static_cast<std::int16_t>(start_bin), -1, false});
-    im.open.push_back({static_cast<float>(heuristic(start.x, start.y, start_bin)), 0});
+    im.open.push_back({h0, 0});
   }
 
   // Poses along one primitive from its parent pose, at fraction t in (0, 1]:
@@ -311,6 +361,7 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
   int iterations = 0;
   const auto& costs = map_.costs();
   const int motions_used = params_.allow_reverse ? kMotions : 3;
+  double weight = 1.0;
   while (!im.open.empty()) {
     std::pop_heap(im.open.begin(), im.open.end(), std::greater<>());
     const OpenItem top = im.open.back();
@@ -326,6 +377,15 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       return finish(PlanStatus::kTimeout,
                     "no path within " + std::to_string(params_.max_planning_time_s) + " s");
     }
+    if (iterations == params_.relax_after_iterations && weight < params_.relaxed_heuristic_weight) {
+      // A long search: weight the heuristic from here on and re-key the open list.
+      weight = params_.relaxed_heuristic_weight;
+      for (auto& item : im.open) {
+        const Node& n = im.nodes[static_cast<std::size_t>(item.node)];
+        item.f = static_cast<float>(n.g + weight * n.h);
+      }
+      std::make_heap(im.open.begin(), im.open.end(), std::greater<>());
+    }
     if (iterations > params_.max_iterations) {
       return finish(PlanStatus::kIterationLimit,
                     "no path within " + std::to_string(params_.max_iterations) + " expansions");
@@ -336,36 +396,54 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
     map_.world_to_cell(cur.x, cur.y, cx, cy);
     const double to_goal = std::hypot(cur.x - goal.x, cur.y - goal.y);
     if (cur.bin == goal_bin && ((cx == gx && cy == gy) || to_goal <= params_.goal_tolerance_m)) {
-      result.path = reconstruct(top.node, {});
-      return finish(PlanStatus::kFound, "found");
+      // The path ends on the exact goal: the last small move there is checked too.
+      const geometry::Pose2 snap[2] = {{cur.x, cur.y, cur.bin * bin_size}, goal};
+      if (!checker_.motion_collides(snap, true)) {
+        result.path = reconstruct(top.node, {});
+        return finish(PlanStatus::kFound, "found");
+      }
     }
 
-    // Analytic expansion: a collision-free Reeds-Shepp shot to the goal,
-    // tried more often as the heuristic says the goal is nearer.
+    // Analytic expansion: a collision-free Reeds-Shepp (Dubins without
+    // reverse) shot to the goal, tried more often as the heuristic says the
+    // goal is nearer; the body's whole sweep along it is checked.
     if (--countdown <= 0) {
-      countdown =
-          std::max(1, static_cast<int>((top.f - cur.g) / res / params_.analytic_expansion_ratio));
+      countdown = std::max(1, static_cast<int>(cur.h / res / params_.analytic_expansion_ratio));
       const geometry::Pose2 from{cur.x, cur.y, cur.bin * bin_size};
       if (to_goal <= params_.analytic_expansion_max_length_m &&
-          im.rs.distance(from, goal) <= params_.analytic_expansion_max_length_m) {
-        Path shot = im.rs.sample(from, goal, 0.25 * res);
-        const bool free = std::none_of(shot.begin(), shot.end(), [&](const PathPose& p) {
-          return checker_.collides(p.x, p.y, p.yaw);
-        });
-        if (free) {
+          im.curve.distance(from, goal) <= params_.analytic_expansion_max_length_m) {
+        Path shot = im.curve.sample(from, goal, 0.25 * res);
+        std::vector<geometry::Pose2>& poses = im.shot_poses;
+        poses.assign(1, from);
+        for (const auto& p : shot) poses.push_back({p.x, p.y, p.yaw});
+        if (!checker_.motion_collides(poses, true)) {
           result.path = reconstruct(top.node, shot);
           return finish(PlanStatus::kFound, "found");
         }
       }
     }
 
+    geometry::Pose2 sweep[kMaxSamples + 1];
+    sweep[0] = {cur.x, cur.y, cur.bin * bin_size};
+    // How far the body may move from this node and stay free, for every primitive at once.
+    const double free_here = checker_.free_travel(sweep[0]);
     for (int m = 0; m < motions_used; ++m) {
       const auto& mo = im.motions[static_cast<std::size_t>(cur.bin) * kMotions + m];
       const double nx = cur.x + mo.dx;
       const double ny = cur.y + mo.dy;
       int ncx = 0, ncy = 0;
       if (!map_.world_to_cell(nx, ny, ncx, ncy)) continue;
-      if (checker_.collides(nx, ny, mo.bin)) continue;
+      // The footprint swept along the primitive, not only its end pose: a
+      // 25 deg turn of the body reaches well outside both end footprints.
+      if (mo.travel >= free_here) {
+        for (int k = 0; k < mo.samples; ++k) {
+          const auto& d = im.samples[mo.first_sample + static_cast<std::size_t>(k)];
+          sweep[k + 1] = {cur.x + d.x, cur.y + d.y, d.yaw};
+        }
+        if (checker_.motion_collides(std::span(sweep, static_cast<std::size_t>(mo.samples) + 1),
+                                     true, free_here))
+          continue;
+      }
       const double c =
           costs[map_.index(ncx, ncy)] / static_cast<double>(mapping::kMaxNonObstacleCost);
       // Smac's traversal cost, plus the change penalty on a change of gear.
@@ -386,7 +464,7 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       if (inserted) {
         *slot = static_cast<std::int32_t>(im.nodes.size());
         im.nodes.push_back({static_cast<float>(nx), static_cast<float>(ny),
-                            std::numeric_limits<float>::infinity(), top.node,
+                            std::numeric_limits<float>::infinity(), 0.0f, top.node,
                             static_cast<std::int16_t>(mo.bin), static_cast<std::int8_t>(m), false});
       }
       Node& child = im.nodes[static_cast<std::size_t>(*slot)];
@@ -396,9 +474,10 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
       child.x = static_cast<float>(nx);
       child.y = static_cast<float>(ny);
       child.g = static_cast<float>(ng);
+      child.h = static_cast<float>(h);
       child.parent = top.node;
       child.motion = static_cast<std::int8_t>(m);
-      im.open.push_back({static_cast<float>(ng + h), *slot});
+      im.open.push_back({static_cast<float>(ng + weight * h), *slot});
       std::push_heap(im.open.begin(), im.open.end(), std::greater<>());
     }
   }

@@ -32,6 +32,12 @@ struct HybridAStarParams {
   double lookup_table_half_window_m = 1.5;  ///< half size of the Reeds-Shepp distance table [m]
   double goal_tolerance_m =
       0.0;  ///< also accept an expansion this close to the goal [m] (0: exact)
+  /// A search still running after this many expansions goes on as weighted
+  /// A* (f = g + w h) with the weight below: on the 100 m wetland the slow
+  /// tenth of the pairs took 0.1-2 s, for paths that the weighted search
+  /// finds within 1 % of their cost (0 = never).
+  int relax_after_iterations = 20'000;
+  double relaxed_heuristic_weight = 1.1;  ///< w: about at most w times the search's optimum
 
   std::vector<std::string> validate() const;
 };

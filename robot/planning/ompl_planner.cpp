@@ -4,7 +4,8 @@
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/objectives/StateCostIntegralObjective.h>
+#include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -15,6 +16,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 namespace we::planning {
 
@@ -34,8 +36,52 @@ const char* to_string(OmplPlannerType type) {
 }
 
 void set_ompl_seed(std::uint64_t seed) {
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+  // OMPL refuses (with an error on the console) a seed once any generator
+  // exists; the first call wins.
+  static std::once_flag once;
+  std::call_once(once, [seed] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed)); });
 }
+
+namespace {
+
+// The costmap objective: the integral along the path of 1 + p c / 252 (c
+// the cost of the cell under the state), by the trapezoid rule over the
+// motion's interpolated states, the same sum planning::measure() reports.
+class CostmapObjective : public ob::StateCostIntegralObjective {
+ public:
+  CostmapObjective(const ob::SpaceInformationPtr& si, const mapping::Costmap& map,
+                   double cost_penalty)
+      : ob::StateCostIntegralObjective(si, /*enableMotionCostInterpolation=*/true),
+        map_(map),
+        cost_penalty_(cost_penalty) {
+    // Each metre costs at least 1, so a curve's length lower-bounds its
+    // cost: the Reeds-Shepp distance is an admissible heuristic.
+    setCostToGoHeuristic(&ob::goalRegionCostToGo);
+  }
+  ob::Cost stateCost(const ob::State* s) const override {
+    const auto* se2 = s->as<ob::SE2StateSpace::StateType>();
+    int cx = 0, cy = 0;
+    const double c = map_.world_to_cell(se2->getX(), se2->getY(), cx, cy) ? map_.cost(cx, cy)
+                                                                          : mapping::kLethalCost;
+    return ob::Cost(1.0 + cost_penalty_ * c / mapping::kMaxNonObstacleCost);
+  }
+  ob::Cost motionCostHeuristic(const ob::State* s1, const ob::State* s2) const override {
+    return ob::Cost(si_->distance(s1, s2));
+  }
+  // Informed sampling by path length: the states through which a curve can
+  // be shorter than the best cost so far include every state through which
+  // it can cost less (cost >= length), so the set sampled stays valid.
+  ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& pdef,
+                                                   unsigned int max_calls) const override {
+    return std::make_shared<ob::PathLengthDirectInfSampler>(pdef, max_calls);
+  }
+
+ private:
+  const mapping::Costmap& map_;
+  double cost_penalty_;
+};
+
+}  // namespace
 
 struct OmplPlanner::Impl {
   const mapping::FootprintChecker& checker;
@@ -90,7 +136,9 @@ PlanResult OmplPlanner::plan(const geometry::Pose2& start, const geometry::Pose2
   g->setYaw(goal.yaw);
   auto pdef = std::make_shared<ob::ProblemDefinition>(im.si);
   pdef->setStartAndGoalStates(s, g, im.checker.map().resolution());
-  pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(im.si));
+  const auto objective =
+      std::make_shared<CostmapObjective>(im.si, im.checker.map(), im.params.cost_penalty);
+  pdef->setOptimizationObjective(objective);
   ob::PlannerPtr planner;
   switch (im.params.type) {
     case OmplPlannerType::kRrtStar:
@@ -117,6 +165,7 @@ PlanResult OmplPlanner::plan(const geometry::Pose2& start, const geometry::Pose2
     return result;
   }
   auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+  result.objective = path->cost(objective).value();
   const double length = path->length();
   path->interpolate(static_cast<unsigned>(std::ceil(length / im.checker.map().resolution())) + 2);
   for (std::size_t i = 0; i < path->getStateCount(); ++i) {

@@ -16,11 +16,14 @@ struct OmplParams {
   OmplPlannerType type = OmplPlannerType::kRrtStar;
   double time_budget_s = 1.0;      ///< anytime planners use all of it [s]
   double turning_radius_m = 0.20;  ///< Reeds-Shepp radius, as Hybrid-A* [m]
+  double cost_penalty = 3.0;  ///< of the objective: each metre costs 1 + this x cell cost / 252
 };
 
 /// The same problem through OMPL: a ReedsSheppStateSpace over the map, a
-/// validity checker on the same costmap and footprint, a path-length
-/// objective. For comparison with Hybrid-A*, not for driving.
+/// validity checker on the same costmap and footprint, and the objective
+/// Hybrid-A* minimises and the benchmark scores (planning::measure's cost):
+/// the integral of 1 + cost_penalty x cell cost / 252 along the path. For
+/// comparison with Hybrid-A*, not for driving.
 class OmplPlanner {
  public:
   OmplPlanner(const mapping::FootprintChecker& checker, const OmplParams& params);
@@ -35,6 +38,7 @@ class OmplPlanner {
 
 /// OMPL draws every random number from one generator seeded once per
 /// process; call this before the first OmplPlanner for repeatable runs.
+/// Only the first call in a process takes effect.
 void set_ompl_seed(std::uint64_t seed);
 
 }  // namespace we::planning

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "robot/geometry/angles.hpp"
-#include "robot/mapping/costmap.hpp"
+#include "robot/mapping/footprint_checker.hpp"
 
 namespace we::planning {
 
@@ -29,19 +29,18 @@ const char* to_string(PlanStatus status) {
   return "unknown";
 }
 
-PathMetrics measure(const Path& path, const mapping::Costmap& map, double cost_penalty) {
+PathMetrics measure(const Path& path, const mapping::FootprintChecker& checker,
+                    double cost_penalty) {
+  const auto& map = checker.map();
   PathMetrics m;
   m.min_clearance_m = std::numeric_limits<double>::max();
   for (std::size_t i = 0; i < path.size(); ++i) {
     int cx = 0;
     int cy = 0;
     double c = mapping::kLethalCost;
-    if (map.world_to_cell(path[i].x, path[i].y, cx, cy)) {
-      c = map.cost(cx, cy);
-      m.min_clearance_m = std::min(m.min_clearance_m, map.distance_to_lethal(cx, cy));
-    } else {
-      m.min_clearance_m = 0.0;
-    }
+    if (map.world_to_cell(path[i].x, path[i].y, cx, cy)) c = map.cost(cx, cy);
+    m.min_clearance_m =
+        std::min(m.min_clearance_m, checker.clearance(path[i].x, path[i].y, path[i].yaw));
     m.max_abs_curvature = std::max(m.max_abs_curvature, std::abs(path[i].curvature));
     if (i == 0) continue;
     const double ds = std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -7,7 +8,8 @@
 
 namespace we::mapping {
 class Costmap;
-}
+class FootprintChecker;
+}  // namespace we::mapping
 
 namespace we::planning {
 
@@ -38,14 +40,17 @@ struct PlanResult {
   int iterations = 0;
   double time_s = 0.0;
   std::string message;
+  /// The planner's own objective value for the path, where it has one (OMPL); NaN else.
+  double objective = std::numeric_limits<double>::quiet_NaN();
   bool ok() const { return status == PlanStatus::kFound; }
 };
 
 /// Comparable measures of any path on a costmap (used for every planner in
 /// the benchmark): length [m]; cost = sum of segment length x (1 +
 /// cost_penalty x cell cost / 252), the cost-weighted length the Smac
-/// traversal cost is built on; clearance = smallest distance from a path
-/// pose to the nearest lethal cell [m].
+/// traversal cost is built on; clearance = smallest distance from the
+/// footprint's outline at a path pose to the nearest lethal cell [m], to
+/// within half a cell.
 struct PathMetrics {
   double length_m = 0.0;
   double cost = 0.0;
@@ -53,7 +58,8 @@ struct PathMetrics {
   int direction_changes = 0;
   double max_abs_curvature = 0.0;  ///< [1/m], from resampled poses
 };
-PathMetrics measure(const Path& path, const mapping::Costmap& map, double cost_penalty);
+PathMetrics measure(const Path& path, const mapping::FootprintChecker& checker,
+                    double cost_penalty);
 
 /// Resamples each segment of constant direction at `spacing_m`, keeping the
 /// end points, and fills yaw from the tangent (plus pi when reversing) and

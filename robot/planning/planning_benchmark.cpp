@@ -124,7 +124,7 @@ std::vector<MapRow> run_planning_benchmark(
       if (r.ok())
         r.path = smooth(r.path, hybrid.checker(), opt.hybrid.min_turning_radius_m, opt.smoother);
       r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      hs.add(r, measure(r.path, map, opt.hybrid.cost_penalty));
+      hs.add(r, measure(r.path, hybrid.checker(), opt.hybrid.cost_penalty));
     }
     row.planners.push_back(hs.row("hybrid_astar", 0.0));
     row.planners.back().hybrid_cost_median_same_pairs = row.planners.back().cost_median;
@@ -136,12 +136,13 @@ std::vector<MapRow> run_planning_benchmark(
       for (double budget : {scaled, opt.ompl_fixed_budget_s}) {
         for (auto type : {OmplPlannerType::kRrtStar, OmplPlannerType::kBitStar,
                           OmplPlannerType::kInformedRrtStar}) {
-          OmplPlanner ompl(hybrid.checker(), {type, budget, opt.hybrid.min_turning_radius_m});
+          OmplPlanner ompl(hybrid.checker(), {type, budget, opt.hybrid.min_turning_radius_m,
+                                              opt.hybrid.cost_penalty});
           Samples os;
           for (const auto& [start, goal] : pairs) {
             PlanResult r = ompl.plan(start, goal);
             if (r.ok()) r.path = resample(r.path, opt.smoother.spacing_m);
-            os.add(r, measure(r.path, map, opt.hybrid.cost_penalty));
+            os.add(r, measure(r.path, hybrid.checker(), opt.hybrid.cost_penalty));
           }
           std::ostringstream name;
           name << to_string(type) << "@";

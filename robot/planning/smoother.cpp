@@ -63,10 +63,14 @@ Path smooth(const Path& raw, const mapping::FootprintChecker& checker, double mi
     for (auto& p : seg) p.reverse = dense[start + 1].reverse;
     Path smoothed = resample(smooth_segment(seg, params), params.spacing_m);
     bool ok = true;
-    for (std::size_t i = 0; i < smoothed.size() && ok; ++i) {
-      const auto& q = smoothed[i];
-      ok = !checker.collides(q.x, q.y, q.yaw) &&
-           (i == 0 || i + 1 == smoothed.size() || std::abs(q.curvature) <= max_curvature);
+    for (std::size_t i = 1; i + 1 < smoothed.size() && ok; ++i)
+      ok = std::abs(smoothed[i].curvature) <= max_curvature;
+    // The body's whole sweep along the smoothed segment, not its poses alone.
+    if (ok) {
+      std::vector<geometry::Pose2> poses;
+      poses.reserve(smoothed.size());
+      for (const auto& q : smoothed) poses.push_back({q.x, q.y, q.yaw});
+      ok = !checker.motion_collides(poses, false);
     }
     const Path& chosen = ok ? smoothed : seg;
     out.insert(out.end(), chosen.begin() + (out.empty() ? 0 : 1), chosen.end());
@@ -76,6 +80,13 @@ Path smooth(const Path& raw, const mapping::FootprintChecker& checker, double mi
   Path final_path = resample(out, params.spacing_m);
   final_path.front().yaw = raw.front().yaw;
   final_path.back().yaw = raw.back().yaw;
+  // Resampling the joined segments and the exact end headings (a turn on
+  // the spot at either end) move the body too: the whole result must be
+  // free, else the planner's own path (checked along its whole sweep) is it.
+  std::vector<geometry::Pose2> poses;
+  poses.reserve(final_path.size());
+  for (const auto& q : final_path) poses.push_back({q.x, q.y, q.yaw});
+  if (checker.motion_collides(poses, false)) return raw;
   return final_path;
 }
 

@@ -22,7 +22,8 @@ struct SmootherParams {
   std::vector<std::string> validate() const;
 };
 
-/// Returns the smoothed, resampled path (yaw, direction and curvature set).
+/// Returns the smoothed, resampled path (yaw, direction and curvature set),
+/// or `raw` itself when the smoothed path's sweep would collide.
 Path smooth(const Path& raw, const mapping::FootprintChecker& checker, double min_turning_radius_m,
             const SmootherParams& params = {});
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "robot/mapping/footprint_checker.hpp"
 
@@ -102,6 +103,72 @@ TEST(FootprintChecker, HeadingMattersInANarrowCorridor) {
   EXPECT_TRUE(checker.collides(3.0, 2.975, 1.5708));
   EXPECT_TRUE(checker.collides(3.0, 2.6, 0.0));
   EXPECT_TRUE(checker.collides(-5.0, 3.0, 0.0));  // outside the map
+}
+
+// A post inside the circle the corners sweep, outside the body at both
+// ends of a 60 deg turn on the spot: only the sweep touches it.
+TEST(FootprintChecker, ATurnOnTheSpotThatSweepsAPostCollidesThoughItsEndsAreFree) {
+  auto map = empty_map();
+  const double a = 67.9 * std::acos(-1.0) / 180.0;
+  map.add_obstacle_disc({3.0 + 0.55 * std::cos(a), 3.0 + 0.55 * std::sin(a)}, 0.03);
+  map.update();
+  const FootprintChecker checker(map, 72);
+  const double turn = 60.0 * std::acos(-1.0) / 180.0;
+  ASSERT_FALSE(checker.collides(3.0, 3.0, 0.0));
+  ASSERT_FALSE(checker.collides(3.0, 3.0, turn));
+  const geometry::Pose2 left[2] = {{3.0, 3.0, 0.0}, {3.0, 3.0, turn}};
+  EXPECT_TRUE(checker.motion_collides(left, false));
+  const geometry::Pose2 right[2] = {{3.0, 3.0, 0.0}, {3.0, 3.0, -turn}};
+  EXPECT_FALSE(checker.motion_collides(right, false));
+}
+
+// Random short motions among random posts, against a brute-force test of
+// the same rule (a lethal centre inside the rectangle grown by half a
+// cell) at 2 mm and 0.2 deg steps: the motion check never misses one.
+TEST(FootprintChecker, MotionCheckMissesNoCollisionOfTheSweep) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int collisions = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    auto map = empty_map();
+    for (int k = 0; k < 6; ++k)
+      map.add_obstacle_disc({1.5 + 3.0 * u(rng), 1.5 + 3.0 * u(rng)}, 0.01 + 0.05 * u(rng));
+    map.update();
+    const FootprintChecker checker(map, 72);
+    const geometry::Pose2 a{2.5 + u(rng), 2.5 + u(rng), 6.3 * u(rng)};
+    if (checker.collides(a.x, a.y, a.yaw)) continue;
+    const geometry::Pose2 b{a.x + 0.6 * (u(rng) - 0.5), a.y + 0.6 * (u(rng) - 0.5),
+                            a.yaw + 1.6 * (u(rng) - 0.5)};
+    const geometry::Pose2 motion[2] = {a, b};
+    const auto& fp = map.footprint();
+    const double hl = 0.5 * fp.length_m + 0.5 * map.resolution();
+    const double hw = 0.5 * fp.width_m + 0.5 * map.resolution();
+    bool brute = false;
+    const int n = 1 + static_cast<int>(std::max(std::hypot(b.x - a.x, b.y - a.y) / 0.002,
+                                                std::abs(b.yaw - a.yaw) / 0.0035));
+    for (int k = 0; k <= n && !brute; ++k) {
+      const double t = static_cast<double>(k) / n;
+      const double x = a.x + t * (b.x - a.x), y = a.y + t * (b.y - a.y);
+      const double yaw = a.yaw + t * (b.yaw - a.yaw);
+      for (int cy = 0; cy < map.height() && !brute; ++cy) {
+        for (int cx = 0; cx < map.width(); ++cx) {
+          if (map.cost(cx, cy) != kLethalCost) continue;
+          const auto p = map.cell_center(cx, cy);
+          const double bx = std::cos(yaw) * (p.x() - x) + std::sin(yaw) * (p.y() - y);
+          const double by = -std::sin(yaw) * (p.x() - x) + std::cos(yaw) * (p.y() - y);
+          if (std::abs(bx) < hl && std::abs(by) < hw) {
+            brute = true;
+            break;
+          }
+        }
+      }
+    }
+    collisions += brute;
+    if (brute) {
+      EXPECT_TRUE(checker.motion_collides(motion, true)) << "trial " << trial;
+    }
+  }
+  EXPECT_GE(collisions, 20);  // the trials do test something
 }
 
 }  // namespace

@@ -35,8 +35,9 @@ TEST_F(DemoSitePlanning, PathsAreCollisionFreeRespectTheRadiusAndEndAtTheGoal) {
   for (const auto& [start, goal] : pairs) {
     const auto r = planner_.plan(start, goal);
     ASSERT_TRUE(r.ok()) << to_string(r.status) << " " << r.message;
-    for (const auto& p : r.path)
-      ASSERT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw)) << p.x << "," << p.y;
+    std::vector<geometry::Pose2> poses;
+    for (const auto& p : r.path) poses.push_back({p.x, p.y, p.yaw});
+    ASSERT_FALSE(planner_.checker().motion_collides(poses, false));
     EXPECT_NEAR(r.path.back().x, goal.x, 1e-6);
     EXPECT_NEAR(r.path.back().y, goal.y, 1e-6);
     EXPECT_NEAR(geometry::angle_diff(r.path.back().yaw, goal.yaw), 0.0, 1e-6);
@@ -49,10 +50,12 @@ TEST_F(DemoSitePlanning, PathsAreCollisionFreeRespectTheRadiusAndEndAtTheGoal) {
           << "at " << dense[i].x << "," << dense[i].y;
     }
     const auto smoothed = smooth(r.path, planner_.checker(), 0.2);
-    for (const auto& p : smoothed) ASSERT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw));
-    const auto m = measure(smoothed, map_, 3.0);
-    EXPECT_GT(m.min_clearance_m, map_.footprint().inscribed_radius());
-    EXPECT_LE(m.length_m, measure(r.path, map_, 3.0).length_m + 1e-6);
+    poses.clear();
+    for (const auto& p : smoothed) poses.push_back({p.x, p.y, p.yaw});
+    ASSERT_FALSE(planner_.checker().motion_collides(poses, false));
+    const auto m = measure(smoothed, planner_.checker(), 3.0);
+    EXPECT_GT(m.min_clearance_m, 0.0);
+    EXPECT_LE(m.length_m, measure(r.path, planner_.checker(), 3.0).length_m + 1e-6);
     EXPECT_NEAR(smoothed.back().x, goal.x, 1e-6);
   }
 }
@@ -107,6 +110,23 @@ TEST_F(DemoSitePlanning, OmplAdapterSolvesTheSameProblem) {
   for (const auto& p : r.path) EXPECT_FALSE(planner_.checker().collides(p.x, p.y, p.yaw));
   EXPECT_NEAR(r.path.back().x, 6.0, 0.06);
   EXPECT_NEAR(r.path.back().y, 6.0, 0.06);
+}
+
+// The benchmark scores every planner on the cost-weighted length that
+// Hybrid-A* minimises; OMPL must be given that objective, not path length,
+// or the side-by-side compares two different problems.
+TEST_F(DemoSitePlanning, OmplOptimisesTheCostTheBenchmarkScores) {
+  set_ompl_seed(5);
+  OmplParams p{OmplPlannerType::kRrtStar, 0.5, 0.2};
+  p.cost_penalty = 3.0;
+  OmplPlanner rrt(planner_.checker(), p);
+  const auto r = rrt.plan({-1.5, -1.0, 0.0}, {6.0, 6.0, 1.57});
+  ASSERT_TRUE(r.ok()) << r.message;
+  const auto m = measure(r.path, planner_.checker(), 3.0);
+  ASSERT_TRUE(std::isfinite(r.objective));
+  EXPECT_NEAR(r.objective / m.cost, 1.0, 0.02);
+  // The pair runs past the pond and the reeds: cost and length differ.
+  EXPECT_GT(m.cost / m.length_m, 1.05);
 }
 
 TEST(HybridAStar, UnreachableGoalOnTheLargeWetlandIsReportedFast) {

@@ -1,6 +1,7 @@
-#include "robot/planning/reeds_shepp.hpp"
+#include "robot/planning/steering_curve.hpp"
 
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 
 #include <algorithm>
@@ -15,8 +16,15 @@ namespace we::planning {
 
 namespace ob = ompl::base;
 
-struct ReedsShepp::Impl {
-  explicit Impl(double r) : space(std::make_shared<ob::ReedsSheppStateSpace>(r)) {
+struct SteeringCurve::Impl {
+  Impl(CurveKind kind, double r) {
+    if (kind == CurveKind::kReedsShepp) {
+      rs = std::make_shared<ob::ReedsSheppStateSpace>(r);
+      space = rs;
+    } else {
+      dubins = std::make_shared<ob::DubinsStateSpace>(r, /*isSymmetric=*/false);
+      space = dubins;
+    }
     ob::RealVectorBounds b(2);
     b.setLow(-1e6);
     b.setHigh(1e6);
@@ -35,48 +43,69 @@ struct ReedsShepp::Impl {
     se2->setXY(p.x, p.y);
     se2->setYaw(p.yaw);
   }
-  std::shared_ptr<ob::ReedsSheppStateSpace> space;
+  std::shared_ptr<ob::ReedsSheppStateSpace> rs;
+  std::shared_ptr<ob::DubinsStateSpace> dubins;
+  std::shared_ptr<ob::SE2StateSpace> space;
   ob::State* a;
   ob::State* b_;
   ob::State* s;
 };
 
-ReedsShepp::ReedsShepp(double turning_radius_m)
-    : impl_(std::make_unique<Impl>(turning_radius_m)), radius_(turning_radius_m) {}
-ReedsShepp::~ReedsShepp() = default;
+SteeringCurve::SteeringCurve(CurveKind kind, double turning_radius_m)
+    : impl_(std::make_unique<Impl>(kind, turning_radius_m)),
+      kind_(kind),
+      radius_(turning_radius_m) {}
+SteeringCurve::~SteeringCurve() = default;
 
-double ReedsShepp::distance(const geometry::Pose2& from, const geometry::Pose2& to) const {
+double SteeringCurve::distance(const geometry::Pose2& from, const geometry::Pose2& to) const {
   impl_->set(impl_->a, from);
   impl_->set(impl_->b_, to);
   return impl_->space->distance(impl_->a, impl_->b_);
 }
 
-Path ReedsShepp::sample(const geometry::Pose2& from, const geometry::Pose2& to,
-                        double step_m) const {
+Path SteeringCurve::sample(const geometry::Pose2& from, const geometry::Pose2& to,
+                           double step_m) const {
   impl_->set(impl_->a, from);
   impl_->set(impl_->b_, to);
-  const auto rs = impl_->space->reedsShepp(impl_->a, impl_->b_);
-  const double length = rs.length() * radius_;
+  // Signed segment lengths in units of the radius (negative: reversing).
+  double seg_len[5] = {0, 0, 0, 0, 0};
+  double total = 0.0;
+  ob::ReedsSheppStateSpace::ReedsSheppPath rs_path;
+  ob::DubinsStateSpace::DubinsPath dubins_path;
+  if (impl_->rs) {  // the same curve interpolate() computes
+    rs_path = impl_->rs->reedsShepp(impl_->a, impl_->b_);
+    for (int i = 0; i < 5; ++i) seg_len[i] = rs_path.length_[i];
+    total = rs_path.length();
+  } else {
+    dubins_path = impl_->dubins->dubins(impl_->a, impl_->b_);
+    for (int i = 0; i < 3; ++i) seg_len[i] = dubins_path.length_[i];
+    total = dubins_path.length();
+  }
+  const double length = total * radius_;
   Path out;
   if (!(length > 0.0)) {
     out.push_back({to.x, to.y, to.yaw, false, 0.0});
     return out;
   }
   const int n = std::max(1, static_cast<int>(std::ceil(length / step_m)));
-  // Arc-length boundaries of the (up to five) signed segments tell the direction.
+  // Arc-length boundaries of the signed segments tell the direction.
   double seg_end[5];
   bool seg_rev[5];
   double acc = 0.0;
   for (int i = 0; i < 5; ++i) {
-    acc += std::abs(rs.length_[i]) * radius_;
+    acc += std::abs(seg_len[i]) * radius_;
     seg_end[i] = acc;
-    seg_rev[i] = rs.length_[i] < 0.0;
+    seg_rev[i] = seg_len[i] < 0.0;
   }
+  // The caching overload: the curve is computed on the first call only.
   bool first = true;
-  ob::ReedsSheppStateSpace::ReedsSheppPath cached;
   for (int i = 1; i <= n; ++i) {
     const double t = static_cast<double>(i) / n;
-    impl_->space->interpolate(impl_->a, impl_->b_, t, first, cached, impl_->s);
+    if (impl_->rs) {
+      impl_->rs->interpolate(impl_->a, impl_->b_, t, first, rs_path, impl_->s);
+    } else {
+      impl_->dubins->interpolate(impl_->a, impl_->b_, t, first, dubins_path, impl_->s);
+    }
     const auto* se2 = impl_->s->as<ob::SE2StateSpace::StateType>();
     const double s_mid = (t - 0.5 / n) * length;
     bool rev = false;
@@ -92,16 +121,16 @@ Path ReedsShepp::sample(const geometry::Pose2& from, const geometry::Pose2& to,
 }
 
 namespace {
-using TableKey = std::tuple<double, double, double, int>;
+using TableKey = std::tuple<int, double, double, double, int>;
 std::mutex g_tables_mutex;
 std::map<TableKey, std::weak_ptr<const std::vector<float>>> g_tables;
 }  // namespace
 
-DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, double cell_m,
-                             int angle_bins)
+DistanceTable::DistanceTable(CurveKind kind, double turning_radius_m, double half_window_m,
+                             double cell_m, int angle_bins)
     : half_window_(half_window_m), cell_(cell_m), bins_(angle_bins) {
   side_ = 2 * static_cast<int>(std::ceil(half_window_m / cell_m)) + 1;
-  const TableKey key{turning_radius_m, half_window_m, cell_m, angle_bins};
+  const TableKey key{static_cast<int>(kind), turning_radius_m, half_window_m, cell_m, angle_bins};
   std::lock_guard lock(g_tables_mutex);
   if (auto existing = g_tables[key].lock()) {
     table_ = existing;
@@ -109,7 +138,7 @@ DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, doub
   }
   auto table =
       std::make_shared<std::vector<float>>(static_cast<std::size_t>(side_) * side_ * bins_);
-  const ReedsShepp rs(turning_radius_m);
+  const SteeringCurve curve(kind, turning_radius_m);
   const int half = side_ / 2;
   for (int iy = 0; iy < side_; ++iy) {
     for (int ix = 0; ix < side_; ++ix) {
@@ -117,7 +146,7 @@ DistanceTable::DistanceTable(double turning_radius_m, double half_window_m, doub
         const geometry::Pose2 from{(ix - half) * cell_, (iy - half) * cell_,
                                    2.0 * geometry::kPi * b / bins_};
         (*table)[(static_cast<std::size_t>(iy) * side_ + ix) * bins_ + b] =
-            static_cast<float>(rs.distance(from, {0.0, 0.0, 0.0}));
+            static_cast<float>(curve.distance(from, {0.0, 0.0, 0.0}));
       }
     }
   }
