@@ -107,6 +107,72 @@ robot:
       ring_class: 0
       score_threshold: 0.5
 
+  # Closed-loop navigation (robot/navigation, robot/control): Hybrid-A* to a
+  # ring's staging pose on the planning worker, Regulated Pure Pursuit along
+  # the path, then the chamber's TCP over the ring by the paper's PI law on
+  # the odometry + IMU estimate (no GNSS jumps in the last 45 cm).
+  navigation:
+    max_replans: 4               # give up after this many replans
+    replan_tracking_error_m: 0.30  # farther from the path than this: replan
+    blocked_replan_after_s: 1.0  # stopped by the collision look-ahead this long: replan
+    timeout_s: 300               # a whole navigation, alignment included
+    ring_wait_s: 4.0             # at the staging pose, wait this long for registered frames
+    ring_frames: 3               # registered frames averaged into the alignment's target
+    retarget_until_m: 0.0        # fresh frames refine the target while the TCP is farther
+                                 # (the collar stays in view under the chamber to the end)
+    ring_max_offset_m: 0.30      # a frame farther than this from the survey is not the ring
+    pure_pursuit:                # Nav2's Regulated Pure Pursuit with the paper's values
+      desired_speed_mps: 0.20    # paper
+      lookahead_time_s: 1.5      # paper: lookahead = |v| x this, within the two below
+      min_lookahead_m: 0.30
+      max_lookahead_m: 0.90
+      rotate_to_heading_angle_rad: 0.785  # paper: pivot when the carrot is 45 deg off
+      rotate_to_heading_rate_rps: 0.8
+      rotate_exit_fraction: 0.5  # pivot until the carrot is within half of that
+      rotate_gain: 2.0           # pivot rate per rad near the final heading [1/s]
+      max_yaw_rate_rps: 1.0
+      max_linear_accel_mps2: 0.4
+      max_angular_accel_rps2: 3.2
+      regulated_min_radius_m: 0.90  # slow down on arcs tighter than this
+      regulated_min_speed_mps: 0.05
+      cost_scaling_dist_m: 0.30  # slow down when the body is closer than this to a lethal cell
+      cost_scaling_gain: 1.0
+      approach_scaling_dist_m: 0.40  # slow down over the last of a segment (goal or cusp)
+      min_approach_speed_mps: 0.05
+      goal_tolerance_m: 0.05     # the staging pose; the TCP alignment does the millimetres
+      goal_yaw_tolerance_rad: 0.035
+      cusp_tolerance_m: 0.05
+      collision_lookahead_s: 1.0  # the commanded arc, checked on the costmap with the footprint
+      use_curvature_regulation: true
+      use_cost_regulation: true
+    alignment:                   # the paper's planar PI law on the TCP (lever: the tcp frame)
+      kp_along: 0.8              # [1/s]
+      ki_along: 0.15             # [1/s^2]
+      kp_across: 1.0
+      ki_across: 0.15
+      integral_limit_m_s: 0.02   # anti-windup bound of each integral
+      max_speed_mps: 0.08
+      max_yaw_rate_rps: 0.35
+      max_accel_mps2: 0.25
+      min_speed_mps: 0.004       # the least TCP speed commanded (tracks stall below it)
+      tolerance_m: 0.003         # aligned within 3 mm
+      settle_m: 0.001            # inside it, keep closing in to 1 mm for at most settle_s
+      settle_s: 2.0
+      timeout_s: 40
+      gravity_correction: true   # the hanging chamber lands where its pivot is on a slope
+      pivot_above_rim_m: 0.25    # gimbal pivot above the chamber rim
+
+  # Twist -> inverse kinematics -> motor set-points, with a PID per track on
+  # the encoder-measured speed: the motor controller runs open loop and the
+  # peat and slopes pull the motors below their set-point.
+  velocity_loop:
+    enabled: true
+    kp: 0.6                      # r/min added per r/min of error
+    ki: 4.0                      # [1/s]
+    kd: 0.0
+    max_correction_rpm: 900      # the PID's share is limited to this per track
+    stop_rpm: 5                  # target and measurement below this: the loop rests
+
   loop:
     executor:
       mode: paced        # paced: follows the wall clock; lockstep: as fast as possible (batch runs)

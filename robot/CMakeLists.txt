@@ -29,9 +29,7 @@ we_library(we_drivers
   SOURCES hal/drivers/gnss_decoder.cpp
   PUBLIC we_hal)
 
-we_library(we_control
-  SOURCES control/waypoint_follower.cpp
-  PUBLIC we_kinematics)
+
 
 we_library(we_mapping
   SOURCES mapping/footprint.cpp mapping/costmap.cpp mapping/footprint_checker.cpp
@@ -43,6 +41,18 @@ we_library(we_planning
           planning/smoother.cpp planning/staging.cpp planning/ompl_planner.cpp planning/planning_benchmark.cpp
   PUBLIC we_mapping
   PRIVATE we_dep_ompl)
+
+# Controllers: the demo route's follower, Regulated Pure Pursuit on planned
+# paths, the per-track velocity loop, the TCP aligner.
+we_library(we_control
+  SOURCES control/waypoint_follower.cpp control/regulated_pure_pursuit.cpp control/velocity_loop.cpp
+          control/tcp_aligner.cpp
+  PUBLIC we_kinematics we_planning)
+
+# Plan, follow, replan, target and align: the navigator and its planning worker.
+we_library(we_navigation
+  SOURCES navigation/planning_service.cpp navigation/navigator.cpp
+  PUBLIC we_control we_planning Threads::Threads)
 
 we_library(we_localization
   SOURCES localization/velocity_ukf.cpp localization/position_ukf.cpp localization/odometry_3d.cpp
@@ -65,7 +75,7 @@ we_library(we_gas
   SOURCES gas/flux.cpp gas/licor_file.cpp
   PUBLIC we_time
   PRIVATE Boost::headers)
-we_library(we_mission PUBLIC we_planning we_control we_lift we_gas)
+we_library(we_mission PUBLIC we_planning we_control we_navigation we_lift we_gas)
 
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
@@ -77,8 +87,8 @@ we_library(we_sim
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp runtime/localization_pipeline.cpp
           runtime/ring_perception.cpp
-  PUBLIC we_hal we_control we_site we_kinematics we_time we_geometry we_mapping we_lift we_gas we_drivers
-         we_localization we_perception)
+  PUBLIC we_hal we_control we_navigation we_site we_kinematics we_time we_geometry we_mapping we_lift
+         we_gas we_drivers we_localization we_perception)
 
 we_library(we_config
   SOURCES config/yaml_reader.cpp config/robot_config.cpp

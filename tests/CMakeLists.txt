@@ -36,7 +36,7 @@ endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
 we_test(runtime_test SOURCES runtime/robot_test.cpp runtime/ring_perception_test.cpp
-  runtime/localization_pipeline_test.cpp DEPS we_runtime we_sim we_config we_db)
+  runtime/localization_pipeline_test.cpp runtime/navigation_test.cpp DEPS we_runtime we_sim we_config we_db)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
 we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
   DEPS we_sim we_drivers)

@@ -2,6 +2,7 @@
 # that barely slip, no satellite sky (the receiver reports no fix), and the
 # depth camera's clean indoor noise. Keys are those of the `sim:` section of
 # config/wetexplorer.yaml; that section's own keys are laid over these.
+motor_load_droop: 0.01   # a smooth floor barely loads the motors
 terrain:
   bump_amplitude_m: 0.0
 slip:

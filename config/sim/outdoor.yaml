@@ -3,6 +3,10 @@
 # 1.1-1.5 on grass), dual-antenna RTK fixed at about 1.5 cm, and the depth
 # camera's noisier daylight behaviour. Keys are those of the `sim:` section
 # of config/wetexplorer.yaml; that section's own keys are laid over these.
+# Open-loop motors lose speed to the grass and peat (more on soft ground)
+# and climbing: the velocity loop makes it up.
+motor_load_droop: 0.06
+motor_grade_droop: 1.0
 terrain:
   bump_amplitude_m: 0.10
   bump_wavelength_m: 0.8

@@ -236,6 +236,83 @@ void read_perception(YamlReader& r, const YAML::Node& n, const std::filesystem::
   r.add_validation(n, p, out.validate());
 }
 
+// robot.navigation (the navigator, its pure pursuit and the TCP alignment)
+// and robot.velocity_loop. The TCP's lever comes from the tcp frame.
+void read_navigation(YamlReader& r, const YAML::Node& nav, const YAML::Node& vel,
+                     const std::vector<runtime::StaticFrame>& frames, runtime::RobotParams& out) {
+  auto& n = out.navigation;
+  for (const auto& f : frames)
+    if (f.parent == "base_link" && f.child == "tcp")
+      n.aligner.tcp_offset_x_m = f.T_parent_child.translation().x();
+  const std::string p = "robot.navigation";
+  if (r.expect_map(nav, p) && nav.IsDefined()) {
+    r.read_fields(nav, p,
+                  {{"max_replans", &n.max_replans},
+                   {"replan_tracking_error_m", &n.replan_tracking_error_m},
+                   {"blocked_replan_after_s", &n.blocked_replan_after_s},
+                   {"timeout_s", &n.timeout_s},
+                   {"ring_wait_s", &n.ring_wait_s},
+                   {"ring_frames", &n.ring_frames},
+                   {"retarget_until_m", &n.retarget_until_m},
+                   {"ring_max_offset_m", &n.ring_max_offset_m}},
+                  {"pure_pursuit", "alignment"});
+    auto& q = n.rpp;
+    r.read_fields(child(nav, "pure_pursuit"), p + ".pure_pursuit",
+                  {{"desired_speed_mps", &q.desired_speed_mps},
+                   {"lookahead_time_s", &q.lookahead_time_s},
+                   {"min_lookahead_m", &q.min_lookahead_m},
+                   {"max_lookahead_m", &q.max_lookahead_m},
+                   {"rotate_to_heading_angle_rad", &q.rotate_to_heading_angle_rad},
+                   {"rotate_to_heading_rate_rps", &q.rotate_to_heading_rate_rps},
+                   {"rotate_exit_fraction", &q.rotate_exit_fraction},
+                   {"rotate_gain", &q.rotate_gain},
+                   {"max_yaw_rate_rps", &q.max_yaw_rate_rps},
+                   {"max_linear_accel_mps2", &q.max_linear_accel_mps2},
+                   {"max_angular_accel_rps2", &q.max_angular_accel_rps2},
+                   {"regulated_min_radius_m", &q.regulated_min_radius_m},
+                   {"regulated_min_speed_mps", &q.regulated_min_speed_mps},
+                   {"cost_scaling_dist_m", &q.cost_scaling_dist_m},
+                   {"cost_scaling_gain", &q.cost_scaling_gain},
+                   {"approach_scaling_dist_m", &q.approach_scaling_dist_m},
+                   {"min_approach_speed_mps", &q.min_approach_speed_mps},
+                   {"goal_tolerance_m", &q.goal_tolerance_m},
+                   {"goal_yaw_tolerance_rad", &q.goal_yaw_tolerance_rad},
+                   {"cusp_tolerance_m", &q.cusp_tolerance_m},
+                   {"collision_lookahead_s", &q.collision_lookahead_s},
+                   {"use_curvature_regulation", &q.use_curvature_regulation},
+                   {"use_cost_regulation", &q.use_cost_regulation}});
+    auto& a = n.aligner;
+    r.read_fields(child(nav, "alignment"), p + ".alignment",
+                  {{"kp_along", &a.kp_along},
+                   {"ki_along", &a.ki_along},
+                   {"kp_across", &a.kp_across},
+                   {"ki_across", &a.ki_across},
+                   {"integral_limit_m_s", &a.integral_limit_m_s},
+                   {"max_speed_mps", &a.max_speed_mps},
+                   {"max_yaw_rate_rps", &a.max_yaw_rate_rps},
+                   {"max_accel_mps2", &a.max_accel_mps2},
+                   {"min_speed_mps", &a.min_speed_mps},
+                   {"tolerance_m", &a.tolerance_m},
+                   {"settle_m", &a.settle_m},
+                   {"settle_s", &a.settle_s},
+                   {"timeout_s", &a.timeout_s},
+                   {"gravity_correction", &a.gravity_correction},
+                   {"pivot_above_rim_m", &a.pivot_above_rim_m}});
+  }
+  r.add_validation(nav, p, n.validate());
+  auto& v = out.velocity_loop;
+  if (r.expect_map(vel, "robot.velocity_loop") && vel.IsDefined()) {
+    r.read_fields(vel, "robot.velocity_loop",
+                  {{"enabled", &v.enabled},
+                   {"kp", &v.kp},
+                   {"ki", &v.ki},
+                   {"kd", &v.kd},
+                   {"max_correction_rpm", &v.max_correction_rpm},
+                   {"stop_rpm", &v.stop_rpm}});
+  }
+  r.add_validation(vel, "robot.velocity_loop", v.validate());
+}
+
 // `sim.profile` names a noise profile (config/sim/<name>.yaml, or a path
 // relative to the config folder) holding sim keys; the config's own sim keys
 // are laid over it, so a profile sets the scene and the config tunes it.
@@ -457,7 +534,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
     r.expect_keys(robot, "robot",
                   {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop",
-                   "localization", "perception"});
+                   "localization", "perception", "navigation", "velocity_loop"});
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
@@ -484,6 +561,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     read_cameras(r, robot["cameras"], p.frames, p.cameras);
     read_localization(r, robot["localization"], p.frames, p.localization);
     read_perception(r, robot["perception"], config_dir, p.perception);
+    read_navigation(r, robot["navigation"], robot["velocity_loop"], p.frames, p);
 
     const YAML::Node loop = robot["loop"];
     if (r.expect_map(loop, "robot.loop")) {
@@ -555,14 +633,24 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   read_lift_and_sampling(r, root["lift"], root["sampling"], cfg.robot);
   cfg.robot.footprint = cfg.planning.footprint;
   cfg.robot.costmap = cfg.planning.costmap;
+  cfg.robot.planning = {cfg.planning.hybrid, cfg.planning.smoother, cfg.planning.staging};
+  // The staging pose is placed for the chamber the aligner drives: one lever for both.
+  if (std::abs(cfg.planning.staging.tcp_offset_x_m - cfg.robot.navigation.aligner.tcp_offset_x_m) >
+      1e-3) {
+    r.add("planning.staging.tcp_offset_x_m",
+          "must equal the tcp frame's x in robot.frames (" +
+              std::to_string(cfg.robot.navigation.aligner.tcp_offset_x_m) + " m; got " +
+              std::to_string(cfg.planning.staging.tcp_offset_x_m) + ")");
+  }
 
   const YAML::Node sim = with_profile(r, root["sim"], config_dir);
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {
     const std::string sp = "sim";
     r.expect_keys(sim, sp,
                   {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
-                   "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s", "battery",
-                   "slip", "imu", "gnss", "terrain", "body", "profile", "camera"});
+                   "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s",
+                   "motor_load_droop", "motor_grade_droop", "battery", "slip", "imu", "gnss",
+                   "terrain", "body", "profile", "camera"});
     const YAML::Node camera = sim["camera"];
     if (r.expect_map(camera, "sim.camera")) {
       auto& cn = cfg.twin.camera_noise;
@@ -649,6 +737,8 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     r.get(sim, "encoder_counts_per_rev", sp, t.encoder_counts_per_rev);
     r.get(sim, "encoder_rpm_noise", sp, t.encoder_rpm_noise);
     r.get(sim, "drive_watchdog_s", sp, t.drive_watchdog_s);
+    r.get(sim, "motor_load_droop", sp, t.motor_load_droop);
+    r.get(sim, "motor_grade_droop", sp, t.motor_grade_droop);
     const YAML::Node b = sim["battery"];
     std::vector<std::string> battery_errors;
     if (r.expect_map(b, "sim.battery")) {

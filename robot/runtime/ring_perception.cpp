@@ -98,6 +98,7 @@ RingObservation RingPerception::process(const Job& job) const {
   o.detected = true;
   o.T_camera_ring = r.T_camera_ring;
   o.T_map_ring = job.T_map_camera * r.T_camera_ring;
+  o.T_odom_ring = job.T_odom_camera * r.T_camera_ring;
   // Which surveyed ring: the nearest, horizontally.
   double best = std::numeric_limits<double>::infinity();
   for (const auto& ring : site_.rings) {

@@ -38,6 +38,9 @@ struct RingObservation {
   bool registered = false;     ///< overlap reached the threshold
   bool used_fallback = false;  ///< the pose is the centroid guess
   geometry::Isometry3 T_map_ring = geometry::Isometry3::Identity();
+  /// The same through odom (odom -> base_link -> the mount) at the capture:
+  /// what the TCP alignment uses, free of GNSS corrections.
+  geometry::Isometry3 T_odom_ring = geometry::Isometry3::Identity();
   geometry::Isometry3 T_camera_ring = geometry::Isometry3::Identity();
   double survey_offset_m = 0.0;  ///< horizontal distance from the surveyed position [m]
   double overlap = 0.0;
@@ -56,6 +59,7 @@ class RingPerception {
   struct Job {
     hal::RgbdFrame frame;
     geometry::Isometry3 T_map_camera = geometry::Isometry3::Identity();
+    geometry::Isometry3 T_odom_camera = geometry::Isometry3::Identity();
     time::Time stamp{0};
   };
 

@@ -1,5 +1,6 @@
 #include "robot/runtime/robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -24,6 +25,8 @@ const char* to_string(RobotMode mode) {
       return "estop";
     case RobotMode::kSampling:
       return "sampling";
+    case RobotMode::kNavigating:
+      return "navigating";
   }
   return "unknown";
 }
@@ -74,6 +77,9 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "sampling.", sampling.validate());
   prefixed(errors, "localization.", localization.validate());
   if (perception.enabled) prefixed(errors, "perception.", perception.validate());
+  prefixed(errors, "planning.", planning.validate());
+  prefixed(errors, "navigation.", navigation.validate());
+  prefixed(errors, "velocity_loop.", velocity_loop.validate());
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -107,7 +113,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
       localization_(params.localization, kinematics_, site.datum,
                     geometry::to_isometry(site.start_pose)),
       executor_(clock, params.executor),
-      shared_(std::make_shared<RobotShared>()) {
+      shared_(std::make_shared<RobotShared>()),
+      velocity_loop_(params.velocity_loop, kinematics_) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(join_errors("robot", errors));
   if (auto errors = site.validate(); !errors.empty())
@@ -123,6 +130,12 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
   if (site.demo_route.size() >= 2) demo_.emplace(params.demo, site.demo_route);
   costmap_ = std::make_shared<const mapping::Costmap>(
       mapping::Costmap::from_site(site, params.costmap, params.footprint));
+  planning_ = std::make_unique<navigation::PlanningService>(params.planning);
+  navigator_ = std::make_unique<navigation::Navigator>(
+      params.navigation, *planning_, [this](bool warning, const std::string& message) {
+        emit(warning ? EventLevel::kWarning : EventLevel::kInfo, "navigation", message,
+             clock_.now());
+      });
 
   {
     std::lock_guard lock(shared_->mutex);
@@ -134,6 +147,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
     };
     shared_->latest.simulated = devices_->simulated();
     shared_->costmap = costmap_;
+    shared_->planning = planning_.get();
+    for (const auto& r : site.rings) shared_->rings[r.name] = r.p_map;
   }
   if (devices_->lift() != nullptr) lift_.emplace(params.lift, *devices_->lift());
   std::string perception_note;
@@ -221,13 +236,20 @@ void Robot::add_tasks() {
 void Robot::start() {
   if (thread_.joinable()) throw std::logic_error("robot: already started");
   if (perception_) perception_->start_worker();
+  planning_->start_worker();
   thread_ = std::thread([this] { executor_.run(); });
 }
 
 void Robot::stop() {
+  {
+    // No more previews: without its worker the service would plan in the caller.
+    std::lock_guard lock(shared_->mutex);
+    shared_->planning = nullptr;
+  }
   executor_.stop();
   if (thread_.joinable()) thread_.join();
   if (perception_) perception_->stop_worker();
+  planning_->stop_worker();
   devices_->drive().stop();
 }
 
@@ -257,12 +279,26 @@ void Robot::on_localization(time::Time now) {
 
 void Robot::on_control(time::Time now) {
   if (lift_) lift_->tick(now);
+  const double dt = time::to_seconds(now - last_control_);
+  last_control_ = now;
   kinematics::Twist2 cmd;
   switch (mode_) {
     case RobotMode::kEStop:
       rpm_cmd_ = {};
+      velocity_loop_.reset();
       devices_->drive().stop();
       return;
+    case RobotMode::kNavigating: {
+      cmd = navigator_->update(navigation_inputs(now));
+      sightings_.clear();
+      if (!navigator_->active()) {
+        cmd = {};
+        const auto& st = navigator_->status();
+        set_mode(RobotMode::kIdle, now,
+                 std::string("navigation ") + navigation::to_string(st.outcome));
+      }
+      break;
+    }
     case RobotMode::kSampling:
       step_sampling(now);
       break;
@@ -292,7 +328,12 @@ void Robot::on_control(time::Time now) {
   } else if (lift_ && lift_->home_locked()) {
     lift_wait_reported_ = false;
   }
-  rpm_cmd_ = kinematics_.inverse(cmd);
+  // Twist -> motor set-points through the per-track velocity loop on the
+  // encoders' measured speed (the kinematic set-point alone before the
+  // first encoder report).
+  rpm_cmd_ = last_encoders_ ? velocity_loop_.update(cmd, last_encoders_->left_motor_rpm,
+                                                    last_encoders_->right_motor_rpm, dt)
+                            : kinematics_.inverse(cmd);
   // Sent every tick, zero included, so the controller's watchdog stays fed.
   devices_->drive().command_motor_rpm(rpm_cmd_.left, rpm_cmd_.right);
 }
@@ -327,9 +368,11 @@ void Robot::on_perception(time::Time now) {
         in_view || (u > -margin && u < K.width + margin && v > -margin && v < K.height + margin);
   }
   if (!in_view) return;
+  const auto T_odom_camera = frames_.lookup("odom", perception_frame_);
+  if (!T_odom_camera) return;
   auto frame = perception_camera_->capture();
   if (!frame) return;
-  perception_->submit({std::move(*frame), *T_map_camera, now});
+  perception_->submit({std::move(*frame), *T_map_camera, *T_odom_camera, now});
   // Without a worker (lockstep) the result is ready at once.
   if (auto o = perception_->take()) publish(*o, now);
 }
@@ -337,6 +380,9 @@ void Robot::on_perception(time::Time now) {
 void Robot::publish(const RingObservation& o, time::Time now) {
   // The frame keeps the last collar seen; a frame without one moves nothing.
   if (o.detected) frames_.set_dynamic("map", "ring_seen", o.T_map_ring);
+  if (o.detected && !o.ring.empty() && mode_ == RobotMode::kNavigating) {
+    sightings_.push_back({o.ring, o.T_odom_ring.translation().head<2>(), o.stamp_s, o.registered});
+  }
   // One event when what is seen changes (another ring, or registration won
   // or lost), not one per frame.
   const bool changed = !last_observation_ || last_observation_->ring != o.ring ||
@@ -414,6 +460,30 @@ void Robot::on_telemetry(time::Time now) {
     t.perception_time_ms = o.time_ms;
     t.perception_age_s = time::to_seconds(now) - o.stamp_s;
   }
+  {
+    const auto& st = navigator_->status();
+    auto& n = t.navigation;
+    n.phase = navigation::to_string(st.phase);
+    n.outcome = navigation::to_string(st.outcome);
+    n.message = st.message;
+    n.ring = st.goal.ring;
+    n.has_goal = st.has_staging;
+    n.goal = st.staging;
+    n.distance_left_m = st.distance_left_m;
+    n.eta_s = st.eta_s;
+    n.tracking_error_m = st.tracking_error_m;
+    n.tcp_error_m = st.tcp_error_m;
+    n.staging_time_s = st.staging_time_s;
+    n.plan_ms = st.plan_ms;
+    n.replans = st.replans;
+    n.path_seq = st.path_seq;
+    n.targeting = navigation::to_string(st.targeting);
+    n.target_frames = st.target_frames;
+    n.target_odom = st.target_odom;
+    n.target_set_s = st.target_set_s;
+    n.controller = control::to_string(st.rpp);
+    if (st.path_seq != published_path_seq_) publish_navigation_path();
+  }
   if (sampling_) {
     static constexpr const char* kPhase[] = {"lowering", "closure", "raising"};
     t.sampling = sampling_->ring + ": " + kPhase[static_cast<int>(sampling_->phase)];
@@ -458,6 +528,8 @@ void Robot::apply(const Command& command, time::Time now) {
         if constexpr (std::is_same_v<T, EStop>) {
           rpm_cmd_ = {};
           devices_->drive().stop();
+          navigator_->cancel(navigation::NavOutcome::kEStopped, time::to_seconds(now),
+                             "emergency stop");
           if (lift_) lift_->estop(now);
           if (sampling_) abort_sampling("emergency stop", now);
           if (mode_ != RobotMode::kEStop) set_mode(RobotMode::kEStop, now, "emergency stop");
@@ -473,17 +545,37 @@ void Robot::apply(const Command& command, time::Time now) {
           } else if (c.enabled && !demo_) {
             emit(EventLevel::kWarning, "command", "demo ignored: the site has no demo route", now);
           } else {
+            navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
+                               c.enabled ? "the demo route started" : "stopped");
             set_mode(c.enabled ? RobotMode::kDemo : RobotMode::kIdle, now,
                      c.enabled ? "demo started" : "demo stopped");
           }
         } else if constexpr (std::is_same_v<T, Teleop>) {
           if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
             return;  // silently: teleop streams at 10+ Hz
+          // The operator takes over from the navigator.
+          navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
+                             "teleop took over");
           teleop_twist_ = c.twist;
           teleop_stamp_ = now;
           if (mode_ != RobotMode::kTeleop) set_mode(RobotMode::kTeleop, now, "teleop");
         } else if constexpr (std::is_same_v<T, Sample>) {
           start_sampling(c, now);
+        } else if constexpr (std::is_same_v<T, NavigateTo>) {
+          start_navigation(c, now);
+        } else if constexpr (std::is_same_v<T, CancelNavigation>) {
+          if (navigator_->active()) {
+            navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
+                               "cancelled by the operator");
+            if (mode_ == RobotMode::kNavigating)
+              set_mode(RobotMode::kIdle, now, "navigation cancelled");
+          }
+        } else if constexpr (std::is_same_v<T, AddObstacle>) {
+          obstacles_.push_back(c);
+          rebuild_costmap(now);
+        } else if constexpr (std::is_same_v<T, ClearObstacles>) {
+          obstacles_.clear();
+          rebuild_costmap(now);
         }
       },
       command);
@@ -493,7 +585,8 @@ void Robot::start_sampling(const Sample& cmd, time::Time now) {
   auto refuse = [&](const std::string& why) {
     emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now);
   };
-  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling ||
+      mode_ == RobotMode::kNavigating)
     return refuse(std::string("the robot is ") + to_string(mode_));
   if (!lift_ || devices_->analyzers().empty())
     return refuse("this robot has no lift or no analyzers");
@@ -620,6 +713,75 @@ void Robot::abort_sampling(const std::string& why, time::Time now) {
     lift_->raise(now, &ignored);
   }
   if (mode_ == RobotMode::kSampling) set_mode(RobotMode::kIdle, now, "sampling aborted");
+}
+
+navigation::NavInputs Robot::navigation_inputs(time::Time now) const {
+  navigation::NavInputs in;
+  in.now_s = time::to_seconds(now);
+  in.T_map_base = geometry::to_pose2(T_map_base());
+  in.T_odom_base = *frames_.lookup("odom", "base_link");
+  in.T_odom_map = *frames_.lookup("odom", "map");
+  in.costmap = costmap_;
+  in.sightings = sightings_;
+  return in;
+}
+
+void Robot::start_navigation(const NavigateTo& cmd, time::Time now) {
+  auto refuse = [&](const std::string& why) {
+    emit(EventLevel::kWarning, "navigation", "navigation refused: " + why, now);
+  };
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
+    return refuse(std::string("the robot is ") + to_string(mode_));
+  navigation::NavGoal goal;
+  goal.align = cmd.align;
+  if (!cmd.ring.empty()) {
+    const auto it = std::find_if(site_.rings.begin(), site_.rings.end(),
+                                 [&](const site::Ring& r) { return r.name == cmd.ring; });
+    if (it == site_.rings.end()) return refuse("no ring named '" + cmd.ring + "'");
+    goal.ring = it->name;
+    goal.p_map_ring = it->p_map;
+    goal.collar_height_m = it->collar_height_m;
+  } else if (cmd.pose) {
+    goal.pose = *cmd.pose;
+  } else {
+    return refuse("no goal");
+  }
+  sightings_.clear();
+  navigator_->start(goal, navigation_inputs(now));
+  set_mode(
+      RobotMode::kNavigating, now,
+      goal.ring.empty() ? std::string("navigating to a pose") : "navigating to ring " + goal.ring);
+}
+
+// The costmap with the run-time obstacle layer, rebuilt on the planning
+// worker (inflating a large site takes tens of milliseconds, too long for
+// the loop) and swapped in on the loop; only the newest rebuild lands.
+void Robot::rebuild_costmap(time::Time now) {
+  const auto generation = ++costmap_generation_;
+  const auto base = costmap_;
+  const auto obstacles = obstacles_;
+  emit(EventLevel::kInfo, "costmap",
+       std::to_string(obstacles.size()) + " run-time obstacle(s): rebuilding the costmap", now);
+  planning_->post([this, base, obstacles, generation] {
+    auto map = std::make_shared<mapping::Costmap>(*base);
+    map->clear_obstacles();
+    for (const auto& o : obstacles) map->add_obstacle_disc(o.p_map, o.radius_m);
+    map->update();
+    std::shared_ptr<const mapping::Costmap> snapshot = std::move(map);
+    executor_.post([this, snapshot, generation] {
+      if (generation != costmap_generation_) return;  // a newer one is on its way
+      costmap_ = snapshot;
+      std::lock_guard lock(shared_->mutex);
+      shared_->costmap = snapshot;
+    });
+  });
+}
+
+void Robot::publish_navigation_path() {
+  published_path_seq_ = navigator_->status().path_seq;
+  std::lock_guard lock(shared_->mutex);
+  shared_->navigation_path = navigator_->path();
+  shared_->navigation_path_seq = published_path_seq_;
 }
 
 void Robot::on_imu(time::Time /*now*/) {

@@ -6,6 +6,7 @@
 #include <thread>
 #include <vector>
 
+#include "robot/control/velocity_loop.hpp"
 #include "robot/control/waypoint_follower.hpp"
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/frames_tree.hpp"
@@ -16,6 +17,8 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/lift/lift_controller.hpp"
 #include "robot/mapping/costmap.hpp"
+#include "robot/navigation/navigator.hpp"
+#include "robot/navigation/planning_service.hpp"
 #include "robot/runtime/localization_pipeline.hpp"
 #include "robot/runtime/ring_perception.hpp"
 #include "robot/runtime/robot_handle.hpp"
@@ -81,6 +84,10 @@ struct RobotParams {
   /// Ring perception on the target camera; its collar model is the site's
   /// first ring's (site::collar_geometry).
   RingPerceptionParams perception;
+  /// Hybrid-A*, smoothing and staging poses, on the robot's planning worker.
+  navigation::PlanningServiceParams planning;
+  navigation::NavigatorParams navigation;     ///< RPP, the TCP aligner, replanning
+  control::VelocityLoopParams velocity_loop;  ///< per-track PID on the encoder speed
 
   std::vector<std::string> validate() const;
 };
@@ -125,6 +132,10 @@ class Robot {
   void on_localization(time::Time now);
   void on_perception(time::Time now);
   void publish(const RingObservation& o, time::Time now);
+  navigation::NavInputs navigation_inputs(time::Time now) const;
+  void start_navigation(const NavigateTo& cmd, time::Time now);
+  void rebuild_costmap(time::Time now);
+  void publish_navigation_path();
   void start_sampling(const Sample& s, time::Time now);
   void step_sampling(time::Time now);
   void finish_closure(time::Time now);
@@ -148,6 +159,10 @@ class Robot {
   std::shared_ptr<RobotShared> shared_;
   std::shared_ptr<const mapping::Costmap> costmap_;
   std::optional<control::WaypointFollower> demo_;
+  control::VelocityLoop velocity_loop_;
+  // The planning worker outlives the navigator that queues work on it.
+  std::unique_ptr<navigation::PlanningService> planning_;
+  std::unique_ptr<navigation::Navigator> navigator_;
   std::thread thread_;
 
   // Loop state (loop thread only).
@@ -194,6 +209,13 @@ class Robot {
   hal::CameraIntrinsics perception_intrinsics_;
   std::optional<RingObservation> last_observation_;
   std::uint64_t visits_ = 0;
+
+  // Navigation (loop thread only).
+  std::vector<navigation::RingSighting> sightings_;  // since the navigator's last update
+  std::vector<AddObstacle> obstacles_;               // the costmap's run-time layer
+  std::uint64_t costmap_generation_ = 0;             // the newest rebuild asked for
+  std::uint64_t published_path_seq_ = 0;
+  time::Time last_control_{0};
 };
 
 }  // namespace we::runtime

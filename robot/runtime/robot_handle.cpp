@@ -30,8 +30,55 @@ CommandResult RobotHandle::post(const Command& command) const {
       return {false, m.str()};
     }
   }
+  if (const auto* n = std::get_if<NavigateTo>(&command)) {
+    if (!n->ring.empty()) {
+      if (!shared_->rings.contains(n->ring))
+        return {false, "navigate: no ring named '" + n->ring + "'"};
+    } else if (!n->pose || !std::isfinite(n->pose->x) || !std::isfinite(n->pose->y) ||
+               !std::isfinite(n->pose->yaw)) {
+      return {false, "navigate: give a ring or a goal pose of finite numbers"};
+    }
+  }
+  if (const auto* o = std::get_if<AddObstacle>(&command)) {
+    if (!std::isfinite(o->p_map.x()) || !std::isfinite(o->p_map.y()) ||
+        !(o->radius_m > 0.0 && o->radius_m <= 5.0)) {
+      std::ostringstream m;
+      m << "obstacle: the position must be finite and the radius within (0, 5] m (got "
+        << o->radius_m << ")";
+      return {false, m.str()};
+    }
+  }
   shared_->post_to_loop(command);
   return {true, "queued"};
+}
+
+std::string RobotHandle::preview_plan(const std::string& ring,
+                                      const std::optional<geometry::Pose2>& goal,
+                                      std::function<void(navigation::PlanOutcome)> done) const {
+  std::lock_guard lock(shared_->mutex);
+  if (shared_->planning == nullptr) return "robot is not running";
+  navigation::PlanJob job;
+  const auto& t = shared_->latest;
+  job.start = {t.p_map_base.x(), t.p_map_base.y(), t.rpy_map_base.yaw};
+  job.map = shared_->costmap;
+  if (!ring.empty()) {
+    const auto it = shared_->rings.find(ring);
+    if (it == shared_->rings.end()) return "no ring named '" + ring + "'";
+    job.ring_map = it->second;
+  } else if (goal) {
+    job.goal = *goal;
+  } else {
+    return "give a ring or a goal";
+  }
+  const auto id = shared_->planning->submit(
+      std::move(job), navigation::PlanningService::Priority::kPreview, std::move(done));
+  return id == 0 ? "the planner is busy" : "";
+}
+
+std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> RobotHandle::navigation_path()
+    const {
+  std::lock_guard lock(shared_->mutex);
+  return {shared_->navigation_path, shared_->navigation_path_seq};
 }
 
 Telemetry RobotHandle::telemetry() const {

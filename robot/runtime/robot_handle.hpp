@@ -3,12 +3,19 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include "robot/planning/path.hpp"
 #include "robot/runtime/types.hpp"
 
 namespace we::mapping {
 class Costmap;
+}
+namespace we::navigation {
+struct PlanOutcome;
 }
 #include "robot/time/periodic_executor.hpp"
 
@@ -33,6 +40,17 @@ class RobotHandle {
   std::vector<time::TaskStats> loop_stats() const;
   /// The site costmap (immutable snapshot; safe to read from any thread).
   std::shared_ptr<const mapping::Costmap> costmap() const;
+
+  /// A plan preview from the current estimate to a ring's staging pose
+  /// (`ring`) or to `goal`, on the robot's planning worker: never on the
+  /// caller's thread. `done` runs on the worker and must return quickly.
+  /// Returns "" when queued, else why not (the worker is busy: previews wait
+  /// for nothing; an unknown ring; no robot).
+  std::string preview_plan(const std::string& ring, const std::optional<geometry::Pose2>& goal,
+                           std::function<void(navigation::PlanOutcome)> done) const;
+  /// The path the navigator follows (null before the first) and its
+  /// sequence number (telemetry's navigation.path_seq).
+  std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> navigation_path() const;
 
   std::uint64_t subscribe_telemetry(TelemetryFn fn) const;
   std::uint64_t subscribe_events(EventFn fn) const;

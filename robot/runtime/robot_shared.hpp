@@ -4,8 +4,10 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <string>
 
 #include "robot/mapping/costmap.hpp"
+#include "robot/navigation/planning_service.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/time/periodic_executor.hpp"
@@ -26,6 +28,13 @@ struct RobotShared {
   std::shared_ptr<const mapping::Costmap> costmap;
   double max_teleop_speed_mps = 0.0;
   double max_teleop_yaw_rate_rps = 0.0;
+  /// Surveyed ring positions by name (map [m]), for validating goals.
+  std::map<std::string, geometry::Vec2> rings;
+  /// The robot's planning worker while the Robot lives (plan previews).
+  navigation::PlanningService* planning = nullptr;
+  /// The path being followed and its sequence number.
+  std::shared_ptr<const planning::Path> navigation_path;
+  std::uint64_t navigation_path_seq = 0;
 };
 
 }  // namespace we::runtime

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <variant>
 
@@ -13,13 +14,37 @@
 namespace we::runtime {
 
 enum class RobotMode {
-  kIdle,      ///< motors held at zero, waiting for a command
-  kDemo,      ///< driving the site's scripted demo route
-  kTeleop,    ///< following operator twists (dead-man timeout)
-  kEStop,     ///< emergency stop latched: motors zero until released
-  kSampling,  ///< standing still with the chamber down for a closure
+  kIdle,        ///< motors held at zero, waiting for a command
+  kDemo,        ///< driving the site's scripted demo route
+  kTeleop,      ///< following operator twists (dead-man timeout)
+  kEStop,       ///< emergency stop latched: motors zero until released
+  kSampling,    ///< standing still with the chamber down for a closure
+  kNavigating,  ///< driving itself to a goal: plan, follow, and for a ring the TCP alignment
 };
 const char* to_string(RobotMode mode);
+
+/// What the navigator is doing (navigation::NavStatus, as strings and numbers).
+struct NavigationTelemetry {
+  std::string phase = "idle";    ///< idle, planning, following, targeting, aligning
+  std::string outcome = "none";  ///< of the last navigation: reached, blocked, no_path, ...
+  std::string message;
+  std::string ring;  ///< "" for a pose goal
+  bool has_goal = false;
+  geometry::Pose2 goal;  ///< the pose planned to (a ring's staging pose) [m, rad]
+  double distance_left_m = 0.0;
+  double eta_s = 0.0;
+  double tracking_error_m = 0.0;
+  double tcp_error_m = 0.0;      ///< estimated, during and after the alignment [m]
+  double staging_time_s = -1.0;  ///< start to the staging pose [s]; -1 not yet
+  double plan_ms = 0.0;
+  int replans = 0;
+  std::uint64_t path_seq = 0;      ///< GET /api/v1/robot/navigation/path has this path
+  std::string targeting = "none";  ///< registered, centroid_fallback, taught_position
+  int target_frames = 0;
+  geometry::Vec2 target_odom = geometry::Vec2::Zero();  ///< the alignment's target, odom [m]
+  double target_set_s = -1.0;                           ///< when it last moved [s]
+  std::string controller = "idle";                      ///< the path follower's state
+};
 
 /// The latest state of the robot, published on the loop at the telemetry rate.
 /// Pose and twist are the core's estimate, never the twin's ground truth.
@@ -37,10 +62,10 @@ struct Telemetry {
   double left_rpm = 0.0;  ///< measured motor speeds [r/min]
   double right_rpm = 0.0;
   hal::BatterySample battery;
-  double odometry_distance_m = 0.0;  ///< distance driven per encoders [m]
-  double position_sigma_m = 0.0;     ///< position UKF: horizontal 1 sigma [m]
-  double yaw_sigma_rad = 0.0;        ///< position UKF: heading 1 sigma [rad]
-  bool localization_gnss_ok = false; ///< an RTK fix was fused within the timeout
+  double odometry_distance_m = 0.0;   ///< distance driven per encoders [m]
+  double position_sigma_m = 0.0;      ///< position UKF: horizontal 1 sigma [m]
+  double yaw_sigma_rad = 0.0;         ///< position UKF: heading 1 sigma [rad]
+  bool localization_gnss_ok = false;  ///< an RTK fix was fused within the timeout
   std::uint64_t demo_laps = 0;
   std::uint64_t loop_overruns = 0;
   std::uint64_t records_dropped = 0;  ///< storage queue overflow count
@@ -57,15 +82,16 @@ struct Telemetry {
   double imu_yaw_rate_rps = 0.0;
   double closure_elapsed_s = 0.0;
   // Ring perception: the last collar the target camera saw.
-  std::string perception_detector;      ///< "classical", "onnx"; "" without perception
+  std::string perception_detector;  ///< "classical", "onnx"; "" without perception
   bool perception_detected = false;
-  std::string perception_ring;          ///< nearest surveyed ring; "" none
-  bool perception_registered = false;   ///< else the centroid fallback
+  std::string perception_ring;                              ///< nearest surveyed ring; "" none
+  bool perception_registered = false;                       ///< else the centroid fallback
   geometry::Vec3 p_map_ring_seen = geometry::Vec3::Zero();  ///< [m]
   double perception_survey_offset_m = 0.0;  ///< horizontal, from the surveyed position [m]
   double perception_overlap = 0.0;
   double perception_time_ms = 0.0;
   double perception_age_s = -1.0;  ///< since the frame's capture [s]; -1 none yet
+  NavigationTelemetry navigation;
 };
 
 enum class EventLevel { kInfo, kWarning, kError };
@@ -94,7 +120,22 @@ struct Teleop {
 struct Sample {
   std::string ring;
 };
-using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample>;
+/// Drive there on its own: to a ring's staging pose and then (unless
+/// `align` is false) the chamber over the ring; or to a pose in map.
+struct NavigateTo {
+  std::string ring;                     ///< a ring of the site, or "" for `pose`
+  std::optional<geometry::Pose2> pose;  ///< [m, rad] map
+  bool align = true;
+};
+struct CancelNavigation {};
+/// A run-time obstacle in the costmap (the obstacle layer): a disc in map.
+struct AddObstacle {
+  geometry::Vec2 p_map = geometry::Vec2::Zero();  ///< [m]
+  double radius_m = 0.1;
+};
+struct ClearObstacles {};
+using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
+                             CancelNavigation, AddObstacle, ClearObstacles>;
 
 struct CommandResult {
   bool accepted = false;

@@ -41,6 +41,10 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "encoder_rate_hz", encoder_rate_hz);
   positive(errors, "encoder_counts_per_rev", encoder_counts_per_rev);
   positive(errors, "drive_watchdog_s", drive_watchdog_s);
+  if (!(motor_load_droop >= 0.0 && motor_load_droop < 0.5))
+    common::fail(errors, "motor_load_droop", "must be within [0, 0.5)", motor_load_droop);
+  if (!(motor_grade_droop >= 0.0 && motor_grade_droop <= 3.0))
+    common::fail(errors, "motor_grade_droop", "must be within [0, 3]", motor_grade_droop);
   positive(errors, "battery_capacity_ah", battery_capacity_ah);
   positive(errors, "battery_full_v", battery_full_v);
   positive(errors, "battery_empty_v", battery_empty_v);
@@ -364,8 +368,17 @@ void Twin::step_chamber(double dt, time::Time now) {
 
 void Twin::integrate(double dt, time::Time now) {
   const double alpha = 1.0 - std::exp(-dt / params_.motor_time_constant_s);
-  truth_.left_motor_rpm += (drive_->target_left_ - truth_.left_motor_rpm) * alpha;
-  truth_.right_motor_rpm += (drive_->target_right_ - truth_.right_motor_rpm) * alpha;
+  // Open-loop motors under load: each settles below its set-point by the
+  // ground's resistance (softer ground resists more) and the uphill grade.
+  auto loaded = [&](double target) {
+    const double dir = target > 0.0 ? 1.0 : (target < 0.0 ? -1.0 : 0.0);
+    const double uphill = std::max(0.0, -std::sin(truth_.pitch_rad) * dir);
+    const double droop =
+        std::min(0.9, params_.motor_load_droop * soft_ + params_.motor_grade_droop * uphill);
+    return target * (1.0 - droop);
+  };
+  truth_.left_motor_rpm += (loaded(drive_->target_left_) - truth_.left_motor_rpm) * alpha;
+  truth_.right_motor_rpm += (loaded(drive_->target_right_) - truth_.right_motor_rpm) * alpha;
   left_rev_ += truth_.left_motor_rpm / 60.0 * dt;
   right_rev_ += truth_.right_motor_rpm / 60.0 * dt;
   // Kinematic skid-steer model: each track moves the ground by (1 - slip) of

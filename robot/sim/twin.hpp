@@ -48,13 +48,21 @@ struct SimCameraParams {
 
 /// Settings of the digital twin: a tracked vehicle on the site's terrain.
 struct TwinParams {
-  std::uint64_t seed = 1;                 ///< every random draw comes from this seed
-  double physics_rate_hz = 250.0;         ///< integration rate of the vehicle [Hz]
-  double motor_time_constant_s = 0.15;    ///< first-order motor speed response [s]
-  double encoder_rate_hz = 50.0;          ///< motor controller report rate [Hz]
-  int encoder_counts_per_rev = 4096;      ///< quadrature counts per motor revolution
-  double encoder_rpm_noise = 1.0;         ///< white noise on reported r/min, 1 sigma [r/min]
-  double drive_watchdog_s = 0.5;          ///< controller stops motors without commands [s]
+  std::uint64_t seed = 1;               ///< every random draw comes from this seed
+  double physics_rate_hz = 250.0;       ///< integration rate of the vehicle [Hz]
+  double motor_time_constant_s = 0.15;  ///< first-order motor speed response [s]
+  double encoder_rate_hz = 50.0;        ///< motor controller report rate [Hz]
+  int encoder_counts_per_rev = 4096;    ///< quadrature counts per motor revolution
+  double encoder_rpm_noise = 1.0;       ///< white noise on reported r/min, 1 sigma [r/min]
+  double drive_watchdog_s = 0.5;        ///< controller stops motors without commands [s]
+  /// The motor controller runs open loop (its command is a share of the
+  /// supply, scaled to r/min at no load), so the ground's resistance pulls
+  /// the motors below their set-point: this fraction on firm level ground,
+  /// times the ground zone's slip factor on soft ground [1].
+  double motor_load_droop = 0.0;
+  /// Extra fraction lost per unit of uphill grade (sin of the slope along
+  /// the direction of travel) [1].
+  double motor_grade_droop = 0.0;
   double battery_capacity_ah = 35.0;      ///< [Ah]
   double battery_full_v = 29.4;           ///< 7S Li-ion open-circuit voltage when full [V]
   double battery_empty_v = 21.0;          ///< open-circuit voltage when empty [V]
