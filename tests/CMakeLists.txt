@@ -4,6 +4,8 @@ we_test(time_test SOURCES time/periodic_executor_test.cpp DEPS we_time)
 we_test(geometry_test SOURCES geometry/geodesy_test.cpp geometry/frames_tree_test.cpp DEPS we_geometry)
 we_test(kinematics_test SOURCES kinematics/tracked_kinematics_test.cpp DEPS we_kinematics)
 we_test(mapping_test SOURCES mapping/costmap_test.cpp DEPS we_mapping)
+we_test(control_test SOURCES control/regulated_pure_pursuit_test.cpp control/velocity_loop_test.cpp
+  control/tcp_aligner_test.cpp DEPS we_control)
 we_test(planning_test SOURCES planning/hybrid_a_star_test.cpp planning/path_collision_test.cpp
   DEPS we_planning we_config we_sim)
 we_test(gas_test SOURCES gas/flux_test.cpp DEPS we_gas we_server)

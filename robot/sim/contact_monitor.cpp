@@ -37,8 +37,10 @@ ContactMonitor::ContactMonitor(const site::Site& world, double length_m, double 
   }
   for (const auto& z : world.no_go_zones) {
     if (z.polygon.size() < 3) continue;
-    Zone zone{std::string(site::to_string(z.kind)) + " '" + z.name + "'", z.polygon,
-              {1e300, 1e300, -1e300, -1e300}, z.kind == site::NoGoKind::kBoundary};
+    Zone zone{std::string(site::to_string(z.kind)) + " '" + z.name + "'",
+              z.polygon,
+              {1e300, 1e300, -1e300, -1e300},
+              z.kind == site::NoGoKind::kBoundary};
     for (const auto& v : z.polygon) {
       zone.box = {std::min(zone.box[0], v.x()), std::min(zone.box[1], v.y()),
                   std::max(zone.box[2], v.x()), std::max(zone.box[3], v.y())};
@@ -47,6 +49,12 @@ ContactMonitor::ContactMonitor(const site::Site& world, double length_m, double 
   }
   circle_contact_.assign(circles_.size(), false);
   zone_contact_.assign(zones_.size(), false);
+}
+
+void ContactMonitor::add_obstacle(const site::Obstacle& o) {
+  circles_.push_back({std::string(site::to_string(o.kind)) + " '" + o.name + "'", o.p_map,
+                      o.radius_m, o.kind == site::ObstacleKind::kPost});
+  circle_contact_.push_back(false);
 }
 
 std::array<Vec2, 4> ContactMonitor::corners(const geometry::Pose2& p) const {

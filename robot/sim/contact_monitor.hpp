@@ -35,9 +35,10 @@ class ContactMonitor {
   /// The post the chassis would run into moving from `from` to `to` (one it
   /// does not already overlap at `from`): such a move is blocked. Vegetation
   /// bends and a 5 cm collar is driven over (and damaged); both only count.
-  std::optional<std::size_t> blocking(const geometry::Pose2& from,
-                                      const geometry::Pose2& to) const;
+  std::optional<std::size_t> blocking(const geometry::Pose2& from, const geometry::Pose2& to) const;
 
+  /// Adds an obstacle that appeared in the world (tests, fault injection).
+  void add_obstacle(const site::Obstacle& o);
   int collisions() const { return collisions_; }
   int no_go_entries() const { return no_go_entries_; }
 

@@ -204,6 +204,12 @@ void Twin::teleport(const geometry::Pose2& T_map_base) {
   locate_chamber();
 }
 
+void Twin::add_obstacle(const site::Obstacle& obstacle) {
+  world_.sim.obstacles.push_back(obstacle);
+  contacts_->add_obstacle(obstacle);
+  renderer_.reset();  // rebuilt with it on the next capture
+}
+
 std::vector<ContactEvent> Twin::take_contacts() {
   std::vector<ContactEvent> out;
   out.swap(contact_log_);

@@ -152,6 +152,9 @@ class Twin final : public hal::DeviceSet {
   std::vector<ContactEvent> take_contacts();
   /// Moves the robot (ground truth) for test set-ups; the core is not told.
   void teleport(const geometry::Pose2& T_map_base);
+  /// Puts an obstacle into the world (a post dropped on the path); the core
+  /// is not told: it collides, blocks and is rendered like the site's own.
+  void add_obstacle(const site::Obstacle& obstacle);
 
  private:
   class Drive;

@@ -63,6 +63,13 @@ struct NavRig {
     }
     return t;
   }
+  /// Posts `cmd` and runs until the navigation ends (or `limit_s` passes).
+  NavigationTelemetry navigate(const NavigateTo& cmd, double limit_s = 120.0) {
+    EXPECT_TRUE(handle().post(cmd).accepted);
+    robot->run_for(milliseconds(100));
+    run_while(RobotMode::kNavigating, limit_s);
+    return handle().telemetry().navigation;
+  }
   const site::Ring& ring(const std::string& name) const {
     for (const auto& r : site.rings)
       if (r.name == name) return r;
@@ -114,6 +121,156 @@ TEST_P(NavigationOnProfile, DrivesToARingAndPutsTheChamberOverIt) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, NavigationOnProfile, ::testing::Values("indoor", "outdoor"));
+
+// An obstacle lands on the path (the operator marks it; the twin puts a
+// post there): the robot stops before it and the replan goes round it.
+TEST(Navigation, AnObstacleDroppedOnThePathIsAvoidedByAReplan) {
+  NavRig rig("indoor", 3);
+  const auto h = rig.handle();
+  ASSERT_TRUE(h.post(NavigateTo{"R3", std::nullopt, true}).accepted);
+  rig.robot->run_for(seconds(3));
+  ASSERT_EQ(h.telemetry().navigation.phase, "following");
+  const auto [path, seq] = h.navigation_path();
+  ASSERT_TRUE(path);
+  // 1.2 m further along the path than the robot is now.
+  const auto p = h.telemetry().p_map_base;
+  std::size_t i = 0;
+  double best = 1e9;
+  for (std::size_t k = 0; k < path->size(); ++k) {
+    const double d = std::hypot((*path)[k].x - p.x(), (*path)[k].y - p.y());
+    if (d < best) best = d, i = k;
+  }
+  double along = 0.0;
+  while (i + 1 < path->size() && along < 1.2) {
+    along += std::hypot((*path)[i + 1].x - (*path)[i].x, (*path)[i + 1].y - (*path)[i].y);
+    ++i;
+  }
+  const geometry::Vec2 post((*path)[i].x, (*path)[i].y);
+  rig.twin->add_obstacle({"dropped post", site::ObstacleKind::kPost, post, 0.08, 1.0});
+  ASSERT_TRUE(h.post(AddObstacle{post, 0.10}).accepted);
+  rig.run_while(RobotMode::kNavigating, 120.0);
+  const auto nav = h.telemetry().navigation;
+  EXPECT_EQ(nav.outcome, "reached") << nav.message;
+  EXPECT_GE(nav.replans, 1);
+  EXPECT_GT(nav.path_seq, seq);
+  EXPECT_EQ(rig.twin->ground_truth().collisions, 0);
+  EXPECT_EQ(rig.twin->ground_truth().no_go_entries, 0);
+  EXPECT_TRUE(rig.sink.saw("navigation", "replanning"));
+}
+
+TEST(Navigation, AnUnreachableGoalEndsAsNoPathWithoutMotion) {
+  NavRig rig("indoor", 1);
+  const auto h = rig.handle();
+  const double before = rig.twin->ground_truth().distance_m;
+  rig.navigate({"", geometry::Pose2{3.8, 2.5, 0.0}, false}, 10.0);  // in the pond
+  rig.robot->run_for(seconds(1));
+  const auto t = h.telemetry();
+  EXPECT_EQ(t.mode, RobotMode::kIdle);
+  EXPECT_EQ(t.navigation.outcome, "no_path");
+  EXPECT_LT(rig.twin->ground_truth().distance_m - before, 0.005);
+  // A ring the site does not have is refused at the handle.
+  EXPECT_FALSE(h.post(NavigateTo{"R99", std::nullopt, true}).accepted);
+}
+
+// The e-stop in each phase: the very next control tick commands zero and
+// the navigation ends e-stopped; the tracks stop within the motors' lag.
+class EStopInPhase : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EStopInPhase, StopsAtOnce) {
+  const std::string phase = GetParam();
+  NavRig rig("indoor", 4);
+  const auto h = rig.handle();
+  h.post(NavigateTo{"R2", std::nullopt, true});
+  if (phase != "planning") {
+    for (int i = 0; i < 1200 && h.telemetry().navigation.phase != phase; ++i)
+      rig.robot->run_for(milliseconds(50));
+    ASSERT_EQ(h.telemetry().navigation.phase, phase);
+    if (phase != "targeting") rig.robot->run_for(milliseconds(500));  // moving
+  }
+  // (Planning: the e-stop lands before the control tick that would take the plan.)
+  if (phase != "planning") {
+    ASSERT_EQ(h.telemetry().navigation.phase, phase);
+  }
+  ASSERT_TRUE(h.post(EStop{}).accepted);
+  rig.robot->run_for(milliseconds(40));  // one control tick (30 Hz)
+  const auto t = h.telemetry();
+  EXPECT_EQ(t.mode, RobotMode::kEStop);
+  EXPECT_EQ(t.navigation.outcome, "e_stopped");
+  EXPECT_EQ(t.left_rpm_cmd, 0.0);
+  EXPECT_EQ(t.right_rpm_cmd, 0.0);
+  rig.robot->run_for(milliseconds(700));
+  EXPECT_LT(std::abs(rig.twin->ground_truth().twist.vx), 0.002);
+  EXPECT_LT(std::abs(rig.twin->ground_truth().twist.wz), 0.005);
+  // Latched: the navigator does not drive off again.
+  rig.robot->run_for(seconds(2));
+  EXPECT_LT(std::abs(rig.twin->ground_truth().twist.vx), 0.002);
+  if (phase == "planning") {
+    EXPECT_FALSE(rig.sink.saw("navigation", "planned in"));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, EStopInPhase,
+                         ::testing::Values("planning", "following", "targeting", "aligning"));
+
+// On a 10 deg slope the chamber hangs plumb: it lands where its pivot is,
+// 0.30 sin(10 deg) = 5 cm downhill of where the tcp frame points. The
+// alignment with the gravity-aware prediction puts it on the ring; without
+// it the chamber lands centimetres off.
+TEST(Navigation, OnATenDegreeSlopeTheGravityCorrectionPlacesTheHangingChamber) {
+  auto placed = [](bool correction) {
+    NavRig rig(
+        "indoor", 5,
+        [](site::Site& s) {
+          s.sim.slope_north = std::tan(10.0 * geometry::kPi / 180.0);
+          s.start_pose = {0.0, -1.05, geometry::kPi / 2};  // below R1, facing up the slope
+        },
+        [&](config::RobotConfig& c) {
+          c.robot.navigation.aligner.gravity_correction = correction;
+        });
+    EXPECT_EQ(rig.navigate({"R1", std::nullopt, true}).outcome, "reached");
+    return rig.lower_and_measure("R1");
+  };
+  const double on = placed(true);
+  const double off = placed(false);
+  std::printf("10 deg slope: %.1f mm with the gravity correction, %.1f mm without\n", 1e3 * on,
+              1e3 * off);
+  EXPECT_LT(on, 0.005);
+  EXPECT_GT(off, 0.030);
+}
+
+// Teleop at 0.3 m/s across the wet hollow, where the peat pulls the
+// open-loop motors 12 % below their set-point: the velocity loop holds the
+// encoders' speed at what was asked.
+TEST(Navigation, TheVelocityLoopHoldsSpeedOnSoftGround) {
+  auto speed = [](bool loop) {
+    NavRig rig(
+        "outdoor", 6,
+        [](site::Site& s) {
+          s.start_pose = {1.7, -1.1, 0.0};
+        },
+        [&](config::RobotConfig& c) { c.robot.velocity_loop.enabled = loop; });
+    const auto h = rig.handle();
+    double sum = 0.0;
+    int n = 0;
+    for (int i = 0; i < 50; ++i) {
+      h.post(Teleop{{0.3, 0.0}});
+      rig.robot->run_for(milliseconds(100));
+      if (i < 20) continue;  // the integral builds up
+      const auto t = h.telemetry();
+      const double rpm = 0.5 * (t.left_rpm + t.right_rpm);
+      sum += rpm / 30.0 * 2.0 * geometry::kPi / 60.0 * 0.10;  // track speed [m/s]
+      ++n;
+    }
+    EXPECT_NE(rig.twin->ground_truth().ground_zone, nullptr);  // still in the hollow
+    return sum / n;
+  };
+  const double with = speed(true);
+  const double without = speed(false);
+  std::printf("soft ground at 0.3 m/s: %.3f m/s with the velocity loop, %.3f without\n", with,
+              without);
+  EXPECT_NEAR(with, 0.3, 0.006);
+  EXPECT_LT(without, 0.28);
+}
 
 }  // namespace
 }  // namespace we::runtime
