@@ -49,13 +49,7 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
     spdlog::warn("no dashboard at {} (build it with the web target); the API still works",
                  sp.web_root.string());
   }
-  AppInfo info{kVersion,
-               site.name,
-               site_to_json(site).dump(),
-               site,
-               config.robot.planning.hybrid,
-               config.robot.planning.smoother,
-               config.robot.planning.staging};
+  AppInfo info{kVersion, site.name, site_to_json(site).dump(), site};
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 

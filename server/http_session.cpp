@@ -76,7 +76,17 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_)->run(std::move(req));
     return;
   }
-  send(handle_request(req, ctx_));
+  if (!is_deferred(req)) return send(handle_request(req, ctx_));
+  // A deferred reply (a plan on the robot's worker) comes back through the
+  // context's registry, which owns this session until then.
+  const auto deferred = ctx_.deferred;
+  const auto id = deferred->add([self = shared_from_this()](Response res) {
+    net::post(self->stream_.get_executor(),
+              [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
+  });
+  if (id == 0) return do_close();  // shutting down
+  handle_request_async(req, ctx_,
+                       [deferred, id](Response res) { deferred->complete(id, std::move(res)); });
 }
 
 void HttpSession::send(Response res) {

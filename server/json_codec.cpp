@@ -61,6 +61,26 @@ json telemetry_to_json(const runtime::Telemetry& t) {
         {"overlap", t.perception_overlap},
         {"time_ms", t.perception_time_ms},
         {"age_s", t.perception_age_s}}},
+      {"navigation",
+       {{"phase", t.navigation.phase},
+        {"outcome", t.navigation.outcome},
+        {"message", t.navigation.message},
+        {"ring", t.navigation.ring},
+        {"goal", t.navigation.has_goal ? json{{"x_m", t.navigation.goal.x},
+                                              {"y_m", t.navigation.goal.y},
+                                              {"yaw_rad", t.navigation.goal.yaw}}
+                                       : json(nullptr)},
+        {"distance_left_m", t.navigation.distance_left_m},
+        {"eta_s", t.navigation.eta_s},
+        {"tracking_error_m", t.navigation.tracking_error_m},
+        {"tcp_error_m", t.navigation.tcp_error_m},
+        {"staging_time_s", t.navigation.staging_time_s},
+        {"plan_ms", t.navigation.plan_ms},
+        {"replans", t.navigation.replans},
+        {"path_seq", t.navigation.path_seq},
+        {"targeting", t.navigation.targeting},
+        {"target_frames", t.navigation.target_frames},
+        {"controller", t.navigation.controller}}},
   };
 }
 

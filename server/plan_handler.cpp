@@ -1,90 +1,108 @@
 #include "server/plan_handler.hpp"
 
 #include <algorithm>
-#include <cmath>
+#include <nlohmann/json.hpp>
 
-#include "robot/mapping/costmap.hpp"
-#include "robot/planning/hybrid_a_star.hpp"
-#include "robot/planning/smoother.hpp"
-#include "robot/planning/staging.hpp"
+#include "robot/navigation/planning_service.hpp"
+#include "server/router.hpp"
 
 namespace we::server {
 
 using nlohmann::json;
 
 namespace {
-PlanReply error(int status, const std::string& message) {
-  return {status, json{{"error", message}}};
+
+Response json_reply(unsigned version, bool keep_alive, http::status status, const json& body) {
+  Response res{status, version};
+  res.set(http::field::server, "wetexplorer");
+  res.set(http::field::content_type, "application/json");
+  res.set(http::field::cache_control, "no-store");
+  res.keep_alive(keep_alive);
+  res.body() = body.dump();
+  res.prepare_payload();
+  return res;
 }
+
+json pose_json(const geometry::Pose2& p) {
+  return {{"x_m", p.x}, {"y_m", p.y}, {"yaw_rad", p.yaw}};
+}
+
 }  // namespace
 
-PlanReply handle_plan(const std::string& body, ServerContext& ctx) {
-  const json req = json::parse(body, nullptr, false);
-  if (req.is_discarded() || !req.is_object()) {
-    return error(400,
-                 "body must be a JSON object: {\"ring\": NAME} or {\"goal\": {\"x_m\", \"y_m\", "
-                 "\"yaw_rad\"}}");
+void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
+  const unsigned version = req.version();
+  const bool keep_alive = req.keep_alive();
+  auto error = [&](http::status st, const std::string& message) {
+    reply(json_reply(version, keep_alive, st, {{"error", message}}));
+  };
+  const json body = json::parse(req.body(), nullptr, false);
+  if (body.is_discarded() || !body.is_object()) {
+    return error(http::status::bad_request,
+                 "body must be a JSON object: {\"ring\": NAME} or {\"goal\": {\"x_m\", "
+                 "\"y_m\", \"yaw_rad\"}}");
   }
-  const auto costmap = ctx.robot.costmap();
-  if (!costmap) return error(503, "the robot has no costmap");
-  const auto t = ctx.robot.telemetry();
-  const geometry::Pose2 start{t.p_map_base.x(), t.p_map_base.y(), t.rpy_map_base.yaw};
-
-  std::lock_guard lock(ctx.planning.mutex);
-  if (ctx.planning.map != costmap) {
-    ctx.planning.planner = std::make_unique<planning::HybridAStar>(*costmap, ctx.info.hybrid);
-    ctx.planning.map = costmap;  // keeps the snapshot alive as long as its planner
-  }
-  planning::HybridAStar& planner = *ctx.planning.planner;
-  geometry::Pose2 goal;
+  std::string ring;
+  std::optional<geometry::Pose2> goal;
   json target;
-  if (req.contains("ring")) {
-    if (!req["ring"].is_string()) return error(400, "'ring' must be a ring name (string)");
-    const auto name = req["ring"].get<std::string>();
-    const auto& rings = ctx.info.site.rings;
-    const auto it = std::find_if(rings.begin(), rings.end(),
-                                 [&](const site::Ring& r) { return r.name == name; });
-    if (it == rings.end())
-      return error(404, "no ring named '" + name + "' on site '" + ctx.info.site.name + "'");
-    const double bearing = std::atan2(it->p_map.y() - start.y, it->p_map.x() - start.x);
-    const auto staging =
-        planning::staging_pose(it->p_map, planner.checker(), ctx.info.staging, bearing);
-    if (!staging) return error(409, "no collision-free staging pose around ring '" + name + "'");
-    goal = staging->T_map_base;
-    target = {{"ring", name}};
-  } else if (req.contains("goal")) {
-    const auto& g = req["goal"];
+  if (body.contains("ring")) {
+    if (!body["ring"].is_string())
+      return error(http::status::bad_request, "'ring' must be a ring name (string)");
+    ring = body["ring"].get<std::string>();
+    target = {{"ring", ring}};
+  } else if (body.contains("goal")) {
+    const auto& g = body["goal"];
     if (!g.is_object() || !g.contains("x_m") || !g.contains("y_m") || !g["x_m"].is_number() ||
         !g["y_m"].is_number() || (g.contains("yaw_rad") && !g["yaw_rad"].is_number())) {
-      return error(400, "'goal' must be {\"x_m\": number, \"y_m\": number, \"yaw_rad\": number}");
+      return error(http::status::bad_request,
+                   "'goal' must be {\"x_m\": number, \"y_m\": number, \"yaw_rad\": number}");
     }
-    goal = {g["x_m"].get<double>(), g["y_m"].get<double>(), g.value("yaw_rad", 0.0)};
+    goal = geometry::Pose2{g["x_m"].get<double>(), g["y_m"].get<double>(), g.value("yaw_rad", 0.0)};
     target = {{"pose", true}};
   } else {
-    return error(400, "give 'ring' or 'goal'");
+    return error(http::status::bad_request, "give 'ring' or 'goal'");
   }
-
-  auto result = planner.plan(start, goal);
-  json out{{"status", planning::to_string(result.status)},
-           {"message", result.message},
-           {"iterations", result.iterations},
-           {"search_ms", result.time_s * 1e3},
-           {"start", {{"x_m", start.x}, {"y_m", start.y}, {"yaw_rad", start.yaw}}},
-           {"goal", {{"x_m", goal.x}, {"y_m", goal.y}, {"yaw_rad", goal.yaw}}},
-           {"target", target}};
-  if (!result.ok()) return {422, out};
-  const auto path = planning::smooth(result.path, planner.checker(),
-                                     ctx.info.hybrid.min_turning_radius_m, ctx.info.smoother);
-  const auto m = planning::measure(path, planner.checker(), ctx.info.hybrid.cost_penalty);
-  json poses = json::array();
-  for (const auto& p : path) poses.push_back({p.x, p.y, p.yaw, p.reverse});
-  out["path"] = poses;
-  out["path_format"] = "[x_m, y_m, yaw_rad, reverse]";
-  out["length_m"] = m.length_m;
-  out["cost"] = m.cost;
-  out["min_clearance_m"] = m.min_clearance_m;
-  out["direction_changes"] = m.direction_changes;
-  return {200, out};
+  if (!ring.empty() && std::none_of(ctx.info.site.rings.begin(), ctx.info.site.rings.end(),
+                                    [&](const site::Ring& r) { return r.name == ring; })) {
+    return error(http::status::not_found,
+                 "no ring named '" + ring + "' on site '" + ctx.info.site.name + "'");
+  }
+  const auto preview = ctx.robot.preview_plan(
+      ring, goal, [reply, version, keep_alive, target](navigation::PlanOutcome out) {
+        json j{{"status", planning::to_string(out.status)},
+               {"message", out.message},
+               {"iterations", out.iterations},
+               {"search_ms", out.search_ms},
+               {"total_ms", out.total_ms},
+               {"start", pose_json(out.start)},
+               {"goal", pose_json(out.goal)},
+               {"target", target}};
+        if (!out.ok()) {
+          reply(json_reply(version, keep_alive, http::status::unprocessable_entity, j));
+          return;
+        }
+        json poses = json::array();
+        for (const auto& p : out.path) poses.push_back({p.x, p.y, p.yaw, p.reverse});
+        j["path"] = poses;
+        j["path_format"] = "[x_m, y_m, yaw_rad, reverse]";
+        j["length_m"] = out.metrics.length_m;
+        j["cost"] = out.metrics.cost;
+        j["min_clearance_m"] = out.metrics.min_clearance_m;
+        j["direction_changes"] = out.metrics.direction_changes;
+        reply(json_reply(version, keep_alive, http::status::ok, j));
+      });
+  using Status = runtime::RobotHandle::PreviewStatus;
+  switch (preview.status) {
+    case Status::kQueued:
+      return;
+    case Status::kBusy:
+      return error(http::status::service_unavailable, preview.message + "; try again shortly");
+    case Status::kUnknownRing:
+      return error(http::status::not_found, preview.message);
+    case Status::kNoGoal:
+      return error(http::status::bad_request, preview.message);
+    case Status::kNotRunning:
+      return error(http::status::service_unavailable, preview.message);
+  }
 }
 
 }  // namespace we::server

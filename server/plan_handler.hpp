@@ -1,21 +1,19 @@
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
+#include <functional>
 
+#include "server/beast.hpp"
 #include "server/server_context.hpp"
 
 namespace we::server {
 
-struct PlanReply {
-  int http_status = 200;
-  nlohmann::json body;
-};
-
 /// POST /api/v1/plan: {"ring": "R3"} plans from the robot's current pose
 /// estimate to that ring's staging pose; {"goal": {"x_m", "y_m", "yaw_rad"}}
-/// to a pose. Replies with the status, the smoothed path and its measures.
-/// Runs on the calling io thread against the robot's costmap snapshot.
-PlanReply handle_plan(const std::string& body, ServerContext& ctx);
+/// to a pose. The plan runs on the robot's planning worker, never on an io
+/// thread: `reply` gets the response there (200 with the smoothed path and
+/// its measures, 422 when there is none), or at once for a bad request, an
+/// unknown ring (404) or a busy planner (503: a preview never queues behind
+/// the robot's own plans).
+void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Response)> reply);
 
 }  // namespace we::server

@@ -1,5 +1,6 @@
 #include "server/router.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -52,6 +53,49 @@ Response demo(const Request& req, ServerContext& ctx) {
   return command_response(req, ctx.robot.post(runtime::SetDemo{body["enabled"].get<bool>()}));
 }
 
+// POST /api/v1/robot/navigate {"ring": NAME} or {"goal": {x_m, y_m, yaw_rad}},
+// optionally "align": false (stop at a ring's staging pose).
+Response navigate(const Request& req, ServerContext& ctx) {
+  const auto body = nlohmann::json::parse(req.body(), nullptr, false);
+  const char* shape =
+      "body must be {\"ring\": NAME} or {\"goal\": {\"x_m\": number, \"y_m\": number, "
+      "\"yaw_rad\": number}}, with an optional \"align\": true|false";
+  if (body.is_discarded() || !body.is_object())
+    return error_response(req, http::status::bad_request, shape);
+  runtime::NavigateTo cmd;
+  if (body.contains("align")) {
+    if (!body["align"].is_boolean())
+      return error_response(req, http::status::bad_request, "'align' must be true or false");
+    cmd.align = body["align"].get<bool>();
+  }
+  nlohmann::json goal;
+  if (body.contains("ring") && body["ring"].is_string()) {
+    cmd.ring = body["ring"].get<std::string>();
+    const auto& rings = ctx.info.site.rings;
+    if (std::none_of(rings.begin(), rings.end(),
+                     [&](const site::Ring& r) { return r.name == cmd.ring; })) {
+      return error_response(
+          req, http::status::not_found,
+          "no ring named '" + cmd.ring + "' on site '" + ctx.info.site.name + "'");
+    }
+    goal = {{"ring", cmd.ring}, {"align", cmd.align}};
+  } else if (body.contains("goal") && body["goal"].is_object()) {
+    const auto& g = body["goal"];
+    if (!g.contains("x_m") || !g.contains("y_m") || !g["x_m"].is_number() ||
+        !g["y_m"].is_number() || (g.contains("yaw_rad") && !g["yaw_rad"].is_number()))
+      return error_response(req, http::status::bad_request, shape);
+    cmd.pose =
+        geometry::Pose2{g["x_m"].get<double>(), g["y_m"].get<double>(), g.value("yaw_rad", 0.0)};
+    goal = {{"x_m", cmd.pose->x}, {"y_m", cmd.pose->y}, {"yaw_rad", cmd.pose->yaw}};
+  } else {
+    return error_response(req, http::status::bad_request, shape);
+  }
+  const auto r = ctx.robot.post(cmd);
+  if (!r.accepted) return error_response(req, http::status::conflict, r.message);
+  return json_response(req, http::status::accepted,
+                       {{"accepted", true}, {"message", r.message}, {"goal", goal}});
+}
+
 Response static_file(const Request& req, ServerContext& ctx) {
   auto path = resolve_static(ctx.web_root, to_std(req.target()));
   if (!path) return error_response(req, http::status::bad_request, "bad path");
@@ -87,6 +131,17 @@ Response static_file(const Request& req, ServerContext& ctx) {
 
 Response error_response(const Request& req, http::status st, const std::string& message) {
   return json_response(req, st, {{"error", message}});
+}
+
+bool is_deferred(const Request& req) {
+  const std::string_view target = to_std(req.target());
+  return req.method() == http::verb::post && target.substr(0, target.find('?')) == "/api/v1/plan";
+}
+
+void handle_request_async(const Request& req, ServerContext& ctx,
+                          std::function<void(Response)> reply) {
+  if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));
+  reply(handle_request(req, ctx));
 }
 
 Response handle_request(const Request& req, ServerContext& ctx) {
@@ -143,10 +198,32 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       return command_response(req, ctx.robot.post(runtime::Sample{ring}));
     }
     if (path == "/api/v1/plan") {
+      // POST is answered by handle_request_async (the plan runs on the
+      // robot's planning worker); this synchronous entry only refuses.
       if (method != http::verb::post)
         return error_response(req, http::status::method_not_allowed, "use POST");
-      const PlanReply reply = handle_plan(req.body(), ctx);
-      return json_response(req, static_cast<http::status>(reply.http_status), reply.body);
+      return error_response(req, http::status::service_unavailable,
+                            "plan previews are answered asynchronously");
+    }
+    if (path == "/api/v1/robot/navigate") {
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
+      return navigate(req, ctx);
+    }
+    if (path == "/api/v1/robot/navigate/cancel") {
+      if (method != http::verb::post)
+        return error_response(req, http::status::method_not_allowed, "use POST");
+      return command_response(req, ctx.robot.post(runtime::CancelNavigation{}));
+    }
+    if (path == "/api/v1/robot/navigation/path") {
+      if (!get) return error_response(req, http::status::method_not_allowed, "use GET");
+      const auto [p, seq] = ctx.robot.navigation_path();
+      nlohmann::json poses = nlohmann::json::array();
+      if (p)
+        for (const auto& q : *p) poses.push_back({q.x, q.y, q.yaw, q.reverse});
+      return json_response(
+          req, http::status::ok,
+          {{"seq", seq}, {"path", poses}, {"path_format", "[x_m, y_m, yaw_rad, reverse]"}});
     }
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");

@@ -150,6 +150,7 @@ void Server::stop() {
     im.acceptor.close(ec);
   });
   im.ctx.hub.close_all();
+  im.ctx.deferred->close();
   im.work.reset();
   // Give close frames a moment to go out, then stop whatever is left
   // (HTTP keep-alive reads would otherwise wait for their timeout).

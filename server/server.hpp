@@ -6,9 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "robot/planning/hybrid_a_star.hpp"
-#include "robot/planning/smoother.hpp"
-#include "robot/planning/staging.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/site/site.hpp"
 
@@ -34,9 +31,6 @@ struct AppInfo {
   std::string site_name;
   std::string site_json;  ///< GET /api/v1/site body
   site::Site site;
-  planning::HybridAStarParams hybrid;
-  planning::SmootherParams smoother;
-  planning::StagingParams staging;
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

@@ -2,12 +2,13 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 
-#include "robot/mapping/costmap.hpp"
-#include "robot/planning/hybrid_a_star.hpp"
 #include "robot/runtime/robot_handle.hpp"
+#include "server/beast.hpp"
 #include "server/server.hpp"
 #include "server/telemetry_hub.hpp"
 
@@ -25,15 +26,42 @@ struct ServerContext {
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   TelemetryHub hub;
 
-  /// One planner for the robot's costmap snapshot, built on the first plan
-  /// request and rebuilt when the snapshot changes (its heuristic grid and
-  /// footprint tables cost more than a plan on a large site). A planner is
-  /// not thread-safe: hold the mutex while using it.
-  struct Planning {
+  /// Replies that another thread finishes later (a plan preview on the
+  /// robot's planning worker). Each waiting completion owns its session;
+  /// close() at shutdown drops them while the io_context still runs, and a
+  /// worker that finishes after that finds nothing to post to.
+  struct Deferred {
+    using Completion = std::function<void(Response)>;
+    std::uint64_t add(Completion c) {
+      std::lock_guard lock(mutex);
+      if (closed) return 0;
+      waiting.emplace(next, std::move(c));
+      return next++;
+    }
+    void complete(std::uint64_t id, Response res) {
+      // Held while the completion posts to its session, so close() cannot
+      // stop the io_context in between.
+      std::lock_guard lock(mutex);
+      const auto it = waiting.find(id);
+      if (closed || it == waiting.end()) return;
+      const Completion c = std::move(it->second);
+      waiting.erase(it);
+      c(std::move(res));
+    }
+    void close() {
+      std::map<std::uint64_t, Completion> dropped;
+      {
+        std::lock_guard lock(mutex);
+        closed = true;
+        dropped.swap(waiting);
+      }
+    }
     std::mutex mutex;
-    std::shared_ptr<const mapping::Costmap> map;
-    std::unique_ptr<planning::HybridAStar> planner;
-  } planning;
+    bool closed = false;
+    std::uint64_t next = 1;
+    std::map<std::uint64_t, Completion> waiting;
+  };
+  std::shared_ptr<Deferred> deferred = std::make_shared<Deferred>();
 };
 
 }  // namespace we::server

@@ -81,8 +81,8 @@ int run_simulate(const SimulateCli& cli) {
   // The hash covers the true 3D pose at every physics step, as raw doubles:
   // any change in the trajectory, down to the last bit, changes it.
   observer.on_step = [&](const sim::GroundTruth& t) {
-    const double v[] = {t.T_map_base.x, t.T_map_base.y, t.z_m,
-                        t.T_map_base.yaw, t.roll_rad, t.pitch_rad};
+    const double v[] = {t.T_map_base.x,   t.T_map_base.y, t.z_m,
+                        t.T_map_base.yaw, t.roll_rad,     t.pitch_rad};
     hash.update(v, sizeof v);
   };
   const auto t0 = std::chrono::steady_clock::now();
@@ -93,30 +93,32 @@ int run_simulate(const SimulateCli& cli) {
   const auto& truth = twin.ground_truth();
   const auto contacts = twin.take_contacts();
 
-  nlohmann::json out{
-      {"route", cli.route},
-      {"profile", cli.profile.empty() ? "config" : cli.profile},
-      {"seed", cfg.robot.twin.seed},
-      {"sim_seconds", stats.sim_seconds},
-      {"wall_seconds", wall_s},
-      {"realtime_factor", wall_s > 0.0 ? stats.sim_seconds / wall_s : 0.0},
-      {"physics_steps", stats.physics_steps},
-      {"collisions", truth.collisions},
-      {"no_go_entries", truth.no_go_entries},
-      {"distance_m", truth.distance_m},
-      {"laps", stats.laps},
-      {"imu_samples", stats.imu_samples},
-      {"encoder_samples", stats.encoder_samples},
-      {"gnss_bytes", stats.gnss_bytes},
-      {"final_pose", {{"x_m", truth.T_map_base.x}, {"y_m", truth.T_map_base.y},
-                      {"z_m", truth.z_m}, {"yaw_rad", truth.T_map_base.yaw}}},
-      {"trajectory_sha256", hash.hex()}};
+  nlohmann::json out{{"route", cli.route},
+                     {"profile", cli.profile.empty() ? "config" : cli.profile},
+                     {"seed", cfg.robot.twin.seed},
+                     {"sim_seconds", stats.sim_seconds},
+                     {"wall_seconds", wall_s},
+                     {"realtime_factor", wall_s > 0.0 ? stats.sim_seconds / wall_s : 0.0},
+                     {"physics_steps", stats.physics_steps},
+                     {"collisions", truth.collisions},
+                     {"no_go_entries", truth.no_go_entries},
+                     {"distance_m", truth.distance_m},
+                     {"laps", stats.laps},
+                     {"imu_samples", stats.imu_samples},
+                     {"encoder_samples", stats.encoder_samples},
+                     {"gnss_bytes", stats.gnss_bytes},
+                     {"final_pose",
+                      {{"x_m", truth.T_map_base.x},
+                       {"y_m", truth.T_map_base.y},
+                       {"z_m", truth.z_m},
+                       {"yaw_rad", truth.T_map_base.yaw}}},
+                     {"trajectory_sha256", hash.hex()}};
   nlohmann::json events = nlohmann::json::array();
   for (const auto& c : contacts) {
-    events.push_back({{"t_s", time::to_seconds(c.stamp)},
-                      {"kind", c.kind == sim::ContactEvent::Kind::kCollision ? "collision"
-                                                                              : "no_go_entry"},
-                      {"what", c.what}});
+    events.push_back(
+        {{"t_s", time::to_seconds(c.stamp)},
+         {"kind", c.kind == sim::ContactEvent::Kind::kCollision ? "collision" : "no_go_entry"},
+         {"what", c.what}});
   }
   out["contacts"] = events;
   if (!cli.frames_dir.empty()) {
@@ -124,9 +126,9 @@ int run_simulate(const SimulateCli& cli) {
     for (auto* camera : twin.cameras()) {
       const auto t_render = std::chrono::steady_clock::now();
       const auto frame = camera->capture();
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                  t_render)
-                            .count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_render)
+              .count();
       if (!frame) continue;
       if (auto err = sim::write_rgbd_png(*frame, cli.frames_dir, camera->name()); !err.empty()) {
         std::cerr << "wetexplorer simulate: " << err << "\n";

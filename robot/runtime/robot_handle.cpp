@@ -52,27 +52,29 @@ CommandResult RobotHandle::post(const Command& command) const {
   return {true, "queued"};
 }
 
-std::string RobotHandle::preview_plan(const std::string& ring,
-                                      const std::optional<geometry::Pose2>& goal,
-                                      std::function<void(navigation::PlanOutcome)> done) const {
+RobotHandle::Preview RobotHandle::preview_plan(
+    const std::string& ring, const std::optional<geometry::Pose2>& goal,
+    std::function<void(navigation::PlanOutcome)> done) const {
   std::lock_guard lock(shared_->mutex);
-  if (shared_->planning == nullptr) return "robot is not running";
+  if (shared_->planning == nullptr) return {PreviewStatus::kNotRunning, "robot is not running"};
   navigation::PlanJob job;
   const auto& t = shared_->latest;
   job.start = {t.p_map_base.x(), t.p_map_base.y(), t.rpy_map_base.yaw};
   job.map = shared_->costmap;
   if (!ring.empty()) {
     const auto it = shared_->rings.find(ring);
-    if (it == shared_->rings.end()) return "no ring named '" + ring + "'";
+    if (it == shared_->rings.end())
+      return {PreviewStatus::kUnknownRing, "no ring named '" + ring + "'"};
     job.ring_map = it->second;
   } else if (goal) {
     job.goal = *goal;
   } else {
-    return "give a ring or a goal";
+    return {PreviewStatus::kNoGoal, "give a ring or a goal"};
   }
   const auto id = shared_->planning->submit(
       std::move(job), navigation::PlanningService::Priority::kPreview, std::move(done));
-  return id == 0 ? "the planner is busy" : "";
+  if (id == 0) return {PreviewStatus::kBusy, "the planner is busy with another plan"};
+  return {};
 }
 
 std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> RobotHandle::navigation_path()

@@ -41,13 +41,17 @@ class RobotHandle {
   /// The site costmap (immutable snapshot; safe to read from any thread).
   std::shared_ptr<const mapping::Costmap> costmap() const;
 
+  enum class PreviewStatus { kQueued, kBusy, kUnknownRing, kNoGoal, kNotRunning };
+  struct Preview {
+    PreviewStatus status = PreviewStatus::kQueued;
+    std::string message;
+  };
   /// A plan preview from the current estimate to a ring's staging pose
   /// (`ring`) or to `goal`, on the robot's planning worker: never on the
-  /// caller's thread. `done` runs on the worker and must return quickly.
-  /// Returns "" when queued, else why not (the worker is busy: previews wait
-  /// for nothing; an unknown ring; no robot).
-  std::string preview_plan(const std::string& ring, const std::optional<geometry::Pose2>& goal,
-                           std::function<void(navigation::PlanOutcome)> done) const;
+  /// caller's thread. `done` runs on the worker, only when queued, and must
+  /// return quickly. A busy worker refuses it (previews wait for nothing).
+  Preview preview_plan(const std::string& ring, const std::optional<geometry::Pose2>& goal,
+                       std::function<void(navigation::PlanOutcome)> done) const;
   /// The path the navigator follows (null before the first) and its
   /// sequence number (telemetry's navigation.path_seq).
   std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> navigation_path() const;

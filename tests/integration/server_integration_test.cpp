@@ -2,13 +2,17 @@
 // to over real HTTP and WebSocket (Beast's synchronous client).
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <yaml-cpp/yaml.h>
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "robot/sim/site_generator.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "tests/test_paths.hpp"
@@ -207,7 +211,7 @@ TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
   EXPECT_NEAR(
       std::hypot(j["goal"]["x_m"].get<double>() - 5.0, j["goal"]["y_m"].get<double>() - 5.0), 1.05,
       1e-6);
-  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.35);
+  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.05);  // the body's outline, not its centre
   EXPECT_GT(j["length_m"].get<double>(), 1.0);
 
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/plan", R"({"ring": "R99"})").status, 404u);
@@ -217,6 +221,143 @@ TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
       request(port_, http::verb::post, "/api/v1/plan", R"({"goal": {"x_m": 3.8, "y_m": 2.5}})");
   EXPECT_EQ(pond.status, 422u);
   EXPECT_EQ(json::parse(pond.body)["status"], "goal_in_collision");
+}
+
+TEST_F(ServerIntegration, NavigatesToARingAndCancels) {
+  auto r = request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"ring": "R1"})");
+  ASSERT_EQ(r.status, 202u) << r.body;
+  EXPECT_EQ(json::parse(r.body)["goal"]["ring"], "R1");
+  json nav;
+  for (int i = 0; i < 100; ++i) {
+    nav = json::parse(request(port_, http::verb::get, "/api/v1/status").body)["navigation"];
+    if (nav["phase"] == "following") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(nav["phase"], "following") << nav.dump();
+  EXPECT_EQ(nav["ring"], "R1");
+  EXPECT_TRUE(nav["goal"].is_object());
+  EXPECT_GT(nav["distance_left_m"].get<double>(), 0.5);
+  const auto path =
+      json::parse(request(port_, http::verb::get, "/api/v1/robot/navigation/path").body);
+  EXPECT_EQ(path["seq"], nav["path_seq"]);
+  ASSERT_GT(path["path"].size(), 10u);
+  EXPECT_NEAR(path["path"].back()[0].get<double>(), nav["goal"]["x_m"].get<double>(), 1e-6);
+
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 202u);
+  json s;
+  for (int i = 0; i < 40; ++i) {
+    s = json::parse(request(port_, http::verb::get, "/api/v1/status").body);
+    if (s["navigation"]["outcome"] == "cancelled") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(s["navigation"]["outcome"], "cancelled");
+  EXPECT_EQ(s["robot_mode"], "idle");
+
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"ring": "R99"})").status,
+            404u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"ring": 1})").status,
+            400u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate",
+                    R"({"ring": "R1", "align": "yes"})")
+                .status,
+            400u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"goal": {"x_m": 1.0}})")
+                .status,
+            400u);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/robot/navigate").status, 405u);
+  const auto pose = request(port_, http::verb::post, "/api/v1/robot/navigate",
+                            R"({"goal": {"x_m": 6.0, "y_m": 6.0, "yaw_rad": 1.57}})");
+  EXPECT_EQ(pose.status, 202u);
+  EXPECT_NEAR(json::parse(pose.body)["goal"]["x_m"].get<double>(), 6.0, 1e-12);
+}
+
+// The 100 m wetland as the robot's site, written out as a site file.
+std::filesystem::path write_wetland_site(const std::filesystem::path& dir) {
+  const auto site = sim::generate_wetland_site({});
+  YAML::Emitter y;
+  y << YAML::BeginMap << YAML::Key << "name" << YAML::Value << site.name;
+  y << YAML::Key << "datum" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "lat_deg"
+    << YAML::Value << site.datum.lat_deg << YAML::Key << "lon_deg" << YAML::Value
+    << site.datum.lon_deg << YAML::Key << "alt_m" << YAML::Value << site.datum.alt_m
+    << YAML::EndMap;
+  y << YAML::Key << "start_pose" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+    << "x_m" << YAML::Value << site.start_pose.x << YAML::Key << "y_m" << YAML::Value
+    << site.start_pose.y << YAML::Key << "yaw_rad" << YAML::Value << site.start_pose.yaw
+    << YAML::EndMap;
+  y << YAML::Key << "rings" << YAML::Value << YAML::BeginSeq;
+  for (const auto& r : site.rings) {
+    y << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name << YAML::Key
+      << "x_m" << YAML::Value << r.p_map.x() << YAML::Key << "y_m" << YAML::Value << r.p_map.y()
+      << YAML::EndMap;
+  }
+  y << YAML::EndSeq << YAML::Key << "no_go_zones" << YAML::Value << YAML::BeginSeq;
+  for (const auto& z : site.no_go_zones) {
+    y << YAML::BeginMap << YAML::Key << "name" << YAML::Value << z.name << YAML::Key << "kind"
+      << YAML::Value << std::string(site::to_string(z.kind)) << YAML::Key << "polygon_m"
+      << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& v : z.polygon)
+      y << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << YAML::EndSeq;
+    y << YAML::EndSeq << YAML::EndMap;
+  }
+  y << YAML::EndSeq << YAML::EndMap;
+  const auto file = dir / "wetland.yaml";
+  std::ofstream(file) << y.c_str();
+  return file;
+}
+
+// A plan preview on the 100 m map runs on the robot's planning worker: the
+// e-stop is answered at once while it runs, and a second preview is told
+// the planner is busy instead of waiting behind it.
+TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
+  test::TempDir dir;
+  const auto site_file = write_wetland_site(dir.path());
+  auto cfg = load_app_config(
+      test::source_dir() / "config" / "wetexplorer.yaml",
+      {"server.address=127.0.0.1", "server.port=0",
+       "database.path=" + (dir.path() / "w.db").string(), "site_file=" + site_file.string(),
+       "logging.level=warn", "robot.perception.enabled=false",
+       // No relaxed search and no analytic shot: the search keeps the
+       // planner busy for its whole time limit, whatever the machine.
+       "planning.hybrid_astar.relax_after_iterations=0",
+       "planning.hybrid_astar.analytic_expansion_max_length_m=0.01",
+       "planning.hybrid_astar.max_planning_time_s=1.5"});
+  App app(cfg, WE_BUILD_DIR);
+  const auto port = app.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  Reply plan{};
+  std::chrono::steady_clock::time_point plan_done;
+  std::thread planner([&] {
+    plan = request(port, http::verb::post, "/api/v1/plan",
+                   R"({"goal": {"x_m": 93.47, "y_m": 49.20, "yaw_rad": -1.88}})");
+    plan_done = std::chrono::steady_clock::now();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the search is under way
+  EXPECT_EQ(request(port, http::verb::post, "/api/v1/plan", R"({"ring": "C1"})").status, 503u);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto estop = request(port, http::verb::post, "/api/v1/robot/estop");
+  const double estop_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(estop.status, 202u);
+  // The loop applies it at once: the status says so within a control tick or two.
+  json s;
+  for (int i = 0; i < 20; ++i) {
+    s = json::parse(request(port, http::verb::get, "/api/v1/status").body);
+    if (s["robot_mode"] == "estop") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const double stopped_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  planner.join();
+  const double plan_ms = json::parse(plan.body).value("total_ms", 0.0);
+  std::printf("e-stop answered in %.1f ms, in effect within %.1f ms, while a %.0f ms plan ran\n",
+              estop_ms, stopped_ms, plan_ms);
+  EXPECT_EQ(s["robot_mode"], "estop");
+  EXPECT_LT(estop_ms, 100.0);
+  EXPECT_LT(stopped_ms, 200.0);
+  const double plan_answered_ms = std::chrono::duration<double, std::milli>(plan_done - t0).count();
+  // It really was planning all that time.
+  EXPECT_GT(plan_answered_ms, stopped_ms);
+  EXPECT_GT(plan_ms, 1000.0);
 }
 
 TEST_F(ServerIntegration, CrossOriginWebSocketIsRefused) {
