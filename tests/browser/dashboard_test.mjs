@@ -1,7 +1,9 @@
 // Browser test: starts `wetexplorer serve` on a free port with a temporary
 // database, opens the dashboard in Debian's headless Chromium at phone size
 // (driven by playwright-core), and checks that the robot marker moves, the
-// link is live and the STOP button e-stops the robot. Writes a screenshot.
+// link is live, a planned path is reported, Go drives the robot to a ring
+// along a drawn path and Cancel stops it, and the STOP button e-stops the
+// robot. Writes screenshots.
 import { spawn } from "node:child_process";
 import { mkdtempSync, mkdirSync, rmSync } from "node:fs";
 import { createRequire } from "node:module";
@@ -115,6 +117,24 @@ try {
                              { timeout: 15000 });
   console.log(`plan: ${await page.textContent("#plan-status")}`);
   await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
+
+  // Go: the robot drives itself there and the page draws the path it follows.
+  const before = await poseOf(page);
+  await page.tap("#go");
+  await page.waitForFunction(() => {
+    const el = document.querySelector("#nav-status");
+    return el?.dataset.phase === "following" && Number(el?.dataset.pathPoints) > 10;
+  }, null, { timeout: 15000 });
+  await page.waitForTimeout(2000);
+  const driving = await poseOf(page);
+  console.log(`navigation: ${await page.textContent("#nav-status")}; moved ` +
+              `${Math.hypot(driving.x - before.x, driving.y - before.y).toFixed(2)} m`);
+  if (!((await page.textContent("#mode")).startsWith("navigating"))) fail("mode is not navigating after Go");
+  await page.screenshot({ path: path.join(outDir, "dashboard_navigating.png"), fullPage: true });
+  await page.tap("#cancel");
+  await page.waitForFunction(() => document.querySelector("#nav-status")?.dataset.outcome === "cancelled", null,
+                             { timeout: 10000 });
+  console.log(`after Cancel: ${await page.textContent("#nav-status")}`);
 
   await page.tap("#estop");
   await page.waitForFunction(() => document.querySelector("#mode")?.textContent?.startsWith("estop"), null,

@@ -1,6 +1,6 @@
 import "./style.css";
 import { MapView } from "./map_view";
-import type { PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
+import type { Navigation, NavigationPath, PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string): T => {
   const el = document.getElementById(id);
@@ -56,7 +56,43 @@ function showTelemetry(t: Telemetry): void {
   seen.dataset.ring = p.detected ? p.ring : "";
   $("sampling").textContent = t.sampling.what ? `${t.sampling.what} · ${fmt(t.sampling.closure_elapsed_s, 0)} s` : "-";
   document.body.classList.toggle("estopped", t.robot_mode === "estop");
+  if (t.navigation) showNavigation(t.navigation);
   map.setRobot(t);
+}
+
+let followedSeq = 0;
+
+// The navigator's state, and the path it follows when that changes.
+function showNavigation(n: Navigation): void {
+  const el = $("nav-status");
+  el.dataset.phase = n.phase;
+  el.dataset.outcome = n.outcome;
+  const target = n.ring || "pose";
+  if (n.phase === "idle") {
+    el.textContent = n.outcome === "none" ? "-" : `last: ${target} ${n.outcome}${n.message ? ` (${n.message})` : ""}`;
+  } else if (n.phase === "aligning") {
+    el.textContent = `${target}: aligning the chamber · ${fmt(n.tcp_error_m * 1000, 1)} mm to go (${n.targeting})`;
+  } else {
+    el.textContent = `${target}: ${n.phase} · ${fmt(n.distance_left_m, 1)} m left · ETA ${fmt(n.eta_s, 0)} s` +
+      (n.replans ? ` · ${n.replans} replans` : "");
+  }
+  if (n.path_seq !== followedSeq) {
+    followedSeq = n.path_seq;
+    void loadFollowedPath();
+  }
+}
+
+async function loadFollowedPath(): Promise<void> {
+  try {
+    const res = await fetch("api/v1/robot/navigation/path");
+    if (!res.ok) return;
+    const reply = (await res.json()) as NavigationPath;
+    const points = Array.isArray(reply.path) ? reply.path.map(([x, y]) => [x, y] as [number, number]) : [];
+    map.setFollowed(points);
+    $("nav-status").dataset.pathPoints = String(points.length);
+  } catch {
+    // The next path_seq change retries.
+  }
 }
 
 function showEvent(e: RobotEvent): void {
@@ -117,6 +153,12 @@ async function planToRing(): Promise<void> {
 }
 
 $("plan").addEventListener("click", () => void planToRing());
+$("go").addEventListener("click", () => {
+  const ring = $<HTMLSelectElement>("ring-select").value;
+  map.setPlan([]);
+  void post("api/v1/robot/navigate", { ring });
+});
+$("cancel").addEventListener("click", () => void post("api/v1/robot/navigate/cancel"));
 
 async function loadSite(): Promise<void> {
   for (let attempt = 0; ; attempt++) {

@@ -8,6 +8,7 @@ export class MapView {
   private trail: Point[] = [];
   private robot: Telemetry | null = null;
   private plan: Point[] = [];
+  private followed: Point[] = [];
   private bounds = { minX: -1, minY: -1, maxX: 1, maxY: 1 };
   private readonly ctx: CanvasRenderingContext2D;
 
@@ -52,6 +53,12 @@ export class MapView {
 
   setPlan(points: Point[]): void {
     this.plan = points;
+    this.draw();
+  }
+
+  /** The path the robot is driving (solid), as opposed to a preview (dashed). */
+  setFollowed(points: Point[]): void {
+    this.followed = points;
     this.draw();
   }
 
@@ -131,6 +138,14 @@ export class MapView {
       ctx.setLineDash([8, 4]);
       ctx.stroke();
       ctx.setLineDash([]);
+    }
+
+    if (this.followed.length > 1) {
+      ctx.beginPath();
+      this.followed.forEach(([x, y], i) => (i === 0 ? ctx.moveTo(px(x), py(y)) : ctx.lineTo(px(x), py(y))));
+      ctx.strokeStyle = "rgba(22,160,133,0.95)";
+      ctx.lineWidth = 3;
+      ctx.stroke();
     }
 
     if (this.trail.length > 1) {

@@ -30,7 +30,7 @@ export interface Telemetry {
   type: "telemetry";
   seq: number;
   mode: "sim" | "real";
-  robot_mode: "idle" | "demo" | "teleop" | "estop" | "sampling";
+  robot_mode: "idle" | "demo" | "teleop" | "estop" | "sampling" | "navigating";
   sim_time_s: number;
   pose: { x_m: number; y_m: number; z_m: number; roll_rad: number; pitch_rad: number; yaw_rad: number };
   wgs84: { lat_deg: number; lon_deg: number; alt_m: number };
@@ -52,6 +52,29 @@ export interface Telemetry {
     overlap: number;
     age_s: number;
   };
+  navigation: Navigation;
+}
+
+export interface Navigation {
+  phase: "idle" | "planning" | "following" | "targeting" | "aligning";
+  outcome: string;
+  message: string;
+  ring: string;
+  goal: { x_m: number; y_m: number; yaw_rad: number } | null;
+  distance_left_m: number;
+  eta_s: number;
+  tracking_error_m: number;
+  tcp_error_m: number;
+  staging_time_s: number;
+  replans: number;
+  path_seq: number;
+  targeting: string;
+  controller: string;
+}
+
+export interface NavigationPath {
+  seq: number;
+  path: [number, number, number, boolean][];
 }
 
 export interface RobotEvent {
