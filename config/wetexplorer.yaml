@@ -127,17 +127,19 @@ robot:
       min_lookahead_m: 0.30
       max_lookahead_m: 0.90
       rotate_to_heading_angle_rad: 0.785  # paper: pivot when the carrot is 45 deg off
-      rotate_to_heading_rate_rps: 0.8
+      rotate_to_heading_rate_rps: 1.0
       rotate_exit_fraction: 0.5  # pivot until the carrot is within half of that
       rotate_gain: 2.0           # pivot rate per rad near the final heading [1/s]
       max_yaw_rate_rps: 1.0
       max_linear_accel_mps2: 0.4
       max_angular_accel_rps2: 3.2
-      regulated_min_radius_m: 0.90  # slow down on arcs tighter than this
+      regulated_min_radius_m: 0.40  # slow down on arcs tighter than this (Nav2: 0.9 m; this
+                                    # base turns on the spot, its plans turn at 0.2 m)
       regulated_min_speed_mps: 0.05
-      cost_scaling_dist_m: 0.30  # slow down when the body is closer than this to a lethal cell
+      cost_scaling_dist_m: 0.15  # slow down when the body's outline is closer than this to a
+                                 # lethal cell (Nav2 measures from the centre: 0.3-0.6 m)
       cost_scaling_gain: 1.0
-      approach_scaling_dist_m: 0.40  # slow down over the last of a segment (goal or cusp)
+      approach_scaling_dist_m: 0.30  # slow down over the last of a segment (goal or cusp)
       min_approach_speed_mps: 0.05
       goal_tolerance_m: 0.05     # the staging pose; the TCP alignment does the millimetres
       goal_yaw_tolerance_rad: 0.035
@@ -238,6 +240,7 @@ planning:
     final_tcp_distance_m: 0.10 # the straight approach is checked until the TCP is this close
     headings: 72               # candidate approach headings
     approach_step_m: 0.05
+    heading_weight: 1.6        # cost (of 252) per radian the approach is turned from the bearing
 
 # Chamber lift: STM32 stepper controller (protocol in docs/lift_protocol.md).
 lift:

@@ -1,10 +1,13 @@
 #include "server/bench_commands.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "robot/bench/navigation_benchmark.hpp"
 #include "robot/config/robot_config.hpp"
 #include "robot/planning/ompl_planner.hpp"
 #include "robot/planning/planning_benchmark.hpp"
@@ -190,6 +193,108 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
     std::printf("%-8s %-11s %12.2f %13.2f %8.2f %9.0f %14.1f\n", r.env.c_str(), r.method.c_str(),
                 r.pos_err_mm, r.rot_err_deg, r.overlap, r.success, r.time_ms_median);
   }
+  return 0;
+}
+
+int run_navigation_bench(const NavigationBenchCli& cli) {
+  bench::NavigationBenchmarkOptions opt;
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    const auto cfg = load_app_config(cli.config, {"sim.profile=" + cli.profile});
+    opt.robot = cfg.robot.robot;
+    opt.twin = cfg.robot.twin;
+    opt.site = config::load_site_file(cli.site.empty() ? cfg.robot.site_file
+                                                       : std::filesystem::path(cli.site));
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer bench navigation: " << e.what() << "\n";
+    return 2;
+  }
+  if (opt.site.rings.empty()) {
+    std::cerr << "wetexplorer bench navigation: the site has no rings\n";
+    return 2;
+  }
+  opt.profile = cli.profile;
+  opt.missions = cli.missions;
+  opt.seed = cli.seed;
+  if (isatty(STDERR_FILENO)) {
+    opt.progress = [](int done, int total) {
+      std::fprintf(stderr, "\r  mission %d/%d", done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    };
+  }
+  const auto r = bench::run_navigation_benchmark(opt);
+  if (cli.json) {
+    nlohmann::json missions = nlohmann::json::array();
+    for (const auto& m : r.missions) {
+      missions.push_back(
+          {{"ring", m.ring},
+           {"start", {{"x_m", m.start.x}, {"y_m", m.start.y}, {"yaw_rad", m.start.yaw}}},
+           {"outcome", m.outcome},
+           {"targeting", m.targeting},
+           {"straight_distance_m", m.straight_distance_m},
+           {"path_length_m", m.path_length_m},
+           {"staging_time_s",
+            m.staging_time_s >= 0.0 ? nlohmann::json(m.staging_time_s) : nlohmann::json(nullptr)},
+           {"tcp_error_mm",
+            m.tcp_error_mm >= 0.0 ? nlohmann::json(m.tcp_error_mm) : nlohmann::json(nullptr)},
+           {"tcp_truth_error_mm", m.tcp_truth_error_mm >= 0.0 ? nlohmann::json(m.tcp_truth_error_mm)
+                                                              : nlohmann::json(nullptr)},
+           {"sealed", m.sealed},
+           {"collisions", m.collisions},
+           {"no_go_entries", m.no_go_entries},
+           {"replans", m.replans}});
+    }
+    nlohmann::json out{{"profile", cli.profile},
+                       {"missions", r.missions_run},
+                       {"seed", cli.seed},
+                       {"obstacle_avoidance_success", number(r.obstacle_avoidance_success)},
+                       {"collisions", r.collisions},
+                       {"no_go_entries", r.no_go_entries},
+                       {"reached", number(r.reached)},
+                       {"time_to_staging_s_mean", number(r.time_to_staging_s_mean)},
+                       {"time_to_staging_s_sigma", number(r.time_to_staging_s_sigma)},
+                       {"straight_distance_m_mean", number(r.straight_distance_m_mean)},
+                       {"path_length_m_mean", number(r.path_length_m_mean)},
+                       {"tcp_error_mm_mean", number(r.tcp_error_mm_mean)},
+                       {"tcp_error_mm_sigma", number(r.tcp_error_mm_sigma)},
+                       {"tcp_truth_error_mm_mean", number(r.tcp_truth_error_mm_mean)},
+                       {"tcp_truth_error_mm_sigma", number(r.tcp_truth_error_mm_sigma)},
+                       {"tcp_truth_error_mm_max", number(r.tcp_truth_error_mm_max)},
+                       {"within_70mm", number(r.within_70mm)},
+                       {"sealed", number(r.sealed)},
+                       {"replans", r.replans},
+                       {"sim_seconds", r.sim_s},
+                       {"wall_seconds", r.wall_s},
+                       {"per_mission", missions}};
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+  const bool indoor = cli.profile == "indoor";
+  std::printf("Navigation in the twin, %s profile: %d seeded missions on site '%s' (seed %llu)\n",
+              cli.profile.c_str(), r.missions_run, opt.site.name.c_str(),
+              static_cast<unsigned long long>(cli.seed));
+  std::printf("%-34s %14s %14s\n", "metric", "twin", indoor ? "paper (indoor)" : "paper (outdoor)");
+  std::printf("%-34s %13.1f%% %13.1f%%\n", "obstacle avoidance success",
+              100.0 * r.obstacle_avoidance_success, indoor ? 91.7 : 100.0);
+  std::printf("%-34s %14.1f %14.1f\n", "time to staging pose, mean [s]", r.time_to_staging_s_mean,
+              indoor ? 14.2 : 18.6);
+  std::printf("%-34s %14.2f %14.2f\n", "TCP vs commanded target, mean [mm]", r.tcp_error_mm_mean,
+              indoor ? 5.51 : 12.67);
+  std::printf("%-34s %14.2f %14.2f\n", "TCP vs commanded target, sigma [mm]", r.tcp_error_mm_sigma,
+              indoor ? 2.40 : 4.11);
+  std::printf("%-34s %14.2f %14s\n", "TCP vs true ring, mean [mm]", r.tcp_truth_error_mm_mean, "-");
+  std::printf("%-34s %14.2f %14s\n", "TCP vs true ring, sigma [mm]", r.tcp_truth_error_mm_sigma,
+              "-");
+  std::printf("%-34s %13.1f%% %14s\n", "within 70 mm (of all missions)", 100.0 * r.within_70mm,
+              "-");
+  std::printf("%-34s %14d %14s\n", "collisions / no-go entries", r.collisions + r.no_go_entries,
+              "-");
+  std::printf("%-34s %14d %14s\n", "replans", r.replans, "-");
+  std::printf(
+      "to the staging pose: %.2f m straight, %.2f m planned, on average; %.0f s simulated in %.1f "
+      "s\n",
+      r.straight_distance_m_mean, r.path_length_m_mean, r.sim_s, r.wall_s);
   return 0;
 }
 

@@ -40,6 +40,19 @@ struct RegistrationBenchCli {
 /// twin, indoor and outdoor profiles; returns the process exit code.
 int run_registration_bench(const RegistrationBenchCli& cli);
 
+struct NavigationBenchCli {
+  bool json = false;
+  int missions = 100;
+  std::uint64_t seed = 1;
+  std::string profile = "outdoor";  ///< indoor (no RTK, the lab floor) or outdoor (the fen)
+  std::string site;                 ///< default: the config's site file (the paper's grid)
+  std::string config;
+};
+
+/// `wetexplorer bench navigation`: the paper's navigation table in the twin;
+/// returns the process exit code.
+int run_navigation_bench(const NavigationBenchCli& cli);
+
 /// `wetexplorer bench planning`: prints a table (or JSON with --json);
 /// returns the process exit code.
 int run_planning_bench(const PlanningBenchCli& cli);

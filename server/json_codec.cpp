@@ -76,6 +76,7 @@ json telemetry_to_json(const runtime::Telemetry& t) {
         {"tcp_error_m", t.navigation.tcp_error_m},
         {"staging_time_s", t.navigation.staging_time_s},
         {"plan_ms", t.navigation.plan_ms},
+        {"path_length_m", t.navigation.path_length_m},
         {"replans", t.navigation.replans},
         {"path_seq", t.navigation.path_seq},
         {"targeting", t.navigation.targeting},

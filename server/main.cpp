@@ -165,6 +165,20 @@ int main(int argc, char** argv) {
   registration_cmd->add_option("--seed", rb.seed, "Seed of the setups and frames");
   registration_cmd->add_option("--config", rb.config, "Configuration file");
 
+  we::server::NavigationBenchCli nb;
+  auto* navigation_cmd = bench_cmd->add_subcommand("navigation",
+                                                   "The paper's navigation table: seeded missions "
+                                                   "on the ring grid, staging pose, TCP placement");
+  navigation_cmd->add_flag("--json", nb.json, "Print one JSON object instead of a table");
+  navigation_cmd->add_option("--missions", nb.missions, "Seeded missions (default 100)")
+      ->check(CLI::Range(1, 10000));
+  navigation_cmd->add_option("--seed", nb.seed, "Seed of the first mission");
+  navigation_cmd->add_option("--profile", nb.profile, "outdoor (default) or indoor")
+      ->check(CLI::IsMember({"outdoor", "indoor"}));
+  navigation_cmd->add_option("--site", nb.site,
+                             "Site file (default: the config's, the paper's grid)");
+  navigation_cmd->add_option("--config", nb.config, "Configuration file");
+
   we::server::FluxCli fc;
   auto* flux_cmd = cli.add_subcommand(
       "flux", "Chamber fluxes (linear and exponential models) from LI-COR or CSV files");
@@ -246,6 +260,10 @@ int main(int argc, char** argv) {
   if (*localization_cmd) {
     if (lb.config.empty()) lb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_localization_bench(lb);
+  }
+  if (*navigation_cmd) {
+    if (nb.config.empty()) nb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_navigation_bench(nb);
   }
   if (*planning_cmd) {
     if (pb.config.empty()) pb.config = we::server::find_default_config(exe_dir(argv[0])).string();

@@ -63,6 +63,13 @@ if(WE_BUILD_BENCH)
   add_executable(planning_bench bench/planning_bench.cpp)
   target_compile_options(planning_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(planning_bench PRIVATE we_planning we_sim we_config benchmark::benchmark)
+  add_executable(navigation_bench bench/navigation_bench.cpp)
+  target_compile_options(navigation_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(navigation_bench PRIVATE we_control we_planning we_config benchmark::benchmark)
+  set_target_properties(navigation_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  add_test(NAME bench.navigation_bench_smoke COMMAND navigation_bench --benchmark_min_time=0.01)
+  set_tests_properties(bench.navigation_bench_smoke PROPERTIES
+    ENVIRONMENT "WETEXPLORER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   add_executable(flux_bench bench/flux_bench.cpp)
   target_compile_options(flux_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(flux_bench PRIVATE we_gas benchmark::benchmark)
@@ -79,6 +86,11 @@ if(WE_BUILD_BENCH)
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_check.cmake")
+  add_test(NAME bench.wetexplorer_bench_navigation_smoke
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/navigation_check.cmake")
+  set_tests_properties(bench.wetexplorer_bench_navigation_smoke PROPERTIES TIMEOUT 300)
   add_executable(perception_bench bench/perception_bench.cpp)
   target_compile_options(perception_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(perception_bench PRIVATE we_perception we_sim we_config benchmark::benchmark)

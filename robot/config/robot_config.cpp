@@ -512,7 +512,8 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
                    {"tcp_offset_x_m", &sg.tcp_offset_x_m},
                    {"final_tcp_distance_m", &sg.final_tcp_distance_m},
                    {"headings", &sg.headings},
-                   {"approach_step_m", &sg.approach_step_m}});
+                   {"approach_step_m", &sg.approach_step_m},
+                   {"heading_weight", &sg.heading_weight}});
     r.add_validation(st, p, out.staging.validate());
   }
 }

@@ -20,7 +20,7 @@ struct RegulatedPurePursuitParams {
   double min_lookahead_m = 0.30;               ///< Nav2
   double max_lookahead_m = 0.90;               ///< Nav2
   double rotate_to_heading_angle_rad = 0.785;  ///< paper: pivot when the carrot is 45 deg off
-  double rotate_to_heading_rate_rps = 0.8;     ///< pivot rate (Nav2 1.8; a 60 kg tracked base)
+  double rotate_to_heading_rate_rps = 1.0;     ///< pivot rate (Nav2 1.8; a 60 kg tracked base)
   double rotate_exit_fraction = 0.5;  ///< stop pivoting below this fraction of the angle above
   double rotate_gain = 2.0;           ///< pivot rate per rad of error near the end [1/s]
   double max_yaw_rate_rps = 1.0;
@@ -30,7 +30,7 @@ struct RegulatedPurePursuitParams {
   double regulated_min_speed_mps = 0.05;  ///< regulation never goes below this
   double cost_scaling_dist_m = 0.30;      ///< slow down when the body is closer than this to lethal
   double cost_scaling_gain = 1.0;
-  double approach_scaling_dist_m = 0.40;  ///< slow down over the last this of a segment
+  double approach_scaling_dist_m = 0.30;  ///< slow down over the last this of a segment
   double min_approach_speed_mps = 0.05;
   double goal_tolerance_m = 0.05;         ///< the goal position counts as reached inside this
   double goal_yaw_tolerance_rad = 0.035;  ///< the final heading (2 deg)

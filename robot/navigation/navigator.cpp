@@ -172,6 +172,7 @@ void Navigator::on_plan(PlanOutcome out, const NavInputs& in) {
     return;
   }
   status_.has_staging = true;
+  status_.path_length_m = out.metrics.length_m;
   status_.staging = out.goal;
   path_ = std::make_shared<const planning::Path>(std::move(out.path));
   path_map_ = out.map;

@@ -89,7 +89,8 @@ struct NavStatus {
   int replans = 0;
   std::uint64_t path_seq = 0;  ///< changes with every new path
   double tracking_error_m = 0.0;
-  double plan_ms = 0.0;  ///< the last plan, staging and smoothing included
+  double plan_ms = 0.0;        ///< the last plan, staging and smoothing included
+  double path_length_m = 0.0;  ///< of the last plan [m]
   double started_s = 0.0;
   double staging_time_s = -1.0;  ///< start to the staging pose [s]; -1 not yet
   Targeting targeting = Targeting::kNone;

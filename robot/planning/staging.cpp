@@ -22,6 +22,7 @@ std::vector<std::string> StagingParams::validate() const {
   }
   if (headings < 4 || headings > 720) bad("headings", "must be within [4, 720]", headings);
   if (!(approach_step_m > 0.0)) bad("approach_step_m", "must be > 0 m", approach_step_m);
+  if (!(heading_weight >= 0.0)) bad("heading_weight", "must be >= 0", heading_weight);
   return errors;
 }
 
@@ -52,9 +53,9 @@ std::optional<StagingPose> staging_pose(const geometry::Vec2& ring_map,
       max_cost = std::max(max_cost, static_cast<double>(map.cost(cx, cy)));
     }
     if (blocked) continue;
-    // Clearance first; the preferred heading breaks ties (and near-ties).
+    // Clearance against how far round the ring the robot must go.
     const double score =
-        max_cost + 5.0 * std::abs(geometry::angle_diff(yaw, preferred_yaw)) / geometry::kPi;
+        max_cost + params.heading_weight * std::abs(geometry::angle_diff(yaw, preferred_yaw));
     if (score < best_score) {
       best_score = score;
       const double d = params.tcp_offset_x_m + params.tcp_distance_m;

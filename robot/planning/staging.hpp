@@ -17,6 +17,9 @@ struct StagingParams {
   double final_tcp_distance_m = 0.10;  ///< the approach is checked until the TCP is this close [m]
   int headings = 72;                   ///< candidate approach headings around the ring
   double approach_step_m = 0.05;       ///< spacing of the approach checks [m]
+  /// Cost units (of 252) a heading pays per radian away from the preferred
+  /// one: clearance against the length of the trip there.
+  double heading_weight = 1.6;
 
   std::vector<std::string> validate() const;
 };

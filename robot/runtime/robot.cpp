@@ -475,6 +475,7 @@ void Robot::on_telemetry(time::Time now) {
     n.tcp_error_m = st.tcp_error_m;
     n.staging_time_s = st.staging_time_s;
     n.plan_ms = st.plan_ms;
+    n.path_length_m = st.path_length_m;
     n.replans = st.replans;
     n.path_seq = st.path_seq;
     n.targeting = navigation::to_string(st.targeting);

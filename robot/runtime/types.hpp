@@ -37,6 +37,7 @@ struct NavigationTelemetry {
   double tcp_error_m = 0.0;      ///< estimated, during and after the alignment [m]
   double staging_time_s = -1.0;  ///< start to the staging pose [s]; -1 not yet
   double plan_ms = 0.0;
+  double path_length_m = 0.0;  ///< of the last plan [m]
   int replans = 0;
   std::uint64_t path_seq = 0;      ///< GET /api/v1/robot/navigation/path has this path
   std::string targeting = "none";  ///< registered, centroid_fallback, taught_position
