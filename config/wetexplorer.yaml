@@ -124,7 +124,7 @@ robot:
     pure_pursuit:                # Nav2's Regulated Pure Pursuit with the paper's values
       desired_speed_mps: 0.20    # paper
       lookahead_time_s: 1.5      # paper: lookahead = |v| x this, within the two below
-      min_lookahead_m: 0.30
+      min_lookahead_m: 0.20       # (Nav2 0.3) a shorter chord cuts the 0.2-0.3 m turns less
       max_lookahead_m: 0.90
       rotate_to_heading_angle_rad: 0.785  # paper: pivot when the carrot is 45 deg off
       rotate_to_heading_rate_rps: 1.0
@@ -226,6 +226,7 @@ planning:
     analytic_expansion_max_length_m: 3.0
     lookup_table_half_window_m: 1.5   # Reeds-Shepp distance table around the goal
     goal_tolerance_m: 0.0
+    footprint_margin_m: 0.05   # plans keep this beyond the footprint for tracking and estimate error
     relax_after_iterations: 20000     # a search still running after this many expansions goes on
     relaxed_heuristic_weight: 1.1     #   as weighted A* (f = g + 1.1 h): bounds the slow tail
   smoother:

@@ -232,6 +232,7 @@ int run_navigation_bench(const NavigationBenchCli& cli) {
            {"start", {{"x_m", m.start.x}, {"y_m", m.start.y}, {"yaw_rad", m.start.yaw}}},
            {"outcome", m.outcome},
            {"targeting", m.targeting},
+           {"message", m.message},
            {"straight_distance_m", m.straight_distance_m},
            {"path_length_m", m.path_length_m},
            {"staging_time_s",

@@ -120,6 +120,7 @@ NavigationBenchmarkResult run_navigation_benchmark(const NavigationBenchmarkOpti
     const auto nav = h.telemetry().navigation;
     m.outcome = h.telemetry().mode == runtime::RobotMode::kNavigating ? "timeout" : nav.outcome;
     m.targeting = nav.targeting;
+    m.message = nav.message;
     m.staging_time_s = nav.staging_time_s;
     m.replans = nav.replans;
     if (nav.has_goal)

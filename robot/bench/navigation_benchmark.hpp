@@ -32,6 +32,7 @@ struct NavigationMission {
   geometry::Pose2 start;
   std::string outcome;               ///< the navigator's: reached, blocked, no_path, timeout, ...
   std::string targeting;             ///< registered, centroid_fallback, taught_position
+  std::string message;               ///< the navigator's last word
   double straight_distance_m = 0.0;  ///< start to the staging pose
   double path_length_m = 0.0;        ///< as planned (the first plan)
   double staging_time_s = -1.0;      ///< command to the staging pose [s]; -1 never

@@ -481,6 +481,7 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
                    {"analytic_expansion_max_length_m", &ha.analytic_expansion_max_length_m},
                    {"lookup_table_half_window_m", &ha.lookup_table_half_window_m},
                    {"goal_tolerance_m", &ha.goal_tolerance_m},
+                   {"footprint_margin_m", &ha.footprint_margin_m},
                    {"relax_after_iterations", &ha.relax_after_iterations},
                    {"relaxed_heuristic_weight", &ha.relaxed_heuristic_weight}});
     r.add_validation(h, p, ha.validate());

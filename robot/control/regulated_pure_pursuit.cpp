@@ -166,8 +166,17 @@ RppOutput RegulatedPurePursuit::compute(const geometry::Pose2& T_map_base, doubl
   // along and across it: the end is reached within the tolerance or once
   // the robot has crossed the line through it at right angles, so that a
   // robot a few centimetres to the side does not turn round for it.
-  const double end_dir_yaw = path_[seg.end].yaw + (seg.reverse ? geometry::kPi : 0.0);
-  const geometry::Vec2 end_dir(std::cos(end_dir_yaw), std::sin(end_dir_yaw));
+  // (The direction of the last piece that moves: a path may end with a turn
+  // on the spot, a last pose on the same point with the goal heading.)
+  geometry::Vec2 end_dir(std::cos(path_[seg.end].yaw), std::sin(path_[seg.end].yaw));
+  if (seg.reverse) end_dir = -end_dir;
+  for (std::size_t k = seg.end; k > seg.begin; --k) {
+    const geometry::Vec2 d = point(k) - point(k - 1);
+    if (d.norm() > 1e-6) {
+      end_dir = d.normalized();
+      break;
+    }
+  }
   const double along_end = (robot - seg_end).dot(end_dir);
   const double across_end =
       std::abs(end_dir.x() * (robot - seg_end).y() - end_dir.y() * (robot - seg_end).x());

@@ -15,10 +15,10 @@ namespace we::control {
 /// lookahead of 1.5 s of travel, 0.20 m/s, rotate to heading at 45 deg.
 /// Distances [m], speeds [m/s], rates [rad/s].
 struct RegulatedPurePursuitParams {
-  double desired_speed_mps = 0.20;             ///< paper
-  double lookahead_time_s = 1.5;               ///< paper: L = |v| * this, clamped to the two below
-  double min_lookahead_m = 0.30;               ///< Nav2
-  double max_lookahead_m = 0.90;               ///< Nav2
+  double desired_speed_mps = 0.20;  ///< paper
+  double lookahead_time_s = 1.5;    ///< paper: L = |v| * this, clamped to the two below
+  double min_lookahead_m = 0.20;    ///< Nav2 0.3: a shorter chord cuts the 0.2-0.3 m turns less
+  double max_lookahead_m = 0.90;    ///< Nav2
   double rotate_to_heading_angle_rad = 0.785;  ///< paper: pivot when the carrot is 45 deg off
   double rotate_to_heading_rate_rps = 1.0;     ///< pivot rate (Nav2 1.8; a 60 kg tracked base)
   double rotate_exit_fraction = 0.5;  ///< stop pivoting below this fraction of the angle above

@@ -37,13 +37,18 @@ inline double point_bound(const Costmap& map, double x, double y) {
 
 }  // namespace
 
-FootprintChecker::FootprintChecker(const Costmap& map, int angle_bins)
+FootprintChecker::FootprintChecker(const Costmap& map, int angle_bins, double margin_m)
     : map_(map), bins_(angle_bins) {
   if (angle_bins < 1 || angle_bins > 3600) {
     throw std::invalid_argument("footprint checker: angle_bins must be within [1, 3600] (got " +
                                 std::to_string(angle_bins) + ")");
   }
-  padding_m_ = 0.5 * map.resolution();
+  if (!(margin_m >= -0.5 * map.resolution() && margin_m < 1.0)) {
+    throw std::invalid_argument(
+        "footprint checker: margin_m must be within [-half a cell, 1) m (got " +
+        std::to_string(margin_m) + ")");
+  }
+  padding_m_ = 0.5 * map.resolution() + margin_m;
   circumscribed_m_ = map.footprint().circumscribed_radius();
   // The outline sampled at half a cell, for the clearance bound.
   const auto& fp = map.footprint();

@@ -12,14 +12,19 @@ namespace we::mapping {
 /// continuous pose. "Collides" means, for every check here: the centre of a
 /// lethal cell lies inside the footprint rectangle grown by half a cell
 /// (obstacles are rasterised by cell centre, so their edges may stand half a
-/// cell out), or the footprint leaves the map. A pose is tested cell by cell
+/// cell out) plus `margin_m`, or the footprint leaves the map. The planner
+/// keeps a margin the controller does not, so that tracking and
+/// localisation errors of a few centimetres never make a planned path look
+/// blocked to the controller's look-ahead. A pose is tested cell by cell
 /// only when its centre cell costs at least the possibly-inscribed cost;
 /// below it no heading can reach a lethal cell.
 class FootprintChecker {
  public:
   /// Keeps a reference to `map`, which must outlive the checker.
   /// `angle_bins` is the planner's heading quantisation (for bin_of()).
-  FootprintChecker(const Costmap& map, int angle_bins);
+  /// `margin_m` >= -half a cell; at -half a cell the rectangle is not grown
+  /// at all (the strict test, for escaping a near-contact).
+  FootprintChecker(const Costmap& map, int angle_bins, double margin_m = 0.0);
 
   /// True if the footprint at (x, y) [m, map] with heading `yaw` [rad] collides.
   bool collides(double x, double y, double yaw) const;

@@ -88,6 +88,8 @@ const mapping::FootprintChecker& Navigator::checker_for(
     const std::shared_ptr<const mapping::Costmap>& map) {
   if (!checker_ || checker_map_ != map) {
     checker_ = std::make_unique<mapping::FootprintChecker>(*map, 72);
+    strict_checker_ =
+        std::make_unique<mapping::FootprintChecker>(*map, 72, -0.5 * map->resolution());
     checker_map_ = map;  // keeps the snapshot alive as long as its checker
   }
   return *checker_;
@@ -98,7 +100,7 @@ void Navigator::start(const NavGoal& goal, const NavInputs& in) {
   status_ = NavStatus{};
   status_.goal = goal;
   status_.started_s = in.now_s;
-  status_.path_seq = path_ ? status_.path_seq + 1 : 0;
+  status_.path_seq = ++path_counter_;  // the cleared path, published as such
   path_.reset();
   rpp_.clear();
   aligner_.stop();
@@ -176,7 +178,7 @@ void Navigator::on_plan(PlanOutcome out, const NavInputs& in) {
   status_.staging = out.goal;
   path_ = std::make_shared<const planning::Path>(std::move(out.path));
   path_map_ = out.map;
-  ++status_.path_seq;
+  status_.path_seq = ++path_counter_;
   rpp_.set_path(*path_);
   status_.phase = NavPhase::kFollowing;
   blocked_since_s_ = -1.0;
@@ -244,7 +246,13 @@ kinematics::Twist2 Navigator::update(const NavInputs& in) {
 
 kinematics::Twist2 Navigator::follow(const NavInputs& in) {
   const auto& checker = checker_for(in.costmap);
-  rpp_.set_checker(&checker);
+  // Stopped within the padding of an obstacle (a tracking error, a moved
+  // estimate): the look-ahead holds the robot to the strict test until it
+  // is clear again, so that it can drive out instead of standing blocked.
+  const auto& p = in.T_map_base;
+  const bool near_contact =
+      checker.collides(p.x, p.y, p.yaw) && !strict_checker_->collides(p.x, p.y, p.yaw);
+  rpp_.set_checker(near_contact ? strict_checker_.get() : &checker);
   // The costmap changed under the path (an obstacle was added): replan at
   // once if what is left of the path now collides.
   if (in.costmap != path_map_) {

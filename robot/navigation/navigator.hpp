@@ -152,10 +152,12 @@ class Navigator {
   NavStatus status_;
   std::shared_ptr<Mailbox> mailbox_ = std::make_shared<Mailbox>();
   std::uint64_t pending_plan_ = 0;
+  std::uint64_t path_counter_ = 0;  // path_seq, over every navigation
   std::shared_ptr<const planning::Path> path_;
   std::shared_ptr<const mapping::Costmap> path_map_;  // the map the path was planned on
   std::shared_ptr<const mapping::Costmap> checker_map_;
   std::unique_ptr<mapping::FootprintChecker> checker_;
+  std::unique_ptr<mapping::FootprintChecker> strict_checker_;  // no padding: leaving a near-contact
   double last_update_s_ = 0.0;
   double dt_ = 0.0;  // since the previous update [s]
   double blocked_since_s_ = -1.0;

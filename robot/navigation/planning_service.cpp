@@ -2,8 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "robot/common/checks.hpp"
+#include "robot/geometry/angles.hpp"
 
 namespace we::navigation {
 
@@ -163,15 +165,77 @@ PlanOutcome PlanningService::plan(std::uint64_t id, const PlanJob& job,
     }
     out.goal = staging->T_map_base;
   }
-  auto r = planner_->plan(job.start, out.goal, &cancel);
-  out.status = r.status;
-  out.message = r.message;
-  out.iterations = r.iterations;
-  out.search_ms = r.time_s * 1e3;
-  if (r.ok()) {
-    out.path = planning::smooth(r.path, planner_->checker(), params_.hybrid.min_turning_radius_m,
-                                params_.smoother);
-    out.metrics = planning::measure(out.path, planner_->checker(), params_.hybrid.cost_penalty);
+  // The plan from the start as it is, and (see pivot_start) from the start
+  // turned on the spot towards the goal; the cheaper one is kept.
+  struct Candidate {
+    planning::PlanResult search;
+    planning::Path path;
+    planning::PathMetrics metrics;
+    double score = std::numeric_limits<double>::infinity();
+  };
+  auto attempt = [&](const geometry::Pose2& from, double pivot_rad) {
+    Candidate c;
+    c.search = planner_->plan(from, out.goal, &cancel);
+    if (!c.search.ok()) return c;
+    c.path = planning::smooth(c.search.path, planner_->checker(),
+                              params_.hybrid.min_turning_radius_m, params_.smoother);
+    c.metrics = planning::measure(c.path, planner_->base_checker(), params_.hybrid.cost_penalty);
+    c.score = c.metrics.length_m + params_.pivot_cost_m_per_rad * std::abs(pivot_rad) +
+              params_.cusp_cost_m * c.metrics.direction_changes;
+    return c;
+  };
+  Candidate best = attempt(job.start, 0.0);
+  int iterations = best.search.iterations;
+  double search_s = best.search.time_s;
+  const double dx = out.goal.x - job.start.x, dy = out.goal.y - job.start.y;
+  const double toward = std::hypot(dx, dy) < 0.3 ? out.goal.yaw : std::atan2(dy, dx);
+  const double pivot = geometry::angle_diff(toward, job.start.yaw);
+  if (params_.pivot_start && std::abs(pivot) > 0.25 * geometry::kPi) {
+    const geometry::Pose2 turned{job.start.x, job.start.y, toward};
+    const geometry::Pose2 turn[2] = {job.start, turned};
+    if (!planner_->checker().motion_collides(turn, false)) {
+      Candidate c = attempt(turned, pivot);
+      iterations += c.search.iterations;
+      search_s += c.search.time_s;
+      if (c.score < best.score) best = std::move(c);
+    }
+  }
+  // Turn on the spot, straight, turn on the spot.
+  const double dist = std::hypot(dx, dy);
+  if (params_.pivot_start && dist <= params_.straight_max_m) {
+    const double bearing = dist < 1e-3 ? out.goal.yaw : std::atan2(dy, dx);
+    std::vector<geometry::Pose2> sweep{job.start, {job.start.x, job.start.y, bearing}};
+    planning::Path line;
+    const int n = std::max(1, static_cast<int>(std::ceil(dist / params_.smoother.spacing_m)));
+    for (int k = 0; k <= n; ++k) {
+      const double t = static_cast<double>(k) / n;
+      line.push_back({job.start.x + t * dx, job.start.y + t * dy, bearing, false, 0.0});
+    }
+    line.push_back({out.goal.x, out.goal.y, out.goal.yaw, false, 0.0});
+    sweep.push_back({out.goal.x, out.goal.y, bearing});
+    sweep.push_back(out.goal);
+    if (!planner_->checker().motion_collides(sweep, false)) {
+      Candidate c;
+      c.search.status = planning::PlanStatus::kFound;
+      c.search.message = "found (turn, straight, turn)";
+      c.metrics = planning::measure(line, planner_->base_checker(), params_.hybrid.cost_penalty);
+      c.score = c.metrics.length_m + params_.pivot_cost_m_per_rad *
+                                         (std::abs(geometry::angle_diff(bearing, job.start.yaw)) +
+                                          std::abs(geometry::angle_diff(out.goal.yaw, bearing)));
+      c.path = std::move(line);
+      if (c.score < best.score) best = std::move(c);
+    }
+  }
+  out.status = best.search.status;
+  out.message = best.search.message;
+  out.iterations = iterations;
+  out.search_ms = search_s * 1e3;
+  if (best.search.ok()) {
+    out.start = best.path.empty() ? job.start
+                                  : geometry::Pose2{best.path.front().x, best.path.front().y,
+                                                    best.path.front().yaw};
+    out.path = std::move(best.path);
+    out.metrics = best.metrics;
   }
   out.total_ms = elapsed_ms();
   return out;

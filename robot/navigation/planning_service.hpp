@@ -22,6 +22,19 @@ struct PlanningServiceParams {
   planning::HybridAStarParams hybrid;
   planning::SmootherParams smoother;
   planning::StagingParams staging;
+  /// A tracked base turns on the spot, Hybrid-A* (with its minimum turning
+  /// radius) cannot: near its goal it makes up for it with three-point
+  /// turns, reversing beside the collars. When the goal lies more than 45
+  /// deg off the robot's heading, a second plan starts from the robot
+  /// turned on the spot towards it (if that turn is free) and the cheaper
+  /// is driven; the follower turns on the spot at the start of a path that
+  /// begins on another heading.
+  bool pivot_start = true;
+  /// Also a straight line between two turns on the spot, for goals this
+  /// close when its sweep is free: what a tracked base does best [m].
+  double straight_max_m = 3.0;
+  double pivot_cost_m_per_rad = 0.3;  ///< a turn on the spot, in metres of path [m/rad]
+  double cusp_cost_m = 1.0;           ///< a change of direction, in metres of path [m]
 
   std::vector<std::string> validate() const;
 };

@@ -45,6 +45,9 @@ std::vector<std::string> HybridAStarParams::validate() const {
     bad("lookup_table_half_window_m", "must be within (0, 10] m", lookup_table_half_window_m);
   }
   if (!(goal_tolerance_m >= 0.0)) bad("goal_tolerance_m", "must be >= 0 m", goal_tolerance_m);
+  if (!(footprint_margin_m >= 0.0 && footprint_margin_m < 0.5)) {
+    bad("footprint_margin_m", "must be within [0, 0.5) m", footprint_margin_m);
+  }
   if (relax_after_iterations < 0)
     bad("relax_after_iterations", "must be >= 0", relax_after_iterations);
   if (!(relaxed_heuristic_weight >= 1.0 && relaxed_heuristic_weight <= 5.0)) {
@@ -219,7 +222,14 @@ struct HybridAStar::Impl {
 };
 
 HybridAStar::HybridAStar(const mapping::Costmap& map, const HybridAStarParams& params)
-    : map_(map), params_(params), checker_(map, params.angle_bins) {
+    : map_(map),
+      params_(params),
+      checker_(map, params.angle_bins,
+               params.footprint_margin_m >= 0.0 && params.footprint_margin_m < 1.0
+                   ? params.footprint_margin_m
+                   : 0.0),
+      base_checker_(map, params.angle_bins),
+      strict_checker_(map, params.angle_bins, -0.5 * map.resolution()) {
   auto errors = params.validate();
   if (params.min_turning_radius_m < map.resolution()) {
     errors.push_back("min_turning_radius_m: must be at least one cell (" +
@@ -245,12 +255,31 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
   const int bins = params_.angle_bins;
   const double bin_size = 2.0 * geometry::kPi / bins;
 
-  if (checker_.collides(start.x, start.y, start.yaw)) {
+  // A robot that stopped within half a cell of an obstacle (the padding)
+  // may still leave: near the start it is held to the strict test.
+  const bool start_near_contact = base_checker_.collides(start.x, start.y, start.yaw);
+  if (start_near_contact && strict_checker_.collides(start.x, start.y, start.yaw)) {
     return finish(PlanStatus::kStartInCollision, "the start pose collides or is outside the map");
   }
-  if (checker_.collides(goal.x, goal.y, goal.yaw)) {
+  if (base_checker_.collides(goal.x, goal.y, goal.yaw)) {
     return finish(PlanStatus::kGoalInCollision, "the goal pose collides or is outside the map");
   }
+  // A start or goal closer to an obstacle than the margin (a robot that
+  // stopped near one, a goal given beside one) is left or reached with the
+  // margin relaxed within kMarginEscape of it; everywhere else the plan
+  // keeps the margin.
+  constexpr double kMarginEscape = 0.3;  // [m]
+  // The search starts on the nearest heading bin: the turn there is part of the path.
+  const int start_bin = checker_.bin_of(start.yaw);
+  const geometry::Pose2 start_turn[2] = {start, {start.x, start.y, start_bin * bin_size}};
+  const bool start_in_margin = checker_.motion_collides(start_turn, false);
+  const bool goal_in_margin = checker_.collides(goal.x, goal.y, goal.yaw);
+  auto checker_at = [&](double x, double y) -> const mapping::FootprintChecker& {
+    if (start_in_margin && std::hypot(x - start.x, y - start.y) < kMarginEscape)
+      return start_near_contact ? strict_checker_ : base_checker_;
+    if (goal_in_margin && std::hypot(x - goal.x, y - goal.y) < kMarginEscape) return base_checker_;
+    return checker_;
+  };
   int sx = 0, sy = 0, gx = 0, gy = 0;
   map_.world_to_cell(start.x, start.y, sx, sy);
   map_.world_to_cell(goal.x, goal.y, gx, gy);
@@ -276,14 +305,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
   im.nodes.clear();
   im.open.clear();
   im.index.clear(4096);
-  const int start_bin = checker_.bin_of(start.yaw);
-  {
-    // The search starts on the nearest heading bin: the turn there is part of the path.
-    const geometry::Pose2 turn[2] = {start, {start.x, start.y, start_bin * bin_size}};
-    if (checker_.motion_collides(turn, true)) {
-      return finish(PlanStatus::kStartInCollision,
-                    "turning the start onto its heading bin collides");
-    }
+  if ((start_near_contact ? strict_checker_ : base_checker_).motion_collides(start_turn, true)) {
+    return finish(PlanStatus::kStartInCollision, "turning the start onto its heading bin collides");
   }
   auto key_of = [&](int cx, int cy, int bin) {
     return (static_cast<std::uint64_t>(map_.index(cx, cy)) * static_cast<std::uint64_t>(bins)) +
@@ -398,7 +421,7 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
     if (cur.bin == goal_bin && ((cx == gx && cy == gy) || to_goal <= params_.goal_tolerance_m)) {
       // The path ends on the exact goal: the last small move there is checked too.
       const geometry::Pose2 snap[2] = {{cur.x, cur.y, cur.bin * bin_size}, goal};
-      if (!checker_.motion_collides(snap, true)) {
+      if (!checker_at(cur.x, cur.y).motion_collides(snap, true)) {
         result.path = reconstruct(top.node, {});
         return finish(PlanStatus::kFound, "found");
       }
@@ -416,7 +439,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
         std::vector<geometry::Pose2>& poses = im.shot_poses;
         poses.assign(1, from);
         for (const auto& p : shot) poses.push_back({p.x, p.y, p.yaw});
-        if (!checker_.motion_collides(poses, true)) {
+        const auto& shot_checker = goal_in_margin ? base_checker_ : checker_at(cur.x, cur.y);
+        if (!shot_checker.motion_collides(poses, true)) {
           result.path = reconstruct(top.node, shot);
           return finish(PlanStatus::kFound, "found");
         }
@@ -426,7 +450,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
     geometry::Pose2 sweep[kMaxSamples + 1];
     sweep[0] = {cur.x, cur.y, cur.bin * bin_size};
     // How far the body may move from this node and stay free, for every primitive at once.
-    const double free_here = checker_.free_travel(sweep[0]);
+    const auto& chk = checker_at(cur.x, cur.y);
+    const double free_here = chk.free_travel(sweep[0]);
     for (int m = 0; m < motions_used; ++m) {
       const auto& mo = im.motions[static_cast<std::size_t>(cur.bin) * kMotions + m];
       const double nx = cur.x + mo.dx;
@@ -440,8 +465,8 @@ PlanResult HybridAStar::plan(const geometry::Pose2& start, const geometry::Pose2
           const auto& d = im.samples[mo.first_sample + static_cast<std::size_t>(k)];
           sweep[k + 1] = {cur.x + d.x, cur.y + d.y, d.yaw};
         }
-        if (checker_.motion_collides(std::span(sweep, static_cast<std::size_t>(mo.samples) + 1),
-                                     true, free_here))
+        if (chk.motion_collides(std::span(sweep, static_cast<std::size_t>(mo.samples) + 1), true,
+                                free_here))
           continue;
       }
       const double c =

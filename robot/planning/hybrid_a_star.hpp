@@ -30,6 +30,10 @@ struct HybridAStarParams {
       3.5;  ///< try a Reeds-Shepp shot about every h / ratio expansions
   double analytic_expansion_max_length_m = 3.0;  ///< longest accepted analytic shot [m]
   double lookup_table_half_window_m = 1.5;  ///< half size of the Reeds-Shepp distance table [m]
+  /// Clearance the plans keep beyond the footprint (and the half cell every
+  /// check adds), for the tracking and localisation errors of the robot that
+  /// follows them [m].
+  double footprint_margin_m = 0.05;
   double goal_tolerance_m =
       0.0;  ///< also accept an expansion this close to the goal [m] (0: exact)
   /// A search still running after this many expansions goes on as weighted
@@ -54,7 +58,10 @@ class HybridAStar {
   /// another thread to stop early.
   PlanResult plan(const geometry::Pose2& start, const geometry::Pose2& goal,
                   const std::atomic<bool>* cancel = nullptr);
+  /// The checker with the footprint margin (what the plans keep clear of).
   const mapping::FootprintChecker& checker() const { return checker_; }
+  /// The same without the margin: what a collision is.
+  const mapping::FootprintChecker& base_checker() const { return base_checker_; }
   const HybridAStarParams& params() const { return params_; }
 
  private:
@@ -62,6 +69,8 @@ class HybridAStar {
   const mapping::Costmap& map_;
   HybridAStarParams params_;
   mapping::FootprintChecker checker_;
+  mapping::FootprintChecker base_checker_;
+  mapping::FootprintChecker strict_checker_;  // no padding: leaving a near-contact
   std::unique_ptr<Impl> impl_;
 };
 

@@ -124,7 +124,7 @@ std::vector<MapRow> run_planning_benchmark(
       if (r.ok())
         r.path = smooth(r.path, hybrid.checker(), opt.hybrid.min_turning_radius_m, opt.smoother);
       r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      hs.add(r, measure(r.path, hybrid.checker(), opt.hybrid.cost_penalty));
+      hs.add(r, measure(r.path, hybrid.base_checker(), opt.hybrid.cost_penalty));
     }
     row.planners.push_back(hs.row("hybrid_astar", 0.0));
     row.planners.back().hybrid_cost_median_same_pairs = row.planners.back().cost_median;
@@ -142,7 +142,7 @@ std::vector<MapRow> run_planning_benchmark(
           for (const auto& [start, goal] : pairs) {
             PlanResult r = ompl.plan(start, goal);
             if (r.ok()) r.path = resample(r.path, opt.smoother.spacing_m);
-            os.add(r, measure(r.path, hybrid.checker(), opt.hybrid.cost_penalty));
+            os.add(r, measure(r.path, hybrid.base_checker(), opt.hybrid.cost_penalty));
           }
           std::ostringstream name;
           name << to_string(type) << "@";

@@ -331,9 +331,13 @@ void Robot::on_control(time::Time now) {
   // Twist -> motor set-points through the per-track velocity loop on the
   // encoders' measured speed (the kinematic set-point alone before the
   // first encoder report).
-  rpm_cmd_ = last_encoders_ ? velocity_loop_.update(cmd, last_encoders_->left_motor_rpm,
-                                                    last_encoders_->right_motor_rpm, dt)
-                            : kinematics_.inverse(cmd);
+  // A stale measurement (the controller stopped reporting) must not wind
+  // the loop up: then the set-points are the kinematic ones alone.
+  const bool fresh = last_encoders_ && time::to_seconds(now - last_encoders_->stamp) < 0.2;
+  if (!fresh) velocity_loop_.reset();
+  rpm_cmd_ = fresh ? velocity_loop_.update(cmd, last_encoders_->left_motor_rpm,
+                                           last_encoders_->right_motor_rpm, dt)
+                   : kinematics_.inverse(cmd);
   // Sent every tick, zero included, so the controller's watchdog stays fed.
   devices_->drive().command_motor_rpm(rpm_cmd_.left, rpm_cmd_.right);
 }

@@ -120,13 +120,13 @@ TEST_F(DemoSitePlanning, OmplOptimisesTheCostTheBenchmarkScores) {
   OmplParams p{OmplPlannerType::kRrtStar, 0.5, 0.2};
   p.cost_penalty = 3.0;
   OmplPlanner rrt(planner_.checker(), p);
-  const auto r = rrt.plan({-1.5, -1.0, 0.0}, {6.0, 6.0, 1.57});
+  // From beside the pond: no path avoids inflated cells.
+  const auto r = rrt.plan({3.8, 1.4, 0.0}, {6.0, 6.0, 1.57});
   ASSERT_TRUE(r.ok()) << r.message;
-  const auto m = measure(r.path, planner_.checker(), 3.0);
+  const auto m = measure(r.path, planner_.base_checker(), 3.0);
   ASSERT_TRUE(std::isfinite(r.objective));
   EXPECT_NEAR(r.objective / m.cost, 1.0, 0.02);
-  // The pair runs past the pond and the reeds: cost and length differ.
-  EXPECT_GT(m.cost / m.length_m, 1.05);
+  EXPECT_GT(m.cost / m.length_m, 1.05);  // so a length objective would not pass
 }
 
 TEST(HybridAStar, UnreachableGoalOnTheLargeWetlandIsReportedFast) {

@@ -120,7 +120,7 @@ TEST(PathCollision, WithoutReverseEveryPathDrivesForward) {
       ASSERT_FALSE(q.reverse) << "a reverse pose at " << q.x << ", " << q.y;
     EXPECT_EQ(first_swept_collision(map, r.path), -1);
   }
-  EXPECT_GE(planned, 8);
+  EXPECT_GE(planned, 6);
 }
 
 // A straight path parallel to a wall: the clearance is the gap between the
@@ -134,6 +134,25 @@ TEST(PathCollision, MeasuredClearanceIsFromTheFootprint) {
   const auto m = measure(path, mapping::FootprintChecker(map, 72), 3.0);
   // Body side at y = 3.35; the first lethal cell centres at y = 4.025.
   EXPECT_NEAR(m.min_clearance_m, 4.025 - 3.35, 0.03);
+}
+
+// A robot that stopped with its front a centimetre from a wall (inside the
+// padding every check adds, outside its true footprint) can still plan its
+// way out (backing off); one that overlaps the wall cannot.
+TEST(PathCollision, AStartANearContactAwayCanLeaveButAnOverlappingOneCannot) {
+  mapping::Costmap map(0.0, 0.0, 120, 120, {}, {});
+  map.add_no_go(
+      {{0.0, 4.01}, {6.0, 4.01}, {6.0, 6.0}, {0.0, 6.0}});  // lethal centres from y = 4.025
+  map.update();
+  HybridAStar planner(map, {});
+  const geometry::Pose2 goal{3.0, 1.5, 0.0};
+  const double north = 0.5 * geometry::kPi;
+  // Facing the wall, the front 1 cm below its first cell centres.
+  const auto near = planner.plan({3.0, 4.015 - 0.45, north}, goal);
+  ASSERT_TRUE(near.ok()) << to_string(near.status) << ": " << near.message;
+  EXPECT_EQ(first_swept_collision(map, near.path), -1);
+  // The front over the first row of wall cells.
+  EXPECT_EQ(planner.plan({3.0, 4.05 - 0.45, north}, goal).status, PlanStatus::kStartInCollision);
 }
 
 }  // namespace

@@ -158,6 +158,27 @@ TEST(Navigation, AnObstacleDroppedOnThePathIsAvoidedByAReplan) {
   EXPECT_TRUE(rig.sink.saw("navigation", "replanning"));
 }
 
+// A new goal replaces the one being driven: the path and its sequence
+// number change (the dashboard refetches on every new number).
+TEST(Navigation, ANewGoalReplacesThePathWithANewSequenceNumber) {
+  NavRig rig("indoor", 7);
+  const auto h = rig.handle();
+  h.post(NavigateTo{"R2", std::nullopt, true});
+  rig.robot->run_for(seconds(2));
+  const auto [first, seq1] = h.navigation_path();
+  ASSERT_TRUE(first);
+  h.post(NavigateTo{"R4", std::nullopt, true});
+  rig.robot->run_for(seconds(2));
+  const auto [second, seq2] = h.navigation_path();
+  ASSERT_TRUE(second);
+  EXPECT_GT(seq2, seq1);
+  const auto nav = h.telemetry().navigation;
+  EXPECT_EQ(nav.ring, "R4");
+  EXPECT_EQ(nav.path_seq, seq2);
+  EXPECT_NEAR(second->back().x, nav.goal.x, 1e-9);
+  EXPECT_TRUE(rig.sink.saw("navigation", "replaced by a new goal"));
+}
+
 TEST(Navigation, AnUnreachableGoalEndsAsNoPathWithoutMotion) {
   NavRig rig("indoor", 1);
   const auto h = rig.handle();
