@@ -1,11 +1,12 @@
 #include "robot/planning/ompl_planner.hpp"
 
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/objectives/StateCostIntegralObjective.h>
-#include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
+#include <ompl/base/samplers/InformedStateSampler.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -14,6 +15,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -58,6 +60,8 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
     // cost: the Reeds-Shepp distance is an admissible heuristic.
     setCostToGoHeuristic(&ob::goalRegionCostToGo);
   }
+  ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& pdef,
+                                                   unsigned int max_calls) const override;
   ob::Cost stateCost(const ob::State* s) const override {
     const auto* se2 = s->as<ob::SE2StateSpace::StateType>();
     int cx = 0, cy = 0;
@@ -68,18 +72,115 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
   ob::Cost motionCostHeuristic(const ob::State* s1, const ob::State* s2) const override {
     return ob::Cost(si_->distance(s1, s2));
   }
-  // Informed sampling by path length: the states through which a curve can
-  // be shorter than the best cost so far include every state through which
-  // it can cost less (cost >= length), so the set sampled stays valid.
-  ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& pdef,
-                                                   unsigned int max_calls) const override {
-    return std::make_shared<ob::PathLengthDirectInfSampler>(pdef, max_calls);
-  }
 
  private:
   const mapping::Costmap& map_;
   double cost_penalty_;
 };
+
+// Rejection sampling on the objective's admissible heuristic (length from
+// the start plus Reeds-Shepp distance to the goal), with a bound on the
+// tries. OMPL's RejectionInfSampler and PathLengthDirectInfSampler were both
+// seen looping without end under BIT*: BIT* asks for a sample in a cost band
+// [c_min, c_max) with an unlimited number of calls, and with a cost that is
+// not the length (1 + penalty per metre) the band can lie beyond every
+// state's heuristic. Here a band that yields nothing in kMaxTries returns
+// false with a uniform sample of the whole space, which stays valid for
+// every planner (uniform sampling is what the uninformed planners do).
+class BoundedRejectionSampler : public ob::InformedSampler {
+ public:
+  static constexpr unsigned int kMaxTries = 200;
+  BoundedRejectionSampler(const ob::ProblemDefinitionPtr& pdef, unsigned int max_calls)
+      : ob::InformedSampler(pdef, max_calls), base_(space_->allocDefaultStateSampler()) {}
+  bool sampleUniform(ob::State* s, const ob::Cost& max_cost) override {
+    return sample_band(s, opt_->infiniteCost(), max_cost, false);
+  }
+  bool sampleUniform(ob::State* s, const ob::Cost& min_cost, const ob::Cost& max_cost) override {
+    return sample_band(s, min_cost, max_cost, true);
+  }
+  bool hasInformedMeasure() const override { return false; }
+  double getInformedMeasure(const ob::Cost&) const override { return space_->getMeasure(); }
+
+ private:
+  bool sample_band(ob::State* s, const ob::Cost& min_cost, const ob::Cost& max_cost, bool has_min) {
+    const unsigned int tries = std::min(numIters_, kMaxTries);
+    for (unsigned int i = 0; i < tries; ++i) {
+      base_->sampleUniform(s);
+      const ob::Cost h = heuristicSolnCost(s);
+      if (opt_->isCostBetterThan(h, max_cost) && (!has_min || !opt_->isCostBetterThan(h, min_cost)))
+        return true;
+    }
+    base_->sampleUniform(s);
+    return false;
+  }
+  ob::StateSamplerPtr base_;
+};
+
+// The motion check of every OMPL planner: the Reeds-Shepp curve cut into
+// poses one step apart, the footprint swept between them by
+// FootprintChecker::motion_collides (the test Hybrid-A* uses). OMPL's
+// discrete validator checks states a fixed fraction of the curve apart in
+// Reeds-Shepp distance; in a turn of 0.2 m radius a 5 cm step turns the
+// body by 0.25 rad and its corners by more than a cell, so paths it passed
+// clipped posts between the checked states.
+class SweptMotionValidator : public ob::MotionValidator {
+ public:
+  SweptMotionValidator(const ob::SpaceInformationPtr& si, const mapping::FootprintChecker& checker,
+                       double step_m)
+      : ob::MotionValidator(si), checker_(checker), step_m_(step_m) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    std::pair<ob::State*, double> unused{nullptr, 0.0};
+    return check(s1, s2, unused);
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    return check(s1, s2, last_valid);
+  }
+
+ private:
+  bool check(const ob::State* s1, const ob::State* s2,
+             std::pair<ob::State*, double>& last_valid) const {
+    const auto& space = *si_->getStateSpace()->as<ob::ReedsSheppStateSpace>();
+    const int n = std::max(1, static_cast<int>(std::ceil(space.distance(s1, s2) / step_m_)));
+    ob::ReedsSheppStateSpace::ReedsSheppPath path;
+    bool first = true;
+    ob::State* tmp = si_->allocState();
+    auto pose_at = [&](double t) {
+      space.interpolate(s1, s2, t, first, path, tmp);
+      const auto* se2 = tmp->as<ob::SE2StateSpace::StateType>();
+      return geometry::Pose2{se2->getX(), se2->getY(), se2->getYaw()};
+    };
+    geometry::Pose2 seg[2] = {pose_at(0.0), {}};
+    bool ok = true;
+    int i = 1;
+    for (; i <= n; ++i) {
+      seg[1] = pose_at(static_cast<double>(i) / n);
+      if (checker_.motion_collides(seg, true)) {
+        ok = false;
+        break;
+      }
+      seg[0] = seg[1];
+    }
+    if (!ok && last_valid.first != nullptr) {
+      last_valid.second = static_cast<double>(i - 1) / n;
+      space.interpolate(s1, s2, last_valid.second, first, path, last_valid.first);
+    }
+    si_->freeState(tmp);
+    if (ok) {
+      ++valid_;
+    } else {
+      ++invalid_;
+    }
+    return ok;
+  }
+  const mapping::FootprintChecker& checker_;
+  double step_m_;
+};
+
+ob::InformedSamplerPtr CostmapObjective::allocInformedStateSampler(
+    const ob::ProblemDefinitionPtr& pdef, unsigned int max_calls) const {
+  return std::make_shared<BoundedRejectionSampler>(pdef, max_calls);
+}
 
 }  // namespace
 
@@ -108,9 +209,8 @@ OmplPlanner::OmplPlanner(const mapping::FootprintChecker& checker, const OmplPar
     const auto* se2 = s->as<ob::SE2StateSpace::StateType>();
     return !chk->collides(se2->getX(), se2->getY(), se2->getYaw());
   });
-  // Check motions every cell along the curve.
-  impl_->si->setStateValidityCheckingResolution(map.resolution() /
-                                                impl_->space->getMaximumExtent());
+  impl_->si->setMotionValidator(
+      std::make_shared<SweptMotionValidator>(impl_->si, checker, std::min(map.resolution(), 0.05)));
   impl_->si->setup();
 }
 
@@ -144,9 +244,15 @@ PlanResult OmplPlanner::plan(const geometry::Pose2& start, const geometry::Pose2
     case OmplPlannerType::kRrtStar:
       planner = std::make_shared<og::RRTstar>(im.si);
       break;
-    case OmplPlannerType::kBitStar:
-      planner = std::make_shared<og::BITstar>(im.si);
+    case OmplPlannerType::kBitStar: {
+      auto bit = std::make_shared<og::BITstar>(im.si);
+      // Debian 12's OMPL 1.5 can prune the goal vertex of the best solution
+      // and then crash publishing it (ompl/ompl#949, fixed by #1070 in 1.6;
+      // seen here in the benchmark's 1 s runs on the grid). Without pruning it cannot.
+      bit->setPruning(false);
+      planner = bit;
       break;
+    }
     case OmplPlannerType::kInformedRrtStar:
       planner = std::make_shared<og::InformedRRTstar>(im.si);
       break;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "robot/config/robot_config.hpp"
@@ -127,6 +128,33 @@ TEST_F(DemoSitePlanning, OmplOptimisesTheCostTheBenchmarkScores) {
   ASSERT_TRUE(std::isfinite(r.objective));
   EXPECT_NEAR(r.objective / m.cost, 1.0, 0.02);
   EXPECT_GT(m.cost / m.length_m, 1.05);  // so a length objective would not pass
+}
+
+// BIT* under the costmap objective once looped without end inside OMPL's
+// informed samplers (a cost band beyond every state's heuristic) and, with
+// pruning, crashed on a pruned goal vertex: every plan must come back
+// within its budget, and its path must be free along its whole sweep.
+TEST_F(DemoSitePlanning, BitStarReturnsWithinItsBudgetOnEveryPair) {
+  set_ompl_seed(5);
+  OmplParams p{OmplPlannerType::kBitStar, 0.05, 0.2};
+  p.cost_penalty = 3.0;
+  OmplPlanner bit(planner_.checker(), p);
+  int found = 0;
+  for (const auto& [start, goal] : sample_pairs(planner_.checker(), 40, 1.5, 1)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = bit.plan(start, goal);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(s, 0.5) << to_string(r.status);
+    if (!r.ok()) continue;
+    ++found;
+    EXPECT_TRUE(std::isfinite(r.objective));
+    // The whole sweep, not the states alone: OMPL's own validator let
+    // corners clip posts between its checked states in tight turns.
+    std::vector<geometry::Pose2> poses;
+    for (const auto& q : r.path) poses.push_back({q.x, q.y, q.yaw});
+    EXPECT_FALSE(planner_.base_checker().motion_collides(poses, false));
+  }
+  EXPECT_GT(found, 0);
 }
 
 TEST(HybridAStar, UnreachableGoalOnTheLargeWetlandIsReportedFast) {
