@@ -266,6 +266,7 @@ sampling:
   chamber_temperature_c: 15
   dead_band_s: 20             # mixing after closure, left out of the fits
   crop_end_s: 0
+  hm_method: goflux           # exponential flux as goFlux reads it (slope at the dead band's end), or licor (at t0)
   gas_poll_hz: 2              # analyzer intake (they report at 1 Hz)
 
 # The digital twin (used whenever no robot is attached; the default).

@@ -125,7 +125,18 @@ gas::FluxParams params_from(const FluxCli& cli) {
   if (cli.crop_end_s) p.crop_end_s = *cli.crop_end_s;
   p.cap_kappa = !cli.no_kappa_cap;
   p.dry_correction = cli.wet;
+  p.hm_method = gas::hm_method_from_string(cli.hm).value_or(gas::HmMethod::kGoflux);
   return p;
+}
+
+// The choices given as words, checked before any file is read.
+void check_choices(const FluxCli& cli) {
+  if (!gas::hm_method_from_string(cli.hm))
+    throw gas::ImportError("--hm: expected goflux or licor (got '" + cli.hm + "')");
+  if (cli.clock != "whole-second" && cli.clock != "exact")
+    throw gas::ImportError("--clock: expected whole-second or exact (got '" + cli.clock + "')");
+  if (cli.volume != "total" && cli.volume != "goflux")
+    throw gas::ImportError("--volume: expected total or goflux (got '" + cli.volume + "')");
 }
 
 void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>& jobs) {
@@ -148,11 +159,13 @@ void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>
   }
   if (!(cli.duration_s > 0.0))
     throw gas::ImportError("--duration: the closure length in seconds is needed for .data files");
+  const auto clock =
+      cli.clock == "exact" ? gas::SampleClock::kExact : gas::SampleClock::kWholeSecond;
   for (const auto& c : closures) {
     for (const auto g : series.gases()) {
       Job job;
-      job.closure =
-          gas::closure_from_series(series, g, c.start_unix_s, cli.duration_s, c.chamber, c.id);
+      job.closure = gas::closure_from_series(series, g, c.start_unix_s, cli.duration_s, c.chamber,
+                                             c.id, clock);
       if (job.closure.t_s.empty()) continue;  // this aux row is not in this file
       job.params = params_from(cli);
       job.notes = notes;
@@ -163,7 +176,9 @@ void add_data_file(const FluxCli& cli, const std::string& file, std::vector<Job>
 }
 
 void add_json_file(const FluxCli& cli, const std::string& file, std::vector<Job>& jobs) {
-  for (const auto& rep : read_smart_chamber_json(file)) {
+  const auto volume =
+      cli.volume == "goflux" ? SmartChamberVolume::kGoflux : SmartChamberVolume::kTotalVolume;
+  for (const auto& rep : read_smart_chamber_json(file, volume)) {
     for (const auto& c : rep.closures) {
       Job job;
       job.closure = c;
@@ -217,6 +232,24 @@ void add_csv_file(const FluxCli& cli, const std::string& file, std::vector<Job>&
   jobs.push_back(std::move(job));
 }
 
+json hm_json(const gas::ExponentialFit& hm) {
+  return {{"method", gas::to_string(hm.method)},
+          {"ok", hm.ok},
+          {"dcdt0_per_s", num(hm.dcdt0_per_s)},
+          {"kappa_per_s", num(hm.kappa_per_s)},
+          {"c0", num(hm.c0)},
+          {"cs", num(hm.cs)},
+          {"t0_s", num(hm.t0_s)},
+          {"r2", num(hm.r2)},
+          {"r2_adj", num(hm.r2_adj)},
+          {"rmse", num(hm.rmse)},
+          {"mae", num(hm.mae)},
+          {"se", num(hm.se)},
+          {"aicc", num(hm.aicc)},
+          {"rss", num(hm.rss)},
+          {"flux", num(hm.flux)}};
+}
+
 json to_json(const Job& job, const gas::FluxResult& r) {
   json j{{"id", r.id},
          {"gas", gas::to_string(r.gas)},
@@ -228,36 +261,38 @@ json to_json(const Job& job, const gas::FluxResult& r) {
            {"intercept", num(r.lm.intercept)},
            {"r2", num(r.lm.r2)},
            {"r2_adj", num(r.lm.r2_adj)},
+           {"mae", num(r.lm.mae)},
            {"rmse", num(r.lm.rmse)},
            {"se", num(r.lm.se)},
            {"p", num(r.lm.p_value)},
            {"aicc", num(r.lm.aicc)},
            {"rss", num(r.lm.rss)},
            {"flux", num(r.lm.flux)}}},
-         {"hm",
-          {{"dcdt0_per_s", num(r.hm.dcdt0_per_s)},
-           {"kappa_per_s", num(r.hm.kappa_per_s)},
-           {"c0", num(r.hm.c0)},
-           {"cs", num(r.hm.cs)},
-           {"t0_s", num(r.hm.t0_s)},
-           {"r2", num(r.hm.r2)},
-           {"rmse", num(r.hm.rmse)},
-           {"se", num(r.hm.se)},
-           {"aicc", num(r.hm.aicc)},
-           {"rss", num(r.hm.rss)},
-           {"flux", num(r.hm.flux)}}},
+         {"hm", hm_json(r.hm)},
+         {"hm_goflux", hm_json(r.hm_goflux)},
+         {"hm_licor", hm_json(r.hm_licor)},
          {"flux_units", gas::flux_units(r.gas)},
          {"mdf", num(r.mdf)},
          {"g_factor", num(r.g_factor)},
          {"kappa_max", num(r.kappa_max)},
          {"best", r.best},
          {"best_flux", num(r.best_flux)},
-         {"flags", r.flags}};
+         {"flags", r.flags},
+         {"goflux",
+          {{"hm_score", r.goflux.hm_score},
+           {"lm_score", r.goflux.lm_score},
+           {"hm_diagnose", r.goflux.hm_diagnose},
+           {"lm_diagnose", r.goflux.lm_diagnose},
+           {"quality_check", r.goflux.quality_check},
+           {"mdf_lim", num(r.goflux.mdf_lim)}}}};
   if (!job.notes.empty()) j["notes"] = job.notes;
   if (job.licor) {
-    j["licor"] = {{"F_o", job.licor->f_o}, {"C_o", job.licor->c_o},
-                  {"C_x", job.licor->c_x}, {"a", job.licor->a},
-                  {"t_o", job.licor->t_o}, {"hm_vs_licor", num(r.hm.flux / job.licor->f_o - 1.0)}};
+    j["licor"] = {{"F_o", job.licor->f_o},
+                  {"C_o", job.licor->c_o},
+                  {"C_x", job.licor->c_x},
+                  {"a", job.licor->a},
+                  {"t_o", job.licor->t_o},
+                  {"hm_licor_vs_footer", num(r.hm_licor.flux / job.licor->f_o - 1.0)}};
   }
   return j;
 }
@@ -268,6 +303,7 @@ int run_flux(const FluxCli& cli) {
   std::vector<Job> jobs;
   try {
     if (cli.files.empty()) throw gas::ImportError("give at least one FILE (.data, .json or .csv)");
+    check_choices(cli);
     for (const auto& file : cli.files) {
       const auto ext = std::filesystem::path(file).extension().string();
       if (ext == ".json") {
@@ -296,29 +332,34 @@ int run_flux(const FluxCli& cli) {
     for (const auto& [job, r] : results) out["closures"].push_back(to_json(*job, r));
     std::cout << out.dump(2) << std::endl;
   } else if (cli.csv) {
-    std::cout << "id,gas,n,lm_flux,lm_r2,lm_p,hm_flux,hm_kappa_per_s,hm_r2,flux_units,mdf,g_factor,"
-                 "kappa_max,best,best_flux,flags\n";
+    std::cout << "id,gas,n,lm_flux,lm_r2,lm_r2_adj,lm_p,hm_method,hm_flux,hm_kappa_per_s,hm_r2,"
+                 "hm_r2_adj,hm_goflux_flux,hm_licor_flux,flux_units,mdf,g_factor,kappa_max,best,"
+                 "best_flux,quality_check,flags\n";
     for (const auto& [job, r] : results) {
       std::string flags;
       for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
-      std::printf("%s,%s,%d,%.6g,%.4f,%.4g,%.6g,%.6g,%.4f,%s,%.6g,%.4g,%.6g,%s,%.6g,\"%s\"\n",
-                  r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.lm.flux, r.lm.r2,
-                  r.lm.p_value, r.hm.flux, r.hm.kappa_per_s, r.hm.r2,
-                  std::string(gas::flux_units(r.gas)).c_str(), r.mdf, r.g_factor, r.kappa_max,
-                  r.best.c_str(), r.best_flux, flags.c_str());
+      std::printf(
+          "%s,%s,%d,%.6g,%.4f,%.4f,%.4g,%s,%.6g,%.6g,%.4f,%.4f,%.6g,%.6g,%s,%.6g,%.4g,%.6g,%s,%.6g,"
+          "\"%s\",\"%s\"\n",
+          r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.lm.flux, r.lm.r2,
+          r.lm.r2_adj, r.lm.p_value, std::string(gas::to_string(r.hm.method)).c_str(), r.hm.flux,
+          r.hm.kappa_per_s, r.hm.r2, r.hm.r2_adj, r.hm_goflux.flux, r.hm_licor.flux,
+          std::string(gas::flux_units(r.gas)).c_str(), r.mdf, r.g_factor, r.kappa_max,
+          r.best.c_str(), r.best_flux, r.goflux.quality_check.c_str(), flags.c_str());
     }
   } else {
     for (const auto& [job, r] : results) {
       std::printf(
-          "%s %s (n %d, window %.0f-%.0f s): LM %.6g, HM %.6g %s, best %s; MDF %.3g, g %.3g, kappa "
-          "%.4g/%.4g 1/s\n",
+          "%s %s (n %d, window %.0f-%.0f s): LM %.6g, HM %.6g (%s; goflux %.6g, licor %.6g) %s, "
+          "best %s; MDF %.3g, g %.3g, kappa %.4g/%.4g 1/s\n",
           r.id.c_str(), std::string(gas::to_string(r.gas)).c_str(), r.n, r.window_start_s,
-          r.window_end_s, r.lm.flux, r.hm.flux, std::string(gas::flux_units(r.gas)).c_str(),
+          r.window_end_s, r.lm.flux, r.hm.flux, std::string(gas::to_string(r.hm.method)).c_str(),
+          r.hm_goflux.flux, r.hm_licor.flux, std::string(gas::flux_units(r.gas)).c_str(),
           r.best.c_str(), r.mdf, r.g_factor, r.hm.kappa_per_s, r.kappa_max);
       for (const auto& f : r.flags) std::printf("    flag: %s\n", f.c_str());
       if (job->licor) {
-        std::printf("    LI-COR footer F_o %.6g (HM differs by %+.2f %%)\n", job->licor->f_o,
-                    100.0 * (r.hm.flux / job->licor->f_o - 1.0));
+        std::printf("    LI-COR footer F_o %.6g (HM, licor, differs by %+.2f %%)\n",
+                    job->licor->f_o, 100.0 * (r.hm_licor.flux / job->licor->f_o - 1.0));
       }
     }
   }

@@ -23,6 +23,9 @@ struct FluxCli {
   std::string units;  ///< for CSV input: ppm or ppb
   bool json = false;
   bool csv = false;
+  std::string hm = "goflux";           ///< the exponential flux reported and chosen from
+  std::string clock = "whole-second";  ///< .data files: whole-second (goFlux) or exact
+  std::string volume = "total";        ///< Smart Chamber .json: total (TotalVolume) or goflux
   bool no_kappa_cap = false;
   bool wet = false;
 };

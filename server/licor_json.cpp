@@ -21,7 +21,8 @@ double number_at(const json& obj, const std::string& key, const std::string& pat
 
 }  // namespace
 
-std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path& path) {
+std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path& path,
+                                                     SmartChamberVolume volume) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw gas::ImportError(file + ": cannot open the file");
@@ -58,8 +59,17 @@ std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path
                              ? header["gps_time"].get<double>()
                              : 0.0;
         gas::Chamber chamber;
-        chamber.area_m2 = number_at(header, "Area", rp + ".header", file) * 1e-4;           // cm2
-        chamber.volume_m3 = number_at(header, "TotalVolume", rp + ".header", file) * 1e-6;  // cm3
+        chamber.area_m2 = number_at(header, "Area", rp + ".header", file) * 1e-4;  // cm2
+        if (volume == SmartChamberVolume::kTotalVolume) {
+          chamber.volume_m3 = number_at(header, "TotalVolume", rp + ".header", file) * 1e-6;  // cm3
+        } else {
+          constexpr double kSmartChamberVolumeCm3 = 4244.1;  // goFlux's default for ChamVolume 0
+          const double cham = number_at(header, "ChamVolume", rp + ".header", file);
+          const double offset_cm = number_at(header, "Offset", rp + ".header", file);
+          chamber.volume_m3 =
+              ((cham > 0.0 ? cham : kSmartChamberVolumeCm3) + chamber.area_m2 * 1e4 * offset_cm) *
+              1e-6;
+        }
         const auto& footer = rep.contains("footer") ? rep["footer"] : json::object();
         // Chamber P and T: LI-COR's footer values (at closure), else the first sample.
         auto first = [&](const char* key) {

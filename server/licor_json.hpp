@@ -34,9 +34,19 @@ struct SmartChamberRep {
   std::vector<LicorFooterFlux> footer;
 };
 
+/// Which chamber volume a Smart Chamber closure is computed with.
+///  - kTotalVolume: the header's TotalVolume, the one LI-COR's own footer
+///    flux is computed with (the default: the footer is the instrument's
+///    answer for the setup its operator configured).
+///  - kGoflux: goFlux's import.LI8200: ChamVolume, or 4244.1 cm3 (the
+///    Smart Chamber's own) when it is 0, plus Area x Offset.
+enum class SmartChamberVolume { kTotalVolume, kGoflux };
+
 /// Reads a Smart Chamber .json file (JSON stays out of the robot core, so
 /// this importer lives here). Throws gas::ImportError naming the file and
 /// the JSON path of the bad field.
-std::vector<SmartChamberRep> read_smart_chamber_json(const std::filesystem::path& file);
+std::vector<SmartChamberRep> read_smart_chamber_json(
+    const std::filesystem::path& file,
+    SmartChamberVolume volume = SmartChamberVolume::kTotalVolume);
 
 }  // namespace we::server

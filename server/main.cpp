@@ -201,6 +201,15 @@ int main(int argc, char** argv) {
   flux_cmd->add_option("--temperature-c", fc.temperature_c, "Chamber temperature [C] (default 15)");
   flux_cmd->add_option("--gas", fc.gas, "CSV input: co2, ch4 or n2o");
   flux_cmd->add_option("--units", fc.units, "CSV input: ppm or ppb");
+  flux_cmd->add_option("--hm", fc.hm,
+                       "Exponential flux: goflux (slope at the dead band's end, default) or licor "
+                       "(at t0, where the curve crosses the measured C0)");
+  flux_cmd->add_option("--clock", fc.clock,
+                       ".data files: whole-second (goFlux's, both window ends counted; default) "
+                       "or exact (SECONDS + NANOSECONDS)");
+  flux_cmd->add_option("--volume", fc.volume,
+                       "Smart Chamber .json: total (the file's TotalVolume, which LI-COR's footer "
+                       "uses; default) or goflux (ChamVolume or 4244.1 cm3, plus Area x Offset)");
   flux_cmd->add_flag("--no-kappa-cap", fc.no_kappa_cap,
                      "Do not bound kappa by kappa_max (LI-COR's fit)");
   flux_cmd->add_flag("--wet", fc.wet, "Concentrations are wet: correct them to dry with H2O first");

@@ -13,6 +13,10 @@ add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
 set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.flux_names_a_bad_hm_method
+  COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --hm hutchinson --gas co2 --units ppm)
+set_tests_properties(cli.flux_names_a_bad_hm_method PROPERTIES
+  PASS_REGULAR_EXPRESSION "--hm: expected goflux or licor \\(got 'hutchinson'\\)")
 we_test(localization_test SOURCES localization/ukf_test.cpp localization/localization_test.cpp
   DEPS we_localization)
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robot/gas/flux.hpp"
 #include "robot/geometry/geodesy.hpp"
 
 namespace we::config {
@@ -416,6 +417,7 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
     auto& p = out.sampling;
     double area_cm2 = p.chamber.area_m2 * 1e4, volume_l = p.chamber.volume_m3 * 1e3;
     double p_kpa = p.chamber.pressure_pa * 1e-3, t_c = p.chamber.temperature_k - 273.15;
+    std::string hm_method(gas::to_string(p.flux.hm_method));
     r.read_fields(sm, "sampling",
                   {{"closure_s", &p.closure_s},
                    {"max_tcp_ring_distance_m", &p.max_tcp_ring_distance_m},
@@ -425,7 +427,14 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                    {"chamber_temperature_c", &t_c},
                    {"dead_band_s", &p.flux.dead_band_s},
                    {"crop_end_s", &p.flux.crop_end_s},
+                   {"hm_method", &hm_method},
                    {"gas_poll_hz", &p.gas_poll_hz}});
+    if (const auto m = gas::hm_method_from_string(hm_method)) {
+      p.flux.hm_method = *m;
+    } else {
+      r.add("sampling.hm_method", "must be goflux or licor (got '" + hm_method + "')",
+            sm["hm_method"]);
+    }
     p.chamber = {area_cm2 * 1e-4, volume_l * 1e-3, p_kpa * 1e3, t_c + 273.15};
     std::vector<std::string> errors;
     for (auto e : p.validate()) {

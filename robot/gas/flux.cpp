@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -79,7 +82,281 @@ ExpAtKappa fit_at_kappa(const std::vector<double>& x, const std::vector<double>&
   return out;
 }
 
+// The Gauss-Newton covariance of (Cs, B, kappa) of f(x) = Cs + B exp(-kappa x)
+// up to sigma^2; false when it is singular.
+bool exp_covariance(const std::vector<double>& x, double kappa, double b, double inv[3][3]) {
+  double jtj[3][3] = {};
+  for (double xi : x) {
+    const double e = std::exp(-kappa * xi);
+    const double g[3] = {1.0, e, -b * xi * e};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) jtj[r][c] += g[r] * g[c];
+    }
+  }
+  const double det = jtj[0][0] * (jtj[1][1] * jtj[2][2] - jtj[1][2] * jtj[2][1]) -
+                     jtj[0][1] * (jtj[1][0] * jtj[2][2] - jtj[1][2] * jtj[2][0]) +
+                     jtj[0][2] * (jtj[1][0] * jtj[2][1] - jtj[1][1] * jtj[2][0]);
+  if (!(std::abs(det) > 1e-300)) return false;
+  inv[0][0] = (jtj[1][1] * jtj[2][2] - jtj[1][2] * jtj[2][1]) / det;
+  inv[0][1] = (jtj[0][2] * jtj[2][1] - jtj[0][1] * jtj[2][2]) / det;
+  inv[0][2] = (jtj[0][1] * jtj[1][2] - jtj[0][2] * jtj[1][1]) / det;
+  inv[1][0] = inv[0][1];
+  inv[1][1] = (jtj[0][0] * jtj[2][2] - jtj[0][2] * jtj[2][0]) / det;
+  inv[1][2] = (jtj[0][2] * jtj[1][0] - jtj[0][0] * jtj[1][2]) / det;
+  inv[2][0] = inv[0][2];
+  inv[2][1] = inv[1][2];
+  inv[2][2] = (jtj[0][0] * jtj[1][1] - jtj[0][1] * jtj[1][0]) / det;
+  return true;
+}
+
+// Delta-method SE of a slope whose gradient in (Cs, B, kappa) is g.
+double delta_se(const double inv[3][3], const double g[3], double s2) {
+  double var = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) var += g[r] * inv[r][c] * g[c];
+  }
+  return std::sqrt(std::max(0.0, var * s2));
+}
+
+struct TimedSample {
+  double t, c, h2o;
+};
+
+// The fitted curve (x since the window start) read both ways, goFlux's and
+// LI-COR's, into out.hm_goflux and out.hm_licor.
+void fit_both_readings(const std::vector<double>& x, const std::vector<double>& y,
+                       const std::vector<TimedSample>& all, double tss, double kappa,
+                       const ExpAtKappa& fit, const FluxParams& params, FluxResult& out) {
+  const int n = out.n;
+  ExponentialFit common;
+  common.ok = true;
+  common.kappa_per_s = kappa;
+  common.cs = fit.cs;
+  common.rss = fit.rss;
+  common.r2 = tss > 0.0 ? 1.0 - fit.rss / tss : 0.0;
+  common.rmse = std::sqrt(fit.rss / n);
+  // goFlux's HM.r2: the adjusted R^2 of a regression of the fitted values on
+  // the measured ones.
+  std::vector<double> fitted(x.size());
+  double mae = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    fitted[i] = fit.cs + fit.b * std::exp(-kappa * x[i]);
+    mae += std::abs(y[i] - fitted[i]);
+  }
+  common.mae = mae / n;
+  const Line on_measured = ols(y, fitted);
+  double fss = 0.0;
+  {
+    double mf = 0.0;
+    for (double v : fitted) mf += v;
+    mf /= n;
+    for (double v : fitted) fss += (v - mf) * (v - mf);
+  }
+  const double r2_fm = fss > 0.0 ? 1.0 - on_measured.rss / fss : 0.0;
+  common.r2_adj = 1.0 - (1.0 - r2_fm) * (n - 1) / std::max(1, n - 2);
+  common.aicc = aicc(fit.rss, n, 4);
+  double inv[3][3];
+  const bool have_cov = n > 3 && exp_covariance(x, kappa, fit.b, inv);
+  const double s2 = n > 3 ? fit.rss / (n - 3) : kNaN;
+
+  // goFlux: C0 = f(window start), slope -kappa B there.
+  auto& g = out.hm_goflux;
+  g = common;
+  g.method = HmMethod::kGoflux;
+  g.c0 = fit.cs + fit.b;
+  g.t0_s = out.window_start_s;
+  g.dcdt0_per_s = -kappa * fit.b;
+  g.flux = g.dcdt0_per_s * out.flux_term;
+  {
+    const double grad[3] = {0.0, -kappa, -fit.b};
+    g.se = have_cov ? delta_se(inv, grad, s2) * out.flux_term : kNaN;
+  }
+
+  // LI-COR: C0 measured at closure (the intercept of a regression over the
+  // first c0_window_s after it, which matches the Smart Chamber footer's C_o
+  // to 0.001 ppb), the slope read at t0 where the curve crosses C0. The
+  // window is widened until it holds c0_min_samples, so that a sample more
+  // or less at its edge (a clock's sub-second offset) cannot halve it.
+  auto& l = out.hm_licor;
+  l = common;
+  l.method = HmMethod::kLicor;
+  double c0 = fit.cs + fit.b;
+  double t0 = out.window_start_s;
+  bool c0_measured = false;
+  if (params.dead_band_s > 0.0) {
+    std::vector<double> x0, y0;
+    for (const auto& smp : all) {
+      if (smp.t < 0.0) continue;
+      if (smp.t > params.c0_window_s + 1e-9 && static_cast<int>(x0.size()) >= params.c0_min_samples)
+        break;
+      x0.push_back(smp.t);
+      y0.push_back(smp.c);
+    }
+    if (x0.size() >= 3) {
+      const double c0_reg = ols(x0, y0).intercept;
+      const double ratio = (c0_reg - fit.cs) / fit.b;
+      if (ratio > 0.0) {
+        c0 = c0_reg;
+        t0 = out.window_start_s - std::log(ratio) / kappa;
+        c0_measured = true;
+      } else {
+        out.flags.push_back("C0 of the first " + fmt(params.c0_window_s) +
+                            " s is outside the exponential model");
+      }
+    }
+  }
+  l.c0 = c0;
+  l.t0_s = t0;
+  l.dcdt0_per_s = kappa * (fit.cs - c0);
+  l.flux = l.dcdt0_per_s * out.flux_term;
+  {
+    // C0 taken as an input when measured; else f(window start) as goFlux.
+    const double grad[3] = {c0_measured ? kappa : 0.0, c0_measured ? 0.0 : -kappa,
+                            c0_measured ? fit.cs - c0 : -fit.b};
+    l.se = have_cov ? delta_se(inv, grad, s2) * out.flux_term : kNaN;
+  }
+}
+
+// R's as.character() of a double (15 significant digits, fixed unless
+// scientific is narrower), and goFlux's nb.decimal() on it: the characters
+// after the integer part and the point. goFlux rounds every comparison of
+// best.flux() to the decimals of the instrument precision this way.
+int r_decimals(double x) {
+  const double a = std::abs(x);
+  if (!std::isfinite(a) || a == 0.0) return 0;
+  int digits = 15;
+  char buf[64];
+  for (int d = 1; d <= 15; ++d) {
+    std::snprintf(buf, sizeof buf, "%.*e", d - 1, a);
+    if (std::strtod(buf, nullptr) == a) {
+      digits = d;
+      break;
+    }
+  }
+  std::snprintf(buf, sizeof buf, "%.*e", digits - 1, a);
+  const int exp10 = std::atoi(std::strchr(buf, 'e') + 1);
+  const int fixed_decimals = std::max(0, digits - 1 - exp10);
+  const int int_chars = exp10 >= 0 ? exp10 + 1 : 1;  // floor(a) printed
+  const int fixed_width = int_chars + (fixed_decimals > 0 ? 1 + fixed_decimals : 0);
+  const int sci_width = digits + (digits > 1 ? 1 : 0) + 4;  // "2.3e-05"
+  return fixed_width <= sci_width ? fixed_decimals : std::max(0, sci_width - 1 - int_chars);
+}
+
+double r_round(double x, int decimals) {
+  const double f = std::pow(10.0, decimals);
+  return std::nearbyint(x * f) / f;
+}
+
+double r_signif(double x, int digits) {
+  if (x == 0.0 || !std::isfinite(x)) return x;
+  const int e = static_cast<int>(std::floor(std::log10(std::abs(x))));
+  return r_round(x, digits - 1 - e);
+}
+
+void note(std::string& to, const std::string& text) { to += (to.empty() ? "" : " | ") + text; }
+
+// goFlux's best.flux() with its default criteria (MAE, RMSE, SE, AICc,
+// g.factor, kappa, MDF, nb.obs, intercept, p-value), in its order and with
+// its texts (R/best.flux.R, goFlux 0.2.1). c_first and c_last are the first
+// and last measured values of the window (goFlux's C0 and Ct).
+void apply_best_flux(FluxResult& out, double prec, double c_first, double c_last,
+                     const FluxParams& params) {
+  auto& q = out.goflux;
+  const auto& lm = out.lm;
+  const auto& hm = out.hm;
+  out.best = "hm";
+  const int d = r_decimals(prec);
+  auto rd = [d](double v) { return r_round(v, d); };
+  // One criterion: a point to HM when HM is above the limit and worse than
+  // LM, else to LM; goFlux compares the SEs in flux units with a limit in
+  // concentration units, copied as is.
+  auto criterion = [&](double h, double l, double limit, const char* name, const char* lm_text,
+                       const char* hm_text) {
+    const bool against_hm = rd(h) > rd(limit) && rd(h) > rd(l);
+    against_hm ? ++q.hm_score : ++q.lm_score;
+    if (rd(l) > rd(limit)) note(q.lm_diagnose, lm_text);
+    if (rd(h) > rd(limit)) note(q.hm_diagnose, hm_text);
+    if (against_hm) note(q.quality_check, name);
+  };
+  if (hm.ok) {
+    criterion(hm.rmse, lm.rmse, prec, "RMSE", "Noise (LM.RMSE)", "Noise (HM.RMSE)");
+    criterion(hm.mae, lm.mae, prec, "MAE", "Noise (LM.MAE)", "Noise (HM.MAE)");
+    criterion(hm.se, lm.se, prec / std::sqrt(static_cast<double>(out.n)), "SE", "Noise (LM.SE)",
+              "Noise (HM.SE)");
+    const bool aicc_against_hm = hm.aicc > lm.aicc;
+    aicc_against_hm ? ++q.hm_score : ++q.lm_score;
+    if (aicc_against_hm) note(q.quality_check, "AICc");
+    if (q.hm_score > q.lm_score) out.best = "lm";
+    // g-factor, both ways.
+    const double g = std::abs(out.g_factor);
+    if (std::isfinite(g) && g > params.g_factor_limit) {
+      out.best = "lm";
+      note(q.hm_diagnose, "Exaggerated curvature (g-fact)");
+      note(q.quality_check, "g-fact. > " + fmt(params.g_factor_limit));
+    }
+    if (std::isfinite(g) && params.g_factor_limit > 1.0 && g < 1.0 / params.g_factor_limit) {
+      out.best = "lm";
+      note(q.hm_diagnose, "Exaggerated curvature (g-fact)");
+      note(q.quality_check, "g-fact. < " + fmt(1.0 / params.g_factor_limit));
+    }
+    if (out.kappa_max > 0.0 &&
+        std::abs(hm.kappa_per_s / out.kappa_max) > params.kappa_ratio_limit) {
+      out.best = "lm";
+      note(q.hm_diagnose, "Exaggerated curvature (k.ratio)");
+      note(q.quality_check, "kappa max");
+    }
+  }
+  if (lm.p_value > params.p_value_limit) {
+    note(q.lm_diagnose, "No detect. flux (p-val.)");
+    note(q.quality_check, "p-value");
+  }
+  // MDF, rounded as goFlux: two significant digits, or one decimal when
+  // the MDF is a whole number at one digit.
+  q.mdf_lim = r_decimals(r_signif(out.mdf, 1)) != 0 ? r_signif(out.mdf, 2) : r_round(out.mdf, 1);
+  const int md = r_decimals(q.mdf_lim);
+  const bool lm_below = r_round(std::abs(lm.flux), md) < q.mdf_lim;
+  const bool hm_below = hm.ok && r_round(std::abs(hm.flux), md) < q.mdf_lim;
+  if (hm_below && !lm_below) out.best = "lm";
+  if (lm_below) note(q.lm_diagnose, "MDF (LM)");
+  if (hm_below) note(q.hm_diagnose, "MDF (HM)");
+  if (hm_below && lm_below) note(q.quality_check, "MDF");
+  if (hm_below && !lm_below) note(q.quality_check, "MDF (HM)");
+  // Intercepts within 10 % of the concentration change of the first value.
+  const double lo = c_first - 0.1 * std::abs(c_last - c_first);
+  const double hi = c_first + 0.1 * std::abs(c_last - c_first);
+  auto within = [&](double c) { return c >= lo && c <= hi; };
+  const bool hm_in = hm.ok && within(hm.c0);
+  const bool lm_in = within(lm.intercept);
+  if (hm.ok && !hm_in && lm_in) {
+    note(q.hm_diagnose, "Intercept (HM)");
+    note(q.quality_check, "Intercept (HM)");
+  }
+  if (!lm_in && hm_in) {
+    note(q.lm_diagnose, "Intercept (LM)");
+    note(q.quality_check, "Intercept (LM)");
+  }
+  if (!lm_in && hm.ok && !hm_in) note(q.quality_check, "Intercept");
+  if (out.n < params.min_observations) note(q.quality_check, "nb.obs");
+  if (!hm.ok) {
+    out.best = lm.ok ? "lm" : out.best;
+    q.hm_diagnose = "HM.flux is NA";
+    if (lm.ok) q.quality_check = "HM.flux is NA";
+  }
+  if (!lm.ok) q.lm_diagnose = "LM.flux is NA";
+  if (!lm.ok && !hm.ok) q.quality_check = "fluxes are NA";
+}
+
 }  // namespace
+
+std::string_view to_string(HmMethod method) {
+  return method == HmMethod::kGoflux ? "goflux" : "licor";
+}
+
+std::optional<HmMethod> hm_method_from_string(std::string_view s) {
+  if (s == "goflux") return HmMethod::kGoflux;
+  if (s == "licor") return HmMethod::kLicor;
+  return std::nullopt;
+}
 
 std::string_view to_string(Gas gas) {
   switch (gas) {
@@ -121,6 +398,7 @@ std::vector<std::string> FluxParams::validate() const {
   if (!(dead_band_s >= 0.0)) bad("dead_band_s", "must be >= 0 s", dead_band_s);
   if (!(crop_end_s >= 0.0)) bad("crop_end_s", "must be >= 0 s", crop_end_s);
   if (!(c0_window_s > 0.0)) bad("c0_window_s", "must be > 0 s", c0_window_s);
+  if (c0_min_samples < 3) bad("c0_min_samples", "must be >= 3", c0_min_samples);
   if (precision && !(*precision > 0.0)) bad("precision", "must be > 0", *precision);
   if (!(g_factor_limit > 1.0)) bad("g_factor_limit", "must be > 1", g_factor_limit);
   if (!(kappa_ratio_limit > 0.0)) bad("kappa_ratio_limit", "must be > 0", kappa_ratio_limit);
@@ -161,17 +439,15 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   const double prec = params.precision.value_or(default_precision(closure.gas));
 
   // Samples in order, dry, finite.
-  struct Sample {
-    double t, c, h2o;
-  };
-  std::vector<Sample> all;
+  std::vector<TimedSample> all;
   for (std::size_t i = 0; i < closure.t_s.size(); ++i) {
     const double h2o = closure.h2o_ppm.empty() ? kNaN : closure.h2o_ppm[i];
     double c = closure.conc[i];
     if (params.dry_correction && std::isfinite(h2o)) c /= 1.0 - h2o * 1e-6;
     if (std::isfinite(closure.t_s[i]) && std::isfinite(c)) all.push_back({closure.t_s[i], c, h2o});
   }
-  std::sort(all.begin(), all.end(), [](const Sample& a, const Sample& b) { return a.t < b.t; });
+  std::sort(all.begin(), all.end(),
+            [](const TimedSample& a, const TimedSample& b) { return a.t < b.t; });
   if (all.empty()) {
     out.flags.push_back("no observations");
     return out;
@@ -238,11 +514,12 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   // kappa_max = |LM flux| / (MDF t) (Hueppi et al. 2018); the flux term cancels.
   out.kappa_max = std::abs(out.lm.dcdt_per_s) / prec;
 
-  // Exponential model, LI-COR's procedure: fit on the window, C0 from a
-  // regression over the first c0_window_s after closure, t0 where f(t0) = C0,
-  // flux from f'(t0).
+  // Exponential model: one least-squares fit on the window with kappa in
+  // [0, kappa_max] (goFlux's bound; its two fits, unbounded and bounded,
+  // keep the smaller kappa, which is this constrained optimum), read both
+  // ways by fit_both_readings().
   {
-    auto& hm = out.hm;
+    int evaluations = 0;
     const double k_lo = 1e-6;
     const double k_hi = params.cap_kappa ? std::max(out.kappa_max, 2.0 * k_lo) : 1.0;
     // Log-spaced scan for the basin (the RSS surface can be flat or have
@@ -256,7 +533,7 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
       ks[i] = k_lo * std::pow(k_hi / k_lo, static_cast<double>(i) / (kScan - 1));
       const auto f = fit_at_kappa(x, y, ks[i]);
       rss[i] = f.rss;
-      ++hm.evaluations;
+      ++evaluations;
       if (f.rss < best.rss) {
         best = f;
         best_k = ks[i];
@@ -270,7 +547,7 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
     double c2 = a + phi * (b - a);
     auto f1 = fit_at_kappa(x, y, std::exp(c1));
     auto f2 = fit_at_kappa(x, y, std::exp(c2));
-    hm.evaluations += 2;
+    evaluations += 2;
     for (int it = 0; it < 60 && b - a > 1e-10; ++it) {
       if (f1.rss < f2.rss) {
         b = c2;
@@ -285,7 +562,7 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
         c2 = a + phi * (b - a);
         f2 = fit_at_kappa(x, y, std::exp(c2));
       }
-      ++hm.evaluations;
+      ++evaluations;
     }
     const auto& fr = f1.rss < f2.rss ? f1 : f2;
     const double kr = std::exp(f1.rss < f2.rss ? c1 : c2);
@@ -293,118 +570,34 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
       best = fr;
       best_k = kr;
     }
-    hm.ok = std::isfinite(best.rss);
-    if (hm.ok) {
-      hm.kappa_per_s = best_k;
-      hm.cs = best.cs;
-      hm.rss = best.rss;
-      // C0 from the first seconds after closure, when they were recorded.
-      std::vector<double> x0, y0;
-      for (const auto& s : all) {
-        if (s.t >= 0.0 && s.t <= params.c0_window_s + 1e-9) {
-          x0.push_back(s.t);
-          y0.push_back(s.c);
-        }
-      }
-      const double f_ws = best.cs + best.b;  // f at the window start
-      double c0 = f_ws;
-      double t0 = out.window_start_s;
-      bool c0_from_regression = false;
-      if (x0.size() >= 3 && params.dead_band_s > 0.0) {
-        const double c0_reg = ols(x0, y0).intercept;
-        const double ratio = (c0_reg - best.cs) / best.b;
-        if (ratio > 0.0) {
-          c0 = c0_reg;
-          t0 = out.window_start_s - std::log(ratio) / best_k;
-          c0_from_regression = true;
-        } else {
-          out.flags.push_back("C0 of the first " + fmt(params.c0_window_s) +
-                              " s is outside the exponential model");
-        }
-      }
-      hm.c0 = c0;
-      hm.t0_s = t0;
-      hm.dcdt0_per_s = best_k * (best.cs - c0);
-      hm.flux = hm.dcdt0_per_s * out.flux_term;
-      hm.r2 = tss > 0.0 ? 1.0 - best.rss / tss : 0.0;
-      hm.rmse = std::sqrt(best.rss / out.n);
-      double mae = 0.0;
-      for (std::size_t i = 0; i < x.size(); ++i)
-        mae += std::abs(y[i] - (best.cs + best.b * std::exp(-best_k * x[i])));
-      hm.mae = mae / out.n;
-      hm.aicc = aicc(best.rss, out.n, 4);
-      // Delta-method SE from the Gauss-Newton covariance of (Cs, B, kappa).
-      double jtj[3][3] = {};
-      for (std::size_t i = 0; i < x.size(); ++i) {
-        const double e = std::exp(-best_k * x[i]);
-        const double g[3] = {1.0, e, -best.b * x[i] * e};
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) jtj[r][c] += g[r] * g[c];
-        }
-      }
-      const double det = jtj[0][0] * (jtj[1][1] * jtj[2][2] - jtj[1][2] * jtj[2][1]) -
-                         jtj[0][1] * (jtj[1][0] * jtj[2][2] - jtj[1][2] * jtj[2][0]) +
-                         jtj[0][2] * (jtj[1][0] * jtj[2][1] - jtj[1][1] * jtj[2][0]);
-      if (std::abs(det) > 1e-300 && out.n > 3) {
-        double inv[3][3];
-        inv[0][0] = (jtj[1][1] * jtj[2][2] - jtj[1][2] * jtj[2][1]) / det;
-        inv[0][1] = (jtj[0][2] * jtj[2][1] - jtj[0][1] * jtj[2][2]) / det;
-        inv[0][2] = (jtj[0][1] * jtj[1][2] - jtj[0][2] * jtj[1][1]) / det;
-        inv[1][0] = inv[0][1];
-        inv[1][1] = (jtj[0][0] * jtj[2][2] - jtj[0][2] * jtj[2][0]) / det;
-        inv[1][2] = (jtj[0][2] * jtj[1][0] - jtj[0][0] * jtj[1][2]) / det;
-        inv[2][0] = inv[0][2];
-        inv[2][1] = inv[1][2];
-        inv[2][2] = (jtj[0][0] * jtj[1][1] - jtj[0][1] * jtj[1][0]) / det;
-        const double s2 = best.rss / (out.n - 3);
-        // slope = kappa (Cs - C0) with C0 a fixed input, or -kappa B when C0 = f(window start).
-        const double gv[3] = {c0_from_regression ? best_k : 0.0, c0_from_regression ? 0.0 : -best_k,
-                              c0_from_regression ? best.cs - c0 : -best.b};
-        double var = 0.0;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) var += gv[r] * inv[r][c] * gv[c];
-        }
-        hm.se = std::sqrt(std::max(0.0, var * s2)) * out.flux_term;
-      } else {
-        hm.se = kNaN;
-      }
-      if (params.cap_kappa && best_k >= k_hi * 0.999) out.flags.push_back("kappa at kappa_max");
+    if (std::isfinite(best.rss)) {
+      fit_both_readings(x, y, all, tss, best_k, best, params, out);
+      out.hm_goflux.evaluations = out.hm_licor.evaluations = evaluations;
     } else {
       out.flags.push_back("HM fit failed");
     }
+    if (params.cap_kappa && out.hm_goflux.ok && best_k >= k_hi * 0.999)
+      out.flags.push_back("kappa at kappa_max");
+    out.hm = params.hm_method == HmMethod::kGoflux ? out.hm_goflux : out.hm_licor;
   }
 
-  // Model choice and flags in the manner of goFlux's best.flux().
+  // Model choice and notes as goFlux's best.flux() (v0.2.1, all criteria).
   auto& lm = out.lm;
   auto& hm = out.hm;
   out.g_factor = (hm.ok && std::abs(lm.flux) > 1e-12) ? hm.flux / lm.flux : kNaN;
-  out.best = hm.ok ? "hm" : "lm";
-  if (hm.ok) {
-    int hm_points = 0;
-    int lm_points = 0;
-    auto score = [&](double h, double l, double limit) {
-      (h > limit && h > l) ? ++hm_points : ++lm_points;
-    };
-    score(hm.mae, lm.mae, prec);
-    score(hm.rmse, lm.rmse, prec);
-    score(hm.se / out.flux_term, lm.se / out.flux_term,
-          prec / std::sqrt(static_cast<double>(out.n)));
-    (hm.aicc > lm.aicc) ? ++hm_points : ++lm_points;
-    if (hm_points > lm_points) {
-      out.best = "lm";
-      out.flags.push_back("noise or fit favours LM (" + std::to_string(hm_points) + ":" +
-                          std::to_string(lm_points) + ")");
-    }
-    if (std::isfinite(out.g_factor) && (std::abs(out.g_factor) > params.g_factor_limit ||
-                                        std::abs(out.g_factor) < 1.0 / params.g_factor_limit)) {
-      out.best = "lm";
-      out.flags.push_back("exaggerated curvature (g-factor " + fmt(out.g_factor) + ")");
-    }
-    if (out.kappa_max > 0.0 && hm.kappa_per_s / out.kappa_max > params.kappa_ratio_limit) {
-      out.best = "lm";
-      out.flags.push_back("kappa above kappa_max");
-    }
-    if (std::abs(hm.flux) < out.mdf && std::abs(lm.flux) >= out.mdf) out.best = "lm";
+  apply_best_flux(out, prec, y.front(), y.back(), params);
+  if (out.goflux.hm_score > out.goflux.lm_score) {
+    out.flags.push_back("noise or fit favours LM (" + std::to_string(out.goflux.hm_score) + ":" +
+                        std::to_string(out.goflux.lm_score) + ")");
+  }
+  if (hm.ok && std::isfinite(out.g_factor) &&
+      (std::abs(out.g_factor) > params.g_factor_limit ||
+       std::abs(out.g_factor) < 1.0 / params.g_factor_limit)) {
+    out.flags.push_back("exaggerated curvature (g-factor " + fmt(out.g_factor) + ")");
+  }
+  if (hm.ok && out.kappa_max > 0.0 &&
+      std::abs(hm.kappa_per_s / out.kappa_max) > params.kappa_ratio_limit) {
+    out.flags.push_back("kappa above kappa_max");
   }
   out.best_flux = out.best == "hm" ? hm.flux : lm.flux;
   if (std::abs(out.best_flux) < out.mdf) out.flags.push_back("below MDF");

@@ -17,6 +17,19 @@ std::string_view flux_units(Gas gas);
 /// (N2O 0.4 ppb), the defaults goFlux's importers use.
 double default_precision(Gas gas);
 
+/// Where the exponential (Hutchinson-Mosier) model's flux is read. Both fit
+/// the same curve C(t) = Cs + (C0 - Cs) exp(-kappa t) to the window after
+/// the dead band; they differ in where the slope is taken:
+///  - kGoflux: goFlux (Rheault et al. 2024, R/HM.flux.R): C0 is a free
+///    parameter of the fit and the slope is read at the start of the window
+///    (the end of the dead band), kappa bounded to [0, kappa_max].
+///  - kLicor: LI-COR (LI-8100A manual, eq. 4-10/4-11; SoilFluxPro): C0 is
+///    the concentration measured at closure and the slope is read at t0,
+///    where the fitted curve crosses C0.
+enum class HmMethod { kGoflux, kLicor };
+std::string_view to_string(HmMethod method);
+std::optional<HmMethod> hm_method_from_string(std::string_view s);
+
 /// The chamber during one closure, SI units.
 struct Chamber {
   double area_m2 = 0.0318;        ///< collar area
@@ -40,10 +53,13 @@ struct Closure {
 /// How to cut and judge a closure. Thresholds follow goFlux's best.flux()
 /// defaults (Rheault et al. 2024).
 struct FluxParams {
-  double dead_band_s = 20.0;  ///< ignore this long after closure (mixing) [s]
-  double crop_end_s = 0.0;    ///< ignore this long before opening [s]
-  double c0_window_s =
-      10.0;  ///< LI-COR: C0 is the intercept of a regression over the first 10 s [s]
+  double dead_band_s = 20.0;               ///< ignore this long after closure (mixing) [s]
+  double crop_end_s = 0.0;                 ///< ignore this long before opening [s]
+  HmMethod hm_method = HmMethod::kGoflux;  ///< the HM flux that is reported and chosen from
+  /// LI-COR's C0: the level of the samples in the first c0_window_s after
+  /// closure [s], widened until it holds c0_min_samples of them.
+  double c0_window_s = 10.0;
+  int c0_min_samples = 10;
   std::optional<double> precision;  ///< analyzer 1 sigma in gas units; default per gas
   bool cap_kappa = true;  ///< bound the exponential's kappa by kappa_max (goFlux); false as LI-COR
   double g_factor_limit = 2.0;     ///< HM/LM ratio beyond which LM is chosen
@@ -59,9 +75,9 @@ struct LinearFit {
   bool ok = false;
   double dcdt_per_s = 0.0;  ///< slope [gas units / s]
   double intercept = 0.0;   ///< at the window start
-  double r2 = 0.0;
-  double r2_adj = 0.0;
-  double rmse = 0.0;  ///< sqrt(RSS / n), as goFlux
+  double r2 = 0.0;          ///< plain R^2 = 1 - RSS / TSS
+  double r2_adj = 0.0;      ///< adjusted R^2: goFlux's LM.r2
+  double rmse = 0.0;        ///< sqrt(RSS / n), as goFlux
   double mae = 0.0;
   double se = 0.0;       ///< standard error of the flux (slope SE x flux term)
   double p_value = 1.0;  ///< two-sided t-test of the slope
@@ -70,15 +86,18 @@ struct LinearFit {
   double flux = 0.0;
 };
 
-/// C(t) = Cs + (C0 - Cs) exp(-kappa (t - t0)), LI-COR's exponential model.
+/// C(t) = Cs + (C0 - Cs) exp(-kappa (t - t0)), the exponential model with
+/// its flux read as `method` says.
 struct ExponentialFit {
   bool ok = false;
+  HmMethod method = HmMethod::kGoflux;
   double dcdt0_per_s = 0.0;  ///< f'(t0) = kappa (Cs - C0)
   double kappa_per_s = 0.0;
-  double c0 = 0.0;    ///< concentration at closure (or window start)
-  double cs = 0.0;    ///< asymptote
-  double t0_s = 0.0;  ///< where f(t0) = C0, since closure
-  double r2 = 0.0;
+  double c0 = 0.0;      ///< goFlux: f at the window start; LI-COR: measured at closure
+  double cs = 0.0;      ///< asymptote (goFlux's Ci)
+  double t0_s = 0.0;    ///< where the slope is read, since closure
+  double r2 = 0.0;      ///< plain R^2 = 1 - RSS / TSS
+  double r2_adj = 0.0;  ///< adjusted R^2 of fitted on measured: goFlux's HM.r2
   double rmse = 0.0;
   double mae = 0.0;
   double se = 0.0;    ///< flux standard error (delta method)
@@ -96,13 +115,25 @@ struct FluxResult {
   double window_end_s = 0.0;
   double flux_term = 0.0;  ///< V P (1 - H2O) / (R A T) [mol m-2]
   LinearFit lm;
-  ExponentialFit hm;
+  ExponentialFit hm;  ///< the chosen method's (params.hm_method): one of the two below
+  ExponentialFit hm_goflux;
+  ExponentialFit hm_licor;
   double mdf = 0.0;         ///< minimal detectable flux (Christiansen 2015) [flux units]
   double kappa_max = 0.0;   ///< [1/s] (Hueppi 2018)
   double g_factor = 0.0;    ///< HM / LM
   std::string best = "lm";  ///< "lm" or "hm"
   double best_flux = 0.0;
-  std::vector<std::string> flags;
+  std::vector<std::string> flags;  ///< our notes, in words
+  /// goFlux's best.flux() columns, with its texts, rounding and order, so
+  /// that a closure gets the same notes as in goFlux ("" when none).
+  struct Goflux {
+    int hm_score = 0;  ///< MAE, RMSE, SE and AICc points against HM
+    int lm_score = 0;
+    std::string hm_diagnose;
+    std::string lm_diagnose;
+    std::string quality_check;  ///< " | "-joined
+    double mdf_lim = 0.0;       ///< MDF rounded as goFlux compares it
+  } goflux;
 };
 
 /// Both models and the goFlux-style diagnostics for one closure. Expected

@@ -145,7 +145,8 @@ AnalyzerSeries read_licor_data(const std::filesystem::path& file) {
 }
 
 Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s,
-                            double duration_s, const Chamber& chamber, const std::string& id) {
+                            double duration_s, const Chamber& chamber, const std::string& id,
+                            SampleClock clock) {
   const std::string col = gas == Gas::kCo2 ? "CO2" : gas == Gas::kCh4 ? "CH4" : "N2O";
   const auto* c = series.column(col);
   if (c == nullptr) throw ImportError(series.source + ": no " + col + " column");
@@ -154,8 +155,12 @@ Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_
   out.id = id;
   out.gas = gas;
   out.chamber = chamber;
+  const auto* whole = series.column("SECONDS");
+  if (clock == SampleClock::kWholeSecond && whole == nullptr)
+    throw ImportError(series.source + ": no SECONDS column for the whole-second clock");
   for (std::size_t i = 0; i < series.t_unix_s.size(); ++i) {
-    const double t = series.t_unix_s[i] - start_unix_s;
+    const double t =
+        (clock == SampleClock::kWholeSecond ? (*whole)[i] : series.t_unix_s[i]) - start_unix_s;
     if (t < -1e-9 || t > duration_s + 1e-9 || !std::isfinite((*c)[i])) continue;
     out.t_s.push_back(t);
     out.conc.push_back((*c)[i]);

@@ -43,10 +43,19 @@ struct AnalyzerSeries {
 AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source);
 AnalyzerSeries read_licor_data(const std::filesystem::path& file);
 
+/// The clock a closure is cut on.
+///  - kWholeSecond: goFlux's (import.LI7810/LI7820 then autoID): each row at
+///    its whole-second time stamp, so a window [a, b] holds b - a + 1 rows
+///    at 1 Hz, both ends counted. Here the whole second is SECONDS (UTC);
+///    goFlux reads the same second from DATE + TIME (local wall clock).
+///  - kExact: SECONDS + NANOSECONDS, the instrument's own time of each row.
+enum class SampleClock { kWholeSecond, kExact };
+
 /// The samples of `gas` in [start, start + duration] as a closure (t = 0 at
 /// start), with H2O when the file has it. Empty concentrations are skipped.
 Closure closure_from_series(const AnalyzerSeries& series, Gas gas, double start_unix_s,
-                            double duration_s, const Chamber& chamber, const std::string& id);
+                            double duration_s, const Chamber& chamber, const std::string& id,
+                            SampleClock clock = SampleClock::kWholeSecond);
 
 /// "2022-12-05T08:39:31Z", "2022-12-05 08:39:31" (UTC) or with a +hh:mm
 /// offset -> Unix seconds. Empty on a malformed string.

@@ -116,8 +116,9 @@ TEST(AppConfig, ThePerceptionSectionIsReadAndChecked) {
   EXPECT_EQ(p.camera, "target");
   EXPECT_EQ(p.method, perception::RegistrationMethod::kIcp);
   // A relative model path is the config folder's.
-  EXPECT_EQ(p.pose.model.model_path,
-            (test::source_dir() / "config" / "models" / "ring-seg.onnx").lexically_normal().string());
+  EXPECT_EQ(
+      p.pose.model.model_path,
+      (test::source_dir() / "config" / "models" / "ring-seg.onnx").lexically_normal().string());
   try {
     server::load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
                             {"robot.perception.method=predator", "robot.perception.rate_hz=0",
@@ -125,10 +126,27 @@ TEST(AppConfig, ThePerceptionSectionIsReadAndChecked) {
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
     const std::string all = e.what();
-    EXPECT_TRUE(has_error(e, "robot.perception.method: must be icp, global or global_icp (got 'predator')"))
+    EXPECT_TRUE(
+        has_error(e, "robot.perception.method: must be icp, global or global_icp (got 'predator')"))
         << all;
     EXPECT_TRUE(has_error(e, "rate_hz")) << all;
     EXPECT_TRUE(has_error(e, "detector.max_saturation")) << all;
+  }
+}
+
+TEST(AppConfig, TheExponentialReadingIsChosenByName) {
+  const auto shipped = test::source_dir() / "config" / "wetexplorer.yaml";
+  EXPECT_EQ(server::load_app_config(shipped).robot.robot.sampling.flux.hm_method,
+            gas::HmMethod::kGoflux);
+  EXPECT_EQ(server::load_app_config(shipped, {"sampling.hm_method=licor"})
+                .robot.robot.sampling.flux.hm_method,
+            gas::HmMethod::kLicor);
+  try {
+    server::load_app_config(shipped, {"sampling.hm_method=hutchinson"});
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "sampling.hm_method: must be goflux or licor (got 'hutchinson')"))
+        << e.what();
   }
 }
 
@@ -234,8 +252,8 @@ TEST(SimProfile, AnUnknownProfileOrBadNoiseIsReported) {
     EXPECT_TRUE(has_error(e, "sim.profile: no profile file")) << e.what();
   }
   try {
-    server::load_app_config(file, {"sim.camera.hole_fraction=1.5", "sim.terrain.bump_amplitude_m=-1",
-                                   "robot.cameras[0]=5"});
+    server::load_app_config(file, {"sim.camera.hole_fraction=1.5",
+                                   "sim.terrain.bump_amplitude_m=-1", "robot.cameras[0]=5"});
     FAIL() << "expected ConfigError";
   } catch (const config::ConfigError& e) {
     EXPECT_TRUE(has_error(e, "sim.camera.hole_fraction")) << e.what();

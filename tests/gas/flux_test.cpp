@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 #include <sstream>
 
@@ -13,6 +14,13 @@
 
 namespace we::gas {
 namespace {
+
+// goFlux's MDF.lim for an MDF below one: two significant digits.
+double r_signif_for_test(double x) {
+  const double e = std::floor(std::log10(std::abs(x)));
+  const double f = std::pow(10.0, 1.0 - e);
+  return std::nearbyint(x * f) / f;
+}
 
 TEST(LinearModel, MatchesAHandComputedCase) {
   Closure c;
@@ -61,6 +69,182 @@ TEST(ExponentialModel, RecoversKnownParameters) {
   EXPECT_NEAR(r.hm.dcdt0_per_s, kappa * (cs - c0), 1e-5);
   EXPECT_LT(r.hm.rss, 1e-6);
   EXPECT_GT(r.g_factor, 1.0);  // the linear slope underestimates a saturating curve
+}
+
+// One curve C(t) = Cs + (C0 - Cs) exp(-kappa t) from closure, no noise: each
+// reading recovers the slope of the true curve where it reads it, goFlux's at
+// the end of the dead band and LI-COR's at t0, where the curve crosses C0.
+TEST(ExponentialModel, BothReadingsRecoverTheTrueSlopeWhereTheyReadIt) {
+  Closure c;
+  c.gas = Gas::kN2o;
+  const double cs = 360.0, c0 = 340.0, kappa = 0.004;
+  auto truth = [&](double t) { return cs + (c0 - cs) * std::exp(-kappa * t); };
+  for (int i = 0; i <= 300; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(truth(i));
+  }
+  FluxParams p;
+  p.dead_band_s = 20.0;
+  p.cap_kappa = false;
+  const auto r = compute_flux(c, p);
+  ASSERT_TRUE(r.hm_goflux.ok);
+  ASSERT_TRUE(r.hm_licor.ok);
+  EXPECT_EQ(r.hm.method, HmMethod::kGoflux);  // the default
+  EXPECT_DOUBLE_EQ(r.hm.flux, r.hm_goflux.flux);
+  EXPECT_NEAR(r.hm_goflux.kappa_per_s, kappa, 1e-7);
+  EXPECT_NEAR(r.hm_goflux.t0_s, 20.0, 1e-9);
+  EXPECT_NEAR(r.hm_goflux.c0, truth(20.0), 1e-6);
+  EXPECT_NEAR(r.hm_goflux.dcdt0_per_s, kappa * (cs - truth(20.0)), 1e-8);
+  // The regression over the first 10 s of a curve puts C0 a little above
+  // the true value at closure; t0 is where the curve has that value.
+  EXPECT_NEAR(r.hm_licor.c0, truth(r.hm_licor.t0_s), 1e-6);
+  EXPECT_NEAR(r.hm_licor.t0_s, 0.0, 0.5);
+  EXPECT_NEAR(r.hm_licor.dcdt0_per_s, kappa * (cs - truth(r.hm_licor.t0_s)), 1e-8);
+  // The two differ by exp(kappa (dead band - t0)): 8 % here.
+  EXPECT_NEAR(r.hm_licor.flux / r.hm_goflux.flux, std::exp(kappa * (20.0 - r.hm_licor.t0_s)), 1e-6);
+  p.hm_method = HmMethod::kLicor;
+  const auto rl = compute_flux(c, p);
+  EXPECT_EQ(rl.hm.method, HmMethod::kLicor);
+  EXPECT_DOUBLE_EQ(rl.hm.flux, rl.hm_licor.flux);
+}
+
+// goFlux's HM.r2 and LM.r2 are adjusted R^2; r2 stays the plain one.
+TEST(ExponentialModel, ReportsPlainAndAdjustedR2) {
+  Closure c;
+  c.gas = Gas::kCo2;
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  for (int i = 0; i <= 120; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(430.0 + 40.0 * (1.0 - std::exp(-0.01 * i)) + noise(rng));
+  }
+  const auto r = compute_flux(c);
+  const int n = r.n;
+  EXPECT_NEAR(r.lm.r2_adj, 1.0 - (1.0 - r.lm.r2) * (n - 1) / (n - 2), 1e-12);
+  EXPECT_LT(r.lm.r2_adj, r.lm.r2);
+  EXPECT_LT(r.hm.r2_adj, r.hm.r2 + 1e-12);
+  EXPECT_GT(r.hm.r2_adj, 0.9);
+}
+
+// LI-COR's C0 is a regression over the first seconds: with its window
+// widened to a minimum count, no single sample of a noisy closure moves the
+// flux by 5 % or flips the model chosen.
+TEST(ExponentialModel, NoSingleSampleMovesTheLicorFluxFivePercent) {
+  Closure c;
+  c.gas = Gas::kN2o;
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.4);  // the LI-7820's 1 sigma
+  for (int i = 0; i <= 300; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(345.0 + 25.0 * (1.0 - std::exp(-0.003 * i)) + noise(rng));
+  }
+  FluxParams p;
+  p.hm_method = HmMethod::kLicor;
+  const auto base = compute_flux(c, p);
+  ASSERT_TRUE(base.hm.ok);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < c.t_s.size(); ++k) {
+    Closure d = c;
+    d.t_s.erase(d.t_s.begin() + static_cast<std::ptrdiff_t>(k));
+    d.conc.erase(d.conc.begin() + static_cast<std::ptrdiff_t>(k));
+    const auto r = compute_flux(d, p);
+    worst = std::max(worst, std::abs(r.hm.flux / base.hm.flux - 1.0));
+    EXPECT_EQ(r.best, base.best) << "without sample " << k;
+  }
+  EXPECT_LT(worst, 0.05);
+  // A window of one sample fewer than the minimum: widened, not halved.
+  Closure sparse;
+  sparse.gas = Gas::kN2o;
+  for (std::size_t k = 0; k < c.t_s.size(); ++k) {
+    if (c.t_s[k] < 20.0 && static_cast<int>(c.t_s[k]) % 2 == 1) continue;  // 0.5 Hz at first
+    sparse.t_s.push_back(c.t_s[k]);
+    sparse.conc.push_back(c.conc[k]);
+  }
+  const auto rs = compute_flux(sparse, p);
+  EXPECT_NEAR(rs.hm.flux / base.hm.flux, 1.0, 0.1);
+}
+
+Closure synthetic(Gas gas, int seconds, double sigma, std::uint32_t seed,
+                  const std::function<double(double)>& truth) {
+  Closure c;
+  c.gas = gas;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (int i = 0; i <= seconds; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(truth(i) + noise(rng));
+  }
+  return c;
+}
+
+bool has(const std::string& notes, const std::string& text) {
+  return notes.find(text) != std::string::npos;
+}
+
+// Every goFlux best.flux() note, each from a closure built to raise it.
+TEST(GofluxQuality, EachNoteComesFromTheCaseThatRaisesIt) {
+  // Noise above the LI-7810's 3.5 ppm in both models.
+  {
+    const auto r =
+        compute_flux(synthetic(Gas::kCo2, 300, 6.0, 1, [](double t) { return 420.0 + 0.1 * t; }));
+    EXPECT_EQ(r.goflux.lm_diagnose, "Noise (LM.RMSE) | Noise (LM.MAE)");
+    EXPECT_TRUE(has(r.goflux.hm_diagnose, "Noise (HM.RMSE) | Noise (HM.MAE)"));
+  }
+  // A straight rise: the extra parameter costs HM its AICc point.
+  {
+    const auto r =
+        compute_flux(synthetic(Gas::kCo2, 300, 1.0, 2, [](double t) { return 420.0 + 0.1 * t; }));
+    EXPECT_TRUE(has(r.goflux.quality_check, "AICc")) << r.goflux.quality_check;
+    EXPECT_GE(r.goflux.hm_score, 1);
+  }
+  // Nothing but noise: no detectable flux by p-value and by MDF.
+  {
+    const auto r = compute_flux(synthetic(Gas::kN2o, 300, 0.4, 3, [](double) { return 335.0; }));
+    EXPECT_TRUE(has(r.goflux.lm_diagnose, "No detect. flux (p-val.)")) << r.goflux.lm_diagnose;
+    EXPECT_TRUE(has(r.goflux.quality_check, "p-value"));
+    EXPECT_TRUE(has(r.goflux.lm_diagnose, "MDF (LM)"));
+    EXPECT_NEAR(r.goflux.mdf_lim, r_signif_for_test(r.mdf), 1e-12);
+  }
+  // A strongly saturating curve: g-factor beyond 2, LM chosen, and the
+  // linear intercept far from the first value.
+  auto curve = [](double t) { return 400.0 + 100.0 * (1.0 - std::exp(-0.02 * t)); };
+  {
+    const auto r = compute_flux(synthetic(Gas::kCo2, 300, 0.5, 4, curve));
+    EXPECT_GT(r.g_factor, 2.0);
+    EXPECT_TRUE(has(r.goflux.hm_diagnose, "Exaggerated curvature (g-fact)"));
+    EXPECT_TRUE(has(r.goflux.quality_check, "g-fact. > 2"));
+    EXPECT_TRUE(has(r.goflux.quality_check, "Intercept (LM)"));
+    EXPECT_EQ(r.best, "lm");
+  }
+  // The same curve judged against a coarse instrument, kappa uncapped:
+  // kappa beyond kappa_max.
+  {
+    FluxParams p;
+    p.precision = 100.0;
+    p.cap_kappa = false;
+    const auto r = compute_flux(synthetic(Gas::kCo2, 300, 0.5, 4, curve), p);
+    EXPECT_TRUE(has(r.goflux.hm_diagnose, "Exaggerated curvature (k.ratio)"));
+    EXPECT_TRUE(has(r.goflux.quality_check, "kappa max"));
+  }
+  // A short closure.
+  {
+    FluxParams p;
+    p.dead_band_s = 0.0;
+    const auto r =
+        compute_flux(synthetic(Gas::kCo2, 40, 0.5, 5, [](double t) { return 420.0 + 0.2 * t; }), p);
+    EXPECT_EQ(r.n, 41);
+    EXPECT_TRUE(has(r.goflux.quality_check, "nb.obs"));
+  }
+  // A clean rise raises none.
+  {
+    const auto r = compute_flux(synthetic(Gas::kCo2, 300, 0.5, 6, [](double t) {
+      return 420.0 + 30.0 * (1.0 - std::exp(-0.002 * t));
+    }));
+    EXPECT_EQ(r.goflux.quality_check, "");
+    EXPECT_EQ(r.goflux.hm_diagnose, "");
+    EXPECT_EQ(r.goflux.lm_diagnose, "");
+    EXPECT_EQ(r.best, "hm");
+  }
 }
 
 TEST(ExponentialModel, NoisyLinearRiseIsJudgedLinear) {
@@ -146,6 +330,45 @@ TEST_F(SharedData, Li7820FileImportsEveryRow) {
   EXPECT_EQ(*parse_iso8601_utc("2022-09-28 12:37:50+02:00"), 1664361470.0);
 }
 
+// goFlux 0.2.1's HM and LM fluxes of the shared closures (324 cm2, 6.0 L,
+// goFlux's default 101.325 kPa and 15 C), run by the author on the
+// same rows: the whole-second window counts both ends, and the HM reading
+// at the end of the dead band agrees to 0.1 % (goFlux's R = 8.314 against
+// CODATA's 8.314462618 is 0.006 % of it).
+TEST_F(SharedData, GofluxReadingMatchesGofluxOnTheSharedClosures) {
+  const Chamber chamber{0.0324, 0.006, 101325.0, 288.15};
+  struct Case {
+    const char* file;
+    const char* start;
+    double duration_s, dead_band_s;
+    Gas gas;
+    int n;
+    double goflux_hm;
+  };
+  for (const Case& k :
+       {Case{"LI7810.data", "2022-12-05T08:39:31Z", 190, 10, Gas::kCo2, 181, 1.6161},
+        Case{"LI7810.data", "2022-12-05T08:39:31Z", 190, 10, Gas::kCh4, 181, -3.7971},
+        Case{"LI7820.data", "2022-09-28T10:38:30Z", 240, 20, Gas::kN2o, 221, 0.03295}}) {
+    const auto series = read_licor_data(dir_ / "goflux" / k.file);
+    const auto start = parse_iso8601_utc(k.start);
+    ASSERT_TRUE(start);
+    FluxParams p;
+    p.dead_band_s = k.dead_band_s;
+    const auto r =
+        compute_flux(closure_from_series(series, k.gas, *start, k.duration_s, chamber, k.file), p);
+    SCOPED_TRACE(std::string(k.file) + " " + std::string(to_string(k.gas)));
+    EXPECT_EQ(r.n, k.n);
+    EXPECT_EQ(r.hm.method, HmMethod::kGoflux);
+    EXPECT_NEAR(r.hm.flux / k.goflux_hm, 1.0, 1e-3);
+    EXPECT_EQ(r.best, "hm");
+    // The exact clock loses the last row to its sub-second offset.
+    const auto exact = compute_flux(closure_from_series(series, k.gas, *start, k.duration_s,
+                                                        chamber, k.file, SampleClock::kExact),
+                                    p);
+    EXPECT_EQ(exact.n, k.n - 1);
+  }
+}
+
 // LI-COR's procedure on the Smart Chamber file agrees with its own footer.
 TEST_F(SharedData, SmartChamberFluxAgreesWithTheLicorFooter) {
   const auto reps = server::read_smart_chamber_json(dir_ / "goflux" / "LI8200.json");
@@ -164,8 +387,13 @@ TEST_F(SharedData, SmartChamberFluxAgreesWithTheLicorFooter) {
   const auto& licor = rep.footer[0];
   // goFlux takes H2O at the window start, LI-COR at closure (W_o): 0.03 % apart here.
   EXPECT_NEAR(r.flux_term, 0.90521, 5e-4);
-  EXPECT_NEAR(r.hm.c0, licor.c_o, 1e-3);  // the intercept of the first 10 s
-  EXPECT_NEAR(r.hm.flux / licor.f_o, 1.0, 0.05);
+  // LI-COR's reading: C0 the intercept of the first 10 s, slope at t0.
+  p.hm_method = HmMethod::kLicor;
+  const auto rl = compute_flux(closure, p);
+  EXPECT_EQ(rl.hm.method, HmMethod::kLicor);
+  EXPECT_NEAR(rl.hm.c0, licor.c_o, 1e-3);
+  EXPECT_NEAR(rl.hm.flux / licor.f_o, 1.0, 0.05);
+  EXPECT_NEAR(rl.hm.t0_s, licor.t_o, 2.0);
   // The least-squares optimum is at least as good as LI-COR's early-stopped fit.
   double rss_licor = 0.0;
   for (std::size_t i = 0; i < closure.t_s.size(); ++i) {
@@ -176,6 +404,19 @@ TEST_F(SharedData, SmartChamberFluxAgreesWithTheLicorFooter) {
   }
   EXPECT_LE(r.hm.rss, rss_licor);
   EXPECT_NEAR(r.hm.r2, licor.r2, 0.02);
+}
+
+// The Smart Chamber's volume two ways: the file's TotalVolume (682.96 cm3,
+// LI-COR's footer flux uses it) and goFlux's import (ChamVolume 0 taken as
+// the Smart Chamber's 4244.1 cm3, plus 318 cm2 x 2 cm of collar).
+TEST_F(SharedData, SmartChamberVolumeIsTheFilesOrGofluxs) {
+  const auto file = dir_ / "goflux" / "LI8200.json";
+  const auto total = server::read_smart_chamber_json(file);
+  const auto goflux = server::read_smart_chamber_json(file, server::SmartChamberVolume::kGoflux);
+  ASSERT_EQ(total.size(), 1u);
+  ASSERT_EQ(goflux.size(), 1u);
+  EXPECT_NEAR(total[0].closures[0].chamber.volume_m3, 682.96e-6, 1e-12);
+  EXPECT_NEAR(goflux[0].closures[0].chamber.volume_m3, 4880.1e-6, 1e-12);
 }
 
 TEST_F(SharedData, GofluxAuxTableImportsEveryRow) {
