@@ -240,6 +240,7 @@ json hm_json(const gas::ExponentialFit& hm) {
           {"c0", num(hm.c0)},
           {"cs", num(hm.cs)},
           {"t0_s", num(hm.t0_s)},
+          {"c0_samples", hm.c0_samples},
           {"r2", num(hm.r2)},
           {"r2_adj", num(hm.r2_adj)},
           {"rmse", num(hm.rmse)},

@@ -199,6 +199,7 @@ void fit_both_readings(const std::vector<double>& x, const std::vector<double>& 
         c0 = c0_reg;
         t0 = out.window_start_s - std::log(ratio) / kappa;
         c0_measured = true;
+        l.c0_samples = static_cast<int>(x0.size());
       } else {
         out.flags.push_back("C0 of the first " + fmt(params.c0_window_s) +
                             " s is outside the exponential model");
@@ -450,6 +451,9 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
             [](const TimedSample& a, const TimedSample& b) { return a.t < b.t; });
   if (all.empty()) {
     out.flags.push_back("no observations");
+    out.goflux.hm_diagnose = "HM.flux is NA";
+    out.goflux.lm_diagnose = "LM.flux is NA";
+    out.goflux.quality_check = "fluxes are NA";
     return out;
   }
   const double t_open = all.back().t;
@@ -471,6 +475,9 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   out.flux_term = flux_term(ch, w);
   if (out.n < 3) {
     out.flags.push_back("too few observations (" + std::to_string(out.n) + ")");
+    out.goflux.hm_diagnose = "HM.flux is NA";  // goFlux fits neither model below 3
+    out.goflux.lm_diagnose = "LM.flux is NA";
+    out.goflux.quality_check = "fluxes are NA";
     return out;
   }
   const double t_window = x.back() + 1.0;  // goFlux: max(Etime) + 1

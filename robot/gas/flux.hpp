@@ -96,6 +96,7 @@ struct ExponentialFit {
   double c0 = 0.0;      ///< goFlux: f at the window start; LI-COR: measured at closure
   double cs = 0.0;      ///< asymptote (goFlux's Ci)
   double t0_s = 0.0;    ///< where the slope is read, since closure
+  int c0_samples = 0;   ///< LI-COR: samples in the C0 regression (0: C0 = f(window start))
   double r2 = 0.0;      ///< plain R^2 = 1 - RSS / TSS
   double r2_adj = 0.0;  ///< adjusted R^2 of fitted on measured: goFlux's HM.r2
   double rmse = 0.0;

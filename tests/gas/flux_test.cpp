@@ -161,7 +161,9 @@ TEST(ExponentialModel, NoSingleSampleMovesTheLicorFluxFivePercent) {
     sparse.conc.push_back(c.conc[k]);
   }
   const auto rs = compute_flux(sparse, p);
-  EXPECT_NEAR(rs.hm.flux / base.hm.flux, 1.0, 0.1);
+  EXPECT_EQ(base.hm.c0_samples, 11);  // 0..10 s at 1 Hz
+  EXPECT_EQ(rs.hm.c0_samples, 10);    // 0..18 s at 0.5 Hz, not the 6 of 0..10 s
+  EXPECT_NEAR(rs.hm.flux / base.hm.flux, 1.0, 0.05);
 }
 
 Closure synthetic(Gas gas, int seconds, double sigma, std::uint32_t seed,
@@ -234,6 +236,15 @@ TEST(GofluxQuality, EachNoteComesFromTheCaseThatRaisesIt) {
         compute_flux(synthetic(Gas::kCo2, 40, 0.5, 5, [](double t) { return 420.0 + 0.2 * t; }), p);
     EXPECT_EQ(r.n, 41);
     EXPECT_TRUE(has(r.goflux.quality_check, "nb.obs"));
+  }
+  // Two samples after the dead band: neither model.
+  {
+    const auto r =
+        compute_flux(synthetic(Gas::kCo2, 21, 0.5, 7, [](double t) { return 420.0 + 0.2 * t; }));
+    EXPECT_EQ(r.n, 2);
+    EXPECT_EQ(r.goflux.quality_check, "fluxes are NA");
+    EXPECT_EQ(r.goflux.hm_diagnose, "HM.flux is NA");
+    EXPECT_EQ(r.goflux.lm_diagnose, "LM.flux is NA");
   }
   // A clean rise raises none.
   {
