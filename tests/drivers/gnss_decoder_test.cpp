@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 
@@ -230,6 +231,74 @@ TEST(GnssDecoder, ChunkedFeedingGivesTheSameMessages) {
   const auto hdt = std::get_if<NmeaHeading>(&a[1]);
   ASSERT_NE(hdt, nullptr);
   EXPECT_NEAR(*hdt->heading_deg, 123.4, 1e-12);
+}
+
+std::vector<std::uint8_t> nmea_bytes(const std::string& body) {
+  std::uint8_t x = 0;
+  for (char c : body) x ^= static_cast<std::uint8_t>(c);
+  char cs[8];
+  std::snprintf(cs, sizeof cs, "*%02X\r\n", x);
+  const std::string s = "$" + body + cs;
+  return {s.begin(), s.end()};
+}
+
+// A sync pair inside noise (or a payload) followed by a length the receiver
+// could send must not hold back the frames after it until that many bytes
+// have come: at 1 kB/s a false 4 kB wait outlives the filter's history.
+TEST(GnssDecoder, AFalseSyncWithAnAbsurdLengthDoesNotHoldBackTheFramesAfterIt) {
+  const std::vector<std::vector<std::uint8_t>> false_headers = {
+      {0xB5, 0x62, 0x01, 0x07, 0x00, 0x10},  // NAV-PVT is 92 bytes, not 4096
+      {0xB5, 0x62, 0x0A, 0x04, 0xA0, 0x0F},  // an unknown message of 4000 bytes
+      {0xB5, 0x62, 0x0A, 0x04, 0x58, 0x02},  // 600: plausible, proven false by what follows
+      {0xB5, 0x62, 0x02, 0x15, 0x00, 0x1F},  // RXM-RAWX within its own bound (7936)
+  };
+  for (const auto& header : false_headers) {
+    std::vector<std::uint8_t> stream = header;
+    for (int i = 0; i < 5; ++i) {
+      const auto f =
+          ubx_frame(0x01, 0x02, std::vector<std::uint8_t>(28, static_cast<std::uint8_t>(i)));
+      stream.insert(stream.end(), f.begin(), f.end());
+    }
+    const auto hdt = nmea_bytes("GPHDT,123.4,T");
+    stream.insert(stream.end(), hdt.begin(), hdt.end());
+    GnssDecoder whole;
+    const auto a = whole.feed(stream);
+    EXPECT_EQ(a.size(), 6u) << "header length " << (header[4] | header[5] << 8);
+    EXPECT_EQ(whole.pending(), 0u);
+    // The same fed in uneven chunks: every frame out by the time its last byte is in.
+    GnssDecoder chunked;
+    std::size_t got = 0;
+    std::size_t pos = 0;
+    for (std::size_t step = 1; pos < stream.size(); step = step % 7 + 3) {
+      const std::size_t n = std::min(step, stream.size() - pos);
+      got += chunked.feed(stream.data() + pos, n).size();
+      pos += n;
+    }
+    EXPECT_EQ(got, 6u);
+  }
+}
+
+// Numbers from NMEA fields are range-checked before any narrowing cast.
+TEST(GnssDecoder, NmeaNumbersOutOfRangeAreMalformedNotUndefined) {
+  for (const char* quality : {"1e300", "nan", "inf", "-1", "9"}) {
+    GnssDecoder dec;
+    const auto out = dec.feed(nmea_bytes(std::string("GNGGA,123519.00,4807.038,N,01131.000,E,") +
+                                         quality + ",08,0.9,545.4,M,46.9,M,,"));
+    EXPECT_TRUE(out.empty()) << quality;
+    EXPECT_EQ(dec.stats().malformed, 1u) << quality;
+  }
+  GnssDecoder dec;
+  const auto out = dec.feed(nmea_bytes("GNGGA,123519.00,1e30,N,inf,E,4,1e12,0.9,545.4,M,46.9,M,,"));
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(dec.stats().malformed, 1u);
+  const auto ok =
+      dec.feed(nmea_bytes("GNGGA,123519.00,4807.038,N,01131.000,E,4,08,0.9,545.4,M,46.9,M,,"));
+  ASSERT_EQ(ok.size(), 1u);
+  const auto* gga = std::get_if<NmeaGga>(&ok[0]);
+  ASSERT_NE(gga, nullptr);
+  EXPECT_EQ(gga->quality, 4);
+  EXPECT_EQ(gga->num_sv, 8);
+  EXPECT_NEAR(*gga->lat_deg, 48.1173, 1e-9);
 }
 
 }  // namespace

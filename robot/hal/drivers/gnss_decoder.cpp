@@ -11,8 +11,42 @@ namespace we::hal::drivers {
 
 namespace {
 
-constexpr std::size_t kMaxUbxPayload = 8192;
 constexpr std::size_t kMaxNmea = 120;  // 82 by the standard; high-precision u-blox output is longer
+// The bound of a UBX payload whose class and id are not listed below. The
+// longest frame in the shared ZED-F9P captures (u-center's configuration
+// session) is 2244 bytes, of class 0x27 (SEC); CFG-VALGET replies there
+// reach 676.
+constexpr std::size_t kMaxOtherUbxPayload = 2560;
+
+// The payload lengths a UBX header may announce (u-blox F9 HPG 1.3x
+// interface description): the exact size of the messages decoded here,
+// count x block for the F9P's messages with repeated blocks (counts are one
+// byte), and kMaxOtherUbxPayload for the rest. A header outside them is a
+// false sync (a 0xB5 0x62 in noise or in another frame's payload) and is
+// skipped at once instead of waiting for up to 64 kB that never form a frame.
+bool plausible_ubx_length(std::uint8_t cls, std::uint8_t id, std::size_t len) {
+  if (cls == 0x01) {
+    switch (id) {
+      case 0x07:
+        return len == 92;  // NAV-PVT
+      case 0x3C:
+        return len == 64;  // NAV-RELPOSNED v1
+      case 0x02:
+        return len == 28;  // NAV-POSLLH
+      case 0x14:
+        return len == 36;  // NAV-HPPOSLLH
+      case 0x35:
+        return len <= 8 + 12 * 255;  // NAV-SAT
+      case 0x43:
+        return len <= 8 + 16 * 255;  // NAV-SIG
+      default:
+        break;
+    }
+  }
+  if (cls == 0x02 && id == 0x15) return len <= 16 + 32 * 255;  // RXM-RAWX
+  if (cls == 0x02 && id == 0x13) return len <= 8 + 4 * 255;    // RXM-SFRBX
+  return len <= kMaxOtherUbxPayload;
+}
 
 std::uint32_t u4(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
@@ -22,19 +56,27 @@ std::int32_t i4(const std::uint8_t* p) { return static_cast<std::int32_t>(u4(p))
 std::uint16_t u2(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | p[1] << 8); }
 std::int8_t i1(const std::uint8_t* p) { return static_cast<std::int8_t>(p[0]); }
 
+// A finite number, or nothing (from_chars also reads "nan" and "inf").
 std::optional<double> to_double(const std::string& s) {
   if (s.empty()) return std::nullopt;
   double v = 0.0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) return std::nullopt;
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
   return v;
+}
+
+// A whole number within [lo, hi], checked before the cast.
+std::optional<int> to_int(const std::string& s, int lo, int hi) {
+  const auto v = to_double(s);
+  if (!v || *v < lo || *v > hi || *v != std::floor(*v)) return std::nullopt;
+  return static_cast<int>(*v);
 }
 
 // ddmm.mmmm (or dddmm.mmmm) and a hemisphere letter -> signed degrees.
 std::optional<double> nmea_angle(const std::string& v, const std::string& hemi) {
   const auto x = to_double(v);
-  if (!x || hemi.empty()) return std::nullopt;
-  const double deg = static_cast<int>(*x / 100.0);
+  if (!x || hemi.empty() || *x < 0.0 || *x >= 18100.0) return std::nullopt;
+  const double deg = std::floor(*x / 100.0);
   const double out = deg + (*x - deg * 100.0) / 60.0;
   return (hemi == "S" || hemi == "W") ? -out : out;
 }
@@ -268,8 +310,13 @@ std::optional<GnssMessage> GnssDecoder::decode_nmea(const std::string& body) {
     m.utc = at(1);
     m.lat_deg = nmea_angle(at(2), at(3));
     m.lon_deg = nmea_angle(at(4), at(5));
-    m.quality = static_cast<int>(to_double(at(6)).value_or(0));
-    m.num_sv = static_cast<int>(to_double(at(7)).value_or(0));
+    // Fix quality 0-8 (NMEA 0183 4.x); satellites in use, at most 99 on the wire.
+    const auto quality = at(6).empty() ? std::optional<int>(0) : to_int(at(6), 0, 8);
+    const auto num_sv = at(7).empty() ? std::optional<int>(0) : to_int(at(7), 0, 99);
+    if (!quality || !num_sv) return std::nullopt;
+    if ((!at(2).empty() && !m.lat_deg) || (!at(4).empty() && !m.lon_deg)) return std::nullopt;
+    m.quality = *quality;
+    m.num_sv = *num_sv;
     m.hdop = to_double(at(8));
     m.alt_msl_m = to_double(at(9));
     m.geoid_sep_m = to_double(at(11));
@@ -311,6 +358,60 @@ std::optional<GnssMessage> GnssDecoder::decode_nmea(const std::string& body) {
   return NmeaOther{talker, sentence};
 }
 
+namespace {
+
+enum class FrameAt { kIncomplete, kInvalid, kValid };
+
+// The NMEA sentence starting at b[k] == '$': its end (the '\n', the next
+// start, or kMaxNmea on), the text between '$' and the line end, and
+// whether its checksum holds.
+FrameAt nmea_at(const std::vector<std::uint8_t>& b, std::size_t k, std::size_t& end,
+                std::string& line) {
+  end = k + 1;
+  while (end < b.size() && end - k <= kMaxNmea && b[end] != '\n' && b[end] != '$' && b[end] != 0xB5)
+    ++end;
+  if (end == b.size() && end - k <= kMaxNmea) return FrameAt::kIncomplete;
+  line.assign(reinterpret_cast<const char*>(&b[k + 1]), end - k - 1);
+  while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
+  const auto star = line.rfind('*');
+  if (star == std::string::npos || star + 3 != line.size()) return FrameAt::kInvalid;
+  std::uint8_t x = 0;
+  for (std::size_t i = 0; i < star; ++i) x ^= static_cast<std::uint8_t>(line[i]);
+  unsigned want = 0;
+  return std::sscanf(line.c_str() + star + 1, "%2x", &want) == 1 && want == x ? FrameAt::kValid
+                                                                              : FrameAt::kInvalid;
+}
+
+// The UBX frame starting at b[k] == 0xB5: complete with a plausible length
+// and its checksum, or not (yet).
+FrameAt ubx_at(const std::vector<std::uint8_t>& b, std::size_t k) {
+  if (b.size() - k < 2) return FrameAt::kIncomplete;
+  if (b[k + 1] != 0x62) return FrameAt::kInvalid;
+  if (b.size() - k < 6) return FrameAt::kIncomplete;
+  const std::size_t len = u2(&b[k + 4]);
+  if (!plausible_ubx_length(b[k + 2], b[k + 3], len)) return FrameAt::kInvalid;
+  if (b.size() - k < len + 8) return FrameAt::kIncomplete;
+  const auto [ca, cb] = ubx_checksum(&b[k + 2], len + 4);
+  return ca == b[k + 6 + len] && cb == b[k + 7 + len] ? FrameAt::kValid : FrameAt::kInvalid;
+}
+
+// True if a complete frame with a valid checksum starts anywhere in b from
+// `from` on: then an incomplete frame begun before it was a false sync (a
+// real frame's payload holding a whole valid frame is the one case this
+// misjudges; it costs that one frame, where waiting cost every frame for
+// seconds).
+bool valid_frame_from(const std::vector<std::uint8_t>& b, std::size_t from) {
+  std::size_t end = 0;
+  std::string line;
+  for (std::size_t k = from; k < b.size(); ++k) {
+    if (b[k] == 0xB5 && ubx_at(b, k) == FrameAt::kValid) return true;
+    if (b[k] == '$' && nmea_at(b, k, end, line) == FrameAt::kValid) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 std::vector<GnssMessage> GnssDecoder::feed(const std::uint8_t* data, std::size_t n) {
   buf_.insert(buf_.end(), data, data + n);
   std::vector<GnssMessage> out;
@@ -319,23 +420,31 @@ std::vector<GnssMessage> GnssDecoder::feed(const std::uint8_t* data, std::size_t
     ++stats_.messages[message_name(m)];
     out.push_back(std::move(m));
   };
+  auto skip = [&] {
+    ++i;
+    ++stats_.bytes_skipped;
+  };
   while (i < buf_.size()) {
     const std::uint8_t c = buf_[i];
     if (c == 0xB5) {
       if (buf_.size() - i < 2) break;
       if (buf_[i + 1] != 0x62) {
-        ++i;
-        ++stats_.bytes_skipped;
+        skip();
         continue;
       }
       if (buf_.size() - i < 6) break;
       const std::size_t len = u2(&buf_[i + 4]);
-      if (len > kMaxUbxPayload) {
-        ++i;
-        ++stats_.bytes_skipped;
+      if (!plausible_ubx_length(buf_[i + 2], buf_[i + 3], len)) {
+        skip();  // a false sync: no such frame
         continue;
       }
-      if (buf_.size() - i < len + 8) break;
+      if (buf_.size() - i < len + 8) {
+        if (valid_frame_from(buf_, i + 2)) {
+          skip();  // a false sync, shown by the whole frame inside it
+          continue;
+        }
+        break;  // wait for the rest
+      }
       const auto [a, b] = ubx_checksum(&buf_[i + 2], len + 4);
       if (a != buf_[i + 6 + len] || b != buf_[i + 7 + len]) {
         ++stats_.checksum_failures;
@@ -349,35 +458,23 @@ std::vector<GnssMessage> GnssDecoder::feed(const std::uint8_t* data, std::size_t
       }
       i += len + 8;
     } else if (c == '$') {
-      std::size_t end = i + 1;
-      while (end < buf_.size() && end - i <= kMaxNmea && buf_[end] != '\n' && buf_[end] != '$' &&
-             buf_[end] != 0xB5)
-        ++end;
-      if (end == buf_.size() && end - i <= kMaxNmea) break;  // wait for the rest
-      std::string line(reinterpret_cast<const char*>(&buf_[i + 1]), end - i - 1);
-      while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
-      const auto star = line.rfind('*');
-      bool ok = false;
-      if (star != std::string::npos && star + 3 == line.size()) {
-        std::uint8_t x = 0;
-        for (std::size_t k = 0; k < star; ++k) x ^= static_cast<std::uint8_t>(line[k]);
-        unsigned want = 0;
-        ok = std::sscanf(line.c_str() + star + 1, "%2x", &want) == 1 && want == x;
-      }
-      if (!ok) {
+      std::size_t end = 0;
+      std::string line;
+      const FrameAt f = nmea_at(buf_, i, end, line);
+      if (f == FrameAt::kIncomplete) break;  // wait for the rest
+      if (f == FrameAt::kInvalid) {
         ++stats_.checksum_failures;
         ++i;
         continue;
       }
-      if (auto m = decode_nmea(line.substr(0, star))) {
+      if (auto m = decode_nmea(line.substr(0, line.rfind('*')))) {
         emit(std::move(*m));
       } else {
         ++stats_.malformed;
       }
       i = end;
     } else {
-      ++i;
-      ++stats_.bytes_skipped;
+      skip();
     }
   }
   buf_.erase(buf_.begin(), buf_.begin() + static_cast<std::ptrdiff_t>(i));
