@@ -1,6 +1,5 @@
 #include "robot/perception/registration.hpp"
 
-#include <Eigen/Geometry>
 #include <pcl/console/print.h>
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
@@ -9,6 +8,7 @@
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -137,15 +137,25 @@ Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius) {
 // The damping (1e-4 of the mean eigenvalue) keeps the step finite where the
 // surface leaves a direction free (the spin of a tube about its axis); a step
 // that is not finite anyway ends the loop with the last good transform.
-// Returns false with fewer than 6 correspondences.
-bool icp_point_to_plane(const std::vector<Eigen::Vector3f>& src, const Cloud& tgt,
-                        const NearestNeighbours& tree, double max_dist, int iterations,
-                        Eigen::Matrix4f& T) {
+// T always receives the last transform computed; only kConverged means it
+// is a fit (a loop that ran out of iterations, or lost its correspondences
+// on the way, did not converge).
+enum class IcpEnd { kConverged, kIterationLimit, kTooFewCorrespondences, kNotFinite };
+struct IcpOutcome {
+  IcpEnd end = IcpEnd::kIterationLimit;
+  int iterations = 0;
+};
+
+IcpOutcome icp_point_to_plane(const std::vector<Eigen::Vector3f>& src, const Cloud& tgt,
+                              const NearestNeighbours& tree, double max_dist, int iterations,
+                              Eigen::Matrix4f& T) {
+  IcpOutcome out;
   const auto max_d2 = static_cast<float>(max_dist * max_dist);
   Eigen::Matrix4d Td = T.cast<double>();
   double previous_rms = -1.0;
   int previous_used = 0;
   for (int it = 0; it < iterations; ++it) {
+    out.iterations = it + 1;
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     int used = 0;
@@ -168,29 +178,40 @@ bool icp_point_to_plane(const std::vector<Eigen::Vector3f>& src, const Cloud& tg
       sum_res2 += res * res;
       ++used;
     }
-    if (used < 6) return it > 0;
+    if (used < 6) {
+      out.end = IcpEnd::kTooFewCorrespondences;
+      break;
+    }
     // Converged when the fit stops improving: the same pairs and an rms
     // residual within 0.1 % of the last. Sliding along what the surface
     // leaves free (the spin of a tube) changes neither.
     const double rms = std::sqrt(sum_res2 / used);
     if (previous_rms >= 0.0 && std::abs(rms - previous_rms) <= 1e-3 * previous_rms &&
-        std::abs(used - previous_used) <= used / 200)
+        std::abs(used - previous_used) <= used / 200) {
+      out.end = IcpEnd::kConverged;
       break;
+    }
     previous_rms = rms;
     previous_used = used;
     A.diagonal().array() += 1e-4 * A.trace() / 6.0 + 1e-12;
     const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
-    if (!x.allFinite()) break;
+    if (!x.allFinite()) {
+      out.end = IcpEnd::kNotFinite;
+      break;
+    }
     Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
     const double angle = x.head<3>().norm();
     if (angle > 1e-12)
       step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, x.head<3>() / angle).toRotationMatrix();
     step.block<3, 1>(0, 3) = x.tail<3>();
     Td = step * Td;
-    if (angle < 1e-5 && x.tail<3>().norm() < 1e-5) break;  // 10 urad, 10 um
+    if (angle < 1e-5 && x.tail<3>().norm() < 1e-5) {  // 10 urad, 10 um
+      out.end = IcpEnd::kConverged;
+      break;
+    }
   }
   T = Td.cast<float>();
-  return true;
+  return out;
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point t0) {
@@ -232,8 +253,8 @@ std::string_view to_string(RegistrationMethod m) {
 }
 
 bool registration_method_from_string(std::string_view s, RegistrationMethod& out) {
-  for (auto m : {RegistrationMethod::kIcp, RegistrationMethod::kGlobal,
-                 RegistrationMethod::kGlobalIcp}) {
+  for (auto m :
+       {RegistrationMethod::kIcp, RegistrationMethod::kGlobal, RegistrationMethod::kGlobalIcp}) {
     if (to_string(m) == s) {
       out = m;
       return true;
@@ -280,7 +301,7 @@ struct RegistrationTarget::Impl {
   Cloud::Ptr coarse;     // features and the global step
   Features::Ptr features;
   pcl::search::KdTree<PointT>::Ptr coarse_tree;
-  Cloud::Ptr fine;       // ICP and the overlap
+  Cloud::Ptr fine;  // ICP and the overlap
   std::unique_ptr<NearestNeighbours> fine_tree;
   bool has_normals = false;
 };
@@ -300,10 +321,9 @@ RegistrationTarget::RegistrationTarget(const PointCloud& target, const Registrat
   m.len = resolve(params, diagonal(target));
   const Cloud::Ptr all = to_pcl(target);
   m.coarse = with_normals(downsample(all, m.len.voxel), m.len.normal_r, target.has_normals());
-  m.fine = m.len.icp_voxel == m.len.voxel
-               ? m.coarse
-               : with_normals(downsample(all, m.len.icp_voxel), m.len.icp_normal_r,
-                              target.has_normals());
+  m.fine = m.len.icp_voxel == m.len.voxel ? m.coarse
+                                          : with_normals(downsample(all, m.len.icp_voxel),
+                                                         m.len.icp_normal_r, target.has_normals());
   if (m.coarse->size() < 10 || m.fine->size() < 10) {
     m.unusable = "fewer than 10 target points with normals after downsampling";
     return;
@@ -344,7 +364,8 @@ RegistrationResult RegistrationTarget::align(const PointCloud& source, Registrat
   if (method != RegistrationMethod::kIcp) {
     const Cloud::Ptr src =
         with_normals(downsample(all, m.len.voxel), m.len.normal_r, source.has_normals());
-    if (src->size() < 10) return fail("fewer than 10 source points with normals after downsampling");
+    if (src->size() < 10)
+      return fail("fewer than 10 source points with normals after downsampling");
 
     const auto fs = fpfh(src, m.len.feature_r);
     pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> sac;
@@ -363,13 +384,28 @@ RegistrationResult RegistrationTarget::align(const PointCloud& source, Registrat
     std::srand(params.seed);
     Cloud aligned;
     sac.align(aligned);
-    if (!sac.hasConverged()) return fail("global registration found no consistent correspondence set");
+    if (!sac.hasConverged())
+      return fail("global registration found no consistent correspondence set");
     guess = sac.getFinalTransformation();
   }
   Eigen::Matrix4f T = guess;
-  if (method != RegistrationMethod::kGlobal &&
-      !icp_point_to_plane(fine, *m.fine, *m.fine_tree, m.len.icp_corr, params.icp_iterations, T))
-    return fail("ICP found too few correspondences");
+  if (method != RegistrationMethod::kGlobal) {
+    const auto icp =
+        icp_point_to_plane(fine, *m.fine, *m.fine_tree, m.len.icp_corr, params.icp_iterations, T);
+    r.icp_iterations = icp.iterations;
+    switch (icp.end) {
+      case IcpEnd::kConverged:
+        break;
+      case IcpEnd::kIterationLimit:
+        return fail("ICP did not converge in " + std::to_string(icp.iterations) + " iterations");
+      case IcpEnd::kTooFewCorrespondences:
+        return fail(icp.iterations > 1 ? "ICP lost its correspondences after " +
+                                             std::to_string(icp.iterations - 1) + " iterations"
+                                       : "ICP found too few correspondences");
+      case IcpEnd::kNotFinite:
+        return fail("ICP's step was not finite (a degenerate fit)");
+    }
+  }
 
   // Debian's PCL keeps its assertions: a NaN reaching a k-d tree aborts.
   if (!T.allFinite()) return fail("registration diverged (non-finite transform)");

@@ -21,20 +21,20 @@ bool registration_method_from_string(std::string_view s, RegistrationMethod& out
 /// of the target's bounding-box diagonal, so the same settings register a
 /// 20 cm collar and a 20 m room.
 struct RegistrationParams {
-  double voxel_m = 0.0;            ///< leaf of the features and the global step; 0: diagonal / 60
-  double icp_voxel_m = 0.0;        ///< leaf of ICP and the overlap; 0: voxel_m
-  double normal_radius_m = 0.0;    ///< 0: 2.5 voxels (of each leaf)
-  double feature_radius_m = 0.0;   ///< FPFH support; 0: 6 voxels
-  double max_correspondence_m = 0.0;  ///< SAC inlier distance; 0: 1.5 voxels
+  double voxel_m = 0.0;           ///< leaf of the features and the global step; 0: diagonal / 60
+  double icp_voxel_m = 0.0;       ///< leaf of ICP and the overlap; 0: voxel_m
+  double normal_radius_m = 0.0;   ///< 0: 2.5 voxels (of each leaf)
+  double feature_radius_m = 0.0;  ///< FPFH support; 0: 6 voxels
+  double max_correspondence_m = 0.0;      ///< SAC inlier distance; 0: 1.5 voxels
   double icp_max_correspondence_m = 0.0;  ///< ICP's pairing distance; 0: 3 x max_correspondence_m
-  double overlap_threshold_m = 0.0;   ///< a source point "matches" within this; 0: 1 ICP voxel
+  double overlap_threshold_m = 0.0;       ///< a source point "matches" within this; 0: 1 ICP voxel
   int sac_iterations = 50000;
   int sac_samples = 3;
   int sac_correspondence_randomness = 5;
-  double sac_similarity = 0.9;     ///< edge-length ratio of the prerejection
+  double sac_similarity = 0.9;  ///< edge-length ratio of the prerejection
   double sac_inlier_fraction = 0.25;
   int icp_iterations = 60;
-  unsigned seed = 1;               ///< SAC's sampling (PCL draws from std::rand)
+  unsigned seed = 1;  ///< SAC's sampling (PCL draws from std::rand)
 
   std::vector<std::string> validate() const;
 };
@@ -42,12 +42,13 @@ struct RegistrationParams {
 struct RegistrationResult {
   bool converged = false;
   geometry::Isometry3 T_target_source = geometry::Isometry3::Identity();
-  double fitness = 0.0;   ///< mean squared distance of matched source points [m^2]
-  double overlap = 0.0;   ///< fraction of source points with a target point within the threshold
+  double fitness = 0.0;  ///< mean squared distance of matched source points [m^2]
+  double overlap = 0.0;  ///< fraction of source points with a target point within the threshold
   double time_ms = 0.0;
   std::size_t source_points = 0;  ///< after downsampling to the ICP leaf
   std::size_t target_points = 0;
-  std::string message;  ///< why it did not converge, if it did not
+  int icp_iterations = 0;  ///< ICP steps taken (0 for the global method alone)
+  std::string message;     ///< why it did not converge, if it did not
 };
 
 /// Fraction of `a`'s points that, moved by T_b_a, have a point of `b` within
@@ -69,8 +70,9 @@ class RegistrationTarget {
 
   /// Registers `source` onto this target (p_target = T * p_source). Clouds
   /// that are too small come back as a result that did not converge.
-  RegistrationResult align(const PointCloud& source, RegistrationMethod method,
-                           const geometry::Isometry3& initial = geometry::Isometry3::Identity()) const;
+  RegistrationResult align(
+      const PointCloud& source, RegistrationMethod method,
+      const geometry::Isometry3& initial = geometry::Isometry3::Identity()) const;
   const RegistrationParams& params() const;
 
  private:
@@ -80,9 +82,9 @@ class RegistrationTarget {
 
 /// One registration of `source` onto `target` (p_target = T * p_source):
 /// RegistrationTarget(target, params).align(source, method, initial).
-RegistrationResult register_clouds(const PointCloud& source, const PointCloud& target,
-                                   RegistrationMethod method, const RegistrationParams& params,
-                                   const geometry::Isometry3& initial =
-                                       geometry::Isometry3::Identity());
+RegistrationResult register_clouds(
+    const PointCloud& source, const PointCloud& target, RegistrationMethod method,
+    const RegistrationParams& params,
+    const geometry::Isometry3& initial = geometry::Isometry3::Identity());
 
 }  // namespace we::perception

@@ -93,7 +93,8 @@ TEST(Registration, TheCollarTemplateComesBackFromAKnownPose) {
     ASSERT_TRUE(r.converged) << to_string(method) << ": " << r.message;
     const geometry::Vec3 axis = r.T_target_source.linear() * geometry::Vec3::UnitZ();
     const geometry::Vec3 axis_true = T_true.linear() * geometry::Vec3::UnitZ();
-    const double axis_err = geometry::rad_to_deg(std::acos(std::clamp(axis.dot(axis_true), -1.0, 1.0)));
+    const double axis_err =
+        geometry::rad_to_deg(std::acos(std::clamp(axis.dot(axis_true), -1.0, 1.0)));
     const double pos_err = (r.T_target_source.translation() - T_true.translation()).norm();
     if (method == RegistrationMethod::kGlobalIcp) {
       EXPECT_LT(pos_err, 0.001) << "centre";
@@ -109,6 +110,31 @@ TEST(Registration, TheCollarTemplateComesBackFromAKnownPose) {
                 r.time_ms);
     EXPECT_GT(r.overlap, 0.5);
   }
+}
+
+// ICP reports convergence only when it converged: out of iterations (or
+// out of correspondences) it is a failure with the reason, never a
+// "converged" result holding the transform it started from.
+TEST(Registration, IcpOutOfIterationsIsNotConverged) {
+  site::CollarGeometry g;
+  const PointCloud model = ring_template(g, 4.0, 1);
+  const geometry::Isometry3 T_true =
+      geometry::make_isometry({0.006, -0.004, 0.003}, {geometry::deg_to_rad(2.0), 0.0, 0.05});
+  const PointCloud observed = ring_template(g, 4.0, 2).transformed(T_true);
+  RegistrationParams p;
+  p.voxel_m = 0.004;
+  p.icp_iterations = 1;
+  const auto once = register_clouds(model, observed, RegistrationMethod::kIcp, p);
+  EXPECT_FALSE(once.converged);
+  EXPECT_EQ(once.icp_iterations, 1);
+  EXPECT_NE(once.message.find("did not converge in 1 iterations"), std::string::npos)
+      << once.message;
+  p.icp_iterations = 60;
+  const auto full = register_clouds(model, observed, RegistrationMethod::kIcp, p);
+  ASSERT_TRUE(full.converged) << full.message;
+  EXPECT_GT(full.icp_iterations, 1);
+  EXPECT_LT(full.icp_iterations, 60);
+  EXPECT_LT((full.T_target_source.translation() - T_true.translation()).norm(), 0.001);
 }
 
 TEST(PointCloudFiles, BadInputGivesAClearErrorAndNoCloud) {
