@@ -310,9 +310,10 @@ server:
   web_root: ""                 # built dashboard; empty = <binary folder>/web
   io_threads: 2
   body_limit_bytes: 65536      # largest request body accepted
-  ws_queue_limit: 8            # queued messages per WebSocket client before the oldest is dropped
+  ws_queue_limit: 256          # events and replies waiting for one WebSocket client before it is closed as too slow (telemetry is conflated)
   telemetry_max_rate_hz: 20    # WebSocket telemetry cap in wall-clock time
   request_timeout_s: 30        # HTTP read/write timeout
+  max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted
 
 database:
   path: wetexplorer.db         # SQLite file (WAL mode)

@@ -36,6 +36,9 @@ Response status(const Request& req, ServerContext& ctx) {
   body["uptime_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
   body["websocket_clients"] = ctx.hub.size();
+  body["connections"] = ctx.connections.load();
+  body["refused_connections"] = ctx.refused_connections.load();
+  body["websocket_dropped_telemetry"] = ctx.hub.dropped();
   return json_response(req, http::status::ok, body);
 }
 

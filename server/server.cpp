@@ -30,13 +30,18 @@ std::vector<std::string> ServerParams::validate() const {
     bad("body_limit_bytes",
         "must be within [1024, 2^30] (got " + std::to_string(body_limit_bytes) + ")");
   }
-  if (ws_queue_limit < 2 || ws_queue_limit > 1024) {
-    bad("ws_queue_limit", "must be within [2, 1024] (got " + std::to_string(ws_queue_limit) + ")");
+  if (ws_queue_limit < 32 || ws_queue_limit > 65536) {
+    bad("ws_queue_limit",
+        "must be within [32, 65536] (got " + std::to_string(ws_queue_limit) + ")");
   }
   if (!(telemetry_max_rate_hz > 0.0 && telemetry_max_rate_hz <= 100.0)) {
     std::ostringstream m;
     m << "must be within (0, 100] Hz (got " << telemetry_max_rate_hz << ")";
     bad("telemetry_max_rate_hz", m.str());
+  }
+  if (max_connections < 1 || max_connections > 10000) {
+    bad("max_connections",
+        "must be within [1, 10000] (got " + std::to_string(max_connections) + ")");
   }
   if (!(request_timeout_s >= 1.0 && request_timeout_s <= 600.0)) {
     std::ostringstream m;
@@ -48,15 +53,33 @@ std::vector<std::string> ServerParams::validate() const {
 
 struct Server::Impl {
   Impl(const ServerParams& p, runtime::RobotHandle robot, AppInfo info)
-      : ioc(p.io_threads),
+      : ctx(p, std::move(robot), std::move(info)),
+        ioc(p.io_threads),
         acceptor(net::make_strand(ioc)),
-        ctx(p, std::move(robot), std::move(info)) {}
+        accept_timer(acceptor.get_executor()),
+        broadcasts(net::make_strand(ioc)) {}
 
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (!acceptor.is_open()) return;
       if (ec) {
-        if (ec != net::error::operation_aborted) spdlog::warn("accept: {}", ec.message());
-        if (!acceptor.is_open()) return;
+        // Out of descriptors (EMFILE) and the like fail again at once: wait,
+        // 10 ms doubling to 1 s, instead of spinning on the acceptor.
+        if (ec == net::error::operation_aborted) return;
+        accept_backoff = std::min(std::max(2 * accept_backoff, std::chrono::milliseconds(10)),
+                                  std::chrono::milliseconds(1000));
+        spdlog::warn("accept: {} (retrying in {} ms)", ec.message(), accept_backoff.count());
+        accept_timer.expires_after(accept_backoff);
+        accept_timer.async_wait([this](beast::error_code wait_ec) {
+          if (!wait_ec) do_accept();
+        });
+        return;
+      }
+      accept_backoff = std::chrono::milliseconds(0);
+      if (ctx.connections.load() >= ctx.params.max_connections) {
+        ++ctx.refused_connections;
+        beast::error_code ignored;
+        socket.close(ignored);
       } else {
         std::make_shared<HttpSession>(std::move(socket), ctx)->run();
       }
@@ -74,7 +97,7 @@ struct Server::Impl {
       if (now - last_telemetry < min_gap) return;
       last_telemetry = now;
     }
-    net::post(ioc, [this, t] {
+    net::post(broadcasts, [this, t] {
       auto body = telemetry_to_json(t);
       body["type"] = "telemetry";
       ctx.hub.broadcast(std::make_shared<const std::string>(body.dump()));
@@ -82,16 +105,24 @@ struct Server::Impl {
   }
 
   void on_event(const runtime::Event& e) {
-    net::post(ioc, [this, e] {
+    // One strand for every broadcast: two events posted in order are sent
+    // in order (on the bare io_context two threads could run them at once).
+    net::post(broadcasts, [this, e] {
       auto body = event_to_json(e);
       body["type"] = "event";
       ctx.hub.broadcast_event(std::make_shared<const std::string>(body.dump()));
     });
   }
 
+  // The context is declared first so that it is destroyed last: the
+  // io_context's destructor destroys the handlers still queued, and with
+  // them sessions whose destructors leave ctx.hub.
+  ServerContext ctx;
   net::io_context ioc;
   tcp::acceptor acceptor;
-  ServerContext ctx;
+  net::steady_timer accept_timer;
+  std::chrono::milliseconds accept_backoff{0};
+  net::strand<net::io_context::executor_type> broadcasts;
   std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
   std::vector<std::thread> threads;
   std::mutex throttle_mutex;
@@ -148,6 +179,7 @@ void Server::stop() {
   net::post(im.acceptor.get_executor(), [&im] {
     beast::error_code ec;
     im.acceptor.close(ec);
+    im.accept_timer.cancel();
   });
   im.ctx.hub.close_all();
   im.ctx.deferred->close();
@@ -162,5 +194,7 @@ void Server::stop() {
 
 std::size_t Server::websocket_clients() const { return impl_->ctx.hub.size(); }
 std::uint64_t Server::telemetry_dropped() const { return impl_->ctx.hub.dropped(); }
+int Server::connections() const { return impl_->ctx.connections.load(); }
+std::uint64_t Server::refused_connections() const { return impl_->ctx.refused_connections.load(); }
 
 }  // namespace we::server

@@ -17,10 +17,14 @@ struct ServerParams {
   std::filesystem::path web_root;          ///< built dashboard; empty = <executable dir>/web
   int io_threads = 2;                      ///< threads running the io_context
   std::uint64_t body_limit_bytes = 65536;  ///< largest request body accepted [bytes]
-  std::size_t ws_queue_limit =
-      8;  ///< telemetry messages queued per WebSocket before dropping the oldest
+  /// Events and replies waiting for one WebSocket client before it is
+  /// closed as too slow (telemetry is conflated and does not count).
+  std::size_t ws_queue_limit = 256;
   double telemetry_max_rate_hz = 20.0;  ///< WebSocket telemetry rate cap in wall-clock time [Hz]
   double request_timeout_s = 30.0;      ///< HTTP read/write timeout [s]
+  /// Open connections (HTTP and WebSocket) beyond which a new one is closed
+  /// as soon as it is accepted.
+  int max_connections = 128;
 
   std::vector<std::string> validate() const;
 };
@@ -51,6 +55,8 @@ class Server {
   /// Counters for tests and /api/v1/status.
   std::size_t websocket_clients() const;
   std::uint64_t telemetry_dropped() const;
+  int connections() const;                    ///< open HTTP and WebSocket connections
+  std::uint64_t refused_connections() const;  ///< closed at accept: max_connections reached
 
  private:
   struct Impl;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -25,6 +26,8 @@ struct ServerContext {
   std::filesystem::path web_root;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   TelemetryHub hub;
+  std::atomic<int> connections{0};  ///< sessions alive (ConnectionSlot)
+  std::atomic<std::uint64_t> refused_connections{0};
 
   /// Replies that another thread finishes later (a plan preview on the
   /// robot's planning worker). Each waiting completion owns its session;
@@ -62,6 +65,19 @@ struct ServerContext {
     std::map<std::uint64_t, Completion> waiting;
   };
   std::shared_ptr<Deferred> deferred = std::make_shared<Deferred>();
+};
+
+/// One open connection, counted in ServerContext::connections for as long
+/// as the session holding it lives.
+class ConnectionSlot {
+ public:
+  explicit ConnectionSlot(ServerContext& ctx) : ctx_(ctx) { ++ctx_.connections; }
+  ~ConnectionSlot() { --ctx_.connections; }
+  ConnectionSlot(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(const ConnectionSlot&) = delete;
+
+ private:
+  ServerContext& ctx_;
 };
 
 }  // namespace we::server

@@ -7,22 +7,21 @@
 namespace we::server {
 
 void TelemetryHub::join(const std::shared_ptr<WebSocketSession>& session) {
-  std::deque<std::shared_ptr<const std::string>> history;
-  {
-    std::lock_guard lock(mutex_);
-    sessions_[session.get()] = session;
-    history = recent_events_;
-  }
-  for (const auto& m : history) session->send(m);
+  // The history is queued under the lock that broadcast_event() holds while
+  // it queues, so a new client gets every event once and in order: those
+  // before it joined from the history, the rest live. Queuing only posts.
+  std::lock_guard lock(mutex_);
+  sessions_[session.get()] = session;
+  for (const auto& m : recent_events_) session->send_reliable(m);
 }
 
 void TelemetryHub::broadcast_event(const std::shared_ptr<const std::string>& message) {
-  {
-    std::lock_guard lock(mutex_);
-    recent_events_.push_back(message);
-    if (recent_events_.size() > kRecentEvents) recent_events_.pop_front();
+  std::lock_guard lock(mutex_);
+  recent_events_.push_back(message);
+  if (recent_events_.size() > kRecentEvents) recent_events_.pop_front();
+  for (const auto& [raw, weak] : sessions_) {
+    if (auto s = weak.lock()) s->send_reliable(message);
   }
-  broadcast(message);
 }
 
 void TelemetryHub::leave(const WebSocketSession* session) {
@@ -39,7 +38,7 @@ void TelemetryHub::broadcast(const std::shared_ptr<const std::string>& message) 
     for (const auto& [raw, weak] : sessions_) targets.push_back(weak);
   }
   for (const auto& w : targets) {
-    if (auto s = w.lock()) s->send(message);
+    if (auto s = w.lock()) s->send_telemetry(message);
   }
 }
 

@@ -19,10 +19,11 @@ class TelemetryHub {
  public:
   void join(const std::shared_ptr<WebSocketSession>& session);
   void leave(const WebSocketSession* session);
-  /// Sends to every session. Never blocks on a socket.
+  /// Sends telemetry to every session (conflated per session). Never blocks
+  /// on a socket.
   void broadcast(const std::shared_ptr<const std::string>& message);
-  /// Broadcasts an event and keeps it, so a client that joins later first
-  /// gets the most recent events.
+  /// Sends an event to every session (never dropped) and keeps it, so a
+  /// client that joins later first gets the most recent events, in order.
   void broadcast_event(const std::shared_ptr<const std::string>& message);
   /// Sends a close frame ("going away") to every session.
   void close_all();

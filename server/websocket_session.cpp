@@ -34,7 +34,7 @@ void WebSocketSession::on_accept(beast::error_code ec) {
                              {"version", ctx_.info.version},
                              {"site", ctx_.info.site_name},
                              {"telemetry_max_rate_hz", ctx_.params.telemetry_max_rate_hz}};
-  on_send(std::make_shared<const std::string>(hello.dump()));
+  queue_reliable(std::make_shared<const std::string>(hello.dump()));
   do_read();
 }
 
@@ -61,12 +61,17 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     reply = {{"type", "error"},
              {"error", "unknown message type '" + msg["type"].get<std::string>() + "'"}};
   }
-  on_send(std::make_shared<const std::string>(reply.dump()));
+  queue_reliable(std::make_shared<const std::string>(reply.dump()));
   do_read();
 }
 
-void WebSocketSession::send(std::shared_ptr<const std::string> message) {
-  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::on_send,
+void WebSocketSession::send_telemetry(std::shared_ptr<const std::string> message) {
+  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::queue_telemetry,
+                                                          shared_from_this(), std::move(message)));
+}
+
+void WebSocketSession::send_reliable(std::shared_ptr<const std::string> message) {
+  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::queue_reliable,
                                                           shared_from_this(), std::move(message)));
 }
 
@@ -78,30 +83,53 @@ void WebSocketSession::close() {
   });
 }
 
-void WebSocketSession::on_send(std::shared_ptr<const std::string> message) {
+void WebSocketSession::queue_telemetry(std::shared_ptr<const std::string> message) {
   if (closing_) return;
-  if (queue_.size() >= ctx_.params.ws_queue_limit) {
-    // queue_[0] is being written; drop the oldest message behind it.
-    queue_.erase(queue_.begin() + 1);
-    ctx_.hub.count_dropped(1);
+  if (telemetry_) ctx_.hub.count_dropped(1);  // superseded before it went out
+  telemetry_ = std::move(message);
+  if (!writing_) write_next();
+}
+
+void WebSocketSession::queue_reliable(std::shared_ptr<const std::string> message) {
+  if (closing_) return;
+  if (reliable_.size() >= ctx_.params.ws_queue_limit) {
+    // Too far behind to keep every event: close it (the client reconnects
+    // and reads the event log), never drop one silently.
+    spdlog::warn("websocket: client {} messages behind, closing it", reliable_.size());
+    closing_ = true;
+    reliable_.clear();
+    telemetry_.reset();
+    ws_.async_close(websocket::close_reason(websocket::close_code::policy_error, "too slow"),
+                    [self = shared_from_this()](beast::error_code) {});
+    return;
   }
-  queue_.push_back(std::move(message));
-  if (queue_.size() > 1) return;  // a write is already in flight
+  reliable_.push_back(std::move(message));
+  if (!writing_) write_next();
+}
+
+void WebSocketSession::write_next() {
+  if (closing_) return;
+  if (!reliable_.empty()) {
+    writing_ = std::move(reliable_.front());
+    reliable_.pop_front();
+  } else if (telemetry_) {
+    writing_ = std::move(telemetry_);
+    telemetry_.reset();
+  } else {
+    return;
+  }
   ws_.text(true);
-  ws_.async_write(net::buffer(*queue_.front()),
+  ws_.async_write(net::buffer(*writing_),
                   beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
 }
 
 void WebSocketSession::on_write(beast::error_code ec, std::size_t /*bytes*/) {
+  writing_.reset();
   if (ec) {
     spdlog::debug("websocket write: {}", ec.message());
     return;
   }
-  queue_.pop_front();
-  if (!queue_.empty() && !closing_) {
-    ws_.async_write(net::buffer(*queue_.front()),
-                    beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
-  }
+  write_next();
 }
 
 }  // namespace we::server

@@ -9,17 +9,22 @@
 
 namespace we::server {
 
-/// One WebSocket client of /api/v1/ws. Writes are queued on the session's
-/// strand; past ws_queue_limit the oldest waiting telemetry is dropped, so a
-/// slow client loses old telemetry and never grows memory or blocks others.
+/// One WebSocket client of /api/v1/ws. Writes go out one at a time on the
+/// session's strand. Telemetry is conflated: only the newest waiting frame
+/// is kept, so a slow phone gets the latest state and never a backlog.
+/// Everything else (hello, events, replies) is reliable: kept in order and
+/// never dropped; a client that lets ws_queue_limit of them pile up is
+/// closed with 1008 (policy violation, "too slow") rather than grow memory.
 class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
  public:
   WebSocketSession(tcp::socket&& socket, ServerContext& ctx);
   ~WebSocketSession();
 
   void run(Request req);
-  /// Thread-safe: queues `message` for this client.
-  void send(std::shared_ptr<const std::string> message);
+  /// Thread-safe: queues a telemetry frame, replacing one still waiting.
+  void send_telemetry(std::shared_ptr<const std::string> message);
+  /// Thread-safe: queues a message that must arrive (in order).
+  void send_reliable(std::shared_ptr<const std::string> message);
   /// Thread-safe: sends a close frame.
   void close();
 
@@ -27,13 +32,18 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   void on_accept(beast::error_code ec);
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
-  void on_send(std::shared_ptr<const std::string> message);
+  void queue_reliable(std::shared_ptr<const std::string> message);
+  void queue_telemetry(std::shared_ptr<const std::string> message);
+  void write_next();
   void on_write(beast::error_code ec, std::size_t bytes);
 
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
-  std::deque<std::shared_ptr<const std::string>> queue_;
+  std::deque<std::shared_ptr<const std::string>> reliable_;
+  std::shared_ptr<const std::string> telemetry_;  ///< the newest not yet written
+  std::shared_ptr<const std::string> writing_;    ///< kept alive while it is written
   ServerContext& ctx_;
+  ConnectionSlot slot_{ctx_};
   bool accepted_ = false;
   bool closing_ = false;
 };

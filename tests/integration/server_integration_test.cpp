@@ -198,6 +198,99 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
       sql_count(db_path_, "SELECT count(*) FROM events WHERE message LIKE '%emergency stop%'"), 1);
 }
 
+// A client that joins late first gets the last 20 events, all of them and
+// in order (they once went into an 8-slot queue that dropped 12), and then
+// every new one.
+TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
+  for (int i = 0; i < 12; ++i) {
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop/release").status, 202u);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the events reach the hub
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws(ioc);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
+  beast::flat_buffer buf;
+  ws.read(buf);
+  EXPECT_EQ(json::parse(beast::buffers_to_string(buf.data()))["type"], "hello");
+  buf.consume(buf.size());
+  std::vector<json> events;
+  for (int i = 0; i < 400 && events.size() < 20; ++i) {
+    ws.read(buf);
+    auto m = json::parse(beast::buffers_to_string(buf.data()));
+    buf.consume(buf.size());
+    if (m["type"] == "event") events.push_back(std::move(m));
+  }
+  ASSERT_EQ(events.size(), 20u);
+  for (std::size_t i = 1; i < events.size(); ++i)
+    EXPECT_GE(events[i]["sim_time_s"].get<double>(), events[i - 1]["sim_time_s"].get<double>());
+  // And a new event arrives after the history.
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  bool live = false;
+  for (int i = 0; i < 400 && !live; ++i) {
+    ws.read(buf);
+    const auto m = json::parse(beast::buffers_to_string(buf.data()));
+    buf.consume(buf.size());
+    live = m["type"] == "event" &&
+           m["sim_time_s"].get<double>() >= events.back()["sim_time_s"].get<double>() &&
+           m["message"].get<std::string>().find("emergency stop") != std::string::npos;
+  }
+  EXPECT_TRUE(live);
+  ws.close(websocket::close_code::normal);
+}
+
+// A WebSocket client still connected when the server is destroyed (it
+// never answers the close frame) must not outlive the hub it leaves.
+TEST_F(ServerIntegration, AWebSocketOpenAtShutdownDoesNotOutliveTheServer) {
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws(ioc);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
+  beast::flat_buffer buf;
+  ws.read(buf);
+  app_.reset();  // the client reads nothing more and never closes
+  beast::error_code ec;
+  for (int i = 0; i < 1000 && !ec; ++i) {
+    buf.consume(buf.size());
+    ws.read(buf, ec);
+  }
+  EXPECT_TRUE(ec);  // closed by the server, and this process is still alive
+}
+
+// Past max_connections a new connection is closed at once (not queued in
+// the kernel for ever, not served); when one closes, service resumes.
+TEST(ServerLimits, ConnectionsBeyondTheCapAreClosedAtOnce) {
+  test::TempDir dir;
+  auto cfg =
+      load_app_config(test::source_dir() / "config" / "wetexplorer.yaml",
+                      {"server.address=127.0.0.1", "server.port=0", "server.max_connections=3",
+                       "database.path=" + (dir.path() / "cap.db").string(), "logging.level=warn",
+                       std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+  App app(cfg, WE_BUILD_DIR);
+  const auto port = app.start();
+  net::io_context ioc;
+  std::vector<std::unique_ptr<tcp::socket>> idle;
+  for (int i = 0; i < 3; ++i) {
+    idle.push_back(std::make_unique<tcp::socket>(ioc));
+    idle.back()->connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // all three accepted
+  tcp::socket extra(ioc);
+  extra.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  char byte = 0;
+  beast::error_code ec;
+  const auto t0 = std::chrono::steady_clock::now();
+  extra.read_some(net::buffer(&byte, 1), ec);
+  EXPECT_EQ(ec, net::error::eof);  // closed by the server, without a reply
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(2));
+  idle.pop_back();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto status = json::parse(request(port, http::verb::get, "/api/v1/status").body);
+  EXPECT_GE(status["refused_connections"].get<int>(), 1);
+  EXPECT_EQ(status["connections"].get<int>(), 3);  // two idle ones and this request
+}
+
 TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
   const auto r = request(port_, http::verb::post, "/api/v1/plan", R"({"ring": "R6"})");
   ASSERT_EQ(r.status, 200u) << r.body;
