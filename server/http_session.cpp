@@ -34,18 +34,8 @@ bool HttpSession::upgrade_allowed(const Request& req, std::string& why) const {
   }
   // Cross-site WebSocket hijacking guard: a browser always sends Origin; it
   // must name the host the page was served from.
-  const std::string_view origin = to_std(req[http::field::origin]);
-  if (!origin.empty()) {
-    const std::string_view host = to_std(req[http::field::host]);
-    const auto scheme_end = origin.find("://");
-    const std::string_view origin_host =
-        scheme_end == std::string_view::npos ? origin : origin.substr(scheme_end + 3);
-    if (origin_host != host) {
-      why = "Origin '" + std::string(origin) + "' does not match Host '" + std::string(host) + "'";
-      return false;
-    }
-  }
-  return true;
+  why = origin_mismatch(req);
+  return why.empty();
 }
 
 void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
@@ -76,6 +66,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_)->run(std::move(req));
     return;
   }
+  if (auto refusal = refuse_cross_site(req)) return send(std::move(*refusal));
   if (!is_deferred(req)) return send(handle_request(req, ctx_));
   // A deferred reply (a plan on the robot's worker) comes back through the
   // context's registry, which owns this session until then.

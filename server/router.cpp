@@ -1,6 +1,7 @@
 #include "server/router.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -134,6 +135,42 @@ Response static_file(const Request& req, ServerContext& ctx) {
 
 Response error_response(const Request& req, http::status st, const std::string& message) {
   return json_response(req, st, {{"error", message}});
+}
+
+std::string origin_mismatch(const Request& req) {
+  const std::string_view origin = to_std(req[http::field::origin]);
+  if (origin.empty()) return {};
+  const std::string_view host = to_std(req[http::field::host]);
+  const auto scheme_end = origin.find("://");
+  const std::string_view origin_host =
+      scheme_end == std::string_view::npos ? origin : origin.substr(scheme_end + 3);
+  if (origin_host == host) return {};
+  return "Origin '" + std::string(origin) + "' does not match Host '" + std::string(host) + "'";
+}
+
+std::optional<Response> refuse_cross_site(const Request& req) {
+  const auto method = req.method();
+  if (method == http::verb::get || method == http::verb::head || method == http::verb::options)
+    return std::nullopt;
+  const std::string_view target = to_std(req.target());
+  const std::string_view path = target.substr(0, target.find('?'));
+  if (path != "/api/v1/robot/estop") {
+    if (auto why = origin_mismatch(req); !why.empty())
+      return error_response(req, http::status::forbidden, why);
+  }
+  if (!req.body().empty()) {
+    std::string type(to_std(req[http::field::content_type]));
+    type = type.substr(0, type.find(';'));
+    while (!type.empty() && type.back() == ' ') type.pop_back();
+    std::transform(type.begin(), type.end(), type.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (type != "application/json") {
+      return error_response(req, http::status::unsupported_media_type,
+                            "a request body must be Content-Type: application/json (got '" +
+                                std::string(to_std(req[http::field::content_type])) + "')");
+    }
+  }
+  return std::nullopt;
 }
 
 bool is_deferred(const Request& req) {

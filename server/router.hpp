@@ -1,6 +1,8 @@
 #pragma once
 
 #include <functional>
+#include <optional>
+#include <string>
 
 #include "server/beast.hpp"
 #include "server/server_context.hpp"
@@ -18,6 +20,18 @@ bool is_deferred(const Request& req);
 /// robot's planning worker) call `reply` later, the rest at once.
 void handle_request_async(const Request& req, ServerContext& ctx,
                           std::function<void(Response)> reply);
+
+/// Cross-site request guard, checked before any route: a request that can
+/// change something (any method but GET, HEAD and OPTIONS) is refused with
+/// 403 when it carries an Origin that does not name the Host it was sent
+/// to (a page from elsewhere, posting as a form or with text/plain to
+/// avoid a preflight), and with 415 when it has a body that is not
+/// application/json. The e-stop is exempt from the Origin check: stopping
+/// the robot is allowed to anyone who can reach it.
+std::optional<Response> refuse_cross_site(const Request& req);
+/// Empty when `req` has no Origin or its host:port is the Host header; else
+/// the reason.
+std::string origin_mismatch(const Request& req);
 
 /// A JSON error body {"error": message} with the given status.
 Response error_response(const Request& req, http::status status, const std::string& message);

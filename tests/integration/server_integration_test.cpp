@@ -34,12 +34,14 @@ struct Reply {
 };
 
 Reply request(std::uint16_t port, http::verb verb, const std::string& target,
-              const std::string& body = "", const std::string& content_type = "application/json") {
+              const std::string& body = "", const std::string& content_type = "application/json",
+              const std::string& origin = "") {
   net::io_context ioc;
   beast::tcp_stream stream(ioc);
   stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
   http::request<http::string_body> req{verb, target, 11};
   req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  if (!origin.empty()) req.set(http::field::origin, origin);
   if (!body.empty()) {
     req.set(http::field::content_type, content_type);
     req.body() = body;
@@ -451,6 +453,49 @@ TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
   // It really was planning all that time.
   EXPECT_GT(plan_answered_ms, stopped_ms);
   EXPECT_GT(plan_ms, 1000.0);
+}
+
+// A page from elsewhere that the operator has open must not drive the
+// robot: a foreign Origin is refused on every request that changes
+// something, also as text/plain (which a browser sends without a
+// preflight), and a body must be JSON. Stopping stays open to anyone.
+TEST_F(ServerIntegration, CrossSiteRequestsCannotDriveTheRobot) {
+  const std::string self = "http://127.0.0.1:" + std::to_string(port_);
+  const std::string demo_on = R"({"enabled": true})";
+  // The shipped config drives the demo route from the start: stop it first.
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/demo", R"({"enabled": false})",
+                    "application/json", self)
+                .status,
+            202u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  auto r = request(port_, http::verb::post, "/api/v1/robot/demo", demo_on, "application/json",
+                   "http://evil.example");
+  EXPECT_EQ(r.status, 403u);
+  EXPECT_NE(r.body.find("evil.example"), std::string::npos) << r.body;
+  r = request(port_, http::verb::post, "/api/v1/robot/demo", demo_on, "text/plain",
+              "http://evil.example");
+  EXPECT_EQ(r.status, 403u);
+  r = request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"ring": "R2"})",
+              "text/plain;charset=UTF-8", self);
+  EXPECT_EQ(r.status, 415u);
+  EXPECT_NE(r.body.find("application/json"), std::string::npos) << r.body;
+  // Nothing moved.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_NE(json::parse(request(port_, http::verb::get, "/api/v1/status").body)["robot_mode"],
+            "demo");
+  // The same origin may; anyone may stop it.
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/demo", demo_on,
+                    "application/json; charset=utf-8", self)
+                .status,
+            202u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop", "", "application/json",
+                    "http://evil.example")
+                .status,
+            202u);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/status", "", "application/json",
+                    "http://evil.example")
+                .status,
+            200u);
 }
 
 TEST_F(ServerIntegration, CrossOriginWebSocketIsRefused) {
