@@ -49,6 +49,17 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     res.keep_alive(false);
     return send(std::move(res));
   }
+  // A request the parser refused (a bad request line, field or length) is
+  // answered with 400 naming what was wrong, then the connection closes;
+  // a client that just went away or a timeout is not.
+  if (ec && ec.category() == beast::http::make_error_code(http::error::bad_method).category() &&
+      ec != http::error::partial_message) {
+    Request req;
+    req.version(11);
+    auto res = error_response(req, http::status::bad_request, "malformed request: " + ec.message());
+    res.keep_alive(false);
+    return send(std::move(res));
+  }
   if (ec) {
     if (ec != beast::error::timeout && ec != net::error::operation_aborted)
       spdlog::debug("http read: {}", ec.message());

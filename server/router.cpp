@@ -184,6 +184,17 @@ void handle_request_async(const Request& req, ServerContext& ctx,
   reply(handle_request(req, ctx));
 }
 
+namespace {
+// 405 with the Allow header RFC 9110 requires, naming the methods the route has.
+Response only(const Request& req, const char* allow) {
+  auto res = error_response(
+      req, http::status::method_not_allowed,
+      std::string(to_std(req.method_string())) + " is not allowed here: use " + allow);
+  res.set(http::field::allow, allow);
+  return res;
+}
+}  // namespace
+
 Response handle_request(const Request& req, ServerContext& ctx) {
   const std::string_view target = to_std(req.target());
   const std::string_view path = target.substr(0, target.find('?'));
@@ -191,16 +202,16 @@ Response handle_request(const Request& req, ServerContext& ctx) {
   const bool get = method == http::verb::get || method == http::verb::head;
 
   if (path == "/healthz") {
-    if (!get) return error_response(req, http::status::method_not_allowed, "use GET");
+    if (!get) return only(req, "GET, HEAD");
     return json_response(req, http::status::ok, {{"status", "ok"}});
   }
   if (path.starts_with("/api/")) {
     if (path == "/api/v1/status") {
-      if (!get) return error_response(req, http::status::method_not_allowed, "use GET");
+      if (!get) return only(req, "GET, HEAD");
       return status(req, ctx);
     }
     if (path == "/api/v1/site") {
-      if (!get) return error_response(req, http::status::method_not_allowed, "use GET");
+      if (!get) return only(req, "GET, HEAD");
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
       res.body() = ctx.info.site_json;
       res.prepare_payload();
@@ -208,23 +219,19 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     if (path == "/api/v1/robot/estop") {
       // E-stop has no precondition: the robot accepts it in every mode.
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return command_response(req, ctx.robot.post(runtime::EStop{}));
     }
     if (path == "/api/v1/robot/estop/release") {
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return command_response(req, ctx.robot.post(runtime::ReleaseEStop{}));
     }
     if (path == "/api/v1/robot/demo") {
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return demo(req, ctx);
     }
     if (path == "/api/v1/robot/sample") {
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       std::string ring;
       if (!req.body().empty()) {
         const auto body = nlohmann::json::parse(req.body(), nullptr, false);
@@ -240,23 +247,20 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/plan") {
       // POST is answered by handle_request_async (the plan runs on the
       // robot's planning worker); this synchronous entry only refuses.
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return error_response(req, http::status::service_unavailable,
                             "plan previews are answered asynchronously");
     }
     if (path == "/api/v1/robot/navigate") {
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return navigate(req, ctx);
     }
     if (path == "/api/v1/robot/navigate/cancel") {
-      if (method != http::verb::post)
-        return error_response(req, http::status::method_not_allowed, "use POST");
+      if (method != http::verb::post) return only(req, "POST");
       return command_response(req, ctx.robot.post(runtime::CancelNavigation{}));
     }
     if (path == "/api/v1/robot/navigation/path") {
-      if (!get) return error_response(req, http::status::method_not_allowed, "use GET");
+      if (!get) return only(req, "GET, HEAD");
       const auto [p, seq] = ctx.robot.navigation_path();
       nlohmann::json poses = nlohmann::json::array();
       if (p)
@@ -270,7 +274,7 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
   }
-  if (!get) return error_response(req, http::status::method_not_allowed, "static files: use GET");
+  if (!get) return only(req, "GET, HEAD");
   return static_file(req, ctx);
 }
 

@@ -127,6 +127,7 @@ TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
   EXPECT_EQ(r.status, 404u);
   r = request(port_, http::verb::delete_, "/api/v1/status");
   EXPECT_EQ(r.status, 405u);
+  EXPECT_NE(r.body.find("DELETE is not allowed here: use GET, HEAD"), std::string::npos) << r.body;
   r = request(port_, http::verb::post, "/api/v1/robot/demo", std::string(100 * 1024, 'x'));
   EXPECT_EQ(r.status, 413u);
   EXPECT_NE(r.body.find("65536"), std::string::npos);
@@ -453,6 +454,37 @@ TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
   // It really was planning all that time.
   EXPECT_GT(plan_answered_ms, stopped_ms);
   EXPECT_GT(plan_ms, 1000.0);
+}
+
+// A request line the parser refuses gets a 400 that says why, not a
+// dropped connection; a wrong method gets 405 with Allow.
+TEST_F(ServerIntegration, MalformedRequestsAreAnsweredNotDropped) {
+  net::io_context ioc;
+  tcp::socket sock(ioc);
+  sock.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  net::write(sock, net::buffer(std::string("G\x01T / HTTP/1.1\r\nHost: x\r\n\r\n")));
+  std::string reply;
+  beast::error_code ec;
+  char buf[512];
+  while (!ec) {
+    const auto n = sock.read_some(net::buffer(buf), ec);
+    reply.append(buf, n);
+  }
+  EXPECT_EQ(reply.rfind("HTTP/1.1 400", 0), 0u) << reply;
+  EXPECT_NE(reply.find("malformed request"), std::string::npos) << reply;
+
+  net::io_context ioc2;
+  beast::tcp_stream stream(ioc2);
+  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  http::request<http::string_body> req{http::verb::put, "/api/v1/robot/estop", 11};
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port_));
+  req.prepare_payload();
+  http::write(stream, req);
+  beast::flat_buffer b;
+  http::response<http::string_body> res;
+  http::read(stream, b, res);
+  EXPECT_EQ(res.result_int(), 405u);
+  EXPECT_EQ(res[http::field::allow], "POST");
 }
 
 // A page from elsewhere that the operator has open must not drive the
