@@ -314,6 +314,7 @@ server:
   telemetry_max_rate_hz: 20    # WebSocket telemetry cap in wall-clock time
   request_timeout_s: 30        # HTTP read/write timeout
   max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted
+  host_names: [localhost, wetexplorer.local]  # Host names answered besides IP addresses (DNS rebinding guard)
 
 database:
   path: wetexplorer.db         # SQLite file (WAL mode)

@@ -24,7 +24,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.expect_keys(
         s, "server",
         {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
-         "telemetry_max_rate_hz", "request_timeout_s", "max_connections"});
+         "telemetry_max_rate_hz", "request_timeout_s", "max_connections", "host_names"});
     auto& p = cfg.server;
     r.get(s, "address", "server", p.address);
     int port = p.port;
@@ -37,6 +37,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.get(s, "telemetry_max_rate_hz", "server", p.telemetry_max_rate_hz);
     r.get(s, "request_timeout_s", "server", p.request_timeout_s);
     r.get(s, "max_connections", "server", p.max_connections);
+    r.get(s, "host_names", "server", p.host_names);
     r.add_validation(s, "server", p.validate());
   }
 

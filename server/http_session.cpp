@@ -66,6 +66,10 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     return;
   }
   Request req = parser_->release();
+  if (auto refusal = refuse_unknown_host(req, ctx_.params.host_names)) {
+    refusal->keep_alive(false);
+    return send(std::move(*refusal));
+  }
   if (websocket::is_upgrade(req)) {
     std::string why;
     if (!upgrade_allowed(req, why)) {

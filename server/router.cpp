@@ -148,6 +148,32 @@ std::string origin_mismatch(const Request& req) {
   return "Origin '" + std::string(origin) + "' does not match Host '" + std::string(host) + "'";
 }
 
+std::optional<Response> refuse_unknown_host(const Request& req,
+                                            const std::vector<std::string>& host_names) {
+  const std::string_view host_port = to_std(req[http::field::host]);
+  if (host_port.empty()) return error_response(req, http::status::bad_request, "no Host header");
+  std::string_view host = host_port;
+  if (host.front() == '[') {  // [v6]:port
+    host = host.substr(1, host.find(']') == std::string_view::npos ? 0 : host.find(']') - 1);
+  } else if (const auto colon = host.rfind(':'); colon != std::string_view::npos) {
+    host = host.substr(0, colon);
+  }
+  beast::error_code ec;
+  net::ip::make_address(std::string(host), ec);
+  if (!ec) return std::nullopt;
+  std::string lower(host);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (std::string name : host_names) {
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (lower == name) return std::nullopt;
+  }
+  return error_response(req, http::status::misdirected_request,
+                        "Host '" + std::string(host_port) +
+                            "' is not this robot (server.host_names, or an IP address)");
+}
+
 std::optional<Response> refuse_cross_site(const Request& req) {
   const auto method = req.method();
   if (method == http::verb::get || method == http::verb::head || method == http::verb::options)

@@ -29,6 +29,11 @@ void handle_request_async(const Request& req, ServerContext& ctx,
 /// application/json. The e-stop is exempt from the Origin check: stopping
 /// the robot is allowed to anyone who can reach it.
 std::optional<Response> refuse_cross_site(const Request& req);
+/// 421 (Misdirected Request) unless the Host header is an IP address or one
+/// of `host_names` (with any port), 400 without a Host: checked on every
+/// request, GETs included, so a DNS-rebinding page cannot read the robot.
+std::optional<Response> refuse_unknown_host(const Request& req,
+                                            const std::vector<std::string>& host_names);
 /// Empty when `req` has no Origin or its host:port is the Host header; else
 /// the reason.
 std::string origin_mismatch(const Request& req);

@@ -43,6 +43,10 @@ std::vector<std::string> ServerParams::validate() const {
     bad("max_connections",
         "must be within [1, 10000] (got " + std::to_string(max_connections) + ")");
   }
+  for (const auto& h : host_names) {
+    if (h.empty() || h.find_first_of(" :/") != std::string::npos)
+      bad("host_names", "entries must be bare host names (got '" + h + "')");
+  }
   if (!(request_timeout_s >= 1.0 && request_timeout_s <= 600.0)) {
     std::ostringstream m;
     m << "must be within [1, 600] s (got " << request_timeout_s << ")";

@@ -25,6 +25,10 @@ struct ServerParams {
   /// Open connections (HTTP and WebSocket) beyond which a new one is closed
   /// as soon as it is accepted.
   int max_connections = 128;
+  /// Host names the robot answers to, besides any IP address (DNS
+  /// rebinding guard: a page whose own name is made to resolve to the robot
+  /// sends that name as Host, and is refused).
+  std::vector<std::string> host_names = {"localhost", "wetexplorer.local"};
 
   std::vector<std::string> validate() const;
 };

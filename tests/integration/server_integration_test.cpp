@@ -35,12 +35,12 @@ struct Reply {
 
 Reply request(std::uint16_t port, http::verb verb, const std::string& target,
               const std::string& body = "", const std::string& content_type = "application/json",
-              const std::string& origin = "") {
+              const std::string& origin = "", const std::string& host = "") {
   net::io_context ioc;
   beast::tcp_stream stream(ioc);
   stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
   http::request<http::string_body> req{verb, target, 11};
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  req.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
   if (!origin.empty()) req.set(http::field::origin, origin);
   if (!body.empty()) {
     req.set(http::field::content_type, content_type);
@@ -454,6 +454,30 @@ TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
   // It really was planning all that time.
   EXPECT_GT(plan_answered_ms, stopped_ms);
   EXPECT_GT(plan_ms, 1000.0);
+}
+
+// DNS rebinding: a page whose name resolves to the robot sends that name as
+// Host; only IP addresses and the configured names are answered, GETs too.
+TEST_F(ServerIntegration, AnUnknownHostIsRefusedEvenForReading) {
+  const std::string port = ":" + std::to_string(port_);
+  auto r = request(port_, http::verb::get, "/api/v1/status", "", "", "", "evil.example" + port);
+  EXPECT_EQ(r.status, 421u);
+  EXPECT_NE(r.body.find("evil.example"), std::string::npos) << r.body;
+  EXPECT_EQ(request(port_, http::verb::get, "/", "", "", "", "rebind.example").status, 421u);
+  EXPECT_EQ(
+      request(port_, http::verb::get, "/api/v1/status", "", "", "", "LocalHost" + port).status,
+      200u);
+  EXPECT_EQ(
+      request(port_, http::verb::get, "/api/v1/status", "", "", "", "wetexplorer.local").status,
+      200u);
+  EXPECT_EQ(request(port_, http::verb::get, "/healthz", "", "", "", "[::1]" + port).status, 200u);
+  // The upgrade too.
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws(ioc);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  beast::error_code ec;
+  ws.handshake("evil.example" + port, "/api/v1/ws", ec);
+  EXPECT_TRUE(ec);
 }
 
 // A request line the parser refuses gets a 400 that says why, not a
