@@ -137,6 +137,16 @@ Response error_response(const Request& req, http::status st, const std::string& 
   return json_response(req, st, {{"error", message}});
 }
 
+namespace {
+// ASCII lower case: host names and media types compare case-insensitively.
+std::string lowercase(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+}  // namespace
+
 std::string origin_mismatch(const Request& req) {
   const std::string_view origin = to_std(req[http::field::origin]);
   if (origin.empty()) return {};
@@ -161,13 +171,9 @@ std::optional<Response> refuse_unknown_host(const Request& req,
   beast::error_code ec;
   net::ip::make_address(std::string(host), ec);
   if (!ec) return std::nullopt;
-  std::string lower(host);
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (std::string name : host_names) {
-    std::transform(name.begin(), name.end(), name.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (lower == name) return std::nullopt;
+  const std::string lower = lowercase(host);
+  for (const auto& name : host_names) {
+    if (lower == lowercase(name)) return std::nullopt;
   }
   return error_response(req, http::status::misdirected_request,
                         "Host '" + std::string(host_port) +
@@ -185,11 +191,9 @@ std::optional<Response> refuse_cross_site(const Request& req) {
       return error_response(req, http::status::forbidden, why);
   }
   if (!req.body().empty()) {
-    std::string type(to_std(req[http::field::content_type]));
+    std::string type = lowercase(to_std(req[http::field::content_type]));
     type = type.substr(0, type.find(';'));
     while (!type.empty() && type.back() == ' ') type.pop_back();
-    std::transform(type.begin(), type.end(), type.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (type != "application/json") {
       return error_response(req, http::status::unsupported_media_type,
                             "a request body must be Content-Type: application/json (got '" +
