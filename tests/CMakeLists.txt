@@ -13,10 +13,10 @@ add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
 set_tests_properties(cli.flux_rejects_a_corrupt_file PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli.flux_names_a_bad_hm_method
-  COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --hm hutchinson --gas co2 --units ppm)
-set_tests_properties(cli.flux_names_a_bad_hm_method PROPERTIES
-  PASS_REGULAR_EXPRESSION "--hm: expected goflux or licor \\(got 'hutchinson'\\)")
+add_test(NAME cli.flux_goflux_reading_on_the_li7810_closure
+  COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+          -DDATA=${PROJECT_SOURCE_DIR}/../shared/data
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/flux_check.cmake")
 we_test(localization_test SOURCES localization/ukf_test.cpp localization/localization_test.cpp
   DEPS we_localization)
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
@@ -30,14 +30,19 @@ add_test(NAME cli.register_rejects_an_unreadable_cloud
 set_tests_properties(cli.register_rejects_an_unreadable_cloud PROPERTIES WILL_FAIL TRUE)
 set(WE_BUNNY "${PROJECT_SOURCE_DIR}/../shared/data/pointcloud/pcl")
 if(EXISTS "${WE_BUNNY}/bun0.pcd")
+  # Bounds around the folder README's ground truths: rotation entries
+  # +-0.05, translation +-5 mm for the bunny and +-0.1 m for the office.
   add_test(NAME cli.register_the_pcl_bunny_pair
-    COMMAND wetexplorer register --source "${WE_BUNNY}/bun0.pcd" --target "${WE_BUNNY}/bun4.pcd" --json)
-  set_tests_properties(cli.register_the_pcl_bunny_pair PROPERTIES PASS_REGULAR_EXPRESSION "\"converged\":true")
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DSOURCE=${WE_BUNNY}/bun0.pcd -DTARGET=${WE_BUNNY}/bun4.pcd -DMIN_OVERLAP=0.5
+            "-DBOUNDS=0,0:0.775:0.875 0,2:-0.615:-0.515 0,3:0.0323:0.0423 1,3:-0.005:0.005 2,3:0.0333:0.0433"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/register_check.cmake")
   add_test(NAME cli.register_the_office_keypoint_pair
-    COMMAND wetexplorer register --source "${WE_BUNNY}/office1_keypoints.pcd"
-            --target "${WE_BUNNY}/office2_keypoints.pcd" --voxel 0.3 --json)
-  set_tests_properties(cli.register_the_office_keypoint_pair PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"converged\":true")
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DSOURCE=${WE_BUNNY}/office1_keypoints.pcd -DTARGET=${WE_BUNNY}/office2_keypoints.pcd
+            "-DARGS=--voxel 0.3" -DMIN_OVERLAP=0.3
+            "-DBOUNDS=0,0:-0.745:-0.645 1,0:0.669:0.769 0,3:-3.735:-3.535 1,3:-2.487:-2.287 2,3:0.678:0.878"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/register_check.cmake")
 endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
