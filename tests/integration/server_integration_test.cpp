@@ -69,6 +69,23 @@ std::int64_t sql_count(const std::filesystem::path& db, const std::string& sql) 
   return n;
 }
 
+// A WebSocket client of /api/v1/ws on the loopback port; next() reads and
+// parses one message.
+struct WsClient {
+  explicit WsClient(std::uint16_t port) {
+    beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+    ws.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/ws");
+  }
+  json next() {
+    buf.consume(buf.size());
+    ws.read(buf);
+    return json::parse(beast::buffers_to_string(buf.data()));
+  }
+  net::io_context ioc;
+  websocket::stream<beast::tcp_stream> ws{ioc};
+  beast::flat_buffer buf;
+};
+
 class ServerIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -138,24 +155,15 @@ TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
 }
 
 TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
-  net::io_context ioc;
-  websocket::stream<beast::tcp_stream> ws(ioc);
-  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
-  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
-
-  beast::flat_buffer buf;
-  ws.read(buf);
-  const auto hello = json::parse(beast::buffers_to_string(buf.data()));
-  buf.consume(buf.size());
-  EXPECT_EQ(hello["type"], "hello");
+  WsClient client(port_);
+  auto& ws = client.ws;
+  EXPECT_EQ(client.next()["type"], "hello");
 
   int telemetry = 0;
   double last_t = -1.0;
   std::uint64_t last_seq = 0;
   while (telemetry < 10) {
-    ws.read(buf);
-    const auto m = json::parse(beast::buffers_to_string(buf.data()));
-    buf.consume(buf.size());
+    const auto m = client.next();
     if (m["type"] != "telemetry") continue;
     const double t = m["sim_time_s"].get<double>();
     EXPECT_GT(t, last_t);
@@ -172,9 +180,7 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   bool pong = false;
   bool error = false;
   for (int i = 0; i < 50 && !(pong && error); ++i) {
-    ws.read(buf);
-    const auto m = json::parse(beast::buffers_to_string(buf.data()));
-    buf.consume(buf.size());
+    const auto m = client.next();
     pong = pong || (m["type"] == "pong" && m["id"] == 7);
     error = error || m["type"] == "error";
   }
@@ -185,9 +191,7 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
   bool estopped = false;
   for (int i = 0; i < 100 && !estopped; ++i) {
-    ws.read(buf);
-    const auto m = json::parse(beast::buffers_to_string(buf.data()));
-    buf.consume(buf.size());
+    const auto m = client.next();
     estopped = m["type"] == "telemetry" && m["robot_mode"] == "estop";
   }
   EXPECT_TRUE(estopped);
@@ -210,19 +214,11 @@ TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
     ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop/release").status, 202u);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the events reach the hub
-  net::io_context ioc;
-  websocket::stream<beast::tcp_stream> ws(ioc);
-  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
-  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
-  beast::flat_buffer buf;
-  ws.read(buf);
-  EXPECT_EQ(json::parse(beast::buffers_to_string(buf.data()))["type"], "hello");
-  buf.consume(buf.size());
+  WsClient client(port_);
+  EXPECT_EQ(client.next()["type"], "hello");
   std::vector<json> events;
   for (int i = 0; i < 400 && events.size() < 20; ++i) {
-    ws.read(buf);
-    auto m = json::parse(beast::buffers_to_string(buf.data()));
-    buf.consume(buf.size());
+    auto m = client.next();
     if (m["type"] == "event") events.push_back(std::move(m));
   }
   ASSERT_EQ(events.size(), 20u);
@@ -232,31 +228,25 @@ TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
   ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
   bool live = false;
   for (int i = 0; i < 400 && !live; ++i) {
-    ws.read(buf);
-    const auto m = json::parse(beast::buffers_to_string(buf.data()));
-    buf.consume(buf.size());
+    const auto m = client.next();
     live = m["type"] == "event" &&
            m["sim_time_s"].get<double>() >= events.back()["sim_time_s"].get<double>() &&
            m["message"].get<std::string>().find("emergency stop") != std::string::npos;
   }
   EXPECT_TRUE(live);
-  ws.close(websocket::close_code::normal);
+  client.ws.close(websocket::close_code::normal);
 }
 
 // A WebSocket client still connected when the server is destroyed (it
 // never answers the close frame) must not outlive the hub it leaves.
 TEST_F(ServerIntegration, AWebSocketOpenAtShutdownDoesNotOutliveTheServer) {
-  net::io_context ioc;
-  websocket::stream<beast::tcp_stream> ws(ioc);
-  beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
-  ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws");
-  beast::flat_buffer buf;
-  ws.read(buf);
-  app_.reset();  // the client reads nothing more and never closes
+  WsClient client(port_);
+  client.next();  // hello
+  app_.reset();   // the client reads nothing more and never closes
   beast::error_code ec;
   for (int i = 0; i < 1000 && !ec; ++i) {
-    buf.consume(buf.size());
-    ws.read(buf, ec);
+    client.buf.consume(client.buf.size());
+    client.ws.read(client.buf, ec);
   }
   EXPECT_TRUE(ec);  // closed by the server, and this process is still alive
 }
