@@ -22,6 +22,20 @@ double r_signif_for_test(double x) {
   return std::nearbyint(x * f) / f;
 }
 
+// A closure sampled at 1 Hz from `truth` [gas units] plus seeded white noise.
+Closure synthetic(Gas gas, int seconds, double sigma, std::uint32_t seed,
+                  const std::function<double(double)>& truth) {
+  Closure c;
+  c.gas = gas;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (int i = 0; i <= seconds; ++i) {
+    c.t_s.push_back(i);
+    c.conc.push_back(truth(i) + noise(rng));
+  }
+  return c;
+}
+
 TEST(LinearModel, MatchesAHandComputedCase) {
   Closure c;
   c.gas = Gas::kCo2;
@@ -110,15 +124,8 @@ TEST(ExponentialModel, BothReadingsRecoverTheTrueSlopeWhereTheyReadIt) {
 
 // goFlux's HM.r2 and LM.r2 are adjusted R^2; r2 stays the plain one.
 TEST(ExponentialModel, ReportsPlainAndAdjustedR2) {
-  Closure c;
-  c.gas = Gas::kCo2;
-  std::mt19937 rng(9);
-  std::normal_distribution<double> noise(0.0, 0.5);
-  for (int i = 0; i <= 120; ++i) {
-    c.t_s.push_back(i);
-    c.conc.push_back(430.0 + 40.0 * (1.0 - std::exp(-0.01 * i)) + noise(rng));
-  }
-  const auto r = compute_flux(c);
+  const auto r = compute_flux(synthetic(
+      Gas::kCo2, 120, 0.5, 9, [](double t) { return 430.0 + 40.0 * (1.0 - std::exp(-0.01 * t)); }));
   const int n = r.n;
   EXPECT_NEAR(r.lm.r2_adj, 1.0 - (1.0 - r.lm.r2) * (n - 1) / (n - 2), 1e-12);
   EXPECT_LT(r.lm.r2_adj, r.lm.r2);
@@ -130,14 +137,9 @@ TEST(ExponentialModel, ReportsPlainAndAdjustedR2) {
 // widened to a minimum count, no single sample of a noisy closure moves the
 // flux by 5 % or flips the model chosen.
 TEST(ExponentialModel, NoSingleSampleMovesTheLicorFluxFivePercent) {
-  Closure c;
-  c.gas = Gas::kN2o;
-  std::mt19937 rng(21);
-  std::normal_distribution<double> noise(0.0, 0.4);  // the LI-7820's 1 sigma
-  for (int i = 0; i <= 300; ++i) {
-    c.t_s.push_back(i);
-    c.conc.push_back(345.0 + 25.0 * (1.0 - std::exp(-0.003 * i)) + noise(rng));
-  }
+  // Noise at the LI-7820's 1 sigma.
+  const Closure c = synthetic(Gas::kN2o, 300, 0.4, 21,
+                              [](double t) { return 345.0 + 25.0 * (1.0 - std::exp(-0.003 * t)); });
   FluxParams p;
   p.hm_method = HmMethod::kLicor;
   const auto base = compute_flux(c, p);
@@ -164,19 +166,6 @@ TEST(ExponentialModel, NoSingleSampleMovesTheLicorFluxFivePercent) {
   EXPECT_EQ(base.hm.c0_samples, 11);  // 0..10 s at 1 Hz
   EXPECT_EQ(rs.hm.c0_samples, 10);    // 0..18 s at 0.5 Hz, not the 6 of 0..10 s
   EXPECT_NEAR(rs.hm.flux / base.hm.flux, 1.0, 0.05);
-}
-
-Closure synthetic(Gas gas, int seconds, double sigma, std::uint32_t seed,
-                  const std::function<double(double)>& truth) {
-  Closure c;
-  c.gas = gas;
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, sigma);
-  for (int i = 0; i <= seconds; ++i) {
-    c.t_s.push_back(i);
-    c.conc.push_back(truth(i) + noise(rng));
-  }
-  return c;
 }
 
 bool has(const std::string& notes, const std::string& text) {
