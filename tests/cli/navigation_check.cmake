@@ -3,6 +3,8 @@
 # and the figures hold (loose bounds: no contact, chamber within 70 mm and
 # within 10 mm of the true ring, a staging time). Run by ctest with -DBIN
 # and -DCONFIG.
+include("${CMAKE_CURRENT_LIST_DIR}/json_fields.cmake")
+
 foreach(profile indoor outdoor)
   execute_process(
     COMMAND "${BIN}" bench navigation --config "${CONFIG}" --profile ${profile} --missions 2
@@ -11,14 +13,10 @@ foreach(profile indoor outdoor)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "bench navigation --profile ${profile} exited with ${rc}")
   endif()
-  foreach(field profile missions obstacle_avoidance_success collisions no_go_entries
-                time_to_staging_s_mean tcp_error_mm_mean tcp_error_mm_sigma
-                tcp_truth_error_mm_mean within_70mm replans)
-    string(JSON value ERROR_VARIABLE err GET "${json}" ${field})
-    if(err)
-      message(FATAL_ERROR "bench navigation --json has no '${field}': ${json}")
-    endif()
-  endforeach()
+  require_json_fields("${json}" "bench navigation --json" profile missions
+                      obstacle_avoidance_success collisions no_go_entries time_to_staging_s_mean
+                      tcp_error_mm_mean tcp_error_mm_sigma tcp_truth_error_mm_mean within_70mm
+                      replans)
   string(JSON missions GET "${json}" missions)
   string(JSON success GET "${json}" obstacle_avoidance_success)
   string(JSON within GET "${json}" within_70mm)

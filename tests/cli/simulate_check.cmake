@@ -1,6 +1,8 @@
 # `wetexplorer simulate --json` through its real interface: the same seed
 # twice gives the same trajectory hash, another seed a different one, and
 # every field the issue names is there. Run by ctest with -DBIN and -DCONFIG.
+include("${CMAKE_CURRENT_LIST_DIR}/json_fields.cmake")
+
 function(simulate seed out)
   execute_process(
     COMMAND "${BIN}" simulate --config "${CONFIG}" --profile outdoor --seed ${seed}
@@ -15,12 +17,8 @@ endfunction()
 simulate(1 a)
 simulate(1 b)
 simulate(2 c)
-foreach(field sim_seconds wall_seconds realtime_factor collisions distance_m trajectory_sha256)
-  string(JSON value ERROR_VARIABLE err GET "${a}" ${field})
-  if(err)
-    message(FATAL_ERROR "simulate --json has no '${field}': ${a}")
-  endif()
-endforeach()
+require_json_fields("${a}" "simulate --json" sim_seconds wall_seconds realtime_factor collisions
+                    distance_m trajectory_sha256)
 string(JSON hash_a GET "${a}" trajectory_sha256)
 string(JSON hash_b GET "${b}" trajectory_sha256)
 string(JSON hash_c GET "${c}" trajectory_sha256)
