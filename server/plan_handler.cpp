@@ -12,17 +12,6 @@ using nlohmann::json;
 
 namespace {
 
-Response json_reply(unsigned version, bool keep_alive, http::status status, const json& body) {
-  Response res{status, version};
-  res.set(http::field::server, "wetexplorer");
-  res.set(http::field::content_type, "application/json");
-  res.set(http::field::cache_control, "no-store");
-  res.keep_alive(keep_alive);
-  res.body() = body.dump();
-  res.prepare_payload();
-  return res;
-}
-
 json pose_json(const geometry::Pose2& p) {
   return {{"x_m", p.x}, {"y_m", p.y}, {"yaw_rad", p.yaw}};
 }
@@ -33,7 +22,7 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Resp
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
   auto error = [&](http::status st, const std::string& message) {
-    reply(json_reply(version, keep_alive, st, {{"error", message}}));
+    reply(json_response(version, keep_alive, st, {{"error", message}}));
   };
   const json body = json::parse(req.body(), nullptr, false);
   if (body.is_discarded() || !body.is_object()) {
@@ -77,7 +66,7 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Resp
                {"goal", pose_json(out.goal)},
                {"target", target}};
         if (!out.ok()) {
-          reply(json_reply(version, keep_alive, http::status::unprocessable_entity, j));
+          reply(json_response(version, keep_alive, http::status::unprocessable_entity, j));
           return;
         }
         json poses = json::array();
@@ -88,7 +77,7 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Resp
         j["cost"] = out.metrics.cost;
         j["min_clearance_m"] = out.metrics.min_clearance_m;
         j["direction_changes"] = out.metrics.direction_changes;
-        reply(json_reply(version, keep_alive, http::status::ok, j));
+        reply(json_response(version, keep_alive, http::status::ok, j));
       });
   using Status = runtime::RobotHandle::PreviewStatus;
   switch (preview.status) {

@@ -12,17 +12,22 @@
 
 namespace we::server {
 
-namespace {
-
-Response json_response(const Request& req, http::status status, const nlohmann::json& body) {
-  Response res{status, req.version()};
+Response json_response(unsigned version, bool keep_alive, http::status status,
+                       const nlohmann::json& body) {
+  Response res{status, version};
   res.set(http::field::server, "wetexplorer");
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
-  res.keep_alive(req.keep_alive());
+  res.keep_alive(keep_alive);
   res.body() = body.dump();
   res.prepare_payload();
   return res;
+}
+
+namespace {
+
+Response json_response(const Request& req, http::status status, const nlohmann::json& body) {
+  return server::json_response(req.version(), req.keep_alive(), status, body);
 }
 
 Response command_response(const Request& req, const runtime::CommandResult& r) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 
@@ -37,6 +38,11 @@ std::optional<Response> refuse_unknown_host(const Request& req,
 /// Empty when `req` has no Origin or its host:port is the Host header; else
 /// the reason.
 std::string origin_mismatch(const Request& req);
+
+/// A JSON response for a request of HTTP `version` with `keep_alive`
+/// (given as values, for a reply that is sent after the request is gone).
+Response json_response(unsigned version, bool keep_alive, http::status status,
+                       const nlohmann::json& body);
 
 /// A JSON error body {"error": message} with the given status.
 Response error_response(const Request& req, http::status status, const std::string& message);
