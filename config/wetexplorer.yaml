@@ -318,9 +318,16 @@ server:
 
 database:
   path: wetexplorer.db         # SQLite file (WAL mode)
-  queue_capacity: 20000        # records buffered before the loop starts dropping them
-  batch_max: 1000              # records per transaction at most
+  pose_capacity: 20000         # poses queued at most; past half of it the pose log is thinned
+  science_capacity: 200000     # events, visits, gas samples, fluxes held in memory at most (also while the disk is away)
+  batch_max: 5000              # records per transaction at most
   flush_interval_s: 0.2        # longest a record waits for its commit
+  science_sync_full: true      # fsync commits that carry science records (a power cut loses none acknowledged)
+  retry_initial_s: 0.2         # first wait after a failed commit, doubled up to retry_max_s
+  retry_max_s: 5.0
+  busy_timeout_ms: 1000        # wait for another process's write lock per attempt
+  max_size_mb: 0               # cap on the file's size (0 = the disk's size); reaching it counts as a full disk
+  on_fault: continue           # database unwritable: continue (science held in memory) or abort (stop sampling, chamber up)
 
 logging:
   level: info                  # trace, debug, info, warn, error, off

@@ -6,24 +6,46 @@ namespace we::db {
 
 namespace {
 [[noreturn]] void fail(sqlite3* db, const std::filesystem::path& path, std::string_view what) {
-  throw DbError(path.string() + ": " + std::string(what) + ": " +
-                (db ? sqlite3_errmsg(db) : "out of memory"));
+  throw DbError(
+      path.string() + ": " + std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "out of memory"),
+      db ? sqlite3_extended_errcode(db) : SQLITE_NOMEM);
 }
 }  // namespace
 
-Database::Database(const std::filesystem::path& path, int busy_timeout_ms) : path_(path) {
-  const int rc =
-      sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+bool DbError::transient() const noexcept {
+  switch (code_ & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_CANTOPEN:
+    case SQLITE_NOMEM:
+    case SQLITE_PROTOCOL:
+      return true;
+    default:
+      return false;
+  }
+}
+
+Database::Database(const std::filesystem::path& path, int busy_timeout_ms, Mode mode)
+    : path_(path) {
+  const int flags = (mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY
+                                             : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
+                    SQLITE_OPEN_NOMUTEX;
+  const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    const int code = db_ ? sqlite3_extended_errcode(db_) : SQLITE_NOMEM;
     sqlite3_close(db_);
     db_ = nullptr;
-    throw DbError(path.string() + ": cannot open database: " + msg);
+    throw DbError(path.string() + ": cannot open database: " + msg, code);
   }
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, busy_timeout_ms);
-  exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+  // A reader must not try to change the journal mode of a file it cannot write.
+  if (mode == Mode::kReadWrite) exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+  exec("PRAGMA foreign_keys=ON;");
 }
 
 Database::~Database() {
@@ -40,7 +62,8 @@ void Database::exec(std::string_view sql) {
   if (sqlite3_exec(db_, s.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw DbError(path_.string() + ": " + msg + " (in: " + s.substr(0, 80) + ")");
+    throw DbError(path_.string() + ": " + msg + " (in: " + s.substr(0, 80) + ")",
+                  sqlite3_extended_errcode(db_));
   }
 }
 
@@ -53,6 +76,8 @@ int Database::user_version() {
 }
 
 std::int64_t Database::last_insert_rowid() { return sqlite3_last_insert_rowid(db_); }
+bool Database::in_transaction() { return sqlite3_get_autocommit(db_) == 0; }
+int Database::changes() { return sqlite3_changes(db_); }
 
 Statement::Statement(Database& db, std::string_view sql) : db_(&db) {
   if (sqlite3_prepare_v2(db.raw(), sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) !=

@@ -16,7 +16,16 @@ namespace we::db {
 /// context and SQLite's own message.
 class DbError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit DbError(const std::string& what, int code = 0) : std::runtime_error(what), code_(code) {}
+  /// SQLite's extended result code (0 when the error is not SQLite's own).
+  int code() const noexcept { return code_; }
+  /// The database cannot be written for now (disk full, read-only file,
+  /// locked by another process, I/O error): retrying later may succeed. A
+  /// constraint or type error is not transient: the record is wrong.
+  bool transient() const noexcept;
+
+ private:
+  int code_;
 };
 
 class Statement;
@@ -26,8 +35,10 @@ class Statement;
 /// last commits may roll back on power loss), foreign keys on, a busy timeout.
 class Database {
  public:
-  /// Opens (creating if needed) the file. Throws DbError.
-  explicit Database(const std::filesystem::path& path, int busy_timeout_ms = 5000);
+  enum class Mode { kReadWrite, kReadOnly };
+  /// Opens the file, creating it when read-write. Throws DbError.
+  explicit Database(const std::filesystem::path& path, int busy_timeout_ms = 5000,
+                    Mode mode = Mode::kReadWrite);
   ~Database();
   Database(Database&& other) noexcept;
   Database& operator=(Database&&) = delete;
@@ -39,6 +50,10 @@ class Database {
   Statement prepare(std::string_view sql);
   int user_version();
   std::int64_t last_insert_rowid();
+  /// Inside BEGIN ... COMMIT (false after SQLite rolled a failed one back).
+  bool in_transaction();
+  /// Rows the last INSERT/UPDATE/DELETE changed.
+  int changes();
   const std::filesystem::path& path() const { return path_; }
   sqlite3* raw() { return db_; }
 

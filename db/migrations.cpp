@@ -1,6 +1,7 @@
 #include "db/migrations.hpp"
 
 #include <array>
+#include <stdexcept>
 #include <string>
 
 namespace we::db {
@@ -11,7 +12,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 2> kMigrations = {
+constexpr std::array<const char*, 3> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -180,26 +181,68 @@ ALTER TABLE ring_visits ADD COLUMN visit_key TEXT;
 CREATE UNIQUE INDEX ring_visits_by_key ON ring_visits (visit_key);
 CREATE INDEX fluxes_by_visit ON fluxes (visit_id);
 )sql",
+    // 3: what a flux table and a goFlux import need beside the fluxes: the
+    // chamber the visit used, each model's standard error and AICc and the
+    // fitted window; indices for the queries by run and by time.
+    R"sql(
+ALTER TABLE ring_visits ADD COLUMN chamber_area_m2 REAL CHECK (chamber_area_m2 > 0);
+ALTER TABLE ring_visits ADD COLUMN chamber_volume_m3 REAL CHECK (chamber_volume_m3 > 0);
+ALTER TABLE fluxes ADD COLUMN se REAL;
+ALTER TABLE fluxes ADD COLUMN aicc REAL;
+ALTER TABLE fluxes ADD COLUMN window_start_s REAL;
+ALTER TABLE fluxes ADD COLUMN window_end_s REAL;
+CREATE INDEX ring_visits_by_run ON ring_visits (run_id);
+CREATE INDEX ring_visits_by_ring ON ring_visits (ring_id, id);
+CREATE INDEX gas_samples_by_time ON gas_samples (wall_utc_s);
+)sql",
 };
 
 }  // namespace
 
 int latest_schema_version() { return static_cast<int>(kMigrations.size()); }
 
-int migrate(Database& db) {
+int migrate(Database& db) { return migrate_to(db, latest_schema_version()); }
+
+int migrate_to(Database& db, int target) {
+  if (target < 0 || target > latest_schema_version()) {
+    throw std::invalid_argument("migrate_to: no schema version " + std::to_string(target) +
+                                " (this build knows 0 to " +
+                                std::to_string(latest_schema_version()) + ")");
+  }
   int version = db.user_version();
   if (version > latest_schema_version()) {
     throw DbError(db.path().string() + ": schema version " + std::to_string(version) +
                   " is newer than this build knows (" + std::to_string(latest_schema_version()) +
                   "); refusing to touch it");
   }
-  for (; version < latest_schema_version(); ++version) {
+  for (; version < target; ++version) {
     Transaction tx(db);
     db.exec(kMigrations[static_cast<std::size_t>(version)]);
     db.exec("PRAGMA user_version = " + std::to_string(version + 1));
     tx.commit();
   }
   return version;
+}
+
+void require_current_schema(Database& db) {
+  const int version = db.user_version();
+  auto tables = db.prepare(
+      "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN ('sites', 'rings', "
+      "'runs', 'ring_visits', 'gas_samples', 'fluxes', 'events', 'poses')");
+  tables.step();
+  if (version == 0 || tables.column_int(0) != 8) {
+    throw DbError(db.path().string() + ": not a WetExplorer database (schema version " +
+                  std::to_string(version) + ", " + std::to_string(tables.column_int(0)) +
+                  " of its 8 record tables)");
+  }
+  if (version != latest_schema_version()) {
+    throw DbError(db.path().string() + ": schema version " + std::to_string(version) +
+                  ", this build reads " + std::to_string(latest_schema_version()) +
+                  (version < latest_schema_version()
+                       ? " (start the server on it once, or run `wetexplorer db migrate`, to "
+                         "upgrade it in place)"
+                       : " (written by a newer build)"));
+  }
 }
 
 }  // namespace we::db

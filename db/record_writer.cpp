@@ -2,8 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,16 +14,178 @@
 
 namespace we::db {
 
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+std::size_t kind_index(const runtime::Record& record) { return record.index(); }
+
+std::optional<double> finite_or_null(double v) {
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+}  // namespace
+
+const char* to_string(RecordKind kind) {
+  switch (kind) {
+    case RecordKind::kPose:
+      return "pose";
+    case RecordKind::kEvent:
+      return "event";
+    case RecordKind::kVisit:
+      return "visit";
+    case RecordKind::kGasSample:
+      return "gas_sample";
+    case RecordKind::kFlux:
+      return "flux";
+  }
+  return "?";
+}
+
+std::uint64_t WriterStats::written() const {
+  std::uint64_t n = 0;
+  for (const auto& k : kinds) n += k.written;
+  return n;
+}
+
+std::uint64_t WriterStats::dropped() const {
+  std::uint64_t n = 0;
+  for (const auto& k : kinds) n += k.dropped + k.rejected + k.lost;
+  return n;
+}
+
 std::vector<std::string> WriterParams::validate() const {
   std::vector<std::string> errors;
-  if (queue_capacity < 1) errors.push_back("queue_capacity: must be at least 1 (got 0)");
-  if (batch_max < 1) errors.push_back("batch_max: must be at least 1 (got 0)");
-  if (!(flush_interval_s > 0.0 && flush_interval_s <= 10.0)) {
+  auto at_least_one = [&](const char* key, std::size_t v) {
+    if (v < 1) errors.push_back(std::string(key) + ": must be at least 1 (got 0)");
+  };
+  at_least_one("pose_capacity", pose_capacity);
+  at_least_one("science_capacity", science_capacity);
+  at_least_one("batch_max", batch_max);
+  auto within = [&](const char* key, double v, double lo, double hi, const char* unit) {
+    if (!(v > lo && v <= hi)) {
+      std::ostringstream m;
+      m << key << ": must be within (" << lo << ", " << hi << "] " << unit << " (got " << v << ")";
+      errors.push_back(m.str());
+    }
+  };
+  within("flush_interval_s", flush_interval_s, 0.0, 10.0, "s");
+  within("retry_initial_s", retry_initial_s, 0.0, 60.0, "s");
+  within("retry_max_s", retry_max_s, 0.0, 600.0, "s");
+  if (retry_max_s < retry_initial_s) {
     std::ostringstream m;
-    m << "flush_interval_s: must be within (0, 10] s (got " << flush_interval_s << ")";
+    m << "retry_max_s: must not be below retry_initial_s (" << retry_initial_s << " s; got "
+      << retry_max_s << ")";
     errors.push_back(m.str());
   }
+  if (!(max_size_mb >= 0.0))
+    errors.push_back("max_size_mb: must be 0 (no cap) or positive (got " +
+                     std::to_string(max_size_mb) + ")");
+  if (busy_timeout_ms < 0 || busy_timeout_ms > 60000)
+    errors.push_back("busy_timeout_ms: must be within [0, 60000] ms (got " +
+                     std::to_string(busy_timeout_ms) + ")");
   return errors;
+}
+
+/// The writer's connection and its prepared statements: made on the writer
+/// thread, remade after a failure (the file may have been replaced).
+class RecordWriter::Statements {
+ public:
+  Statements(const std::filesystem::path& path, const WriterParams& params)
+      : db(open(path, params)),
+        pose(db.prepare("INSERT INTO poses (t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, "
+                        "yaw_rad, vx_mps, wz_rps, source) "
+                        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)")),
+        event(db.prepare("INSERT INTO events (t_s, wall_utc_s, level, kind, message) "
+                         "VALUES (?1, ?2, ?3, ?4, ?5)")),
+        run(db.prepare("INSERT INTO runs (run_key, status) VALUES (?1, 'running') "
+                       "ON CONFLICT (run_key) DO NOTHING")),
+        run_end(
+            db.prepare("UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', "
+                       "'now'), message = ?3 WHERE run_key = ?1")),
+        visit(db.prepare(
+            "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, "
+            "visit_key, chamber_area_m2, chamber_volume_m3) VALUES ("
+            "(SELECT id FROM runs WHERE run_key = ?1), "
+            "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id "
+            " WHERE s.name = ?2 AND r.name = ?3), "
+            "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?4, ?5, ?6, ?7, ?9, ?10) "
+            "ON CONFLICT (visit_key) DO UPDATE SET status = excluded.status, "
+            "message = excluded.message, "
+            "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE ended_utc "
+            "END")),
+        sample(db.prepare(
+            "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, "
+            "n2o_ppb, h2o_ppm, cell_temperature_k, cell_pressure_pa, diag) VALUES ("
+            "(SELECT id FROM ring_visits WHERE visit_key = ?1), "
+            "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)")),
+        flux(db.prepare(
+            "INSERT INTO fluxes (visit_id, gas, model, flux, flux_units, r2, rmse, p_value, mdf, "
+            "g_factor, kappa_max, n_obs, best, flags, se, aicc, window_start_s, window_end_s) "
+            "VALUES ((SELECT id FROM ring_visits WHERE visit_key = ?1), ?2, ?3, ?4, ?5, ?6, ?7, "
+            "?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)")) {}
+
+  static Database open(const std::filesystem::path& path, const WriterParams& params) {
+    Database db(path, params.busy_timeout_ms);
+    if (params.max_size_mb > 0.0) {
+      auto page = db.prepare("PRAGMA page_size");
+      page.step();
+      const auto pages = static_cast<std::int64_t>(params.max_size_mb * 1e6 /
+                                                   static_cast<double>(page.column_int(0)));
+      db.exec("PRAGMA max_page_count = " + std::to_string(std::max<std::int64_t>(pages, 1)));
+    }
+    return db;
+  }
+
+  void reset_all() {
+    for (auto* s : {&pose, &event, &run, &run_end, &visit, &sample, &flux}) s->reset();
+  }
+
+  /// Binds and runs one record's statements.
+  void write(const Item& item);
+
+  Database db;
+  Statement pose, event, run, run_end, visit, sample, flux;
+  bool sync_full = false;
+};
+
+void RecordWriter::Statements::write(const Item& item) {
+  const double wall = item.wall_utc_s;
+  if (const auto* p = std::get_if<runtime::PoseRecord>(&item.record)) {
+    pose.bind(1, p->t_s).bind(2, wall).bind(3, p->x).bind(4, p->y).bind(5, p->z);
+    pose.bind(6, p->roll).bind(7, p->pitch).bind(8, p->yaw).bind(9, p->vx).bind(10, p->wz);
+    pose.bind(11, p->source).run();
+  } else if (const auto* e = std::get_if<runtime::EventRecord>(&item.record)) {
+    event.bind(1, e->event.sim_time_s).bind(2, wall).bind(3, runtime::to_string(e->event.level));
+    event.bind(4, e->event.kind).bind(5, e->event.message).run();
+  } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
+    run.bind(1, v->run_key).run();
+    visit.bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status);
+    visit.bind(5, v->tcp_error_m).bind(6, v->message).bind(7, v->visit_key);
+    visit.bind(8, v->final ? 1 : 0);
+    visit.bind(9,
+               v->chamber_area_m2 > 0.0 ? std::optional<double>(v->chamber_area_m2) : std::nullopt);
+    visit.bind(10, v->chamber_volume_m3 > 0.0 ? std::optional<double>(v->chamber_volume_m3)
+                                              : std::nullopt);
+    visit.run();
+    if (v->final) {
+      run_end.bind(1, v->run_key).bind(2, v->status == "done" ? "completed" : "failed");
+      run_end.bind(3, v->message).run();
+    }
+  } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
+    sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, wall);
+    sample.bind(5, finite_or_null(g->co2_ppm)).bind(6, finite_or_null(g->ch4_ppb));
+    sample.bind(7, finite_or_null(g->n2o_ppb)).bind(8, finite_or_null(g->h2o_ppm));
+    sample.bind(9, g->cell_temperature_k).bind(10, g->cell_pressure_pa).bind(11, g->diag).run();
+  } else if (const auto* f = std::get_if<runtime::FluxRecord>(&item.record)) {
+    flux.bind(1, f->visit_key).bind(2, f->gas).bind(3, f->model).bind(4, finite_or_null(f->flux));
+    flux.bind(5, f->units).bind(6, finite_or_null(f->r2)).bind(7, finite_or_null(f->rmse));
+    flux.bind(8, finite_or_null(f->p_value)).bind(9, finite_or_null(f->mdf));
+    flux.bind(10, finite_or_null(f->g_factor)).bind(11, finite_or_null(f->kappa_max));
+    flux.bind(12, f->n).bind(13, f->best ? 1 : 0).bind(14, f->flags);
+    flux.bind(15, finite_or_null(f->se)).bind(16, finite_or_null(f->aicc));
+    flux.bind(17, f->window_start_s).bind(18, f->window_end_s).run();
+  }
 }
 
 RecordWriter::RecordWriter(const std::filesystem::path& db_path, const WriterParams& params)
@@ -28,43 +193,84 @@ RecordWriter::RecordWriter(const std::filesystem::path& db_path, const WriterPar
   if (auto errors = params.validate(); !errors.empty()) {
     throw std::invalid_argument("record writer: " + errors.front());
   }
-  // Open once here so a bad path fails at construction, not on the thread.
+  // Open once here so a path that can never work fails at construction; any
+  // later failure (on the thread) is kept in health() and retried.
   Database probe(path_);
   thread_ = std::thread([this] { run(); });
 }
 
 RecordWriter::~RecordWriter() { stop(); }
 
-bool RecordWriter::offer(runtime::Record record) noexcept {
+std::uint64_t RecordWriter::offer_seq(runtime::Record record) noexcept {
   const double wall =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::size_t kind = kind_index(record);
+  const bool is_pose = kind == static_cast<std::size_t>(RecordKind::kPose);
+  std::uint64_t seq = 0;
   {
     std::lock_guard lock(mutex_);
-    if (stopping_ || queue_.size() >= params_.queue_capacity) {
-      ++stats_.dropped;
-      return false;
+    auto refuse = [&] {
+      ++stats_.kinds[kind].dropped;
+      return std::uint64_t{0};
+    };
+    if (stopping_) return refuse();
+    if (is_pose) {
+      // Logging of poses pauses while the database cannot be written.
+      const std::size_t n = poses_.size();
+      const std::size_t cap = params_.pose_capacity;
+      if (!stats_.ok || n >= cap) return refuse();
+      const std::uint64_t stride = n >= cap - cap / 4 ? 4 : n >= cap / 2 ? 2 : 1;
+      if (pose_offers_++ % stride != 0) return refuse();
+    } else if (science_.size() + held_.size() >= params_.science_capacity) {
+      return refuse();
     }
     try {
-      queue_.push_back(Item{std::move(record), wall});
+      seq = next_seq_ + 1;
+      (is_pose ? poses_ : science_).push_back(Item{std::move(record), wall, seq});
+      next_seq_ = seq;
+      stats_.last_seq = seq;
     } catch (...) {
-      ++stats_.dropped;
-      return false;
+      return refuse();
     }
   }
   cv_.notify_one();
-  return true;
+  return seq;
 }
 
-void RecordWriter::flush() {
+runtime::SinkHealth RecordWriter::health() const noexcept {
+  std::lock_guard lock(mutex_);
+  runtime::SinkHealth h;
+  h.ok = stats_.ok;
+  if (!h.ok) {
+    try {
+      h.error = stats_.last_error;
+    } catch (...) {
+      h.error.clear();
+    }
+  }
+  h.queued = poses_.size() + science_.size() + held_.size();
+  h.committed_seq = stats_.committed_seq;
+  h.dropped = stats_.dropped();
+  return h;
+}
+
+bool RecordWriter::flush(double timeout_s) {
   std::unique_lock lock(mutex_);
+  const std::uint64_t target = next_seq_;
+  ++flush_waiters_;
   cv_.notify_one();
-  idle_cv_.wait(lock, [&] { return (queue_.empty() && !busy_) || exited_; });
+  idle_cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                    [&] { return stats_.committed_seq >= target || exited_; });
+  --flush_waiters_;
+  return stats_.committed_seq >= target;
 }
 
-void RecordWriter::stop() {
+void RecordWriter::stop(double timeout_s) {
+  if (thread_.joinable()) flush(timeout_s);
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
+    abandon_ = true;
   }
   cv_.notify_one();
   if (thread_.joinable()) thread_.join();
@@ -73,159 +279,188 @@ void RecordWriter::stop() {
 
 WriterStats RecordWriter::stats() const {
   std::lock_guard lock(mutex_);
-  return stats_;
+  WriterStats s = stats_;
+  s.queued_poses = poses_.size();
+  s.queued_science = science_.size() + held_.size();
+  return s;
+}
+
+std::uint64_t RecordWriter::committed_locked() const {
+  std::uint64_t lowest = next_seq_ + 1;
+  if (!held_.empty()) lowest = std::min(lowest, held_.front().seq);
+  if (!science_.empty()) lowest = std::min(lowest, science_.front().seq);
+  if (!poses_.empty()) lowest = std::min(lowest, poses_.front().seq);
+  if (inflight_min_seq_ != 0) lowest = std::min(lowest, inflight_min_seq_);
+  return lowest - 1;
+}
+
+void RecordWriter::take_batch(std::vector<Item>& batch) {
+  // Records held from a failed commit first, then science, then poses.
+  const std::size_t max = params_.batch_max;
+  while (!held_.empty() && batch.size() < max) {
+    batch.push_back(std::move(held_.front()));
+    held_.pop_front();
+  }
+  while (!science_.empty() && batch.size() < max) {
+    batch.push_back(std::move(science_.front()));
+    science_.pop_front();
+  }
+  while (!poses_.empty() && batch.size() < max) {
+    batch.push_back(std::move(poses_.front()));
+    poses_.pop_front();
+  }
+  std::sort(batch.begin(), batch.end(), [](const Item& a, const Item& b) { return a.seq < b.seq; });
+}
+
+void RecordWriter::commit(Statements& st, const std::vector<Item>& batch, bool science,
+                          std::array<std::uint64_t, kRecordKinds>& written,
+                          std::array<std::uint64_t, kRecordKinds>& rejected) {
+  const bool full = science && params_.science_sync_full;
+  if (full != st.sync_full) {
+    st.db.exec(full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
+    st.sync_full = full;
+  }
+  Transaction tx(st.db);
+  std::string first_rejection;
+  for (const auto& item : batch) {
+    try {
+      st.write(item);
+      ++written[kind_index(item.record)];
+    } catch (const DbError& err) {
+      st.reset_all();
+      // A full disk, a lock or an I/O error fails the whole batch (SQLite may
+      // already have rolled it back); the record itself being wrong (a visit
+      // to a ring the database does not know) loses only that record.
+      if (err.transient() || !st.db.in_transaction()) throw;
+      ++rejected[kind_index(item.record)];
+      if (first_rejection.empty()) first_rejection = err.what();
+    }
+  }
+  tx.commit();
+  if (!first_rejection.empty()) {
+    std::uint64_t n = 0;
+    for (auto r : rejected) n += r;
+    spdlog::error("record writer: {} record(s) refused by the database, first: {}", n,
+                  first_rejection);
+  }
 }
 
 void RecordWriter::run() {
-  Database db(path_);
-  auto pose = db.prepare(
-      "INSERT INTO poses (t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad, vx_mps, "
-      "wz_rps, source) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
-  auto event = db.prepare(
-      "INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (?1, ?2, ?3, ?4, ?5)");
-  auto run = db.prepare(
-      "INSERT INTO runs (run_key, status) VALUES (?1, 'running') ON CONFLICT (run_key) DO NOTHING");
-  auto run_end = db.prepare(
-      "UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), message = "
-      "?3 WHERE run_key = ?1");
-  auto visit = db.prepare(
-      "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, "
-      "visit_key) VALUES ("
-      "(SELECT id FROM runs WHERE run_key = ?1), "
-      "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id WHERE s.name = ?2 AND r.name = "
-      "?3), "
-      "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?4, ?5, ?6, ?7) "
-      "ON CONFLICT (visit_key) DO UPDATE SET status = excluded.status, message = excluded.message, "
-      "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE ended_utc END");
-  auto sample = db.prepare(
-      "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, n2o_ppb, "
-      "h2o_ppm, "
-      "cell_temperature_k, cell_pressure_pa, diag) VALUES ((SELECT id FROM ring_visits WHERE "
-      "visit_key = ?1), "
-      "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
-  auto flux = db.prepare(
-      "INSERT INTO fluxes (visit_id, gas, model, flux, flux_units, r2, rmse, p_value, mdf, "
-      "g_factor, kappa_max, n_obs, "
-      "best, flags) VALUES ((SELECT id FROM ring_visits WHERE visit_key = ?1), ?2, ?3, ?4, ?5, ?6, "
-      "?7, ?8, ?9, ?10, "
-      "?11, ?12, ?13, ?14)");
+  std::unique_ptr<Statements> st;
   const auto interval = std::chrono::duration<double>(params_.flush_interval_s);
+  double backoff_s = params_.retry_initial_s;
+  auto window_start = SteadyClock::now();
+  std::uint64_t window_rows = 0;
   std::vector<Item> batch;
   batch.reserve(params_.batch_max);
   while (true) {
     {
       std::unique_lock lock(mutex_);
-      // Wait for a full batch, the flush interval, or stop; then take what is there.
-      cv_.wait_for(lock, interval, [&] { return stopping_ || queue_.size() >= params_.batch_max; });
-      if (queue_.empty()) {
-        if (stopping_) exited_ = true;
-        idle_cv_.notify_all();
-        if (stopping_) return;
-        continue;
-      }
-      const std::size_t n = std::min(queue_.size(), params_.batch_max);
-      for (std::size_t i = 0; i < n; ++i) {
-        batch.push_back(std::move(queue_.front()));
-        queue_.pop_front();
-      }
-      busy_ = true;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    WriterStats done;
-    std::uint64_t failed = 0;
-    auto opt = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
-    try {
-      Transaction tx(db);
-      for (const auto& item : batch) {
-        // One bad record (say a visit to a ring the database does not know)
-        // is logged and counted; the rest of the batch still commits.
-        try {
-          if (const auto* p = std::get_if<runtime::PoseRecord>(&item.record)) {
-            pose.bind(1, p->t_s).bind(2, item.wall_utc_s).bind(3, p->x).bind(4, p->y).bind(5, p->z);
-            pose.bind(6, p->roll).bind(7, p->pitch).bind(8, p->yaw).bind(9, p->vx).bind(10, p->wz);
-            pose.bind(11, p->source);
-            pose.run();
-            ++done.poses_written;
-          } else if (const auto* e = std::get_if<runtime::EventRecord>(&item.record)) {
-            event.bind(1, e->event.sim_time_s)
-                .bind(2, item.wall_utc_s)
-                .bind(3, runtime::to_string(e->event.level));
-            event.bind(4, e->event.kind).bind(5, e->event.message);
-            event.run();
-            ++done.events_written;
-          } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
-            run.bind(1, v->run_key).run();
-            visit.bind(1, v->run_key)
-                .bind(2, v->site)
-                .bind(3, v->ring)
-                .bind(4, v->status)
-                .bind(5, v->tcp_error_m);
-            visit.bind(6, v->message).bind(7, v->visit_key).bind(8, v->final ? 1 : 0);
-            visit.run();
-            if (v->final)
-              run_end.bind(1, v->run_key)
-                  .bind(2, v->status == "done" ? "completed" : "failed")
-                  .bind(3, v->message)
-                  .run();
-            ++done.visits_written;
-          } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
-            sample.bind(1, g->visit_key)
-                .bind(2, g->analyzer)
-                .bind(3, g->t_s)
-                .bind(4, item.wall_utc_s);
-            sample.bind(5, opt(g->co2_ppm))
-                .bind(6, opt(g->ch4_ppb))
-                .bind(7, opt(g->n2o_ppb))
-                .bind(8, opt(g->h2o_ppm));
-            sample.bind(9, g->cell_temperature_k).bind(10, g->cell_pressure_pa).bind(11, g->diag);
-            sample.run();
-            ++done.gas_samples_written;
-          } else if (const auto* f = std::get_if<runtime::FluxRecord>(&item.record)) {
-            flux.bind(1, f->visit_key)
-                .bind(2, f->gas)
-                .bind(3, f->model)
-                .bind(4, opt(f->flux))
-                .bind(5, f->units);
-            flux.bind(6, opt(f->r2))
-                .bind(7, opt(f->rmse))
-                .bind(8, opt(f->p_value))
-                .bind(9, opt(f->mdf));
-            flux.bind(10, opt(f->g_factor))
-                .bind(11, opt(f->kappa_max))
-                .bind(12, f->n)
-                .bind(13, f->best ? 1 : 0);
-            flux.bind(14, f->flags);
-            flux.run();
-            ++done.fluxes_written;
+      if (stats_.ok) {
+        // Wait for a full batch, the flush interval, or stop; then take what is there.
+        cv_.wait_for(lock, interval, [&] {
+          const std::size_t queued = science_.size() + poses_.size();
+          return stopping_ || queued >= params_.batch_max || (flush_waiters_ > 0 && queued > 0);
+        });
+      } else {
+        cv_.wait_for(lock, std::chrono::duration<double>(backoff_s), [&] { return abandon_; });
+        if (abandon_) {
+          std::size_t lost = 0;
+          for (auto* q : {&held_, &science_, &poses_}) {
+            for (const auto& item : *q) ++stats_.kinds[kind_index(item.record)].lost;
+            lost += q->size();
           }
-        } catch (const DbError& err) {
-          ++failed;
-          spdlog::error("record writer: record lost: {}", err.what());
-          for (auto* st : {&pose, &event, &run, &run_end, &visit, &sample, &flux}) st->reset();
+          science_.clear();
+          poses_.clear();
+          held_.clear();
+          stats_.committed_seq = committed_locked();
+          spdlog::error("record writer: stopped with the database unwritable ({}); {} records lost",
+                        stats_.last_error, lost);
+          exited_ = true;
+          idle_cv_.notify_all();
+          return;
         }
       }
-      tx.commit();
-    } catch (const DbError& err) {
-      spdlog::error("record writer: batch of {} records lost: {}", batch.size(), err.what());
-      failed = batch.size();
-      done = WriterStats{};
+      take_batch(batch);
+      if (batch.empty()) {
+        stats_.committed_seq = committed_locked();
+        idle_cv_.notify_all();
+        if (stopping_) {
+          exited_ = true;
+          return;
+        }
+        continue;
+      }
+      inflight_min_seq_ = batch.front().seq;
     }
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    {
-      std::lock_guard lock(mutex_);
-      stats_.poses_written += done.poses_written;
-      stats_.events_written += done.events_written;
-      stats_.visits_written += done.visits_written;
-      stats_.gas_samples_written += done.gas_samples_written;
-      stats_.fluxes_written += done.fluxes_written;
-      stats_.failed += failed;
+    const bool science = std::any_of(batch.begin(), batch.end(), [](const Item& i) {
+      return kind_index(i.record) != static_cast<std::size_t>(RecordKind::kPose);
+    });
+    const auto t0 = SteadyClock::now();
+    std::array<std::uint64_t, kRecordKinds> written{};
+    std::array<std::uint64_t, kRecordKinds> rejected{};
+    std::optional<std::string> error;
+    try {
+      if (!st) st = std::make_unique<Statements>(path_, params_);
+      commit(*st, batch, science, written, rejected);
+    } catch (const std::exception& err) {
+      // DbError, or bad_alloc: the batch stays in memory either way.
+      error = err.what();
+      st.reset();
+    }
+    const auto t1 = SteadyClock::now();
+    const double dt = std::chrono::duration<double>(t1 - t0).count();
+    std::lock_guard lock(mutex_);
+    inflight_min_seq_ = 0;
+    if (error) {
+      ++stats_.failed_commits;
+      if (stats_.ok) {
+        spdlog::error(
+            "record writer: the database cannot be written, holding science records "
+            "and pausing the pose log: {}",
+            *error);
+        // The poses queued behind the failure go too: the log pauses now.
+        for (const auto& item : poses_) ++stats_.kinds[kind_index(item.record)].lost;
+        poses_.clear();
+      }
+      stats_.ok = false;
+      stats_.last_error = *error;
+      // Back to the front of held_, in sequence order (all of them precede
+      // what is still held, which precede everything queued).
+      for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
+        if (kind_index(it->record) == static_cast<std::size_t>(RecordKind::kPose))
+          ++stats_.kinds[kind_index(it->record)].lost;
+        else
+          held_.push_front(std::move(*it));
+      }
+      backoff_s = std::min(backoff_s * 2.0, params_.retry_max_s);
+    } else {
+      if (!stats_.ok) {
+        spdlog::info("record writer: the database is writable again after {} failed commits",
+                     stats_.failed_commits);
+      }
+      stats_.ok = true;
+      backoff_s = params_.retry_initial_s;
+      std::uint64_t rows = 0;
+      for (std::size_t k = 0; k < kRecordKinds; ++k) {
+        stats_.kinds[k].written += written[k];
+        stats_.kinds[k].rejected += rejected[k];
+        rows += written[k];
+      }
       ++stats_.batches;
       stats_.max_batch = std::max(stats_.max_batch, batch.size());
+      stats_.last_commit_s = dt;
       stats_.max_commit_s = std::max(stats_.max_commit_s, dt);
-      busy_ = false;
-      if (queue_.empty()) idle_cv_.notify_all();
+      window_rows += rows;
+      const double window_s = std::chrono::duration<double>(t1 - window_start).count();
+      if (window_s >= 1.0) {
+        stats_.rows_per_s = static_cast<double>(window_rows) / window_s;
+        window_rows = 0;
+        window_start = t1;
+      }
     }
+    stats_.committed_seq = committed_locked();
+    idle_cv_.notify_all();
     batch.clear();
   }
 }

@@ -66,11 +66,14 @@ void App::stop() {
   if (server_) server_->stop();
   if (robot_) robot_->stop();
   if (writer_) {
-    writer_->flush();
     writer_->stop();
     const auto s = writer_->stats();
-    spdlog::info("database: {} poses, {} events written in {} batches; {} dropped, {} failed",
-                 s.poses_written, s.events_written, s.batches, s.dropped, s.failed);
+    spdlog::info(
+        "database: {} poses, {} events, {} gas samples, {} fluxes written in {} batches; {} "
+        "dropped or lost",
+        s.of(db::RecordKind::kPose).written, s.of(db::RecordKind::kEvent).written,
+        s.of(db::RecordKind::kGasSample).written, s.of(db::RecordKind::kFlux).written, s.batches,
+        s.dropped());
   }
 }
 

@@ -43,16 +43,36 @@ AppConfig load_app_config(const std::filesystem::path& file,
 
   const YAML::Node d = root["database"];
   if (r.expect_map(d, "database")) {
-    r.expect_keys(d, "database", {"path", "queue_capacity", "batch_max", "flush_interval_s"});
+    r.expect_keys(d, "database",
+                  {"path", "pose_capacity", "science_capacity", "batch_max", "flush_interval_s",
+                   "science_sync_full", "retry_initial_s", "retry_max_s", "busy_timeout_ms",
+                   "max_size_mb", "on_fault"});
     std::string path;
     if (r.get(d, "path", "database", path)) {
       if (path.empty()) r.add("database.path", "must not be empty", d["path"]);
       cfg.database.path = path;
     }
-    r.get(d, "queue_capacity", "database", cfg.database.writer.queue_capacity);
-    r.get(d, "batch_max", "database", cfg.database.writer.batch_max);
-    r.get(d, "flush_interval_s", "database", cfg.database.writer.flush_interval_s);
-    r.add_validation(d, "database", cfg.database.writer.validate());
+    auto& w = cfg.database.writer;
+    r.get(d, "pose_capacity", "database", w.pose_capacity);
+    r.get(d, "science_capacity", "database", w.science_capacity);
+    r.get(d, "batch_max", "database", w.batch_max);
+    r.get(d, "flush_interval_s", "database", w.flush_interval_s);
+    r.get(d, "science_sync_full", "database", w.science_sync_full);
+    r.get(d, "retry_initial_s", "database", w.retry_initial_s);
+    r.get(d, "retry_max_s", "database", w.retry_max_s);
+    r.get(d, "busy_timeout_ms", "database", w.busy_timeout_ms);
+    r.get(d, "max_size_mb", "database", w.max_size_mb);
+    r.add_validation(d, "database", w.validate());
+    std::string on_fault;
+    if (r.get(d, "on_fault", "database", on_fault)) {
+      if (on_fault == "continue")
+        cfg.robot.robot.on_storage_fault = runtime::StorageFaultPolicy::kContinue;
+      else if (on_fault == "abort")
+        cfg.robot.robot.on_storage_fault = runtime::StorageFaultPolicy::kAbort;
+      else
+        r.add("database.on_fault", "must be continue or abort (got '" + on_fault + "')",
+              d["on_fault"]);
+    }
   }
 
   const YAML::Node l = root["logging"];

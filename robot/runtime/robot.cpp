@@ -43,6 +43,16 @@ const char* to_string(EventLevel level) {
   return "unknown";
 }
 
+const char* to_string(StorageFaultPolicy policy) {
+  switch (policy) {
+    case StorageFaultPolicy::kContinue:
+      return "continue";
+    case StorageFaultPolicy::kAbort:
+      return "abort";
+  }
+  return "unknown";
+}
+
 namespace {
 constexpr auto prefixed = common::add_prefixed;
 using common::join_errors;
@@ -437,6 +447,7 @@ void Robot::on_telemetry(time::Time now) {
   t.demo_laps = demo_ ? demo_->laps() : 0;
   t.loop_overruns = executor_.total_overruns();
   t.records_dropped = records_dropped_;
+  if (sink_ != nullptr) t.storage = sink_->health();
   if (lift_) {
     t.lift_state = lift::to_string(lift_->state());
     t.lift_mm = lift_->position_mm();
@@ -502,12 +513,34 @@ void Robot::on_telemetry(time::Time now) {
     for (const auto& [id, fn] : shared_->telemetry_subs) subs.push_back(fn);
   }
   for (const auto& fn : subs) fn(t);
+  on_storage_health(t.storage, now);
   if (records_dropped_ > drops_reported_) {
     std::ostringstream m;
     m << "storage queue full: " << (records_dropped_ - drops_reported_) << " records dropped";
     drops_reported_ = records_dropped_;
     emit(EventLevel::kWarning, "storage", m.str(), now);
   }
+}
+
+void Robot::on_storage_health(const SinkHealth& health, time::Time now) {
+  // One event when storage fails and one when it is back, not one per record.
+  if (health.ok == storage_ok_) return;
+  storage_ok_ = health.ok;
+  if (health.ok) {
+    emit(EventLevel::kInfo, "storage", "the database is writable again; held records written", now);
+    return;
+  }
+  emit(EventLevel::kError, "storage",
+       "the database cannot be written (" + health.error +
+           "): science records are held in memory, the pose log is paused; policy: " +
+           to_string(params_.on_storage_fault),
+       now);
+  if (params_.on_storage_fault != StorageFaultPolicy::kAbort) return;
+  if (sampling_) abort_sampling("storage fault: " + health.error, now);
+  if (navigator_->active())
+    navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now), "storage fault");
+  if (mode_ == RobotMode::kDemo || mode_ == RobotMode::kNavigating)
+    set_mode(RobotMode::kIdle, now, "storage fault: stopped");
 }
 
 void Robot::on_pose_log(time::Time now) {
@@ -630,8 +663,7 @@ void Robot::start_sampling(const Sample& cmd, time::Time now) {
   run.tcp_error_m = best;
   sampling_ = std::move(run);
   set_mode(RobotMode::kSampling, now, "sampling ring " + ring->name);
-  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, ring->name, "sampling",
-                    false, best, ""});
+  offer(visit_record("sampling", false, ""));
 }
 
 void Robot::step_sampling(time::Time now) {
@@ -663,8 +695,7 @@ void Robot::step_sampling(time::Time now) {
       break;
     case SamplingRun::Phase::kRaising:
       if (lift_->home_locked()) {
-        offer(VisitRecord{s.run_key, s.visit_key, site_.name, s.ring, "done", true, s.tcp_error_m,
-                          ""});
+        offer(visit_record("done", true, ""));
         const std::string ring = s.ring;
         sampling_.reset();
         set_mode(RobotMode::kIdle, now, "sampling " + ring + " done, chamber up and locked");
@@ -693,12 +724,20 @@ void Robot::finish_closure(time::Time now) {
     for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
     const std::string name(gas::to_string(g));
     const std::string units(gas::flux_units(g));
-    offer(FluxRecord{s.visit_key, name, "lm", r.lm.flux, units, r.lm.r2, r.lm.rmse, r.lm.p_value,
-                     r.mdf, r.g_factor, r.kappa_max, r.n, r.best == "lm", flags});
+    auto record = [&](const char* model, double flux, double r2, double rmse, double p_value,
+                      double se, double aicc) {
+      FluxRecord f{s.visit_key, name,       model,       flux, units,           r2,   rmse, p_value,
+                   r.mdf,       r.g_factor, r.kappa_max, r.n,  r.best == model, flags};
+      f.se = se;
+      f.aicc = aicc;
+      f.window_start_s = r.window_start_s;
+      f.window_end_s = r.window_end_s;
+      return f;
+    };
+    offer(record("lm", r.lm.flux, r.lm.r2, r.lm.rmse, r.lm.p_value, r.lm.se, r.lm.aicc));
     // The exponential model has no slope test: its p-value is stored as NULL.
-    offer(FluxRecord{s.visit_key, name, "hm", r.hm.flux, units, r.hm.r2, r.hm.rmse,
-                     std::numeric_limits<double>::quiet_NaN(), r.mdf, r.g_factor, r.kappa_max, r.n,
-                     r.best == "hm", flags});
+    offer(record("hm", r.hm.flux, r.hm.r2, r.hm.rmse, std::numeric_limits<double>::quiet_NaN(),
+                 r.hm.se, r.hm.aicc));
     summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
   };
   run_gas(gas::Gas::kCo2, &SamplingRun::Point::co2);
@@ -707,10 +746,18 @@ void Robot::finish_closure(time::Time now) {
   emit(EventLevel::kInfo, "flux", summary.str(), now);
 }
 
+VisitRecord Robot::visit_record(const char* status, bool final, std::string message) const {
+  VisitRecord v{
+      sampling_->run_key,     sampling_->visit_key, site_.name, sampling_->ring, status, final,
+      sampling_->tcp_error_m, std::move(message)};
+  v.chamber_area_m2 = params_.sampling.chamber.area_m2;
+  v.chamber_volume_m3 = params_.sampling.chamber.volume_m3;
+  return v;
+}
+
 void Robot::abort_sampling(const std::string& why, time::Time now) {
   if (!sampling_) return;
-  offer(VisitRecord{sampling_->run_key, sampling_->visit_key, site_.name, sampling_->ring, "failed",
-                    true, sampling_->tcp_error_m, why});
+  offer(visit_record("failed", true, why));
   emit(EventLevel::kError, "sampling", "sampling " + sampling_->ring + " aborted: " + why, now);
   sampling_.reset();
   if (lift_ && lift_->state() != lift::LiftState::kFault) {

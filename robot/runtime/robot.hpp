@@ -65,6 +65,13 @@ struct SamplingParams {
   std::vector<std::string> validate() const;
 };
 
+/// What the robot does while storage cannot write (RecordSink::health).
+enum class StorageFaultPolicy {
+  kContinue,  ///< go on: science records are held in memory until the disk is back
+  kAbort,     ///< stop what runs: abort a closure (chamber up), stop the demo route
+};
+const char* to_string(StorageFaultPolicy policy);
+
 struct RobotParams {
   kinematics::TrackedKinematicsParams kinematics;
   time::ExecutorParams executor;
@@ -88,6 +95,7 @@ struct RobotParams {
   navigation::PlanningServiceParams planning;
   navigation::NavigatorParams navigation;     ///< RPP, the TCP aligner, replanning
   control::VelocityLoopParams velocity_loop;  ///< per-track PID on the encoder speed
+  StorageFaultPolicy on_storage_fault = StorageFaultPolicy::kContinue;
 
   std::vector<std::string> validate() const;
 };
@@ -144,6 +152,9 @@ class Robot {
   void set_mode(RobotMode mode, time::Time now, const std::string& why);
   void emit(EventLevel level, std::string kind, std::string message, time::Time now);
   void offer(Record record);
+  /// The current sampling run's visit row with `status`.
+  VisitRecord visit_record(const char* status, bool final, std::string message) const;
+  void on_storage_health(const SinkHealth& health, time::Time now);
   geometry::Isometry3 T_map_base() const;
 
   RobotParams params_;
@@ -176,6 +187,7 @@ class Robot {
   std::uint64_t telemetry_seq_ = 0;
   std::uint64_t records_dropped_ = 0;
   std::uint64_t drops_reported_ = 0;
+  bool storage_ok_ = true;  // the sink's health at the last telemetry tick
   std::optional<lift::LiftController> lift_;
   hal::drivers::GnssDecoder gnss_decoder_;
   std::optional<hal::drivers::UbxNavPvt> last_pvt_;

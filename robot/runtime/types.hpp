@@ -49,6 +49,15 @@ struct NavigationTelemetry {
 
 /// The latest state of the robot, published on the loop at the telemetry rate.
 /// Pose and twist are the core's estimate, never the twin's ground truth.
+/// What storage reports to the loop (polled, never blocking for long).
+struct SinkHealth {
+  bool ok = true;                   ///< false while the database cannot be written
+  std::string error;                ///< the reason while !ok
+  std::size_t queued = 0;           ///< records waiting in memory for their commit
+  std::uint64_t committed_seq = 0;  ///< every accepted record up to this number is on disk
+  std::uint64_t dropped = 0;        ///< refused or lost records, all kinds
+};
+
 struct Telemetry {
   std::uint64_t seq = 0;
   double sim_time_s = 0.0;  ///< loop clock [s] (real time on hardware)
@@ -70,6 +79,7 @@ struct Telemetry {
   std::uint64_t demo_laps = 0;
   std::uint64_t loop_overruns = 0;
   std::uint64_t records_dropped = 0;  ///< storage queue overflow count
+  SinkHealth storage;                 ///< the record sink's last report
   std::string lift_state = "none";    ///< lift::to_string of the lift controller
   double lift_mm = 0.0;               ///< carriage below the top switch [mm]
   std::string sampling;               ///< "" or "<ring>: <phase>"
@@ -164,6 +174,8 @@ struct VisitRecord {
   bool final = false;        ///< the visit (and its run) ended
   double tcp_error_m = 0.0;  ///< estimated chamber-to-ring distance at the start [m]
   std::string message;
+  double chamber_area_m2 = 0.0;    ///< collar area the fluxes refer to [m2]
+  double chamber_volume_m3 = 0.0;  ///< headspace + tubing + cell [m3]
 };
 /// One analyzer record during a closure (concentrations in the analyzer's units).
 struct GasSampleRecord {
@@ -189,6 +201,10 @@ struct FluxRecord {
   int n = 0;
   bool best = false;
   std::string flags;
+  double se = 0.0;              ///< standard error of the flux [flux units]
+  double aicc = 0.0;            ///< corrected Akaike information criterion
+  double window_start_s = 0.0;  ///< fitted window, since the chamber touched down [s]
+  double window_end_s = 0.0;
 };
 using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord>;
 
@@ -198,6 +214,7 @@ class RecordSink {
  public:
   virtual ~RecordSink() = default;
   virtual bool offer(Record record) noexcept = 0;
+  virtual SinkHealth health() const noexcept { return {}; }
 };
 
 }  // namespace we::runtime

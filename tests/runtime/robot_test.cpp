@@ -31,6 +31,8 @@ class CountingSink : public RecordSink {
     if (next != nullptr) next->offer(std::move(r));
     return true;
   }
+  SinkHealth health() const noexcept override { return health_report; }
+  SinkHealth health_report;  // what the test says storage reports
   int poses = 0;
   int gas_samples = 0;
   std::vector<Event> events;
@@ -228,8 +230,10 @@ TEST(Robot, WaitsForTheLiftBeforeDriving) {
 }
 
 // The robot parked so that the chamber is `offset_m` from ring R1 at (0, 0).
-std::unique_ptr<Rig> parked_at_r1(double offset_m, RecordSink* next = nullptr) {
+std::unique_ptr<Rig> parked_at_r1(double offset_m, RecordSink* next = nullptr,
+                                  StorageFaultPolicy on_storage_fault = {}) {
   auto rig = std::make_unique<Rig>(1, next);
+  rig->params.on_storage_fault = on_storage_fault;
   rig->site.start_pose = {-0.60 - offset_m, 0.0, 0.0};
   // Rebuild with the new start pose (the twin and the estimate agree on it).
   auto t = std::make_unique<sim::Twin>(sim::TwinParams{}, rig->params.kinematics,
@@ -324,10 +328,10 @@ TEST(Robot, ClosuresReachTheDatabase) {
     rig->robot->handle().post(Sample{"R1"});
     rig->robot->run_for(seconds(350));
   }
-  writer.flush();
+  ASSERT_TRUE(writer.flush());
   const auto s = writer.stats();
-  EXPECT_EQ(s.failed, 0u);
-  EXPECT_EQ(s.fluxes_written, 6u);
+  EXPECT_EQ(s.dropped(), 0u);
+  EXPECT_EQ(s.of(db::RecordKind::kFlux).written, 6u);
   db::Database database(path);
   auto count = [&](const std::string& sql) {
     auto st = database.prepare(sql);
@@ -343,6 +347,55 @@ TEST(Robot, ClosuresReachTheDatabase) {
       count("SELECT count(*) FROM gas_samples WHERE visit_id IS NOT NULL AND analyzer = 'LI-7810'"),
       290);
   EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE best = 1"), 3);
+  // What a flux table needs beside the flux: the chamber and each fit's diagnostics.
+  EXPECT_EQ(count("SELECT count(*) FROM ring_visits WHERE abs(chamber_area_m2 - 0.0318) < 1e-9 "
+                  "AND abs(chamber_volume_m3 - 0.004244) < 1e-9"),
+            1);
+  EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE se > 0 AND aicc IS NOT NULL AND "
+                  "window_start_s >= 20 AND window_end_s > window_start_s + 200"),
+            6);
+}
+
+int storage_events(const CountingSink& sink, EventLevel level) {
+  int n = 0;
+  for (const auto& e : sink.events) n += e.kind == "storage" && e.level == level ? 1 : 0;
+  return n;
+}
+
+TEST(Robot, AStorageFaultUnderTheAbortPolicyEndsTheClosureWithTheChamberUp) {
+  auto rig = parked_at_r1(0.02, nullptr, StorageFaultPolicy::kAbort);
+  const auto h = rig->robot->handle();
+  h.post(Sample{});
+  rig->robot->run_for(seconds(30));
+  ASSERT_EQ(h.telemetry().mode, RobotMode::kSampling);
+  rig->sink.health_report = {false, "database or disk is full", 120, 99, 0};
+  rig->robot->run_for(seconds(30));
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kIdle);
+  EXPECT_FALSE(h.telemetry().storage.ok);
+  EXPECT_EQ(h.telemetry().storage.queued, 120u);
+  EXPECT_EQ(h.telemetry().lift_state, "home_locked");
+  EXPECT_FALSE(rig->twin->ground_truth().chamber_sealed);
+  ASSERT_FALSE(rig->sink.visits.empty());
+  EXPECT_EQ(rig->sink.visits.back().status, "failed");
+  EXPECT_NE(rig->sink.visits.back().message.find("disk is full"), std::string::npos);
+  EXPECT_EQ(storage_events(rig->sink, EventLevel::kError), 1);  // one, not one per tick
+  rig->sink.health_report = {};
+  rig->robot->run_for(seconds(1));
+  EXPECT_EQ(storage_events(rig->sink, EventLevel::kInfo), 1);
+}
+
+TEST(Robot, AStorageFaultUnderTheContinuePolicyLetsTheClosureFinish) {
+  auto rig = parked_at_r1(0.02, nullptr, StorageFaultPolicy::kContinue);
+  const auto h = rig->robot->handle();
+  h.post(Sample{});
+  rig->robot->run_for(seconds(30));
+  rig->sink.health_report = {false, "attempt to write a readonly database", 10, 5, 0};
+  rig->robot->run_for(seconds(30));
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kSampling);
+  EXPECT_EQ(storage_events(rig->sink, EventLevel::kError), 1);
+  rig->robot->run_for(seconds(300));
+  EXPECT_EQ(rig->sink.fluxes.size(), 6u);
+  EXPECT_EQ(rig->sink.visits.back().status, "done");
 }
 
 TEST(Robot, PostAfterTheRobotIsGoneIsRefused) {

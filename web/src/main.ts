@@ -37,6 +37,12 @@ function showTelemetry(t: Telemetry): void {
   $("battery").textContent = `${fmt(t.battery.state_of_charge * 100, 0)} % · ${fmt(t.battery.voltage_v, 1)} V`;
   $("distance").textContent = `${fmt(t.odometry_distance_m, 1)} m`;
   $("overruns").textContent = String(t.loop_overruns);
+  // The database: a fault holds science records in memory and pauses the pose log.
+  const storage = $("storage");
+  storage.dataset.ok = String(t.storage.ok);
+  storage.textContent = t.storage.ok
+    ? `ok · ${t.storage.queued} queued`
+    : `NOT WRITING · ${t.storage.queued} held: ${t.storage.error}`;
   $("lift").textContent = `${t.lift.state} · ${fmt(t.lift.position_mm, 0)} mm`;
   // What the position UKF fuses: RTK fixed / float / none, and its 1-sigma.
   const rtk = ["no RTK", "RTK float", "RTK fixed"][t.gnss.carr_soln] ?? "no RTK";

@@ -39,6 +39,7 @@ export interface Telemetry {
   odometry_distance_m: number;
   loop_overruns: number;
   records_dropped: number;
+  storage: { ok: boolean; error: string; queued: number; committed_seq: number; dropped: number };
   lift: { state: string; position_mm: number };
   sampling: { what: string; closure_elapsed_s: number };
   localization: { position_sigma_m: number; yaw_sigma_rad: number; gnss_ok: boolean };
