@@ -52,6 +52,63 @@ TEST(Migrations, ReopenKeepsDataAndDoesNothing) {
   EXPECT_EQ(count(db, "SELECT count(*) FROM events"), 1);
 }
 
+// A file of every earlier schema version, holding a closure as that version
+// stored it, upgrades in place: nothing lost, the file intact, and what the
+// newer versions added is there and writable.
+TEST(Migrations, AFileOfEveryEarlierVersionUpgradesInPlace) {
+  for (int from = 1; from < latest_schema_version(); ++from) {
+    SCOPED_TRACE("from schema version " + std::to_string(from));
+    test::TempDir dir;
+    const auto path = dir.path() / "old.db";
+    {
+      Database db(path);
+      ASSERT_EQ(migrate_to(db, from), from);
+      ASSERT_EQ(db.user_version(), from);
+      db.exec(R"sql(
+INSERT INTO sites (id, name, datum_lat_deg, datum_lon_deg, datum_alt_m) VALUES (1, 'old', 56, 10, 5);
+INSERT INTO rings (id, site_id, name, x_m, y_m, collar_height_m, inner_diameter_m)
+  VALUES (1, 1, 'R1', 1, 2, 0.05, 0.2);
+INSERT INTO runs (id, status) VALUES (1, 'completed');
+INSERT INTO ring_visits (id, run_id, ring_id, started_utc, status) VALUES (1, 1, 1, '2026-01-01T00:00:00Z', 'done');
+INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm) VALUES (1, 'LI-7810', 0, 1e9, 420);
+INSERT INTO fluxes (visit_id, gas, model, flux, flux_units, best) VALUES (1, 'co2', 'lm', 1.5, 'umol m-2 s-1', 1);
+INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (0, 1e9, 'info', 'k', 'old event');
+)sql");
+    }
+    Database db(path);
+    EXPECT_THROW(require_current_schema(db), DbError);  // readers ask for an upgrade
+    EXPECT_EQ(migrate(db), latest_schema_version());
+    EXPECT_NO_THROW(require_current_schema(db));
+    auto ok = db.prepare("PRAGMA integrity_check");
+    ASSERT_TRUE(ok.step());
+    EXPECT_EQ(ok.column_text(0), "ok");
+    EXPECT_EQ(count(db, "SELECT count(*) FROM gas_samples WHERE co2_ppm = 420 AND visit_id = 1"), 1);
+    EXPECT_EQ(count(db, "SELECT count(*) FROM fluxes WHERE flux = 1.5 AND best = 1"), 1);
+    EXPECT_EQ(count(db, "SELECT count(*) FROM events WHERE message = 'old event'"), 1);
+    db.exec("UPDATE runs SET run_key = 'k1' WHERE id = 1");
+    db.exec("UPDATE ring_visits SET chamber_area_m2 = 0.0318, visit_key = 'k1-R1' WHERE id = 1");
+    db.exec("UPDATE fluxes SET se = 0.01, aicc = -3, window_start_s = 20, window_end_s = 300");
+    EXPECT_EQ(count(db, "SELECT count(*) FROM fluxes WHERE se = 0.01"), 1);
+  }
+}
+
+TEST(Migrations, ReadersRefuseAFileThatIsNotOurs) {
+  test::TempDir dir;
+  {
+    Database db(dir.path() / "other.db");
+    db.exec("CREATE TABLE t (x); PRAGMA user_version = 3");
+  }
+  Database db(dir.path() / "other.db");
+  try {
+    require_current_schema(db);
+    FAIL() << "accepted a foreign file";
+  } catch (const DbError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a WetExplorer database"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(migrate_to(db, latest_schema_version() + 1), std::invalid_argument);
+}
+
 TEST(Migrations, RefusesAFileFromANewerBuild) {
   test::TempDir dir;
   Database db(dir.path() / "a.db");
