@@ -182,11 +182,14 @@ CREATE UNIQUE INDEX ring_visits_by_key ON ring_visits (visit_key);
 CREATE INDEX fluxes_by_visit ON fluxes (visit_id);
 )sql",
     // 3: what a flux table and a goFlux import need beside the fluxes: the
-    // chamber the visit used, each model's standard error and AICc and the
+    // chamber the visit used (area, volume, and the pressure and temperature
+    // its fluxes were computed with), each model's standard error and AICc and the
     // fitted window; indices for the queries by run and by time.
     R"sql(
 ALTER TABLE ring_visits ADD COLUMN chamber_area_m2 REAL CHECK (chamber_area_m2 > 0);
 ALTER TABLE ring_visits ADD COLUMN chamber_volume_m3 REAL CHECK (chamber_volume_m3 > 0);
+ALTER TABLE ring_visits ADD COLUMN chamber_pressure_pa REAL CHECK (chamber_pressure_pa > 0);
+ALTER TABLE ring_visits ADD COLUMN chamber_temperature_k REAL CHECK (chamber_temperature_k > 0);
 ALTER TABLE fluxes ADD COLUMN se REAL;
 ALTER TABLE fluxes ADD COLUMN aicc REAL;
 ALTER TABLE fluxes ADD COLUMN window_start_s REAL;

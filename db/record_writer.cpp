@@ -98,21 +98,27 @@ class RecordWriter::Statements {
                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)")),
         event(db.prepare("INSERT INTO events (t_s, wall_utc_s, level, kind, message) "
                          "VALUES (?1, ?2, ?3, ?4, ?5)")),
-        run(db.prepare("INSERT INTO runs (run_key, status) VALUES (?1, 'running') "
+        // Times are the records' own (when the loop offered them), not the
+        // commit's, which can be hours later after a storage fault.
+        run(db.prepare("INSERT INTO runs (run_key, status, started_utc) VALUES (?1, 'running', "
+                       "strftime('%Y-%m-%dT%H:%M:%fZ', ?2, 'unixepoch')) "
                        "ON CONFLICT (run_key) DO NOTHING")),
         run_end(
             db.prepare("UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', "
-                       "'now'), message = ?3 WHERE run_key = ?1")),
+                       "?4, 'unixepoch'), message = ?3 WHERE run_key = ?1")),
         visit(db.prepare(
             "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, "
-            "visit_key, chamber_area_m2, chamber_volume_m3) VALUES ("
+            "visit_key, chamber_area_m2, chamber_volume_m3, chamber_pressure_pa, "
+            "chamber_temperature_k) "
+            "VALUES ("
             "(SELECT id FROM runs WHERE run_key = ?1), "
             "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id "
             " WHERE s.name = ?2 AND r.name = ?3), "
-            "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?4, ?5, ?6, ?7, ?9, ?10) "
+            "strftime('%Y-%m-%dT%H:%M:%fZ', ?13, 'unixepoch'), ?4, ?5, ?6, ?7, ?9, ?10, ?11, ?12) "
             "ON CONFLICT (visit_key) DO UPDATE SET status = excluded.status, "
             "message = excluded.message, "
-            "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE ended_utc "
+            "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', ?13, 'unixepoch') ELSE "
+            "ended_utc "
             "END")),
         sample(db.prepare(
             "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, "
@@ -159,18 +165,18 @@ void RecordWriter::Statements::write(const Item& item) {
     event.bind(1, e->event.sim_time_s).bind(2, wall).bind(3, runtime::to_string(e->event.level));
     event.bind(4, e->event.kind).bind(5, e->event.message).run();
   } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
-    run.bind(1, v->run_key).run();
-    visit.bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status);
+    run.bind(1, v->run_key).bind(2, wall).run();
+    visit.bind(13, wall).bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status);
     visit.bind(5, v->tcp_error_m).bind(6, v->message).bind(7, v->visit_key);
     visit.bind(8, v->final ? 1 : 0);
-    visit.bind(9,
-               v->chamber_area_m2 > 0.0 ? std::optional<double>(v->chamber_area_m2) : std::nullopt);
-    visit.bind(10, v->chamber_volume_m3 > 0.0 ? std::optional<double>(v->chamber_volume_m3)
-                                              : std::nullopt);
+    // Unknown (0) is stored as NULL.
+    auto known = [](double x) { return x > 0.0 ? std::optional<double>(x) : std::nullopt; };
+    visit.bind(9, known(v->chamber_area_m2)).bind(10, known(v->chamber_volume_m3));
+    visit.bind(11, known(v->chamber_pressure_pa)).bind(12, known(v->chamber_temperature_k));
     visit.run();
     if (v->final) {
       run_end.bind(1, v->run_key).bind(2, v->status == "done" ? "completed" : "failed");
-      run_end.bind(3, v->message).run();
+      run_end.bind(3, v->message).bind(4, wall).run();
     }
   } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
     sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, wall);

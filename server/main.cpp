@@ -13,6 +13,7 @@
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "server/bench_commands.hpp"
+#include "server/db_commands.hpp"
 #include "server/flux_command.hpp"
 #include "server/gnss_command.hpp"
 #include "server/register_command.hpp"
@@ -243,6 +244,32 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--frames", sc.frames_dir,
                            "Poll every camera at the end and write RGB and depth PNGs here");
 
+  we::server::ExportCli ec;
+  auto* export_cmd = cli.add_subcommand(
+      "export", "Export samples, fluxes, rings or whole runs from the database (streamed)");
+  export_cmd->add_option("--db", ec.db, "SQLite file")->required();
+  export_cmd
+      ->add_option("--format", ec.format,
+                   "csv (raw concentrations, goFlux columns), fluxes-csv, geojson or json")
+      ->required();
+  export_cmd->add_option("--site", ec.site, "Only this site");
+  export_cmd->add_option("--ring", ec.ring, "Only this ring");
+  export_cmd->add_option("--run", ec.run, "Only this run (its id)")->check(CLI::NonNegativeNumber);
+  export_cmd->add_option("--from", ec.from, "From this time (ISO 8601; UTC unless an offset)");
+  export_cmd->add_option("--to", ec.to, "Up to this time, excluded (ISO 8601)");
+  export_cmd->add_option("-o,--out", ec.out, "Output file, or - for stdout")->required();
+
+  auto* db_cmd = cli.add_subcommand("db", "Database tools");
+  db_cmd->require_subcommand(1);
+  std::string db_file;
+  std::string backup_out;
+  auto* backup_cmd =
+      db_cmd->add_subcommand("backup", "Online copy with SQLite's backup API (safe while running)");
+  backup_cmd->add_option("--db", db_file, "SQLite file")->required();
+  backup_cmd->add_option("-o,--out", backup_out, "The copy")->required();
+  auto* migrate_cmd = db_cmd->add_subcommand("migrate", "Upgrade a database file in place");
+  migrate_cmd->add_option("--db", db_file, "SQLite file")->required();
+
   we::server::RegisterCli rc;
   auto* register_cmd = cli.add_subcommand(
       "register", "Register two point clouds (PCD or PLY): FPFH + RANSAC and/or ICP");
@@ -256,6 +283,9 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   if (*register_cmd) return we::server::run_register(rc);
+  if (*export_cmd) return we::server::run_export(ec);
+  if (*backup_cmd) return we::server::run_db_backup(db_file, backup_out);
+  if (*migrate_cmd) return we::server::run_db_migrate(db_file);
   if (*simulate_cmd) {
     if (sc.config.empty()) sc.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_simulate(sc);

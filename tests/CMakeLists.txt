@@ -45,7 +45,11 @@ if(EXISTS "${WE_BUNNY}/bun0.pcd")
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/register_check.cmake")
 endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
-we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp DEPS we_db SQLite::SQLite3)
+we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp db/dataset_export_test.cpp
+  db/backup_test.cpp DEPS we_db SQLite::SQLite3 nlohmann_json::nlohmann_json)
+add_test(NAME cli.export_and_backup_on_a_fresh_database
+  COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer> -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_export
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_check.cmake")
 we_test(runtime_test SOURCES runtime/robot_test.cpp runtime/ring_perception_test.cpp
   runtime/localization_pipeline_test.cpp runtime/navigation_test.cpp DEPS we_runtime we_sim we_config we_db)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)

@@ -752,6 +752,8 @@ VisitRecord Robot::visit_record(const char* status, bool final, std::string mess
       sampling_->tcp_error_m, std::move(message)};
   v.chamber_area_m2 = params_.sampling.chamber.area_m2;
   v.chamber_volume_m3 = params_.sampling.chamber.volume_m3;
+  v.chamber_pressure_pa = params_.sampling.chamber.pressure_pa;
+  v.chamber_temperature_k = params_.sampling.chamber.temperature_k;
   return v;
 }
 

@@ -176,6 +176,8 @@ struct VisitRecord {
   std::string message;
   double chamber_area_m2 = 0.0;    ///< collar area the fluxes refer to [m2]
   double chamber_volume_m3 = 0.0;  ///< headspace + tubing + cell [m3]
+  double chamber_pressure_pa = 0.0;    ///< used in the flux term [Pa]
+  double chamber_temperature_k = 0.0;  ///< used in the flux term [K]
 };
 /// One analyzer record during a closure (concentrations in the analyzer's units).
 struct GasSampleRecord {

@@ -82,7 +82,8 @@ INSERT INTO events (t_s, wall_utc_s, level, kind, message) VALUES (0, 1e9, 'info
     auto ok = db.prepare("PRAGMA integrity_check");
     ASSERT_TRUE(ok.step());
     EXPECT_EQ(ok.column_text(0), "ok");
-    EXPECT_EQ(count(db, "SELECT count(*) FROM gas_samples WHERE co2_ppm = 420 AND visit_id = 1"), 1);
+    EXPECT_EQ(count(db, "SELECT count(*) FROM gas_samples WHERE co2_ppm = 420 AND visit_id = 1"),
+              1);
     EXPECT_EQ(count(db, "SELECT count(*) FROM fluxes WHERE flux = 1.5 AND best = 1"), 1);
     EXPECT_EQ(count(db, "SELECT count(*) FROM events WHERE message = 'old event'"), 1);
     db.exec("UPDATE runs SET run_key = 'k1' WHERE id = 1");
