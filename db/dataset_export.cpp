@@ -105,51 +105,7 @@ void iso_utc(Sink& out, double unix_s) {
   out.raw(std::string_view(tmp, static_cast<std::size_t>(n)));
 }
 
-/// A selected closure with what every row about it repeats.
-struct Visit {
-  std::int64_t id = 0;
-  std::string key;
-  std::int64_t run_id = 0;
-  std::string ring;
-  std::string site;
-  std::string started_utc;
-  std::string ended_utc;
-  std::string status;
-  std::string message;
-  std::optional<double> area_m2, volume_m3, pressure_pa, temperature_k, lat, lon, tcp_error_m;
-  std::optional<double> window_start_s, window_end_s;  // of its fluxes
-};
-
-// The time filter as SQL on an ISO text column (visits) or Unix seconds (samples).
-constexpr const char* kVisitSelect =
-    "SELECT v.id, coalesce(v.visit_key, 'visit-' || v.id), v.run_id, r.name, s.name, "
-    "v.started_utc, coalesce(v.ended_utc, ''), v.status, coalesce(v.message, ''), "
-    "v.chamber_area_m2, v.chamber_volume_m3, v.chamber_pressure_pa, v.chamber_temperature_k, "
-    "r.lat_deg, r.lon_deg, v.tcp_error_m, "
-    "(SELECT min(f.window_start_s) FROM fluxes f WHERE f.visit_id = v.id), "
-    "(SELECT max(f.window_end_s) FROM fluxes f WHERE f.visit_id = v.id) "
-    "FROM ring_visits v JOIN rings r ON v.ring_id = r.id JOIN sites s ON r.site_id = s.id "
-    "WHERE (?1 IS NULL OR s.name = ?1) AND (?2 IS NULL OR r.name = ?2) "
-    "AND (?3 IS NULL OR v.run_id = ?3) "
-    "AND (?4 IS NULL OR (julianday(v.started_utc) - 2440587.5) * 86400.0 >= ?4) "
-    "AND (?5 IS NULL OR (julianday(v.started_utc) - 2440587.5) * 86400.0 < ?5) "
-    "ORDER BY v.id";
-
-void bind_filter(Statement& st, const ExportFilter& f) {
-  if (f.site.empty())
-    st.bind_null(1);
-  else
-    st.bind(1, f.site);
-  if (f.ring.empty())
-    st.bind_null(2);
-  else
-    st.bind(2, f.ring);
-  if (f.run)
-    st.bind(3, *f.run);
-  else
-    st.bind_null(3);
-  st.bind(4, f.from_unix_s).bind(5, f.to_unix_s);
-}
+using Visit = VisitRow;
 
 std::int64_t scalar(Database& db, const std::string& sql, const std::string& arg) {
   auto st = db.prepare(sql);
@@ -190,35 +146,6 @@ void check_filter(Database& db, const ExportFilter& f) {
     if (st.column_int(0) == 0)
       throw ExportError("no run with id " + std::to_string(*f.run) + " in " + db.path().string());
   }
-}
-
-std::vector<Visit> select_visits(Database& db, const ExportFilter& f) {
-  auto st = db.prepare(kVisitSelect);
-  bind_filter(st, f);
-  std::vector<Visit> visits;
-  while (st.step()) {
-    Visit v;
-    v.id = st.column_int(0);
-    v.key = st.column_text(1);
-    v.run_id = st.column_int(2);
-    v.ring = st.column_text(3);
-    v.site = st.column_text(4);
-    v.started_utc = st.column_text(5);
-    v.ended_utc = st.column_text(6);
-    v.status = st.column_text(7);
-    v.message = st.column_text(8);
-    v.area_m2 = opt_col(st, 9);
-    v.volume_m3 = opt_col(st, 10);
-    v.pressure_pa = opt_col(st, 11);
-    v.temperature_k = opt_col(st, 12);
-    v.lat = opt_col(st, 13);
-    v.lon = opt_col(st, 14);
-    v.tcp_error_m = opt_col(st, 15);
-    v.window_start_s = opt_col(st, 16);
-    v.window_end_s = opt_col(st, 17);
-    visits.push_back(std::move(v));
-  }
-  return visits;
 }
 
 std::optional<double> scaled(std::optional<double> v, double factor, double offset = 0.0) {
@@ -280,7 +207,7 @@ ExportSummary export_samples(Database& db, const std::vector<Visit>& visits, con
     t.ch(',').num(scaled(v.pressure_pa, 1e-3)).ch(',').num(scaled(v.temperature_k, 1.0, -273.15));
     t.ch(',').num(scaled(v.area_m2, 1e4)).ch(',').num(scaled(v.volume_m3, 1e3));
     t.ch(',').integer(v.run_id).ch(',').csv_text(v.ring).ch(',').csv_text(v.site);
-    t.ch(',').num(v.lat).ch(',').num(v.lon);
+    t.ch(',').num(v.lat_deg).ch(',').num(v.lon_deg);
     const std::string tail = t.take();
     rows.bind(1, v.id).bind(2, f.from_unix_s).bind(3, f.to_unix_s);
     while (rows.step()) {
@@ -318,54 +245,13 @@ constexpr std::string_view kFluxesHeader =
     "k.max_per_s,nb.obs,window_start_s,window_end_s,flags,lat,lon,Area_cm2,Vtot_L,Pcham_kPa,"
     "Tcham_C,tcp_error_m\n";
 
-struct FluxRow {
-  std::string gas, model, units, flags;
-  std::optional<double> flux, r2, rmse, p_value, mdf, g_factor, kappa_max, se, aicc, w0, w1;
-  std::int64_t n = 0;
-  bool best = false;
-};
-
-constexpr const char* kFluxSelect =
-    "SELECT gas, model, flux, flux_units, r2, rmse, p_value, mdf, g_factor, kappa_max, n_obs, "
-    "best, flags, se, aicc, window_start_s, window_end_s FROM fluxes WHERE visit_id = ?1 "
-    "ORDER BY gas, model";
-
-std::vector<FluxRow> visit_fluxes(Statement& st, std::int64_t visit_id) {
-  std::vector<FluxRow> rows;
-  st.bind(1, visit_id);
-  while (st.step()) {
-    FluxRow r;
-    r.gas = st.column_text(0);
-    r.model = st.column_text(1);
-    r.flux = opt_col(st, 2);
-    r.units = st.column_text(3);
-    r.r2 = opt_col(st, 4);
-    r.rmse = opt_col(st, 5);
-    r.p_value = opt_col(st, 6);
-    r.mdf = opt_col(st, 7);
-    r.g_factor = opt_col(st, 8);
-    r.kappa_max = opt_col(st, 9);
-    r.n = st.column_int(10);
-    r.best = st.column_int(11) != 0;
-    r.flags = st.column_text(12);
-    r.se = opt_col(st, 13);
-    r.aicc = opt_col(st, 14);
-    r.w0 = opt_col(st, 15);
-    r.w1 = opt_col(st, 16);
-    rows.push_back(std::move(r));
-  }
-  st.reset();
-  return rows;
-}
-
-ExportSummary export_fluxes(Database& db, const std::vector<Visit>& visits, Sink& out,
+ExportSummary export_fluxes(HistoryRepository& history, const std::vector<Visit>& visits, Sink& out,
                             const ExportProgress& progress) {
   out.raw(kFluxesHeader);
-  auto st = db.prepare(kFluxSelect);
   std::uint64_t rows = 0;
   std::uint64_t done_visits = 0;
   for (const auto& v : visits) {
-    const auto fluxes = visit_fluxes(st, v.id);
+    const auto fluxes = history.fluxes_of(v.id);
     // Rows come ordered by gas, then model (hm before lm).
     for (std::size_t i = 0; i < fluxes.size();) {
       const FluxRow* lm = nullptr;
@@ -388,8 +274,9 @@ ExportSummary export_fluxes(Database& db, const std::vector<Visit>& visits, Sink
       model(lm, true);
       model(hm, false);
       out.ch(',').num(any.mdf).ch(',').num(any.g_factor).ch(',').num(any.kappa_max);
-      out.ch(',').integer(any.n).ch(',').num(any.w0).ch(',').num(any.w1).ch(',');
-      out.csv_text(any.flags).ch(',').num(v.lat).ch(',').num(v.lon).ch(',');
+      out.ch(',').integer(any.n).ch(',').num(any.window_start_s).ch(',').num(any.window_end_s);
+      out.ch(',');
+      out.csv_text(any.flags).ch(',').num(v.lat_deg).ch(',').num(v.lon_deg).ch(',');
       out.num(scaled(v.area_m2, 1e4)).ch(',').num(scaled(v.volume_m3, 1e3)).ch(',');
       out.num(scaled(v.pressure_pa, 1e-3)).ch(',').num(scaled(v.temperature_k, 1.0, -273.15));
       out.ch(',').num(v.tcp_error_m);
@@ -417,8 +304,8 @@ void json_best_fluxes(Sink& out, const std::vector<FluxRow>& fluxes) {
   out.ch('}');
 }
 
-ExportSummary export_geojson(Database& db, const std::vector<Visit>& visits, const ExportFilter& f,
-                             Sink& out) {
+ExportSummary export_geojson(Database& db, HistoryRepository& history,
+                             const std::vector<Visit>& visits, const ExportFilter& f, Sink& out) {
   // RFC 7946: WGS 84 longitude, latitude; no "crs" member.
   out.raw("{\"type\":\"FeatureCollection\",\"features\":[");
   auto rings = db.prepare(
@@ -434,7 +321,6 @@ ExportSummary export_geojson(Database& db, const std::vector<Visit>& visits, con
     rings.bind_null(2);
   else
     rings.bind(2, f.ring);
-  auto fluxes = db.prepare(kFluxSelect);
   std::uint64_t n = 0;
   while (rings.step()) {
     const std::string ring = rings.column_text(0);
@@ -446,7 +332,7 @@ ExportSummary export_geojson(Database& db, const std::vector<Visit>& visits, con
       if (it->ring != ring || it->site != site) continue;
       ++count;
       if (latest) continue;
-      auto rows = visit_fluxes(fluxes, it->id);
+      auto rows = history.fluxes_of(it->id);
       if (!rows.empty()) {
         latest = &*it;
         latest_fluxes = std::move(rows);
@@ -481,8 +367,9 @@ ExportSummary export_geojson(Database& db, const std::vector<Visit>& visits, con
 
 // ---- whole runs as JSON ------------------------------------------------
 
-ExportSummary export_runs(Database& db, const std::vector<Visit>& visits, const ExportFilter& f,
-                          Sink& out, const ExportProgress& progress) {
+ExportSummary export_runs(Database& db, HistoryRepository& history,
+                          const std::vector<Visit>& visits, const ExportFilter& f, Sink& out,
+                          const ExportProgress& progress) {
   std::vector<std::int64_t> run_ids;
   if (f.run) run_ids.push_back(*f.run);
   for (const auto& v : visits)
@@ -497,7 +384,6 @@ ExportSummary export_runs(Database& db, const std::vector<Visit>& visits, const 
   auto events = db.prepare(
       "SELECT id, t_s, wall_utc_s, level, kind, message FROM events WHERE wall_utc_s >= ?1 AND "
       "(?2 IS NULL OR wall_utc_s < ?2 + 0.001) ORDER BY id");
-  auto fluxes = db.prepare(kFluxSelect);
   auto samples = db.prepare(
       "SELECT analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, n2o_ppb, h2o_ppm, cell_pressure_pa, "
       "cell_temperature_k, diag FROM gas_samples WHERE visit_id = ?1 AND (?2 IS NULL OR "
@@ -547,7 +433,7 @@ ExportSummary export_runs(Database& db, const std::vector<Visit>& visits, const 
       out.raw(",\"volume_m3\":").json_num(v.volume_m3);
       out.raw(",\"pressure_pa\":").json_num(v.pressure_pa);
       out.raw(",\"temperature_k\":").json_num(v.temperature_k).raw("},\"fluxes\":[");
-      const auto rows = visit_fluxes(fluxes, v.id);
+      const auto rows = history.fluxes_of(v.id);
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const auto& r = rows[i];
         if (i > 0) out.ch(',');
@@ -559,7 +445,8 @@ ExportSummary export_runs(Database& db, const std::vector<Visit>& visits, const 
         out.raw(",\"g_factor\":").json_num(r.g_factor).raw(",\"kappa_max\":");
         out.json_num(r.kappa_max).raw(",\"n\":").integer(r.n);
         out.raw(",\"best\":").raw(r.best ? "true" : "false").raw(",\"flags\":").json_text(r.flags);
-        out.raw(",\"window_start_s\":").json_num(r.w0).raw(",\"window_end_s\":").json_num(r.w1);
+        out.raw(",\"window_start_s\":").json_num(r.window_start_s);
+        out.raw(",\"window_end_s\":").json_num(r.window_end_s);
         out.ch('}');
       }
       out.raw("],\"samples\":[");
@@ -628,7 +515,8 @@ ExportSummary export_dataset(Database& db, ExportFormat format, const ExportFilt
                              std::ostream& out, const ExportProgress& progress) {
   require_current_schema(db);
   check_filter(db, filter);
-  const auto visits = select_visits(db, filter);
+  HistoryRepository history(db);
+  const auto visits = history.all_visits(filter);
   Sink sink(&out);
   ExportSummary summary;
   switch (format) {
@@ -636,13 +524,13 @@ ExportSummary export_dataset(Database& db, ExportFormat format, const ExportFilt
       summary = export_samples(db, visits, filter, sink, progress);
       break;
     case ExportFormat::kFluxesCsv:
-      summary = export_fluxes(db, visits, sink, progress);
+      summary = export_fluxes(history, visits, sink, progress);
       break;
     case ExportFormat::kGeoJson:
-      summary = export_geojson(db, visits, filter, sink);
+      summary = export_geojson(db, history, visits, filter, sink);
       break;
     case ExportFormat::kRunJson:
-      summary = export_runs(db, visits, filter, sink, progress);
+      summary = export_runs(db, history, visits, filter, sink, progress);
       break;
   }
   sink.flush();

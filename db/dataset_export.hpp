@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "db/database.hpp"
+#include "db/history_repository.hpp"
 
 namespace we::db {
 
@@ -21,16 +22,8 @@ enum class ExportFormat {
 /// "csv", "fluxes-csv", "geojson" or "json"; empty when unknown.
 std::optional<ExportFormat> parse_export_format(std::string_view name);
 
-/// What to export; an empty field selects everything. Times are Unix [s]:
-/// a visit belongs to [from, to) when it started in it, a sample when it was
-/// recorded in it.
-struct ExportFilter {
-  std::string site;
-  std::string ring;
-  std::optional<std::int64_t> run;
-  std::optional<double> from_unix_s;
-  std::optional<double> to_unix_s;
-};
+/// What to export: the history's selection (its paging fields are not used).
+using ExportFilter = HistoryQuery;
 
 /// A selection that names what does not exist (a site, ring or run), or an
 /// ambiguous ring name. The message names it.
