@@ -1,10 +1,10 @@
 // Scenario runner: the crash-safety test at length. One database file, a
 // child process writing poses, events and gas samples through the
-// RecordWriter as fast as it can, SIGKILLed at a seeded random moment
-// (20-500 ms after it starts), N times. Prints a table: the file's
+// RecordWriter at --rate records/s (default 20,000), SIGKILLed at a seeded
+// random moment (20-500 ms after it starts), N times. Prints a table: the file's
 // integrity, acknowledged records missing (must be 0), and the loss window
 // (records offered but not yet acknowledged when the child died).
-// Run: build/bench/storage_crash_bench [--kills N] [--seed S]
+// Run: build/bench/storage_crash_bench [--kills N] [--seed S] [--rate R]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -17,14 +17,18 @@
 int main(int argc, char** argv) {
   int kills = 200;
   unsigned seed = 1;
+  double rate = 20000.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--kills") == 0)
       kills = std::atoi(argv[i + 1]);
     else if (std::strcmp(argv[i], "--seed") == 0)
       seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
+    else if (std::strcmp(argv[i], "--rate") == 0)
+      rate = std::atof(argv[i + 1]);
   }
-  if (kills < 1) {
-    std::fprintf(stderr, "usage: storage_crash_bench [--kills N>=1] [--seed S]\n");
+  if (kills < 1 || !(rate > 0.0)) {
+    std::fprintf(stderr,
+                 "usage: storage_crash_bench [--kills N>=1] [--seed S] [--rate RECORDS_PER_S]\n");
     return 2;
   }
   namespace fs = std::filesystem;
@@ -39,8 +43,8 @@ int main(int argc, char** argv) {
   std::uint64_t missing = 0, acknowledged = 0;
   std::vector<std::uint64_t> windows, unacked_but_stored;
   for (int round = 0; round < kills; ++round) {
-    const auto r =
-        we::db::test_harness::kill_round(path, round, std::chrono::microseconds(delay_us(rng)));
+    const auto r = we::db::test_harness::kill_round(path, round,
+                                                    std::chrono::microseconds(delay_us(rng)), rate);
     ran += r.child_ran ? 1 : 0;
     intact += r.intact ? 1 : 0;
     missing += r.missing;
@@ -63,7 +67,7 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(windows[windows.size() / 2]),
               static_cast<unsigned long long>(windows.back()),
               static_cast<unsigned long long>(unacked_but_stored.back()));
-  std::printf("file after %d kills: %.1f MB\n", kills, file_mb);
+  std::printf("file after %d kills at %.0f records/s: %.1f MB\n", kills, rate, file_mb);
   fs::remove_all(dir);
   return (intact == kills && ran == kills && missing == 0) ? 0 : 1;
 }

@@ -12,8 +12,12 @@ namespace {
 
 // The short form of the crash test (the long one, 200+ kills, is
 // build/bench/storage_crash_bench): one file through 25 SIGKILLs at seeded
-// random moments of heavy writing; every time it opens intact and holds
+// random moments of heavy writing (kRate); every time it opens intact and holds
 // every record that was acknowledged as committed.
+// 20,000 records/s: 400 times what the robot loop writes, more than one
+// 20 ms flush interval's worth in every commit.
+constexpr double kRate = 20000.0;
+
 TEST(CrashSafety, KilledMidWriteTheFileIsIntactAndHoldsEveryAcknowledgedRecord) {
   test::TempDir dir;
   const auto path = dir.path() / "crash.db";
@@ -24,7 +28,8 @@ TEST(CrashSafety, KilledMidWriteTheFileIsIntactAndHoldsEveryAcknowledgedRecord) 
   int acknowledged_rounds = 0;
   const int kills = 25;
   for (int round = 0; round < kills; ++round) {
-    const auto r = test_harness::kill_round(path, round, std::chrono::microseconds(delay_us(rng)));
+    const auto r =
+        test_harness::kill_round(path, round, std::chrono::microseconds(delay_us(rng)), kRate);
     SCOPED_TRACE("round " + std::to_string(round) + r.detail);
     ASSERT_TRUE(r.child_ran);
     ASSERT_TRUE(r.intact);

@@ -47,39 +47,48 @@ inline void prepare_file(const std::filesystem::path& db) {
 /// Record kinds by sequence number, so the parent knows what each one was.
 inline int kind_of(std::uint64_t seq) { return static_cast<int>(seq % 3); }
 
-[[noreturn]] inline void child_writes(const std::filesystem::path& db, int round, int fd) {
+/// Record number `seq`: its kind by kind_of(), its number in t_s, `tag` in
+/// a text column, so the parent can find it.
+inline runtime::Record tagged_record(std::uint64_t seq, const std::string& tag) {
+  const double t = static_cast<double>(seq);
+  switch (kind_of(seq)) {
+    case 0: {
+      runtime::PoseRecord pose;
+      pose.t_s = t;
+      pose.source = tag;
+      return pose;
+    }
+    case 1:
+      return runtime::EventRecord{{t, runtime::EventLevel::kInfo, tag, "crash test"}};
+    default: {
+      runtime::GasSampleRecord g;
+      g.visit_key = tag;
+      g.analyzer = tag;
+      g.t_s = t;
+      g.co2_ppm = 420.0;
+      return g;
+    }
+  }
+}
+
+/// Offers `rate` records per second until it is killed; reports what it
+/// offered and what was acknowledged over `fd` every millisecond.
+[[noreturn]] inline void child_writes(const std::filesystem::path& db, int round, int fd,
+                                      double rate) {
   const std::string tag = "round-" + std::to_string(round);
   try {
     WriterParams p;
     p.flush_interval_s = 0.02;
     RecordWriter w(db, p);
     std::uint64_t expected = 1;
-    auto last_report = std::chrono::steady_clock::now();
+    const auto start = std::chrono::steady_clock::now();
+    auto last_report = start;
     while (true) {
-      runtime::Record record;
-      const double seq = static_cast<double>(expected);
-      switch (kind_of(expected)) {
-        case 0: {
-          runtime::PoseRecord pose;
-          pose.t_s = seq;
-          pose.source = tag;
-          record = pose;
-          break;
-        }
-        case 1:
-          record = runtime::EventRecord{{seq, runtime::EventLevel::kInfo, tag, "crash test"}};
-          break;
-        default: {
-          runtime::GasSampleRecord g;
-          g.visit_key = tag;
-          g.analyzer = tag;
-          g.t_s = seq;
-          g.co2_ppm = 420.0;
-          record = g;
-        }
-      }
-      const std::uint64_t got = w.offer_seq(std::move(record));
-      if (got == 0) {
+      const double due =
+          rate * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (static_cast<double>(expected) > due + 1.0) {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      } else if (const std::uint64_t got = w.offer_seq(tagged_record(expected, tag)); got == 0) {
         std::this_thread::sleep_for(std::chrono::microseconds(50));  // thinned or full: again
       } else if (got != expected) {
         ::_exit(3);
@@ -98,9 +107,10 @@ inline int kind_of(std::uint64_t seq) { return static_cast<int>(seq % 3); }
   }
 }
 
-/// One child, killed after `delay`; the file must already be migrated.
+/// One child writing `rate` records/s, killed after `delay`; the file must
+/// have been made by prepare_file().
 inline KillRound kill_round(const std::filesystem::path& db, int round,
-                            std::chrono::microseconds delay) {
+                            std::chrono::microseconds delay, double rate) {
   KillRound r;
   int fds[2];
   if (::pipe(fds) != 0) {
@@ -114,7 +124,7 @@ inline KillRound kill_round(const std::filesystem::path& db, int round,
   }
   if (child == 0) {
     ::close(fds[0]);
-    child_writes(db, round, fds[1]);
+    child_writes(db, round, fds[1], rate);
   }
   ::close(fds[1]);
   std::this_thread::sleep_for(delay);
