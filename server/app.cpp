@@ -49,7 +49,8 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
     spdlog::warn("no dashboard at {} (build it with the web target); the API still works",
                  sp.web_root.string());
   }
-  AppInfo info{kVersion, site.name, site_to_json(site).dump(), site};
+  reader_ = std::make_unique<db::HistoryReader>(config.database.path);
+  AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, reader_.get()};
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 
@@ -64,6 +65,7 @@ void App::stop() {
   if (stopped_) return;
   stopped_ = true;
   if (server_) server_->stop();
+  if (reader_) reader_->stop();
   if (robot_) robot_->stop();
   if (writer_) {
     writer_->stop();

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "db/history_reader.hpp"
 #include "db/record_writer.hpp"
 #include "robot/runtime/robot.hpp"
 #include "robot/time/clock.hpp"
@@ -22,7 +23,8 @@ class App {
 
   /// Starts the robot loop and the server; returns the bound port.
   std::uint16_t start();
-  /// Stops the server, then the robot (motors zero), then flushes the database.
+  /// Stops the server and its database reader, then the robot (motors
+  /// zero), then flushes the database.
   void stop();
 
   runtime::RobotHandle robot() const { return robot_->handle(); }
@@ -35,6 +37,7 @@ class App {
   std::unique_ptr<time::Clock> clock_;
   std::unique_ptr<db::RecordWriter> writer_;
   std::unique_ptr<runtime::Robot> robot_;
+  std::unique_ptr<db::HistoryReader> reader_;  // outlives the server whose routes use it
   std::unique_ptr<Server> server_;
   bool stopped_ = false;
 };

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
 #include "server/plan_handler.hpp"
 #include "server/static_files.hpp"
@@ -210,11 +211,14 @@ std::optional<Response> refuse_cross_site(const Request& req) {
 
 bool is_deferred(const Request& req) {
   const std::string_view target = to_std(req.target());
-  return req.method() == http::verb::post && target.substr(0, target.find('?')) == "/api/v1/plan";
+  return (req.method() == http::verb::post &&
+          target.substr(0, target.find('?')) == "/api/v1/plan") ||
+         is_history_route(req);
 }
 
 void handle_request_async(const Request& req, ServerContext& ctx,
                           std::function<void(Response)> reply) {
+  if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
   if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));
   reply(handle_request(req, ctx));
 }
@@ -289,6 +293,13 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/robot/navigate") {
       if (method != http::verb::post) return only(req, "POST");
       return navigate(req, ctx);
+    }
+    if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") || path == "/api/v1/fluxes" ||
+        path == "/api/v1/samples" || path == "/api/v1/events") {
+      // GET is answered by handle_request_async, on the database reader.
+      if (!get) return only(req, "GET, HEAD");
+      return error_response(req, http::status::service_unavailable,
+                            "history reads are answered asynchronously");
     }
     if (path == "/api/v1/robot/navigate/cancel") {
       if (method != http::verb::post) return only(req, "POST");

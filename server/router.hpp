@@ -13,9 +13,11 @@ namespace we::server {
 /// Request -> response, touching no socket (Beast's handle_request role).
 /// Routes: GET /healthz, GET /api/v1/status, GET /api/v1/site,
 /// POST /api/v1/robot/{estop,estop/release,demo,sample,navigate,navigate/cancel},
-/// GET /api/v1/robot/navigation/path, and static files.
+/// GET /api/v1/robot/navigation/path, the history (history_handler.hpp:
+/// runs, fluxes, samples, events), and static files.
 Response handle_request(const Request& req, ServerContext& ctx);
-/// True for the routes answered by another thread (handle_request_async).
+/// True for the routes answered by another thread (handle_request_async):
+/// plan previews and the history reads.
 bool is_deferred(const Request& req);
 /// Every route: those answered by another thread (POST /api/v1/plan, on the
 /// robot's planning worker) call `reply` later, the rest at once.

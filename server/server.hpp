@@ -9,6 +9,10 @@
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/site/site.hpp"
 
+namespace we::db {
+class HistoryReader;
+}
+
 namespace we::server {
 
 struct ServerParams {
@@ -39,6 +43,8 @@ struct AppInfo {
   std::string site_name;
   std::string site_json;  ///< GET /api/v1/site body
   site::Site site;
+  /// Runs the history routes' reads off the io threads; null: they answer 503.
+  db::HistoryReader* history = nullptr;
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "robot/sim/site_generator.hpp"
+#include "db/record_writer.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "tests/test_paths.hpp"
@@ -131,6 +132,84 @@ TEST_F(ServerIntegration, StatusHealthAndSite) {
   const auto site = json::parse(request(port_, http::verb::get, "/api/v1/site").body);
   EXPECT_EQ(site["rings"].size(), 6u);
   EXPECT_EQ(site["name"], "demo");
+}
+
+// A closure written into the running server's file (by a second writer, as
+// the robot's would) comes back through the history routes, page by page.
+TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
+  {
+    db::RecordWriter w(db_path_, {});
+    runtime::VisitRecord v{"it-run", "it-run-R2", "demo", "R2", "sampling", false, 0.003, ""};
+    w.offer(v);
+    for (int i = 0; i < 30; ++i) {
+      runtime::GasSampleRecord g;
+      g.visit_key = "it-run-R2";
+      g.analyzer = "LI-7810";
+      g.t_s = i;
+      g.co2_ppm = 420.0 + i;
+      w.offer(g);
+    }
+    for (const char* gas : {"co2", "ch4", "n2o"})
+      w.offer(runtime::FluxRecord{"it-run-R2", gas, "lm", 1.5, "umol m-2 s-1", 0.99, 0.1, 1e-6,
+                                  0.01, 1.0, 0.002, 30, true, ""});
+    v.status = "done";
+    v.final = true;
+    w.offer(v);
+    ASSERT_TRUE(w.flush());
+  }
+  auto get = [&](const std::string& target) {
+    const auto r = request(port_, http::verb::get, target);
+    return std::pair{r.status, json::parse(r.body)};
+  };
+  auto [st, runs] = get("/api/v1/runs?ring=R2");
+  ASSERT_EQ(st, 200u) << runs.dump();
+  ASSERT_EQ(runs["rows"].size(), 1u) << runs.dump();
+  EXPECT_EQ(runs["rows"][0]["run_key"], "it-run");
+  EXPECT_EQ(runs["rows"][0]["status"], "completed");
+  EXPECT_TRUE(runs["next_after"].is_null());
+  const auto id = runs["rows"][0]["id"].get<std::int64_t>();
+
+  auto [st_run, run] = get("/api/v1/runs/" + std::to_string(id));
+  ASSERT_EQ(st_run, 200u);
+  ASSERT_EQ(run["visits"].size(), 1u);
+  EXPECT_EQ(run["visits"][0]["ring"], "R2");
+  EXPECT_EQ(run["visits"][0]["fluxes"].size(), 3u);
+
+  auto [st_f, fluxes] = get("/api/v1/fluxes?ring=R2&limit=2");
+  ASSERT_EQ(st_f, 200u);
+  ASSERT_EQ(fluxes["rows"].size(), 2u);
+  ASSERT_TRUE(fluxes["next_after"].is_number());
+  auto [st_f2, rest] =
+      get("/api/v1/fluxes?ring=R2&limit=2&after=" + fluxes["next_after"].dump());
+  EXPECT_EQ(rest["rows"].size(), 1u);
+  EXPECT_TRUE(rest["next_after"].is_null());
+
+  // Percent-encoded times; every sample of the run.
+  auto [st_s, samples] = get("/api/v1/samples?run=" + std::to_string(id) +
+                             "&from=2020-01-01T00%3A00%3A00Z&limit=1000");
+  ASSERT_EQ(st_s, 200u) << samples.dump();
+  EXPECT_EQ(samples["rows"].size(), 30u);
+  EXPECT_EQ(samples["rows"][29]["co2_ppm"], 449.0);
+
+  auto [st_e, events] = get("/api/v1/events?since=0&limit=3");
+  ASSERT_EQ(st_e, 200u);
+  EXPECT_LE(events["rows"].size(), 3u);
+
+  // Clear refusals, named.
+  auto expect_error = [&](const std::string& target, unsigned status, const std::string& text) {
+    const auto r = request(port_, http::verb::get, target);
+    EXPECT_EQ(r.status, status) << target;
+    EXPECT_NE(r.body.find(text), std::string::npos) << target << ": " << r.body;
+  };
+  expect_error("/api/v1/fluxes?colour=red", 400, "unknown query parameter 'colour'");
+  expect_error("/api/v1/fluxes?limit=0", 400, "'limit' must be an integer within [1, 1000]");
+  expect_error("/api/v1/samples?from=noon", 400, "'from' must be an ISO 8601 time");
+  expect_error("/api/v1/events?since=-3", 400, "'since' must be a non-negative integer");
+  expect_error("/api/v1/runs?ring=R2&ring=R3", 400, "given twice");
+  expect_error("/api/v1/runs/99999", 404, "no run with id 99999");
+  expect_error("/api/v1/runs/abc", 404, "a run id is a positive integer");
+  const auto post = request(port_, http::verb::post, "/api/v1/runs", "{}");
+  EXPECT_EQ(post.status, 405u);
 }
 
 TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
