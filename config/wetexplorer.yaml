@@ -327,6 +327,9 @@ database:
   retry_max_s: 5.0
   busy_timeout_ms: 1000        # wait for another process's write lock per attempt
   max_size_mb: 0               # cap on the file's size (0 = the disk's size); reaching it counts as a full disk
+  pose_full_rate_days: 30      # poses older than this are thinned (0 = keep every pose); science is never thinned
+  pose_keep_every: 10          # ... keeping every 10th
+  maintenance_interval_s: 3600 # how often the writer thins old poses and vacuums incrementally
   on_fault: continue           # database unwritable: continue (science held in memory) or abort (stop sampling, chamber up)
 
 logging:

@@ -379,10 +379,11 @@ ExportSummary export_runs(Database& db, HistoryRepository& history,
       "SELECT id, coalesce(run_key, ''), status, started_utc, ended_utc, message, mission_id, "
       "(julianday(started_utc) - 2440587.5) * 86400.0, "
       "(julianday(ended_utc) - 2440587.5) * 86400.0 FROM runs WHERE id = ?1");
-  // Run times are stored to the millisecond: the window ends 1 ms late so
-  // that an event of the run's last millisecond is in it.
+  // Run times are stored rounded to the millisecond: the window is 1 ms wider
+  // at each end so that the events of its first and last millisecond are in.
   auto events = db.prepare(
-      "SELECT id, t_s, wall_utc_s, level, kind, message FROM events WHERE wall_utc_s >= ?1 AND "
+      "SELECT id, t_s, wall_utc_s, level, kind, message FROM events WHERE wall_utc_s > ?1 - 0.001 "
+      "AND "
       "(?2 IS NULL OR wall_utc_s < ?2 + 0.001) ORDER BY id");
   auto samples = db.prepare(
       "SELECT analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, n2o_ppb, h2o_ppm, cell_pressure_pa, "

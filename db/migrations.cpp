@@ -213,6 +213,16 @@ int migrate_to(Database& db, int target) {
                                 std::to_string(latest_schema_version()) + ")");
   }
   int version = db.user_version();
+  if (version == 0) {
+    // A new file: freed pages go back to the disk by incremental vacuum
+    // (retention). The connection already wrote the WAL header, so the
+    // setting takes effect through a VACUUM (instant on an empty file).
+    auto tables = db.prepare("SELECT count(*) FROM sqlite_schema");
+    tables.step();
+    const bool empty = tables.column_int(0) == 0;
+    tables.reset();
+    if (empty) db.exec("PRAGMA auto_vacuum = INCREMENTAL; VACUUM");
+  }
   if (version > latest_schema_version()) {
     throw DbError(db.path().string() + ": schema version " + std::to_string(version) +
                   " is newer than this build knows (" + std::to_string(latest_schema_version()) +

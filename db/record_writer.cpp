@@ -81,6 +81,13 @@ std::vector<std::string> WriterParams::validate() const {
   if (!(max_size_mb >= 0.0))
     errors.push_back("max_size_mb: must be 0 (no cap) or positive (got " +
                      std::to_string(max_size_mb) + ")");
+  if (!(pose_full_rate_s >= 0.0))
+    errors.push_back("pose_full_rate_s: must be 0 (keep all) or positive (got " +
+                     std::to_string(pose_full_rate_s) + ")");
+  if (pose_keep_every < 1)
+    errors.push_back("pose_keep_every: must be at least 1 (got " + std::to_string(pose_keep_every) +
+                     ")");
+  within("maintenance_interval_s", maintenance_interval_s, 0.0, 86400.0 * 7, "s");
   if (busy_timeout_ms < 0 || busy_timeout_ms > 60000)
     errors.push_back("busy_timeout_ms: must be within [0, 60000] ms (got " +
                      std::to_string(busy_timeout_ms) + ")");
@@ -351,8 +358,36 @@ void RecordWriter::commit(Statements& st, const std::vector<Item>& batch, bool s
   }
 }
 
+std::uint64_t RecordWriter::thin_old_poses(Statements& st) {
+  if (params_.pose_full_rate_s <= 0.0 || params_.pose_keep_every <= 1) return 0;
+  const double cutoff =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+      params_.pose_full_rate_s;
+  // Small transactions, so the loop's records never wait long behind it.
+  auto thin = st.db.prepare(
+      "DELETE FROM poses WHERE id IN (SELECT id FROM poses WHERE wall_utc_s < ?1 AND id % ?2 != 0 "
+      "LIMIT 5000)");
+  std::uint64_t removed = 0;
+  while (true) {
+    Transaction tx(st.db);
+    thin.bind(1, cutoff).bind(2, params_.pose_keep_every).run();
+    const int n = st.db.changes();
+    tx.commit();
+    removed += static_cast<std::uint64_t>(n);
+    if (n == 0) break;
+    std::lock_guard lock(mutex_);
+    if (stopping_ || science_.size() + poses_.size() >= params_.batch_max) break;
+  }
+  // A run cut short (records waiting) leaves the rest for the next interval.
+  st.db.exec("PRAGMA incremental_vacuum(2000)");
+  return removed;
+}
+
 void RecordWriter::run() {
   std::unique_ptr<Statements> st;
+  auto next_maintenance =
+      SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                               std::chrono::duration<double>(params_.maintenance_interval_s));
   const auto interval = std::chrono::duration<double>(params_.flush_interval_s);
   double backoff_s = params_.retry_initial_s;
   auto window_start = SteadyClock::now();
@@ -394,6 +429,19 @@ void RecordWriter::run() {
         if (stopping_) {
           exited_ = true;
           return;
+        }
+        if (stats_.ok && SteadyClock::now() >= next_maintenance && st) {
+          next_maintenance = SteadyClock::now() +
+                             std::chrono::duration_cast<SteadyClock::duration>(
+                                 std::chrono::duration<double>(params_.maintenance_interval_s));
+          lock.unlock();
+          try {
+            const auto removed = thin_old_poses(*st);
+            std::lock_guard relock(mutex_);
+            stats_.poses_thinned += removed;
+          } catch (const DbError& err) {
+            spdlog::warn("record writer: retention skipped: {}", err.what());
+          }
         }
         continue;
       }

@@ -41,6 +41,13 @@ struct WriterParams {
   /// the disk allows. A cap keeps a runaway log from filling the robot's
   /// system disk; reaching it is handled as a full disk.
   double max_size_mb = 0.0;
+  /// Retention: poses older than this keep only every pose_keep_every-th
+  /// row (by id) [s]; 0 keeps every pose for ever. Science records are never
+  /// thinned. Freed pages go back to the disk by incremental vacuum (on
+  /// files created with auto_vacuum=INCREMENTAL, which migrate() sets).
+  double pose_full_rate_s = 30.0 * 86400.0;
+  int pose_keep_every = 10;
+  double maintenance_interval_s = 3600.0;  ///< how often retention runs [s]
 
   std::vector<std::string> validate() const;
 };
@@ -60,6 +67,7 @@ struct WriterStats {
   std::size_t queued_science = 0;  ///< including records held for a retry
   std::uint64_t batches = 0;
   std::uint64_t failed_commits = 0;  ///< attempts that failed and were retried
+  std::uint64_t poses_thinned = 0;   ///< old poses removed by retention
   std::size_t max_batch = 0;
   double last_commit_s = 0.0;
   double max_commit_s = 0.0;
@@ -119,6 +127,9 @@ class RecordWriter final : public runtime::RecordSink {
               std::array<std::uint64_t, kRecordKinds>& written,
               std::array<std::uint64_t, kRecordKinds>& rejected);
   std::uint64_t committed_locked() const;
+  /// Retention: thins old poses in small transactions, then vacuums
+  /// incrementally. Returns the poses removed. Throws DbError.
+  std::uint64_t thin_old_poses(Statements& st);
 
   std::filesystem::path path_;
   WriterParams params_;

@@ -43,10 +43,11 @@ AppConfig load_app_config(const std::filesystem::path& file,
 
   const YAML::Node d = root["database"];
   if (r.expect_map(d, "database")) {
-    r.expect_keys(d, "database",
-                  {"path", "pose_capacity", "science_capacity", "batch_max", "flush_interval_s",
-                   "science_sync_full", "retry_initial_s", "retry_max_s", "busy_timeout_ms",
-                   "max_size_mb", "on_fault"});
+    r.expect_keys(
+        d, "database",
+        {"path", "pose_capacity", "science_capacity", "batch_max", "flush_interval_s",
+         "science_sync_full", "retry_initial_s", "retry_max_s", "busy_timeout_ms", "max_size_mb",
+         "pose_full_rate_days", "pose_keep_every", "maintenance_interval_s", "on_fault"});
     std::string path;
     if (r.get(d, "path", "database", path)) {
       if (path.empty()) r.add("database.path", "must not be empty", d["path"]);
@@ -62,6 +63,10 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.get(d, "retry_max_s", "database", w.retry_max_s);
     r.get(d, "busy_timeout_ms", "database", w.busy_timeout_ms);
     r.get(d, "max_size_mb", "database", w.max_size_mb);
+    double days = w.pose_full_rate_s / 86400.0;
+    if (r.get(d, "pose_full_rate_days", "database", days)) w.pose_full_rate_s = days * 86400.0;
+    r.get(d, "pose_keep_every", "database", w.pose_keep_every);
+    r.get(d, "maintenance_interval_s", "database", w.maintenance_interval_s);
     r.add_validation(d, "database", w.validate());
     std::string on_fault;
     if (r.get(d, "on_fault", "database", on_fault)) {

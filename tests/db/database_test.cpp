@@ -34,7 +34,8 @@ TEST(Migrations, FreshFileGetsTheWholeSchemaInWalMode) {
   mode.step();
   EXPECT_EQ(mode.column_text(0), "wal");
   EXPECT_EQ(count(db, "PRAGMA foreign_keys"), 1);
-  EXPECT_EQ(count(db, "PRAGMA synchronous"), 1);  // NORMAL
+  EXPECT_EQ(count(db, "PRAGMA synchronous"), 1);    // NORMAL
+  EXPECT_EQ(count(db, "PRAGMA auto_vacuum"), 2);    // INCREMENTAL: retention returns pages
 }
 
 TEST(Migrations, ReopenKeepsDataAndDoesNothing) {

@@ -234,10 +234,10 @@ TEST(RecordWriter, AFullDiskHoldsScienceAndPausesPosesUntilThereIsRoom) {
   EXPECT_FALSE(w.health().ok);
   EXPECT_EQ(w.stats().queued_science, 300u);
   EXPECT_EQ(w.stats().of(RecordKind::kGasSample).lost, 0u);
-  // Room again: another connection deletes poses; the freed pages are reused.
+  // Room again: another connection deletes the poses; their pages are reused.
   {
     Database other(path);
-    other.exec("DELETE FROM poses WHERE id % 2 = 0");
+    other.exec("DELETE FROM poses");
   }
   ASSERT_TRUE(w.flush(10.0));
   EXPECT_TRUE(w.health().ok);
@@ -342,6 +342,36 @@ TEST(RecordWriter, ASchemaErrorOnTheThreadIsAFaultNotACrash) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
   EXPECT_EQ(w.stats().of(RecordKind::kEvent).lost, 1u);
   EXPECT_EQ(w.stats().committed_seq, 1u);  // given up: counted, no longer pending
+}
+
+// Retention: poses older than pose_full_rate_s keep every 10th row, science
+// records are untouched, and the freed pages go back to the disk.
+TEST(RecordWriter, RetentionThinsOldPosesAndReturnsTheirPages) {
+  test::TempDir dir;
+  const auto path = fresh_db(dir);
+  {
+    WriterParams p;
+    p.pose_capacity = 100000;
+    p.pose_full_rate_s = 0;  // no retention while the old rows are written
+    RecordWriter w(path, p);
+    for (int i = 0; i < 20000; ++i) w.offer(pose(i));
+    for (int i = 0; i < 100; ++i) w.offer(sample(i));
+    ASSERT_TRUE(w.flush());
+  }
+  auto pages = [&] { return count(path, "PRAGMA page_count"); };
+  const auto before = pages();
+  auto p = fast_params();
+  p.pose_full_rate_s = 0.01;
+  p.maintenance_interval_s = 0.05;
+  RecordWriter w(path, p);
+  w.offer(event("wake the writer"));  // maintenance runs on a writer with a connection
+  ASSERT_TRUE(eventually([&] { return w.stats().poses_thinned == 18000; }))
+      << w.stats().poses_thinned;
+  EXPECT_EQ(count(path, "SELECT count(*) FROM poses"), 2000);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM poses WHERE id % 10 != 0"), 0);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM gas_samples"), 100);
+  EXPECT_TRUE(eventually([&] { return pages() < before * 3 / 4; }))
+      << before << " -> " << pages() << " pages";
 }
 
 TEST(RecordWriter, RejectsBadParamsAndPaths) {

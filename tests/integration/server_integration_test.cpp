@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "robot/sim/site_generator.hpp"
 #include "db/record_writer.hpp"
+#include "robot/sim/site_generator.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "tests/test_paths.hpp"
@@ -179,8 +179,7 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   ASSERT_EQ(st_f, 200u);
   ASSERT_EQ(fluxes["rows"].size(), 2u);
   ASSERT_TRUE(fluxes["next_after"].is_number());
-  auto [st_f2, rest] =
-      get("/api/v1/fluxes?ring=R2&limit=2&after=" + fluxes["next_after"].dump());
+  auto [st_f2, rest] = get("/api/v1/fluxes?ring=R2&limit=2&after=" + fluxes["next_after"].dump());
   EXPECT_EQ(rest["rows"].size(), 1u);
   EXPECT_TRUE(rest["next_after"].is_null());
 
