@@ -14,8 +14,8 @@ namespace {
 // build/bench/storage_crash_bench): one file through 25 SIGKILLs at seeded
 // random moments of heavy writing (kRate); every time it opens intact and holds
 // every record that was acknowledged as committed.
-// 20,000 records/s: 400 times what the robot loop writes, more than one
-// 20 ms flush interval's worth in every commit.
+// 20,000 records/s: about 3,000 times what the robot loop writes (poses at
+// 5 Hz, two analyzers at 1 Hz), 400 records in every 20 ms flush interval.
 constexpr double kRate = 20000.0;
 
 TEST(CrashSafety, KilledMidWriteTheFileIsIntactAndHoldsEveryAcknowledgedRecord) {
