@@ -264,6 +264,13 @@ runtime::SinkHealth RecordWriter::health() const noexcept {
   h.queued = poses_.size() + science_.size() + held_.size();
   h.committed_seq = stats_.committed_seq;
   h.dropped = stats_.dropped();
+  h.rows_per_s = stats_.rows_per_s;
+  h.last_commit_ms = stats_.last_commit_s * 1e3;
+  h.max_commit_ms = stats_.max_commit_s * 1e3;
+  for (std::size_t k = 0; k < kRecordKinds; ++k) {
+    h.refused[k] = stats_.kinds[k].dropped;
+    h.failed[k] = stats_.kinds[k].rejected + stats_.kinds[k].lost;
+  }
   return h;
 }
 

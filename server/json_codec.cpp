@@ -1,8 +1,33 @@
 #include "server/json_codec.hpp"
 
+#include "db/record_writer.hpp"
+
 namespace we::server {
 
 using nlohmann::json;
+
+namespace {
+
+json storage_json(const runtime::SinkHealth& h) {
+  json refused, failed;
+  for (std::size_t k = 0; k < h.refused.size(); ++k) {
+    const char* kind = db::to_string(static_cast<db::RecordKind>(k));
+    refused[kind] = h.refused[k];
+    failed[kind] = h.failed[k];
+  }
+  return {{"ok", h.ok},
+          {"error", h.error},
+          {"queued", h.queued},
+          {"committed_seq", h.committed_seq},
+          {"dropped", h.dropped},
+          {"rows_per_s", h.rows_per_s},
+          {"last_commit_ms", h.last_commit_ms},
+          {"max_commit_ms", h.max_commit_ms},
+          {"refused", refused},
+          {"failed", failed}};
+}
+
+}  // namespace
 
 json telemetry_to_json(const runtime::Telemetry& t) {
   return json{
@@ -38,12 +63,7 @@ json telemetry_to_json(const runtime::Telemetry& t) {
       {"demo_laps", t.demo_laps},
       {"loop_overruns", t.loop_overruns},
       {"records_dropped", t.records_dropped},
-      {"storage",
-       {{"ok", t.storage.ok},
-        {"error", t.storage.error},
-        {"queued", t.storage.queued},
-        {"committed_seq", t.storage.committed_seq},
-        {"dropped", t.storage.dropped}}},
+      {"storage", storage_json(t.storage)},
       {"lift", {{"state", t.lift_state}, {"position_mm", t.lift_mm}}},
       {"sampling", {{"what", t.sampling}, {"closure_elapsed_s", t.closure_elapsed_s}}},
       {"gnss",

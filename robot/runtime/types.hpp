@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -56,6 +57,14 @@ struct SinkHealth {
   std::size_t queued = 0;           ///< records waiting in memory for their commit
   std::uint64_t committed_seq = 0;  ///< every accepted record up to this number is on disk
   std::uint64_t dropped = 0;        ///< refused or lost records, all kinds
+  double rows_per_s = 0.0;          ///< commit rate over about the last second
+  double last_commit_ms = 0.0;      ///< the last commit's duration
+  double max_commit_ms = 0.0;
+  /// By kind, in the order of Record's alternatives (pose, event, visit, gas
+  /// sample, flux): refused by offer() (queue full, thinned, paused) ...
+  std::array<std::uint64_t, 5> refused{};
+  /// ... and accepted, then rejected by the database or given up.
+  std::array<std::uint64_t, 5> failed{};
 };
 
 struct Telemetry {
@@ -174,8 +183,8 @@ struct VisitRecord {
   bool final = false;        ///< the visit (and its run) ended
   double tcp_error_m = 0.0;  ///< estimated chamber-to-ring distance at the start [m]
   std::string message;
-  double chamber_area_m2 = 0.0;    ///< collar area the fluxes refer to [m2]
-  double chamber_volume_m3 = 0.0;  ///< headspace + tubing + cell [m3]
+  double chamber_area_m2 = 0.0;        ///< collar area the fluxes refer to [m2]
+  double chamber_volume_m3 = 0.0;      ///< headspace + tubing + cell [m3]
   double chamber_pressure_pa = 0.0;    ///< used in the flux term [Pa]
   double chamber_temperature_k = 0.0;  ///< used in the flux term [K]
 };
@@ -209,6 +218,8 @@ struct FluxRecord {
   double window_end_s = 0.0;
 };
 using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord>;
+static_assert(std::variant_size_v<Record> == std::tuple_size_v<decltype(SinkHealth::refused)>,
+              "SinkHealth counts one entry per kind of Record");
 
 /// Where the loop sends records. offer() must never block: it returns false
 /// when the record had to be dropped (queue full).

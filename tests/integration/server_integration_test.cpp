@@ -331,6 +331,42 @@ TEST_F(ServerIntegration, AWebSocketOpenAtShutdownDoesNotOutliveTheServer) {
 
 // Past max_connections a new connection is closed at once (not queued in
 // the kernel for ever, not served); when one closes, service resumes.
+// The database fills up (capped by database.max_size_mb) while the server
+// runs: status says so, the robot still stops on an e-stop and the server
+// keeps answering; the science records wait in memory (the writer's own
+// tests cover their commit once there is room).
+TEST(ServerStorage, AFullDatabaseIsReportedAndTheServerKeepsAnswering) {
+  test::TempDir dir;
+  const auto path = dir.path() / "full.db";
+  auto cfg = load_app_config(
+      test::source_dir() / "config" / "wetexplorer.yaml",
+      {"server.address=127.0.0.1", "server.port=0", "database.path=" + path.string(),
+       "database.max_size_mb=0.01", "robot.loop.executor.sim_speed=8", "logging.level=error",
+       std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+  App app(cfg, WE_BUILD_DIR);
+  const auto port = app.start();
+  json storage;
+  for (int i = 0; i < 200; ++i) {
+    storage = json::parse(request(port, http::verb::get, "/api/v1/status").body)["storage"];
+    if (storage["ok"] == false) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(storage["ok"], false) << storage.dump();
+  EXPECT_NE(storage["error"].get<std::string>().find("full"), std::string::npos) << storage.dump();
+  EXPECT_GT(storage["refused"]["pose"].get<int>() + storage["failed"]["pose"].get<int>(), 0);
+  EXPECT_EQ(storage["failed"]["event"], 0);  // held, not lost
+  EXPECT_EQ(request(port, http::verb::get, "/healthz").status, 200u);
+  EXPECT_EQ(request(port, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  json s;
+  for (int i = 0; i < 40; ++i) {
+    s = json::parse(request(port, http::verb::get, "/api/v1/status").body);
+    if (s["robot_mode"] == "estop") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(s["robot_mode"], "estop");
+  EXPECT_GT(s["storage"]["queued"].get<int>(), 0);  // the e-stop's events, held
+}
+
 TEST(ServerLimits, ConnectionsBeyondTheCapAreClosedAtOnce) {
   test::TempDir dir;
   auto cfg =

@@ -39,7 +39,18 @@ export interface Telemetry {
   odometry_distance_m: number;
   loop_overruns: number;
   records_dropped: number;
-  storage: { ok: boolean; error: string; queued: number; committed_seq: number; dropped: number };
+  storage: {
+    ok: boolean;
+    error: string;
+    queued: number;
+    committed_seq: number;
+    dropped: number;
+    rows_per_s: number;
+    last_commit_ms: number;
+    max_commit_ms: number;
+    refused: Record<string, number>;
+    failed: Record<string, number>;
+  };
   lift: { state: string; position_mm: number };
   sampling: { what: string; closure_elapsed_s: number };
   localization: { position_sigma_m: number; yaw_sigma_rad: number; gnss_ok: boolean };
