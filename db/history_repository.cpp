@@ -221,6 +221,31 @@ Page<GasSampleRow> HistoryRepository::gas_samples(const HistoryQuery& q) {
   });
 }
 
+Page<PoseRow> HistoryRepository::poses(const HistoryQuery& q) {
+  check_limit(q.limit);
+  auto st = db_.prepare(
+      "SELECT id, t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad, vx_mps, wz_rps, "
+      "source FROM poses WHERE (?1 IS NULL OR wall_utc_s >= ?1) AND (?2 IS NULL OR wall_utc_s < "
+      "?2) AND id > ?3 ORDER BY id LIMIT ?4");
+  st.bind(1, q.from_unix_s).bind(2, q.to_unix_s).bind(3, q.after_id).bind(4, q.limit + 1);
+  return collect<PoseRow>(st, q.limit, true, [](Statement& s) {
+    PoseRow p;
+    p.id = s.column_int(0);
+    p.t_s = s.column_double(1);
+    p.wall_utc_s = s.column_double(2);
+    p.x_m = s.column_double(3);
+    p.y_m = s.column_double(4);
+    p.z_m = s.column_double(5);
+    p.roll_rad = s.column_double(6);
+    p.pitch_rad = s.column_double(7);
+    p.yaw_rad = s.column_double(8);
+    p.vx_mps = s.column_double(9);
+    p.wz_rps = s.column_double(10);
+    p.source = s.column_text(11);
+    return p;
+  });
+}
+
 Page<EventRow> HistoryRepository::events(std::int64_t since, int limit, const HistoryQuery& time) {
   check_limit(limit);
   auto st = db_.prepare(

@@ -79,6 +79,16 @@ struct GasSampleRow {
   std::int64_t diag = 0;
 };
 
+struct PoseRow {
+  std::int64_t id = 0;
+  double t_s = 0.0;  ///< loop clock [s]
+  double wall_utc_s = 0.0;
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;  ///< p_map_base
+  double roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;
+  double vx_mps = 0.0, wz_rps = 0.0;
+  std::string source;
+};
+
 struct EventRow {
   std::int64_t id = 0;  ///< also the event's sequence number for `since`
   double t_s = 0.0;
@@ -103,6 +113,9 @@ class HistoryRepository {
   std::vector<FluxRow> fluxes_of(std::int64_t visit_id);
   Page<FluxRow> fluxes(const HistoryQuery& q);
   Page<GasSampleRow> gas_samples(const HistoryQuery& q);
+  /// Poses recorded in the query's time range (site, ring and run do not
+  /// apply: the trail is the robot's, not a visit's).
+  Page<PoseRow> poses(const HistoryQuery& q);
   /// Events with id > since, oldest first.
   Page<EventRow> events(std::int64_t since, int limit, const HistoryQuery& time = {});
 

@@ -98,6 +98,21 @@ json event_json(const db::EventRow& e) {
           {"level", e.level}, {"kind", e.kind}, {"message", e.message}};
 }
 
+json pose_json(const db::PoseRow& p) {
+  return {{"id", p.id},
+          {"t_s", p.t_s},
+          {"wall_utc_s", p.wall_utc_s},
+          {"x_m", p.x_m},
+          {"y_m", p.y_m},
+          {"z_m", p.z_m},
+          {"roll_rad", p.roll_rad},
+          {"pitch_rad", p.pitch_rad},
+          {"yaw_rad", p.yaw_rad},
+          {"vx_mps", p.vx_mps},
+          {"wz_rps", p.wz_rps},
+          {"source", p.source}};
+}
+
 template <class Row, class ToJson>
 json page_json(const db::Page<Row>& page, ToJson to_json) {
   json rows = json::array();
@@ -175,7 +190,7 @@ bool is_history_route(const Request& req) {
   if (method != http::verb::get && method != http::verb::head) return false;
   const auto path = path_of(req);
   return path == kRuns || path.starts_with("/api/v1/runs/") || path == "/api/v1/fluxes" ||
-         path == "/api/v1/samples" || path == "/api/v1/events";
+         path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses";
 }
 
 void handle_history(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
@@ -192,6 +207,7 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
   Parsed p;
   std::set<std::string> allowed = {"site", "ring", "run", "from", "to", "after", "limit"};
   if (path == "/api/v1/events") allowed = {"since", "limit", "from", "to"};
+  if (path == "/api/v1/poses") allowed = {"after", "limit", "from", "to"};
   if (path.starts_with("/api/v1/runs/")) {
     allowed.clear();
     std::int64_t id = 0;
@@ -280,6 +296,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
         body = page_json(history.fluxes(p.query), flux_json);
       } else if (path == "/api/v1/samples") {
         body = page_json(history.gas_samples(p.query), sample_json);
+      } else if (path == "/api/v1/poses") {
+        body = page_json(history.poses(p.query), pose_json);
       } else {
         body = page_json(history.events(p.since, p.query.limit, p.query), event_json);
       }

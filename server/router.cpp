@@ -295,7 +295,7 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       return navigate(req, ctx);
     }
     if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") || path == "/api/v1/fluxes" ||
-        path == "/api/v1/samples" || path == "/api/v1/events") {
+        path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses") {
       // GET is answered by handle_request_async, on the database reader.
       if (!get) return only(req, "GET, HEAD");
       return error_response(req, http::status::service_unavailable,

@@ -190,6 +190,17 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   EXPECT_EQ(samples["rows"].size(), 30u);
   EXPECT_EQ(samples["rows"][29]["co2_ppm"], 449.0);
 
+  // The robot's own pose log, committed every 0.2 s while the test runs.
+  json poses;
+  for (int i = 0; i < 100; ++i) {
+    poses = get("/api/v1/poses?limit=2").second;
+    if (poses["rows"].size() == 2u) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(poses["rows"].size(), 2u) << poses.dump();
+  EXPECT_TRUE(poses["rows"][0]["x_m"].is_number());
+  EXPECT_EQ(poses["next_after"], poses["rows"][1]["id"]);
+
   auto [st_e, events] = get("/api/v1/events?since=0&limit=3");
   ASSERT_EQ(st_e, 200u);
   EXPECT_LE(events["rows"].size(), 3u);
@@ -207,6 +218,7 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   expect_error("/api/v1/runs?ring=R2&ring=R3", 400, "given twice");
   expect_error("/api/v1/runs/99999", 404, "no run with id 99999");
   expect_error("/api/v1/runs/abc", 404, "a run id is a positive integer");
+  expect_error("/api/v1/poses?ring=R1", 400, "unknown query parameter 'ring'");
   const auto post = request(port_, http::verb::post, "/api/v1/runs", "{}");
   EXPECT_EQ(post.status, 405u);
 }
