@@ -138,6 +138,9 @@ void Statement::reset() {
 double Statement::column_double(int i) { return sqlite3_column_double(stmt_, i); }
 std::int64_t Statement::column_int(int i) { return sqlite3_column_int64(stmt_, i); }
 bool Statement::column_is_null(int i) { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+std::optional<double> Statement::column_optional_double(int i) {
+  return column_is_null(i) ? std::nullopt : std::optional<double>(column_double(i));
+}
 std::string Statement::column_text(int i) {
   const auto* p = sqlite3_column_text(stmt_, i);
   return p ? std::string(reinterpret_cast<const char*>(p),

@@ -80,6 +80,13 @@ class Statement {
   Statement& bind(int index, const std::optional<double>& v) {
     return v ? bind(index, *v) : bind_null(index);
   }
+  Statement& bind(int index, const std::optional<std::int64_t>& v) {
+    return v ? bind(index, *v) : bind_null(index);
+  }
+  /// Binds NULL for an empty string: a filter left unset ("?1 IS NULL OR ...").
+  Statement& bind_or_null(int index, std::string_view v) {
+    return v.empty() ? bind_null(index) : bind(index, v);
+  }
 
   /// Steps once: true when a row is available. Throws DbError on failure.
   bool step();
@@ -91,6 +98,7 @@ class Statement {
   std::int64_t column_int(int i);
   std::string column_text(int i);
   bool column_is_null(int i);
+  std::optional<double> column_optional_double(int i);
 
  private:
   Database* db_;

@@ -82,10 +82,6 @@ class Sink {
   std::string buf_;
 };
 
-std::optional<double> opt_col(Statement& st, int i) {
-  return st.column_is_null(i) ? std::nullopt : std::optional<double>(st.column_double(i));
-}
-
 /// "2026-12-15T12:00:00.123Z" from Unix seconds.
 void iso_utc(Sink& out, double unix_s) {
   const double whole = std::floor(unix_s);
@@ -122,11 +118,7 @@ void check_filter(Database& db, const ExportFilter& f) {
     auto st = db.prepare(
         "SELECT s.name FROM rings r JOIN sites s ON r.site_id = s.id WHERE r.name = ?1 AND (?2 IS "
         "NULL OR s.name = ?2) ORDER BY s.name");
-    st.bind(1, f.ring);
-    if (f.site.empty())
-      st.bind_null(2);
-    else
-      st.bind(2, f.site);
+    st.bind(1, f.ring).bind_or_null(2, f.site);
     std::vector<std::string> sites;
     while (st.step()) sites.push_back(st.column_text(0));
     if (sites.empty())
@@ -222,10 +214,10 @@ ExportSummary export_samples(Database& db, const std::vector<Visit>& visits, con
       out.ch(',');
       if (zero != etime0.end()) out.num(t_s - zero->second);
       out.ch(',').ch(flag ? '1' : '0').ch(',').num(t_s).ch(',').csv_text(analyzer).ch(',');
-      for (int c = 3; c <= 6; ++c) out.num(opt_col(rows, c)).ch(',');
+      for (int c = 3; c <= 6; ++c) out.num(rows.column_optional_double(c)).ch(',');
       out.num(co2_prec).ch(',').num(ch4_prec).ch(',').num(n2o_prec).ch(',');
-      out.num(kH2oPrecisionPpm).ch(',').num(scaled(opt_col(rows, 7), 1e-3)).ch(',');
-      out.num(scaled(opt_col(rows, 8), 1.0, -273.15)).raw(tail);
+      out.num(kH2oPrecisionPpm).ch(',').num(scaled(rows.column_optional_double(7), 1e-3)).ch(',');
+      out.num(scaled(rows.column_optional_double(8), 1.0, -273.15)).raw(tail);
       out.end_row();
       if (++done % 20000 == 0 && progress) progress(done, total);
     }
@@ -313,14 +305,7 @@ ExportSummary export_geojson(Database& db, HistoryRepository& history,
       "r.inner_diameter_m, r.retired FROM rings r JOIN sites s ON r.site_id = s.id "
       "WHERE (?1 IS NULL OR s.name = ?1) AND (?2 IS NULL OR r.name = ?2) "
       "AND r.lat_deg IS NOT NULL AND r.lon_deg IS NOT NULL ORDER BY s.name, r.name");
-  if (f.site.empty())
-    rings.bind_null(1);
-  else
-    rings.bind(1, f.site);
-  if (f.ring.empty())
-    rings.bind_null(2);
-  else
-    rings.bind(2, f.ring);
+  rings.bind_or_null(1, f.site).bind_or_null(2, f.ring);
   std::uint64_t n = 0;
   while (rings.step()) {
     const std::string ring = rings.column_text(0);
@@ -417,7 +402,7 @@ ExportSummary export_runs(Database& db, HistoryRepository& history,
     else
       out.integer(run.column_int(6));
     const double started = run.column_double(7);
-    const std::optional<double> ended = opt_col(run, 8);
+    const std::optional<double> ended = run.column_optional_double(8);
     run.reset();
     out.raw(",\"visits\":[");
     bool first_visit = true;
@@ -459,12 +444,12 @@ ExportSummary export_runs(Database& db, HistoryRepository& history,
         out.raw("{\"analyzer\":").json_text(samples.column_text(0));
         out.raw(",\"t_s\":").num(samples.column_double(1));
         out.raw(",\"wall_utc_s\":").num(samples.column_double(2));
-        out.raw(",\"co2_ppm\":").json_num(opt_col(samples, 3));
-        out.raw(",\"ch4_ppb\":").json_num(opt_col(samples, 4));
-        out.raw(",\"n2o_ppb\":").json_num(opt_col(samples, 5));
-        out.raw(",\"h2o_ppm\":").json_num(opt_col(samples, 6));
-        out.raw(",\"cell_pressure_pa\":").json_num(opt_col(samples, 7));
-        out.raw(",\"cell_temperature_k\":").json_num(opt_col(samples, 8));
+        out.raw(",\"co2_ppm\":").json_num(samples.column_optional_double(3));
+        out.raw(",\"ch4_ppb\":").json_num(samples.column_optional_double(4));
+        out.raw(",\"n2o_ppb\":").json_num(samples.column_optional_double(5));
+        out.raw(",\"h2o_ppm\":").json_num(samples.column_optional_double(6));
+        out.raw(",\"cell_pressure_pa\":").json_num(samples.column_optional_double(7));
+        out.raw(",\"cell_temperature_k\":").json_num(samples.column_optional_double(8));
         out.raw(",\"diag\":").integer(samples.column_int(9)).ch('}');
         out.end_row();
       }

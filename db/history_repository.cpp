@@ -22,23 +22,8 @@ std::string time_window(const std::string& column, bool iso_text) {
   return "AND (?4 IS NULL OR " + t + " >= ?4) AND (?5 IS NULL OR " + t + " < ?5) ";
 }
 
-std::optional<double> opt_double(Statement& st, int i) {
-  return st.column_is_null(i) ? std::nullopt : std::optional<double>(st.column_double(i));
-}
-
 void bind_query(Statement& st, const HistoryQuery& q, bool paged) {
-  if (q.site.empty())
-    st.bind_null(1);
-  else
-    st.bind(1, q.site);
-  if (q.ring.empty())
-    st.bind_null(2);
-  else
-    st.bind(2, q.ring);
-  if (q.run)
-    st.bind(3, *q.run);
-  else
-    st.bind_null(3);
+  st.bind_or_null(1, q.site).bind_or_null(2, q.ring).bind(3, q.run);
   st.bind(4, q.from_unix_s).bind(5, q.to_unix_s).bind(6, q.after_id);
   st.bind(7, paged ? q.limit + 1 : -1);
 }
@@ -89,21 +74,21 @@ FluxRow read_flux(Statement& st) {
   r.visit_id = st.column_int(1);
   r.gas = st.column_text(2);
   r.model = st.column_text(3);
-  r.flux = opt_double(st, 4);
+  r.flux = st.column_optional_double(4);
   r.units = st.column_text(5);
-  r.r2 = opt_double(st, 6);
-  r.rmse = opt_double(st, 7);
-  r.p_value = opt_double(st, 8);
-  r.mdf = opt_double(st, 9);
-  r.g_factor = opt_double(st, 10);
-  r.kappa_max = opt_double(st, 11);
+  r.r2 = st.column_optional_double(6);
+  r.rmse = st.column_optional_double(7);
+  r.p_value = st.column_optional_double(8);
+  r.mdf = st.column_optional_double(9);
+  r.g_factor = st.column_optional_double(10);
+  r.kappa_max = st.column_optional_double(11);
   r.n = st.column_int(12);
   r.best = st.column_int(13) != 0;
   r.flags = st.column_text(14);
-  r.se = opt_double(st, 15);
-  r.aicc = opt_double(st, 16);
-  r.window_start_s = opt_double(st, 17);
-  r.window_end_s = opt_double(st, 18);
+  r.se = st.column_optional_double(15);
+  r.aicc = st.column_optional_double(16);
+  r.window_start_s = st.column_optional_double(17);
+  r.window_end_s = st.column_optional_double(18);
   return r;
 }
 
@@ -159,15 +144,15 @@ Page<VisitRow> HistoryRepository::visit_page(const HistoryQuery& q, bool paged) 
     v.ended_utc = s.column_text(6);
     v.status = s.column_text(7);
     v.message = s.column_text(8);
-    v.area_m2 = opt_double(s, 9);
-    v.volume_m3 = opt_double(s, 10);
-    v.pressure_pa = opt_double(s, 11);
-    v.temperature_k = opt_double(s, 12);
-    v.lat_deg = opt_double(s, 13);
-    v.lon_deg = opt_double(s, 14);
-    v.tcp_error_m = opt_double(s, 15);
-    v.window_start_s = opt_double(s, 16);
-    v.window_end_s = opt_double(s, 17);
+    v.area_m2 = s.column_optional_double(9);
+    v.volume_m3 = s.column_optional_double(10);
+    v.pressure_pa = s.column_optional_double(11);
+    v.temperature_k = s.column_optional_double(12);
+    v.lat_deg = s.column_optional_double(13);
+    v.lon_deg = s.column_optional_double(14);
+    v.tcp_error_m = s.column_optional_double(15);
+    v.window_start_s = s.column_optional_double(16);
+    v.window_end_s = s.column_optional_double(17);
     return v;
   });
 }
@@ -210,12 +195,12 @@ Page<GasSampleRow> HistoryRepository::gas_samples(const HistoryQuery& q) {
     g.analyzer = s.column_text(2);
     g.t_s = s.column_double(3);
     g.wall_utc_s = s.column_double(4);
-    g.co2_ppm = opt_double(s, 5);
-    g.ch4_ppb = opt_double(s, 6);
-    g.n2o_ppb = opt_double(s, 7);
-    g.h2o_ppm = opt_double(s, 8);
-    g.cell_pressure_pa = opt_double(s, 9);
-    g.cell_temperature_k = opt_double(s, 10);
+    g.co2_ppm = s.column_optional_double(5);
+    g.ch4_ppb = s.column_optional_double(6);
+    g.n2o_ppb = s.column_optional_double(7);
+    g.h2o_ppm = s.column_optional_double(8);
+    g.cell_pressure_pa = s.column_optional_double(9);
+    g.cell_temperature_k = s.column_optional_double(10);
     g.diag = s.column_int(11);
     return g;
   });

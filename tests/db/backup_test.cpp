@@ -8,16 +8,13 @@
 #include "db/database.hpp"
 #include "db/migrations.hpp"
 #include "db/record_writer.hpp"
+#include "tests/db/scalar_query.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::db {
 namespace {
 
-std::int64_t count(Database& db, const std::string& sql) {
-  auto st = db.prepare(sql);
-  st.step();
-  return st.column_int(0);
-}
+using test_util::count;
 
 // The copy is made while a writer commits every few milliseconds: it is one
 // consistent snapshot that passes its integrity check and holds at least

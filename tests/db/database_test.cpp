@@ -4,16 +4,13 @@
 
 #include "db/migrations.hpp"
 #include "db/site_repository.hpp"
+#include "tests/db/scalar_query.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::db {
 namespace {
 
-std::int64_t count(Database& db, const std::string& sql) {
-  auto st = db.prepare(sql);
-  st.step();
-  return st.column_int(0);
-}
+using test_util::count;
 
 TEST(Migrations, FreshFileGetsTheWholeSchemaInWalMode) {
   test::TempDir dir;
@@ -34,8 +31,8 @@ TEST(Migrations, FreshFileGetsTheWholeSchemaInWalMode) {
   mode.step();
   EXPECT_EQ(mode.column_text(0), "wal");
   EXPECT_EQ(count(db, "PRAGMA foreign_keys"), 1);
-  EXPECT_EQ(count(db, "PRAGMA synchronous"), 1);    // NORMAL
-  EXPECT_EQ(count(db, "PRAGMA auto_vacuum"), 2);    // INCREMENTAL: retention returns pages
+  EXPECT_EQ(count(db, "PRAGMA synchronous"), 1);  // NORMAL
+  EXPECT_EQ(count(db, "PRAGMA auto_vacuum"), 2);  // INCREMENTAL: retention returns pages
 }
 
 TEST(Migrations, ReopenKeepsDataAndDoesNothing) {

@@ -14,6 +14,7 @@
 
 #include "db/database.hpp"
 #include "db/migrations.hpp"
+#include "tests/db/scalar_query.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::db {
@@ -21,12 +22,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-std::int64_t count(const std::filesystem::path& path, const std::string& sql) {
-  Database db(path);
-  auto st = db.prepare(sql);
-  st.step();
-  return st.column_int(0);
-}
+using test_util::count;
 
 runtime::PoseRecord pose(double t) {
   runtime::PoseRecord p;
