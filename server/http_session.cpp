@@ -66,6 +66,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     return;
   }
   Request req = parser_->release();
+  head_ = req.method() == http::verb::head;
   if (auto refusal = refuse_unknown_host(req, ctx_.params.host_names)) {
     refusal->keep_alive(false);
     return send(std::move(*refusal));
@@ -96,6 +97,12 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
 }
 
 void HttpSession::send(Response res) {
+  if (head_) {
+    // RFC 9110 9.3.2: the GET's headers, Content-Length included, no body.
+    const auto length = res.body().size();
+    res.body().clear();
+    res.content_length(length);
+  }
   response_ = std::make_shared<Response>(std::move(res));
   const bool close = response_->need_eof();
   http::async_write(stream_, *response_,

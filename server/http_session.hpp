@@ -29,6 +29,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> response_;
   ServerContext& ctx_;
+  bool head_ = false;  // the request being answered is a HEAD: headers only
   ConnectionSlot slot_{ctx_};
 };
 

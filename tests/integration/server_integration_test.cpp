@@ -223,6 +223,34 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   EXPECT_EQ(post.status, 405u);
 }
 
+// HEAD answers the GET's headers without its body: a GET on the same
+// connection right after it parses cleanly, which it would not if body
+// bytes had followed the HEAD's headers.
+TEST_F(ServerIntegration, HeadAnswersHeadersWithoutABody) {
+  net::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
+  beast::flat_buffer buffer;
+  for (const char* target : {"/api/v1/site", "/api/v1/runs"}) {
+    http::request<http::empty_body> head{http::verb::head, target, 11};
+    head.set(http::field::host, "127.0.0.1");
+    http::write(stream, head);
+    http::response_parser<http::string_body> p;
+    p.skip(true);  // a HEAD response's Content-Length describes the GET's body
+    http::read(stream, buffer, p);
+    EXPECT_EQ(p.get().result_int(), 200u) << target;
+    EXPECT_GT(std::stoul(std::string(p.get()[http::field::content_length])), 10u) << target;
+    EXPECT_TRUE(p.get().body().empty());
+  }
+  http::request<http::empty_body> get{http::verb::get, "/healthz", 11};
+  get.set(http::field::host, "127.0.0.1");
+  http::write(stream, get);
+  http::response<http::string_body> res;
+  http::read(stream, buffer, res);
+  EXPECT_EQ(res.result_int(), 200u);
+  EXPECT_EQ(json::parse(res.body())["status"], "ok");
+}
+
 TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
   auto r = request(port_, http::verb::post, "/api/v1/robot/demo", "{not json");
   EXPECT_EQ(r.status, 400u);
