@@ -196,8 +196,9 @@ bool is_history_route(const Request& req) {
 void handle_history(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
-  auto error = [version, keep_alive](http::status st, const std::string& message) {
-    return json_response(version, keep_alive, st, {{"error", message}});
+  auto error = [version, keep_alive](http::status st, const std::string& message,
+                                     const std::string& field = "") {
+    return problem_response(version, keep_alive, st, message, field);
   };
   const std::string path(path_of(req));
   std::string why;
@@ -223,7 +224,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
       return reply(
           error(http::status::bad_request,
                 "unknown query parameter '" + key + "'" +
-                    (known.empty() ? " (this route takes none)" : " (known: " + known + ")")));
+                    (known.empty() ? " (this route takes none)" : " (known: " + known + ")"),
+                key));
     }
     std::int64_t n = 0;
     const bool integer = parse_int(value, n);
@@ -238,7 +240,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
     } else if (key == "run" || key == "after" || key == "since") {
       if (!integer || n < 0)
         return reply(error(http::status::bad_request,
-                           "'" + key + "' must be a non-negative integer (got '" + value + "')"));
+                           "'" + key + "' must be a non-negative integer (got '" + value + "')",
+                           key));
       if (key == "run")
         p.query.run = n;
       else if (key == "after")
@@ -247,10 +250,11 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
         p.since = n;
     } else if (key == "limit") {
       if (!integer || n < 1 || n > db::HistoryQuery::kMaxPage)
-        return reply(
-            error(http::status::bad_request, "'limit' must be an integer within [1, " +
-                                                 std::to_string(db::HistoryQuery::kMaxPage) +
-                                                 "] (got '" + value + "')"));
+        return reply(error(http::status::bad_request,
+                           "'limit' must be an integer within [1, " +
+                               std::to_string(db::HistoryQuery::kMaxPage) + "] (got '" + value +
+                               "')",
+                           "limit"));
       p.query.limit = static_cast<int>(n);
     }
   }
@@ -269,7 +273,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
       if (!*slot)
         return reply(error(http::status::bad_request,
                            std::string("'") + name + "' must be an ISO 8601 time (got '" + *text +
-                               "'; e.g. 2026-06-01T00:00:00Z; a '+' offset must be sent as %2B)"));
+                               "'; e.g. 2026-06-01T00:00:00Z; a '+' offset must be sent as %2B)",
+                           name));
     }
     db::HistoryRepository history(*db);
     json body;

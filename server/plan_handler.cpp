@@ -21,8 +21,8 @@ json pose_json(const geometry::Pose2& p) {
 void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
-  auto error = [&](http::status st, const std::string& message) {
-    reply(json_response(version, keep_alive, st, {{"error", message}}));
+  auto error = [&](http::status st, const std::string& message, const std::string& field = "") {
+    reply(problem_response(version, keep_alive, st, message, field));
   };
   const json body = json::parse(req.body(), nullptr, false);
   if (body.is_discarded() || !body.is_object()) {
@@ -35,7 +35,7 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Resp
   json target;
   if (body.contains("ring")) {
     if (!body["ring"].is_string())
-      return error(http::status::bad_request, "'ring' must be a ring name (string)");
+      return error(http::status::bad_request, "'ring' must be a ring name (string)", "ring");
     ring = body["ring"].get<std::string>();
     target = {{"ring", ring}};
   } else if (body.contains("goal")) {

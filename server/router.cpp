@@ -58,7 +58,8 @@ Response demo(const Request& req, ServerContext& ctx) {
                           std::string("body is not JSON: ") + e.what());
   }
   if (!body.is_object() || !body.contains("enabled") || !body["enabled"].is_boolean()) {
-    return error_response(req, http::status::bad_request, "body must be {\"enabled\": true|false}");
+    return error_response(req, http::status::bad_request, "body must be {\"enabled\": true|false}",
+                          "enabled");
   }
   return command_response(req, ctx.robot.post(runtime::SetDemo{body["enabled"].get<bool>()}));
 }
@@ -75,7 +76,8 @@ Response navigate(const Request& req, ServerContext& ctx) {
   runtime::NavigateTo cmd;
   if (body.contains("align")) {
     if (!body["align"].is_boolean())
-      return error_response(req, http::status::bad_request, "'align' must be true or false");
+      return error_response(req, http::status::bad_request, "'align' must be true or false",
+                            "align");
     cmd.align = body["align"].get<bool>();
   }
   nlohmann::json goal;
@@ -84,16 +86,16 @@ Response navigate(const Request& req, ServerContext& ctx) {
     const auto& rings = ctx.info.site.rings;
     if (std::none_of(rings.begin(), rings.end(),
                      [&](const site::Ring& r) { return r.name == cmd.ring; })) {
-      return error_response(
-          req, http::status::not_found,
-          "no ring named '" + cmd.ring + "' on site '" + ctx.info.site.name + "'");
+      return error_response(req, http::status::not_found,
+                            "no ring named '" + cmd.ring + "' on site '" + ctx.info.site.name + "'",
+                            "ring");
     }
     goal = {{"ring", cmd.ring}, {"align", cmd.align}};
   } else if (body.contains("goal") && body["goal"].is_object()) {
     const auto& g = body["goal"];
     if (!g.contains("x_m") || !g.contains("y_m") || !g["x_m"].is_number() ||
         !g["y_m"].is_number() || (g.contains("yaw_rad") && !g["yaw_rad"].is_number()))
-      return error_response(req, http::status::bad_request, shape);
+      return error_response(req, http::status::bad_request, shape, "goal");
     cmd.pose =
         geometry::Pose2{g["x_m"].get<double>(), g["y_m"].get<double>(), g.value("yaw_rad", 0.0)};
     goal = {{"x_m", cmd.pose->x}, {"y_m", cmd.pose->y}, {"yaw_rad", cmd.pose->yaw}};
@@ -139,8 +141,22 @@ Response static_file(const Request& req, ServerContext& ctx) {
 
 }  // namespace
 
-Response error_response(const Request& req, http::status st, const std::string& message) {
-  return json_response(req, st, {{"error", message}});
+Response problem_response(unsigned version, bool keep_alive, http::status st,
+                          const std::string& message, const std::string& field) {
+  nlohmann::json body{{"type", "about:blank"},
+                      {"title", std::string(to_std(http::obsolete_reason(st)))},
+                      {"status", static_cast<unsigned>(st)},
+                      {"detail", message},
+                      {"error", message}};
+  if (!field.empty()) body["field"] = field;
+  Response res = server::json_response(version, keep_alive, st, body);
+  res.set(http::field::content_type, "application/problem+json");
+  return res;
+}
+
+Response error_response(const Request& req, http::status st, const std::string& message,
+                        const std::string& field) {
+  return problem_response(req.version(), req.keep_alive(), st, message, field);
 }
 
 namespace {

@@ -46,7 +46,13 @@ std::string origin_mismatch(const Request& req);
 Response json_response(unsigned version, bool keep_alive, http::status status,
                        const nlohmann::json& body);
 
-/// A JSON error body {"error": message} with the given status.
-Response error_response(const Request& req, http::status status, const std::string& message);
+/// An RFC 9457 problem (application/problem+json): {"type": "about:blank",
+/// "title": the status's reason, "status", "detail": message, "field": the
+/// request field at fault when there is one}. "error" repeats the detail for
+/// the clients of the first API version.
+Response problem_response(unsigned version, bool keep_alive, http::status status,
+                          const std::string& message, const std::string& field = "");
+Response error_response(const Request& req, http::status status, const std::string& message,
+                        const std::string& field = "");
 
 }  // namespace we::server

@@ -212,6 +212,8 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
     EXPECT_NE(r.body.find(text), std::string::npos) << target << ": " << r.body;
   };
   expect_error("/api/v1/fluxes?colour=red", 400, "unknown query parameter 'colour'");
+  EXPECT_EQ(json::parse(request(port_, http::verb::get, "/api/v1/fluxes?limit=x").body)["field"],
+            "limit");
   expect_error("/api/v1/fluxes?limit=0", 400, "'limit' must be an integer within [1, 1000]");
   expect_error("/api/v1/samples?from=noon", 400, "'from' must be an ISO 8601 time");
   expect_error("/api/v1/events?since=-3", 400, "'since' must be a non-negative integer");
@@ -257,7 +259,13 @@ TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
   EXPECT_NE(json::parse(r.body)["error"].get<std::string>().find("JSON"), std::string::npos);
   r = request(port_, http::verb::post, "/api/v1/robot/demo", R"({"enabled": "yes"})");
   EXPECT_EQ(r.status, 400u);
-  EXPECT_NE(r.body.find("enabled"), std::string::npos);
+  // An RFC 9457 problem naming the field at fault.
+  EXPECT_EQ(r.content_type, "application/problem+json");
+  const auto problem = json::parse(r.body);
+  EXPECT_EQ(problem["status"], 400);
+  EXPECT_EQ(problem["title"], "Bad Request");
+  EXPECT_EQ(problem["field"], "enabled");
+  EXPECT_NE(problem["detail"].get<std::string>().find("enabled"), std::string::npos);
   r = request(port_, http::verb::get, "/api/v1/nope");
   EXPECT_EQ(r.status, 404u);
   r = request(port_, http::verb::delete_, "/api/v1/status");
