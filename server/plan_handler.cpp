@@ -30,6 +30,15 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Resp
                  "body must be a JSON object: {\"ring\": NAME} or {\"goal\": {\"x_m\", "
                  "\"y_m\", \"yaw_rad\"}}");
   }
+  std::string extra = unknown_member(body, {"ring", "goal"});
+  if (extra.empty() && body.contains("goal") && body["goal"].is_object())
+    extra = unknown_member(body["goal"], {"x_m", "y_m", "yaw_rad"}, "goal.");
+  if (!extra.empty())
+    return error(http::status::bad_request,
+                 "unknown member '" + extra +
+                     "': the body is {\"ring\": NAME} or {\"goal\": "
+                     "{\"x_m\", \"y_m\", \"yaw_rad\"}}",
+                 extra);
   std::string ring;
   std::optional<geometry::Pose2> goal;
   json target;

@@ -57,6 +57,12 @@ Response demo(const Request& req, ServerContext& ctx) {
     return error_response(req, http::status::bad_request,
                           std::string("body is not JSON: ") + e.what());
   }
+  if (body.is_object()) {
+    if (auto extra = unknown_member(body, {"enabled"}); !extra.empty())
+      return error_response(req, http::status::bad_request,
+                            "unknown member '" + extra + "' (the body is {\"enabled\": bool})",
+                            extra);
+  }
   if (!body.is_object() || !body.contains("enabled") || !body["enabled"].is_boolean()) {
     return error_response(req, http::status::bad_request, "body must be {\"enabled\": true|false}",
                           "enabled");
@@ -73,6 +79,12 @@ Response navigate(const Request& req, ServerContext& ctx) {
       "\"yaw_rad\": number}}, with an optional \"align\": true|false";
   if (body.is_discarded() || !body.is_object())
     return error_response(req, http::status::bad_request, shape);
+  std::string extra = unknown_member(body, {"ring", "goal", "align"});
+  if (extra.empty() && body.contains("goal") && body["goal"].is_object())
+    extra = unknown_member(body["goal"], {"x_m", "y_m", "yaw_rad"}, "goal.");
+  if (!extra.empty())
+    return error_response(req, http::status::bad_request,
+                          "unknown member '" + extra + "': " + shape, extra);
   runtime::NavigateTo cmd;
   if (body.contains("align")) {
     if (!body["align"].is_boolean())
@@ -140,6 +152,15 @@ Response static_file(const Request& req, ServerContext& ctx) {
 }
 
 }  // namespace
+
+std::string unknown_member(const nlohmann::json& object,
+                           std::initializer_list<std::string_view> known,
+                           const std::string& prefix) {
+  for (const auto& [name, value] : object.items()) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) return prefix + name;
+  }
+  return "";
+}
 
 Response problem_response(unsigned version, bool keep_alive, http::status st,
                           const std::string& message, const std::string& field) {
@@ -293,8 +314,12 @@ Response handle_request(const Request& req, ServerContext& ctx) {
         if (body.is_discarded() || !body.is_object() ||
             (body.contains("ring") && !body["ring"].is_string())) {
           return error_response(req, http::status::bad_request,
-                                "body must be {} or {\"ring\": NAME}");
+                                "body must be {} or {\"ring\": NAME}", "ring");
         }
+        if (auto extra = unknown_member(body, {"ring"}); !extra.empty())
+          return error_response(
+              req, http::status::bad_request,
+              "unknown member '" + extra + "': the body is {} or {\"ring\": NAME}", extra);
         ring = body.value("ring", "");
       }
       return command_response(req, ctx.robot.post(runtime::Sample{ring}));

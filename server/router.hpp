@@ -1,9 +1,11 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "server/beast.hpp"
 #include "server/server_context.hpp"
@@ -40,6 +42,13 @@ std::optional<Response> refuse_unknown_host(const Request& req,
 /// Empty when `req` has no Origin or its host:port is the Host header; else
 /// the reason.
 std::string origin_mismatch(const Request& req);
+
+/// The first member of a JSON object whose name is not in `known` (nested
+/// objects by their dotted path, e.g. "goal.z_m"), or "" when there is none:
+/// a typo in a body is refused, not ignored.
+std::string unknown_member(const nlohmann::json& object,
+                           std::initializer_list<std::string_view> known,
+                           const std::string& prefix = "");
 
 /// A JSON response for a request of HTTP `version` with `keep_alive`
 /// (given as values, for a reply that is sent after the request is gone).
