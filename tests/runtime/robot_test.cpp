@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "db/database.hpp"
+#include "db/dataset_export.hpp"
 #include "db/migrations.hpp"
 #include "db/record_writer.hpp"
 #include "db/site_repository.hpp"
@@ -354,6 +356,22 @@ TEST(Robot, ClosuresReachTheDatabase) {
   EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE se > 0 AND aicc IS NOT NULL AND "
                   "window_start_s >= 20 AND window_end_s > window_start_s + 200"),
             6);
+  // The robot's closure through the flux table export: one row per gas, the
+  // best model's flux as the robot computed it.
+  std::ostringstream table;
+  const auto summary = db::export_dataset(database, db::ExportFormat::kFluxesCsv, {}, table);
+  EXPECT_EQ(summary.rows, 3u);
+  EXPECT_EQ(summary.visits, 1u);
+  std::istringstream lines(table.str());
+  std::string header, row;
+  std::getline(lines, header);
+  int rows = 0;
+  while (std::getline(lines, row)) {
+    ++rows;
+    EXPECT_NE(row.find(",R1,"), std::string::npos) << row;
+    EXPECT_NE(row.find(",done,"), std::string::npos) << row;
+  }
+  EXPECT_EQ(rows, 3);
 }
 
 int storage_events(const CountingSink& sink, EventLevel level) {
