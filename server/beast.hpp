@@ -14,6 +14,9 @@
 #include <boost/beast/websocket.hpp>
 // clang-format on
 
+#include <filesystem>
+#include <variant>
+
 namespace we::server {
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -23,6 +26,17 @@ using tcp = net::ip::tcp;
 
 using Request = http::request<http::string_body>;
 using Response = http::response<http::string_body>;
+
+/// A reply streamed from a file (an export): `head` carries the status and
+/// headers, the session sends the file as the body and removes it afterwards
+/// when `remove_after` is set.
+struct FileReply {
+  Response head;
+  std::filesystem::path path;
+  bool remove_after = true;
+};
+/// What a deferred handler answers.
+using Reply = std::variant<Response, FileReply>;
 
 /// Beast 1.74 uses boost::string_view; the rest of the project uses std.
 inline std::string_view to_std(beast::string_view s) { return {s.data(), s.size()}; }

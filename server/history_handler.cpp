@@ -1,7 +1,11 @@
 #include "server/history_handler.hpp"
 
+#include <cctype>
 #include <charconv>
+#include <ctime>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 
 #include "db/database.hpp"
@@ -17,6 +21,33 @@ using nlohmann::json;
 namespace {
 
 constexpr std::string_view kRuns = "/api/v1/runs";
+constexpr std::string_view kExports = "/api/v1/exports/";
+
+struct ExportKind {
+  const char* name;
+  db::ExportFormat format;
+  const char* content_type;
+  const char* extension;
+};
+constexpr ExportKind kExportKinds[] = {
+    {"csv", db::ExportFormat::kSamplesCsv, "text/csv; charset=utf-8", "samples.csv"},
+    {"fluxes-csv", db::ExportFormat::kFluxesCsv, "text/csv; charset=utf-8", "fluxes.csv"},
+    {"geojson", db::ExportFormat::kGeoJson, "application/geo+json", "rings.geojson"},
+    {"json", db::ExportFormat::kRunJson, "application/json", "runs.json"},
+};
+
+/// "wetexplorer-<site|all>-<UTC time>-<what>": a name that sorts by time.
+std::string export_file_name(const db::HistoryQuery& q, const char* extension) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+  std::string site;
+  for (char c : q.site.empty() ? std::string("all") : q.site)
+    site += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+  return "wetexplorer-" + site + "-" + stamp + "-" + extension;
+}
 
 std::string_view path_of(const Request& req) {
   const std::string_view target = to_std(req.target());
@@ -144,6 +175,45 @@ int hex(char c) {
 
 }  // namespace
 
+namespace {
+
+/// Streams the selection into a temporary file on the reader's thread; the
+/// session sends it from disk and removes it (memory stays flat).
+void export_to_file(db::Database& db, const ExportKind& kind, const db::HistoryQuery& query,
+                    unsigned version, bool keep_alive, const std::function<void(Reply)>& reply) {
+  auto problem = [&](http::status st, const std::string& message) {
+    reply(problem_response(version, keep_alive, st, message));
+  };
+  std::random_device rd;
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("wetexplorer-export-" + std::to_string(rd()) + std::to_string(rd()));
+  db::ExportSummary summary;
+  try {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    if (!out) return problem(http::status::internal_server_error, file.string() + ": cannot write");
+    summary = db::export_dataset(db, kind.format, query, out);
+  } catch (const db::ExportError& e) {
+    std::error_code ignored;
+    std::filesystem::remove(file, ignored);
+    return problem(http::status::bad_request, e.what());
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(file, ignored);
+    return problem(http::status::internal_server_error, e.what());
+  }
+  Response head{http::status::ok, version};
+  head.set(http::field::server, "wetexplorer");
+  head.set(http::field::content_type, kind.content_type);
+  head.set(http::field::cache_control, "no-store");
+  head.set(http::field::content_disposition,
+           "attachment; filename=\"" + export_file_name(query, kind.extension) + "\"");
+  head.set("X-Export-Rows", std::to_string(summary.rows));
+  head.keep_alive(keep_alive);
+  reply(FileReply{std::move(head), file, true});
+}
+
+}  // namespace
+
 // Written here because Boost 1.74 (Debian 12) has no Boost.URL.
 std::optional<std::map<std::string, std::string>> parse_query(std::string_view target,
                                                               std::string* error) {
@@ -189,11 +259,12 @@ bool is_history_route(const Request& req) {
   const auto method = req.method();
   if (method != http::verb::get && method != http::verb::head) return false;
   const auto path = path_of(req);
-  return path == kRuns || path.starts_with("/api/v1/runs/") || path == "/api/v1/fluxes" ||
-         path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses";
+  return path == kRuns || path.starts_with("/api/v1/runs/") || path.starts_with(kExports) ||
+         path == "/api/v1/fluxes" || path == "/api/v1/samples" || path == "/api/v1/events" ||
+         path == "/api/v1/poses";
 }
 
-void handle_history(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
+void handle_history(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
   auto error = [version, keep_alive](http::status st, const std::string& message,
@@ -209,6 +280,16 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
   std::set<std::string> allowed = {"site", "ring", "run", "from", "to", "after", "limit"};
   if (path == "/api/v1/events") allowed = {"since", "limit", "from", "to"};
   if (path == "/api/v1/poses") allowed = {"after", "limit", "from", "to"};
+  const ExportKind* export_kind = nullptr;
+  if (path.starts_with(kExports)) {
+    const std::string name = path.substr(kExports.size());
+    for (const auto& k : kExportKinds)
+      if (name == k.name) export_kind = &k;
+    if (export_kind == nullptr)
+      return reply(error(http::status::not_found,
+                         "no export format '" + name + "' (csv, fluxes-csv, geojson or json)"));
+    allowed = {"site", "ring", "run", "from", "to"};
+  }
   if (path.starts_with("/api/v1/runs/")) {
     allowed.clear();
     std::int64_t id = 0;
@@ -261,8 +342,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
   if (ctx.info.history == nullptr)
     return reply(error(http::status::service_unavailable, "this server has no database reader"));
 
-  auto job = [p, path, reply, error, version, keep_alive](db::Database* db,
-                                                          const std::string& open_error) mutable {
+  auto job = [p, path, reply, error, version, keep_alive, export_kind](
+                 db::Database* db, const std::string& open_error) mutable {
     if (db == nullptr)
       return reply(
           error(http::status::service_unavailable, "the database cannot be read: " + open_error));
@@ -276,6 +357,8 @@ void handle_history(const Request& req, ServerContext& ctx, std::function<void(R
                                "'; e.g. 2026-06-01T00:00:00Z; a '+' offset must be sent as %2B)",
                            name));
     }
+    if (export_kind != nullptr)
+      return export_to_file(*db, *export_kind, p.query, version, keep_alive, reply);
     db::HistoryRepository history(*db);
     json body;
     try {

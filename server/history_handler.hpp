@@ -22,7 +22,7 @@ namespace we::server {
 /// {"rows": [...], "next_after": id or null}. An unknown parameter or a bad
 /// value is 400 naming it; an unknown run 404; a full reader queue 503.
 bool is_history_route(const Request& req);
-void handle_history(const Request& req, ServerContext& ctx, std::function<void(Response)> reply);
+void handle_history(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply);
 
 /// The query of a request target, percent-decoded ('+' is a space, as in
 /// HTML forms). Empty when the target has none; nullopt (with `error` set)

@@ -87,13 +87,58 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   // A deferred reply (a plan on the robot's worker) comes back through the
   // context's registry, which owns this session until then.
   const auto deferred = ctx_.deferred;
-  const auto id = deferred->add([self = shared_from_this()](Response res) {
+  const auto id = deferred->add([self = shared_from_this()](Reply res) {
     net::post(self->stream_.get_executor(),
               [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
   });
   if (id == 0) return do_close();  // shutting down
   handle_request_async(req, ctx_,
-                       [deferred, id](Response res) { deferred->complete(id, std::move(res)); });
+                       [deferred, id](Reply res) { deferred->complete(id, std::move(res)); });
+}
+
+HttpSession::~HttpSession() {
+  // An export whose write never completed (the server stopped under it).
+  file_response_.reset();
+  std::error_code ignored;
+  if (!sent_file_.empty()) std::filesystem::remove(sent_file_, ignored);
+}
+
+void HttpSession::send(Reply reply) {
+  if (auto* res = std::get_if<Response>(&reply)) return send(std::move(*res));
+  send_file(std::get<FileReply>(std::move(reply)));
+}
+
+void HttpSession::send_file(FileReply reply) {
+  std::error_code ignored;
+  beast::error_code ec;
+  http::file_body::value_type body;
+  body.open(reply.path.c_str(), beast::file_mode::scan, ec);
+  if (ec) {
+    if (reply.remove_after) std::filesystem::remove(reply.path, ignored);
+    return send(problem_response(reply.head.version(), reply.head.keep_alive(),
+                                 http::status::internal_server_error,
+                                 "the file to send cannot be opened: " + ec.message()));
+  }
+  if (head_) {
+    // Headers only: the size the GET would send, no body.
+    Response res = std::move(reply.head);
+    res.content_length(body.size());
+    if (reply.remove_after) std::filesystem::remove(reply.path, ignored);
+    response_ = std::make_shared<Response>(std::move(res));
+    const bool close = response_->need_eof();
+    return http::async_write(
+        stream_, *response_,
+        beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), close));
+  }
+  auto res = std::make_shared<http::response<http::file_body>>();
+  res->base() = reply.head.base();
+  res->body() = std::move(body);
+  res->prepare_payload();
+  file_response_ = res;
+  if (reply.remove_after) sent_file_ = reply.path;
+  const bool close = res->need_eof();
+  http::async_write(stream_, *res,
+                    beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), close));
 }
 
 void HttpSession::send(Response res) {
@@ -110,6 +155,12 @@ void HttpSession::send(Response res) {
 }
 
 void HttpSession::on_write(bool close, beast::error_code ec, std::size_t /*bytes*/) {
+  file_response_.reset();  // closes the file before it is removed
+  if (!sent_file_.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(sent_file_, ignored);
+    sent_file_.clear();
+  }
   if (ec) {
     spdlog::debug("http write: {}", ec.message());
     return;

@@ -14,12 +14,17 @@ namespace we::server {
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   HttpSession(tcp::socket&& socket, ServerContext& ctx);
+  ~HttpSession();
+  HttpSession(const HttpSession&) = delete;
+  HttpSession& operator=(const HttpSession&) = delete;
   void run();
 
  private:
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
   void send(Response res);
+  void send(Reply reply);
+  void send_file(FileReply reply);
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
   bool upgrade_allowed(const Request& req, std::string& why) const;
@@ -28,6 +33,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> response_;
+  std::shared_ptr<http::response<http::file_body>> file_response_;
+  std::filesystem::path sent_file_;  // removed once written
   ServerContext& ctx_;
   bool head_ = false;  // the request being answered is a HEAD: headers only
   ConnectionSlot slot_{ctx_};

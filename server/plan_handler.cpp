@@ -18,7 +18,7 @@ json pose_json(const geometry::Pose2& p) {
 
 }  // namespace
 
-void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Response)> reply) {
+void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
   auto error = [&](http::status st, const std::string& message, const std::string& field = "") {

@@ -14,6 +14,6 @@ namespace we::server {
 /// its measures, 422 when there is none), or at once for a bad request, an
 /// unknown ring (404) or a busy planner (503: a preview never queues behind
 /// the robot's own plans).
-void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Response)> reply);
+void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply);
 
 }  // namespace we::server

@@ -254,7 +254,7 @@ bool is_deferred(const Request& req) {
 }
 
 void handle_request_async(const Request& req, ServerContext& ctx,
-                          std::function<void(Response)> reply) {
+                          std::function<void(Reply)> reply) {
   if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
   if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));
   reply(handle_request(req, ctx));
@@ -335,7 +335,8 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       if (method != http::verb::post) return only(req, "POST");
       return navigate(req, ctx);
     }
-    if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") || path == "/api/v1/fluxes" ||
+    if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") ||
+        path.starts_with("/api/v1/exports/") || path == "/api/v1/fluxes" ||
         path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses") {
       // GET is answered by handle_request_async, on the database reader.
       if (!get) return only(req, "GET, HEAD");

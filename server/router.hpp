@@ -23,8 +23,7 @@ Response handle_request(const Request& req, ServerContext& ctx);
 bool is_deferred(const Request& req);
 /// Every route: those answered by another thread (POST /api/v1/plan, on the
 /// robot's planning worker) call `reply` later, the rest at once.
-void handle_request_async(const Request& req, ServerContext& ctx,
-                          std::function<void(Response)> reply);
+void handle_request_async(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply);
 
 /// Cross-site request guard, checked before any route: a request that can
 /// change something (any method but GET, HEAD and OPTIONS) is refused with

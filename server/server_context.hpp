@@ -34,14 +34,14 @@ struct ServerContext {
   /// close() at shutdown drops them while the io_context still runs, and a
   /// worker that finishes after that finds nothing to post to.
   struct Deferred {
-    using Completion = std::function<void(Response)>;
+    using Completion = std::function<void(Reply)>;
     std::uint64_t add(Completion c) {
       std::lock_guard lock(mutex);
       if (closed) return 0;
       waiting.emplace(next, std::move(c));
       return next++;
     }
-    void complete(std::uint64_t id, Response res) {
+    void complete(std::uint64_t id, Reply res) {
       // Held while the completion posts to its session, so close() cannot
       // stop the io_context in between.
       std::lock_guard lock(mutex);

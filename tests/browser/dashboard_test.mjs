@@ -5,7 +5,7 @@
 // along a drawn path and Cancel stops it, and the STOP button e-stops the
 // robot. Writes screenshots.
 import { spawn } from "node:child_process";
-import { mkdtempSync, mkdirSync, rmSync } from "node:fs";
+import { mkdtempSync, mkdirSync, readFileSync, rmSync } from "node:fs";
 import { createRequire } from "node:module";
 import { tmpdir } from "node:os";
 import path from "node:path";
@@ -135,6 +135,19 @@ try {
   await page.waitForFunction(() => document.querySelector("#nav-status")?.dataset.outcome === "cancelled", null,
                              { timeout: 10000 });
   console.log(`after Cancel: ${await page.textContent("#nav-status")}`);
+
+  // The storage card and a download from the Data card: the flux table's
+  // header, as `wetexplorer export --format fluxes-csv` writes it.
+  const storage = await page.textContent("#storage");
+  if (!storage.startsWith("ok")) fail(`storage card says '${storage}', expected 'ok ...'`);
+  const [download] = await Promise.all([page.waitForEvent("download", { timeout: 15000 }),
+                                        page.tap("text=Fluxes CSV")]);
+  const saved = await download.path();
+  const table = readFileSync(saved, "utf8");
+  if (!table.startsWith("visit,run,site,ring,")) fail(`the flux download starts '${table.slice(0, 40)}'`);
+  if (!download.suggestedFilename().endsWith("fluxes.csv"))
+    fail(`the flux download is named '${download.suggestedFilename()}'`);
+  console.log(`download: ${download.suggestedFilename()} (${table.length} bytes)`);
 
   await page.tap("#estop");
   await page.waitForFunction(() => document.querySelector("#mode")?.textContent?.startsWith("estop"), null,

@@ -32,6 +32,8 @@ struct Reply {
   unsigned status;
   std::string body;
   std::string content_type;
+  std::string disposition;  ///< Content-Disposition
+  std::string export_rows;  ///< X-Export-Rows
 };
 
 Reply request(std::uint16_t port, http::verb verb, const std::string& target,
@@ -55,7 +57,8 @@ Reply request(std::uint16_t port, http::verb verb, const std::string& target,
   http::read(stream, buffer, res, ec);
   if (ec) throw beast::system_error(ec);
   stream.socket().shutdown(tcp::socket::shutdown_both, ec);
-  return {res.result_int(), res.body(), std::string(res[http::field::content_type])};
+  return {res.result_int(), res.body(), std::string(res[http::field::content_type]),
+          std::string(res[http::field::content_disposition]), std::string(res["X-Export-Rows"])};
 }
 
 std::int64_t sql_count(const std::filesystem::path& db, const std::string& sql) {
@@ -205,6 +208,34 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   ASSERT_EQ(st_e, 200u);
   EXPECT_LE(events["rows"].size(), 3u);
 
+  // Downloads: the exporter's files, streamed from disk, named for saving.
+  const auto csv = request(port_, http::verb::get, "/api/v1/exports/fluxes-csv?ring=R2");
+  ASSERT_EQ(csv.status, 200u) << csv.body;
+  EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
+  EXPECT_NE(csv.disposition.find("attachment; filename=\"wetexplorer-all-"), std::string::npos)
+      << csv.disposition;
+  EXPECT_NE(csv.disposition.find("fluxes.csv\""), std::string::npos) << csv.disposition;
+  EXPECT_EQ(csv.export_rows, "3");
+  EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 4);  // header + 3 gases
+  EXPECT_EQ(csv.body.rfind("visit,run,site,ring,", 0), 0u);
+  const auto samples_csv =
+      request(port_, http::verb::get, "/api/v1/exports/csv?run=" + std::to_string(id));
+  ASSERT_EQ(samples_csv.status, 200u);
+  EXPECT_EQ(samples_csv.export_rows, "30");
+  const auto geo = request(port_, http::verb::get, "/api/v1/exports/geojson?site=demo");
+  ASSERT_EQ(geo.status, 200u);
+  EXPECT_EQ(geo.content_type, "application/geo+json");
+  EXPECT_EQ(json::parse(geo.body)["features"].size(), 6u);
+  const auto unknown_ring = request(port_, http::verb::get, "/api/v1/exports/csv?ring=R99");
+  EXPECT_EQ(unknown_ring.status, 400u);
+  EXPECT_NE(unknown_ring.body.find("no ring named 'R99'"), std::string::npos);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/exports/xlsx").status, 404u);
+  // No export file is left behind in the temporary directory.
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+    EXPECT_EQ(entry.path().filename().string().rfind("wetexplorer-export-", 0), std::string::npos)
+        << entry.path();
+
   // Clear refusals, named.
   auto expect_error = [&](const std::string& target, unsigned status, const std::string& text) {
     const auto r = request(port_, http::verb::get, target);
@@ -233,7 +264,7 @@ TEST_F(ServerIntegration, HeadAnswersHeadersWithoutABody) {
   beast::tcp_stream stream(ioc);
   stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
   beast::flat_buffer buffer;
-  for (const char* target : {"/api/v1/site", "/api/v1/runs"}) {
+  for (const char* target : {"/api/v1/site", "/api/v1/runs", "/api/v1/exports/geojson"}) {
     http::request<http::empty_body> head{http::verb::head, target, 11};
     head.set(http::field::host, "127.0.0.1");
     http::write(stream, head);
