@@ -487,12 +487,18 @@ void RecordWriter::run() {
       stats_.ok = false;
       stats_.last_error = *error;
       // Back to the front of held_, in sequence order (all of them precede
-      // what is still held, which precede everything queued).
+      // what is still held, which precede everything queued). A batch of
+      // poses alone keeps its last pose as the probe that is retried, so a
+      // quiet robot's pose log does not stay paused once the disk is back.
+      bool keep_probe = !science && held_.empty();
       for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
-        if (kind_index(it->record) == static_cast<std::size_t>(RecordKind::kPose))
+        const bool pose = kind_index(it->record) == static_cast<std::size_t>(RecordKind::kPose);
+        if (pose && !keep_probe) {
           ++stats_.kinds[kind_index(it->record)].lost;
-        else
+        } else {
           held_.push_front(std::move(*it));
+          keep_probe = false;
+        }
       }
       backoff_s = std::min(backoff_s * 2.0, params_.retry_max_s);
     } else {

@@ -322,6 +322,47 @@ TEST(RecordWriter, ALockHeldByAnotherProcessDelaysButLosesNothing) {
   EXPECT_EQ(count(path, "SELECT count(*) FROM events WHERE message = 'from the other process'"), 1);
 }
 
+// Only poses are being written when the lock comes: the writer keeps the
+// last one as its probe and retries it, so the pose log resumes by itself
+// once the lock is gone, without a science record to push it.
+TEST(RecordWriter, APoseOnlyFaultRecoversWithoutScienceToRetry) {
+  test::TempDir dir;
+  const auto path = fresh_db(dir);
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int rc = 0;
+    try {
+      Database db(path);
+      Transaction tx(db);
+      const char byte = 1;
+      if (::write(ready[1], &byte, 1) != 1) rc = 3;
+      ::usleep(800000);
+      tx.commit();
+    } catch (...) {
+      rc = 2;
+    }
+    ::_exit(rc);
+  }
+  char byte = 0;
+  ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+  RecordWriter w(path, fast_params());
+  for (int i = 0; i < 20 && w.health().ok; ++i) {
+    w.offer(pose(i));
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(eventually([&] { return !w.health().ok; }, 2000ms)) << "the lock was not seen";
+  EXPECT_FALSE(w.offer(pose(100)));  // paused
+  EXPECT_TRUE(eventually([&] { return w.health().ok; }, 5000ms)) << w.health().error;
+  EXPECT_TRUE(w.offer(pose(101)));  // resumed
+  ASSERT_TRUE(w.flush());
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_GE(count(path, "SELECT count(*) FROM poses WHERE t_s = 101"), 1);
+}
+
 // A file without our schema: the writer thread reports the fault and keeps
 // the process alive; stop() returns and counts what it could not write.
 TEST(RecordWriter, ASchemaErrorOnTheThreadIsAFaultNotACrash) {
