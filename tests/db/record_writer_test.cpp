@@ -278,35 +278,66 @@ TEST(RecordWriter, AReadOnlyFileIsAFaultUntilItIsWritableAgain) {
   EXPECT_EQ(count(path, "SELECT count(*) FROM events WHERE message LIKE 'held %'"), 10);
 }
 
+/// Another process that holds the write lock of `path` (BEGIN IMMEDIATE, one
+/// event inserted) for `hold_us`, then commits. The constructor returns once
+/// the lock is held; exit_status() waits for the process.
+class LockHolder {
+ public:
+  LockHolder(const std::filesystem::path& path, int hold_us) {
+    int ready[2];
+    if (::pipe(ready) != 0) return;
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      // The child touches nothing of the parent's SQLite state: its own connection.
+      int rc = 0;
+      try {
+        Database db(path);
+        Transaction tx(db);
+        db.exec(
+            "INSERT INTO events (t_s, wall_utc_s, level, kind, message) "
+            "VALUES (0, 0, 'info', 'test', 'from the other process')");
+        const char byte = 1;
+        if (::write(ready[1], &byte, 1) != 1) rc = 3;
+        ::usleep(static_cast<useconds_t>(hold_us));
+        tx.commit();
+      } catch (...) {
+        rc = 2;
+      }
+      ::_exit(rc);
+    }
+    char byte = 0;
+    locked_ = pid_ > 0 && ::read(ready[0], &byte, 1) == 1;
+    ::close(ready[0]);
+    ::close(ready[1]);
+  }
+  ~LockHolder() { exit_status(); }
+  LockHolder(const LockHolder&) = delete;
+  LockHolder& operator=(const LockHolder&) = delete;
+
+  bool locked() const { return locked_; }
+  /// The child's exit code (0: it held the lock and committed), -1 if none.
+  int exit_status() {
+    if (pid_ > 0) {
+      int status = 0;
+      if (::waitpid(pid_, &status, 0) == pid_ && WIFEXITED(status)) code_ = WEXITSTATUS(status);
+      pid_ = -1;
+    }
+    return code_;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool locked_ = false;
+  int code_ = -1;
+};
+
 // Another process holds the write lock for a while: the writer's commits
 // fail with "database is locked", are retried, and then all go in.
 TEST(RecordWriter, ALockHeldByAnotherProcessDelaysButLosesNothing) {
   test::TempDir dir;
   const auto path = fresh_db(dir);
-  int ready[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    // The child touches nothing of the parent's SQLite state: its own connection.
-    int rc = 0;
-    try {
-      Database db(path);
-      Transaction tx(db);
-      db.exec(
-          "INSERT INTO events (t_s, wall_utc_s, level, kind, message) "
-          "VALUES (0, 0, 'info', 'test', 'from the other process')");
-      const char byte = 1;
-      if (::write(ready[1], &byte, 1) != 1) rc = 3;
-      ::usleep(1500000);
-      tx.commit();
-    } catch (...) {
-      rc = 2;
-    }
-    ::_exit(rc);
-  }
-  char byte = 0;
-  ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+  LockHolder other(path, 1500000);
+  ASSERT_TRUE(other.locked());
   {
     RecordWriter w(path, fast_params());
     for (int i = 0; i < 20; ++i) ASSERT_TRUE(w.offer(sample(i)));
@@ -315,9 +346,7 @@ TEST(RecordWriter, ALockHeldByAnotherProcessDelaysButLosesNothing) {
     ASSERT_TRUE(w.flush(10.0));
     EXPECT_TRUE(w.health().ok);
   }
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  EXPECT_EQ(other.exit_status(), 0);
   EXPECT_EQ(count(path, "SELECT count(*) FROM gas_samples"), 20);
   EXPECT_EQ(count(path, "SELECT count(*) FROM events WHERE message = 'from the other process'"), 1);
 }
@@ -328,26 +357,8 @@ TEST(RecordWriter, ALockHeldByAnotherProcessDelaysButLosesNothing) {
 TEST(RecordWriter, APoseOnlyFaultRecoversWithoutScienceToRetry) {
   test::TempDir dir;
   const auto path = fresh_db(dir);
-  int ready[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    int rc = 0;
-    try {
-      Database db(path);
-      Transaction tx(db);
-      const char byte = 1;
-      if (::write(ready[1], &byte, 1) != 1) rc = 3;
-      ::usleep(800000);
-      tx.commit();
-    } catch (...) {
-      rc = 2;
-    }
-    ::_exit(rc);
-  }
-  char byte = 0;
-  ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+  LockHolder other(path, 800000);
+  ASSERT_TRUE(other.locked());
   RecordWriter w(path, fast_params());
   for (int i = 0; i < 20 && w.health().ok; ++i) {
     w.offer(pose(i));
@@ -358,8 +369,7 @@ TEST(RecordWriter, APoseOnlyFaultRecoversWithoutScienceToRetry) {
   EXPECT_TRUE(eventually([&] { return w.health().ok; }, 5000ms)) << w.health().error;
   EXPECT_TRUE(w.offer(pose(101)));  // resumed
   ASSERT_TRUE(w.flush());
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_EQ(other.exit_status(), 0);
   EXPECT_GE(count(path, "SELECT count(*) FROM poses WHERE t_s = 101"), 1);
 }
 
