@@ -46,7 +46,8 @@ if(EXISTS "${WE_BUNNY}/bun0.pcd")
 endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp db/dataset_export_test.cpp
-  db/backup_test.cpp db/history_repository_test.cpp DEPS we_db SQLite::SQLite3 nlohmann_json::nlohmann_json)
+  db/backup_test.cpp db/history_repository_test.cpp
+  db/user_repository_test.cpp DEPS we_db SQLite::SQLite3 nlohmann_json::nlohmann_json)
 we_test(db_crash_test SOURCES db/crash_safety_test.cpp DEPS we_db)
 add_test(NAME cli.export_and_backup_on_a_fresh_database
   COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer> -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_export
