@@ -22,7 +22,10 @@ if(WE_CCACHE)
 endif()
 
 if(WE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12's -Wmaybe-uninitialized fires falsely on Boost.Beast's parser once
+  # the sanitizers change inlining (boost::optional in basic_parser.hpp).
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

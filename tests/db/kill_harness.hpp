@@ -7,6 +7,7 @@
 // SIGKILL at a random moment, then opens the file and checks that it is
 // intact and that every acknowledged record is in it.
 
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -127,15 +128,31 @@ inline KillRound kill_round(const std::filesystem::path& db, int round,
     child_writes(db, round, fds[1], rate);
   }
   ::close(fds[1]);
+  // The delay counts from the child's first report (its writer is running),
+  // so a slow start (a sanitizer build, a loaded machine) does not turn every
+  // round into a kill before the first commit.
+  std::uint64_t msg[2];
+  std::size_t have = 0;
+  char* bytes = reinterpret_cast<char*>(msg);
+  pollfd first{fds[0], POLLIN, 0};
+  if (::poll(&first, 1, 20000) == 1) {
+    while (have < sizeof msg) {
+      const ssize_t n = ::read(fds[0], bytes + have, sizeof msg - have);
+      if (n <= 0) break;
+      have += static_cast<std::size_t>(n);
+    }
+  }
+  if (have == sizeof msg) {
+    r.offered = msg[0];
+    r.acknowledged = msg[1];
+  }
+  have = 0;
   std::this_thread::sleep_for(delay);
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
   r.child_ran = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
   if (!r.child_ran) r.detail = "the child ended by itself, status " + std::to_string(status);
-  std::uint64_t msg[2];
-  std::size_t have = 0;
-  char* bytes = reinterpret_cast<char*>(msg);
   while (true) {
     const ssize_t n = ::read(fds[0], bytes + have, sizeof msg - have);
     if (n <= 0) break;
