@@ -108,6 +108,22 @@ inline runtime::Record tagged_record(std::uint64_t seq, const std::string& tag) 
   }
 }
 
+/// Reads one whole report (offered, acknowledged) into `r`; false at the end
+/// of the pipe or on a report cut short by the kill.
+inline bool read_report(int fd, KillRound& r) {
+  std::uint64_t msg[2];
+  char* bytes = reinterpret_cast<char*>(msg);
+  std::size_t have = 0;
+  while (have < sizeof msg) {
+    const ssize_t n = ::read(fd, bytes + have, sizeof msg - have);
+    if (n <= 0) return false;
+    have += static_cast<std::size_t>(n);
+  }
+  r.offered = msg[0];
+  r.acknowledged = msg[1];
+  return true;
+}
+
 /// One child writing `rate` records/s, killed after `delay`; the file must
 /// have been made by prepare_file().
 inline KillRound kill_round(const std::filesystem::path& db, int round,
@@ -131,37 +147,15 @@ inline KillRound kill_round(const std::filesystem::path& db, int round,
   // The delay counts from the child's first report (its writer is running),
   // so a slow start (a sanitizer build, a loaded machine) does not turn every
   // round into a kill before the first commit.
-  std::uint64_t msg[2];
-  std::size_t have = 0;
-  char* bytes = reinterpret_cast<char*>(msg);
   pollfd first{fds[0], POLLIN, 0};
-  if (::poll(&first, 1, 20000) == 1) {
-    while (have < sizeof msg) {
-      const ssize_t n = ::read(fds[0], bytes + have, sizeof msg - have);
-      if (n <= 0) break;
-      have += static_cast<std::size_t>(n);
-    }
-  }
-  if (have == sizeof msg) {
-    r.offered = msg[0];
-    r.acknowledged = msg[1];
-  }
-  have = 0;
+  if (::poll(&first, 1, 20000) == 1) read_report(fds[0], r);
   std::this_thread::sleep_for(delay);
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
   r.child_ran = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
   if (!r.child_ran) r.detail = "the child ended by itself, status " + std::to_string(status);
-  while (true) {
-    const ssize_t n = ::read(fds[0], bytes + have, sizeof msg - have);
-    if (n <= 0) break;
-    have += static_cast<std::size_t>(n);
-    if (have == sizeof msg) {
-      r.offered = msg[0];
-      r.acknowledged = msg[1];
-      have = 0;
-    }
+  while (read_report(fds[0], r)) {
   }
   ::close(fds[0]);
 
