@@ -390,6 +390,19 @@ std::uint64_t RecordWriter::thin_old_poses(Statements& st) {
   return removed;
 }
 
+void RecordWriter::maintain(Statements* st, std::chrono::steady_clock::time_point& next) {
+  if (st == nullptr || SteadyClock::now() < next) return;
+  next = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                  std::chrono::duration<double>(params_.maintenance_interval_s));
+  try {
+    const auto removed = thin_old_poses(*st);
+    std::lock_guard lock(mutex_);
+    stats_.poses_thinned += removed;
+  } catch (const DbError& err) {
+    spdlog::warn("record writer: retention skipped: {}", err.what());
+  }
+}
+
 void RecordWriter::run() {
   std::unique_ptr<Statements> st;
   auto next_maintenance =
@@ -437,19 +450,9 @@ void RecordWriter::run() {
           exited_ = true;
           return;
         }
-        if (stats_.ok && SteadyClock::now() >= next_maintenance && st) {
-          next_maintenance = SteadyClock::now() +
-                             std::chrono::duration_cast<SteadyClock::duration>(
-                                 std::chrono::duration<double>(params_.maintenance_interval_s));
-          lock.unlock();
-          try {
-            const auto removed = thin_old_poses(*st);
-            std::lock_guard relock(mutex_);
-            stats_.poses_thinned += removed;
-          } catch (const DbError& err) {
-            spdlog::warn("record writer: retention skipped: {}", err.what());
-          }
-        }
+        const bool healthy = stats_.ok;
+        lock.unlock();
+        if (healthy) maintain(st.get(), next_maintenance);
         continue;
       }
       inflight_min_seq_ = batch.front().seq;
@@ -471,64 +474,69 @@ void RecordWriter::run() {
     }
     const auto t1 = SteadyClock::now();
     const double dt = std::chrono::duration<double>(t1 - t0).count();
-    std::lock_guard lock(mutex_);
-    inflight_min_seq_ = 0;
-    if (error) {
-      ++stats_.failed_commits;
-      if (stats_.ok) {
-        spdlog::error(
-            "record writer: the database cannot be written, holding science records "
-            "and pausing the pose log: {}",
-            *error);
-        // The poses queued behind the failure go too: the log pauses now.
-        for (const auto& item : poses_) ++stats_.kinds[kind_index(item.record)].lost;
-        poses_.clear();
-      }
-      stats_.ok = false;
-      stats_.last_error = *error;
-      // Back to the front of held_, in sequence order (all of them precede
-      // what is still held, which precede everything queued). A batch of
-      // poses alone keeps its last pose as the probe that is retried, so a
-      // quiet robot's pose log does not stay paused once the disk is back.
-      bool keep_probe = !science && held_.empty();
-      for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
-        const bool pose = kind_index(it->record) == static_cast<std::size_t>(RecordKind::kPose);
-        if (pose && !keep_probe) {
-          ++stats_.kinds[kind_index(it->record)].lost;
-        } else {
-          held_.push_front(std::move(*it));
-          keep_probe = false;
+    {
+      std::lock_guard lock(mutex_);
+      inflight_min_seq_ = 0;
+      if (error) {
+        ++stats_.failed_commits;
+        if (stats_.ok) {
+          spdlog::error(
+              "record writer: the database cannot be written, holding science records "
+              "and pausing the pose log: {}",
+              *error);
+          // The poses queued behind the failure go too: the log pauses now.
+          for (const auto& item : poses_) ++stats_.kinds[kind_index(item.record)].lost;
+          poses_.clear();
+        }
+        stats_.ok = false;
+        stats_.last_error = *error;
+        // Back to the front of held_, in sequence order (all of them precede
+        // what is still held, which precede everything queued). A batch of
+        // poses alone keeps its last pose as the probe that is retried, so a
+        // quiet robot's pose log does not stay paused once the disk is back.
+        bool keep_probe = !science && held_.empty();
+        for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
+          const bool pose = kind_index(it->record) == static_cast<std::size_t>(RecordKind::kPose);
+          if (pose && !keep_probe) {
+            ++stats_.kinds[kind_index(it->record)].lost;
+          } else {
+            held_.push_front(std::move(*it));
+            keep_probe = false;
+          }
+        }
+        backoff_s = std::min(backoff_s * 2.0, params_.retry_max_s);
+      } else {
+        if (!stats_.ok) {
+          spdlog::info("record writer: the database is writable again after {} failed commits",
+                       stats_.failed_commits);
+        }
+        stats_.ok = true;
+        backoff_s = params_.retry_initial_s;
+        std::uint64_t rows = 0;
+        for (std::size_t k = 0; k < kRecordKinds; ++k) {
+          stats_.kinds[k].written += written[k];
+          stats_.kinds[k].rejected += rejected[k];
+          rows += written[k];
+        }
+        ++stats_.batches;
+        stats_.max_batch = std::max(stats_.max_batch, batch.size());
+        stats_.last_commit_s = dt;
+        stats_.max_commit_s = std::max(stats_.max_commit_s, dt);
+        window_rows += rows;
+        const double window_s = std::chrono::duration<double>(t1 - window_start).count();
+        if (window_s >= 1.0) {
+          stats_.rows_per_s = static_cast<double>(window_rows) / window_s;
+          window_rows = 0;
+          window_start = t1;
         }
       }
-      backoff_s = std::min(backoff_s * 2.0, params_.retry_max_s);
-    } else {
-      if (!stats_.ok) {
-        spdlog::info("record writer: the database is writable again after {} failed commits",
-                     stats_.failed_commits);
-      }
-      stats_.ok = true;
-      backoff_s = params_.retry_initial_s;
-      std::uint64_t rows = 0;
-      for (std::size_t k = 0; k < kRecordKinds; ++k) {
-        stats_.kinds[k].written += written[k];
-        stats_.kinds[k].rejected += rejected[k];
-        rows += written[k];
-      }
-      ++stats_.batches;
-      stats_.max_batch = std::max(stats_.max_batch, batch.size());
-      stats_.last_commit_s = dt;
-      stats_.max_commit_s = std::max(stats_.max_commit_s, dt);
-      window_rows += rows;
-      const double window_s = std::chrono::duration<double>(t1 - window_start).count();
-      if (window_s >= 1.0) {
-        stats_.rows_per_s = static_cast<double>(window_rows) / window_s;
-        window_rows = 0;
-        window_start = t1;
-      }
+      stats_.committed_seq = committed_locked();
+      idle_cv_.notify_all();
+      batch.clear();
     }
-    stats_.committed_seq = committed_locked();
-    idle_cv_.notify_all();
-    batch.clear();
+    // Also between busy batches: a robot that logs poses all the time never
+    // has an empty one.
+    if (!error) maintain(st.get(), next_maintenance);
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -130,6 +131,9 @@ class RecordWriter final : public runtime::RecordSink {
   /// Retention: thins old poses in small transactions, then vacuums
   /// incrementally. Returns the poses removed. Throws DbError.
   std::uint64_t thin_old_poses(Statements& st);
+  /// Runs retention when `next` has come (and sets the next time); never
+  /// throws: a failed run is logged and tried at the next interval.
+  void maintain(Statements* st, std::chrono::steady_clock::time_point& next);
 
   std::filesystem::path path_;
   WriterParams params_;

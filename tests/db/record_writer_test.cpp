@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -411,11 +412,23 @@ TEST(RecordWriter, RetentionThinsOldPosesAndReturnsTheirPages) {
   p.pose_full_rate_s = 0.01;
   p.maintenance_interval_s = 0.05;
   RecordWriter w(path, p);
-  w.offer(event("wake the writer"));  // maintenance runs on a writer with a connection
-  ASSERT_TRUE(eventually([&] { return w.stats().poses_thinned == 18000; }))
-      << w.stats().poses_thinned;
-  EXPECT_EQ(count(path, "SELECT count(*) FROM poses"), 2000);
-  EXPECT_EQ(count(path, "SELECT count(*) FROM poses WHERE id % 10 != 0"), 0);
+  // The robot logs poses all the time, so the writer never sees an empty
+  // batch: retention must run between busy ones too.
+  std::atomic<bool> stop{false};
+  std::thread logger([&] {
+    for (int i = 0; !stop; ++i) {
+      w.offer(pose(100000 + i));
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  const bool thinned = eventually([&] {
+    return count(path, "SELECT count(*) FROM poses WHERE t_s < 20000") == 2000 &&
+           w.stats().poses_thinned >= 18000;
+  });
+  stop = true;
+  logger.join();
+  ASSERT_TRUE(thinned) << w.stats().poses_thinned;
+  EXPECT_EQ(count(path, "SELECT count(*) FROM poses WHERE t_s < 20000 AND id % 10 != 0"), 0);
   EXPECT_EQ(count(path, "SELECT count(*) FROM gas_samples"), 100);
   EXPECT_TRUE(eventually([&] { return pages() < before * 3 / 4; }))
       << before << " -> " << pages() << " pages";
