@@ -133,28 +133,30 @@ if(WE_BUILD_BENCH)
   add_test(NAME bench.planning_bench_smoke
     COMMAND planning_bench --benchmark_min_time=0.01 --benchmark_filter=Inflate|Grid
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set(WE_BENCH_CHECK -DBIN=$<TARGET_FILE:wetexplorer> -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_check.cmake")
+  set(WE_CONFIG "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
   add_test(NAME bench.wetexplorer_bench_localization_smoke
-    COMMAND wetexplorer bench localization --json --runs 1 --duration 20
-            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
-  set_tests_properties(bench.wetexplorer_bench_localization_smoke PROPERTIES TIMEOUT 120
-    PASS_REGULAR_EXPRESSION "\"odom_imu_gps\"")
+    COMMAND "${CMAKE_COMMAND}" -DKIND=localization
+            "-DARGS=bench;localization;--json;--runs;1;--duration;20;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_localization_smoke PROPERTIES TIMEOUT 120)
   # Turns on the spot, without RTK: the route and profile options reach the run.
   add_test(NAME bench.wetexplorer_bench_localization_grid_indoor_smoke
-    COMMAND wetexplorer bench localization --json --runs 1 --duration 10 --route grid5m
-            --profile indoor --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
-  set_tests_properties(bench.wetexplorer_bench_localization_grid_indoor_smoke PROPERTIES
-    TIMEOUT 120 PASS_REGULAR_EXPRESSION "\"profile\":\"indoor\",\"route\":\"grid5m\"")
+    COMMAND "${CMAKE_COMMAND}" -DKIND=localization_indoor
+            "-DARGS=bench;localization;--json;--runs;1;--duration;10;--route;grid5m;--profile;indoor;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_localization_grid_indoor_smoke PROPERTIES TIMEOUT 120)
   add_test(NAME cli.bench_localization_rejects_an_unknown_route
     COMMAND wetexplorer bench localization --route figure8)
   set_tests_properties(cli.bench_localization_rejects_an_unknown_route PROPERTIES WILL_FAIL TRUE)
   add_test(NAME bench.wetexplorer_bench_registration_smoke
-    COMMAND wetexplorer bench registration --json --setups 2 --runs 1
-            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
-  set_tests_properties(bench.wetexplorer_bench_registration_smoke PROPERTIES TIMEOUT 120
-    PASS_REGULAR_EXPRESSION "\"global_icp\"")
+    COMMAND "${CMAKE_COMMAND}" -DKIND=registration
+            "-DARGS=bench;registration;--json;--setups;2;--runs;1;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_registration_smoke PROPERTIES TIMEOUT 120)
   add_test(NAME bench.wetexplorer_bench_planning_smoke
-    COMMAND wetexplorer bench planning --json --pairs 2 --ompl-budget-s 0.05
-            --config "${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml")
-  set_tests_properties(bench.wetexplorer_bench_planning_smoke PROPERTIES TIMEOUT 300
-    PASS_REGULAR_EXPRESSION "\"maps\"")
+    COMMAND "${CMAKE_COMMAND}" -DKIND=planning
+            "-DARGS=bench;planning;--json;--pairs;2;--ompl-budget-s;0.05;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_planning_smoke PROPERTIES TIMEOUT 300)
 endif()
