@@ -268,6 +268,20 @@ sampling:
   crop_end_s: 0
   hm_method: goflux           # exponential flux as goFlux reads it (slope at the dead band's end), or licor (at t0)
   gas_poll_hz: 2              # analyzer intake (they report at 1 Hz)
+  analyzer_silence_s: 15      # no analyzer record this long with the chamber down: the closure fails
+  lift_timeout_s: 120         # lowering until sealed, or raising until locked, at most this
+
+# The mission executive (DESIGN.md section 6): every state has a timeout.
+mission:
+  require_rtk: true           # positioning waits for RTK fixed (false indoors: odometry from the start pose)
+  positioning_timeout_s: 120  # RTK fixed and a converged estimate within this
+  max_position_sigma_m: 0.05  # converged: horizontal 1 sigma at most this
+  navigation_timeout_s: 420   # one attempt at a ring, alignment included
+  sampling_margin_s: 300      # lowering and raising: the closure time plus this
+  gnss_wait_timeout_s: 600    # RTK lost while driving: wait this long for it to come back
+  return_timeout_s: 600       # driving back to the start
+  low_battery_fraction: 0.2   # below this state of charge: finish the closure, raise, go home
+  max_pause_s: 3600           # paused longer than this: the run is aborted
 
 # The digital twin (used whenever no robot is attached; the default).
 sim:

@@ -12,7 +12,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 3> kMigrations = {
+constexpr std::array<const char*, 4> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -197,6 +197,23 @@ ALTER TABLE fluxes ADD COLUMN window_end_s REAL;
 CREATE INDEX ring_visits_by_run ON ring_visits (run_id);
 CREATE INDEX ring_visits_by_ring ON ring_visits (ring_id, id);
 CREATE INDEX gas_samples_by_time ON gas_samples (wall_utc_s);
+)sql",
+    // 4: missions as the executive runs them (retries, what a failed ring
+    // does, the return), runs that name their site and mission, and visits
+    // that say how their ring was reached.
+    R"sql(
+ALTER TABLE missions ADD COLUMN retries_per_ring INTEGER NOT NULL DEFAULT 1
+  CHECK (retries_per_ring BETWEEN 0 AND 10);
+ALTER TABLE missions ADD COLUMN on_ring_failure TEXT NOT NULL DEFAULT 'skip'
+  CHECK (on_ring_failure IN ('skip', 'abort'));
+ALTER TABLE missions ADD COLUMN return_to_start INTEGER NOT NULL DEFAULT 1
+  CHECK (return_to_start IN (0, 1));
+ALTER TABLE runs ADD COLUMN site TEXT;
+ALTER TABLE runs ADD COLUMN mission_name TEXT;
+ALTER TABLE ring_visits ADD COLUMN attempt INTEGER CHECK (attempt >= 1);
+ALTER TABLE ring_visits ADD COLUMN targeting TEXT
+  CHECK (targeting IN ('none', 'registered', 'centroid_fallback', 'taught_position'));
+ALTER TABLE ring_visits ADD COLUMN staging_time_s REAL CHECK (staging_time_s >= 0);
 )sql",
 };
 

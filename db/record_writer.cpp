@@ -38,6 +38,8 @@ const char* to_string(RecordKind kind) {
       return "gas_sample";
     case RecordKind::kFlux:
       return "flux";
+    case RecordKind::kRun:
+      return "run";
   }
   return "?";
 }
@@ -110,23 +112,42 @@ class RecordWriter::Statements {
         run(db.prepare("INSERT INTO runs (run_key, status, started_utc) VALUES (?1, 'running', "
                        "strftime('%Y-%m-%dT%H:%M:%fZ', ?2, 'unixepoch')) "
                        "ON CONFLICT (run_key) DO NOTHING")),
-        run_end(
-            db.prepare("UPDATE runs SET status = ?2, ended_utc = strftime('%Y-%m-%dT%H:%M:%fZ', "
-                       "?4, 'unixepoch'), message = ?3 WHERE run_key = ?1")),
+        run_state(db.prepare(
+            "INSERT INTO runs (run_key, status, started_utc, message, site, mission_name, "
+            "mission_id) VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', ?3, 'unixepoch'), ?4, ?5, "
+            "nullif(?6, ''), (SELECT m.id FROM missions m JOIN sites s ON m.site_id = s.id "
+            " WHERE s.name = ?5 AND m.name = ?6)) "
+            "ON CONFLICT (run_key) DO UPDATE SET status = excluded.status, "
+            "message = excluded.message, "
+            "ended_utc = CASE WHEN ?7 THEN strftime('%Y-%m-%dT%H:%M:%fZ', ?3, 'unixepoch') ELSE "
+            "ended_utc END")),
+        // Unknown fields come as NULL and keep what an earlier record of the
+        // visit stored (the mission writes the navigation, the sampling
+        // cycle the chamber).
         visit(db.prepare(
             "INSERT INTO ring_visits (run_id, ring_id, started_utc, status, tcp_error_m, message, "
             "visit_key, chamber_area_m2, chamber_volume_m3, chamber_pressure_pa, "
-            "chamber_temperature_k) "
+            "chamber_temperature_k, attempt, targeting, staging_time_s, sealed) "
             "VALUES ("
             "(SELECT id FROM runs WHERE run_key = ?1), "
             "(SELECT r.id FROM rings r JOIN sites s ON r.site_id = s.id "
             " WHERE s.name = ?2 AND r.name = ?3), "
-            "strftime('%Y-%m-%dT%H:%M:%fZ', ?13, 'unixepoch'), ?4, ?5, ?6, ?7, ?9, ?10, ?11, ?12) "
+            "strftime('%Y-%m-%dT%H:%M:%fZ', ?13, 'unixepoch'), ?4, ?5, ?6, ?7, ?9, ?10, ?11, ?12, "
+            "?14, ?15, ?16, ?17) "
             "ON CONFLICT (visit_key) DO UPDATE SET status = excluded.status, "
             "message = excluded.message, "
             "ended_utc = CASE WHEN ?8 THEN strftime('%Y-%m-%dT%H:%M:%fZ', ?13, 'unixepoch') ELSE "
-            "ended_utc "
-            "END")),
+            "ended_utc END, "
+            "tcp_error_m = coalesce(excluded.tcp_error_m, tcp_error_m), "
+            "chamber_area_m2 = coalesce(excluded.chamber_area_m2, chamber_area_m2), "
+            "chamber_volume_m3 = coalesce(excluded.chamber_volume_m3, chamber_volume_m3), "
+            "chamber_pressure_pa = coalesce(excluded.chamber_pressure_pa, chamber_pressure_pa), "
+            "chamber_temperature_k = coalesce(excluded.chamber_temperature_k, "
+            "chamber_temperature_k), "
+            "attempt = coalesce(excluded.attempt, attempt), "
+            "targeting = coalesce(excluded.targeting, targeting), "
+            "staging_time_s = coalesce(excluded.staging_time_s, staging_time_s), "
+            "sealed = coalesce(excluded.sealed, sealed)")),
         sample(db.prepare(
             "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, "
             "n2o_ppb, h2o_ppm, cell_temperature_k, cell_pressure_pa, diag) VALUES ("
@@ -151,14 +172,14 @@ class RecordWriter::Statements {
   }
 
   void reset_all() {
-    for (auto* s : {&pose, &event, &run, &run_end, &visit, &sample, &flux}) s->reset();
+    for (auto* s : {&pose, &event, &run, &run_state, &visit, &sample, &flux}) s->reset();
   }
 
   /// Binds and runs one record's statements.
   void write(const Item& item);
 
   Database db;
-  Statement pose, event, run, run_end, visit, sample, flux;
+  Statement pose, event, run, run_state, visit, sample, flux;
   bool sync_full = false;
 };
 
@@ -174,17 +195,21 @@ void RecordWriter::Statements::write(const Item& item) {
   } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
     run.bind(1, v->run_key).bind(2, wall).run();
     visit.bind(13, wall).bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status);
-    visit.bind(5, v->tcp_error_m).bind(6, v->message).bind(7, v->visit_key);
-    visit.bind(8, v->final ? 1 : 0);
-    // Unknown (0) is stored as NULL.
+    // Unknown (0 or negative) is stored as NULL.
     auto known = [](double x) { return x > 0.0 ? std::optional<double>(x) : std::nullopt; };
+    visit.bind(5, v->tcp_error_m >= 0.0 ? std::optional<double>(v->tcp_error_m) : std::nullopt);
+    visit.bind(6, v->message).bind(7, v->visit_key).bind(8, v->final ? 1 : 0);
     visit.bind(9, known(v->chamber_area_m2)).bind(10, known(v->chamber_volume_m3));
     visit.bind(11, known(v->chamber_pressure_pa)).bind(12, known(v->chamber_temperature_k));
+    visit.bind(14, v->attempt > 0 ? std::optional<std::int64_t>(v->attempt) : std::nullopt);
+    visit.bind_or_null(15, v->targeting);
+    visit.bind(16,
+               v->staging_time_s >= 0.0 ? std::optional<double>(v->staging_time_s) : std::nullopt);
+    visit.bind(17, v->sealed ? std::optional<std::int64_t>(*v->sealed ? 1 : 0) : std::nullopt);
     visit.run();
-    if (v->final) {
-      run_end.bind(1, v->run_key).bind(2, v->status == "done" ? "completed" : "failed");
-      run_end.bind(3, v->message).bind(4, wall).run();
-    }
+  } else if (const auto* u = std::get_if<runtime::RunRecord>(&item.record)) {
+    run_state.bind(1, u->run_key).bind(2, u->status).bind(3, wall).bind(4, u->message);
+    run_state.bind(5, u->site).bind(6, u->mission).bind(7, u->final ? 1 : 0).run();
   } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
     sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, wall);
     sample.bind(5, finite_or_null(g->co2_ppm)).bind(6, finite_or_null(g->ch4_ppb));

@@ -75,7 +75,10 @@ we_library(we_gas
   SOURCES gas/flux.cpp gas/licor_file.cpp
   PUBLIC we_time
   PRIVATE Boost::headers)
-we_library(we_mission PUBLIC we_planning we_control we_navigation we_lift we_gas)
+# The mission executive: the workflow as a state machine over the robot's parts.
+we_library(we_mission
+  SOURCES mission/mission_executive.cpp
+  PUBLIC we_navigation we_gas we_geometry)
 
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
@@ -86,8 +89,8 @@ we_library(we_sim
 
 we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp runtime/localization_pipeline.cpp
-          runtime/ring_perception.cpp
-  PUBLIC we_hal we_control we_navigation we_site we_kinematics we_time we_geometry we_mapping we_lift
+          runtime/ring_perception.cpp runtime/outbox.cpp runtime/sampling_cycle.cpp
+  PUBLIC we_mission we_hal we_control we_navigation we_site we_kinematics we_time we_geometry we_mapping we_lift
          we_gas we_drivers we_localization we_perception)
 
 we_library(we_config
@@ -97,5 +100,5 @@ we_library(we_config
 # Benchmarks that need the twin and the robot's pipelines together.
 we_library(we_benchmarks
   SOURCES runtime/localization_benchmark.cpp runtime/registration_benchmark.cpp
-          bench/navigation_benchmark.cpp
+          bench/navigation_benchmark.cpp bench/mission_simulation.cpp
   PUBLIC we_runtime we_sim we_drivers we_perception)

@@ -15,8 +15,8 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.throw_if_errors();
   }
   r.expect_keys(root, "",
-                {"site_file", "robot", "sim", "planning", "lift", "sampling", "server", "database",
-                 "logging"});
+                {"site_file", "robot", "sim", "planning", "lift", "sampling", "mission", "server",
+                 "database", "logging"});
   cfg.robot = config::read_robot_config(root, cfg.file.parent_path(), r);
 
   const YAML::Node s = root["server"];

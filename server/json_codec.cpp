@@ -1,5 +1,7 @@
 #include "server/json_codec.hpp"
 
+#include <cmath>
+
 #include "db/record_writer.hpp"
 
 namespace we::server {
@@ -25,6 +27,38 @@ json storage_json(const runtime::SinkHealth& h) {
           {"max_commit_ms", h.max_commit_ms},
           {"refused", refused},
           {"failed", failed}};
+}
+
+// Unknown numbers (NaN, or the -1 of "never") are null.
+json number_or_null(double v, bool negative_is_unknown = false) {
+  if (!std::isfinite(v) || (negative_is_unknown && v < 0.0)) return nullptr;
+  return v;
+}
+
+json mission_json(const runtime::MissionTelemetry& m) {
+  json rings = json::array();
+  for (const auto& r : m.rings) {
+    rings.push_back({{"ring", r.ring},
+                     {"status", r.status},
+                     {"attempts", r.attempts},
+                     {"reached", r.reached},
+                     {"sealed", r.sealed},
+                     {"targeting", r.targeting},
+                     {"placement_error_m", number_or_null(r.placement_error_m, true)},
+                     {"staging_time_s", number_or_null(r.staging_time_s, true)},
+                     {"fluxes",
+                      {{"co2", number_or_null(r.co2_flux)},
+                       {"ch4", number_or_null(r.ch4_flux)},
+                       {"n2o", number_or_null(r.n2o_flux)}}},
+                     {"fault", r.fault}});
+  }
+  return {{"state", m.state},
+          {"run_key", m.run_key},
+          {"name", m.name},
+          {"message", m.message},
+          {"current", m.current < 0 ? json(nullptr) : json(m.current)},
+          {"elapsed_s", m.elapsed_s},
+          {"rings", rings}};
 }
 
 }  // namespace
@@ -108,6 +142,7 @@ json telemetry_to_json(const runtime::Telemetry& t) {
         {"targeting", t.navigation.targeting},
         {"target_frames", t.navigation.target_frames},
         {"controller", t.navigation.controller}}},
+      {"mission", mission_json(t.mission)},
   };
 }
 

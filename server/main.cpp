@@ -16,6 +16,7 @@
 #include "server/db_commands.hpp"
 #include "server/flux_command.hpp"
 #include "server/gnss_command.hpp"
+#include "server/mission_command.hpp"
 #include "server/register_command.hpp"
 #include "server/simulate_command.hpp"
 #include "server/version.hpp"
@@ -243,6 +244,26 @@ int main(int argc, char** argv) {
   simulate_cmd->add_flag("--json", sc.json, "Print one JSON object");
   simulate_cmd->add_option("--frames", sc.frames_dir,
                            "Poll every camera at the end and write RGB and depth PNGs here");
+  we::server::MissionCli mc;
+  auto* mission_cmd = simulate_cmd->add_subcommand(
+      "mission", "Run one mission (navigate, align, sample every ring, return) on the twin");
+  mission_cmd->add_option("--config", mc.config,
+                          "Configuration file (default: config/wetexplorer.yaml)");
+  mission_cmd->add_option("--site", mc.site, "Site file (default: the config's site_file)");
+  mission_cmd->add_option("--profile", mc.profile, "Noise profile: indoor or outdoor");
+  mission_cmd->add_option("--seed", mc.seed, "Seed of every random draw (sim.seed)")
+      ->check(CLI::NonNegativeNumber);
+  mission_cmd->add_option("--rings", mc.rings, "Sample the site's first N rings (default: all)")
+      ->check(CLI::PositiveNumber);
+  mission_cmd->add_option("--closure-s", mc.closure_s, "Closure time [s] (default: the config's)")
+      ->check(CLI::PositiveNumber);
+  mission_cmd->add_option("--retries", mc.retries, "Attempts per ring after the first (default 1)")
+      ->check(CLI::Range(0, 10));
+  mission_cmd->add_flag("--no-return", mc.no_return, "Stay at the last ring");
+  mission_cmd->add_option("--db", mc.db,
+                          "Store the whole run (mission, visits, samples, fluxes, events, poses)");
+  mission_cmd->add_option("--set", mc.overrides, "Override a config value: key.path=value");
+  mission_cmd->add_flag("--json", mc.json, "Print one JSON object");
 
   we::server::ExportCli ec;
   auto* export_cmd = cli.add_subcommand(
@@ -286,6 +307,10 @@ int main(int argc, char** argv) {
   if (*export_cmd) return we::server::run_export(ec);
   if (*backup_cmd) return we::server::run_db_backup(db_file, backup_out);
   if (*migrate_cmd) return we::server::run_db_migrate(db_file);
+  if (*mission_cmd) {
+    if (mc.config.empty()) mc.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_simulate_mission(mc);
+  }
   if (*simulate_cmd) {
     if (sc.config.empty()) sc.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_simulate(sc);

@@ -428,7 +428,9 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                    {"dead_band_s", &p.flux.dead_band_s},
                    {"crop_end_s", &p.flux.crop_end_s},
                    {"hm_method", &hm_method},
-                   {"gas_poll_hz", &p.gas_poll_hz}});
+                   {"gas_poll_hz", &p.gas_poll_hz},
+                   {"analyzer_silence_s", &p.analyzer_silence_s},
+                   {"lift_timeout_s", &p.lift_timeout_s}});
     if (const auto m = gas::hm_method_from_string(hm_method)) {
       p.flux.hm_method = *m;
     } else {
@@ -450,6 +452,21 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
     }
     r.add_validation(sm, "sampling", errors);
   }
+}
+
+void read_mission(YamlReader& r, const YAML::Node& n, mission::MissionParams& p) {
+  if (!r.expect_map(n, "mission") || !n.IsDefined()) return;
+  r.read_fields(n, "mission",
+                {{"require_rtk", &p.require_rtk},
+                 {"positioning_timeout_s", &p.positioning_timeout_s},
+                 {"max_position_sigma_m", &p.max_position_sigma_m},
+                 {"navigation_timeout_s", &p.navigation_timeout_s},
+                 {"sampling_margin_s", &p.sampling_margin_s},
+                 {"gnss_wait_timeout_s", &p.gnss_wait_timeout_s},
+                 {"return_timeout_s", &p.return_timeout_s},
+                 {"low_battery_fraction", &p.low_battery_fraction},
+                 {"max_pause_s", &p.max_pause_s}});
+  r.add_validation(n, "mission", p.validate());
 }
 
 void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
@@ -642,6 +659,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
 
   read_planning(r, root["planning"], cfg.planning);
   read_lift_and_sampling(r, root["lift"], root["sampling"], cfg.robot);
+  read_mission(r, root["mission"], cfg.robot.mission);
   cfg.robot.footprint = cfg.planning.footprint;
   cfg.robot.costmap = cfg.planning.costmap;
   cfg.robot.planning = {cfg.planning.hybrid, cfg.planning.smoother, cfg.planning.staging};

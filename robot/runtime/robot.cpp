@@ -58,25 +58,6 @@ constexpr auto prefixed = common::add_prefixed;
 using common::join_errors;
 }  // namespace
 
-std::vector<std::string> SamplingParams::validate() const {
-  std::vector<std::string> errors;
-  auto positive = [&](const char* name, double v) { common::require_positive(errors, name, v); };
-  positive("closure_s", closure_s);
-  positive("max_tcp_ring_distance_m", max_tcp_ring_distance_m);
-  positive("chamber.area_m2", chamber.area_m2);
-  positive("chamber.volume_m3", chamber.volume_m3);
-  positive("chamber.pressure_pa", chamber.pressure_pa);
-  positive("chamber.temperature_k", chamber.temperature_k);
-  positive("gas_poll_hz", gas_poll_hz);
-  prefixed(errors, "flux.", flux.validate());
-  if (closure_s <= flux.dead_band_s + flux.crop_end_s) {
-    std::ostringstream m;
-    m << "closure_s: must exceed the dead band plus crop (got " << closure_s << ")";
-    errors.push_back(m.str());
-  }
-  return errors;
-}
-
 std::vector<std::string> RobotParams::validate() const {
   std::vector<std::string> errors;
   prefixed(errors, "kinematics.", kinematics.validate());
@@ -90,6 +71,7 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "planning.", planning.validate());
   prefixed(errors, "navigation.", navigation.validate());
   prefixed(errors, "velocity_loop.", velocity_loop.validate());
+  prefixed(errors, "mission.", mission.validate());
   auto rate = [&](const char* name, double hz) {
     if (!(hz > 0.0 && hz <= 1000.0)) {
       std::ostringstream m;
@@ -111,6 +93,55 @@ std::vector<std::string> RobotParams::validate() const {
   return errors;
 }
 
+// The mission executive's hands: each call acts on the loop at once.
+class Robot::Plant final : public mission::MissionPlant {
+ public:
+  explicit Plant(Robot& robot) : r_(robot) {}
+
+  bool navigate_to_ring(const std::string& ring, std::string* why) override {
+    return r_.begin_navigation(NavigateTo{ring, std::nullopt, true}, r_.clock_.now(), why);
+  }
+  bool navigate_to_pose(const geometry::Pose2& T_map_goal, std::string* why) override {
+    return r_.begin_navigation(NavigateTo{"", T_map_goal, false}, r_.clock_.now(), why);
+  }
+  void stop_navigation(const std::string& why) override {
+    r_.stop_navigation(why, r_.clock_.now());
+  }
+  bool start_closure(const ClosureStart& closure, std::string* why) override {
+    return r_.begin_closure(closure, r_.clock_.now(), why);
+  }
+  void abort_closure(const std::string& why) override { r_.abort_sampling(why, r_.clock_.now()); }
+  void run_changed(const mission::MissionRun& run, bool warning) override {
+    const bool final = mission::is_final(run.state);
+    r_.emit(warning ? EventLevel::kWarning : EventLevel::kInfo, "mission",
+            std::string("mission ") + mission::to_string(run.state) + ": " + run.message,
+            r_.clock_.now());
+    r_.offer(
+        RunRecord{run.run_key, r_.site_.name, run.spec.name, run.run_status(), run.message, final});
+  }
+  void visit_changed(const mission::MissionRun& run, const mission::RingVisit& v, bool final,
+                     const std::string& message) override {
+    VisitRecord rec;
+    rec.run_key = run.run_key;
+    rec.visit_key = v.visit_key;
+    rec.site = r_.site_.name;
+    rec.ring = v.ring;
+    rec.status = mission::to_string(v.status);
+    rec.final = final;
+    rec.message = message;
+    rec.attempt = v.attempts;
+    if (v.reached) {
+      rec.targeting = v.targeting;
+      rec.tcp_error_m = v.placement_error_m;
+    }
+    rec.staging_time_s = v.staging_time_s;
+    r_.offer(std::move(rec));
+  }
+
+ private:
+  Robot& r_;
+};
+
 Robot::Robot(const RobotParams& params, const site::Site& site,
              std::unique_ptr<hal::DeviceSet> devices, time::Clock& clock, RecordSink* sink)
     : params_(params),
@@ -124,7 +155,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
                     geometry::to_isometry(site.start_pose)),
       executor_(clock, params.executor),
       shared_(std::make_shared<RobotShared>()),
-      velocity_loop_(params.velocity_loop, kinematics_) {
+      velocity_loop_(params.velocity_loop, kinematics_),
+      outbox_(*shared_, sink) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(join_errors("robot", errors));
   if (auto errors = site.validate(); !errors.empty())
@@ -160,7 +192,12 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
     shared_->planning = planning_.get();
     for (const auto& r : site.rings) shared_->rings[r.name] = r.p_map;
   }
-  if (devices_->lift() != nullptr) lift_.emplace(params.lift, *devices_->lift());
+  if (devices_->lift() != nullptr) {
+    lift_.emplace(params.lift, *devices_->lift());
+    sampling_.emplace(params.sampling, site.name, *lift_, outbox_);
+  }
+  plant_ = std::make_unique<Plant>(*this);
+  mission_ = std::make_unique<mission::MissionExecutive>(params.mission, *plant_);
   std::string perception_note;
   if (params.perception.enabled) {
     for (auto* c : devices_->cameras())
@@ -310,7 +347,8 @@ void Robot::on_control(time::Time now) {
       break;
     }
     case RobotMode::kSampling:
-      step_sampling(now);
+      if (sampling_) sampling_->step(now);
+      if (!sampling_ || !sampling_->active()) set_mode(RobotMode::kIdle, now, "sampling ended");
       break;
     case RobotMode::kTeleop:
       if (time::to_seconds(now - teleop_stamp_) > params_.teleop_timeout_s) {
@@ -325,6 +363,16 @@ void Robot::on_control(time::Time now) {
     case RobotMode::kIdle:
       break;
   }
+  // A closure that ended goes to whoever started it; then the mission
+  // takes its step (it may start the next navigation or closure).
+  std::optional<ClosureOutcome> closure = sampling_ ? sampling_->take_outcome() : std::nullopt;
+  if (closure && !standalone_run_.empty()) {
+    end_standalone_run(*closure, now);
+    closure.reset();
+  }
+  if (mission_->active()) mission_->step(mission_inputs(now, std::move(closure)));
+  if (mode_ != RobotMode::kNavigating && mode_ != RobotMode::kTeleop && mode_ != RobotMode::kDemo)
+    cmd = {};
   // Interlock: no driving unless the chamber is up and locked.
   if (lift_ && !lift_->home_locked() && (cmd.vx != 0.0 || cmd.wz != 0.0)) {
     cmd = {};
@@ -359,6 +407,10 @@ void Robot::on_battery(time::Time /*now*/) {
 void Robot::on_perception(time::Time now) {
   if (auto o = perception_->take()) publish(*o, now);
   if (perception_->busy()) return;
+  // Standing for a closure, with the chamber between the camera and the
+  // collar, a frame tells nothing new for the cost of a render (the twin's
+  // costliest sensor) or of the worker (a real camera).
+  if (mode_ == RobotMode::kSampling) return;
   // Look only while a surveyed ring is within range and in view of the
   // camera (rendering a frame is the twin's costliest sensor, and a real
   // camera's frames cost the worker): the frames tree gives the camera in map
@@ -446,7 +498,7 @@ void Robot::on_telemetry(time::Time now) {
   }
   t.demo_laps = demo_ ? demo_->laps() : 0;
   t.loop_overruns = executor_.total_overruns();
-  t.records_dropped = records_dropped_;
+  t.records_dropped = outbox_.dropped();
   if (sink_ != nullptr) t.storage = sink_->health();
   if (lift_) {
     t.lift_state = lift::to_string(lift_->state());
@@ -501,10 +553,10 @@ void Robot::on_telemetry(time::Time now) {
     if (st.path_seq != published_path_seq_) publish_navigation_path();
   }
   if (sampling_) {
-    static constexpr const char* kPhase[] = {"lowering", "closure", "raising"};
-    t.sampling = sampling_->ring + ": " + kPhase[static_cast<int>(sampling_->phase)];
-    if (sampling_->contact) t.closure_elapsed_s = time::to_seconds(now - *sampling_->contact);
+    t.sampling = sampling_->phase_text();
+    t.closure_elapsed_s = sampling_->closure_elapsed_s(now);
   }
+  t.mission = mission_telemetry(now);
 
   std::vector<RobotHandle::TelemetryFn> subs;
   {
@@ -514,10 +566,9 @@ void Robot::on_telemetry(time::Time now) {
   }
   for (const auto& fn : subs) fn(t);
   on_storage_health(t.storage, now);
-  if (records_dropped_ > drops_reported_) {
+  if (const auto drops = outbox_.take_new_drops(); drops > 0) {
     std::ostringstream m;
-    m << "storage queue full: " << (records_dropped_ - drops_reported_) << " records dropped";
-    drops_reported_ = records_dropped_;
+    m << "storage queue full: " << drops << " records dropped";
     emit(EventLevel::kWarning, "storage", m.str(), now);
   }
 }
@@ -536,7 +587,8 @@ void Robot::on_storage_health(const SinkHealth& health, time::Time now) {
            to_string(params_.on_storage_fault),
        now);
   if (params_.on_storage_fault != StorageFaultPolicy::kAbort) return;
-  if (sampling_) abort_sampling("storage fault: " + health.error, now);
+  mission_->abort("storage fault: " + health.error, time::to_seconds(now));
+  abort_sampling("storage fault: " + health.error, now);
   if (navigator_->active())
     navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now), "storage fault");
   if (mode_ == RobotMode::kDemo || mode_ == RobotMode::kNavigating)
@@ -560,6 +612,7 @@ void Robot::on_pose_log(time::Time now) {
 }
 
 void Robot::apply(const Command& command, time::Time now) {
+  if (refused_by_mission(command, now)) return;
   std::visit(
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
@@ -568,8 +621,9 @@ void Robot::apply(const Command& command, time::Time now) {
           devices_->drive().stop();
           navigator_->cancel(navigation::NavOutcome::kEStopped, time::to_seconds(now),
                              "emergency stop");
+          mission_->abort("emergency stop", time::to_seconds(now));
+          abort_sampling("emergency stop", now);
           if (lift_) lift_->estop(now);
-          if (sampling_) abort_sampling("emergency stop", now);
           if (mode_ != RobotMode::kEStop) set_mode(RobotMode::kEStop, now, "emergency stop");
         } else if constexpr (std::is_same_v<T, ReleaseEStop>) {
           if (mode_ == RobotMode::kEStop) {
@@ -600,38 +654,72 @@ void Robot::apply(const Command& command, time::Time now) {
         } else if constexpr (std::is_same_v<T, Sample>) {
           start_sampling(c, now);
         } else if constexpr (std::is_same_v<T, NavigateTo>) {
-          start_navigation(c, now);
-        } else if constexpr (std::is_same_v<T, CancelNavigation>) {
-          if (navigator_->active()) {
-            navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
-                               "cancelled by the operator");
-            if (mode_ == RobotMode::kNavigating)
-              set_mode(RobotMode::kIdle, now, "navigation cancelled");
+          std::string why;
+          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
+            why = std::string("the robot is ") + to_string(mode_);
+          } else if (begin_navigation(c, now, &why)) {
+            return;
           }
+          emit(EventLevel::kWarning, "navigation", "navigation refused: " + why, now);
+        } else if constexpr (std::is_same_v<T, CancelNavigation>) {
+          stop_navigation("cancelled by the operator", now);
         } else if constexpr (std::is_same_v<T, AddObstacle>) {
           obstacles_.push_back(c);
           rebuild_costmap(now);
         } else if constexpr (std::is_same_v<T, ClearObstacles>) {
           obstacles_.clear();
           rebuild_costmap(now);
+        } else if constexpr (std::is_same_v<T, StartMission>) {
+          start_mission(c, now);
+        } else if constexpr (std::is_same_v<T, PauseMission>) {
+          std::string why;
+          if (!mission_->pause(time::to_seconds(now), &why))
+            emit(EventLevel::kWarning, "mission", "pause refused: " + why, now);
+        } else if constexpr (std::is_same_v<T, ResumeMission>) {
+          std::string why;
+          if (mode_ == RobotMode::kEStop) {
+            why = "the emergency stop is engaged";
+          } else {
+            // The operator may have driven it while paused: stand first.
+            if (mode_ == RobotMode::kTeleop) set_mode(RobotMode::kIdle, now, "mission resumed");
+            if (mission_->resume(mission_inputs(now, std::nullopt), &why)) return;
+          }
+          emit(EventLevel::kWarning, "mission", "resume refused: " + why, now);
+        } else if constexpr (std::is_same_v<T, AbortMission>) {
+          if (!mission_->active())
+            return emit(EventLevel::kWarning, "mission", "abort ignored: no mission is running",
+                        now);
+          mission_->abort(c.why, time::to_seconds(now));
         }
       },
       command);
+}
+
+std::string Robot::closure_refusal() const {
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling ||
+      mode_ == RobotMode::kNavigating)
+    return std::string("the robot is ") + to_string(mode_);
+  if (!sampling_ || devices_->analyzers().empty()) return "this robot has no lift or no analyzers";
+  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02) return "the robot is moving";
+  if (!lift_->home_locked()) return std::string("the lift is ") + lift::to_string(lift_->state());
+  return "";
+}
+
+bool Robot::begin_closure(const ClosureStart& closure, time::Time now, std::string* why) {
+  std::string refused = closure_refusal();
+  if (refused.empty() && sampling_->start(closure, now, &refused)) {
+    set_mode(RobotMode::kSampling, now, "sampling ring " + closure.ring);
+    return true;
+  }
+  if (why != nullptr) *why = refused;
+  return false;
 }
 
 void Robot::start_sampling(const Sample& cmd, time::Time now) {
   auto refuse = [&](const std::string& why) {
     emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now);
   };
-  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling ||
-      mode_ == RobotMode::kNavigating)
-    return refuse(std::string("the robot is ") + to_string(mode_));
-  if (!lift_ || devices_->analyzers().empty())
-    return refuse("this robot has no lift or no analyzers");
-  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02)
-    return refuse("the robot is moving");
-  if (!lift_->home_locked())
-    return refuse(std::string("the lift is ") + lift::to_string(lift_->state()));
+  if (const auto why = closure_refusal(); !why.empty()) return refuse(why);
   // The chamber centre (tcp) from the estimate; the nearest ring, or the named one.
   const auto T_map_tcp = frames_.lookup("map", "tcp");
   const geometry::Vec3 p_map_tcp = T_map_tcp ? geometry::Vec3(T_map_tcp->translation())
@@ -653,120 +741,134 @@ void Robot::start_sampling(const Sample& cmd, time::Time now) {
       << params_.sampling.max_tcp_ring_distance_m << " m)";
     return refuse(m.str());
   }
+  ClosureStart c;
+  c.ring = ring->name;
+  c.run_key =
+      "sample-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(++runs_started_);
+  c.visit_key = c.run_key + "-" + ring->name;
+  c.tcp_error_m = best;
+  // The run's row first: the visit refers to it.
+  offer(RunRecord{c.run_key, site_.name, "", "running", "sampling ring " + ring->name, false});
   std::string why;
-  if (!lift_->lower(now, false, &why)) return refuse(why);
-  SamplingRun run;
-  run.ring = ring->name;
-  ++visits_;
-  run.run_key = "sample-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(visits_);
-  run.visit_key = run.run_key + "-" + ring->name;
-  run.tcp_error_m = best;
-  sampling_ = std::move(run);
-  set_mode(RobotMode::kSampling, now, "sampling ring " + ring->name);
-  offer(visit_record("sampling", false, ""));
-}
-
-void Robot::step_sampling(time::Time now) {
-  if (!sampling_) return set_mode(RobotMode::kIdle, now, "no sampling run");
-  auto& s = *sampling_;
-  if (lift_->state() == lift::LiftState::kFault)
-    return abort_sampling("lift fault: " + lift_->fault(), now);
-  switch (s.phase) {
-    case SamplingRun::Phase::kLowering:
-      if (!s.contact && (lift_->state() == lift::LiftState::kContact ||
-                         lift_->state() == lift::LiftState::kSealed)) {
-        s.contact = now;  // the closure starts when the chamber touches down
-      }
-      if (lift_->state() == lift::LiftState::kSealed) {
-        s.phase = SamplingRun::Phase::kClosure;
-        std::ostringstream m;
-        m << "closure started on " << s.ring << " (chamber down at " << lift_->contact_mm()
-          << " mm)";
-        emit(EventLevel::kInfo, "sampling", m.str(), now);
-      }
-      break;
-    case SamplingRun::Phase::kClosure:
-      if (time::to_seconds(now - *s.contact) >= params_.sampling.closure_s) {
-        finish_closure(now);
-        std::string why;
-        if (!lift_->raise(now, &why)) return abort_sampling("cannot raise the lift: " + why, now);
-        s.phase = SamplingRun::Phase::kRaising;
-      }
-      break;
-    case SamplingRun::Phase::kRaising:
-      if (lift_->home_locked()) {
-        offer(visit_record("done", true, ""));
-        const std::string ring = s.ring;
-        sampling_.reset();
-        set_mode(RobotMode::kIdle, now, "sampling " + ring + " done, chamber up and locked");
-      }
-      break;
+  if (!begin_closure(c, now, &why)) {
+    offer(RunRecord{c.run_key, site_.name, "", "failed", why, true});
+    return refuse(why);
   }
+  standalone_run_ = c.run_key;
 }
 
-void Robot::finish_closure(time::Time now) {
-  auto& s = *sampling_;
-  std::ostringstream summary;
-  summary << "fluxes at " << s.ring << ":";
-  auto run_gas = [&](gas::Gas g, double SamplingRun::Point::*member) {
-    gas::Closure c;
-    c.id = s.visit_key;
-    c.gas = g;
-    c.chamber = params_.sampling.chamber;
-    for (const auto& p : s.samples) {
-      if (!std::isfinite(p.*member)) continue;
-      c.t_s.push_back(p.t);
-      c.conc.push_back(p.*member);
-      c.h2o_ppm.push_back(p.h2o);
-    }
-    const auto r = gas::compute_flux(c, params_.sampling.flux);
-    std::string flags;
-    for (const auto& f : r.flags) flags += (flags.empty() ? "" : "; ") + f;
-    const std::string name(gas::to_string(g));
-    const std::string units(gas::flux_units(g));
-    auto record = [&](const char* model, double flux, double r2, double rmse, double p_value,
-                      double se, double aicc) {
-      FluxRecord f{s.visit_key, name,       model,       flux, units,           r2,   rmse, p_value,
-                   r.mdf,       r.g_factor, r.kappa_max, r.n,  r.best == model, flags};
-      f.se = se;
-      f.aicc = aicc;
-      f.window_start_s = r.window_start_s;
-      f.window_end_s = r.window_end_s;
-      return f;
-    };
-    offer(record("lm", r.lm.flux, r.lm.r2, r.lm.rmse, r.lm.p_value, r.lm.se, r.lm.aicc));
-    // The exponential model has no slope test: its p-value is stored as NULL.
-    offer(record("hm", r.hm.flux, r.hm.r2, r.hm.rmse, std::numeric_limits<double>::quiet_NaN(),
-                 r.hm.se, r.hm.aicc));
-    summary << " " << name << " " << r.best_flux << " " << units << " (" << r.best << ")";
-  };
-  run_gas(gas::Gas::kCo2, &SamplingRun::Point::co2);
-  run_gas(gas::Gas::kCh4, &SamplingRun::Point::ch4);
-  run_gas(gas::Gas::kN2o, &SamplingRun::Point::n2o);
-  emit(EventLevel::kInfo, "flux", summary.str(), now);
-}
-
-VisitRecord Robot::visit_record(const char* status, bool final, std::string message) const {
-  VisitRecord v{
-      sampling_->run_key,     sampling_->visit_key, site_.name, sampling_->ring, status, final,
-      sampling_->tcp_error_m, std::move(message)};
-  v.chamber_area_m2 = params_.sampling.chamber.area_m2;
-  v.chamber_volume_m3 = params_.sampling.chamber.volume_m3;
-  v.chamber_pressure_pa = params_.sampling.chamber.pressure_pa;
-  v.chamber_temperature_k = params_.sampling.chamber.temperature_k;
-  return v;
+void Robot::end_standalone_run(const ClosureOutcome& outcome, time::Time now) {
+  offer(RunRecord{standalone_run_, site_.name, "", outcome.completed ? "completed" : "failed",
+                  outcome.completed ? "sampled " + outcome.ring : outcome.message, true});
+  standalone_run_.clear();
+  if (outcome.completed && mode_ == RobotMode::kIdle)
+    emit(EventLevel::kInfo, "sampling", "sampling " + outcome.ring + " done, chamber up and locked",
+         now);
 }
 
 void Robot::abort_sampling(const std::string& why, time::Time now) {
-  if (!sampling_) return;
-  offer(visit_record("failed", true, why));
-  emit(EventLevel::kError, "sampling", "sampling " + sampling_->ring + " aborted: " + why, now);
-  sampling_.reset();
-  if (lift_ && lift_->state() != lift::LiftState::kFault) {
-    std::string ignored;
-    lift_->raise(now, &ignored);
-  }
+  if (!sampling_ || !sampling_->active()) return;
+  sampling_->abort(why, now);
   if (mode_ == RobotMode::kSampling) set_mode(RobotMode::kIdle, now, "sampling aborted");
+}
+
+void Robot::start_mission(const StartMission& cmd, time::Time now) {
+  auto refuse = [&](const std::string& why) {
+    emit(EventLevel::kWarning, "mission", "mission refused: " + why, now);
+  };
+  const auto& spec = cmd.spec;
+  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
+    return refuse(std::string("the robot is ") + to_string(mode_));
+  if (!sampling_ || devices_->analyzers().empty())
+    return refuse("this robot has no lift or no analyzers");
+  if (!spec.site.empty() && spec.site != site_.name)
+    return refuse("the mission is for site '" + spec.site + "', the robot is on '" + site_.name +
+                  "'");
+  for (const auto& name : spec.rings) {
+    const bool known = std::any_of(site_.rings.begin(), site_.rings.end(),
+                                   [&](const site::Ring& r) { return r.name == name; });
+    if (!known) return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
+  }
+  // The mission takes over from the demo route, teleop or a navigation.
+  stop_navigation("a mission started", now);
+  if (mode_ == RobotMode::kDemo || mode_ == RobotMode::kTeleop)
+    set_mode(RobotMode::kIdle, now, "a mission started");
+  const std::string run_key =
+      "mission-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(++runs_started_);
+  std::string why;
+  if (!mission_->start(spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
+}
+
+mission::MissionInputs Robot::mission_inputs(time::Time now,
+                                             std::optional<ClosureOutcome> closure) const {
+  mission::MissionInputs in;
+  in.now_s = time::to_seconds(now);
+  in.T_map_base = geometry::to_pose2(T_map_base());
+  in.rtk_fixed = estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
+  if (estimate_) in.position_sigma_m = estimate_->position_sigma_m;
+  if (battery_.stamp.count() > 0) in.battery_fraction = battery_.state_of_charge;
+  in.perception = perception_ != nullptr;
+  const auto& st = navigator_->status();
+  in.nav_active = navigator_->active();
+  in.nav_phase = st.phase;
+  in.nav_outcome = st.outcome;
+  in.nav_message = st.message;
+  in.targeting = st.targeting;
+  in.tcp_error_m = st.tcp_error_m;
+  in.staging_time_s = st.staging_time_s;
+  in.closure_active = sampling_ && sampling_->active();
+  in.closure = std::move(closure);
+  return in;
+}
+
+MissionTelemetry Robot::mission_telemetry(time::Time now) const {
+  MissionTelemetry m;
+  const auto* run = mission_->run();
+  if (run == nullptr) return m;
+  m.state = mission::to_string(run->state);
+  m.run_key = run->run_key;
+  m.name = run->spec.name;
+  m.message = run->message;
+  if (!mission::is_final(run->state) && run->current < run->visits.size())
+    m.current = static_cast<int>(run->current);
+  m.elapsed_s = (run->ended_s >= 0.0 ? run->ended_s : time::to_seconds(now)) - run->started_s;
+  for (const auto& v : run->visits) {
+    MissionRingTelemetry r;
+    r.ring = v.ring;
+    r.status =
+        v.status == mission::VisitStatus::kPending ? "pending" : mission::to_string(v.status);
+    r.attempts = v.attempts;
+    r.reached = v.reached;
+    r.sealed = v.sealed;
+    r.targeting = v.targeting;
+    r.placement_error_m = v.placement_error_m;
+    r.staging_time_s = v.staging_time_s;
+    for (const auto& f : v.fluxes) {
+      (f.gas == gas::Gas::kCo2   ? r.co2_flux
+       : f.gas == gas::Gas::kCh4 ? r.ch4_flux
+                                 : r.n2o_flux) = f.flux;
+    }
+    if (!v.faults.empty()) r.fault = v.faults.back();
+    m.rings.push_back(std::move(r));
+  }
+  return m;
+}
+
+bool Robot::refused_by_mission(const Command& command, time::Time now) {
+  if (!mission_->active()) return false;
+  const bool paused = mission_->run()->state == mission::MissionState::kPaused;
+  if (std::holds_alternative<Teleop>(command)) return !paused;  // silently: teleop streams
+  const char* what = std::holds_alternative<SetDemo>(command)            ? "demo"
+                     : std::holds_alternative<Sample>(command)           ? "sample"
+                     : std::holds_alternative<NavigateTo>(command)       ? "navigate"
+                     : std::holds_alternative<CancelNavigation>(command) ? "cancel navigation"
+                                                                         : nullptr;
+  if (what == nullptr) return false;
+  emit(EventLevel::kWarning, "command",
+       std::string(what) + " refused: mission " + mission_->run()->run_key +
+           " owns the robot (pause or abort it first)",
+       now);
+  return true;
 }
 
 navigation::NavInputs Robot::navigation_inputs(time::Time now) const {
@@ -780,12 +882,11 @@ navigation::NavInputs Robot::navigation_inputs(time::Time now) const {
   return in;
 }
 
-void Robot::start_navigation(const NavigateTo& cmd, time::Time now) {
-  auto refuse = [&](const std::string& why) {
-    emit(EventLevel::kWarning, "navigation", "navigation refused: " + why, now);
+bool Robot::begin_navigation(const NavigateTo& cmd, time::Time now, std::string* why) {
+  auto refuse = [&](std::string text) {
+    if (why != nullptr) *why = std::move(text);
+    return false;
   };
-  if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
-    return refuse(std::string("the robot is ") + to_string(mode_));
   navigation::NavGoal goal;
   goal.align = cmd.align;
   if (!cmd.ring.empty()) {
@@ -805,6 +906,14 @@ void Robot::start_navigation(const NavigateTo& cmd, time::Time now) {
   set_mode(
       RobotMode::kNavigating, now,
       goal.ring.empty() ? std::string("navigating to a pose") : "navigating to ring " + goal.ring);
+  return true;
+}
+
+void Robot::stop_navigation(const std::string& why, time::Time now) {
+  if (!navigator_->active()) return;
+  navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now), why);
+  if (mode_ == RobotMode::kNavigating)
+    set_mode(RobotMode::kIdle, now, "navigation stopped: " + why);
 }
 
 // The costmap with the run-time obstacle layer, rebuilt on the planning
@@ -863,28 +972,9 @@ void Robot::on_gnss(time::Time now) {
 }
 
 void Robot::on_gas(time::Time /*now*/) {
-  const auto analyzers = devices_->analyzers();
-  for (auto* a : analyzers) {
+  for (auto* a : devices_->analyzers()) {
     const auto rec = a->poll();
-    if (!rec || !sampling_ || !sampling_->contact) continue;
-    const double t = time::to_seconds(rec->stamp - *sampling_->contact);
-    if (t < 0.0) continue;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    SamplingRun::Point p{t, rec->co2_ppm.value_or(nan), rec->ch4_ppb.value_or(nan),
-                         rec->n2o_ppb.value_or(nan), rec->h2o_ppm.value_or(nan)};
-    sampling_->samples.push_back(p);
-    GasSampleRecord g;
-    g.visit_key = sampling_->visit_key;
-    g.analyzer = a->model();
-    g.t_s = t;
-    g.co2_ppm = p.co2;
-    g.ch4_ppb = p.ch4;
-    g.n2o_ppb = p.n2o;
-    g.h2o_ppm = p.h2o;
-    g.cell_temperature_k = rec->cell_temperature_k;
-    g.cell_pressure_pa = rec->cell_pressure_pa;
-    g.diag = rec->diag;
-    offer(std::move(g));
+    if (rec && sampling_) sampling_->on_record(a->model(), *rec);
   }
 }
 
@@ -895,18 +985,9 @@ void Robot::set_mode(RobotMode mode, time::Time now, const std::string& why) {
 }
 
 void Robot::emit(EventLevel level, std::string kind, std::string message, time::Time now) {
-  Event e{time::to_seconds(now), level, std::move(kind), std::move(message)};
-  std::vector<RobotHandle::EventFn> subs;
-  {
-    std::lock_guard lock(shared_->mutex);
-    for (const auto& [id, fn] : shared_->event_subs) subs.push_back(fn);
-  }
-  for (const auto& fn : subs) fn(e);
-  offer(EventRecord{std::move(e)});
+  outbox_.emit(level, std::move(kind), std::move(message), now);
 }
 
-void Robot::offer(Record record) {
-  if (sink_ != nullptr && !sink_->offer(std::move(record))) ++records_dropped_;
-}
+void Robot::offer(Record record) { outbox_.offer(std::move(record)); }
 
 }  // namespace we::runtime

@@ -17,11 +17,14 @@
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/lift/lift_controller.hpp"
 #include "robot/mapping/costmap.hpp"
+#include "robot/mission/mission_executive.hpp"
 #include "robot/navigation/navigator.hpp"
 #include "robot/navigation/planning_service.hpp"
 #include "robot/runtime/localization_pipeline.hpp"
+#include "robot/runtime/outbox.hpp"
 #include "robot/runtime/ring_perception.hpp"
 #include "robot/runtime/robot_handle.hpp"
+#include "robot/runtime/sampling_cycle.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/site/site.hpp"
 #include "robot/time/periodic_executor.hpp"
@@ -51,18 +54,6 @@ struct LoopRates {
   double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
   double imu_hz = 250.0;       ///< IMU intake [Hz]
   double gnss_hz = 10.0;       ///< GNSS byte intake (the receiver sends 5 Hz) [Hz]
-};
-
-/// The sampling cycle at a ring (DESIGN.md section 6 step 5).
-struct SamplingParams {
-  double closure_s = 300.0;  ///< chamber closed this long (the paper's five minutes) [s]
-  double max_tcp_ring_distance_m =
-      0.25;  ///< a ring must be this close under the chamber to start [m]
-  gas::Chamber
-      chamber;  ///< the robot's chamber: area, volume, and P and T until sensors report them
-  gas::FluxParams flux;      ///< dead band, crop, model choice
-  double gas_poll_hz = 2.0;  ///< analyzer intake (they report at 1 Hz) [Hz]
-  std::vector<std::string> validate() const;
 };
 
 /// What the robot does while storage cannot write (RecordSink::health).
@@ -95,6 +86,7 @@ struct RobotParams {
   navigation::PlanningServiceParams planning;
   navigation::NavigatorParams navigation;     ///< RPP, the TCP aligner, replanning
   control::VelocityLoopParams velocity_loop;  ///< per-track PID on the encoder speed
+  mission::MissionParams mission;             ///< the executive's timeouts and limits
   StorageFaultPolicy on_storage_fault = StorageFaultPolicy::kContinue;
 
   std::vector<std::string> validate() const;
@@ -141,19 +133,27 @@ class Robot {
   void on_perception(time::Time now);
   void publish(const RingObservation& o, time::Time now);
   navigation::NavInputs navigation_inputs(time::Time now) const;
-  void start_navigation(const NavigateTo& cmd, time::Time now);
+  bool begin_navigation(const NavigateTo& cmd, time::Time now, std::string* why);
+  void stop_navigation(const std::string& why, time::Time now);
   void rebuild_costmap(time::Time now);
   void publish_navigation_path();
+  /// Why a closure may not start now ("" when it may).
+  std::string closure_refusal() const;
+  bool begin_closure(const ClosureStart& closure, time::Time now, std::string* why);
   void start_sampling(const Sample& s, time::Time now);
-  void step_sampling(time::Time now);
-  void finish_closure(time::Time now);
+  void end_standalone_run(const ClosureOutcome& outcome, time::Time now);
   void abort_sampling(const std::string& why, time::Time now);
+  void start_mission(const StartMission& cmd, time::Time now);
+  mission::MissionInputs mission_inputs(time::Time now,
+                                        std::optional<ClosureOutcome> closure) const;
+  MissionTelemetry mission_telemetry(time::Time now) const;
   void apply(const Command& command, time::Time now);
+  /// A command other than e-stop and mission control while a mission owns
+  /// the robot: refused with an event (teleop silently).
+  bool refused_by_mission(const Command& command, time::Time now);
   void set_mode(RobotMode mode, time::Time now, const std::string& why);
   void emit(EventLevel level, std::string kind, std::string message, time::Time now);
   void offer(Record record);
-  /// The current sampling run's visit row with `status`.
-  VisitRecord visit_record(const char* status, bool final, std::string message) const;
   void on_storage_health(const SinkHealth& health, time::Time now);
   geometry::Isometry3 T_map_base() const;
 
@@ -185,8 +185,6 @@ class Robot {
   kinematics::Twist2 teleop_twist_;
   time::Time teleop_stamp_{0};
   std::uint64_t telemetry_seq_ = 0;
-  std::uint64_t records_dropped_ = 0;
-  std::uint64_t drops_reported_ = 0;
   bool storage_ok_ = true;  // the sink's health at the last telemetry tick
   std::optional<lift::LiftController> lift_;
   hal::drivers::GnssDecoder gnss_decoder_;
@@ -197,22 +195,16 @@ class Robot {
   std::optional<localization::PositionUkf::Estimate> estimate_;
   bool lift_wait_reported_ = false;
 
-  // The sampling cycle in progress (loop thread only).
-  struct SamplingRun {
-    enum class Phase { kLowering, kClosure, kRaising } phase = Phase::kLowering;
-    std::string ring;
-    std::string run_key;
-    std::string visit_key;
-    double tcp_error_m = 0.0;
-    std::optional<time::Time> contact;
-    struct Point {
-      double t, co2, ch4, n2o, h2o;
-    };
-    /// Every analyzer record of the closure; a gas an analyzer does not
-    /// measure is NaN, so each record carries its own analyzer's H2O.
-    std::vector<Point> samples;
-  };
-  std::optional<SamplingRun> sampling_;
+  Outbox outbox_;
+  // The sampling cycle (with a lift); a closure a Sample command started
+  // belongs to the run `standalone_run_`, one a mission started to the mission.
+  std::optional<SamplingCycle> sampling_;
+  std::string standalone_run_;
+  // The mission executive acts on the robot through plant_ (loop thread only).
+  class Plant;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<mission::MissionExecutive> mission_;
+  std::uint64_t runs_started_ = 0;  // run keys: unique within a process lifetime
 
   // Ring perception (the estimate runs on its worker; the rest on the loop).
   std::unique_ptr<RingPerception> perception_;
@@ -220,7 +212,6 @@ class Robot {
   std::string perception_frame_;  // the camera's optical frame in frames_
   hal::CameraIntrinsics perception_intrinsics_;
   std::optional<RingObservation> last_observation_;
-  std::uint64_t visits_ = 0;
 
   // Navigation (loop thread only).
   std::vector<navigation::RingSighting> sightings_;  // since the navigator's last update

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "robot/common/checks.hpp"
 #include "robot/runtime/robot_shared.hpp"
 
 namespace we::runtime {
@@ -38,6 +39,12 @@ CommandResult RobotHandle::post(const Command& command) const {
                !std::isfinite(n->pose->yaw)) {
       return {false, "navigate: give a ring or a goal pose of finite numbers"};
     }
+  }
+  if (const auto* m = std::get_if<StartMission>(&command)) {
+    if (auto errors = m->spec.validate(); !errors.empty())
+      return {false, common::join_errors("mission", errors)};
+    for (const auto& ring : m->spec.rings)
+      if (!shared_->rings.contains(ring)) return {false, "mission: no ring named '" + ring + "'"};
   }
   if (const auto* o = std::get_if<AddObstacle>(&command)) {
     if (!std::isfinite(o->p_map.x()) || !std::isfinite(o->p_map.y()) ||

@@ -6,11 +6,13 @@
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "robot/geometry/geodesy.hpp"
 #include "robot/geometry/pose.hpp"
 #include "robot/hal/battery.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/mission/mission.hpp"
 
 namespace we::runtime {
 
@@ -48,8 +50,34 @@ struct NavigationTelemetry {
   std::string controller = "idle";                      ///< the path follower's state
 };
 
-/// The latest state of the robot, published on the loop at the telemetry rate.
-/// Pose and twist are the core's estimate, never the twin's ground truth.
+/// One ring of the mission under way.
+struct MissionRingTelemetry {
+  std::string ring;
+  std::string status =
+      "pending";  ///< pending, navigating, aligning, sampling, done, skipped, failed
+  int attempts = 0;
+  bool reached = false;
+  bool sealed = false;
+  std::string targeting = "none";
+  double placement_error_m = -1.0;                             ///< estimated [m]; -1 none
+  double staging_time_s = -1.0;                                ///< [s]; -1 never
+  double co2_flux = std::numeric_limits<double>::quiet_NaN();  ///< best model [umol m-2 s-1]
+  double ch4_flux = std::numeric_limits<double>::quiet_NaN();  ///< [nmol m-2 s-1]
+  double n2o_flux = std::numeric_limits<double>::quiet_NaN();  ///< [nmol m-2 s-1]
+  std::string fault;  ///< the last thing that went wrong at it
+};
+
+/// The mission executive (the current run, or the last one).
+struct MissionTelemetry {
+  std::string state = "idle";  ///< mission::to_string(MissionState)
+  std::string run_key;
+  std::string name;
+  std::string message;
+  int current = -1;  ///< index into rings while at one; -1 none
+  std::vector<MissionRingTelemetry> rings;
+  double elapsed_s = 0.0;
+};
+
 /// What storage reports to the loop (polled, never blocking for long).
 struct SinkHealth {
   bool ok = true;                   ///< false while the database cannot be written
@@ -61,10 +89,10 @@ struct SinkHealth {
   double last_commit_ms = 0.0;      ///< the last commit's duration
   double max_commit_ms = 0.0;
   /// By kind, in the order of Record's alternatives (pose, event, visit, gas
-  /// sample, flux): refused by offer() (queue full, thinned, paused) ...
-  std::array<std::uint64_t, 5> refused{};
+  /// sample, flux, run): refused by offer() (queue full, thinned, paused) ...
+  std::array<std::uint64_t, 6> refused{};
   /// ... and accepted, then rejected by the database or given up.
-  std::array<std::uint64_t, 5> failed{};
+  std::array<std::uint64_t, 6> failed{};
 };
 
 struct Telemetry {
@@ -112,6 +140,7 @@ struct Telemetry {
   double perception_time_ms = 0.0;
   double perception_age_s = -1.0;  ///< since the frame's capture [s]; -1 none yet
   NavigationTelemetry navigation;
+  MissionTelemetry mission;
 };
 
 enum class EventLevel { kInfo, kWarning, kError };
@@ -154,8 +183,19 @@ struct AddObstacle {
   double radius_m = 0.1;
 };
 struct ClearObstacles {};
+/// Runs a mission (DESIGN.md section 6) on the robot's site.
+struct StartMission {
+  mission::MissionSpec spec;
+};
+struct PauseMission {};
+struct ResumeMission {};
+/// Ends the mission: motors zero, chamber raised, every sample kept.
+struct AbortMission {
+  std::string why = "aborted by the operator";
+};
 using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
-                             CancelNavigation, AddObstacle, ClearObstacles>;
+                             CancelNavigation, AddObstacle, ClearObstacles, StartMission,
+                             PauseMission, ResumeMission, AbortMission>;
 
 struct CommandResult {
   bool accepted = false;
@@ -173,19 +213,35 @@ struct PoseRecord {
 struct EventRecord {
   Event event;
 };
-/// A ring visit (a sampling cycle); written when it starts and when it ends.
+/// A run: a mission's, or one Sample command's. Written when it starts,
+/// when its state changes and when it ends.
+struct RunRecord {
+  std::string run_key;
+  std::string site;
+  std::string mission;  ///< the mission's name; "" for an inline mission or a Sample
+  std::string status;   ///< runs.status: running, completed, aborted, failed
+  std::string message;
+  bool final = false;  ///< the run ended
+};
+/// A ring visit of a run; written as it goes (navigating, aligning,
+/// sampling) and when it ends (done, skipped, failed). Fields left at their
+/// "unknown" value do not overwrite what an earlier record stored.
 struct VisitRecord {
   std::string run_key;
   std::string visit_key;
   std::string site;
   std::string ring;
-  std::string status;        ///< ring_visits.status: sampling, done, failed
-  bool final = false;        ///< the visit (and its run) ended
-  double tcp_error_m = 0.0;  ///< estimated chamber-to-ring distance at the start [m]
+  std::string status;         ///< ring_visits.status: navigating ... done, skipped, failed
+  bool final = false;         ///< the visit ended
+  double tcp_error_m = -1.0;  ///< estimated chamber-to-ring distance at touch-down [m]; < 0 unknown
   std::string message;
-  double chamber_area_m2 = 0.0;        ///< collar area the fluxes refer to [m2]
-  double chamber_volume_m3 = 0.0;      ///< headspace + tubing + cell [m3]
-  double chamber_pressure_pa = 0.0;    ///< used in the flux term [Pa]
+  int attempt = 0;                   ///< navigations to the ring so far; 0 unknown
+  std::string targeting;             ///< registered, centroid_fallback, taught_position; "" unknown
+  double staging_time_s = -1.0;      ///< start to the staging pose [s]; < 0 unknown
+  std::optional<bool> sealed;        ///< the lift reported the chamber resting on the collar
+  double chamber_area_m2 = 0.0;      ///< collar area the fluxes refer to [m2]
+  double chamber_volume_m3 = 0.0;    ///< headspace + tubing + cell [m3]
+  double chamber_pressure_pa = 0.0;  ///< used in the flux term [Pa]
   double chamber_temperature_k = 0.0;  ///< used in the flux term [K]
 };
 /// One analyzer record during a closure (concentrations in the analyzer's units).
@@ -217,7 +273,8 @@ struct FluxRecord {
   double window_start_s = 0.0;  ///< fitted window, since the chamber touched down [s]
   double window_end_s = 0.0;
 };
-using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord>;
+using Record =
+    std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord, RunRecord>;
 static_assert(std::variant_size_v<Record> == std::tuple_size_v<decltype(SinkHealth::refused)>,
               "SinkHealth counts one entry per kind of Record");
 

@@ -457,6 +457,7 @@ void Twin::integrate(double dt, time::Time now) {
   const double mean_track_speed = 0.5 * (std::abs(track_l) + std::abs(track_r));
   current_a_ = params_.idle_current_a + params_.drive_current_a_per_mps * mean_track_speed;
   charge_used_ah_ += current_a_ * dt / 3600.0;
+  truth_.energy_used_wh += battery_->sample_.voltage_v * current_a_ * dt / 3600.0;
 }
 
 }  // namespace we::sim

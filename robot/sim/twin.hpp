@@ -116,6 +116,7 @@ struct GroundTruth {
   int no_go_entries = 0;                          ///< no-go zone entries and boundary exits so far
   geometry::Vec2 p_map_chamber = geometry::Vec2::Zero();  ///< chamber rim centre (gimbal) [m]
   double chamber_rim_z_m = 0.0;                           ///< its height [m]
+  double energy_used_wh = 0.0;  ///< drawn from the battery so far (terminal voltage x current) [Wh]
 
   /// The full 3D pose T_map_base.
   geometry::Isometry3 T_map_base_3d() const;

@@ -59,6 +59,7 @@ struct HistoryFixture {
     RecordWriter w(path, {});
     for (const auto& [run, ring, slope] :
          {std::tuple{"run-1", "A", 0.05}, std::tuple{"run-2", "B", 0.08}}) {
+      w.offer(runtime::RunRecord{run, "bog", "", "running", "", false});
       w.offer(visit(run, ring, "sampling", false));
       for (int i = 0; i < 300; ++i) {
         runtime::GasSampleRecord g;
@@ -102,6 +103,8 @@ struct HistoryFixture {
       }
       w.offer(runtime::EventRecord{{1.0, runtime::EventLevel::kInfo, "sampling", "closure done"}});
       w.offer(visit(run, ring, "done", true));
+      w.offer(
+          runtime::RunRecord{run, "bog", "", "completed", "done, \"sealed\", chamber up", true});
     }
     EXPECT_TRUE(w.flush());
     EXPECT_EQ(w.stats().dropped(), 0u);

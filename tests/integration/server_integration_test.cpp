@@ -142,7 +142,14 @@ TEST_F(ServerIntegration, StatusHealthAndSite) {
 TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   {
     db::RecordWriter w(db_path_, {});
-    runtime::VisitRecord v{"it-run", "it-run-R2", "demo", "R2", "sampling", false, 0.003, ""};
+    w.offer(runtime::RunRecord{"it-run", "demo", "", "running", "", false});
+    runtime::VisitRecord v;
+    v.run_key = "it-run";
+    v.visit_key = "it-run-R2";
+    v.site = "demo";
+    v.ring = "R2";
+    v.status = "sampling";
+    v.tcp_error_m = 0.003;
     w.offer(v);
     for (int i = 0; i < 30; ++i) {
       runtime::GasSampleRecord g;
@@ -158,6 +165,7 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
     v.status = "done";
     v.final = true;
     w.offer(v);
+    w.offer(runtime::RunRecord{"it-run", "demo", "", "completed", "sampled R2", true});
     ASSERT_TRUE(w.flush());
   }
   auto get = [&](const std::string& target) {

@@ -1,0 +1,90 @@
+#include "robot/bench/mission_simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace we::bench {
+
+MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  runtime::RobotParams rp = opt.robot;
+  rp.executor = {time::ExecutorMode::kLockstep, 1.0};
+  rp.demo_on_start = false;
+  time::SimClock clock;
+  auto twin_owned =
+      std::make_unique<sim::Twin>(opt.twin, rp.kinematics, opt.site.start_pose, opt.site);
+  const sim::Twin& twin = *twin_owned;
+  runtime::Robot robot(rp, opt.site, std::move(twin_owned), clock, opt.sink);
+  const auto h = robot.handle();
+  robot.run_for(std::chrono::seconds(3));  // the lift homes, the estimate settles
+
+  MissionSimulationResult res;
+  const double timeout_s =
+      opt.timeout_s > 0.0
+          ? opt.timeout_s
+          : 600.0 + static_cast<double>(opt.spec.rings.size()) * (opt.spec.closure_s + 600.0);
+  const auto accepted = h.post(runtime::StartMission{opt.spec});
+  if (!accepted.accepted) {
+    res.status = "refused";
+    res.message = accepted.message;
+    return res;
+  }
+  std::vector<MissionSimulationRing> truth(opt.spec.rings.size());
+  bool resting = false;
+  double t = 0.0;
+  runtime::MissionTelemetry m;
+  const auto step = std::chrono::milliseconds(100);
+  for (; t < timeout_s; t += 0.1) {
+    robot.run_for(step);
+    m = h.telemetry().mission;
+    const auto& g = twin.ground_truth();
+    // A touch-down is graded for the ring the mission is at: where the rim
+    // truly rests against the true ring, and whether it truly seals.
+    if (g.chamber_resting && !resting && m.current >= 0 &&
+        m.current < static_cast<int>(truth.size())) {
+      auto& r = truth[static_cast<std::size_t>(m.current)];
+      for (const auto& ring : opt.site.rings) {
+        if (ring.name != opt.spec.rings[static_cast<std::size_t>(m.current)]) continue;
+        r.placement_error_mm = 1e3 * (g.p_map_chamber - ring.p_map).norm();
+        r.sealed = g.chamber_sealed;
+      }
+    }
+    resting = g.chamber_resting;
+    if (m.state == "completed" || m.state == "aborted" || m.state == "failed") break;
+  }
+  robot.stop();
+  res.status = t >= timeout_s ? "timeout" : m.state;
+  res.message = m.message;
+  const auto& g = twin.ground_truth();
+  res.collisions = g.collisions;
+  res.no_go_entries = g.no_go_entries;
+  res.battery_used_wh = g.energy_used_wh;
+  for (std::size_t i = 0; i < m.rings.size() && i < truth.size(); ++i) {
+    const auto& v = m.rings[i];
+    auto r = truth[i];
+    r.ring = v.ring;
+    r.status = v.status;
+    r.targeting = v.targeting;
+    r.fault = v.fault;
+    r.reached = v.reached;
+    r.staging_time_s = v.staging_time_s;
+    r.estimated_placement_error_mm = v.placement_error_m >= 0.0 ? 1e3 * v.placement_error_m : -1.0;
+    r.attempts = v.attempts;
+    for (const auto& ring : opt.site.rings) {
+      if (ring.name != v.ring) continue;
+      r.co2 = {v.co2_flux, ring.sim_flux_co2};
+      r.ch4 = {v.ch4_flux, ring.sim_flux_ch4};
+      r.n2o = {v.n2o_flux, ring.sim_flux_n2o};
+    }
+    res.sealed += r.sealed;
+    res.rings.push_back(r);
+  }
+  res.sim_seconds = time::to_seconds(clock.now());
+  res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.realtime_factor = res.wall_seconds > 0.0 ? res.sim_seconds / res.wall_seconds : 0.0;
+  return res;
+}
+
+}  // namespace we::bench

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "robot/mission/mission.hpp"
+#include "robot/runtime/robot.hpp"
+#include "robot/sim/twin.hpp"
+
+namespace we::bench {
+
+/// One mission run headless in lockstep on the twin (DESIGN.md section 6
+/// end to end), graded against the twin's truth.
+struct MissionSimulationOptions {
+  runtime::RobotParams robot;  ///< as the configuration builds it (lockstep is forced)
+  sim::TwinParams twin;
+  site::Site site;
+  mission::MissionSpec spec;
+  /// Simulated seconds before the run counts as timed out; 0: from the spec
+  /// (each ring's closure plus 10 minutes, plus 10 minutes) [s].
+  double timeout_s = 0.0;
+  runtime::RecordSink* sink = nullptr;  ///< where the robot's records go (may be null)
+};
+
+/// A flux the robot measured next to the twin's truth.
+struct FluxVsTruth {
+  double measured = 0.0;  ///< the best model's [umol or nmol m-2 s-1]; NaN none
+  double truth = 0.0;     ///< the twin's undisturbed flux
+};
+
+struct MissionSimulationRing {
+  std::string ring;
+  std::string status;     ///< the visit's: done, skipped, failed, ...
+  std::string targeting;  ///< registered, centroid_fallback, taught_position, none
+  std::string fault;      ///< the last thing that went wrong
+  bool reached = false;
+  double staging_time_s = -1.0;
+  double placement_error_mm = -1.0;            ///< true: chamber rim centre to the true ring
+  double estimated_placement_error_mm = -1.0;  ///< the robot's own estimate
+  bool sealed = false;                         ///< true: the twin's chamber was gas-tight
+  int attempts = 0;
+  FluxVsTruth co2, ch4, n2o;
+};
+
+struct MissionSimulationResult {
+  std::string status;  ///< the run's: completed, aborted, failed, timeout
+  std::string message;
+  std::vector<MissionSimulationRing> rings;
+  int sealed = 0;  ///< rings whose chamber was truly sealed
+  int collisions = 0;
+  int no_go_entries = 0;
+  double sim_seconds = 0.0;
+  double wall_seconds = 0.0;
+  double realtime_factor = 0.0;  ///< simulated over wall seconds
+  double battery_used_wh = 0.0;  ///< the twin's battery model
+};
+
+/// The truth is read here and only here; the robot sees the twin's sensors.
+MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& opt);
+
+}  // namespace we::bench

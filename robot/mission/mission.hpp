@@ -1,0 +1,142 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "robot/gas/flux.hpp"
+#include "robot/geometry/pose.hpp"
+
+namespace we::mission {
+
+/// What a ring that cannot be sampled (not reached after its retries, or a
+/// failed closure) does to the rest of the mission.
+enum class RingFailurePolicy {
+  kSkip,   ///< record it and go on with the next ring (the default: a bog is not a lab)
+  kAbort,  ///< end the mission, chamber up
+};
+const char* to_string(RingFailurePolicy p);
+
+/// A mission (DESIGN.md section 6): which rings, in which order, and how
+/// each is sampled. Stored in `missions` or given inline.
+struct MissionSpec {
+  std::string name;                ///< the stored mission's name; "" for an inline one
+  std::string site;                ///< the site it is for (the robot's site when "")
+  std::vector<std::string> rings;  ///< in the order they are visited
+  double closure_s = 300.0;        ///< chamber closed this long at each ring [s]
+  double dead_band_s = 20.0;       ///< skipped at the start of each closure [s]
+  int retries_per_ring = 1;        ///< attempts after the first (recovery, re-seat) [-]
+  RingFailurePolicy on_ring_failure = RingFailurePolicy::kSkip;
+  bool return_to_start = true;  ///< drive back to where the mission started
+
+  /// Field errors ("closure_s: must be > 0 (got -1)"); rings are checked
+  /// against the site by the robot.
+  std::vector<std::string> validate() const;
+};
+
+/// The executive's limits (config `mission`): every state has a timeout.
+struct MissionParams {
+  /// Positioning waits for RTK fixed and a converged estimate; false where
+  /// there is no sky (indoors the estimate is odometry from the start pose).
+  bool require_rtk = true;
+  double positioning_timeout_s = 120.0;  ///< RTK fixed and converged within this [s]
+  double max_position_sigma_m = 0.05;    ///< converged: horizontal 1 sigma at most this [m]
+  double navigation_timeout_s = 420.0;   ///< one attempt at a ring, alignment included [s]
+  double sampling_margin_s = 300.0;      ///< lowering and raising: the closure time plus this [s]
+  double gnss_wait_timeout_s = 600.0;    ///< waiting for RTK fixed again while navigating [s]
+  double return_timeout_s = 600.0;       ///< driving back to the start [s]
+  double low_battery_fraction = 0.20;    ///< state of charge below this: finish, raise, go home
+  double max_pause_s = 3600.0;           ///< paused longer than this: the run is aborted [s]
+
+  std::vector<std::string> validate() const;
+};
+
+/// The chosen model's flux of one gas of a closure.
+struct GasFlux {
+  gas::Gas gas = gas::Gas::kCo2;
+  std::string model;  ///< lm or hm
+  double flux = 0.0;  ///< [umol m-2 s-1] for CO2, [nmol m-2 s-1] for CH4 and N2O
+  double r2 = 0.0;    ///< of the linear model
+  double mdf = 0.0;   ///< minimal detectable flux [flux units]
+  double g_factor = 0.0;
+  int n = 0;
+  std::vector<std::string> flags;
+};
+
+/// A closure the executive asks for.
+struct ClosureStart {
+  std::string ring;
+  std::string run_key;
+  std::string visit_key;
+  double closure_s = 0.0;     ///< 0: the robot's sampling.closure_s [s]
+  double dead_band_s = -1.0;  ///< < 0: the robot's sampling.flux.dead_band_s [s]
+  double tcp_error_m = 0.0;   ///< estimated chamber-to-ring distance at the start [m]
+  int attempt = 1;            ///< navigations to this ring in its run so far
+};
+
+/// What became of one closure.
+struct ClosureOutcome {
+  std::string ring;
+  std::string visit_key;
+  int attempt = 1;
+  bool completed = false;  ///< the closure ran its time and its fluxes were computed
+  bool sealed = false;     ///< the lift reported the chamber resting on the collar
+  /// False when the chamber may not be up and locked (a lift fault, a raise
+  /// that failed): nothing may drive, so no mission can go on.
+  bool recoverable = true;
+  std::string message;  ///< why it did not complete
+  std::vector<GasFlux> fluxes;
+};
+
+enum class VisitStatus { kPending, kNavigating, kTargeting, kSampling, kDone, kSkipped, kFailed };
+/// ring_visits.status (pending is never stored).
+const char* to_string(VisitStatus s);
+
+/// One ring of a run.
+struct RingVisit {
+  std::string ring;
+  std::string visit_key;  ///< "" until the first attempt
+  VisitStatus status = VisitStatus::kPending;
+  bool reached = false;             ///< the navigator put the TCP over it
+  double staging_time_s = -1.0;     ///< the last attempt's start to its staging pose [s]; -1 never
+  std::string targeting = "none";   ///< registered, centroid_fallback, taught_position
+  double placement_error_m = -1.0;  ///< estimated TCP to the target at touch-down [m]; -1 none
+  bool sealed = false;
+  int attempts = 0;  ///< navigations started (recoveries included)
+  std::vector<GasFlux> fluxes;
+  std::vector<std::string> faults;  ///< what went wrong, in order
+};
+
+enum class MissionState {
+  kIdle,         ///< no mission
+  kPositioning,  ///< waiting for RTK fixed and a converged estimate
+  kNavigating,   ///< to the current ring's staging pose
+  kTargeting,    ///< perception and the TCP alignment over the ring
+  kSampling,     ///< the lift and closure cycle
+  kWaitingGnss,  ///< stopped: RTK lost while navigating
+  kPaused,       ///< stopped by the operator; resume goes on with the current ring
+  kReturning,    ///< to the start pose
+  kCompleted,
+  kAborted,  ///< by the operator, the e-stop or a storage fault
+  kFailed,   ///< a fault the mission could not go on from
+};
+const char* to_string(MissionState s);
+bool is_final(MissionState s);
+
+/// A mission's run: its status and one visit per ring.
+struct MissionRun {
+  std::string run_key;
+  MissionSpec spec;
+  MissionState state = MissionState::kIdle;
+  std::string message;  ///< the last state change's reason
+  std::vector<RingVisit> visits;
+  std::size_t current = 0;  ///< index into visits while at a ring
+  geometry::Pose2 start_pose;
+  double started_s = 0.0;
+  double ended_s = -1.0;
+  bool low_battery = false;  ///< went home early
+
+  /// runs.status: running, completed, aborted, failed.
+  const char* run_status() const;
+};
+
+}  // namespace we::mission

@@ -1,0 +1,149 @@
+#include "server/mission_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "db/database.hpp"
+#include "db/migrations.hpp"
+#include "db/record_writer.hpp"
+#include "db/site_repository.hpp"
+#include "robot/bench/mission_simulation.hpp"
+#include "robot/config/robot_config.hpp"
+#include "server/app_config.hpp"
+
+namespace we::server {
+
+namespace {
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json flux_json(const bench::FluxVsTruth& f) {
+  return {{"measured", number_or_null(f.measured)}, {"true", number_or_null(f.truth)}};
+}
+
+}  // namespace
+
+int run_simulate_mission(const MissionCli& cli) {
+  AppConfig cfg;
+  site::Site site;
+  std::vector<std::string> overrides = cli.overrides;
+  if (!cli.profile.empty()) overrides.push_back("sim.profile=" + cli.profile);
+  if (cli.seed >= 0) overrides.push_back("sim.seed=" + std::to_string(cli.seed));
+  // Indoors there is no sky: the mission starts from odometry.
+  if (cli.profile == "indoor") overrides.push_back("mission.require_rtk=false");
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    cfg = load_app_config(cli.config, overrides);
+    site = config::load_site_file(cli.site.empty() ? cfg.robot.site_file
+                                                   : std::filesystem::path(cli.site));
+  } catch (const config::ConfigError& e) {
+    std::cerr << "wetexplorer simulate mission: invalid configuration or site\n"
+              << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer simulate mission: " << e.what() << "\n";
+    return 2;
+  }
+  if (cli.rings < 0 || cli.rings > static_cast<int>(site.rings.size())) {
+    std::cerr << "wetexplorer simulate mission: --rings must be within [1, " << site.rings.size()
+              << "] for site '" << site.name << "' (got " << cli.rings << ")\n";
+    return 2;
+  }
+  bench::MissionSimulationOptions opt;
+  opt.robot = cfg.robot.robot;
+  opt.twin = cfg.robot.twin;
+  opt.site = site;
+  opt.spec.site = site.name;
+  const std::size_t n = cli.rings == 0 ? site.rings.size() : static_cast<std::size_t>(cli.rings);
+  for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
+  opt.spec.closure_s = cli.closure_s >= 0.0 ? cli.closure_s : cfg.robot.robot.sampling.closure_s;
+  opt.spec.dead_band_s = cfg.robot.robot.sampling.flux.dead_band_s;
+  opt.spec.retries_per_ring = cli.retries;
+  opt.spec.return_to_start = !cli.no_return;
+  if (auto errors = opt.spec.validate(); !errors.empty()) {
+    std::cerr << "wetexplorer simulate mission: " << errors.front() << "\n";
+    return 2;
+  }
+
+  std::unique_ptr<db::RecordWriter> writer;
+  if (!cli.db.empty()) {
+    try {
+      db::Database database(cli.db);
+      db::migrate(database);
+      db::SiteRepository(database).upsert(site);
+      writer = std::make_unique<db::RecordWriter>(cli.db, cfg.database.writer);
+    } catch (const std::exception& e) {
+      std::cerr << "wetexplorer simulate mission: " << cli.db << ": " << e.what() << "\n";
+      return 2;
+    }
+    opt.sink = writer.get();
+  }
+  const auto res = bench::run_mission_simulation(opt);
+  std::uint64_t db_dropped = 0;
+  if (writer) {
+    const bool flushed = writer->flush(30.0);
+    writer->stop();
+    db_dropped = writer->stats().dropped();
+    if (!flushed) {
+      std::cerr << "wetexplorer simulate mission: not every record reached " << cli.db << "\n";
+      return 1;
+    }
+  }
+
+  nlohmann::json rings = nlohmann::json::array();
+  for (const auto& r : res.rings) {
+    rings.push_back(
+        {{"ring", r.ring},
+         {"status", r.status},
+         {"reached", r.reached},
+         {"staging_time_s", r.staging_time_s >= 0.0 ? nlohmann::json(r.staging_time_s) : nullptr},
+         {"targeting", r.targeting},
+         {"placement_error_mm",
+          r.placement_error_mm >= 0.0 ? nlohmann::json(r.placement_error_mm) : nullptr},
+         {"estimated_placement_error_mm", r.estimated_placement_error_mm >= 0.0
+                                              ? nlohmann::json(r.estimated_placement_error_mm)
+                                              : nullptr},
+         {"sealed", r.sealed},
+         {"attempts", r.attempts},
+         {"fault", r.fault},
+         {"fluxes",
+          {{"co2", flux_json(r.co2)}, {"ch4", flux_json(r.ch4)}, {"n2o", flux_json(r.n2o)}}}});
+  }
+  nlohmann::json out{{"status", res.status},
+                     {"message", res.message},
+                     {"profile", cli.profile.empty() ? "config" : cli.profile},
+                     {"seed", cfg.robot.twin.seed},
+                     {"rings", rings},
+                     {"sealed", res.sealed},
+                     {"collisions", res.collisions},
+                     {"no_go_entries", res.no_go_entries},
+                     {"sim_seconds", res.sim_seconds},
+                     {"wall_seconds", res.wall_seconds},
+                     {"realtime_factor", res.realtime_factor},
+                     {"battery_used_wh", res.battery_used_wh}};
+  if (writer) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
+  if (cli.json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::printf("mission %s: %s\n", res.status.c_str(), res.message.c_str());
+    std::printf("%-6s %-8s %8s %-18s %9s %6s %3s %12s %12s\n", "ring", "status", "staging",
+                "targeting", "place_mm", "sealed", "n", "co2 meas", "co2 true");
+    for (const auto& r : res.rings) {
+      std::printf("%-6s %-8s %8.1f %-18s %9.1f %6s %3d %12.4f %12.4f\n", r.ring.c_str(),
+                  r.status.c_str(), r.staging_time_s, r.targeting.c_str(), r.placement_error_mm,
+                  r.sealed ? "yes" : "no", r.attempts, r.co2.measured, r.co2.truth);
+    }
+    std::printf(
+        "%d of %zu sealed, %d collisions, %d no-go entries, %.0f s simulated in %.1f s "
+        "(%.0fx real time), %.1f Wh\n",
+        res.sealed, res.rings.size(), res.collisions, res.no_go_entries, res.sim_seconds,
+        res.wall_seconds, res.realtime_factor, res.battery_used_wh);
+  }
+  return res.status == "completed" ? 0 : 1;
+}
+
+}  // namespace we::server

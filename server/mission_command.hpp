@@ -1,0 +1,27 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace we::server {
+
+struct MissionCli {
+  std::string config;       ///< configuration file
+  std::string site;         ///< site file; default: the config's site_file
+  std::string profile;      ///< indoor or outdoor (sim.profile); default: the config's
+  std::int64_t seed = -1;   ///< -1: the config's sim.seed
+  int rings = 0;            ///< the site's first N rings, in order; 0: all of them
+  double closure_s = -1.0;  ///< < 0: the config's sampling.closure_s
+  int retries = 1;
+  bool no_return = false;
+  std::string db;  ///< when set: the whole run is stored in this SQLite file
+  bool json = false;
+  std::vector<std::string> overrides;
+};
+
+/// `wetexplorer simulate mission`: one mission, headless in lockstep on the
+/// twin, graded against its truth; prints the result (JSON with --json).
+int run_simulate_mission(const MissionCli& cli);
+
+}  // namespace we::server
