@@ -121,6 +121,8 @@ robot:
     retarget_until_m: 0.0        # fresh frames refine the target while the TCP is farther
                                  # (the collar stays in view under the chamber to the end)
     ring_max_offset_m: 0.30      # a frame farther than this from the survey is not the ring
+    backout_max_m: 1.0           # standing over a collar (after a closure): straight back this far at most
+    backout_speed_mps: 0.10      # before planning from a clear pose
     pure_pursuit:                # Nav2's Regulated Pure Pursuit with the paper's values
       desired_speed_mps: 0.20    # paper
       lookahead_time_s: 1.5      # paper: lookahead = |v| x this, within the two below

@@ -415,6 +415,18 @@ ExportSummary export_runs(Database& db, HistoryRepository& history,
       out.raw(",\"started_utc\":").json_text(v.started_utc);
       out.raw(",\"ended_utc\":").json_text(v.ended_utc).raw(",\"message\":").json_text(v.message);
       out.raw(",\"tcp_error_m\":").json_num(v.tcp_error_m);
+      out.raw(",\"attempt\":");
+      if (v.attempt)
+        out.integer(*v.attempt);
+      else
+        out.raw("null");
+      out.raw(",\"targeting\":");
+      if (v.targeting.empty())
+        out.raw("null");
+      else
+        out.json_text(v.targeting);
+      out.raw(",\"staging_time_s\":").json_num(v.staging_time_s);
+      out.raw(",\"sealed\":").raw(v.sealed ? (*v.sealed ? "true" : "false") : "null");
       out.raw(",\"chamber\":{\"area_m2\":").json_num(v.area_m2);
       out.raw(",\"volume_m3\":").json_num(v.volume_m3);
       out.raw(",\"pressure_pa\":").json_num(v.pressure_pa);

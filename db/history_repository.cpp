@@ -128,7 +128,8 @@ Page<VisitRow> HistoryRepository::visit_page(const HistoryQuery& q, bool paged) 
                   "v.chamber_area_m2, v.chamber_volume_m3, v.chamber_pressure_pa, "
                   "v.chamber_temperature_k, r.lat_deg, r.lon_deg, v.tcp_error_m, "
                   "(SELECT min(f.window_start_s) FROM fluxes f WHERE f.visit_id = v.id), "
-                  "(SELECT max(f.window_end_s) FROM fluxes f WHERE f.visit_id = v.id) "
+                  "(SELECT max(f.window_end_s) FROM fluxes f WHERE f.visit_id = v.id), "
+                  "v.attempt, coalesce(v.targeting, ''), v.staging_time_s, v.sealed "
                   "FROM ring_visits v JOIN rings r ON v.ring_id = r.id "
                   "JOIN sites s ON r.site_id = s.id WHERE ") +
       kWhereVisit + time_window("v.started_utc", true) + "AND v.id > ?6 ORDER BY v.id LIMIT ?7");
@@ -153,6 +154,10 @@ Page<VisitRow> HistoryRepository::visit_page(const HistoryQuery& q, bool paged) 
     v.tcp_error_m = s.column_optional_double(15);
     v.window_start_s = s.column_optional_double(16);
     v.window_end_s = s.column_optional_double(17);
+    if (!s.column_is_null(18)) v.attempt = s.column_int(18);
+    v.targeting = s.column_text(19);
+    v.staging_time_s = s.column_optional_double(20);
+    if (!s.column_is_null(21)) v.sealed = s.column_int(21) != 0;
     return v;
   });
 }

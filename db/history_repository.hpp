@@ -57,6 +57,10 @@ struct VisitRow {
   std::optional<double> lat_deg, lon_deg;                                ///< the ring
   std::optional<double> tcp_error_m;
   std::optional<double> window_start_s, window_end_s;  ///< of its fluxes, since touch-down [s]
+  std::optional<std::int64_t> attempt;                 ///< navigations to the ring in its run
+  std::string targeting;                 ///< registered, centroid_fallback, taught_position; ""
+  std::optional<double> staging_time_s;  ///< start to the staging pose [s]
+  std::optional<bool> sealed;            ///< the lift reported the chamber on the collar
 };
 
 struct FluxRow {

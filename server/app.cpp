@@ -51,6 +51,8 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
   }
   reader_ = std::make_unique<db::HistoryReader>(config.database.path);
   AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, reader_.get()};
+  info.default_closure_s = config.robot.robot.sampling.closure_s;
+  info.default_dead_band_s = config.robot.robot.sampling.flux.dead_band_s;
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 

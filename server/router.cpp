@@ -8,6 +8,7 @@
 
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
+#include "server/mission_handler.hpp"
 #include "server/plan_handler.hpp"
 #include "server/static_files.hpp"
 
@@ -31,10 +32,14 @@ Response json_response(const Request& req, http::status status, const nlohmann::
   return server::json_response(req.version(), req.keep_alive(), status, body);
 }
 
+}  // namespace
+
 Response command_response(const Request& req, const runtime::CommandResult& r) {
   if (!r.accepted) return error_response(req, http::status::conflict, r.message);
   return json_response(req, http::status::accepted, {{"accepted", true}, {"message", r.message}});
 }
+
+namespace {
 
 Response status(const Request& req, ServerContext& ctx) {
   auto body = telemetry_to_json(ctx.robot.telemetry());
@@ -357,6 +362,7 @@ Response handle_request(const Request& req, ServerContext& ctx) {
           req, http::status::ok,
           {{"seq", seq}, {"path", poses}, {"path_format", "[x_m, y_m, yaw_rad, reverse]"}});
     }
+    if (path.starts_with("/api/v1/missions/")) return handle_mission(req, ctx, path);
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");
     }

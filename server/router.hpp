@@ -15,7 +15,8 @@ namespace we::server {
 /// Request -> response, touching no socket (Beast's handle_request role).
 /// Routes: GET /healthz, GET /api/v1/status, GET /api/v1/site,
 /// POST /api/v1/robot/{estop,estop/release,demo,sample,navigate,navigate/cancel},
-/// GET /api/v1/robot/navigation/path, the history (history_handler.hpp:
+/// GET /api/v1/robot/navigation/path, POST /api/v1/missions/{run,pause,resume,abort}
+/// (mission_handler.hpp), the history (history_handler.hpp:
 /// runs, fluxes, samples, events), and static files.
 Response handle_request(const Request& req, ServerContext& ctx);
 /// True for the routes answered by another thread (handle_request_async):
@@ -62,5 +63,8 @@ Response problem_response(unsigned version, bool keep_alive, http::status status
                           const std::string& message, const std::string& field = "");
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const std::string& field = "");
+/// What the robot said of a command: 202 {"accepted": true, "message"} when
+/// queued, 409 with its reason when refused.
+Response command_response(const Request& req, const runtime::CommandResult& r);
 
 }  // namespace we::server

@@ -45,6 +45,10 @@ struct AppInfo {
   site::Site site;
   /// Runs the history routes' reads off the io threads; null: they answer 503.
   db::HistoryReader* history = nullptr;
+  /// A mission started without them closes for this long and skips this
+  /// much at the start (config sampling.closure_s, sampling.dead_band_s) [s].
+  double default_closure_s = 300.0;
+  double default_dead_band_s = 20.0;
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

@@ -255,7 +255,9 @@ void read_navigation(YamlReader& r, const YAML::Node& nav, const YAML::Node& vel
                    {"ring_wait_s", &n.ring_wait_s},
                    {"ring_frames", &n.ring_frames},
                    {"retarget_until_m", &n.retarget_until_m},
-                   {"ring_max_offset_m", &n.ring_max_offset_m}},
+                   {"ring_max_offset_m", &n.ring_max_offset_m},
+                   {"backout_max_m", &n.backout_max_m},
+                   {"backout_speed_mps", &n.backout_speed_mps}},
                   {"pure_pursuit", "alignment"});
     auto& q = n.rpp;
     r.read_fields(child(nav, "pure_pursuit"), p + ".pure_pursuit",

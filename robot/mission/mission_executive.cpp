@@ -262,7 +262,8 @@ void MissionExecutive::step(const MissionInputs& in) {
         r.low_battery = true;
         return go_home(in, text);
       }
-      const bool driving = in.nav_phase == navigation::NavPhase::kPlanning ||
+      const bool driving = in.nav_phase == navigation::NavPhase::kBackingOut ||
+                           in.nav_phase == navigation::NavPhase::kPlanning ||
                            in.nav_phase == navigation::NavPhase::kFollowing;
       if (params_.require_rtk && !in.rtk_fixed && driving) {
         plant_.stop_navigation("RTK lost");

@@ -20,6 +20,8 @@ std::vector<std::string> NavigatorParams::validate() const {
   if (ring_frames < 1) common::fail(e, "ring_frames", "must be >= 1", ring_frames);
   common::require_non_negative(e, "retarget_until_m", retarget_until_m);
   common::require_positive(e, "ring_max_offset_m", ring_max_offset_m);
+  common::require_non_negative(e, "backout_max_m", backout_max_m);
+  common::require_positive(e, "backout_speed_mps", backout_speed_mps);
   return e;
 }
 
@@ -27,6 +29,8 @@ const char* to_string(NavPhase p) {
   switch (p) {
     case NavPhase::kIdle:
       return "idle";
+    case NavPhase::kBackingOut:
+      return "backing_out";
     case NavPhase::kPlanning:
       return "planning";
     case NavPhase::kFollowing:
@@ -107,7 +111,50 @@ void Navigator::start(const NavGoal& goal, const NavInputs& in) {
   seen_.clear();
   blocked_since_s_ = -1.0;
   last_update_s_ = in.now_s;
+  const double backout = in.costmap ? backout_distance(in.T_map_base, in.costmap) : 0.0;
+  if (backout > 0.0) {
+    status_.phase = NavPhase::kBackingOut;
+    backout_m_ = backout;
+    backout_from_odom_ = in.T_odom_base.translation().head<2>();
+    if (on_event_) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "navigation: the footprint touches an obstacle where it stands; backing out "
+                    "%.2f m first",
+                    backout);
+      on_event_(false, text);
+    }
+    return;
+  }
   request_plan(in, "");
+}
+
+double Navigator::backout_distance(const geometry::Pose2& start,
+                                   const std::shared_ptr<const mapping::Costmap>& map) {
+  const auto& padded = checker_for(map);
+  if (!padded.collides(start.x, start.y, start.yaw)) return 0.0;
+  // Every pose on the way must be clear strictly (the robot may graze the
+  // padding it stands in), the last one with the padding: a plan from
+  // there starts clear, not stop-and-go on the collision look-ahead.
+  const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+  constexpr double kStep = 0.05;  // [m], a cell
+  for (double d = kStep; d <= params_.backout_max_m + 1e-9; d += kStep) {
+    const double x = start.x - d * c, y = start.y - d * s;
+    if (!padded.collides(x, y, start.yaw)) return d;
+    if (strict_checker_->collides(x, y, start.yaw)) return -1.0;
+  }
+  return -1.0;
+}
+
+// Straight back on the odometry (continuous, no GNSS jumps) until the
+// distance is covered; then the plan starts from a free pose.
+kinematics::Twist2 Navigator::back_out(const NavInputs& in) {
+  const double moved = (in.T_odom_base.translation().head<2>() - backout_from_odom_).norm();
+  if (moved >= backout_m_) {
+    request_plan(in, "");
+    return {};
+  }
+  return {-params_.backout_speed_mps, 0.0};
 }
 
 void Navigator::request_plan(const NavInputs& in, const std::string& why) {
@@ -221,6 +268,8 @@ kinematics::Twist2 Navigator::update(const NavInputs& in) {
   switch (status_.phase) {
     case NavPhase::kIdle:
       return {};
+    case NavPhase::kBackingOut:
+      return back_out(in);
     case NavPhase::kPlanning: {
       std::optional<PlanOutcome> out;
       {
@@ -292,7 +341,10 @@ kinematics::Twist2 Navigator::follow(const NavInputs& in) {
     case control::RppState::kBlocked:
       if (blocked_since_s_ < 0.0) {
         blocked_since_s_ = in.now_s;
-        if (on_event_) on_event_(true, "navigation: blocked ahead, stopped");
+        // One event per episode, not one per stop of a stop-and-go.
+        if (on_event_ && in.now_s - last_blocked_event_s_ > 5.0)
+          on_event_(true, "navigation: blocked ahead, stopped");
+        last_blocked_event_s_ = in.now_s;
       }
       if (in.now_s - blocked_since_s_ >= params_.blocked_replan_after_s) {
         if (status_.replans >= params_.max_replans) {

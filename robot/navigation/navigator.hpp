@@ -30,11 +30,16 @@ struct NavigatorParams {
   int ring_frames = 3;            ///< registered frames averaged into the target
   double retarget_until_m = 0.0;  ///< fresh frames move the target while the TCP is farther [m]
   double ring_max_offset_m = 0.30;  ///< a frame farther from the survey is not this ring [m]
+  /// A start whose footprint touches an obstacle (the robot stands with its
+  /// chamber over the collar it just sampled) is first left straight back,
+  /// the way the alignment came in, by up to this much [m]; 0 never.
+  double backout_max_m = 1.0;
+  double backout_speed_mps = 0.10;  ///< reverse speed while backing out [m/s]
 
   std::vector<std::string> validate() const;
 };
 
-enum class NavPhase { kIdle, kPlanning, kFollowing, kTargeting, kAligning };
+enum class NavPhase { kIdle, kBackingOut, kPlanning, kFollowing, kTargeting, kAligning };
 const char* to_string(NavPhase p);
 
 enum class NavOutcome {
@@ -139,6 +144,12 @@ class Navigator {
   kinematics::Twist2 follow(const NavInputs& in);
   kinematics::Twist2 target(const NavInputs& in);
   kinematics::Twist2 align(const NavInputs& in);
+  kinematics::Twist2 back_out(const NavInputs& in);
+  /// How far straight back from `start` the footprint is clear of `map`'s
+  /// obstacles and padding; 0 when it is clear where it stands, < 0 when no
+  /// pose within backout_max_m is (or the way back is blocked).
+  double backout_distance(const geometry::Pose2& start,
+                          const std::shared_ptr<const mapping::Costmap>& map);
   void begin_alignment(const NavInputs& in);
   void finish(NavOutcome outcome, double now_s, const std::string& message);
   const mapping::FootprintChecker& checker_for(const std::shared_ptr<const mapping::Costmap>& map);
@@ -161,8 +172,11 @@ class Navigator {
   double last_update_s_ = 0.0;
   double dt_ = 0.0;  // since the previous update [s]
   double blocked_since_s_ = -1.0;
+  double last_blocked_event_s_ = -1e9;
   double targeting_since_s_ = 0.0;
   std::vector<RingSighting> seen_;  // of the goal ring, since targeting began
+  geometry::Vec2 backout_from_odom_ = geometry::Vec2::Zero();  // where backing out began [m]
+  double backout_m_ = 0.0;                                     // how far to go [m]
 };
 
 }  // namespace we::navigation

@@ -15,6 +15,8 @@
 
 #include "db/database.hpp"
 #include "db/migrations.hpp"
+#include "db/site_repository.hpp"
+#include "tests/db/history_fixture.hpp"
 #include "tests/db/scalar_query.hpp"
 #include "tests/test_paths.hpp"
 
@@ -184,6 +186,42 @@ TEST(RecordWriter, ConcurrentProducersLoseNothingWithRoom) {
   EXPECT_EQ(count(path, "SELECT count(*) FROM poses"), 20000);
   EXPECT_EQ(count(path, "SELECT count(DISTINCT t_s) FROM poses"), 20000);
   EXPECT_FALSE(w.offer(pose(1)));  // stopped: refused, not blocked
+}
+
+// A visit can end in its first record (a mission's ring skipped before it
+// was ever tried); it still gets its end time. The run's row is its own
+// record: a visit's end does not end the run.
+TEST(RecordWriter, AVisitWhoseFirstRecordIsFinalHasAnEndAndLeavesItsRunRunning) {
+  test::TempDir dir;
+  const auto path = fresh_db(dir);
+  {
+    Database db(path);
+    SiteRepository(db).upsert(fixtures::two_ring_site());
+  }
+  RecordWriter w(path, fast_params());
+  w.offer(runtime::RunRecord{"run-1", "bog", "", "running", "", false});
+  runtime::VisitRecord v;
+  v.run_key = "run-1";
+  v.visit_key = "run-1-A";
+  v.site = "bog";
+  v.ring = "A";
+  v.status = "skipped";
+  v.final = true;
+  v.message = "low battery";
+  w.offer(v);
+  ASSERT_TRUE(w.flush());
+  EXPECT_EQ(count(path,
+                  "SELECT count(*) FROM ring_visits WHERE status = 'skipped' AND "
+                  "ended_utc IS NOT NULL AND tcp_error_m IS NULL AND attempt IS NULL"),
+            1);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs WHERE status = 'running' AND ended_utc IS NULL"),
+            1);
+  w.offer(runtime::RunRecord{"run-1", "bog", "", "aborted", "operator", true});
+  ASSERT_TRUE(w.flush());
+  EXPECT_EQ(count(path,
+                  "SELECT count(*) FROM runs WHERE status = 'aborted' AND site = 'bog' AND "
+                  "message = 'operator' AND ended_utc IS NOT NULL"),
+            1);
 }
 
 // A record the database refuses (its ring is unknown, so the visit has no

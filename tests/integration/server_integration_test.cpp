@@ -292,6 +292,63 @@ TEST_F(ServerIntegration, HeadAnswersHeadersWithoutABody) {
   EXPECT_EQ(json::parse(res.body())["status"], "ok");
 }
 
+// A mission through the REST routes: bad bodies are refused naming the
+// field, a good one starts on the robot, abort ends it, and the run and its
+// visits are in the database.
+TEST_F(ServerIntegration, MissionRoutesStartAndAbortARunThatIsStored) {
+  for (const auto& [body, status, field] :
+       {std::tuple{R"({"ringz": ["R1"]})", 400u, "ringz"},
+        std::tuple{R"({"rings": "R1"})", 400u, "rings"},
+        std::tuple{R"({"rings": ["R1"], "closure_s": -5})", 400u, "closure_s"},
+        std::tuple{R"({"rings": ["R1", "R1"]})", 400u, "rings"},
+        std::tuple{R"({"rings": ["R1"], "on_ring_failure": "panic"})", 400u, "on_ring_failure"},
+        std::tuple{R"({"rings": ["R9"]})", 404u, "rings"}}) {
+    const auto r = request(port_, http::verb::post, "/api/v1/missions/run", body);
+    EXPECT_EQ(r.status, status) << body << ": " << r.body;
+    EXPECT_EQ(json::parse(r.body)["field"], field) << body << ": " << r.body;
+  }
+  const auto get = request(port_, http::verb::get, "/api/v1/missions/run");
+  EXPECT_EQ(get.status, 405u);
+
+  auto mission = [&] {
+    return json::parse(request(port_, http::verb::get, "/api/v1/status").body)["mission"];
+  };
+  const auto started = request(port_, http::verb::post, "/api/v1/missions/run",
+                               R"({"rings": ["R1", "R2"], "closure_s": 60, "name": "it"})");
+  ASSERT_EQ(started.status, 202u) << started.body;
+  json m;
+  for (int i = 0; i < 100; ++i) {
+    m = mission();
+    if (m["state"] == "navigating" || m["state"] == "targeting") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(m["state"] == "navigating" || m["state"] == "targeting") << m.dump();
+  EXPECT_EQ(m["name"], "it");
+  ASSERT_EQ(m["rings"].size(), 2u);
+  EXPECT_EQ(m["rings"][0]["ring"], "R1");
+  EXPECT_EQ(m["current"], 0);
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 202u);
+  for (int i = 0; i < 50 && mission()["state"] != "aborted"; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(mission()["state"], "aborted");
+  const std::string key = m["run_key"].get<std::string>();
+  bool stored = false;
+  for (int i = 0; i < 50 && !stored; ++i) {
+    stored = sql_count(db_path_,
+                       "SELECT count(*) FROM runs WHERE status = 'aborted' AND "
+                       "ended_utc IS NOT NULL AND run_key = '" +
+                           key + "'") == 1;
+    if (!stored) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(stored);
+  EXPECT_EQ(sql_count(db_path_,
+                      "SELECT count(*) FROM ring_visits WHERE status = 'skipped' AND "
+                      "ended_utc IS NOT NULL"),
+            2)
+      << sql_count(db_path_, "SELECT count(*) FROM ring_visits WHERE ended_utc IS NULL")
+      << " visits without an end";
+}
+
 TEST_F(ServerIntegration, BadRequestsGetClearErrors) {
   auto r = request(port_, http::verb::post, "/api/v1/robot/demo", "{not json");
   EXPECT_EQ(r.status, 400u);

@@ -9,6 +9,7 @@
 #include "robot/config/robot_config.hpp"
 #include "robot/runtime/robot.hpp"
 #include "robot/sim/twin.hpp"
+#include "tests/runtime/nav_rig.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::runtime {
@@ -16,85 +17,6 @@ namespace {
 
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-class EventSink : public RecordSink {
- public:
-  bool offer(Record r) noexcept override {
-    if (const auto* e = std::get_if<EventRecord>(&r)) events.push_back(e->event);
-    return true;
-  }
-  bool saw(const std::string& kind, const std::string& text) const {
-    for (const auto& e : events)
-      if (e.kind == kind && e.message.find(text) != std::string::npos) return true;
-    return false;
-  }
-  std::vector<Event> events;
-};
-
-// The robot as the shipped configuration builds it (cameras, perception,
-// the tcp frame, the navigator), on the twin with a noise profile, in lockstep.
-struct NavRig {
-  explicit NavRig(const std::string& profile, std::uint64_t seed = 1,
-                  const std::function<void(site::Site&)>& edit_site = {},
-                  const std::function<void(config::RobotConfig&)>& edit_config = {}) {
-    auto root = config::load_yaml_file(test::source_dir() / "config" / "wetexplorer.yaml");
-    config::apply_override(root, "sim.profile=" + profile);
-    config::apply_override(root, "sim.seed=" + std::to_string(seed));
-    config::apply_override(root, "robot.loop.executor.mode=lockstep");
-    config::apply_override(root, "robot.demo.on_start=false");
-    config::YamlReader reader("wetexplorer.yaml");
-    cfg = config::read_robot_config(root, test::source_dir() / "config", reader);
-    reader.throw_if_errors();
-    site = config::load_site_file(cfg.site_file);
-    if (edit_site) edit_site(site);
-    if (edit_config) edit_config(cfg);
-    auto t = std::make_unique<sim::Twin>(cfg.twin, cfg.robot.kinematics, site.start_pose, site);
-    twin = t.get();
-    robot = std::make_unique<Robot>(cfg.robot, site, std::move(t), clock, &sink);
-    robot->run_for(seconds(3));  // the lift homes, the estimate settles
-  }
-  RobotHandle handle() const { return robot->handle(); }
-  /// Runs until the robot leaves `mode` (or `limit_s` passes); returns the seconds run.
-  double run_while(RobotMode mode, double limit_s) {
-    double t = 0.0;
-    while (t < limit_s && handle().telemetry().mode == mode) {
-      robot->run_for(milliseconds(50));
-      t += 0.05;
-    }
-    return t;
-  }
-  /// Posts `cmd` and runs until the navigation ends (or `limit_s` passes).
-  NavigationTelemetry navigate(const NavigateTo& cmd, double limit_s = 120.0) {
-    EXPECT_TRUE(handle().post(cmd).accepted);
-    robot->run_for(milliseconds(100));
-    run_while(RobotMode::kNavigating, limit_s);
-    return handle().telemetry().navigation;
-  }
-  const site::Ring& ring(const std::string& name) const {
-    for (const auto& r : site.rings)
-      if (r.name == name) return r;
-    throw std::runtime_error("no ring " + name);
-  }
-  /// Lowers the chamber (a sampling cycle) and returns where it touched
-  /// down: the true distance from the rim's centre to the ring's [m], or
-  /// NaN when it never rested.
-  double lower_and_measure(const std::string& name) {
-    if (!handle().post(Sample{name}).accepted) return std::nan("");
-    for (int i = 0; i < 300 && !twin->ground_truth().chamber_resting; ++i)
-      robot->run_for(milliseconds(100));
-    if (!twin->ground_truth().chamber_resting) return std::nan("");
-    sealed = twin->ground_truth().chamber_sealed;
-    return (twin->ground_truth().p_map_chamber - ring(name).p_map).norm();
-  }
-  bool sealed = false;
-
-  config::RobotConfig cfg;
-  site::Site site;
-  time::SimClock clock;
-  EventSink sink;
-  sim::Twin* twin = nullptr;
-  std::unique_ptr<Robot> robot;
-};
 
 class NavigationOnProfile : public ::testing::TestWithParam<const char*> {};
 
@@ -232,6 +154,33 @@ TEST_P(EStopInPhase, StopsAtOnce) {
 
 INSTANTIATE_TEST_SUITE_P(Phases, EStopInPhase,
                          ::testing::Values("planning", "following", "targeting", "aligning"));
+
+// Where a closure leaves it, the chassis front (0.45 m ahead of base_link)
+// can stand inside the keep-out disc (0.15 m) of the collar under the
+// chamber (0.60 m ahead): the TCP a few centimetres past the ring centre,
+// or the estimate moved while it stood. No plan may start in a collision;
+// it backs out straight, the way the alignment brought it in, then plans.
+TEST(Navigation, AStartOverACollarBacksOutBeforePlanning) {
+  NavRig rig("indoor", 8, [](site::Site& s) {
+    s.start_pose = {-0.55, 0.0, 0.0};  // the TCP 5 cm past R1's centre
+  });
+  const auto& r1 = rig.ring("R1");
+  const double start_to_r1 = std::hypot(rig.twin->ground_truth().p_map_chamber.x() - r1.p_map.x(),
+                                        rig.twin->ground_truth().p_map_chamber.y() - r1.p_map.y());
+  ASSERT_LT(start_to_r1, 0.08) << "the rig does not start over the collar";
+  const int contacts_at_start =
+      rig.twin->ground_truth().collisions;  // the twin's: front on the rim
+  ASSERT_TRUE(rig.handle().post(NavigateTo{"R2", std::nullopt, true}).accepted);
+  rig.robot->run_for(milliseconds(100));
+  EXPECT_EQ(rig.handle().telemetry().navigation.phase, "backing_out");
+  rig.robot->run_for(milliseconds(100));
+  EXPECT_LT(rig.twin->ground_truth().twist.vx, 0.0) << "backing out drives in reverse";
+  rig.run_while(RobotMode::kNavigating, 120.0);
+  EXPECT_EQ(rig.handle().telemetry().navigation.outcome, "reached")
+      << rig.handle().telemetry().navigation.message;
+  EXPECT_TRUE(rig.sink.saw("navigation", "backing out"));
+  EXPECT_EQ(rig.twin->ground_truth().collisions, contacts_at_start) << "no new contact";
+}
 
 // On a 10 deg slope the chamber hangs plumb: it lands where its pivot is,
 // 0.30 sin(10 deg) = 5 cm downhill of where the tcp frame points. The

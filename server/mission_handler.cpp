@@ -1,0 +1,120 @@
+#include "server/mission_handler.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "server/router.hpp"
+
+namespace we::server {
+
+namespace {
+
+Response only_post(const Request& req) {
+  auto res =
+      error_response(req, http::status::method_not_allowed,
+                     std::string(to_std(req.method_string())) + " is not allowed here: use POST");
+  res.set(http::field::allow, "POST");
+  return res;
+}
+
+// A field error of MissionSpec::validate() ("mission: closure_s: ...") names its field.
+std::string field_of(const std::string& error) {
+  std::string e = error;
+  if (e.rfind("mission: ", 0) == 0) e = e.substr(9);
+  const auto colon = e.find(':');
+  std::string field = colon == std::string::npos ? "" : e.substr(0, colon);
+  if (const auto bracket = field.find('['); bracket != std::string::npos) field.resize(bracket);
+  return field;
+}
+
+Response run(const Request& req, ServerContext& ctx) {
+  const auto body = nlohmann::json::parse(req.body(), nullptr, false);
+  if (body.is_discarded() || !body.is_object())
+    return error_response(req, http::status::bad_request,
+                          "body must be a JSON object with \"rings\": [NAME, ...]");
+  if (auto extra = unknown_member(body, {"rings", "closure_s", "dead_band_s", "retries_per_ring",
+                                         "on_ring_failure", "return_to_start", "name"});
+      !extra.empty())
+    return error_response(req, http::status::bad_request, "unknown member '" + extra + "'", extra);
+  mission::MissionSpec spec;
+  spec.closure_s = ctx.info.default_closure_s;
+  spec.dead_band_s = ctx.info.default_dead_band_s;
+  if (!body.contains("rings") || !body["rings"].is_array())
+    return error_response(req, http::status::bad_request, "'rings' must be an array of ring names",
+                          "rings");
+  for (const auto& r : body["rings"]) {
+    if (!r.is_string())
+      return error_response(req, http::status::bad_request,
+                            "'rings' must be an array of ring names", "rings");
+    spec.rings.push_back(r.get<std::string>());
+  }
+  auto number = [&](const char* key, double& out) {
+    if (!body.contains(key)) return true;
+    if (!body[key].is_number()) return false;
+    out = body[key].get<double>();
+    return true;
+  };
+  if (!number("closure_s", spec.closure_s))
+    return error_response(req, http::status::bad_request, "'closure_s' must be a number [s]",
+                          "closure_s");
+  if (!number("dead_band_s", spec.dead_band_s))
+    return error_response(req, http::status::bad_request, "'dead_band_s' must be a number [s]",
+                          "dead_band_s");
+  if (body.contains("retries_per_ring")) {
+    if (!body["retries_per_ring"].is_number_integer())
+      return error_response(req, http::status::bad_request, "'retries_per_ring' must be an integer",
+                            "retries_per_ring");
+    const auto n = body["retries_per_ring"].get<std::int64_t>();
+    spec.retries_per_ring = static_cast<int>(std::clamp<std::int64_t>(n, -1, 1000));
+  }
+  if (body.contains("on_ring_failure")) {
+    const auto& p = body["on_ring_failure"];
+    if (p == "skip") {
+      spec.on_ring_failure = mission::RingFailurePolicy::kSkip;
+    } else if (p == "abort") {
+      spec.on_ring_failure = mission::RingFailurePolicy::kAbort;
+    } else {
+      return error_response(req, http::status::bad_request,
+                            "'on_ring_failure' must be \"skip\" or \"abort\"", "on_ring_failure");
+    }
+  }
+  if (body.contains("return_to_start")) {
+    if (!body["return_to_start"].is_boolean())
+      return error_response(req, http::status::bad_request,
+                            "'return_to_start' must be true or false", "return_to_start");
+    spec.return_to_start = body["return_to_start"].get<bool>();
+  }
+  if (body.contains("name")) {
+    if (!body["name"].is_string())
+      return error_response(req, http::status::bad_request, "'name' must be a string", "name");
+    spec.name = body["name"].get<std::string>();
+  }
+  if (const auto errors = spec.validate(); !errors.empty())
+    return error_response(req, http::status::bad_request, errors.front(), field_of(errors.front()));
+  const auto& rings = ctx.info.site.rings;
+  for (const auto& name : spec.rings) {
+    if (std::none_of(rings.begin(), rings.end(),
+                     [&](const site::Ring& r) { return r.name == name; }))
+      return error_response(req, http::status::not_found,
+                            "no ring named '" + name + "' on site '" + ctx.info.site.name + "'",
+                            "rings");
+  }
+  spec.site = ctx.info.site.name;
+  return command_response(req, ctx.robot.post(runtime::StartMission{spec}));
+}
+
+}  // namespace
+
+Response handle_mission(const Request& req, ServerContext& ctx, std::string_view path) {
+  const bool post = req.method() == http::verb::post;
+  if (path == "/api/v1/missions/run") return post ? run(req, ctx) : only_post(req);
+  if (path == "/api/v1/missions/pause")
+    return post ? command_response(req, ctx.robot.post(runtime::PauseMission{})) : only_post(req);
+  if (path == "/api/v1/missions/resume")
+    return post ? command_response(req, ctx.robot.post(runtime::ResumeMission{})) : only_post(req);
+  if (path == "/api/v1/missions/abort")
+    return post ? command_response(req, ctx.robot.post(runtime::AbortMission{})) : only_post(req);
+  return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
+}
+
+}  // namespace we::server

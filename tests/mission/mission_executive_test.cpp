@@ -1,0 +1,520 @@
+// The mission executive against a fake robot: every state's happy path,
+// its timeout, and the safety rules, tick by tick with no twin.
+#include "robot/mission/mission_executive.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace we::mission {
+namespace {
+
+using navigation::NavOutcome;
+using navigation::NavPhase;
+using navigation::Targeting;
+
+// Records every call and answers as the test says.
+class FakePlant : public MissionPlant {
+ public:
+  bool navigate_to_ring(const std::string& ring, std::string* why) override {
+    calls.push_back("navigate " + ring);
+    if (!refuse_navigation.empty()) {
+      *why = refuse_navigation;
+      return false;
+    }
+    return true;
+  }
+  bool navigate_to_pose(const geometry::Pose2& goal, std::string*) override {
+    calls.push_back("home");
+    home = goal;
+    return true;
+  }
+  void stop_navigation(const std::string& why) override { calls.push_back("stop: " + why); }
+  bool start_closure(const ClosureStart& c, std::string*) override {
+    calls.push_back("closure " + c.ring);
+    closures.push_back(c);
+    return true;
+  }
+  void abort_closure(const std::string& why) override { calls.push_back("abort closure: " + why); }
+  void run_changed(const MissionRun& run, bool) override {
+    states.push_back(to_string(run.state));
+    messages.push_back(run.message);
+  }
+  void visit_changed(const MissionRun&, const RingVisit& v, bool final,
+                     const std::string&) override {
+    visits.push_back(v.ring + " " + to_string(v.status) + (final ? " final" : ""));
+  }
+  bool called(const std::string& c) const {
+    for (const auto& x : calls)
+      if (x == c) return true;
+    return false;
+  }
+  std::string refuse_navigation;
+  std::vector<std::string> calls, states, messages, visits;
+  std::vector<ClosureStart> closures;
+  geometry::Pose2 home;
+};
+
+MissionSpec two_rings() {
+  MissionSpec s;
+  s.rings = {"A", "B"};
+  s.closure_s = 300.0;
+  return s;
+}
+
+// The robot as the executive sees it, advanced by hand.
+struct World {
+  MissionInputs in;
+  World() {
+    in.rtk_fixed = true;
+    in.position_sigma_m = 0.01;
+    in.battery_fraction = 0.9;
+    in.T_map_base = {1.0, 2.0, 0.5};
+  }
+  MissionInputs& tick(double dt = 0.1) {
+    in.now_s += dt;
+    return in;
+  }
+  void navigating() {
+    in.nav_active = true;
+    in.nav_phase = NavPhase::kFollowing;
+    in.nav_outcome = NavOutcome::kNone;
+  }
+  void navigation_ends(NavOutcome o, Targeting t = Targeting::kRegistered) {
+    in.nav_active = false;
+    in.nav_phase = NavPhase::kIdle;
+    in.nav_outcome = o;
+    in.targeting = t;
+    in.tcp_error_m = 0.004;
+    in.staging_time_s = 14.0;
+  }
+  void closure_ends(const std::string& ring, bool completed, bool recoverable = true) {
+    ClosureOutcome c;
+    c.ring = ring;
+    c.completed = completed;
+    c.sealed = completed;
+    c.recoverable = recoverable;
+    c.message = completed ? "" : "no analyzer record for 16 s";
+    if (completed) c.fluxes.push_back({gas::Gas::kCo2, "hm", 2.0, 0.99, 0.01, 1.1, 280, {}});
+    in.closure = c;
+  }
+};
+
+struct Fixture {
+  FakePlant plant;
+  MissionParams params;
+  World w;
+  std::unique_ptr<MissionExecutive> ex;
+  explicit Fixture(MissionParams p = {}) : params(p) {
+    ex = std::make_unique<MissionExecutive>(params, plant);
+  }
+  void step() {
+    ex->step(w.tick());
+    w.in.closure.reset();
+  }
+  MissionState state() const { return ex->run()->state; }
+  /// Drives ring `ring` from navigation to a completed closure.
+  void visit(const std::string& ring) {
+    w.navigating();
+    step();
+    w.in.nav_phase = NavPhase::kTargeting;  // at the staging pose, looking for the ring
+    step();
+    EXPECT_EQ(state(), MissionState::kTargeting) << ring;
+    w.navigation_ends(NavOutcome::kReached);
+    step();
+    ASSERT_EQ(state(), MissionState::kSampling) << ring;
+    w.closure_ends(ring, true);
+    step();
+  }
+};
+
+TEST(MissionExecutive, TheHappyPathVisitsEveryRingInOrderAndReturnsToTheStart) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why)) << why;
+  EXPECT_EQ(f.state(), MissionState::kPositioning);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_TRUE(f.plant.called("navigate A"));
+  f.visit("A");
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_TRUE(f.plant.called("navigate B"));
+  f.visit("B");
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_DOUBLE_EQ(f.plant.home.x, 1.0);  // where the mission started
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kCompleted);
+  EXPECT_FALSE(f.ex->active());
+  const auto& run = *f.ex->run();
+  EXPECT_STREQ(run.run_status(), "completed");
+  ASSERT_EQ(run.visits.size(), 2u);
+  for (const auto& v : run.visits) {
+    EXPECT_EQ(v.status, VisitStatus::kDone);
+    EXPECT_TRUE(v.reached);
+    EXPECT_TRUE(v.sealed);
+    EXPECT_EQ(v.attempts, 1);
+    EXPECT_EQ(v.targeting, "registered");
+    EXPECT_DOUBLE_EQ(v.placement_error_m, 0.004);
+    EXPECT_DOUBLE_EQ(v.staging_time_s, 14.0);
+    ASSERT_EQ(v.fluxes.size(), 1u);
+  }
+  ASSERT_EQ(f.plant.closures.size(), 2u);
+  EXPECT_EQ(f.plant.closures[0].visit_key, "run-1-A");
+  EXPECT_DOUBLE_EQ(f.plant.closures[0].closure_s, 300.0);
+  // Every transition reached the plant, in order.
+  const std::vector<std::string> expected = {"positioning", "navigating", "targeting",
+                                             "sampling",    "navigating", "targeting",
+                                             "sampling",    "returning",  "completed"};
+  std::vector<std::string> got;
+  for (const auto& s : f.plant.states)
+    if (got.empty() || got.back() != s) got.push_back(s);
+  EXPECT_EQ(got, expected);
+}
+
+TEST(MissionExecutive, ABadSpecOrASecondStartIsRefusedWithTheReason) {
+  Fixture f;
+  std::string why;
+  MissionSpec bad = two_rings();
+  bad.closure_s = -1.0;
+  EXPECT_FALSE(f.ex->start(bad, "run-1", f.w.in, &why));
+  EXPECT_NE(why.find("closure_s"), std::string::npos) << why;
+  bad = two_rings();
+  bad.rings = {"A", "A"};
+  EXPECT_FALSE(f.ex->start(bad, "run-1", f.w.in, &why));
+  EXPECT_NE(why.find("listed twice"), std::string::npos) << why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  EXPECT_FALSE(f.ex->start(two_rings(), "run-2", f.w.in, &why));
+  EXPECT_NE(why.find("run-1"), std::string::npos) << why;
+}
+
+TEST(MissionExecutive, PositioningWaitsForRtkAndTimesOut) {
+  Fixture f;
+  f.w.in.rtk_fixed = false;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  for (int i = 0; i < 100; ++i) f.step();  // 10 s
+  EXPECT_EQ(f.state(), MissionState::kPositioning);
+  EXPECT_TRUE(f.plant.calls.empty()) << "nothing may move before RTK is fixed";
+  f.w.tick(f.params.positioning_timeout_s);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kFailed);
+  EXPECT_NE(f.ex->run()->message.find("RTK fixed: no"), std::string::npos) << f.ex->run()->message;
+  // Nothing was attempted: both rings are recorded as skipped.
+  EXPECT_EQ(f.plant.visits, (std::vector<std::string>{"A skipped final", "B skipped final"}));
+}
+
+TEST(MissionExecutive, IndoorsPositioningNeedsNoRtk) {
+  MissionParams p;
+  p.require_rtk = false;
+  Fixture f(p);
+  f.w.in.rtk_fixed = false;
+  f.w.in.position_sigma_m = 0.5;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  // Nor does driving: losing a fix that never was stops nothing.
+  f.w.navigating();
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+}
+
+TEST(MissionExecutive, AFailedNavigationIsRetriedThenTheRingIsSkippedAndTheMissionGoesOn) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kNoPath);
+  f.step();
+  // Recovery: a second attempt at A.
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_EQ(f.ex->run()->visits[0].attempts, 2);
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kBlocked);
+  f.step();
+  // Retries spent: A skipped with both faults, B next.
+  const auto& a = f.ex->run()->visits[0];
+  EXPECT_EQ(a.status, VisitStatus::kSkipped);
+  ASSERT_EQ(a.faults.size(), 2u);
+  EXPECT_NE(a.faults[0].find("no_path"), std::string::npos) << a.faults[0];
+  EXPECT_NE(a.faults[1].find("blocked"), std::string::npos) << a.faults[1];
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_TRUE(f.plant.called("navigate B"));
+  f.visit("B");
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kCompleted);
+  EXPECT_NE(f.ex->run()->message.find("1 of 2 rings sampled"), std::string::npos)
+      << f.ex->run()->message;
+}
+
+TEST(MissionExecutive, UnderTheAbortPolicyASkippedRingEndsTheMission) {
+  Fixture f;
+  auto spec = two_rings();
+  spec.retries_per_ring = 0;
+  spec.on_ring_failure = RingFailurePolicy::kAbort;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(spec, "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kTimeout);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kFailed);
+  EXPECT_FALSE(f.plant.called("navigate B"));
+  EXPECT_EQ(f.ex->run()->visits[1].status, VisitStatus::kSkipped);
+}
+
+TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSampledAtItsTaughtPosition) {
+  Fixture f;
+  f.w.in.perception = true;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached, Targeting::kTaught);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kNavigating) << "re-posed to look again";
+  EXPECT_TRUE(f.plant.closures.empty());
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached, Targeting::kTaught);
+  f.step();
+  // The last attempt samples where the ring was taught, and says so.
+  EXPECT_EQ(f.state(), MissionState::kSampling);
+  EXPECT_EQ(f.ex->run()->visits[0].targeting, "taught_position");
+  EXPECT_EQ(f.ex->run()->visits[0].attempts, 2);
+}
+
+TEST(MissionExecutive, AFailedClosureIsRecordedAndTheMissionGoesOn) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.w.closure_ends("A", false);
+  f.step();
+  const auto& a = f.ex->run()->visits[0];
+  EXPECT_EQ(a.status, VisitStatus::kFailed);
+  ASSERT_FALSE(a.faults.empty());
+  EXPECT_NE(a.faults.back().find("no analyzer record"), std::string::npos);
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_TRUE(f.plant.called("navigate B"));
+}
+
+TEST(MissionExecutive, AClosureThatLeavesTheChamberDownStopsTheMissionInTheSafeState) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.w.closure_ends("A", false, false);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kFailed);
+  EXPECT_FALSE(f.plant.called("navigate B"));
+  EXPECT_FALSE(f.plant.called("home")) << "nothing may drive with the chamber not locked up";
+}
+
+TEST(MissionExecutive, TheSamplingStateHasATimeout) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.w.tick(300.0 + f.params.sampling_margin_s);
+  f.step();
+  EXPECT_TRUE(f.plant.called("abort closure: the closure took longer than 600 s"));
+}
+
+TEST(MissionExecutive, TheNavigationStateHasATimeout) {
+  Fixture f;
+  auto spec = two_rings();
+  spec.retries_per_ring = 0;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(spec, "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.tick(f.params.navigation_timeout_s);
+  f.step();
+  EXPECT_TRUE(f.plant.called("stop: mission: navigation timeout"));
+  EXPECT_EQ(f.ex->run()->visits[0].status, VisitStatus::kSkipped);
+  EXPECT_TRUE(f.plant.called("navigate B"));
+}
+
+TEST(MissionExecutive, PauseStopsAtOnceWhileDrivingAndResumeGoesOnWithTheSameRing) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why));
+  EXPECT_EQ(f.state(), MissionState::kPaused);
+  EXPECT_TRUE(f.plant.called("stop: mission paused"));
+  EXPECT_FALSE(f.ex->pause(f.w.in.now_s, &why));
+  f.w.navigation_ends(NavOutcome::kCancelled);
+  for (int i = 0; i < 50; ++i) f.step();
+  EXPECT_EQ(f.state(), MissionState::kPaused);
+  ASSERT_TRUE(f.ex->resume(f.w.in, &why)) << why;
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_EQ(f.plant.calls.back(), "navigate A");
+  EXPECT_TRUE(f.ex->run()->visits[0].faults.empty()) << "a pause is not the ring's fault";
+}
+
+TEST(MissionExecutive, PauseDuringAClosureTakesEffectAfterIt) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why));
+  EXPECT_EQ(f.state(), MissionState::kSampling) << "the chamber stays down until the closure ends";
+  f.w.closure_ends("A", true);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kPaused);
+  EXPECT_FALSE(f.plant.called("navigate B"));
+  ASSERT_TRUE(f.ex->resume(f.w.in, &why));
+  EXPECT_EQ(f.plant.calls.back(), "navigate B");
+}
+
+TEST(MissionExecutive, APauseTooLongAbortsTheRun) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why));
+  f.w.tick(f.params.max_pause_s);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kAborted);
+}
+
+TEST(MissionExecutive, AbortDuringAClosureRaisesTheChamberAndRecordsEveryRing) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.ex->abort("aborted by the operator", f.w.in.now_s);
+  EXPECT_TRUE(f.plant.called("abort closure: aborted by the operator"));
+  EXPECT_EQ(f.state(), MissionState::kAborted);
+  EXPECT_STREQ(f.ex->run()->run_status(), "aborted");
+  EXPECT_EQ(f.ex->run()->visits[0].status, VisitStatus::kFailed);
+  EXPECT_EQ(f.ex->run()->visits[1].status, VisitStatus::kSkipped);
+  EXPECT_EQ(f.plant.visits.back(), "B skipped final");
+  // The closure's own outcome arriving after the abort changes nothing.
+  f.w.closure_ends("A", false);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kAborted);
+}
+
+TEST(MissionExecutive, RtkLostWhileDrivingStopsAndWaitsThenGoesOn) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.in.rtk_fixed = false;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kWaitingGnss);
+  EXPECT_TRUE(f.plant.called("stop: RTK lost"));
+  f.w.navigation_ends(NavOutcome::kCancelled);
+  for (int i = 0; i < 100; ++i) f.step();
+  EXPECT_EQ(f.state(), MissionState::kWaitingGnss);
+  f.w.in.rtk_fixed = true;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kNavigating);
+  EXPECT_EQ(f.ex->run()->visits[0].attempts, 1) << "losing the fix costs no attempt";
+}
+
+TEST(MissionExecutive, RtkThatNeverComesBackFailsTheRun) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.in.rtk_fixed = false;
+  f.step();
+  f.w.tick(f.params.gnss_wait_timeout_s);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kFailed);
+}
+
+TEST(MissionExecutive, LowBatteryWhileDrivingGoesHomeAndSkipsTheRest) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.in.battery_fraction = 0.1;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_TRUE(f.plant.called("home"));
+  EXPECT_TRUE(f.ex->run()->low_battery);
+  EXPECT_EQ(f.ex->run()->visits[0].status, VisitStatus::kSkipped);
+  EXPECT_EQ(f.ex->run()->visits[1].status, VisitStatus::kSkipped);
+}
+
+TEST(MissionExecutive, LowBatteryDuringAClosureFinishesItThenGoesHome) {
+  Fixture f;
+  std::string why;
+  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
+  f.step();
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.w.in.battery_fraction = 0.1;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kSampling);
+  EXPECT_FALSE(f.plant.called("abort closure: low battery"));
+  f.w.closure_ends("A", true);
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_EQ(f.ex->run()->visits[0].status, VisitStatus::kDone);
+  EXPECT_EQ(f.ex->run()->visits[1].status, VisitStatus::kSkipped);
+}
+
+TEST(MissionExecutive, BadParamsThrowWithTheValue) {
+  FakePlant plant;
+  MissionParams p;
+  p.low_battery_fraction = 1.5;
+  try {
+    MissionExecutive ex(p, plant);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("low_battery_fraction"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace we::mission

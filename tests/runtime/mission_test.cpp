@@ -1,0 +1,290 @@
+// Whole missions on the twin, through the robot's real command interface:
+// graded against the twin's truth and against what reached the database.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "db/database.hpp"
+#include "db/migrations.hpp"
+#include "db/record_writer.hpp"
+#include "db/site_repository.hpp"
+#include "tests/db/scalar_query.hpp"
+#include "tests/runtime/nav_rig.hpp"
+#include "tests/test_paths.hpp"
+
+namespace we::runtime {
+namespace {
+
+using db::test_util::count;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+mission::MissionSpec spec_of(std::vector<std::string> rings, double closure_s) {
+  mission::MissionSpec s;
+  s.rings = std::move(rings);
+  s.closure_s = closure_s;
+  return s;
+}
+
+bool final_state(const std::string& s) {
+  return s == "completed" || s == "aborted" || s == "failed";
+}
+
+/// Runs until the mission ends (or `limit_s` passes) and returns its telemetry.
+MissionTelemetry run_mission(NavRig& rig, double limit_s) {
+  for (double t = 0.0; t < limit_s; t += 0.2) {
+    rig.robot->run_for(milliseconds(200));
+    if (final_state(rig.handle().telemetry().mission.state)) break;
+  }
+  return rig.handle().telemetry().mission;
+}
+
+/// Runs until `pred` holds on the telemetry (or `limit_s` passes).
+bool run_until(NavRig& rig, double limit_s, const std::function<bool(const Telemetry&)>& pred) {
+  for (double t = 0.0; t < limit_s; t += 0.1) {
+    if (pred(rig.handle().telemetry())) return true;
+    rig.robot->run_for(milliseconds(100));
+  }
+  return pred(rig.handle().telemetry());
+}
+
+struct Db {
+  test::TempDir dir;
+  std::filesystem::path path = dir.path() / "mission.db";
+  std::unique_ptr<db::RecordWriter> writer;
+  explicit Db(const site::Site& site) {
+    db::Database d(path);
+    db::migrate(d);
+    db::SiteRepository(d).upsert(site);
+    writer = std::make_unique<db::RecordWriter>(path, db::WriterParams{});
+  }
+  double real(const std::string& sql) const {
+    db::Database d(path);
+    auto st = d.prepare(sql);
+    st.step();
+    return st.column_double(0);
+  }
+};
+
+site::Site demo_site() {
+  return config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
+}
+
+// DESIGN.md section 6 end to end on the outdoor profile: positioning on
+// RTK, two rings each reached, aligned by perception, sealed and sampled
+// for five minutes, the way back, and every row in the database.
+TEST(Mission, TwoRingsOutdoorsAreSampledAndTheWholeRunIsStored) {
+  Db db(demo_site());
+  NavRig rig("outdoor", 2, {}, {}, db.writer.get());
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R1", "R2"}, 300.0)}).accepted);
+  const auto m = run_mission(rig, 1800.0);
+  ASSERT_EQ(m.state, "completed") << m.message;
+  EXPECT_NE(m.message.find("2 of 2 rings sampled; back at the start"), std::string::npos)
+      << m.message;
+  const auto& g = rig.twin->ground_truth();
+  EXPECT_EQ(g.collisions, 0);
+  EXPECT_EQ(g.no_go_entries, 0);
+  EXPECT_FALSE(g.chamber_resting);
+  // Back where it started, within the navigator's goal tolerance.
+  EXPECT_LT(
+      std::hypot(g.T_map_base.x - rig.site.start_pose.x, g.T_map_base.y - rig.site.start_pose.y),
+      0.3);
+  ASSERT_EQ(m.rings.size(), 2u);
+  for (const auto& r : m.rings) {
+    EXPECT_EQ(r.status, "done") << r.ring << ": " << r.fault;
+    EXPECT_TRUE(r.sealed) << r.ring;
+    EXPECT_EQ(r.attempts, 1) << r.ring;
+    EXPECT_EQ(r.targeting, "registered") << r.ring;
+    EXPECT_GT(r.staging_time_s, 0.0) << r.ring;
+    const auto& ring = rig.ring(r.ring);
+    std::printf("  %s: CO2 %.3f (true %.3f), CH4 %.3f (true %.3f), N2O %.3f (true %.3f)\n",
+                r.ring.c_str(), r.co2_flux, ring.sim_flux_co2, r.ch4_flux, ring.sim_flux_ch4,
+                r.n2o_flux, ring.sim_flux_n2o);
+    EXPECT_NEAR(r.co2_flux / ring.sim_flux_co2, 1.0, 0.10) << r.ring;
+  }
+
+  ASSERT_TRUE(db.writer->flush());
+  EXPECT_EQ(db.writer->stats().dropped(), 0u);
+  const auto& p = db.path;
+  EXPECT_EQ(count(p, "SELECT count(*) FROM runs"), 1);
+  EXPECT_EQ(count(p,
+                  "SELECT count(*) FROM runs WHERE status = 'completed' AND site = 'demo' "
+                  "AND ended_utc IS NOT NULL AND run_key = '" +
+                      m.run_key + "'"),
+            1);
+  EXPECT_EQ(count(p,
+                  "SELECT count(*) FROM ring_visits WHERE status = 'done' AND attempt = 1 "
+                  "AND targeting = 'registered' AND staging_time_s > 0 AND sealed = 1 "
+                  "AND tcp_error_m < 0.02 AND chamber_area_m2 > 0 AND ended_utc IS NOT NULL"),
+            2);
+  EXPECT_GE(count(p, "SELECT count(*) FROM gas_samples"), 2 * 2 * 280);  // two analyzers at 1 Hz
+  EXPECT_EQ(count(p, "SELECT count(*) FROM fluxes"), 2 * 3 * 2);         // rings x gases x models
+  // Every best flux well above its detection limit is near the truth. Not
+  // the 5 %: goFlux reads the exponential model's slope at the end
+  // of the 20 s dead band, the twin's truth is the undisturbed flux at
+  // closure, and the twin's sealed chamber saturates at kappa = 0.002 /s,
+  // so the method sits exp(-0.04) = 3.9 % low by definition; with the
+  // analyzers' noise the six-ring runs of three seeds spread from -8.6 %
+  // to +3.3 % (README, Missions). 10 % still catches a wrong chamber, a
+  // wrong visit or a unit slip.
+  db::Database d(p);
+  auto st = d.prepare(
+      "SELECT r.name, f.gas, f.flux, f.mdf FROM fluxes f JOIN ring_visits v ON f.visit_id = v.id "
+      "JOIN rings r ON v.ring_id = r.id WHERE f.best = 1");
+  int graded = 0;
+  while (st.step()) {
+    const auto& ring = rig.ring(st.column_text(0));
+    const std::string gas = st.column_text(1);
+    const double truth = gas == "co2"   ? ring.sim_flux_co2
+                         : gas == "ch4" ? ring.sim_flux_ch4
+                                        : ring.sim_flux_n2o;
+    if (!(std::abs(truth) > 10.0 * st.column_double(3))) continue;
+    ++graded;
+    EXPECT_NEAR(st.column_double(2) / truth, 1.0, 0.10) << ring.name << " " << gas;
+  }
+  EXPECT_GE(graded, 2);
+  EXPECT_GE(count(p, "SELECT count(*) FROM events WHERE kind = 'mission'"), 9);
+  EXPECT_GT(count(p, "SELECT count(*) FROM poses"), 100);
+}
+
+// Abort in the middle of a closure: the chamber goes up, the robot stands,
+// and every sample taken so far is kept with its visit marked failed.
+TEST(Mission, AbortMidClosureRaisesTheChamberAndKeepsTheSamples) {
+  Db db(demo_site());
+  NavRig rig("outdoor", 3, {}, {}, db.writer.get());
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R1", "R2"}, 300.0)}).accepted);
+  ASSERT_TRUE(run_until(rig, 300.0, [](const Telemetry& t) { return t.closure_elapsed_s > 60.0; }));
+  ASSERT_TRUE(rig.twin->ground_truth().chamber_sealed);
+  ASSERT_TRUE(rig.handle().post(AbortMission{}).accepted);
+  rig.robot->run_for(milliseconds(200));
+  EXPECT_EQ(rig.handle().telemetry().mission.state, "aborted");
+  ASSERT_TRUE(
+      run_until(rig, 60.0, [](const Telemetry& t) { return t.lift_state == "home_locked"; }));
+  EXPECT_EQ(rig.handle().telemetry().mode, RobotMode::kIdle);
+  rig.robot->run_for(seconds(5));
+  EXPECT_LT(rig.twin->ground_truth().twist.vx, 1e-3);
+  ASSERT_TRUE(db.writer->flush());
+  const auto& p = db.path;
+  EXPECT_EQ(count(p, "SELECT count(*) FROM runs WHERE status = 'aborted'"), 1);
+  EXPECT_EQ(count(p,
+                  "SELECT count(*) FROM ring_visits r JOIN rings g ON r.ring_id = g.id "
+                  "WHERE g.name = 'R1' AND r.status = 'failed'"),
+            1);
+  EXPECT_EQ(count(p,
+                  "SELECT count(*) FROM ring_visits r JOIN rings g ON r.ring_id = g.id "
+                  "WHERE g.name = 'R2' AND r.status = 'skipped'"),
+            1);
+  EXPECT_GE(count(p, "SELECT count(*) FROM gas_samples"), 2 * 55);
+}
+
+// The e-stop ends a mission in any state: motors zero at once, the run aborted.
+class EStopInMissionState : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EStopInMissionState, AbortsTheRunAndStopsTheRobot) {
+  const std::string state = GetParam();
+  // Positioning passes within a tick once RTK is fixed: an estimate that
+  // never converges holds the run there.
+  NavRig rig("outdoor", 4, {}, [&](config::RobotConfig& c) {
+    if (state == "positioning") c.robot.mission.max_position_sigma_m = 1e-6;
+  });
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R1"}, 300.0)}).accepted);
+  ASSERT_TRUE(run_until(rig, 300.0, [&](const Telemetry& t) { return t.mission.state == state; }))
+      << "never " << state << ": " << rig.handle().telemetry().mission.message;
+  rig.robot->run_for(milliseconds(500));
+  ASSERT_TRUE(rig.handle().post(EStop{}).accepted);
+  rig.robot->run_for(milliseconds(100));
+  const auto t = rig.handle().telemetry();
+  EXPECT_EQ(t.mode, RobotMode::kEStop);
+  EXPECT_EQ(t.mission.state, "aborted");
+  EXPECT_NE(t.mission.message.find("emergency stop"), std::string::npos) << t.mission.message;
+  EXPECT_EQ(t.left_rpm_cmd, 0.0);
+  EXPECT_EQ(t.right_rpm_cmd, 0.0);
+  // A release does not bring the mission back.
+  rig.handle().post(ReleaseEStop{});
+  rig.robot->run_for(seconds(5));
+  EXPECT_EQ(rig.handle().telemetry().mission.state, "aborted");
+  EXPECT_EQ(rig.handle().telemetry().mode, RobotMode::kIdle);
+}
+
+INSTANTIATE_TEST_SUITE_P(States, EStopInMissionState,
+                         ::testing::Values("positioning", "navigating", "targeting", "sampling"));
+
+// A ring behind an obstacle that leaves no way to its staging poses: the
+// recovery tries again, then the ring is recorded as skipped and the
+// mission goes on with the next one.
+TEST(Mission, ARingHiddenByAnObstacleIsRetriedThenSkipped) {
+  NavRig rig("indoor", 5, {}, [](config::RobotConfig& c) { c.robot.mission.require_rtk = false; });
+  // A disc over R6 that the chamber's final approach cannot clear.
+  ASSERT_TRUE(rig.handle().post(AddObstacle{rig.ring("R6").p_map, 0.8}).accepted);
+  rig.robot->run_for(seconds(1));  // the costmap is rebuilt on the planning worker
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R6", "R5"}, 60.0)}).accepted);
+  const auto m = run_mission(rig, 1200.0);
+  ASSERT_EQ(m.rings.size(), 2u);
+  EXPECT_EQ(m.rings[0].status, "skipped") << m.rings[0].fault;
+  EXPECT_EQ(m.rings[0].attempts, 2);
+  EXPECT_NE(m.rings[0].fault.find("navigation"), std::string::npos) << m.rings[0].fault;
+  EXPECT_EQ(m.rings[1].status, "done") << m.rings[1].fault;
+  EXPECT_EQ(m.state, "completed") << m.message;
+  EXPECT_EQ(rig.twin->ground_truth().collisions, 0);
+  EXPECT_TRUE(rig.sink.saw("mission", "recovery at R6"));
+}
+
+// Below the battery threshold while driving: the rest is skipped and the
+// robot drives home. The twin draws about 10.5 A while driving (6.5 A idle
+// plus 20 A per m/s), so 0.15 % of 35 Ah go about 16 s into the 27 s drive
+// to R2.
+TEST(Mission, LowBatteryMidMissionGoesHome) {
+  NavRig rig("outdoor", 6, {}, [](config::RobotConfig& c) {
+    c.twin.initial_state_of_charge = 0.5;
+    c.robot.mission.low_battery_fraction = 0.4985;
+  });
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R2", "R1"}, 300.0)}).accepted);
+  const auto m = run_mission(rig, 900.0);
+  EXPECT_EQ(m.state, "completed") << m.message;
+  EXPECT_NE(m.message.find("battery"), std::string::npos) << m.message;
+  for (const auto& r : m.rings) EXPECT_EQ(r.status, "skipped") << r.ring;
+  EXPECT_TRUE(rig.sink.saw("mission", "going home"));
+  const auto& g = rig.twin->ground_truth();
+  EXPECT_GT(g.distance_m, 3.0) << "it had driven part of the way before turning back";
+  EXPECT_LT(
+      std::hypot(g.T_map_base.x - rig.site.start_pose.x, g.T_map_base.y - rig.site.start_pose.y),
+      0.3);
+}
+
+// While a mission owns the robot, nothing else may move it; pausing lets
+// the operator drive, and resume takes over again.
+TEST(Mission, OtherMotionIsRefusedUntilPausedAndResumeGoesOn) {
+  NavRig rig("outdoor", 7);
+  const auto h = rig.handle();
+  ASSERT_TRUE(h.post(StartMission{spec_of({"R2"}, 300.0)}).accepted);
+  ASSERT_TRUE(
+      run_until(rig, 120.0, [](const Telemetry& t) { return t.mission.state == "navigating"; }));
+  h.post(SetDemo{true});
+  h.post(NavigateTo{"R1", std::nullopt, true});
+  h.post(Sample{});
+  rig.robot->run_for(milliseconds(200));
+  EXPECT_TRUE(rig.sink.saw("command", "demo refused: mission"));
+  EXPECT_TRUE(rig.sink.saw("command", "navigate refused: mission"));
+  EXPECT_TRUE(rig.sink.saw("command", "sample refused: mission"));
+  EXPECT_EQ(h.telemetry().navigation.ring, "R2");
+  ASSERT_TRUE(h.post(StartMission{spec_of({"R1"}, 300.0)}).accepted);
+  rig.robot->run_for(milliseconds(200));
+  EXPECT_TRUE(rig.sink.saw("mission", "mission refused: a mission is running"));
+
+  h.post(PauseMission{});
+  rig.robot->run_for(milliseconds(200));
+  EXPECT_EQ(h.telemetry().mission.state, "paused");
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kIdle);
+  ASSERT_TRUE(h.post(Teleop{{0.1, 0.0}}).accepted);
+  rig.robot->run_for(milliseconds(100));
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kTeleop);
+  h.post(ResumeMission{});
+  const auto m = run_mission(rig, 900.0);
+  EXPECT_EQ(m.state, "completed") << m.message;
+  ASSERT_EQ(m.rings.size(), 1u);
+  EXPECT_EQ(m.rings[0].status, "done") << m.rings[0].fault;
+}
+
+}  // namespace
+}  // namespace we::runtime
