@@ -199,8 +199,9 @@ CREATE INDEX ring_visits_by_ring ON ring_visits (ring_id, id);
 CREATE INDEX gas_samples_by_time ON gas_samples (wall_utc_s);
 )sql",
     // 4: missions as the executive runs them (retries, what a failed ring
-    // does, the return), runs that name their site and mission, and visits
-    // that say how their ring was reached.
+    // does, the return), runs that name their site and mission, visits that
+    // say how their ring was reached, and rings taught in the field with the
+    // fix and sigma they were taught on.
     R"sql(
 ALTER TABLE missions ADD COLUMN retries_per_ring INTEGER NOT NULL DEFAULT 1
   CHECK (retries_per_ring BETWEEN 0 AND 10);
@@ -214,6 +215,9 @@ ALTER TABLE ring_visits ADD COLUMN attempt INTEGER CHECK (attempt >= 1);
 ALTER TABLE ring_visits ADD COLUMN targeting TEXT
   CHECK (targeting IN ('none', 'registered', 'centroid_fallback', 'taught_position'));
 ALTER TABLE ring_visits ADD COLUMN staging_time_s REAL CHECK (staging_time_s >= 0);
+ALTER TABLE rings ADD COLUMN taught_utc TEXT;
+ALTER TABLE rings ADD COLUMN taught_carr_soln INTEGER CHECK (taught_carr_soln IN (0, 1, 2));
+ALTER TABLE rings ADD COLUMN taught_sigma_m REAL CHECK (taught_sigma_m >= 0);
 )sql",
 };
 

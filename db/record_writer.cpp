@@ -40,6 +40,8 @@ const char* to_string(RecordKind kind) {
       return "flux";
     case RecordKind::kRun:
       return "run";
+    case RecordKind::kRing:
+      return "ring";
   }
   return "?";
 }
@@ -149,6 +151,17 @@ class RecordWriter::Statements {
             "targeting = coalesce(excluded.targeting, targeting), "
             "staging_time_s = coalesce(excluded.staging_time_s, staging_time_s), "
             "sealed = coalesce(excluded.sealed, sealed)")),
+        ring(db.prepare(
+            "INSERT INTO rings (site_id, name, x_m, y_m, lat_deg, lon_deg, collar_height_m, "
+            "inner_diameter_m, taught_utc, taught_carr_soln, taught_sigma_m) VALUES ("
+            "(SELECT id FROM sites WHERE name = ?1), ?2, ?3, ?4, ?5, ?6, ?7, ?8, "
+            "strftime('%Y-%m-%dT%H:%M:%fZ', ?9, 'unixepoch'), ?10, ?11) "
+            "ON CONFLICT (site_id, name) DO UPDATE SET x_m = excluded.x_m, y_m = excluded.y_m, "
+            "lat_deg = excluded.lat_deg, lon_deg = excluded.lon_deg, "
+            "collar_height_m = excluded.collar_height_m, "
+            "inner_diameter_m = excluded.inner_diameter_m, taught_utc = excluded.taught_utc, "
+            "taught_carr_soln = excluded.taught_carr_soln, "
+            "taught_sigma_m = excluded.taught_sigma_m, retired = 0")),
         sample(db.prepare(
             "INSERT INTO gas_samples (visit_id, analyzer, t_s, wall_utc_s, co2_ppm, ch4_ppb, "
             "n2o_ppb, h2o_ppm, cell_temperature_k, cell_pressure_pa, diag) VALUES ("
@@ -173,14 +186,14 @@ class RecordWriter::Statements {
   }
 
   void reset_all() {
-    for (auto* s : {&pose, &event, &run, &run_state, &visit, &sample, &flux}) s->reset();
+    for (auto* s : {&pose, &event, &run, &run_state, &visit, &ring, &sample, &flux}) s->reset();
   }
 
   /// Binds and runs one record's statements.
   void write(const Item& item);
 
   Database db;
-  Statement pose, event, run, run_state, visit, sample, flux;
+  Statement pose, event, run, run_state, visit, ring, sample, flux;
   bool sync_full = false;
 };
 
@@ -211,6 +224,10 @@ void RecordWriter::Statements::write(const Item& item) {
   } else if (const auto* u = std::get_if<runtime::RunRecord>(&item.record)) {
     run_state.bind(1, u->run_key).bind(2, u->status).bind(3, wall).bind(4, u->message);
     run_state.bind(5, u->site).bind(6, u->mission).bind(7, u->final ? 1 : 0).run();
+  } else if (const auto* t = std::get_if<runtime::RingRecord>(&item.record)) {
+    ring.bind(1, t->site).bind(2, t->name).bind(3, t->x_m).bind(4, t->y_m).bind(5, t->lat_deg);
+    ring.bind(6, t->lon_deg).bind(7, t->collar_height_m).bind(8, t->inner_diameter_m);
+    ring.bind(9, wall).bind(10, t->carr_soln).bind(11, t->position_sigma_m).run();
   } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
     sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, wall);
     sample.bind(5, finite_or_null(g->co2_ppm)).bind(6, finite_or_null(g->ch4_ppb));

@@ -16,8 +16,8 @@
 namespace we::db {
 
 /// The kinds of record, in the order of runtime::Record's alternatives.
-enum class RecordKind { kPose, kEvent, kVisit, kGasSample, kFlux, kRun };
-inline constexpr std::size_t kRecordKinds = 6;
+enum class RecordKind { kPose, kEvent, kVisit, kGasSample, kFlux, kRun, kRing };
+inline constexpr std::size_t kRecordKinds = 7;
 const char* to_string(RecordKind kind);
 
 struct WriterParams {

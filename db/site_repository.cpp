@@ -41,13 +41,18 @@ std::int64_t SiteRepository::upsert(const site::Site& s) {
   const std::int64_t site_id = up.column_int(0);
   up.reset();
 
-  db_.prepare("UPDATE rings SET retired = 1 WHERE site_id = ?1").bind(1, site_id).run();
+  // A ring taught in the field stays, and keeps its taught position, when
+  // the site file is loaded again (at every start): it is newer than the file.
+  db_.prepare("UPDATE rings SET retired = 1 WHERE site_id = ?1 AND taught_utc IS NULL")
+      .bind(1, site_id)
+      .run();
   auto ring = db_.prepare(
       "INSERT INTO rings (site_id, name, x_m, y_m, lat_deg, lon_deg, collar_height_m, "
       "inner_diameter_m, tilt_rad) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
       "ON CONFLICT (site_id, name) DO UPDATE SET x_m = ?3, y_m = ?4, lat_deg = ?5, lon_deg = ?6, "
-      "collar_height_m = ?7, inner_diameter_m = ?8, tilt_rad = ?9, retired = 0");
+      "collar_height_m = ?7, inner_diameter_m = ?8, tilt_rad = ?9, retired = 0 "
+      "WHERE rings.taught_utc IS NULL");
   for (const auto& r : s.rings) {
     const auto geo = ltp.to_wgs84(geometry::Vec3(r.p_map.x(), r.p_map.y(), 0.0));
     ring.bind(1, site_id).bind(2, r.name).bind(3, r.p_map.x()).bind(4, r.p_map.y());

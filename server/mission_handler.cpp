@@ -91,10 +91,8 @@ Response run(const Request& req, ServerContext& ctx) {
   }
   if (const auto errors = spec.validate(); !errors.empty())
     return error_response(req, http::status::bad_request, errors.front(), field_of(errors.front()));
-  const auto& rings = ctx.info.site.rings;
   for (const auto& name : spec.rings) {
-    if (std::none_of(rings.begin(), rings.end(),
-                     [&](const site::Ring& r) { return r.name == name; }))
+    if (!ctx.robot.has_ring(name))  // the robot's site: taught rings included
       return error_response(req, http::status::not_found,
                             "no ring named '" + name + "' on site '" + ctx.info.site.name + "'",
                             "rings");
@@ -103,11 +101,39 @@ Response run(const Request& req, ServerContext& ctx) {
   return command_response(req, ctx.robot.post(runtime::StartMission{spec}));
 }
 
+Response teach(const Request& req, ServerContext& ctx) {
+  const auto body = nlohmann::json::parse(req.body(), nullptr, false);
+  const char* shape =
+      "body must be {\"name\": NAME} with optional \"collar_height_m\" and "
+      "\"inner_diameter_m\" numbers";
+  if (body.is_discarded() || !body.is_object())
+    return error_response(req, http::status::bad_request, shape);
+  if (auto extra = unknown_member(body, {"name", "collar_height_m", "inner_diameter_m"});
+      !extra.empty())
+    return error_response(req, http::status::bad_request, "unknown member '" + extra + "'", extra);
+  if (!body.contains("name") || !body["name"].is_string())
+    return error_response(req, http::status::bad_request, shape, "name");
+  runtime::TeachRing cmd;
+  cmd.name = body["name"].get<std::string>();
+  for (const auto& [key, out] : {std::pair{"collar_height_m", &cmd.collar_height_m},
+                                 std::pair{"inner_diameter_m", &cmd.inner_diameter_m}}) {
+    if (!body.contains(key)) continue;
+    if (!body[key].is_number())
+      return error_response(req, http::status::bad_request,
+                            std::string("'") + key + "' must be a number [m]", key);
+    *out = body[key].get<double>();
+  }
+  const auto r = ctx.robot.post(cmd);
+  if (!r.accepted) return error_response(req, http::status::bad_request, r.message, "name");
+  return command_response(req, r);
+}
+
 }  // namespace
 
 Response handle_mission(const Request& req, ServerContext& ctx, std::string_view path) {
   const bool post = req.method() == http::verb::post;
   if (path == "/api/v1/missions/run") return post ? run(req, ctx) : only_post(req);
+  if (path == "/api/v1/rings/teach") return post ? teach(req, ctx) : only_post(req);
   if (path == "/api/v1/missions/pause")
     return post ? command_response(req, ctx.robot.post(runtime::PauseMission{})) : only_post(req);
   if (path == "/api/v1/missions/resume")

@@ -12,6 +12,8 @@ namespace we::server {
 ///                                 "retries_per_ring": n, "on_ring_failure": "skip"|"abort",
 ///                                 "return_to_start": bool, "name": text}  (rings required)
 ///   POST /api/v1/missions/pause | /resume | /abort
+///   POST /api/v1/rings/teach     {"name": NAME, "collar_height_m": m, "inner_diameter_m": m}
+///                                (the ring under the chamber; refused without RTK fixed)
 /// 202 when the robot queued it (what became of it is in telemetry
 /// `mission` and the events), 400 naming the field, 404 for an unknown
 /// ring, 409 when the robot refused it.

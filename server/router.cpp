@@ -362,7 +362,8 @@ Response handle_request(const Request& req, ServerContext& ctx) {
           req, http::status::ok,
           {{"seq", seq}, {"path", poses}, {"path_format", "[x_m, y_m, yaw_rad, reverse]"}});
     }
-    if (path.starts_with("/api/v1/missions/")) return handle_mission(req, ctx, path);
+    if (path.starts_with("/api/v1/missions/") || path == "/api/v1/rings/teach")
+      return handle_mission(req, ctx, path);
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");
     }

@@ -112,6 +112,12 @@ if(WE_BUILD_BENCH)
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_check.cmake")
+  add_test(NAME cli.simulate_mission_runs_and_stores_a_mission
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mission_check
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/mission_check.cmake")
+  set_tests_properties(cli.simulate_mission_runs_and_stores_a_mission PROPERTIES TIMEOUT 300)
   add_test(NAME bench.wetexplorer_bench_navigation_smoke
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml

@@ -20,12 +20,12 @@ struct LocalizationBenchmarkOptions {
   int runs = 3;
   std::uint64_t seed = 1;  ///< run i uses seed + i
   double duration_s = 60.0;
-  double warmup_s = 2.0;   ///< errors are counted after this
-  double sample_hz = 20.0; ///< error samples (the output rate)
+  double warmup_s = 2.0;    ///< errors are counted after this
+  double sample_hz = 20.0;  ///< error samples (the output rate)
 };
 
 struct LocalizationRow {
-  std::string method;  ///< kinematics, odom_imu, odom_imu_gps, gps_raw
+  std::string method;      ///< kinematics, odom_imu, odom_imu_gps, gps_raw
   double pos_err_m = 0.0;  ///< mean 3D position error of base_link
   double pos_std_m = 0.0;
   double head_err_deg = 0.0;  ///< mean absolute heading error

@@ -56,13 +56,13 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
       ring.tilt_rad = geometry::deg_to_rad(2.0 * std::abs(u(rng)));
       site.rings.push_back(ring);
       const bool border = s >= opt.setups - 3;
-      const double yaw = geometry::deg_to_rad(border ? std::copysign(28.0, u(rng)) + 3.0 * u(rng)
-                                                     : 8.0 * u(rng));
+      const double yaw =
+          geometry::deg_to_rad(border ? std::copysign(28.0, u(rng)) + 3.0 * u(rng) : 8.0 * u(rng));
       const geometry::Pose2 base{-1.05 + 0.06 * u(rng), 0.06 * u(rng), yaw};
       for (int r = 0; r < opt.runs; ++r) {
         sim::TwinParams tp = env.twin;
-        tp.seed = opt.seed * 100000 + static_cast<std::uint64_t>(s) * 100 +
-                  static_cast<std::uint64_t>(r);
+        tp.seed =
+            opt.seed * 100000 + static_cast<std::uint64_t>(s) * 100 + static_cast<std::uint64_t>(r);
         sim::Twin twin(tp, {}, base, site);
         const auto frame = twin.cameras().front()->capture();
         // Ground truth (the renderer's collar pose) and what the robot would

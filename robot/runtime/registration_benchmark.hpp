@@ -15,7 +15,7 @@ namespace we::runtime {
 /// each, for each environment profile and method.
 struct RegistrationBenchmarkOptions {
   struct Environment {
-    std::string name;  ///< indoor, outdoor
+    std::string name;      ///< indoor, outdoor
     sim::TwinParams twin;  ///< that profile (terrain, camera noise), with the target camera
   };
   std::vector<Environment> environments;
@@ -28,10 +28,10 @@ struct RegistrationBenchmarkOptions {
 struct RegistrationRow {
   std::string env;
   std::string method;
-  double pos_err_mm = 0.0;   ///< mean over successful frames
-  double rot_err_deg = 0.0;  ///< collar axis, mean over successful frames
-  double overlap = 0.0;      ///< mean over detected frames
-  double success = 0.0;      ///< registered with overlap >= 0.2, percent of frames
+  double pos_err_mm = 0.0;      ///< mean over successful frames
+  double rot_err_deg = 0.0;     ///< collar axis, mean over successful frames
+  double overlap = 0.0;         ///< mean over detected frames
+  double success = 0.0;         ///< registered with overlap >= 0.2, percent of frames
   double time_ms_median = 0.0;  ///< whole pipeline per frame
   int frames = 0;
 };

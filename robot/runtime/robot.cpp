@@ -685,6 +685,8 @@ void Robot::apply(const Command& command, time::Time now) {
             if (mission_->resume(mission_inputs(now, std::nullopt), &why)) return;
           }
           emit(EventLevel::kWarning, "mission", "resume refused: " + why, now);
+        } else if constexpr (std::is_same_v<T, TeachRing>) {
+          teach_ring(c, now);
         } else if constexpr (std::is_same_v<T, AbortMission>) {
           if (!mission_->active())
             return emit(EventLevel::kWarning, "mission", "abort ignored: no mission is running",
@@ -797,6 +799,63 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
       "mission-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(++runs_started_);
   std::string why;
   if (!mission_->start(spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
+}
+
+void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
+  auto refuse = [&](const std::string& why) {
+    emit(EventLevel::kWarning, "teach", "ring " + cmd.name + " not taught: " + why, now);
+  };
+  if (mode_ == RobotMode::kEStop) return refuse("the emergency stop is engaged");
+  if (mission_->active() && mission_->run()->state != mission::MissionState::kPaused)
+    return refuse("a mission is running (pause it first)");
+  // Only an RTK-fixed estimate is good to the centimetre the collar needs.
+  const bool fixed = estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
+  if (!fixed) {
+    std::ostringstream m;
+    m << "RTK is not fixed (carrier solution "
+      << (last_pvt_ ? (last_pvt_->carr_soln == 1 ? "float" : "none") : "none yet")
+      << (estimate_ && !estimate_->gnss_ok ? ", no fix fused recently" : "") << ")";
+    return refuse(m.str());
+  }
+  // Where the chamber would come down, by the aligner's model of it: it
+  // hangs plumb from the gimbal pivot, so on tilted ground it lands under
+  // the pivot, not where the rigid tcp frame points (centimetres on bumps).
+  const auto& a = params_.navigation.aligner;
+  const geometry::Vec3 p =
+      a.gravity_correction
+          ? geometry::Vec3(T_map_base() * geometry::Vec3(a.tcp_offset_x_m, 0.0,
+                                                         cmd.collar_height_m + a.pivot_above_rim_m))
+          : geometry::Vec3(T_map_base() * geometry::Vec3(a.tcp_offset_x_m, 0.0, 0.0));
+  site::Ring ring;
+  ring.name = cmd.name;
+  ring.p_map = p.head<2>();
+  ring.collar_height_m = cmd.collar_height_m;
+  ring.inner_diameter_m = cmd.inner_diameter_m;
+  auto it = std::find_if(site_.rings.begin(), site_.rings.end(),
+                         [&](const site::Ring& r) { return r.name == cmd.name; });
+  const bool moved = it != site_.rings.end();
+  if (moved) {
+    it->p_map = ring.p_map;
+    it->collar_height_m = ring.collar_height_m;
+    it->inner_diameter_m = ring.inner_diameter_m;
+  } else {
+    site_.rings.push_back(ring);
+  }
+  taught_.push_back(ring);
+  {
+    std::lock_guard lock(shared_->mutex);
+    shared_->rings[ring.name] = ring.p_map;
+  }
+  const auto geo = ltp_.to_wgs84(geometry::Vec3(ring.p_map.x(), ring.p_map.y(), 0.0));
+  offer(RingRecord{site_.name, ring.name, ring.p_map.x(), ring.p_map.y(), geo.lat_deg, geo.lon_deg,
+                   ring.collar_height_m, ring.inner_diameter_m, last_pvt_->carr_soln,
+                   estimate_->position_sigma_m});
+  char text[200];
+  std::snprintf(text, sizeof text, "ring %s %s at (%.3f, %.3f) m (RTK fixed, sigma %.3f m)",
+                ring.name.c_str(), moved ? "taught again" : "taught", ring.p_map.x(),
+                ring.p_map.y(), estimate_->position_sigma_m);
+  emit(EventLevel::kInfo, "teach", text, now);
+  rebuild_costmap(now);  // its collar is a no-go disc for driving from now on
 }
 
 mission::MissionInputs Robot::mission_inputs(time::Time now,
@@ -923,12 +982,15 @@ void Robot::rebuild_costmap(time::Time now) {
   const auto generation = ++costmap_generation_;
   const auto base = costmap_;
   const auto obstacles = obstacles_;
+  const auto taught = taught_;
+  const double collar_radius_m = params_.costmap.collar_radius_m;
   emit(EventLevel::kInfo, "costmap",
        std::to_string(obstacles.size()) + " run-time obstacle(s): rebuilding the costmap", now);
-  planning_->post([this, base, obstacles, generation] {
+  planning_->post([this, base, obstacles, taught, collar_radius_m, generation] {
     auto map = std::make_shared<mapping::Costmap>(*base);
     map->clear_obstacles();
     for (const auto& o : obstacles) map->add_obstacle_disc(o.p_map, o.radius_m);
+    for (const auto& r : taught) map->add_no_go_disc(r.p_map, collar_radius_m);
     map->update();
     std::shared_ptr<const mapping::Costmap> snapshot = std::move(map);
     executor_.post([this, snapshot, generation] {

@@ -144,6 +144,7 @@ class Robot {
   void end_standalone_run(const ClosureOutcome& outcome, time::Time now);
   void abort_sampling(const std::string& why, time::Time now);
   void start_mission(const StartMission& cmd, time::Time now);
+  void teach_ring(const TeachRing& cmd, time::Time now);
   mission::MissionInputs mission_inputs(time::Time now,
                                         std::optional<ClosureOutcome> closure) const;
   MissionTelemetry mission_telemetry(time::Time now) const;
@@ -216,6 +217,7 @@ class Robot {
   // Navigation (loop thread only).
   std::vector<navigation::RingSighting> sightings_;  // since the navigator's last update
   std::vector<AddObstacle> obstacles_;               // the costmap's run-time layer
+  std::vector<site::Ring> taught_;                   // rings taught since the start (their collars)
   std::uint64_t costmap_generation_ = 0;             // the newest rebuild asked for
   std::uint64_t published_path_seq_ = 0;
   time::Time last_control_{0};

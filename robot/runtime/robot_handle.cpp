@@ -46,6 +46,18 @@ CommandResult RobotHandle::post(const Command& command) const {
     for (const auto& ring : m->spec.rings)
       if (!shared_->rings.contains(ring)) return {false, "mission: no ring named '" + ring + "'"};
   }
+  if (const auto* t = std::get_if<TeachRing>(&command)) {
+    if (t->name.empty() || t->name.size() > 64)
+      return {false, "teach: the ring needs a name of 1 to 64 characters"};
+    if (!(t->collar_height_m >= 0.0 && t->collar_height_m <= 0.5) ||
+        !(t->inner_diameter_m > 0.0 && t->inner_diameter_m <= 1.0)) {
+      std::ostringstream m;
+      m << "teach: the collar height must be within [0, 0.5] m and the inner diameter within (0, "
+           "1] m (got "
+        << t->collar_height_m << " m and " << t->inner_diameter_m << " m)";
+      return {false, m.str()};
+    }
+  }
   if (const auto* o = std::get_if<AddObstacle>(&command)) {
     if (!std::isfinite(o->p_map.x()) || !std::isfinite(o->p_map.y()) ||
         !(o->radius_m > 0.0 && o->radius_m <= 5.0)) {
@@ -57,6 +69,11 @@ CommandResult RobotHandle::post(const Command& command) const {
   }
   shared_->post_to_loop(command);
   return {true, "queued"};
+}
+
+bool RobotHandle::has_ring(const std::string& name) const {
+  std::lock_guard lock(shared_->mutex);
+  return shared_->rings.contains(name);
 }
 
 RobotHandle::Preview RobotHandle::preview_plan(

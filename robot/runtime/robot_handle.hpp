@@ -56,6 +56,9 @@ class RobotHandle {
   /// sequence number (telemetry's navigation.path_seq).
   std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> navigation_path() const;
 
+  /// Whether the site has a ring of that name (taught ones included).
+  bool has_ring(const std::string& name) const;
+
   std::uint64_t subscribe_telemetry(TelemetryFn fn) const;
   std::uint64_t subscribe_events(EventFn fn) const;
   void unsubscribe(std::uint64_t id) const;

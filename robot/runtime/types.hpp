@@ -89,10 +89,10 @@ struct SinkHealth {
   double last_commit_ms = 0.0;      ///< the last commit's duration
   double max_commit_ms = 0.0;
   /// By kind, in the order of Record's alternatives (pose, event, visit, gas
-  /// sample, flux, run): refused by offer() (queue full, thinned, paused) ...
-  std::array<std::uint64_t, 6> refused{};
+  /// sample, flux, run, ring): refused by offer() (queue full, thinned, paused) ...
+  std::array<std::uint64_t, 7> refused{};
   /// ... and accepted, then rejected by the database or given up.
-  std::array<std::uint64_t, 6> failed{};
+  std::array<std::uint64_t, 7> failed{};
 };
 
 struct Telemetry {
@@ -193,9 +193,16 @@ struct ResumeMission {};
 struct AbortMission {
   std::string why = "aborted by the operator";
 };
+/// Teach mode: the ring under the chamber is where the estimate puts the
+/// TCP now; refused unless RTK is fixed. A known name moves that ring.
+struct TeachRing {
+  std::string name;
+  double collar_height_m = 0.05;   ///< rim above the ground [m]
+  double inner_diameter_m = 0.20;  ///< [m]
+};
 using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
                              CancelNavigation, AddObstacle, ClearObstacles, StartMission,
-                             PauseMission, ResumeMission, AbortMission>;
+                             PauseMission, ResumeMission, AbortMission, TeachRing>;
 
 struct CommandResult {
   bool accepted = false;
@@ -273,8 +280,19 @@ struct FluxRecord {
   double window_start_s = 0.0;  ///< fitted window, since the chamber touched down [s]
   double window_end_s = 0.0;
 };
-using Record =
-    std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord, RunRecord>;
+/// A ring taught in the field: where it is and how well that was known.
+struct RingRecord {
+  std::string site;
+  std::string name;
+  double x_m = 0.0, y_m = 0.0;          ///< p_map [m]
+  double lat_deg = 0.0, lon_deg = 0.0;  ///< WGS-84
+  double collar_height_m = 0.05;
+  double inner_diameter_m = 0.20;
+  int carr_soln = 0;              ///< the fix it was taught on: 2 RTK fixed
+  double position_sigma_m = 0.0;  ///< the estimate's horizontal 1 sigma then [m]
+};
+using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord,
+                            RunRecord, RingRecord>;
 static_assert(std::variant_size_v<Record> == std::tuple_size_v<decltype(SinkHealth::refused)>,
               "SinkHealth counts one entry per kind of Record");
 

@@ -286,5 +286,78 @@ TEST(Mission, OtherMotionIsRefusedUntilPausedAndResumeGoesOn) {
   EXPECT_EQ(m.rings[0].status, "done") << m.rings[0].fault;
 }
 
+// Teach mode: parked with the chamber over R1, the operator records a ring.
+// It is where the estimate puts the TCP (RTK fixed), and it is at once in
+// the robot's site (a mission may name it), in the costmap (its collar is a
+// no-go disc) and in the database with the fix it was taught on; loading
+// the site file again keeps it.
+TEST(Mission, TeachRecordsTheRingUnderTheChamberOnRtkFixed) {
+  Db db(demo_site());
+  NavRig rig(
+      "outdoor", 9,
+      [](site::Site& s) {
+        s.start_pose = {-0.60, 0.0, 0.0};
+      },
+      {}, db.writer.get());
+  rig.robot->run_for(seconds(30));
+  ASSERT_TRUE(rig.handle().post(TeachRing{"T1", 0.05, 0.20}).accepted);
+  rig.robot->run_for(seconds(1));
+  ASSERT_TRUE(rig.sink.saw("teach", "ring T1 taught at")) << "no teach event";
+  const auto& sites = rig.robot->site().rings;
+  const auto it =
+      std::find_if(sites.begin(), sites.end(), [](const auto& r) { return r.name == "T1"; });
+  ASSERT_NE(it, sites.end());
+  // The rig parks the TCP truly over R1: the taught position is off by
+  // what the estimate is off.
+  const geometry::Vec2 truth = rig.ring("R1").p_map;
+  std::printf("taught T1 %.1f mm from the collar under the chamber\n",
+              1e3 * (it->p_map - truth).norm());
+  EXPECT_LT((it->p_map - truth).norm(), 0.03);
+  EXPECT_TRUE(rig.handle().has_ring("T1"));
+  const auto map = rig.robot->costmap();
+  int cx = 0, cy = 0;
+  ASSERT_TRUE(map->world_to_cell(it->p_map.x(), it->p_map.y(), cx, cy));
+  EXPECT_GE(map->cost(cx, cy), map->possibly_inscribed_cost())
+      << "the collar is not in the costmap";
+  ASSERT_TRUE(db.writer->flush());
+  EXPECT_EQ(count(db.path,
+                  "SELECT count(*) FROM rings WHERE name = 'T1' AND taught_carr_soln = 2 "
+                  "AND taught_sigma_m > 0 AND taught_utc IS NOT NULL AND retired = 0"),
+            1);
+  {
+    db::Database d(db.path);
+    db::SiteRepository repo(d);
+    repo.upsert(demo_site());  // what the server does at every start
+    const auto loaded = repo.load("demo");
+    ASSERT_TRUE(loaded);
+    const auto t1 = std::find_if(loaded->rings.begin(), loaded->rings.end(),
+                                 [](const auto& r) { return r.name == "T1"; });
+    ASSERT_NE(t1, loaded->rings.end()) << "the site file's reload retired the taught ring";
+    EXPECT_NEAR(t1->p_map.x(), it->p_map.x(), 1e-9);
+  }
+  // A mission may name it.
+  EXPECT_TRUE(rig.handle().post(StartMission{spec_of({"T1"}, 300.0)}).accepted);
+}
+
+TEST(Mission, TeachIsRefusedOnRtkFloat) {
+  NavRig rig(
+      "outdoor", 9,
+      [](site::Site& s) {
+        s.start_pose = {-0.60, 0.0, 0.0};
+      },
+      [](config::RobotConfig& c) {
+        c.twin.gnss.float_windows = {{0.0, 1e9}};
+      });
+  rig.robot->run_for(seconds(5));
+  ASSERT_EQ(rig.handle().telemetry().gnss_carr_soln, 1);
+  const auto rings = rig.robot->site().rings.size();
+  ASSERT_TRUE(rig.handle().post(TeachRing{"T1", 0.05, 0.20}).accepted);
+  rig.robot->run_for(seconds(1));
+  EXPECT_TRUE(
+      rig.sink.saw("teach", "ring T1 not taught: RTK is not fixed (carrier solution float"));
+  EXPECT_EQ(rig.robot->site().rings.size(), rings);
+  EXPECT_FALSE(rig.handle().has_ring("T1"));
+}
+
 }  // namespace
 }  // namespace we::runtime
