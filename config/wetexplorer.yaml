@@ -123,6 +123,7 @@ robot:
     ring_max_offset_m: 0.30      # a frame farther than this from the survey is not the ring
     backout_max_m: 1.0           # standing over a collar (after a closure): straight back this far at most
     backout_speed_mps: 0.10      # before planning from a clear pose
+    after_closure_backout_m: 0.30  # leaving a ring just sampled: straight back this far first
     pure_pursuit:                # Nav2's Regulated Pure Pursuit with the paper's values
       desired_speed_mps: 0.20    # paper
       lookahead_time_s: 1.5      # paper: lookahead = |v| x this, within the two below

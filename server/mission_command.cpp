@@ -12,6 +12,7 @@
 #include "robot/bench/mission_simulation.hpp"
 #include "robot/config/robot_config.hpp"
 #include "server/app_config.hpp"
+#include "server/simulate_command.hpp"
 
 namespace we::server {
 
@@ -31,23 +32,11 @@ int run_simulate_mission(const MissionCli& cli) {
   AppConfig cfg;
   site::Site site;
   std::vector<std::string> overrides = cli.overrides;
-  if (!cli.profile.empty()) overrides.push_back("sim.profile=" + cli.profile);
-  if (cli.seed >= 0) overrides.push_back("sim.seed=" + std::to_string(cli.seed));
   // Indoors there is no sky: the mission starts from odometry.
   if (cli.profile == "indoor") overrides.push_back("mission.require_rtk=false");
-  try {
-    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
-    cfg = load_app_config(cli.config, overrides);
-    site = config::load_site_file(cli.site.empty() ? cfg.robot.site_file
-                                                   : std::filesystem::path(cli.site));
-  } catch (const config::ConfigError& e) {
-    std::cerr << "wetexplorer simulate mission: invalid configuration or site\n"
-              << e.what() << "\n";
+  if (!load_twin_setup("simulate mission", cli.config, cli.site, cli.profile, cli.seed,
+                       std::move(overrides), cfg, site))
     return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "wetexplorer simulate mission: " << e.what() << "\n";
-    return 2;
-  }
   if (cli.rings < 0 || cli.rings > static_cast<int>(site.rings.size())) {
     std::cerr << "wetexplorer simulate mission: --rings must be within [1, " << site.rings.size()
               << "] for site '" << site.name << "' (got " << cli.rings << ")\n";
@@ -126,6 +115,11 @@ int run_simulate_mission(const MissionCli& cli) {
                      {"realtime_factor", res.realtime_factor},
                      {"battery_used_wh", res.battery_used_wh}};
   if (writer) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const auto& c : res.contacts)
+    contacts.push_back(
+        {{"t_s", c.t_s}, {"kind", c.kind}, {"what", c.what}, {"mission_state", c.mission_state}});
+  out["contacts"] = contacts;
   if (cli.json) {
     std::cout << out.dump() << "\n";
   } else {

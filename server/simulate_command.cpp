@@ -45,24 +45,33 @@ class Sha256 {
 
 }  // namespace
 
+bool load_twin_setup(const char* command, const std::string& config, const std::string& site_file,
+                     const std::string& profile, std::int64_t seed,
+                     std::vector<std::string> overrides, AppConfig& cfg, site::Site& site) {
+  if (!profile.empty()) overrides.push_back("sim.profile=" + profile);
+  if (seed >= 0) overrides.push_back("sim.seed=" + std::to_string(seed));
+  try {
+    if (config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    cfg = load_app_config(config, overrides);
+    site = config::load_site_file(site_file.empty() ? cfg.robot.site_file
+                                                    : std::filesystem::path(site_file));
+  } catch (const config::ConfigError& e) {
+    std::cerr << "wetexplorer " << command << ": invalid configuration or site\n"
+              << e.what() << "\n";
+    return false;
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer " << command << ": " << e.what() << "\n";
+    return false;
+  }
+  return true;
+}
+
 int run_simulate(const SimulateCli& cli) {
   AppConfig cfg;
   site::Site site;
-  std::vector<std::string> overrides = cli.overrides;
-  if (!cli.profile.empty()) overrides.push_back("sim.profile=" + cli.profile);
-  if (cli.seed >= 0) overrides.push_back("sim.seed=" + std::to_string(cli.seed));
-  try {
-    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
-    cfg = load_app_config(cli.config, overrides);
-    site = config::load_site_file(cli.site.empty() ? cfg.robot.site_file
-                                                   : std::filesystem::path(cli.site));
-  } catch (const config::ConfigError& e) {
-    std::cerr << "wetexplorer simulate: invalid configuration or site\n" << e.what() << "\n";
+  if (!load_twin_setup("simulate", cli.config, cli.site, cli.profile, cli.seed, cli.overrides, cfg,
+                       site))
     return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "wetexplorer simulate: " << e.what() << "\n";
-    return 2;
-  }
   const auto route = sim::scripted_route(cli.route, site.start_pose);
   if (route.empty()) {
     std::cerr << "wetexplorer simulate: unknown route '" << cli.route << "' (expected one of "

@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include "robot/site/site.hpp"
+#include "server/app_config.hpp"
+
 namespace we::server {
 
 struct SimulateCli {
@@ -17,6 +20,14 @@ struct SimulateCli {
   std::string frames_dir;  ///< when set: poll every camera at the end, write PNGs here
   std::vector<std::string> overrides;
 };
+
+/// The configuration and site a twin command runs on: `config` with
+/// `overrides`, the profile and seed (when given), and `site_file` (default:
+/// the config's). On an error prints it, as `wetexplorer <command>: ...`, and
+/// returns false.
+bool load_twin_setup(const char* command, const std::string& config, const std::string& site_file,
+                     const std::string& profile, std::int64_t seed,
+                     std::vector<std::string> overrides, AppConfig& cfg, site::Site& site);
 
 /// `wetexplorer simulate`: drives a scripted route in the twin in lockstep and
 /// prints what happened (one JSON object with --json); returns the exit code.

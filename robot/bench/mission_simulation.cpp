@@ -14,7 +14,7 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
   time::SimClock clock;
   auto twin_owned =
       std::make_unique<sim::Twin>(opt.twin, rp.kinematics, opt.site.start_pose, opt.site);
-  const sim::Twin& twin = *twin_owned;
+  sim::Twin& twin = *twin_owned;
   runtime::Robot robot(rp, opt.site, std::move(twin_owned), clock, opt.sink);
   const auto h = robot.handle();
   robot.run_for(std::chrono::seconds(3));  // the lift homes, the estimate settles
@@ -51,6 +51,12 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
       }
     }
     resting = g.chamber_resting;
+    for (auto& c : twin.take_contacts()) {
+      res.contacts.push_back(
+          {time::to_seconds(c.stamp),
+           c.kind == sim::ContactEvent::Kind::kCollision ? "collision" : "no_go_entry", c.what,
+           m.state});
+    }
     if (m.state == "completed" || m.state == "aborted" || m.state == "failed") break;
   }
   robot.stop();

@@ -53,6 +53,14 @@ struct MissionSimulationResult {
   double wall_seconds = 0.0;
   double realtime_factor = 0.0;  ///< simulated over wall seconds
   double battery_used_wh = 0.0;  ///< the twin's battery model
+  /// Every contact and no-go entry: when, what, and the mission's state then.
+  struct Contact {
+    double t_s = 0.0;
+    std::string kind;  ///< collision, no_go_entry
+    std::string what;
+    std::string mission_state;
+  };
+  std::vector<Contact> contacts;
 };
 
 /// The truth is read here and only here; the robot sees the twin's sensors.

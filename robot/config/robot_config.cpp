@@ -257,7 +257,8 @@ void read_navigation(YamlReader& r, const YAML::Node& nav, const YAML::Node& vel
                    {"retarget_until_m", &n.retarget_until_m},
                    {"ring_max_offset_m", &n.ring_max_offset_m},
                    {"backout_max_m", &n.backout_max_m},
-                   {"backout_speed_mps", &n.backout_speed_mps}},
+                   {"backout_speed_mps", &n.backout_speed_mps},
+                   {"after_closure_backout_m", &n.after_closure_backout_m}},
                   {"pure_pursuit", "alignment"});
     auto& q = n.rpp;
     r.read_fields(child(nav, "pure_pursuit"), p + ".pure_pursuit",

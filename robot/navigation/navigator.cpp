@@ -22,6 +22,7 @@ std::vector<std::string> NavigatorParams::validate() const {
   common::require_positive(e, "ring_max_offset_m", ring_max_offset_m);
   common::require_non_negative(e, "backout_max_m", backout_max_m);
   common::require_positive(e, "backout_speed_mps", backout_speed_mps);
+  common::require_non_negative(e, "after_closure_backout_m", after_closure_backout_m);
   return e;
 }
 
@@ -111,16 +112,27 @@ void Navigator::start(const NavGoal& goal, const NavInputs& in) {
   seen_.clear();
   blocked_since_s_ = -1.0;
   last_update_s_ = in.now_s;
-  const double backout = in.costmap ? backout_distance(in.T_map_base, in.costmap) : 0.0;
+  double backout = in.costmap ? backout_distance(in.T_map_base, in.costmap) : 0.0;
+  if (goal.back_out_first_m > backout && in.costmap) {
+    // Only as far as the way back is clear (strictly) on the map.
+    const double c = std::cos(in.T_map_base.yaw), s = std::sin(in.T_map_base.yaw);
+    double d = 0.0;
+    while (d + 0.05 <= goal.back_out_first_m + 1e-9 &&
+           !strict_checker_->collides(in.T_map_base.x - (d + 0.05) * c,
+                                      in.T_map_base.y - (d + 0.05) * s, in.T_map_base.yaw))
+      d += 0.05;
+    backout = std::max(backout, d);
+  }
   if (backout > 0.0) {
     status_.phase = NavPhase::kBackingOut;
     backout_m_ = backout;
     backout_from_odom_ = in.T_odom_base.translation().head<2>();
     if (on_event_) {
       char text[160];
-      std::snprintf(text, sizeof text,
-                    "navigation: the footprint touches an obstacle where it stands; backing out "
-                    "%.2f m first",
+      std::snprintf(text, sizeof text, "navigation: %s; backing out %.2f m first",
+                    goal.back_out_first_m > 0.0
+                        ? "the chamber was over a collar"
+                        : "the footprint touches an obstacle where it stands",
                     backout);
       on_event_(false, text);
     }

@@ -35,6 +35,9 @@ struct NavigatorParams {
   /// the way the alignment came in, by up to this much [m]; 0 never.
   double backout_max_m = 1.0;
   double backout_speed_mps = 0.10;  ///< reverse speed while backing out [m/s]
+  /// How far a navigation that starts where a closure ended backs out
+  /// first (NavGoal::back_out_first_m) [m].
+  double after_closure_backout_m = 0.30;
 
   std::vector<std::string> validate() const;
 };
@@ -63,6 +66,11 @@ struct NavGoal {
   double collar_height_m = 0.05;                       ///< its rim above the ground [m]
   geometry::Pose2 pose;                                ///< a pose goal (map) [m, rad]
   bool align = true;  ///< a ring: put the TCP over it after the staging pose
+  /// The chamber was just over a collar (a closure ended where the robot
+  /// stands): back straight out at least this far before planning, whatever
+  /// the map estimate says, so a turn on the spot cannot sweep the chassis
+  /// corners (0.57 m) over the collar (0.60 m ahead) [m].
+  double back_out_first_m = 0.0;
 };
 
 /// A collar the target camera saw, in odom (the frame the alignment runs in).

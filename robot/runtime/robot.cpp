@@ -366,6 +366,7 @@ void Robot::on_control(time::Time now) {
   // A closure that ended goes to whoever started it; then the mission
   // takes its step (it may start the next navigation or closure).
   std::optional<ClosureOutcome> closure = sampling_ ? sampling_->take_outcome() : std::nullopt;
+  if (closure) closure_ended_odom_ = localization_.T_odom_base().translation().head<2>();
   if (closure && !standalone_run_.empty()) {
     end_standalone_run(*closure, now);
     closure.reset();
@@ -960,6 +961,12 @@ bool Robot::begin_navigation(const NavigateTo& cmd, time::Time now, std::string*
   } else {
     return refuse("no goal");
   }
+  // Still where a closure ended (the chamber was over its collar): leave
+  // straight back first; the map estimate may have moved while it stood.
+  if (closure_ended_odom_ &&
+      (localization_.T_odom_base().translation().head<2>() - *closure_ended_odom_).norm() < 0.05)
+    goal.back_out_first_m = params_.navigation.after_closure_backout_m;
+  closure_ended_odom_.reset();
   sightings_.clear();
   navigator_->start(goal, navigation_inputs(now));
   set_mode(

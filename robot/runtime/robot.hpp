@@ -201,6 +201,8 @@ class Robot {
   // belongs to the run `standalone_run_`, one a mission started to the mission.
   std::optional<SamplingCycle> sampling_;
   std::string standalone_run_;
+  // Where (odom) the last closure ended: a navigation from there backs out first.
+  std::optional<geometry::Vec2> closure_ended_odom_;
   // The mission executive acts on the robot through plant_ (loop thread only).
   class Plant;
   std::unique_ptr<Plant> plant_;

@@ -114,6 +114,19 @@ struct Fixture {
     w.in.closure.reset();
   }
   MissionState state() const { return ex->run()->state; }
+  /// Starts `spec` and takes the first tick (positioning passes at once).
+  void start(const MissionSpec& spec = two_rings()) {
+    std::string why;
+    ASSERT_TRUE(ex->start(spec, "run-1", w.in, &why)) << why;
+    step();
+  }
+  /// The navigator drives, then ends with `o`.
+  void drive_and_end(NavOutcome o, Targeting t = Targeting::kRegistered) {
+    w.navigating();
+    step();
+    w.navigation_ends(o, t);
+    step();
+  }
   /// Drives ring `ring` from navigation to a completed closure.
   void visit(const std::string& ring) {
     w.navigating();
@@ -226,8 +239,7 @@ TEST(MissionExecutive, IndoorsPositioningNeedsNoRtk) {
 TEST(MissionExecutive, AFailedNavigationIsRetriedThenTheRingIsSkippedAndTheMissionGoesOn) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   f.w.navigation_ends(NavOutcome::kNoPath);
@@ -278,8 +290,7 @@ TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSampledAtItsTaughtPositio
   Fixture f;
   f.w.in.perception = true;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   f.w.navigation_ends(NavOutcome::kReached, Targeting::kTaught);
@@ -299,12 +310,8 @@ TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSampledAtItsTaughtPositio
 TEST(MissionExecutive, AFailedClosureIsRecordedAndTheMissionGoesOn) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   f.w.closure_ends("A", false);
   f.step();
   const auto& a = f.ex->run()->visits[0];
@@ -318,12 +325,8 @@ TEST(MissionExecutive, AFailedClosureIsRecordedAndTheMissionGoesOn) {
 TEST(MissionExecutive, AClosureThatLeavesTheChamberDownStopsTheMissionInTheSafeState) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   f.w.closure_ends("A", false, false);
   f.step();
   EXPECT_EQ(f.state(), MissionState::kFailed);
@@ -334,12 +337,8 @@ TEST(MissionExecutive, AClosureThatLeavesTheChamberDownStopsTheMissionInTheSafeS
 TEST(MissionExecutive, TheSamplingStateHasATimeout) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   f.w.tick(300.0 + f.params.sampling_margin_s);
   f.step();
   EXPECT_TRUE(f.plant.called("abort closure: the closure took longer than 600 s"));
@@ -364,8 +363,7 @@ TEST(MissionExecutive, TheNavigationStateHasATimeout) {
 TEST(MissionExecutive, PauseStopsAtOnceWhileDrivingAndResumeGoesOnWithTheSameRing) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why));
@@ -384,12 +382,8 @@ TEST(MissionExecutive, PauseStopsAtOnceWhileDrivingAndResumeGoesOnWithTheSameRin
 TEST(MissionExecutive, PauseDuringAClosureTakesEffectAfterIt) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why));
   EXPECT_EQ(f.state(), MissionState::kSampling) << "the chamber stays down until the closure ends";
   f.w.closure_ends("A", true);
@@ -414,12 +408,8 @@ TEST(MissionExecutive, APauseTooLongAbortsTheRun) {
 TEST(MissionExecutive, AbortDuringAClosureRaisesTheChamberAndRecordsEveryRing) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   f.ex->abort("aborted by the operator", f.w.in.now_s);
   EXPECT_TRUE(f.plant.called("abort closure: aborted by the operator"));
   EXPECT_EQ(f.state(), MissionState::kAborted);
@@ -436,8 +426,7 @@ TEST(MissionExecutive, AbortDuringAClosureRaisesTheChamberAndRecordsEveryRing) {
 TEST(MissionExecutive, RtkLostWhileDrivingStopsAndWaitsThenGoesOn) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   f.w.in.rtk_fixed = false;
@@ -456,8 +445,7 @@ TEST(MissionExecutive, RtkLostWhileDrivingStopsAndWaitsThenGoesOn) {
 TEST(MissionExecutive, RtkThatNeverComesBackFailsTheRun) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   f.w.in.rtk_fixed = false;
@@ -470,8 +458,7 @@ TEST(MissionExecutive, RtkThatNeverComesBackFailsTheRun) {
 TEST(MissionExecutive, LowBatteryWhileDrivingGoesHomeAndSkipsTheRest) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
+  f.start();
   f.w.navigating();
   f.step();
   f.w.in.battery_fraction = 0.1;
@@ -486,12 +473,8 @@ TEST(MissionExecutive, LowBatteryWhileDrivingGoesHomeAndSkipsTheRest) {
 TEST(MissionExecutive, LowBatteryDuringAClosureFinishesItThenGoesHome) {
   Fixture f;
   std::string why;
-  ASSERT_TRUE(f.ex->start(two_rings(), "run-1", f.w.in, &why));
-  f.step();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
   f.w.in.battery_fraction = 0.1;
   f.step();
   EXPECT_EQ(f.state(), MissionState::kSampling);

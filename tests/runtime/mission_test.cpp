@@ -145,6 +145,12 @@ TEST(Mission, TwoRingsOutdoorsAreSampledAndTheWholeRunIsStored) {
   }
   EXPECT_GE(graded, 2);
   EXPECT_GE(count(p, "SELECT count(*) FROM events WHERE kind = 'mission'"), 9);
+  // Leaving R1 and R2 after their closures, it backed out before turning:
+  // the indoor six-ring run swept a chassis corner over R6's collar when it
+  // turned on the spot where the (odometry-only) map estimate had drifted.
+  EXPECT_GE(count(p, "SELECT count(*) FROM events WHERE message LIKE "
+                     "'%the chamber was over a collar; backing out%'"),
+            2);
   EXPECT_GT(count(p, "SELECT count(*) FROM poses"), 100);
 }
 
