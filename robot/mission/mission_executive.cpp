@@ -383,12 +383,15 @@ void MissionExecutive::on_navigation_end(const MissionInputs& in) {
   v.reached = true;
   v.targeting = navigation::to_string(in.targeting);
   v.placement_error_m = in.tcp_error_m;
-  // Recovery: with perception on, a ring that was not seen is looked for
-  // again from a fresh approach while retries remain; the last attempt
-  // samples at the taught position (recorded as such).
-  if (in.perception && in.targeting == navigation::Targeting::kTaught &&
-      failed_attempts_ < r.spec.retries_per_ring) {
-    return attempt_failed("ring not seen from the staging pose: re-posing to look again", in);
+  // Recovery: with perception on, a ring that was not seen (or not within
+  // navigation.ring_max_offset_m of where the map puts it) is looked for
+  // again from a fresh approach while retries remain, then skipped: the
+  // taught position alone is no placement when the estimate may have
+  // drifted (an odometry-only run drifts decimetres in half an hour), and a
+  // chamber lowered beside the collar samples air and can hit the rim.
+  // Without perception the taught position is the only target there is.
+  if (in.perception && in.targeting == navigation::Targeting::kTaught) {
+    return attempt_failed("ring not seen from the staging pose", in);
   }
   ClosureStart c;
   c.ring = v.ring;

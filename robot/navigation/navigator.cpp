@@ -145,15 +145,21 @@ double Navigator::backout_distance(const geometry::Pose2& start,
                                    const std::shared_ptr<const mapping::Costmap>& map) {
   const auto& padded = checker_for(map);
   if (!padded.collides(start.x, start.y, start.yaw)) return 0.0;
-  // Every pose on the way must be clear strictly (the robot may graze the
-  // padding it stands in), the last one with the padding: a plan from
-  // there starts clear, not stop-and-go on the collision look-ahead.
+  // Back the way it came: out of what it stands in (those poses collide,
+  // as the start does), then clear strictly on every pose (it may graze
+  // the padding, never enter another obstacle) until the padding is clear
+  // too, so the plan from there starts clear.
   const double c = std::cos(start.yaw), s = std::sin(start.yaw);
   constexpr double kStep = 0.05;  // [m], a cell
+  bool left = !strict_checker_->collides(start.x, start.y, start.yaw);
   for (double d = kStep; d <= params_.backout_max_m + 1e-9; d += kStep) {
     const double x = start.x - d * c, y = start.y - d * s;
-    if (!padded.collides(x, y, start.yaw)) return d;
-    if (strict_checker_->collides(x, y, start.yaw)) return -1.0;
+    if (!strict_checker_->collides(x, y, start.yaw)) {
+      left = true;
+    } else if (left) {
+      return -1.0;  // into another obstacle
+    }
+    if (left && !padded.collides(x, y, start.yaw)) return d;
   }
   return -1.0;
 }

@@ -286,25 +286,32 @@ TEST(MissionExecutive, UnderTheAbortPolicyASkippedRingEndsTheMission) {
   EXPECT_EQ(f.ex->run()->visits[1].status, VisitStatus::kSkipped);
 }
 
-TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSampledAtItsTaughtPosition) {
+TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSkipped) {
   Fixture f;
   f.w.in.perception = true;
   std::string why;
   f.start();
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached, Targeting::kTaught);
-  f.step();
+  f.drive_and_end(NavOutcome::kReached, Targeting::kTaught);
   EXPECT_EQ(f.state(), MissionState::kNavigating) << "re-posed to look again";
+  EXPECT_EQ(f.plant.calls.back(), "navigate A");
+  f.drive_and_end(NavOutcome::kReached, Targeting::kTaught);
+  // Never seen: no closure at a position the estimate alone vouches for.
   EXPECT_TRUE(f.plant.closures.empty());
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached, Targeting::kTaught);
-  f.step();
-  // The last attempt samples where the ring was taught, and says so.
+  const auto& a = f.ex->run()->visits[0];
+  EXPECT_EQ(a.status, VisitStatus::kSkipped);
+  EXPECT_EQ(a.attempts, 2);
+  ASSERT_FALSE(a.faults.empty());
+  EXPECT_NE(a.faults.back().find("not seen"), std::string::npos) << a.faults.back();
+  EXPECT_EQ(f.plant.calls.back(), "navigate B");
+}
+
+TEST(MissionExecutive, WithoutPerceptionTheTaughtPositionIsSampled) {
+  Fixture f;
+  f.w.in.perception = false;
+  f.start();
+  f.drive_and_end(NavOutcome::kReached, Targeting::kTaught);
   EXPECT_EQ(f.state(), MissionState::kSampling);
   EXPECT_EQ(f.ex->run()->visits[0].targeting, "taught_position");
-  EXPECT_EQ(f.ex->run()->visits[0].attempts, 2);
 }
 
 TEST(MissionExecutive, AFailedClosureIsRecordedAndTheMissionGoesOn) {
