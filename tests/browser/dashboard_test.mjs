@@ -136,6 +136,20 @@ try {
                              { timeout: 10000 });
   console.log(`after Cancel: ${await page.textContent("#nav-status")}`);
 
+  // A mission over every ring starts from the Mission card, shows its rings
+  // and ends on Abort.
+  await page.tap("#mission-run");
+  await page.waitForFunction(() => {
+    const s = document.querySelector("#mission-status")?.dataset.state;
+    return s === "navigating" || s === "targeting";
+  }, null, { timeout: 15000 });
+  const rings = await page.$$eval("#mission-rings li", (li) => li.length);
+  if (rings !== 6) fail(`the Mission card lists ${rings} rings, expected the demo site's 6`);
+  console.log(`mission: ${await page.textContent("#mission-status")}`);
+  await page.tap("#mission-abort");
+  await page.waitForFunction(() => document.querySelector("#mission-status")?.dataset.state === "aborted",
+                             null, { timeout: 10000 });
+
   // The storage card and a download from the Data card: the flux table's
   // header, as `wetexplorer export --format fluxes-csv` writes it.
   const storage = await page.textContent("#storage");

@@ -1,6 +1,6 @@
 import "./style.css";
 import { MapView } from "./map_view";
-import type { Navigation, NavigationPath, PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
+import type { Mission, Navigation, NavigationPath, PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string): T => {
   const el = document.getElementById(id);
@@ -63,7 +63,24 @@ function showTelemetry(t: Telemetry): void {
   $("sampling").textContent = t.sampling.what ? `${t.sampling.what} · ${fmt(t.sampling.closure_elapsed_s, 0)} s` : "-";
   document.body.classList.toggle("estopped", t.robot_mode === "estop");
   if (t.navigation) showNavigation(t.navigation);
+  if (t.mission) showMission(t.mission);
   map.setRobot(t);
+}
+
+// The mission under way (or the last one) and each ring's progress.
+function showMission(m: Mission): void {
+  const el = $("mission-status");
+  el.dataset.state = m.state;
+  el.textContent = m.state === "idle" ? "-" : `${m.state} · ${m.message} · ${fmt(m.elapsed_s / 60, 1)} min`;
+  const items = m.rings.map((r, i) => {
+    const li = document.createElement("li");
+    li.dataset.status = r.status;
+    const co2 = r.fluxes.co2 === null ? "" : ` · CO2 ${fmt(r.fluxes.co2, 2)}`;
+    const place = r.placement_error_m === null ? "" : ` · ${fmt(r.placement_error_m * 1000, 1)} mm`;
+    li.textContent = `${i === m.current ? "> " : ""}${r.ring}: ${r.status}${place}${co2}${r.fault ? ` (${r.fault})` : ""}`;
+    return li;
+  });
+  $("mission-rings").replaceChildren(...items);
 }
 
 let followedSeq = 0;
@@ -165,6 +182,13 @@ $("go").addEventListener("click", () => {
   void post("api/v1/robot/navigate", { ring });
 });
 $("cancel").addEventListener("click", () => void post("api/v1/robot/navigate/cancel"));
+$("mission-run").addEventListener("click", () => {
+  const rings = Array.from($<HTMLSelectElement>("ring-select").options).map((o) => o.value);
+  void post("api/v1/missions/run", { rings });
+});
+$("mission-pause").addEventListener("click", () => void post("api/v1/missions/pause"));
+$("mission-resume").addEventListener("click", () => void post("api/v1/missions/resume"));
+$("mission-abort").addEventListener("click", () => void post("api/v1/missions/abort"));
 
 async function loadSite(): Promise<void> {
   for (let attempt = 0; ; attempt++) {

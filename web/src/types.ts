@@ -65,10 +65,34 @@ export interface Telemetry {
     age_s: number;
   };
   navigation: Navigation;
+  mission: Mission;
+}
+
+export interface MissionRing {
+  ring: string;
+  status: string;
+  attempts: number;
+  reached: boolean;
+  sealed: boolean;
+  targeting: string;
+  placement_error_m: number | null;
+  staging_time_s: number | null;
+  fluxes: { co2: number | null; ch4: number | null; n2o: number | null };
+  fault: string;
+}
+
+export interface Mission {
+  state: string;
+  run_key: string;
+  name: string;
+  message: string;
+  current: number | null;
+  elapsed_s: number;
+  rings: MissionRing[];
 }
 
 export interface Navigation {
-  phase: "idle" | "planning" | "following" | "targeting" | "aligning";
+  phase: "idle" | "backing_out" | "planning" | "following" | "targeting" | "aligning";
   outcome: string;
   message: string;
   ring: string;
