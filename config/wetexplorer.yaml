@@ -285,6 +285,14 @@ mission:
   return_timeout_s: 600       # driving back to the start
   low_battery_fraction: 0.2   # below this state of charge: finish the closure, raise, go home
   max_pause_s: 3600           # paused longer than this: the run is aborted
+  # The battery check before a start: a mission that would take the battery
+  # below low_battery_fraction is shortened to the rings that fit, or refused.
+  battery_capacity_wh: 945    # 35 Ah at about 27 V
+  idle_power_w: 185           # computers, analyzers, sensors, router
+  drive_energy_wh_per_m: 0.15 # driving's extra, at 0.2 m/s
+  tour_speed_mps: 0.2         # average speed along the tour
+  tour_path_factor: 1.5       # planned paths over straight lines (turns, approaches)
+  ring_overhead_s: 60         # per ring beyond the closure: staging, targeting, lift
 
 # The digital twin (used whenever no robot is attached; the default).
 sim:

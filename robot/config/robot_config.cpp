@@ -468,7 +468,13 @@ void read_mission(YamlReader& r, const YAML::Node& n, mission::MissionParams& p)
                  {"gnss_wait_timeout_s", &p.gnss_wait_timeout_s},
                  {"return_timeout_s", &p.return_timeout_s},
                  {"low_battery_fraction", &p.low_battery_fraction},
-                 {"max_pause_s", &p.max_pause_s}});
+                 {"max_pause_s", &p.max_pause_s},
+                 {"battery_capacity_wh", &p.battery_capacity_wh},
+                 {"idle_power_w", &p.idle_power_w},
+                 {"drive_energy_wh_per_m", &p.drive_energy_wh_per_m},
+                 {"tour_speed_mps", &p.tour_speed_mps},
+                 {"tour_path_factor", &p.tour_path_factor},
+                 {"ring_overhead_s", &p.ring_overhead_s}});
   r.add_validation(n, "mission", p.validate());
 }
 

@@ -46,9 +46,26 @@ struct MissionParams {
   double return_timeout_s = 600.0;       ///< driving back to the start [s]
   double low_battery_fraction = 0.20;    ///< state of charge below this: finish, raise, go home
   double max_pause_s = 3600.0;           ///< paused longer than this: the run is aborted [s]
+  // The battery check before a start: what a mission will draw, from the
+  // tour's length and the closures (the paper's robot: 35 Ah at about 27 V;
+  // computers, analyzers and sensors about 185 W; driving about 0.15 Wh/m
+  // more at 0.2 m/s).
+  double battery_capacity_wh = 945.0;   ///< usable energy of a full battery [Wh]
+  double idle_power_w = 185.0;          ///< drawn whatever the robot does [W]
+  double drive_energy_wh_per_m = 0.15;  ///< driving's extra energy per metre [Wh/m]
+  double tour_speed_mps = 0.2;          ///< average speed along the tour [m/s]
+  double tour_path_factor = 1.5;        ///< planned path over straight-line distance [-]
+  double ring_overhead_s = 60.0;  ///< per ring beyond the closure: staging, targeting, lift [s]
 
   std::vector<std::string> validate() const;
 };
+
+/// What a mission is expected to draw from the battery [Wh]: the tour from
+/// `start` through `rings` (map, in order) and back when the spec says so,
+/// its length the straight lines times tour_path_factor, at idle power for
+/// the whole time plus driving's energy per metre.
+double estimate_energy_wh(const MissionSpec& spec, const std::vector<geometry::Vec2>& rings,
+                          const geometry::Vec2& start, const MissionParams& params);
 
 /// The chosen model's flux of one gas of a closure.
 struct GasFlux {

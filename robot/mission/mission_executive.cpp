@@ -121,12 +121,38 @@ std::vector<std::string> MissionParams::validate() const {
   positive("gnss_wait_timeout_s", gnss_wait_timeout_s);
   positive("return_timeout_s", return_timeout_s);
   positive("max_pause_s", max_pause_s);
+  positive("battery_capacity_wh", battery_capacity_wh);
+  positive("idle_power_w", idle_power_w);
+  common::require_non_negative(errors, "drive_energy_wh_per_m", drive_energy_wh_per_m);
+  positive("tour_speed_mps", tour_speed_mps);
+  if (!(tour_path_factor >= 1.0)) {
+    std::ostringstream m;
+    m << "tour_path_factor: must be >= 1 (got " << tour_path_factor << ")";
+    errors.push_back(m.str());
+  }
+  common::require_non_negative(errors, "ring_overhead_s", ring_overhead_s);
   if (!(low_battery_fraction >= 0.0 && low_battery_fraction < 1.0)) {
     std::ostringstream m;
     m << "low_battery_fraction: must be within [0, 1) (got " << low_battery_fraction << ")";
     errors.push_back(m.str());
   }
   return errors;
+}
+
+double estimate_energy_wh(const MissionSpec& spec, const std::vector<geometry::Vec2>& rings,
+                          const geometry::Vec2& start, const MissionParams& params) {
+  double straight_m = 0.0;
+  geometry::Vec2 at = start;
+  for (const auto& p : rings) {
+    straight_m += (p - at).norm();
+    at = p;
+  }
+  if (spec.return_to_start) straight_m += (start - at).norm();
+  const double path_m = params.tour_path_factor * straight_m;
+  const double time_s =
+      path_m / params.tour_speed_mps +
+      static_cast<double>(rings.size()) * (spec.closure_s + params.ring_overhead_s);
+  return params.idle_power_w * time_s / 3600.0 + params.drive_energy_wh_per_m * path_m;
 }
 
 MissionExecutive::MissionExecutive(const MissionParams& params, MissionPlant& plant)

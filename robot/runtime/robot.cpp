@@ -792,6 +792,40 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
                                    [&](const site::Ring& r) { return r.name == name; });
     if (!known) return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
   }
+  // The battery check: rings are dropped from the end until what is left
+  // fits above the low-battery threshold; none fitting is a refusal.
+  mission::MissionSpec run_spec = spec;
+  if (battery_.stamp.count() > 0) {
+    const auto& mp = params_.mission;
+    const double available_wh =
+        (battery_.state_of_charge - mp.low_battery_fraction) * mp.battery_capacity_wh;
+    const geometry::Vec2 start = T_map_base().translation().head<2>();
+    auto need = [&](const mission::MissionSpec& s) {
+      std::vector<geometry::Vec2> at;
+      for (const auto& name : s.rings)
+        for (const auto& r : site_.rings)
+          if (r.name == name) at.push_back(r.p_map);
+      return mission::estimate_energy_wh(s, at, start, mp);
+    };
+    const double full_wh = need(run_spec);
+    while (!run_spec.rings.empty() && need(run_spec) > available_wh) run_spec.rings.pop_back();
+    char text[240];
+    if (run_spec.rings.empty()) {
+      std::snprintf(text, sizeof text,
+                    "the battery (%.0f %%) has %.0f Wh above the low-battery threshold; not even "
+                    "the first ring fits (the whole mission needs about %.0f Wh)",
+                    100.0 * battery_.state_of_charge, std::max(0.0, available_wh), full_wh);
+      return refuse(text);
+    }
+    if (run_spec.rings.size() < spec.rings.size()) {
+      std::snprintf(text, sizeof text,
+                    "mission shortened to its first %zu of %zu rings: it needs about %.0f Wh, the "
+                    "battery (%.0f %%) has %.0f Wh above the low-battery threshold",
+                    run_spec.rings.size(), spec.rings.size(), full_wh,
+                    100.0 * battery_.state_of_charge, available_wh);
+      emit(EventLevel::kWarning, "mission", text, now);
+    }
+  }
   // The mission takes over from the demo route, teleop or a navigation.
   stop_navigation("a mission started", now);
   if (mode_ == RobotMode::kDemo || mode_ == RobotMode::kTeleop)
@@ -799,7 +833,7 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   const std::string run_key =
       "mission-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(++runs_started_);
   std::string why;
-  if (!mission_->start(spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
+  if (!mission_->start(run_spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
 }
 
 void Robot::teach_ring(const TeachRing& cmd, time::Time now) {

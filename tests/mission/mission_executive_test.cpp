@@ -506,5 +506,19 @@ TEST(MissionExecutive, BadParamsThrowWithTheValue) {
   }
 }
 
+// 3 m east, 4 m north, 5 m back: 12 m straight, 18 m planned at the 1.5
+// factor, 90 s at 0.2 m/s plus two rings of 300 s closure and 60 s
+// overhead: 810 s at 185 W plus 18 m at 0.15 Wh/m.
+TEST(MissionEnergy, IsTheTourAndTheClosuresAtIdlePowerPlusDriving) {
+  MissionParams p;
+  MissionSpec s = two_rings();
+  const std::vector<geometry::Vec2> rings = {{3.0, 0.0}, {3.0, 4.0}};
+  EXPECT_NEAR(estimate_energy_wh(s, rings, {0.0, 0.0}, p), 185.0 * 810.0 / 3600.0 + 0.15 * 18.0,
+              1e-9);
+  s.return_to_start = false;  // 7 m straight, 10.5 m planned, 52.5 s + 720 s
+  EXPECT_NEAR(estimate_energy_wh(s, rings, {0.0, 0.0}, p), 185.0 * 772.5 / 3600.0 + 0.15 * 10.5,
+              1e-9);
+}
+
 }  // namespace
 }  // namespace we::mission

@@ -148,8 +148,9 @@ TEST(Mission, TwoRingsOutdoorsAreSampledAndTheWholeRunIsStored) {
   // Leaving R1 and R2 after their closures, it backed out before turning:
   // the indoor six-ring run swept a chassis corner over R6's collar when it
   // turned on the spot where the (odometry-only) map estimate had drifted.
-  EXPECT_GE(count(p, "SELECT count(*) FROM events WHERE message LIKE "
-                     "'%the chamber was over a collar; backing out%'"),
+  EXPECT_GE(count(p,
+                  "SELECT count(*) FROM events WHERE message LIKE "
+                  "'%the chamber was over a collar; backing out%'"),
             2);
   EXPECT_GT(count(p, "SELECT count(*) FROM poses"), 100);
 }
@@ -244,6 +245,9 @@ TEST(Mission, LowBatteryMidMissionGoesHome) {
   NavRig rig("outdoor", 6, {}, [](config::RobotConfig& c) {
     c.twin.initial_state_of_charge = 0.5;
     c.robot.mission.low_battery_fraction = 0.4985;
+    // The check before the start believes a battery far larger than the
+    // twin's, so the mission starts and the twin's runs low on the way.
+    c.robot.mission.battery_capacity_wh = 1e6;
   });
   ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R2", "R1"}, 300.0)}).accepted);
   const auto m = run_mission(rig, 900.0);
@@ -363,6 +367,34 @@ TEST(Mission, TeachIsRefusedOnRtkFloat) {
       rig.sink.saw("teach", "ring T1 not taught: RTK is not fixed (carrier solution float"));
   EXPECT_EQ(rig.robot->site().rings.size(), rings);
   EXPECT_FALSE(rig.handle().has_ring("T1"));
+}
+
+// The battery check before a start: at 30 % (95 Wh above the 20 %
+// threshold of a 945 Wh battery) the six rings (about 120 Wh) do not fit:
+// the mission is cut to the rings that do, with an event; at 20.5 % not
+// even one fits and it is refused.
+TEST(Mission, ABatteryTooLowForTheWholeMissionShortensOrRefusesIt) {
+  const mission::MissionSpec six = spec_of({"R1", "R2", "R3", "R4", "R5", "R6"}, 300.0);
+  {
+    NavRig rig("outdoor", 10, {},
+               [](config::RobotConfig& c) { c.twin.initial_state_of_charge = 0.30; });
+    ASSERT_TRUE(rig.handle().post(StartMission{six}).accepted);
+    rig.robot->run_for(milliseconds(200));
+    const auto m = rig.handle().telemetry().mission;
+    EXPECT_NE(m.state, "idle");
+    EXPECT_GE(m.rings.size(), 1u);
+    EXPECT_LT(m.rings.size(), 6u);
+    EXPECT_EQ(m.rings.front().ring, "R1");
+    EXPECT_TRUE(rig.sink.saw("mission", "mission shortened to its first"));
+  }
+  {
+    NavRig rig("outdoor", 10, {},
+               [](config::RobotConfig& c) { c.twin.initial_state_of_charge = 0.205; });
+    ASSERT_TRUE(rig.handle().post(StartMission{six}).accepted);
+    rig.robot->run_for(milliseconds(200));
+    EXPECT_EQ(rig.handle().telemetry().mission.state, "idle");
+    EXPECT_TRUE(rig.sink.saw("mission", "not even the first ring fits"));
+  }
 }
 
 }  // namespace
