@@ -59,8 +59,7 @@ void handle_plan(const Request& req, ServerContext& ctx, std::function<void(Repl
   } else {
     return error(http::status::bad_request, "give 'ring' or 'goal'");
   }
-  if (!ring.empty() && std::none_of(ctx.info.site.rings.begin(), ctx.info.site.rings.end(),
-                                    [&](const site::Ring& r) { return r.name == ring; })) {
+  if (!ring.empty() && !ctx.robot.has_ring(ring)) {  // the robot's site: taught rings included
     return error(http::status::not_found,
                  "no ring named '" + ring + "' on site '" + ctx.info.site.name + "'");
   }

@@ -100,9 +100,7 @@ Response navigate(const Request& req, ServerContext& ctx) {
   nlohmann::json goal;
   if (body.contains("ring") && body["ring"].is_string()) {
     cmd.ring = body["ring"].get<std::string>();
-    const auto& rings = ctx.info.site.rings;
-    if (std::none_of(rings.begin(), rings.end(),
-                     [&](const site::Ring& r) { return r.name == cmd.ring; })) {
+    if (!ctx.robot.has_ring(cmd.ring)) {  // the robot's site: taught rings included
       return error_response(req, http::status::not_found,
                             "no ring named '" + cmd.ring + "' on site '" + ctx.info.site.name + "'",
                             "ring");
