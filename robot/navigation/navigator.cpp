@@ -8,6 +8,11 @@
 
 namespace we::navigation {
 
+namespace {
+// Backing out is checked pose by pose at this spacing: a costmap cell [m].
+constexpr double kBackoutStepM = 0.05;
+}  // namespace
+
 std::vector<std::string> NavigatorParams::validate() const {
   std::vector<std::string> e;
   common::add_prefixed(e, "rpp.", rpp.validate());
@@ -117,10 +122,10 @@ void Navigator::start(const NavGoal& goal, const NavInputs& in) {
     // Only as far as the way back is clear (strictly) on the map.
     const double c = std::cos(in.T_map_base.yaw), s = std::sin(in.T_map_base.yaw);
     double d = 0.0;
-    while (d + 0.05 <= goal.back_out_first_m + 1e-9 &&
-           !strict_checker_->collides(in.T_map_base.x - (d + 0.05) * c,
-                                      in.T_map_base.y - (d + 0.05) * s, in.T_map_base.yaw))
-      d += 0.05;
+    while (d + kBackoutStepM <= goal.back_out_first_m + 1e-9 &&
+           !strict_checker_->collides(in.T_map_base.x - (d + kBackoutStepM) * c,
+                                      in.T_map_base.y - (d + kBackoutStepM) * s, in.T_map_base.yaw))
+      d += kBackoutStepM;
     backout = std::max(backout, d);
   }
   if (backout > 0.0) {
@@ -150,9 +155,8 @@ double Navigator::backout_distance(const geometry::Pose2& start,
   // the padding, never enter another obstacle) until the padding is clear
   // too, so the plan from there starts clear.
   const double c = std::cos(start.yaw), s = std::sin(start.yaw);
-  constexpr double kStep = 0.05;  // [m], a cell
   bool left = !strict_checker_->collides(start.x, start.y, start.yaw);
-  for (double d = kStep; d <= params_.backout_max_m + 1e-9; d += kStep) {
+  for (double d = kBackoutStepM; d <= params_.backout_max_m + 1e-9; d += kBackoutStepM) {
     const double x = start.x - d * c, y = start.y - d * s;
     if (!strict_checker_->collides(x, y, start.yaw)) {
       left = true;

@@ -307,6 +307,10 @@ void Robot::run_for(time::Time duration) {
 
 geometry::Isometry3 Robot::T_map_base() const { return *frames_.lookup("map", "base_link"); }
 
+bool Robot::rtk_fixed() const {
+  return estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
+}
+
 void Robot::on_encoders(time::Time /*now*/) {
   auto sample = devices_->drive().poll_encoders();
   if (!sample) return;
@@ -787,11 +791,9 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   if (!spec.site.empty() && spec.site != site_.name)
     return refuse("the mission is for site '" + spec.site + "', the robot is on '" + site_.name +
                   "'");
-  for (const auto& name : spec.rings) {
-    const bool known = std::any_of(site_.rings.begin(), site_.rings.end(),
-                                   [&](const site::Ring& r) { return r.name == name; });
-    if (!known) return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
-  }
+  for (const auto& name : spec.rings)
+    if (site_.find_ring(name) == nullptr)
+      return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
   // The battery check: rings are dropped from the end until what is left
   // fits above the low-battery threshold; none fitting is a refusal.
   mission::MissionSpec run_spec = spec;
@@ -802,9 +804,7 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
     const geometry::Vec2 start = T_map_base().translation().head<2>();
     auto need = [&](const mission::MissionSpec& s) {
       std::vector<geometry::Vec2> at;
-      for (const auto& name : s.rings)
-        for (const auto& r : site_.rings)
-          if (r.name == name) at.push_back(r.p_map);
+      for (const auto& name : s.rings) at.push_back(site_.find_ring(name)->p_map);
       return mission::estimate_energy_wh(s, at, start, mp);
     };
     const double full_wh = need(run_spec);
@@ -844,8 +844,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   if (mission_->active() && mission_->run()->state != mission::MissionState::kPaused)
     return refuse("a mission is running (pause it first)");
   // Only an RTK-fixed estimate is good to the centimetre the collar needs.
-  const bool fixed = estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
-  if (!fixed) {
+  if (!rtk_fixed()) {
     std::ostringstream m;
     m << "RTK is not fixed (carrier solution "
       << (last_pvt_ ? (last_pvt_->carr_soln == 1 ? "float" : "none") : "none yet")
@@ -866,9 +865,8 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   ring.p_map = p.head<2>();
   ring.collar_height_m = cmd.collar_height_m;
   ring.inner_diameter_m = cmd.inner_diameter_m;
-  auto it = std::find_if(site_.rings.begin(), site_.rings.end(),
-                         [&](const site::Ring& r) { return r.name == cmd.name; });
-  const bool moved = it != site_.rings.end();
+  site::Ring* it = site_.find_ring(cmd.name);
+  const bool moved = it != nullptr;
   if (moved) {
     it->p_map = ring.p_map;
     it->collar_height_m = ring.collar_height_m;
@@ -898,7 +896,7 @@ mission::MissionInputs Robot::mission_inputs(time::Time now,
   mission::MissionInputs in;
   in.now_s = time::to_seconds(now);
   in.T_map_base = geometry::to_pose2(T_map_base());
-  in.rtk_fixed = estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
+  in.rtk_fixed = rtk_fixed();
   if (estimate_) in.position_sigma_m = estimate_->position_sigma_m;
   if (battery_.stamp.count() > 0) in.battery_fraction = battery_.state_of_charge;
   in.perception = perception_ != nullptr;
@@ -984,9 +982,8 @@ bool Robot::begin_navigation(const NavigateTo& cmd, time::Time now, std::string*
   navigation::NavGoal goal;
   goal.align = cmd.align;
   if (!cmd.ring.empty()) {
-    const auto it = std::find_if(site_.rings.begin(), site_.rings.end(),
-                                 [&](const site::Ring& r) { return r.name == cmd.ring; });
-    if (it == site_.rings.end()) return refuse("no ring named '" + cmd.ring + "'");
+    const site::Ring* it = site_.find_ring(cmd.ring);
+    if (it == nullptr) return refuse("no ring named '" + cmd.ring + "'");
     goal.ring = it->name;
     goal.p_map_ring = it->p_map;
     goal.collar_height_m = it->collar_height_m;

@@ -157,6 +157,8 @@ class Robot {
   void offer(Record record);
   void on_storage_health(const SinkHealth& health, time::Time now);
   geometry::Isometry3 T_map_base() const;
+  /// The receiver reports RTK fixed and the position UKF fused a fix lately.
+  bool rtk_fixed() const;
 
   RobotParams params_;
   site::Site site_;

@@ -76,6 +76,16 @@ std::optional<NoGoKind> no_go_kind_from_string(std::string_view s) {
   return std::nullopt;
 }
 
+const Ring* Site::find_ring(std::string_view ring_name) const {
+  for (const auto& r : rings)
+    if (r.name == ring_name) return &r;
+  return nullptr;
+}
+
+Ring* Site::find_ring(std::string_view ring_name) {
+  return const_cast<Ring*>(std::as_const(*this).find_ring(ring_name));
+}
+
 std::array<double, 4> extent(const Site& site) {
   std::array<double, 4> e{site.start_pose.x, site.start_pose.y, site.start_pose.x,
                           site.start_pose.y};
@@ -139,8 +149,7 @@ std::vector<std::string> Site::validate() const {
     const std::string f = "sim.ground[" + std::to_string(i) + "]";
     check_polygon(errors, f + ".polygon", g.polygon);
     if (!(g.slip_factor >= 1.0 && g.slip_factor <= 10.0))
-      add(f + ".slip_factor",
-          "must be within [1, 10] (got " + std::to_string(g.slip_factor) + ")");
+      add(f + ".slip_factor", "must be within [1, 10] (got " + std::to_string(g.slip_factor) + ")");
     if (!(g.sinkage_m >= 0.0 && g.sinkage_m <= 0.3))
       add(f + ".sinkage_m", "must be within [0, 0.3] m (got " + std::to_string(g.sinkage_m) + ")");
   }

@@ -92,6 +92,9 @@ struct Site {
 
   /// Problems as "field: message (value)"; empty when valid.
   std::vector<std::string> validate() const;
+  /// The ring of that name, or null.
+  const Ring* find_ring(std::string_view ring_name) const;
+  Ring* find_ring(std::string_view ring_name);
 };
 
 /// The axis-aligned extent of what the operator maps (zone vertices, rings,
