@@ -406,9 +406,7 @@ void MissionExecutive::on_navigation_end(const MissionInputs& in) {
                               (in.nav_message.empty() ? "" : ": " + in.nav_message),
                           in);
   }
-  v.reached = true;
   v.targeting = navigation::to_string(in.targeting);
-  v.placement_error_m = in.tcp_error_m;
   // Recovery: with perception on, a ring that was not seen (or not within
   // navigation.ring_max_offset_m of where the map puts it) is looked for
   // again from a fresh approach while retries remain, then skipped: the
@@ -419,6 +417,8 @@ void MissionExecutive::on_navigation_end(const MissionInputs& in) {
   if (in.perception && in.targeting == navigation::Targeting::kTaught) {
     return attempt_failed("ring not seen from the staging pose", in);
   }
+  v.reached = true;  // the TCP is over the ring: its error is the placement's
+  v.placement_error_m = in.tcp_error_m;
   ClosureStart c;
   c.ring = v.ring;
   c.run_key = r.run_key;

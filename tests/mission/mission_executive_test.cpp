@@ -300,6 +300,8 @@ TEST(MissionExecutive, ARingNotSeenIsLookedForAgainThenSkipped) {
   const auto& a = f.ex->run()->visits[0];
   EXPECT_EQ(a.status, VisitStatus::kSkipped);
   EXPECT_EQ(a.attempts, 2);
+  EXPECT_FALSE(a.reached) << "a ring never seen was not reached";
+  EXPECT_LT(a.placement_error_m, 0.0);
   ASSERT_FALSE(a.faults.empty());
   EXPECT_NE(a.faults.back().find("not seen"), std::string::npos) << a.faults.back();
   EXPECT_EQ(f.plant.calls.back(), "navigate B");
