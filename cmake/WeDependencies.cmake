@@ -70,6 +70,9 @@ we_require(OpenSSL_FOUND libssl-dev "OpenSSL libcrypto (SHA-256 of twin trajecto
 
 find_package(Threads REQUIRED)
 
+find_package(date QUIET)
+we_require(date_FOUND libhowardhinnant-date-dev "Howard Hinnant's date library (IANA time zones for schedules)")
+
 if(WE_BUILD_TESTS)
   find_package(GTest QUIET)
   we_require(GTest_FOUND "libgtest-dev libgmock-dev" "GoogleTest")

@@ -77,8 +77,9 @@ we_library(we_gas
   PRIVATE Boost::headers)
 # The mission executive: the workflow as a state machine over the robot's parts.
 we_library(we_mission
-  SOURCES mission/mission_executive.cpp
-  PUBLIC we_navigation we_gas we_geometry)
+  SOURCES mission/mission_executive.cpp mission/schedule.cpp mission/ring_order.cpp
+  PUBLIC we_navigation we_gas we_geometry
+  PRIVATE date::date-tz)
 
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp

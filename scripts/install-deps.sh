@@ -20,6 +20,7 @@ PACKAGES=(
   libspdlog-dev                                               # logging
   libcli11-dev                                                # command line
   libssl-dev                                                  # SHA-256 (trajectory hashes)
+  libhowardhinnant-date-dev tzdata                            # IANA time zones for schedules (system tzdata)
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests

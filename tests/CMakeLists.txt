@@ -55,7 +55,8 @@ add_test(NAME cli.export_and_backup_on_a_fresh_database
 we_test(runtime_test SOURCES runtime/robot_test.cpp runtime/ring_perception_test.cpp
   runtime/localization_pipeline_test.cpp runtime/navigation_test.cpp runtime/mission_test.cpp
   DEPS we_runtime we_sim we_config we_db)
-we_test(mission_test SOURCES mission/mission_executive_test.cpp DEPS we_mission)
+we_test(mission_test SOURCES mission/mission_executive_test.cpp mission/schedule_test.cpp
+  mission/ring_order_test.cpp DEPS we_mission)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
 we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
   DEPS we_sim we_drivers)
