@@ -341,6 +341,12 @@ server:
   max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted
   host_names: [localhost, wetexplorer.local]  # Host names answered besides IP addresses (DNS rebinding guard)
 
+# The scheduler (stored schedules start stored missions on the wall clock,
+# in each site's time zone; see the README's mission section).
+scheduler:
+  tick_s: 1.0                  # how often the schedules are looked at [s]
+  start_timeout_s: 30          # a requested run the robot has not started by then is recorded refused [s]
+
 database:
   path: wetexplorer.db         # SQLite file (WAL mode)
   pose_capacity: 20000         # poses queued at most; past half of it the pose log is thinned

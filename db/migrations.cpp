@@ -12,7 +12,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 4> kMigrations = {
+constexpr std::array<const char*, 5> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -218,6 +218,54 @@ ALTER TABLE ring_visits ADD COLUMN staging_time_s REAL CHECK (staging_time_s >= 
 ALTER TABLE rings ADD COLUMN taught_utc TEXT;
 ALTER TABLE rings ADD COLUMN taught_carr_soln INTEGER CHECK (taught_carr_soln IN (0, 1, 2));
 ALTER TABLE rings ADD COLUMN taught_sigma_m REAL CHECK (taught_sigma_m >= 0);
+)sql",
+    // 5: the scheduler. Sites say their time zone; stored missions say when
+    // they were changed and whether their ring order is optimised. The first schedules table was
+    // never written by any build (its repeat units could not say "night only" or follow a local
+    // clock), so it is replaced by one the scheduler runs from: an interval
+    // from an anchor or a cron rule in the site's zone, a local window, a
+    // catch-up policy, and the last occurrence dealt with (what makes a
+    // restart neither repeat nor forget a run). Every occurrence's outcome
+    // is a schedule_firings row.
+    R"sql(
+ALTER TABLE sites ADD COLUMN time_zone TEXT NOT NULL DEFAULT 'UTC';
+ALTER TABLE missions ADD COLUMN updated_utc TEXT;
+ALTER TABLE missions ADD COLUMN optimise_order INTEGER NOT NULL DEFAULT 0
+  CHECK (optimise_order IN (0, 1));
+DROP TABLE schedules;
+CREATE TABLE schedules (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  kind TEXT NOT NULL CHECK (kind IN ('interval', 'cron')),
+  anchor_utc TEXT,
+  every_s INTEGER CHECK (every_s BETWEEN 60 AND 31622400),
+  cron TEXT,
+  window_start TEXT,
+  window_end TEXT,
+  catch_up TEXT NOT NULL DEFAULT 'skip' CHECK (catch_up IN ('skip', 'run_once')),
+  late_grace_s REAL NOT NULL DEFAULT 300 CHECK (late_grace_s >= 0),
+  end_utc TEXT,
+  enabled INTEGER NOT NULL DEFAULT 1 CHECK (enabled IN (0, 1)),
+  last_due_utc TEXT NOT NULL,
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  updated_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  CHECK ((kind = 'interval' AND anchor_utc IS NOT NULL AND every_s IS NOT NULL)
+         OR (kind = 'cron' AND cron IS NOT NULL)),
+  CHECK ((window_start IS NULL) = (window_end IS NULL))
+) STRICT;
+CREATE TABLE schedule_firings (
+  id INTEGER PRIMARY KEY,
+  schedule_id INTEGER NOT NULL REFERENCES schedules(id) ON DELETE CASCADE,
+  due_utc TEXT NOT NULL,
+  decided_utc TEXT NOT NULL,
+  outcome TEXT NOT NULL
+    CHECK (outcome IN ('requested', 'started', 'skipped_active', 'skipped_missed', 'refused')),
+  missed INTEGER NOT NULL DEFAULT 0 CHECK (missed >= 0),
+  run_key TEXT,
+  message TEXT NOT NULL DEFAULT ''
+) STRICT;
+CREATE INDEX schedule_firings_by_schedule ON schedule_firings (schedule_id, id);
 )sql",
 };
 

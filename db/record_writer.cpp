@@ -116,9 +116,10 @@ class RecordWriter::Statements {
                        "ON CONFLICT (run_key) DO NOTHING")),
         run_state(db.prepare(
             "INSERT INTO runs (run_key, status, started_utc, message, site, mission_name, "
-            "mission_id) VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', ?3, 'unixepoch'), ?4, ?5, "
-            "nullif(?6, ''), (SELECT m.id FROM missions m JOIN sites s ON m.site_id = s.id "
-            " WHERE s.name = ?5 AND m.name = ?6)) "
+            "mission_id, schedule_id) VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', ?3, "
+            "'unixepoch'), ?4, ?5, nullif(?6, ''), (SELECT m.id FROM missions m JOIN sites s ON "
+            "m.site_id = s.id WHERE s.name = ?5 AND m.name = ?6), "
+            "(SELECT id FROM schedules WHERE id = ?8)) "
             "ON CONFLICT (run_key) DO UPDATE SET status = excluded.status, "
             "message = excluded.message, "
             "ended_utc = CASE WHEN ?7 THEN strftime('%Y-%m-%dT%H:%M:%fZ', ?3, 'unixepoch') ELSE "
@@ -223,7 +224,8 @@ void RecordWriter::Statements::write(const Item& item) {
     visit.run();
   } else if (const auto* u = std::get_if<runtime::RunRecord>(&item.record)) {
     run_state.bind(1, u->run_key).bind(2, u->status).bind(3, wall).bind(4, u->message);
-    run_state.bind(5, u->site).bind(6, u->mission).bind(7, u->final ? 1 : 0).run();
+    run_state.bind(5, u->site).bind(6, u->mission).bind(7, u->final ? 1 : 0);
+    run_state.bind(8, u->schedule_id).run();
   } else if (const auto* t = std::get_if<runtime::RingRecord>(&item.record)) {
     ring.bind(1, t->site).bind(2, t->name).bind(3, t->x_m).bind(4, t->y_m).bind(5, t->lat_deg);
     ring.bind(6, t->lon_deg).bind(7, t->collar_height_m).bind(8, t->inner_diameter_m);

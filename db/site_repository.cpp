@@ -28,15 +28,16 @@ std::int64_t SiteRepository::upsert(const site::Site& s) {
   auto up = db_.prepare(
       "INSERT INTO sites (name, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, "
       "start_yaw_rad, "
-      "demo_route_json) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+      "demo_route_json, time_zone) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
       "ON CONFLICT (name) DO UPDATE SET datum_lat_deg = ?2, datum_lon_deg = ?3, datum_alt_m = ?4, "
-      "start_x_m = ?5, start_y_m = ?6, start_yaw_rad = ?7, demo_route_json = ?8, "
+      "start_x_m = ?5, start_y_m = ?6, start_yaw_rad = ?7, demo_route_json = ?8, time_zone = ?9, "
       "updated_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') RETURNING id");
   up.bind(1, s.name).bind(2, s.datum.lat_deg).bind(3, s.datum.lon_deg).bind(4, s.datum.alt_m);
   up.bind(5, s.start_pose.x)
       .bind(6, s.start_pose.y)
       .bind(7, s.start_pose.yaw)
-      .bind(8, points_json(s.demo_route));
+      .bind(8, points_json(s.demo_route))
+      .bind(9, s.time_zone);
   up.step();
   const std::int64_t site_id = up.column_int(0);
   up.reset();
@@ -81,7 +82,7 @@ std::int64_t SiteRepository::upsert(const site::Site& s) {
 std::optional<site::Site> SiteRepository::load(const std::string& name) {
   auto st = db_.prepare(
       "SELECT id, datum_lat_deg, datum_lon_deg, datum_alt_m, start_x_m, start_y_m, start_yaw_rad, "
-      "demo_route_json "
+      "demo_route_json, time_zone "
       "FROM sites "
       "WHERE name = ?1");
   st.bind(1, name);
@@ -92,6 +93,7 @@ std::optional<site::Site> SiteRepository::load(const std::string& name) {
   s.datum = {st.column_double(1), st.column_double(2), st.column_double(3)};
   s.start_pose = {st.column_double(4), st.column_double(5), st.column_double(6)};
   s.demo_route = points_from_json(st.column_text(7));
+  s.time_zone = st.column_text(8);
 
   auto rings = db_.prepare(
       "SELECT name, x_m, y_m, collar_height_m, inner_diameter_m, tilt_rad FROM rings "

@@ -4,6 +4,7 @@ we_library(we_server
   SOURCES app.cpp app_config.cpp server.cpp http_session.cpp websocket_session.cpp telemetry_hub.cpp
           router.cpp static_files.cpp json_codec.cpp bench_commands.cpp plan_handler.cpp licor_json.cpp flux_command.cpp gnss_command.cpp db_commands.cpp history_handler.cpp
           simulate_command.cpp mission_command.cpp mission_handler.cpp register_command.cpp
+          schedule_service.cpp schedule_handler.cpp
   PUBLIC we_runtime we_config we_db we_sim we_planning we_gas we_drivers we_benchmarks we_perception
   PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto)
 target_include_directories(we_server PUBLIC "${CMAKE_BINARY_DIR}/generated")

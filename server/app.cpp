@@ -50,9 +50,13 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
                  sp.web_root.string());
   }
   reader_ = std::make_unique<db::HistoryReader>(config.database.path);
+  mission_port_ = make_robot_mission_port(robot_->handle());
+  scheduler_ = std::make_unique<ScheduleService>(config.database.path, *mission_port_,
+                                                 ScheduleService::Clock{}, config.scheduler);
   AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, reader_.get()};
   info.default_closure_s = config.robot.robot.sampling.closure_s;
   info.default_dead_band_s = config.robot.robot.sampling.flux.dead_band_s;
+  info.schedules = scheduler_.get();
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 
@@ -60,6 +64,7 @@ App::~App() { stop(); }
 
 std::uint16_t App::start() {
   robot_->start();
+  scheduler_->start();
   return server_->start();
 }
 
@@ -68,6 +73,7 @@ void App::stop() {
   stopped_ = true;
   if (server_) server_->stop();
   if (reader_) reader_->stop();
+  if (scheduler_) scheduler_->stop();
   if (robot_) robot_->stop();
   if (writer_) {
     writer_->stop();

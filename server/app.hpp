@@ -9,12 +9,14 @@
 #include "robot/runtime/robot.hpp"
 #include "robot/time/clock.hpp"
 #include "server/app_config.hpp"
+#include "server/schedule_service.hpp"
 #include "server/server.hpp"
 
 namespace we::server {
 
 /// The composition root of `wetexplorer serve`: database (migrated, site
-/// stored), batched record writer, the robot on the twin, and the server.
+/// stored), batched record writer, the robot on the twin, the scheduler,
+/// and the server.
 class App {
  public:
   /// Builds everything; throws on bad configuration or an unusable database.
@@ -37,7 +39,9 @@ class App {
   std::unique_ptr<time::Clock> clock_;
   std::unique_ptr<db::RecordWriter> writer_;
   std::unique_ptr<runtime::Robot> robot_;
-  std::unique_ptr<db::HistoryReader> reader_;  // outlives the server whose routes use it
+  std::unique_ptr<db::HistoryReader> reader_;   // outlives the server whose routes use it
+  std::unique_ptr<MissionPort> mission_port_;   // the scheduler's view of the robot
+  std::unique_ptr<ScheduleService> scheduler_;  // likewise
   std::unique_ptr<Server> server_;
   bool stopped_ = false;
 };

@@ -16,7 +16,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
   }
   r.expect_keys(root, "",
                 {"site_file", "robot", "sim", "planning", "lift", "sampling", "mission", "server",
-                 "database", "logging"});
+                 "database", "scheduler", "logging"});
   cfg.robot = config::read_robot_config(root, cfg.file.parent_path(), r);
 
   const YAML::Node s = root["server"];
@@ -78,6 +78,14 @@ AppConfig load_app_config(const std::filesystem::path& file,
         r.add("database.on_fault", "must be continue or abort (got '" + on_fault + "')",
               d["on_fault"]);
     }
+  }
+
+  const YAML::Node sc = root["scheduler"];
+  if (r.expect_map(sc, "scheduler")) {
+    r.expect_keys(sc, "scheduler", {"tick_s", "start_timeout_s"});
+    r.get(sc, "tick_s", "scheduler", cfg.scheduler.tick_s);
+    r.get(sc, "start_timeout_s", "scheduler", cfg.scheduler.start_timeout_s);
+    r.add_validation(sc, "scheduler", cfg.scheduler.validate());
   }
 
   const YAML::Node l = root["logging"];

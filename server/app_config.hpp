@@ -6,6 +6,7 @@
 
 #include "db/record_writer.hpp"
 #include "robot/config/robot_config.hpp"
+#include "server/schedule_service.hpp"
 #include "server/server.hpp"
 
 namespace we::server {
@@ -22,6 +23,7 @@ struct AppConfig {
   config::RobotConfig robot;
   ServerParams server;
   DatabaseConfig database;
+  ScheduleServiceParams scheduler;
   std::string log_level = "info";
 };
 

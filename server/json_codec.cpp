@@ -172,6 +172,7 @@ json site_to_json(const site::Site& s) {
   for (const auto& v : s.demo_route) route.push_back({v.x(), v.y()});
   return json{
       {"name", s.name},
+      {"time_zone", s.time_zone},
       {"datum",
        {{"lat_deg", s.datum.lat_deg}, {"lon_deg", s.datum.lon_deg}, {"alt_m", s.datum.alt_m}}},
       {"start_pose",

@@ -260,6 +260,10 @@ int main(int argc, char** argv) {
   mission_cmd->add_option("--retries", mc.retries, "Attempts per ring after the first (default 1)")
       ->check(CLI::Range(0, 10));
   mission_cmd->add_flag("--no-return", mc.no_return, "Stay at the last ring");
+  mission_cmd->add_option("--order", mc.order, "Ring names in visit order (instead of --rings)")
+      ->delimiter(',');
+  mission_cmd->add_flag("--optimise-order", mc.optimise_order,
+                        "Let the robot order the rings by planned path cost (Hybrid-A*)");
   mission_cmd->add_option("--db", mc.db,
                           "Store the whole run (mission, visits, samples, fluxes, events, poses)");
   mission_cmd->add_option("--set", mc.overrides, "Override a config value: key.path=value");

@@ -49,6 +49,17 @@ int run_simulate_mission(const MissionCli& cli) {
   opt.spec.site = site.name;
   const std::size_t n = cli.rings == 0 ? site.rings.size() : static_cast<std::size_t>(cli.rings);
   for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
+  if (!cli.order.empty()) {
+    for (const auto& name : cli.order) {
+      if (site.find_ring(name) == nullptr) {
+        std::cerr << "wetexplorer simulate mission: --order: site '" << site.name
+                  << "' has no ring '" << name << "'\n";
+        return 2;
+      }
+    }
+    opt.spec.rings = cli.order;
+  }
+  opt.spec.optimise_order = cli.optimise_order;
   opt.spec.closure_s = cli.closure_s >= 0.0 ? cli.closure_s : cfg.robot.robot.sampling.closure_s;
   opt.spec.dead_band_s = cfg.robot.robot.sampling.flux.dead_band_s;
   opt.spec.retries_per_ring = cli.retries;
@@ -113,7 +124,8 @@ int run_simulate_mission(const MissionCli& cli) {
                      {"sim_seconds", res.sim_seconds},
                      {"wall_seconds", res.wall_seconds},
                      {"realtime_factor", res.realtime_factor},
-                     {"battery_used_wh", res.battery_used_wh}};
+                     {"battery_used_wh", res.battery_used_wh},
+                     {"distance_m", res.distance_m}};
   if (writer) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : res.contacts)

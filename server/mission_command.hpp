@@ -15,7 +15,9 @@ struct MissionCli {
   double closure_s = -1.0;  ///< < 0: the config's sampling.closure_s
   int retries = 1;
   bool no_return = false;
-  std::string db;  ///< when set: the whole run is stored in this SQLite file
+  std::vector<std::string> order;  ///< ring names in visit order; replaces --rings
+  bool optimise_order = false;     ///< the robot orders them by planned path cost
+  std::string db;                  ///< when set: the whole run is stored in this SQLite file
   bool json = false;
   std::vector<std::string> overrides;
 };

@@ -10,6 +10,7 @@
 #include "server/json_codec.hpp"
 #include "server/mission_handler.hpp"
 #include "server/plan_handler.hpp"
+#include "server/schedule_handler.hpp"
 #include "server/static_files.hpp"
 
 namespace we::server {
@@ -253,12 +254,13 @@ bool is_deferred(const Request& req) {
   const std::string_view target = to_std(req.target());
   return (req.method() == http::verb::post &&
           target.substr(0, target.find('?')) == "/api/v1/plan") ||
-         is_history_route(req);
+         is_history_route(req) || is_store_route(req);
 }
 
 void handle_request_async(const Request& req, ServerContext& ctx,
                           std::function<void(Reply)> reply) {
   if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
+  if (is_store_route(req)) return handle_store(req, ctx, std::move(reply));
   if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));
   reply(handle_request(req, ctx));
 }
@@ -359,6 +361,11 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       return json_response(
           req, http::status::ok,
           {{"seq", seq}, {"path", poses}, {"path_format", "[x_m, y_m, yaw_rad, reverse]"}});
+    }
+    if (is_store_route(req)) {
+      // Answered by handle_request_async, on the scheduler's thread.
+      return error_response(req, http::status::service_unavailable,
+                            "stored missions and schedules are answered asynchronously");
     }
     if (path.starts_with("/api/v1/missions/") || path == "/api/v1/rings/teach")
       return handle_mission(req, ctx, path);

@@ -38,6 +38,8 @@ struct ServerParams {
 };
 
 /// Facts the API reports that the robot does not know.
+class ScheduleService;
+
 struct AppInfo {
   std::string version;
   std::string site_name;
@@ -49,6 +51,8 @@ struct AppInfo {
   /// much at the start (config sampling.closure_s, sampling.dead_band_s) [s].
   double default_closure_s = 300.0;
   double default_dead_band_s = 20.0;
+  /// Answers the stored missions' and schedules' routes; null: they answer 503.
+  ScheduleService* schedules = nullptr;
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

@@ -47,7 +47,7 @@ endif()
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp db/dataset_export_test.cpp
   db/backup_test.cpp db/history_repository_test.cpp
-  db/user_repository_test.cpp DEPS we_db SQLite::SQLite3 nlohmann_json::nlohmann_json)
+  db/user_repository_test.cpp db/schedule_repository_test.cpp DEPS we_db we_mission SQLite::SQLite3 nlohmann_json::nlohmann_json)
 we_test(db_crash_test SOURCES db/crash_safety_test.cpp DEPS we_db)
 add_test(NAME cli.export_and_backup_on_a_fresh_database
   COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer> -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_export
@@ -63,6 +63,7 @@ we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/
 we_test(server_integration_test SOURCES integration/server_integration_test.cpp
   DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
 target_compile_definitions(server_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
+we_test(schedule_service_test SOURCES integration/schedule_service_test.cpp DEPS we_server)
 
 if(WE_BUILD_WEB)
   find_program(WE_NODE node)

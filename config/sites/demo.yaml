@@ -3,6 +3,7 @@
 # x east, y north) in metres; a ring may also be given as lat_deg/lon_deg.
 name: demo
 datum: {lat_deg: 56.2295, lon_deg: 9.5810, alt_m: 62.0}   # near Silkeborg, Denmark (WGS84)
+time_zone: Europe/Copenhagen   # IANA zone of the local clock: schedules and their windows
 start_pose: {x_m: -1.5, y_m: -1.0, yaw_rad: 0.0}
 
 rings:

@@ -66,6 +66,7 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
   res.collisions = g.collisions;
   res.no_go_entries = g.no_go_entries;
   res.battery_used_wh = g.energy_used_wh;
+  res.distance_m = g.distance_m;
   for (std::size_t i = 0; i < m.rings.size() && i < truth.size(); ++i) {
     const auto& v = m.rings[i];
     auto r = truth[i];

@@ -53,6 +53,7 @@ struct MissionSimulationResult {
   double wall_seconds = 0.0;
   double realtime_factor = 0.0;  ///< simulated over wall seconds
   double battery_used_wh = 0.0;  ///< the twin's battery model
+  double distance_m = 0.0;       ///< driven, by the twin's truth [m]
   /// Every contact and no-go entry: when, what, and the mission's state then.
   struct Contact {
     double t_s = 0.0;

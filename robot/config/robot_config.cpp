@@ -5,6 +5,7 @@
 
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/geodesy.hpp"
+#include "robot/mission/schedule.hpp"
 
 namespace we::config {
 
@@ -836,9 +837,15 @@ site::Site read_site(const YAML::Node& root, const std::string& source) {
     r.add("(root)", "a site file must be a map with name, datum, rings, no_go_zones");
     r.throw_if_errors();
   }
-  r.expect_keys(root, "",
-                {"name", "datum", "start_pose", "rings", "no_go_zones", "demo_route_m", "sim"});
+  r.expect_keys(
+      root, "",
+      {"name", "datum", "time_zone", "start_pose", "rings", "no_go_zones", "demo_route_m", "sim"});
   r.get(root, "name", "", s.name);
+  r.get(root, "time_zone", "", s.time_zone);
+  if (!mission::is_known_time_zone(s.time_zone))
+    r.add("time_zone",
+          "must be an IANA time zone the system tzdata knows, e.g. Europe/Copenhagen (got '" +
+              s.time_zone + "')");
 
   const YAML::Node d = root["datum"];
   bool datum_ok = false;

@@ -27,6 +27,9 @@ struct MissionSpec {
   int retries_per_ring = 1;        ///< attempts after the first (recovery, re-seat) [-]
   RingFailurePolicy on_ring_failure = RingFailurePolicy::kSkip;
   bool return_to_start = true;  ///< drive back to where the mission started
+  /// Visit the rings in the order of least planned travel (Hybrid-A* costs
+  /// between their staging poses, mission::best_ring_order) instead of as listed.
+  bool optimise_order = false;
 
   /// Field errors ("closure_s: must be > 0 (got -1)"); rings are checked
   /// against the site by the robot.

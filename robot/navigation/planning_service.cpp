@@ -100,6 +100,11 @@ void PlanningService::cancel(std::uint64_t id) {
   }
 }
 
+PlanOutcome PlanningService::plan_in_work(const PlanJob& job) {
+  static const std::atomic<bool> kNever{false};
+  return plan(0, job, kNever);
+}
+
 bool PlanningService::busy() const {
   std::lock_guard lock(mutex_);
   return running_ || !queue_.empty();
@@ -236,6 +241,7 @@ PlanOutcome PlanningService::plan(std::uint64_t id, const PlanJob& job,
                                                     best.path.front().yaw};
     out.path = std::move(best.path);
     out.metrics = best.metrics;
+    out.cost_m = best.score;
   }
   out.total_ms = elapsed_ms();
   return out;

@@ -56,6 +56,9 @@ struct PlanOutcome {
   geometry::Pose2 goal;  ///< the goal planned to (the staging pose for a ring)
   planning::Path path;   ///< smoothed and resampled; empty unless found
   planning::PathMetrics metrics;
+  /// What plans are compared by: length plus turns on the spot and
+  /// direction changes priced in metres (pivot_cost_m_per_rad, cusp_cost_m) [m].
+  double cost_m = 0.0;
   int iterations = 0;
   double search_ms = 0.0;                       ///< Hybrid-A* alone [ms]
   double total_ms = 0.0;                        ///< staging, search and smoothing [ms]
@@ -93,6 +96,10 @@ class PlanningService {
   std::uint64_t submit(PlanJob job, Priority priority, Done done);
   /// Other work for the worker (a costmap rebuild); runs in order.
   void post(std::function<void()> work);
+  /// Plans at once on the calling thread. Only from inside post()ed work
+  /// (which holds the worker's planner): a mission ordering its rings plans
+  /// every leg in one work item.
+  PlanOutcome plan_in_work(const PlanJob& job);
   /// Stops job `id` if it waits or runs; its callback gets kCancelled.
   void cancel(std::uint64_t id);
   bool busy() const;

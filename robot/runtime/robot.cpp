@@ -1,6 +1,7 @@
 #include "robot/runtime/robot.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <stdexcept>
 
 #include "robot/common/checks.hpp"
+#include "robot/mission/ring_order.hpp"
 #include "robot/runtime/robot_shared.hpp"
 #include "robot/site/collar_model.hpp"
 
@@ -116,8 +118,8 @@ class Robot::Plant final : public mission::MissionPlant {
     r_.emit(warning ? EventLevel::kWarning : EventLevel::kInfo, "mission",
             std::string("mission ") + mission::to_string(run.state) + ": " + run.message,
             r_.clock_.now());
-    r_.offer(
-        RunRecord{run.run_key, r_.site_.name, run.spec.name, run.run_status(), run.message, final});
+    r_.offer(RunRecord{run.run_key, r_.site_.name, run.spec.name, run.run_status(), run.message,
+                       final, r_.mission_schedule_id_});
   }
   void visit_changed(const mission::MissionRun& run, const mission::RingVisit& v, bool final,
                      const std::string& message) override {
@@ -627,6 +629,7 @@ void Robot::apply(const Command& command, time::Time now) {
           navigator_->cancel(navigation::NavOutcome::kEStopped, time::to_seconds(now),
                              "emergency stop");
           mission_->abort("emergency stop", time::to_seconds(now));
+          cancel_ordering("emergency stop", now);
           abort_sampling("emergency stop", now);
           if (lift_) lift_->estop(now);
           if (mode_ != RobotMode::kEStop) set_mode(RobotMode::kEStop, now, "emergency stop");
@@ -693,6 +696,7 @@ void Robot::apply(const Command& command, time::Time now) {
         } else if constexpr (std::is_same_v<T, TeachRing>) {
           teach_ring(c, now);
         } else if constexpr (std::is_same_v<T, AbortMission>) {
+          if (cancel_ordering(c.why, now)) return;
           if (!mission_->active())
             return emit(EventLevel::kWarning, "mission", "abort ignored: no mission is running",
                         now);
@@ -780,10 +784,18 @@ void Robot::abort_sampling(const std::string& why, time::Time now) {
 }
 
 void Robot::start_mission(const StartMission& cmd, time::Time now) {
+  // A requested run key is named, so that whoever asked (the scheduler)
+  // can tell its refusal from another's.
   auto refuse = [&](const std::string& why) {
-    emit(EventLevel::kWarning, "mission", "mission refused: " + why, now);
+    emit(EventLevel::kWarning, "mission",
+         "mission refused: " + why + (cmd.run_key.empty() ? "" : " [run " + cmd.run_key + "]"),
+         now);
   };
   const auto& spec = cmd.spec;
+  // Before anything is touched: a second start must not stop the running
+  // mission's navigation, nor label its records with its schedule.
+  if (mission_->active())
+    return refuse("a mission is running (run " + mission_->run()->run_key + ")");
   if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
     return refuse(std::string("the robot is ") + to_string(mode_));
   if (!sampling_ || devices_->analyzers().empty())
@@ -794,6 +806,8 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   for (const auto& name : spec.rings)
     if (site_.find_ring(name) == nullptr)
       return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
+  if (ordering_) return refuse("another mission's rings are being ordered");
+  if (spec.optimise_order && spec.rings.size() > 1) return order_rings(cmd, now);
   // The battery check: rings are dropped from the end until what is left
   // fits above the low-battery threshold; none fitting is a refusal.
   mission::MissionSpec run_spec = spec;
@@ -830,10 +844,90 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   stop_navigation("a mission started", now);
   if (mode_ == RobotMode::kDemo || mode_ == RobotMode::kTeleop)
     set_mode(RobotMode::kIdle, now, "a mission started");
-  const std::string run_key =
-      "mission-" + std::to_string(now.count() / 1000000) + "-" + std::to_string(++runs_started_);
+  const std::string run_key = !cmd.run_key.empty()
+                                  ? cmd.run_key
+                                  : "mission-" + std::to_string(now.count() / 1000000) + "-" +
+                                        std::to_string(++runs_started_);
   std::string why;
+  mission_schedule_id_ = cmd.schedule_id;
   if (!mission_->start(run_spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
+}
+
+// Every leg of the tour planned on the planning worker (never the loop):
+// from the start to each ring's staging pose, between staging poses, and
+// back; the cheapest order (mission::best_ring_order) then starts the
+// mission through start_mission again. A staging pose's heading depends on
+// the approach: each ring's is the one planned from the start.
+void Robot::order_rings(const StartMission& cmd, time::Time now) {
+  ordering_ = true;
+  const auto generation = ++ordering_generation_;
+  const geometry::Isometry3 T = T_map_base();
+  const geometry::Pose2 start{T.translation().x(), T.translation().y(),
+                              std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+  std::vector<geometry::Vec2> rings;
+  for (const auto& name : cmd.spec.rings) rings.push_back(site_.find_ring(name)->p_map);
+  const std::size_t n = rings.size();
+  emit(EventLevel::kInfo, "mission",
+       "ordering " + std::to_string(n) + " rings by planned path cost (" +
+           std::to_string(n * n + (cmd.spec.return_to_start ? n : 0)) + " plans)",
+       now);
+  planning_->post([this, cmd, start, rings, map = costmap_, generation] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t n = rings.size();
+    mission::TourCosts costs(n + 1, std::vector<double>(n + 1, 0.0));
+    std::vector<std::optional<geometry::Pose2>> staging(n);
+    auto cost = [](const navigation::PlanOutcome& o) {
+      return o.ok() ? o.cost_m : mission::kUnreachable;
+    };
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto o = planning_->plan_in_work({start, {}, rings[j], map});
+      costs[0][j + 1] = cost(o);
+      if (o.status != planning::PlanStatus::kGoalInCollision) staging[j] = o.goal;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        if (i == j) continue;
+        costs[i + 1][j + 1] = staging[i]
+                                  ? cost(planning_->plan_in_work({*staging[i], {}, rings[j], map}))
+                                  : mission::kUnreachable;
+      }
+      if (cmd.spec.return_to_start)
+        costs[i + 1][0] =
+            staging[i] ? cost(planning_->plan_in_work({*staging[i], start, std::nullopt, map}))
+                       : mission::kUnreachable;
+    }
+    const auto best = mission::best_ring_order(costs, cmd.spec.return_to_start);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    executor_.post([this, cmd, best, generation, seconds] {
+      if (generation != ordering_generation_) return;  // aborted meanwhile
+      ordering_ = false;
+      StartMission ordered = cmd;
+      ordered.spec.optimise_order = false;
+      ordered.spec.rings.clear();
+      std::string names;
+      for (const int k : best.order) {
+        ordered.spec.rings.push_back(cmd.spec.rings[static_cast<std::size_t>(k)]);
+        names += (names.empty() ? "" : " ") + ordered.spec.rings.back();
+      }
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "about %.1f m of planned travel (as given %.1f m; %s, planned in %.1f s)",
+                    best.cost, best.given_cost, best.exact ? "exact" : "heuristic", seconds);
+      const auto now = clock_.now();
+      emit(EventLevel::kInfo, "mission", "ring order " + names + ": " + text, now);
+      start_mission(ordered, now);
+    });
+  });
+}
+
+bool Robot::cancel_ordering(const std::string& why, time::Time now) {
+  if (!ordering_) return false;
+  ordering_ = false;
+  ++ordering_generation_;
+  emit(EventLevel::kWarning, "mission",
+       "mission not started: " + why + " while its rings were being ordered", now);
+  return true;
 }
 
 void Robot::teach_ring(const TeachRing& cmd, time::Time now) {

@@ -186,6 +186,10 @@ struct ClearObstacles {};
 /// Runs a mission (DESIGN.md section 6) on the robot's site.
 struct StartMission {
   mission::MissionSpec spec;
+  /// The run's key ("" : the robot makes one); a scheduler names its runs
+  /// so that it can tell whether its request became a run.
+  std::string run_key = {};
+  std::int64_t schedule_id = 0;  ///< the stored schedule that started it; 0 none
 };
 struct PauseMission {};
 struct ResumeMission {};
@@ -228,7 +232,8 @@ struct RunRecord {
   std::string mission;  ///< the mission's name; "" for an inline mission or a Sample
   std::string status;   ///< runs.status: running, completed, aborted, failed
   std::string message;
-  bool final = false;  ///< the run ended
+  bool final = false;            ///< the run ended
+  std::int64_t schedule_id = 0;  ///< runs.schedule_id; 0 none
 };
 /// A ring visit of a run; written as it goes (navigating, aligning,
 /// sampling) and when it ends (done, skipped, failed). Fields left at their

@@ -84,6 +84,9 @@ struct SimWorld {
 struct Site {
   std::string name;
   geometry::Wgs84 datum;
+  /// IANA time zone of the site's local clock (schedules, windows), e.g.
+  /// "Europe/Copenhagen"; checked against the system tzdata by the reader.
+  std::string time_zone = "UTC";
   std::vector<Ring> rings;
   std::vector<NoGoZone> no_go_zones;
   geometry::Pose2 start_pose;              ///< T_map_base at start [m, rad]

@@ -31,6 +31,8 @@ TEST(AppConfig, TheShippedConfigLoads) {
   const auto site = config::load_site_file(cfg.robot.site_file);
   EXPECT_EQ(site.rings.size(), 6u);
   EXPECT_GE(site.no_go_zones.size(), 3u);
+  EXPECT_EQ(site.time_zone, "Europe/Copenhagen");
+  EXPECT_DOUBLE_EQ(cfg.scheduler.tick_s, 1.0);
 }
 
 TEST(AppConfig, OverridesApplyInOrderAndAreTyped) {
@@ -79,6 +81,7 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
                            "  demo: {cruise_speed_mps: abc}\n"
                            "server: {port: 70000, address: not-an-ip}\n"
                            "database: {batch_max: 0}\n"
+                           "scheduler: {tick_s: 0}\n"
                            "sim: {battery: {empty_v: 30}}\n"
                            "typo_section: 1\n");
   try {
@@ -97,9 +100,10 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
     EXPECT_TRUE(has_error(e, "70000")) << all;
     EXPECT_TRUE(has_error(e, "server.address")) << all;
     EXPECT_TRUE(has_error(e, "database.batch_max")) << all;
+    EXPECT_TRUE(has_error(e, "scheduler.tick_s")) << all;
     EXPECT_TRUE(has_error(e, "sim.battery.empty_v")) << all;
     EXPECT_TRUE(has_error(e, "typo_section: unknown key")) << all;
-    EXPECT_EQ(e.errors().size(), 10u) << all;
+    EXPECT_EQ(e.errors().size(), 11u) << all;
     // The offending line is given where the field is in the file.
     EXPECT_TRUE(has_error(
         e, "robot.kinematics.track_separation_m: must be a positive number (got -0.5) [line 3]"))
@@ -174,6 +178,7 @@ TEST(SiteFile, ProblemsAreAllReported) {
   try {
     config::read_site(YAML::Load("name: t\n"
                                  "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+                                 "time_zone: Europe/Silkeborg\n"
                                  "rings:\n"
                                  "  - {name: A, x_m: 1, y_m: 2}\n"
                                  "  - {name: A, x_m: 1, y_m: 2, lat_deg: 3}\n"
@@ -192,6 +197,8 @@ TEST(SiteFile, ProblemsAreAllReported) {
         "no_go_zones[0].kind: expected vegetation, pond, collar, boundary or other (got 'lava')"))
         << all;
     EXPECT_TRUE(has_error(e, "no_go_zones[1].polygon_m[1][1]: expected a number (got 'x')")) << all;
+    EXPECT_TRUE(has_error(e, "time_zone: must be an IANA time zone")) << all;
+    EXPECT_TRUE(has_error(e, "Europe/Silkeborg")) << all;
   }
   // Validation errors (after parsing succeeded) are reported too.
   try {

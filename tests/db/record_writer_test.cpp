@@ -255,7 +255,10 @@ TEST(RecordWriter, AFullDiskHoldsScienceAndPausesPosesUntilThereIsRoom) {
   const auto path = fresh_db(dir);
   auto p = fast_params();
   p.max_size_mb = 1.0;
-  p.batch_max = 500;
+  // Small batches, so the room the rolled-back pose batch leaves is less
+  // than the 300 samples below need: some of them may fill it, the rest
+  // must be held.
+  p.batch_max = 50;
   RecordWriter w(path, p);
   for (int i = 0; i < 200000 && w.health().ok; ++i) {
     w.offer(pose(i));
@@ -267,7 +270,10 @@ TEST(RecordWriter, AFullDiskHoldsScienceAndPausesPosesUntilThereIsRoom) {
   for (int i = 0; i < 300; ++i) ASSERT_TRUE(w.offer(sample(i)));
   std::this_thread::sleep_for(300ms);  // several retries, all failing
   EXPECT_FALSE(w.health().ok);
-  EXPECT_EQ(w.stats().queued_science, 300u);
+  const auto held = w.stats().queued_science;
+  EXPECT_GT(held, 100u);
+  EXPECT_EQ(held + static_cast<std::uint64_t>(count(path, "SELECT count(*) FROM gas_samples")),
+            300u);
   EXPECT_EQ(w.stats().of(RecordKind::kGasSample).lost, 0u);
   // Room again: another connection deletes the poses; their pages are reused.
   {

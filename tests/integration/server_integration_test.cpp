@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "db/record_writer.hpp"
+#include "robot/mission/schedule.hpp"
 #include "robot/sim/site_generator.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
@@ -290,6 +291,114 @@ TEST_F(ServerIntegration, HeadAnswersHeadersWithoutABody) {
   http::read(stream, buffer, res);
   EXPECT_EQ(res.result_int(), 200u);
   EXPECT_EQ(json::parse(res.body())["status"], "ok");
+}
+
+// Stored missions and schedules through the REST routes, down to the
+// scheduler starting the stored mission on the robot on the wall clock.
+TEST_F(ServerIntegration, AStoredScheduleStartsItsStoredMissionOnTheRobot) {
+  const auto created = request(port_, http::verb::post, "/api/v1/missions",
+                               R"({"name": "stored", "rings": ["R1"], "closure_s": 60})");
+  ASSERT_EQ(created.status, 201u) << created.body;
+  const auto mission_id = json::parse(created.body)["id"].get<std::int64_t>();
+  EXPECT_EQ(json::parse(created.body)["rings"], json::array({"R1"}));
+  for (const auto& [body, status, field] :
+       {std::tuple{R"({"name": "stored", "rings": ["R1"]})", 409u, ""},
+        std::tuple{R"({"rings": ["R1"]})", 400u, "name"},
+        std::tuple{R"({"name": "x", "rings": ["R9"]})", 404u, "rings"},
+        std::tuple{R"({"name": "x", "rings": ["R1"], "closure_s": "long"})", 400u, "closure_s"}}) {
+    const auto r = request(port_, http::verb::post, "/api/v1/missions", body);
+    EXPECT_EQ(r.status, status) << body << ": " << r.body;
+    if (*field) {
+      EXPECT_EQ(json::parse(r.body)["field"], field) << body << ": " << r.body;
+    }
+  }
+  const auto list = json::parse(request(port_, http::verb::get, "/api/v1/missions").body);
+  ASSERT_EQ(list["missions"].size(), 1u);
+  EXPECT_EQ(list["missions"][0]["name"], "stored");
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/missions/999").status, 404u);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/missions/abc").status, 404u);
+  EXPECT_EQ(request(port_, http::verb::patch, "/api/v1/missions/1").status, 405u);
+
+  const std::string mid = std::to_string(mission_id);
+  for (const auto& [body, field, says] :
+       {std::tuple{
+            R"({"name": "s", "mission_id": )" + mid + R"(, "kind": "cron", "cron": "0 25 * * *"})",
+            "cron", "hour"},
+        std::tuple{R"({"name": "s", "mission_id": )" + mid +
+                       R"(, "kind": "interval", "anchor": "2026-03-29T02:30", "every_s": 3600})",
+                   "anchor", "does not exist in Europe/Copenhagen"},
+        std::tuple{R"({"name": "s", "mission_id": )" + mid +
+                       R"(, "kind": "interval", "anchor": "2026-06-01T00:00", "every_s": 5})",
+                   "every_s", "every_s"},
+        std::tuple{R"({"name": "s", "mission_id": )" + mid +
+                       R"(, "kind": "cron", "cron": "0 1 * * *", "window": {"start": "9pm"}})",
+                   "window.start", "HH:MM"},
+        std::tuple{R"({"name": "s", "mission_id": )" + mid +
+                       R"(, "kind": "cron", "cron": "0 1 * * *", "catch_up": "maybe"})",
+                   "catch_up", "run_once"}}) {
+    const auto r = request(port_, http::verb::post, "/api/v1/schedules", body);
+    EXPECT_EQ(r.status, 400u) << body << ": " << r.body;
+    const auto j = json::parse(r.body);
+    EXPECT_EQ(j["field"], field) << r.body;
+    EXPECT_NE(j["detail"].get<std::string>().find(says), std::string::npos) << r.body;
+  }
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/schedules",
+                    R"({"name": "s", "mission_id": 999, "kind": "cron", "cron": "0 1 * * *"})")
+                .status,
+            404u);
+
+  // Due three seconds from now, then hourly.
+  const auto now = std::chrono::duration_cast<std::chrono::seconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count();
+  const std::string anchor = mission::format_utc(now + 3);
+  const auto made =
+      request(port_, http::verb::post, "/api/v1/schedules",
+              R"({"name": "soon", "mission_id": )" + mid + R"(, "kind": "interval", "anchor": ")" +
+                  anchor + R"(", "every_s": 3600, "window": {"start": "00:00", "end": "24:00"}})");
+  ASSERT_EQ(made.status, 201u) << made.body;
+  const auto schedule = json::parse(made.body);
+  EXPECT_EQ(schedule["time_zone"], "Europe/Copenhagen");
+  EXPECT_EQ(schedule["mission"], "stored");
+  ASSERT_FALSE(schedule["next_runs"].empty()) << made.body;
+  EXPECT_EQ(schedule["next_runs"][0]["utc"], anchor);
+  const std::string sid = std::to_string(schedule["id"].get<std::int64_t>());
+  const auto next = json::parse(
+      request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?count=3").body);
+  ASSERT_EQ(next["next"].size(), 3u);
+  EXPECT_EQ(next["next"][1]["utc"], mission::format_utc(now + 3 + 3600));
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?count=0").status,
+            400u);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?n=2").status, 400u);
+
+  json firing;
+  for (int i = 0; i < 150; ++i) {
+    const auto f = json::parse(
+        request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/firings").body)["firings"];
+    if (!f.empty() && f[0]["outcome"] != "requested") {
+      firing = f[0];
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(firing.is_null()) << "the schedule did not fire";
+  EXPECT_EQ(firing["outcome"], "started") << firing.dump();
+  EXPECT_EQ(firing["due_utc"], anchor);
+  const auto status = json::parse(request(port_, http::verb::get, "/api/v1/status").body);
+  EXPECT_EQ(status["mission"]["run_key"], firing["run_key"]);
+  EXPECT_EQ(status["mission"]["name"], "stored");
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 202u);
+  const std::string run_sql = "SELECT count(*) FROM runs WHERE schedule_id = " + sid +
+                              " AND mission_id = " + mid + " AND run_key = '" +
+                              firing["run_key"].get<std::string>() + "'";
+  for (int i = 0; i < 50 && sql_count(db_path_, run_sql) != 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(sql_count(db_path_, run_sql), 1);
+
+  // The mission has a run now: it stays. The schedule goes.
+  EXPECT_EQ(request(port_, http::verb::delete_, "/api/v1/missions/" + mid).status, 409u);
+  EXPECT_EQ(request(port_, http::verb::delete_, "/api/v1/schedules/" + sid).status, 200u);
+  EXPECT_EQ(request(port_, http::verb::get, "/api/v1/schedules/" + sid).status, 404u);
 }
 
 // A mission through the REST routes: bad bodies are refused naming the

@@ -2,6 +2,7 @@
 // graded against the twin's truth and against what reached the database.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -281,6 +282,11 @@ TEST(Mission, OtherMotionIsRefusedUntilPausedAndResumeGoesOn) {
   ASSERT_TRUE(h.post(StartMission{spec_of({"R1"}, 300.0)}).accepted);
   rig.robot->run_for(milliseconds(200));
   EXPECT_TRUE(rig.sink.saw("mission", "mission refused: a mission is running"));
+  // The refused start touched nothing: the running mission still drives.
+  EXPECT_EQ(h.telemetry().mission.state, "navigating");
+  EXPECT_NE(h.telemetry().navigation.phase, "idle");
+  EXPECT_FALSE(rig.sink.saw("mode", "a mission started"));
+  EXPECT_FALSE(rig.sink.saw("navigation", "a mission started"));
 
   h.post(PauseMission{});
   rig.robot->run_for(milliseconds(200));
@@ -395,6 +401,60 @@ TEST(Mission, ABatteryTooLowForTheWholeMissionShortensOrRefusesIt) {
     EXPECT_EQ(rig.handle().telemetry().mission.state, "idle");
     EXPECT_TRUE(rig.sink.saw("mission", "not even the first ring fits"));
   }
+}
+
+}  // namespace
+}  // namespace we::runtime
+
+namespace we::runtime {
+namespace {
+
+// "Optimise order": every leg planned with Hybrid-A* on the site costmap,
+// the cheapest order visited. A zig-zag through the demo grid must lose.
+TEST(Mission, OptimisedRingOrderBeatsAZigZagGivenOrderByPlannedPath) {
+  NavRig rig("outdoor", 3);
+  auto spec = spec_of({"R6", "R1", "R5", "R2", "R4", "R3"}, 300.0);
+  spec.optimise_order = true;
+  ASSERT_TRUE(rig.handle().post(StartMission{spec}).accepted);
+  ASSERT_TRUE(
+      run_until(rig, 60.0, [](const Telemetry& t) { return t.mission.state == "navigating"; }));
+  double planned = -1.0, given = -1.0;
+  for (const auto& e : rig.sink.events) {
+    if (e.kind == "mission" && e.message.starts_with("ring order ")) {
+      ASSERT_EQ(std::sscanf(e.message.c_str() + e.message.find("about"),
+                            "about %lf m of planned travel (as given %lf m", &planned, &given),
+                2)
+          << e.message;
+    }
+  }
+  ASSERT_GT(planned, 0.0) << "no ring order event";
+  EXPECT_LT(planned, 0.8 * given) << "planned " << planned << " m, given " << given << " m";
+  const auto m = rig.handle().telemetry().mission;
+  std::vector<std::string> order;
+  for (const auto& r : m.rings) order.push_back(r.ring);
+  EXPECT_NE(order, spec.rings);
+  auto sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, (std::vector<std::string>{"R1", "R2", "R3", "R4", "R5", "R6"}));
+  EXPECT_EQ(rig.handle().telemetry().navigation.ring, order.front());
+  rig.handle().post(AbortMission{});
+  rig.robot->run_for(std::chrono::milliseconds(200));
+}
+
+// An abort that arrives while the rings are being ordered: no mission starts.
+TEST(Mission, AbortWhileOrderingStartsNothing) {
+  NavRig rig("outdoor", 3);
+  auto spec = spec_of({"R3", "R1", "R2"}, 300.0);
+  spec.optimise_order = true;
+  const auto h = rig.handle();
+  ASSERT_TRUE(h.post(StartMission{spec}).accepted);
+  ASSERT_TRUE(h.post(AbortMission{}).accepted);
+  rig.robot->run_for(std::chrono::seconds(2));
+  EXPECT_EQ(h.telemetry().mission.state, "idle");
+  EXPECT_TRUE(rig.sink.saw("mission",
+                           "mission not started: aborted by the operator while its "
+                           "rings were being ordered"));
+  EXPECT_FALSE(rig.sink.saw("mission", "ring order "));
 }
 
 }  // namespace
