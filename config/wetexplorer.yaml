@@ -293,6 +293,12 @@ mission:
   tour_speed_mps: 0.2         # average speed along the tour
   tour_path_factor: 1.5       # planned paths over straight lines (turns, approaches)
   ring_overhead_s: 60         # per ring beyond the closure: staging, targeting, lift
+  # Quality control: a closure with a leak or a bad fit is re-seated (the
+  # chamber lowered again) and sampled once more; both closures are stored.
+  reseat_on_bad_closure: true
+  qc_min_co2_r2: 0.7          # the CO2 linear fit's R2 at least this
+  qc_max_g_factor: 4.0        # CO2's HM/LM ratio at most this
+  qc_max_co2_drop_ppm: 10     # CO2 falling this much from one 10 s mean to the next: a leak
 
 # The digital twin (used whenever no robot is attached; the default).
 sim:

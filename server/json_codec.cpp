@@ -42,6 +42,7 @@ json mission_json(const runtime::MissionTelemetry& m) {
                      {"status", r.status},
                      {"attempts", r.attempts},
                      {"reached", r.reached},
+                     {"reseated", r.reseated},
                      {"sealed", r.sealed},
                      {"targeting", r.targeting},
                      {"placement_error_m", number_or_null(r.placement_error_m, true)},

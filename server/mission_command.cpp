@@ -109,6 +109,7 @@ int run_simulate_mission(const MissionCli& cli) {
                                               : nullptr},
          {"sealed", r.sealed},
          {"attempts", r.attempts},
+         {"reseated", r.reseated},
          {"fault", r.fault},
          {"fluxes",
           {{"co2", flux_json(r.co2)}, {"ch4", flux_json(r.ch4)}, {"n2o", flux_json(r.n2o)}}}});

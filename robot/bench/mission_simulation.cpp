@@ -41,11 +41,13 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     const auto& g = twin.ground_truth();
     // A touch-down is graded for the ring the mission is at: where the rim
     // truly rests against the true ring, and whether it truly seals.
+    // (By the mission's own list: an optimised order is not the spec's. A
+    // re-seat's touch-down replaces the first: the last closure is graded.)
     if (g.chamber_resting && !resting && m.current >= 0 &&
-        m.current < static_cast<int>(truth.size())) {
+        m.current < static_cast<int>(std::min(truth.size(), m.rings.size()))) {
       auto& r = truth[static_cast<std::size_t>(m.current)];
       for (const auto& ring : opt.site.rings) {
-        if (ring.name != opt.spec.rings[static_cast<std::size_t>(m.current)]) continue;
+        if (ring.name != m.rings[static_cast<std::size_t>(m.current)].ring) continue;
         r.placement_error_mm = 1e3 * (g.p_map_chamber - ring.p_map).norm();
         r.sealed = g.chamber_sealed;
       }
@@ -78,6 +80,7 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     r.staging_time_s = v.staging_time_s;
     r.estimated_placement_error_mm = v.placement_error_m >= 0.0 ? 1e3 * v.placement_error_m : -1.0;
     r.attempts = v.attempts;
+    r.reseated = v.reseated;
     for (const auto& ring : opt.site.rings) {
       if (ring.name != v.ring) continue;
       r.co2 = {v.co2_flux, ring.sim_flux_co2};

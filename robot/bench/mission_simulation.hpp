@@ -34,6 +34,7 @@ struct MissionSimulationRing {
   std::string targeting;  ///< registered, centroid_fallback, taught_position, none
   std::string fault;      ///< the last thing that went wrong
   bool reached = false;
+  bool reseated = false;  ///< quality control sampled it a second time
   double staging_time_s = -1.0;
   double placement_error_mm = -1.0;            ///< true: chamber rim centre to the true ring
   double estimated_placement_error_mm = -1.0;  ///< the robot's own estimate

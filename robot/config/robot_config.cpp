@@ -475,7 +475,11 @@ void read_mission(YamlReader& r, const YAML::Node& n, mission::MissionParams& p)
                  {"drive_energy_wh_per_m", &p.drive_energy_wh_per_m},
                  {"tour_speed_mps", &p.tour_speed_mps},
                  {"tour_path_factor", &p.tour_path_factor},
-                 {"ring_overhead_s", &p.ring_overhead_s}});
+                 {"ring_overhead_s", &p.ring_overhead_s},
+                 {"reseat_on_bad_closure", &p.reseat_on_bad_closure},
+                 {"qc_min_co2_r2", &p.qc_min_co2_r2},
+                 {"qc_max_g_factor", &p.qc_max_g_factor},
+                 {"qc_max_co2_drop_ppm", &p.qc_max_co2_drop_ppm}});
   r.add_validation(n, "mission", p.validate());
 }
 
@@ -689,7 +693,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                   {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
                    "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s",
                    "motor_load_droop", "motor_grade_droop", "battery", "slip", "imu", "gnss",
-                   "terrain", "body", "profile", "camera"});
+                   "terrain", "body", "profile", "camera", "seat_leak_probability"});
     const YAML::Node camera = sim["camera"];
     if (r.expect_map(camera, "sim.camera")) {
       auto& cn = cfg.twin.camera_noise;
@@ -776,6 +780,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     r.get(sim, "encoder_counts_per_rev", sp, t.encoder_counts_per_rev);
     r.get(sim, "encoder_rpm_noise", sp, t.encoder_rpm_noise);
     r.get(sim, "drive_watchdog_s", sp, t.drive_watchdog_s);
+    r.get(sim, "seat_leak_probability", sp, t.seat_leak_probability);
     r.get(sim, "motor_load_droop", sp, t.motor_load_droop);
     r.get(sim, "motor_grade_droop", sp, t.motor_grade_droop);
     const YAML::Node b = sim["battery"];

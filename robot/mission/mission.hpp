@@ -59,6 +59,14 @@ struct MissionParams {
   double tour_speed_mps = 0.2;          ///< average speed along the tour [m/s]
   double tour_path_factor = 1.5;        ///< planned path over straight-line distance [-]
   double ring_overhead_s = 60.0;  ///< per ring beyond the closure: staging, targeting, lift [s]
+  // Automatic quality control of a closure (closure_quality_faults): a
+  // leak or a bad fit re-seats the chamber and samples once more; both
+  // closures are kept, the first one's row saying why.
+  bool reseat_on_bad_closure = true;
+  double qc_min_co2_r2 = 0.7;    ///< the CO2 linear fit's R2 at least this [-]
+  double qc_max_g_factor = 4.0;  ///< CO2's HM/LM flux ratio at most this [-]
+  double qc_max_co2_drop_ppm =
+      10.0;  ///< CO2 falling this much from one 10 s mean to the next: a leak [ppm]
 
   std::vector<std::string> validate() const;
 };
@@ -105,7 +113,16 @@ struct ClosureOutcome {
   bool recoverable = true;
   std::string message;  ///< why it did not complete
   std::vector<GasFlux> fluxes;
+  /// The largest fall of CO2 from one 10 s mean of the closure to the next
+  /// (outside air rushing in when the seal breaks) [ppm].
+  double co2_max_drop_ppm = 0.0;
 };
+
+/// What is wrong with a completed closure, one text per fault, empty when
+/// nothing: CO2 not rising (its flux at or below the MDF: a sealed chamber
+/// over a wetland soil always gains CO2 in the dark), the CO2 fit's R2
+/// below qc_min_co2_r2, a g-factor above qc_max_g_factor, a sudden drop.
+std::vector<std::string> closure_quality_faults(const ClosureOutcome& c, const MissionParams& p);
 
 enum class VisitStatus { kPending, kNavigating, kTargeting, kSampling, kDone, kSkipped, kFailed };
 /// ring_visits.status (pending is never stored).
@@ -121,7 +138,8 @@ struct RingVisit {
   std::string targeting = "none";   ///< registered, centroid_fallback, taught_position
   double placement_error_m = -1.0;  ///< estimated TCP to the target at touch-down [m]; -1 none
   bool sealed = false;
-  int attempts = 0;  ///< navigations started (recoveries included)
+  int attempts = 0;       ///< navigations started (recoveries included)
+  bool reseated = false;  ///< the first closure failed quality control and was sampled again
   std::vector<GasFlux> fluxes;
   std::vector<std::string> faults;  ///< what went wrong, in order
 };

@@ -131,12 +131,44 @@ std::vector<std::string> MissionParams::validate() const {
     errors.push_back(m.str());
   }
   common::require_non_negative(errors, "ring_overhead_s", ring_overhead_s);
+  if (!(qc_min_co2_r2 >= 0.0 && qc_min_co2_r2 <= 1.0))
+    common::fail(errors, "qc_min_co2_r2", "must be within [0, 1]", qc_min_co2_r2);
+  if (!(qc_max_g_factor >= 1.0))
+    common::fail(errors, "qc_max_g_factor", "must be >= 1", qc_max_g_factor);
+  positive("qc_max_co2_drop_ppm", qc_max_co2_drop_ppm);
   if (!(low_battery_fraction >= 0.0 && low_battery_fraction < 1.0)) {
     std::ostringstream m;
     m << "low_battery_fraction: must be within [0, 1) (got " << low_battery_fraction << ")";
     errors.push_back(m.str());
   }
   return errors;
+}
+
+std::vector<std::string> closure_quality_faults(const ClosureOutcome& c, const MissionParams& p) {
+  std::vector<std::string> faults;
+  char text[160];
+  for (const auto& f : c.fluxes) {
+    if (f.gas != gas::Gas::kCo2) continue;
+    if (!(f.flux > f.mdf)) {
+      std::snprintf(text, sizeof text, "CO2 not rising (flux %.3g at most the MDF %.3g)", f.flux,
+                    f.mdf);
+      faults.emplace_back(text);
+    }
+    if (!(f.r2 >= p.qc_min_co2_r2)) {
+      std::snprintf(text, sizeof text, "CO2 fit R2 %.2f below %.2f", f.r2, p.qc_min_co2_r2);
+      faults.emplace_back(text);
+    }
+    if (f.g_factor > p.qc_max_g_factor) {
+      std::snprintf(text, sizeof text, "g-factor %.2f above %.2f", f.g_factor, p.qc_max_g_factor);
+      faults.emplace_back(text);
+    }
+  }
+  if (c.co2_max_drop_ppm > p.qc_max_co2_drop_ppm) {
+    std::snprintf(text, sizeof text, "CO2 dropped %.1f ppm from one 10 s mean to the next (a leak)",
+                  c.co2_max_drop_ppm);
+    faults.emplace_back(text);
+  }
+  return faults;
 }
 
 double estimate_energy_wh(const MissionSpec& spec, const std::vector<geometry::Vec2>& rings,
@@ -428,6 +460,7 @@ void MissionExecutive::on_navigation_end(const MissionInputs& in) {
   c.tcp_error_m = in.tcp_error_m;
   c.attempt = v.attempts;
   std::string why;
+  last_closure_ = c;
   if (!plant_.start_closure(c, &why)) return attempt_failed("closure refused: " + why, in);
   char text[200];
   std::snprintf(text, sizeof text, "sampling ring %s (%s, estimated TCP error %.1f mm)",
@@ -460,6 +493,31 @@ void MissionExecutive::on_closure_end(const ClosureOutcome& c, const MissionInpu
   if (home_after_closure_) {
     ++r.current;
     return go_home(in, "low battery: closure finished, going home");
+  }
+  // Quality control: a leak or a bad fit is sampled once more after the
+  // chamber is lowered again (vegetation under the rim, a collar knocked
+  // askew); the first closure's row keeps its samples and fluxes and says why.
+  if (c.completed && params_.reseat_on_bad_closure && !v.reseated) {
+    if (const auto faults = closure_quality_faults(c, params_); !faults.empty()) {
+      std::string why = "quality: " + faults.front();
+      for (std::size_t i = 1; i < faults.size(); ++i) why += "; " + faults[i];
+      v.faults.push_back(why);
+      set_visit(VisitStatus::kFailed, true, why + "; re-seated and sampled again");
+      v.reseated = true;
+      v.visit_key += "-reseat";
+      ClosureStart again = last_closure_;
+      again.visit_key = v.visit_key;
+      std::string refused;
+      if (!plant_.start_closure(again, &refused)) {
+        v.faults.push_back("re-seat refused: " + refused);
+        set_visit(VisitStatus::kFailed, true, "re-seat refused: " + refused);
+        return next_ring(in);
+      }
+      enter(MissionState::kSampling, in.now_s,
+            "re-seating the chamber at " + v.ring + " (" + why + ")", true);
+      set_visit(VisitStatus::kSampling, false, "");
+      return;
+    }
   }
   if (pause_after_closure_) {
     pause_after_closure_ = false;

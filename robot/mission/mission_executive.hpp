@@ -98,6 +98,8 @@ class MissionExecutive {
   bool pause_after_closure_ = false;
   bool home_after_closure_ = false;
   MissionState paused_from_ = MissionState::kIdle;
+  ClosureStart
+      last_closure_;  // what the current ring's closure was asked with (a re-seat repeats it)
 };
 
 }  // namespace we::mission

@@ -1024,6 +1024,7 @@ MissionTelemetry Robot::mission_telemetry(time::Time now) const {
     r.status =
         v.status == mission::VisitStatus::kPending ? "pending" : mission::to_string(v.status);
     r.attempts = v.attempts;
+    r.reseated = v.reseated;
     r.reached = v.reached;
     r.sealed = v.sealed;
     r.targeting = v.targeting;

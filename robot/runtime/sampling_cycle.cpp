@@ -224,6 +224,32 @@ void SamplingCycle::end(bool completed, bool recoverable, const std::string& mes
   o.sealed = run_->sealed;
   o.message = message;
   o.fluxes = std::move(run_->fluxes);
+  // After the dead band: the largest fall of CO2 from one 10 s mean to the
+  // next. Means, not readings: the LI-7810's 1 s noise (3.5 ppm 1 sigma)
+  // makes single-reading falls of 15 ppm in a good closure; a 10 s mean is
+  // good to about 1 ppm, and a broken seal drops tens of ppm and stays down.
+  constexpr double kBlockS = 10.0;
+  const double dead_band_s = run_->flux.dead_band_s;
+  double sum = 0.0, prev_mean = std::numeric_limits<double>::quiet_NaN();
+  int n = 0;
+  int block = 0;
+  for (const auto& p : run_->samples) {
+    if (p.t < dead_band_s || !std::isfinite(p.co2)) continue;
+    const int b = static_cast<int>((p.t - dead_band_s) / kBlockS);
+    if (b != block && n > 0) {
+      const double mean = sum / n;
+      if (std::isfinite(prev_mean))
+        o.co2_max_drop_ppm = std::max(o.co2_max_drop_ppm, prev_mean - mean);
+      prev_mean = mean;
+      sum = 0.0;
+      n = 0;
+    }
+    block = b;
+    sum += p.co2;
+    ++n;
+  }
+  if (n > 0 && std::isfinite(prev_mean))
+    o.co2_max_drop_ppm = std::max(o.co2_max_drop_ppm, prev_mean - sum / n);
   outcome_ = std::move(o);
   run_.reset();
 }

@@ -58,6 +58,7 @@ struct MissionRingTelemetry {
   int attempts = 0;
   bool reached = false;
   bool sealed = false;
+  bool reseated = false;  ///< quality control re-seated the chamber and sampled again
   std::string targeting = "none";
   double placement_error_m = -1.0;                             ///< estimated [m]; -1 none
   double staging_time_s = -1.0;                                ///< [s]; -1 never

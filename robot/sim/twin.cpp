@@ -41,6 +41,8 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "encoder_rate_hz", encoder_rate_hz);
   positive(errors, "encoder_counts_per_rev", encoder_counts_per_rev);
   positive(errors, "drive_watchdog_s", drive_watchdog_s);
+  if (!(seat_leak_probability >= 0.0 && seat_leak_probability <= 1.0))
+    common::fail(errors, "seat_leak_probability", "must be within [0, 1]", seat_leak_probability);
   if (!(motor_load_droop >= 0.0 && motor_load_droop < 0.5))
     common::fail(errors, "motor_load_droop", "must be within [0, 0.5)", motor_load_droop);
   if (!(motor_grade_droop >= 0.0 && motor_grade_droop <= 3.0))
@@ -146,7 +148,11 @@ class Twin::SimBattery final : public hal::Battery {
 
 Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
            const geometry::Pose2& T_map_base_start, const site::Site& world)
-    : params_(params), vehicle_(vehicle), rng_(params.seed), world_(world) {
+    : params_(params),
+      vehicle_(vehicle),
+      rng_(params.seed),
+      leak_rng_(params.seed ^ 0x5ea71eaull),
+      world_(world) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("twin", errors));
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
@@ -360,7 +366,14 @@ void Twin::step_chamber(double dt, time::Time now) {
   const double surface_map = terrain_->height(tx, ty) + (over_collar ? ring->collar_height_m : 0.0);
   lift_->step(dt, surface_map - (p_map_pivot.z() - pivot_z_base));
   const bool resting = lift_->in_contact();
-  const bool sealed = resting && over_collar && best <= params_.seal_radius_m &&
+  if (resting && over_collar && !seated_) {
+    seat_leaks_ = forced_leaks_ > 0 || (params_.seat_leak_probability > 0.0 &&
+                                        std::uniform_real_distribution<double>(
+                                            0.0, 1.0)(leak_rng_) < params_.seat_leak_probability);
+    if (forced_leaks_ > 0) --forced_leaks_;
+  }
+  seated_ = resting && over_collar;
+  const bool sealed = seated_ && !seat_leaks_ && best <= params_.seal_radius_m &&
                       std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
   gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0,
              over_collar ? ring->sim_flux_ch4 : 0.0, over_collar ? ring->sim_flux_n2o : 0.0);

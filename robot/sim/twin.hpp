@@ -86,6 +86,10 @@ struct TwinParams {
       0.070;  ///< the collar's spherical profile seals up to this radial error [m]
   double gimbal_compliance_rad = 0.087;  ///< collar tilt the two-cable gimbal absorbs (5 deg) [rad]
   double chamber_height_m = 0.25;        ///< gimbal pivot above the chamber rim [m]
+  /// Chance that a seating on a collar leaks although it is centred (a reed
+  /// stem under the rim): the chamber then exchanges air with the outside
+  /// until it is lifted. Drawn per seating from its own stream of the seed [-].
+  double seat_leak_probability = 0.0;
 
   std::vector<std::string> validate() const;
 };
@@ -147,6 +151,9 @@ class Twin final : public hal::DeviceSet {
   const GroundTruth& ground_truth() const { return truth_; }
   /// Test access to inject lift faults and read the true chamber state.
   SimLift& sim_lift() { return *lift_; }
+  /// The next `n` seatings on a collar leak (vegetation under the rim),
+  /// whatever seat_leak_probability draws.
+  void leak_next_seatings(int n) { forced_leaks_ = n; }
   const ChamberGas& chamber_gas() const { return *gas_; }
   const Terrain& terrain() const { return *terrain_; }
   /// Contacts since the last call, oldest first (kept up to 1000).
@@ -172,6 +179,10 @@ class Twin final : public hal::DeviceSet {
   TwinParams params_;
   kinematics::TrackedKinematics vehicle_;
   std::mt19937_64 rng_;
+  std::mt19937_64 leak_rng_;  // seatings' leaks only, so the other streams stay as they were
+  int forced_leaks_ = 0;
+  bool seated_ = false;      // the rim rests on a collar
+  bool seat_leaks_ = false;  // ... and this seating leaks
   std::unique_ptr<Drive> drive_;
   std::unique_ptr<SimBattery> battery_;
   std::unique_ptr<SimLift> lift_;

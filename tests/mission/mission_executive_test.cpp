@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -520,6 +522,104 @@ TEST(MissionEnergy, IsTheTourAndTheClosuresAtIdlePowerPlusDriving) {
   s.return_to_start = false;  // 7 m straight, 10.5 m planned, 52.5 s + 720 s
   EXPECT_NEAR(estimate_energy_wh(s, rings, {0.0, 0.0}, p), 185.0 * 772.5 / 3600.0 + 0.15 * 10.5,
               1e-9);
+}
+
+}  // namespace
+}  // namespace we::mission
+
+namespace we::mission {
+namespace {
+
+ClosureOutcome closure_with_co2(double flux, double r2, double mdf, double g, double drop) {
+  ClosureOutcome c;
+  c.ring = "A";
+  c.completed = true;
+  c.sealed = true;
+  c.co2_max_drop_ppm = drop;
+  c.fluxes.push_back({gas::Gas::kCo2, "hm", flux, r2, mdf, g, 280, {}});
+  c.fluxes.push_back({gas::Gas::kCh4, "lm", 0.0, 0.01, 0.5, 9.0, 280, {}});  // CH4 may be flat
+  return c;
+}
+
+TEST(ClosureQuality, NamesEachFaultAndPassesAGoodClosure) {
+  const MissionParams p;
+  EXPECT_TRUE(closure_quality_faults(closure_with_co2(2.0, 0.99, 0.01, 1.2, 1.0), p).empty());
+  const auto flat = closure_quality_faults(closure_with_co2(0.005, 0.99, 0.01, 1.2, 1.0), p);
+  ASSERT_EQ(flat.size(), 1u);
+  EXPECT_NE(flat[0].find("CO2 not rising"), std::string::npos) << flat[0];
+  const auto all = closure_quality_faults(closure_with_co2(2.0, 0.3, 0.01, 6.0, 40.0), p);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_NE(all[0].find("R2 0.30 below 0.70"), std::string::npos) << all[0];
+  EXPECT_NE(all[1].find("g-factor 6.00 above 4.00"), std::string::npos) << all[1];
+  EXPECT_NE(all[2].find("dropped 40.0 ppm"), std::string::npos) << all[2];
+  // NaN fits (no CO2 record at all) are faults, not passes.
+  EXPECT_FALSE(
+      closure_quality_faults(
+          closure_with_co2(std::numeric_limits<double>::quiet_NaN(), 0.99, 0.01, 1.0, 0), p)
+          .empty());
+}
+
+// A leaking closure: the chamber goes down once more at the same ring, both
+// closures are recorded (the first as failed, with why), and a second bad
+// one is kept as it is (no third).
+TEST(MissionExecutive, ALeakingClosureIsReseatedOnceAndBothAreRecorded) {
+  for (const bool second_good : {true, false}) {
+    SCOPED_TRACE(second_good ? "second closure good" : "second closure bad too");
+    Fixture f;
+    MissionSpec one = two_rings();
+    one.rings = {"A"};
+    f.start(one);
+    f.w.navigating();
+    f.step();
+    f.w.navigation_ends(NavOutcome::kReached);
+    f.step();
+    ASSERT_EQ(f.state(), MissionState::kSampling);
+    f.w.in.closure = closure_with_co2(0.002, 0.2, 0.01, 1.0, 25.0);  // flat, noisy, a drop
+    f.step();
+    ASSERT_EQ(f.state(), MissionState::kSampling) << "re-seated";
+    ASSERT_EQ(f.plant.closures.size(), 2u);
+    EXPECT_EQ(f.plant.closures[0].visit_key, "run-1-A");
+    EXPECT_EQ(f.plant.closures[1].visit_key, "run-1-A-reseat");
+    EXPECT_EQ(f.plant.closures[1].ring, "A");
+    EXPECT_EQ(f.plant.closures[1].attempt, f.plant.closures[0].attempt);
+    EXPECT_TRUE(f.plant.called("closure A"));
+    EXPECT_NE(f.plant.messages.back().find("re-seating the chamber at A (quality: CO2 not rising"),
+              std::string::npos)
+        << f.plant.messages.back();
+    EXPECT_NE(std::find(f.plant.visits.begin(), f.plant.visits.end(), "A failed final"),
+              f.plant.visits.end());
+    f.w.in.closure = second_good ? closure_with_co2(2.0, 0.99, 0.01, 1.2, 0.5)
+                                 : closure_with_co2(0.002, 0.2, 0.01, 1.0, 25.0);
+    f.w.in.closure->visit_key = "run-1-A-reseat";
+    f.step();
+    EXPECT_EQ(f.plant.closures.size(), 2u) << "never a third closure";
+    EXPECT_EQ(f.state(), MissionState::kReturning);
+    const auto& v = f.ex->run()->visits[0];
+    EXPECT_TRUE(v.reseated);
+    EXPECT_EQ(v.status, VisitStatus::kDone);
+    EXPECT_EQ(v.visit_key, "run-1-A-reseat");
+    ASSERT_FALSE(v.faults.empty());
+    EXPECT_NE(v.faults[0].find("quality: CO2 not rising"), std::string::npos) << v.faults[0];
+    EXPECT_DOUBLE_EQ(v.fluxes[0].flux, second_good ? 2.0 : 0.002);
+  }
+}
+
+TEST(MissionExecutive, QualityControlOffSamplesOnce) {
+  MissionParams p;
+  p.reseat_on_bad_closure = false;
+  Fixture f(p);
+  MissionSpec one = two_rings();
+  one.rings = {"A"};
+  f.start(one);
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+  f.w.in.closure = closure_with_co2(0.002, 0.2, 0.01, 1.0, 25.0);
+  f.step();
+  EXPECT_EQ(f.plant.closures.size(), 1u);
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_FALSE(f.ex->run()->visits[0].reseated);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "db/database.hpp"
 #include "db/migrations.hpp"
@@ -455,6 +456,52 @@ TEST(Mission, AbortWhileOrderingStartsNothing) {
                            "mission not started: aborted by the operator while its "
                            "rings were being ordered"));
   EXPECT_FALSE(rig.sink.saw("mission", "ring order "));
+}
+
+}  // namespace
+}  // namespace we::runtime
+
+namespace we::runtime {
+namespace {
+
+// Keeps every visit record the robot hands to storage.
+struct VisitLog : RecordSink {
+  bool offer(Record r) noexcept override {
+    if (const auto* v = std::get_if<VisitRecord>(&r)) visits.push_back(*v);
+    return true;
+  }
+  std::vector<VisitRecord> visits;
+};
+
+// Quality control on the twin: a reed stem under the rim (the twin's
+// injected leak) lets outside air in; the robot sees CO2 not rising,
+// lowers the chamber again and samples once more; both closures are stored.
+TEST(Mission, ALeakingClosureOnTheTwinIsReseatedAndSampledAgain) {
+  VisitLog log;
+  NavRig rig("outdoor", 1, {}, {}, &log);
+  rig.twin->leak_next_seatings(1);
+  ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R1"}, 300.0)}).accepted);
+  const auto m = run_mission(rig, 1800.0);
+  ASSERT_EQ(m.state, "completed") << m.message;
+  ASSERT_EQ(m.rings.size(), 1u);
+  EXPECT_TRUE(m.rings[0].reseated);
+  EXPECT_EQ(m.rings[0].status, "done");
+  EXPECT_TRUE(rig.sink.saw("mission", "re-seating the chamber at R1 (quality: CO2 not rising"));
+  // The flux of the second (sealed) five-minute closure is the twin's,
+  // within the 10 % the mission targets grade by.
+  EXPECT_NEAR(m.rings[0].co2_flux, rig.ring("R1").sim_flux_co2,
+              0.1 * std::abs(rig.ring("R1").sim_flux_co2));
+  // Two closures, two visit rows: the first ends failed with why, the second done.
+  std::map<std::string, VisitRecord> last;
+  for (const auto& v : log.visits)
+    if (v.final) last[v.visit_key] = v;
+  ASSERT_EQ(last.size(), 2u);
+  const auto& first = last.begin()->second;    // "<run>-R1"
+  const auto& second = last.rbegin()->second;  // "<run>-R1-reseat"
+  EXPECT_EQ(second.visit_key, first.visit_key + "-reseat");
+  EXPECT_EQ(first.status, "failed");
+  EXPECT_NE(first.message.find("re-seated and sampled again"), std::string::npos) << first.message;
+  EXPECT_EQ(second.status, "done");
 }
 
 }  // namespace
