@@ -296,7 +296,8 @@ mission:
   # Quality control: a closure with a leak or a bad fit is re-seated (the
   # chamber lowered again) and sampled once more; both closures are stored.
   reseat_on_bad_closure: true
-  qc_min_co2_r2: 0.7          # the CO2 linear fit's R2 at least this
+  qc_min_co2_r2: 0.7          # the CO2 linear fit's R2 at least this ...
+  qc_fit_min_flux_over_mdf: 10 # ... judged (with the g-factor) where CO2's flux is >= 10 MDFs (short or weak closures are noisy, not bad)
   qc_max_g_factor: 4.0        # CO2's HM/LM ratio at most this
   qc_max_co2_drop_ppm: 10     # CO2 falling this much from one 10 s mean to the next: a leak
 

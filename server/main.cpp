@@ -168,6 +168,22 @@ int main(int argc, char** argv) {
   registration_cmd->add_option("--config", rb.config, "Configuration file");
 
   we::server::NavigationBenchCli nb;
+  we::server::MissionBenchCli mb;
+  auto* mission_bench_cmd = bench_cmd->add_subcommand(
+      "mission", "Whole missions on many seeds, TCP placement graded against the true rings");
+  mission_bench_cmd->add_option("--config", mb.config, "Configuration file");
+  mission_bench_cmd->add_option("--site", mb.site, "Site file (default: the config's site_file)");
+  mission_bench_cmd->add_option("--profile", mb.profile, "indoor or outdoor (default outdoor)");
+  mission_bench_cmd->add_option("--missions", mb.missions, "How many missions (default 100)")
+      ->check(CLI::Range(1, 100000));
+  mission_bench_cmd->add_option("--seed", mb.seed, "Seed of the first mission (then +1 each)")
+      ->check(CLI::NonNegativeNumber);
+  mission_bench_cmd->add_option("--rings", mb.rings, "The site's first N rings (default all)")
+      ->check(CLI::PositiveNumber);
+  mission_bench_cmd->add_option("--closure-s", mb.closure_s, "Closure time [s] (default 60)")
+      ->check(CLI::PositiveNumber);
+  mission_bench_cmd->add_option("--set", mb.overrides, "Override a config value: key.path=value");
+  mission_bench_cmd->add_flag("--json", mb.json, "Print one JSON object");
   auto* navigation_cmd = bench_cmd->add_subcommand("navigation",
                                                    "The paper's navigation table: seeded missions "
                                                    "on the ring grid, staging pose, TCP placement");
@@ -328,6 +344,10 @@ int main(int argc, char** argv) {
   if (*localization_cmd) {
     if (lb.config.empty()) lb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_localization_bench(lb);
+  }
+  if (*mission_bench_cmd) {
+    if (mb.config.empty()) mb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_mission_bench(mb);
   }
   if (*navigation_cmd) {
     if (nb.config.empty()) nb.config = we::server::find_default_config(exe_dir(argv[0])).string();

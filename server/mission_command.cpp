@@ -1,8 +1,10 @@
 #include "server/mission_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "db/database.hpp"
@@ -151,6 +153,121 @@ int run_simulate_mission(const MissionCli& cli) {
         res.wall_seconds, res.realtime_factor, res.battery_used_wh);
   }
   return res.status == "completed" ? 0 : 1;
+}
+
+int run_mission_bench(const MissionBenchCli& cli) {
+  if (cli.profile != "indoor" && cli.profile != "outdoor") {
+    std::cerr << "wetexplorer bench mission: --profile must be indoor or outdoor (got '"
+              << cli.profile << "')\n";
+    return 2;
+  }
+  std::vector<double> placement_mm;
+  std::vector<double> realtime;
+  int rings = 0, sealed = 0, completed = 0, contacts = 0, reseated = 0;
+  double sim_s = 0.0, wall_s = 0.0;
+  nlohmann::json missions = nlohmann::json::array();
+  for (int k = 0; k < cli.missions; ++k) {
+    AppConfig cfg;
+    site::Site site;
+    std::vector<std::string> overrides = cli.overrides;
+    if (cli.profile == "indoor") overrides.push_back("mission.require_rtk=false");
+    const std::int64_t seed = cli.seed + k;
+    if (!load_twin_setup("bench mission", cli.config, cli.site, cli.profile, seed,
+                         std::move(overrides), cfg, site))
+      return 2;
+    if (cli.rings < 0 || cli.rings > static_cast<int>(site.rings.size())) {
+      std::cerr << "wetexplorer bench mission: --rings must be within [1, " << site.rings.size()
+                << "] (got " << cli.rings << ")\n";
+      return 2;
+    }
+    bench::MissionSimulationOptions opt;
+    opt.robot = cfg.robot.robot;
+    opt.twin = cfg.robot.twin;
+    opt.site = site;
+    opt.spec.site = site.name;
+    const std::size_t n = cli.rings == 0 ? site.rings.size() : static_cast<std::size_t>(cli.rings);
+    for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
+    opt.spec.closure_s = cli.closure_s;
+    opt.spec.dead_band_s = std::min(cfg.robot.robot.sampling.flux.dead_band_s, 0.5 * cli.closure_s);
+    if (auto errors = opt.spec.validate(); !errors.empty()) {
+      std::cerr << "wetexplorer bench mission: " << errors.front() << "\n";
+      return 2;
+    }
+    const auto res = bench::run_mission_simulation(opt);
+    int mission_sealed = 0;
+    double worst_mm = 0.0;
+    for (const auto& r : res.rings) {
+      ++rings;
+      if (r.sealed) ++mission_sealed;
+      if (r.reseated) ++reseated;
+      if (r.placement_error_mm >= 0.0) {
+        placement_mm.push_back(r.placement_error_mm);
+        worst_mm = std::max(worst_mm, r.placement_error_mm);
+      }
+    }
+    sealed += mission_sealed;
+    completed += res.status == "completed" ? 1 : 0;
+    contacts += static_cast<int>(res.contacts.size());
+    sim_s += res.sim_seconds;
+    wall_s += res.wall_seconds;
+    realtime.push_back(res.realtime_factor);
+    missions.push_back({{"seed", seed},
+                        {"status", res.status},
+                        {"sealed", mission_sealed},
+                        {"rings", res.rings.size()},
+                        {"worst_placement_mm", worst_mm},
+                        {"contacts", res.contacts.size()}});
+    if (!cli.json)
+      std::fprintf(stderr, "mission %d/%d (seed %lld): %s, %d of %zu sealed, worst %.1f mm\n",
+                   k + 1, cli.missions, static_cast<long long>(seed), res.status.c_str(),
+                   mission_sealed, res.rings.size(), worst_mm);
+  }
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(v.begin(), v.end());
+    const double at = q * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(at));
+    const auto hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  double mean = 0.0;
+  for (const double v : placement_mm) mean += v;
+  mean = placement_mm.empty() ? std::numeric_limits<double>::quiet_NaN()
+                              : mean / static_cast<double>(placement_mm.size());
+  const double target_mm = cli.profile == "indoor" ? 5.0 : 10.0;
+  const double sealed_share = rings > 0 ? static_cast<double>(sealed) / rings : 0.0;
+  const bool met = rings > 0 && std::isfinite(mean) && mean <= target_mm && sealed == rings;
+  nlohmann::json out = {
+      {"profile", cli.profile},
+      {"missions", cli.missions},
+      {"completed", completed},
+      {"rings", rings},
+      {"sealed", sealed},
+      {"sealed_share", sealed_share},
+      {"reseated", reseated},
+      {"contacts", contacts},
+      {"placement_mm",
+       {{"mean", number_or_null(mean)},
+        {"median", number_or_null(quantile(placement_mm, 0.5))},
+        {"p95", number_or_null(quantile(placement_mm, 0.95))},
+        {"max", number_or_null(quantile(placement_mm, 1.0))},
+        {"n", placement_mm.size()}}},
+      {"target", {{"placement_mean_mm", target_mm}, {"sealed_share", 1.0}, {"met", met}}},
+      {"sim_seconds", sim_s},
+      {"wall_seconds", wall_s},
+      {"realtime_factor_median", number_or_null(quantile(realtime, 0.5))},
+      {"per_mission", missions}};
+  if (cli.json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::printf("%-8s %8s %6s %7s %9s %9s %9s %9s %8s %6s\n", "profile", "missions", "rings",
+                "sealed", "mean_mm", "median_mm", "p95_mm", "max_mm", "contacts", "target");
+    std::printf("%-8s %8d %6d %6.1f%% %9.2f %9.2f %9.2f %9.2f %8d %6s\n", cli.profile.c_str(),
+                cli.missions, rings, 100.0 * sealed_share, mean, quantile(placement_mm, 0.5),
+                quantile(placement_mm, 0.95), quantile(placement_mm, 1.0), contacts,
+                met ? "met" : "missed");
+  }
+  return 0;
 }
 
 }  // namespace we::server

@@ -26,4 +26,25 @@ struct MissionCli {
 /// twin, graded against its truth; prints the result (JSON with --json).
 int run_simulate_mission(const MissionCli& cli);
 
+struct MissionBenchCli {
+  std::string config;
+  std::string site;
+  std::string profile = "outdoor";  ///< indoor or outdoor
+  int missions = 100;
+  std::int64_t seed = 1;  ///< mission k runs on seed + k
+  int rings = 0;          ///< the site's first N rings; 0: all
+  /// Closure time [s]: placement and sealing do not depend on it, so the
+  /// bench closes for a minute unless told otherwise.
+  double closure_s = 60.0;
+  bool json = false;
+  std::vector<std::string> overrides;
+};
+
+/// `wetexplorer bench mission`: `missions` whole missions on as many seeds,
+/// perception in the loop, every touch-down graded against the twin's true
+/// ring: placement mean, median, p95 and max, sealed share, contacts,
+/// against the targets (indoor <= 5 mm mean, outdoor <= 10 mm,
+/// every ring sealed).
+int run_mission_bench(const MissionBenchCli& cli);
+
 }  // namespace we::server

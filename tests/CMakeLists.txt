@@ -169,4 +169,13 @@ if(WE_BUILD_BENCH)
             "-DARGS=bench;planning;--json;--pairs;2;--ompl-budget-s;0.05;--config;${WE_CONFIG}"
             ${WE_BENCH_CHECK})
   set_tests_properties(bench.wetexplorer_bench_planning_smoke PROPERTIES TIMEOUT 300)
+  # Two short outdoor missions of two rings each, graded against the true rings.
+  add_test(NAME bench.wetexplorer_bench_mission_smoke
+    COMMAND "${CMAKE_COMMAND}" -DKIND=mission
+            "-DARGS=bench;mission;--json;--missions;2;--rings;2;--closure-s;60;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_mission_smoke PROPERTIES TIMEOUT 300)
+  add_test(NAME cli.bench_mission_rejects_an_unknown_profile
+    COMMAND wetexplorer bench mission --profile lunar --missions 1)
+  set_tests_properties(cli.bench_mission_rejects_an_unknown_profile PROPERTIES WILL_FAIL TRUE)
 endif()

@@ -478,6 +478,7 @@ void read_mission(YamlReader& r, const YAML::Node& n, mission::MissionParams& p)
                  {"ring_overhead_s", &p.ring_overhead_s},
                  {"reseat_on_bad_closure", &p.reseat_on_bad_closure},
                  {"qc_min_co2_r2", &p.qc_min_co2_r2},
+                 {"qc_fit_min_flux_over_mdf", &p.qc_fit_min_flux_over_mdf},
                  {"qc_max_g_factor", &p.qc_max_g_factor},
                  {"qc_max_co2_drop_ppm", &p.qc_max_co2_drop_ppm}});
   r.add_validation(n, "mission", p.validate());

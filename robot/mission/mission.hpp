@@ -63,7 +63,12 @@ struct MissionParams {
   // leak or a bad fit re-seats the chamber and samples once more; both
   // closures are kept, the first one's row saying why.
   bool reseat_on_bad_closure = true;
-  double qc_min_co2_r2 = 0.7;    ///< the CO2 linear fit's R2 at least this [-]
+  double qc_min_co2_r2 = 0.7;  ///< the CO2 linear fit's R2 at least this [-] ...
+  /// ... judged (with the g-factor) only where CO2's flux is at least this
+  /// many MDFs: a straight line in white noise has R2 = r^2 / (r^2 + 12)
+  /// with r = flux / MDF, so a clean but short or weak closure (r = 4: R2
+  /// 0.57) is no bad fit, while at r = 10 a clean one has R2 0.89 [-].
+  double qc_fit_min_flux_over_mdf = 10.0;
   double qc_max_g_factor = 4.0;  ///< CO2's HM/LM flux ratio at most this [-]
   double qc_max_co2_drop_ppm =
       10.0;  ///< CO2 falling this much from one 10 s mean to the next: a leak [ppm]
@@ -121,7 +126,8 @@ struct ClosureOutcome {
 /// What is wrong with a completed closure, one text per fault, empty when
 /// nothing: CO2 not rising (its flux at or below the MDF: a sealed chamber
 /// over a wetland soil always gains CO2 in the dark), the CO2 fit's R2
-/// below qc_min_co2_r2, a g-factor above qc_max_g_factor, a sudden drop.
+/// below qc_min_co2_r2 or a g-factor above qc_max_g_factor (both where the
+/// flux is at least qc_fit_min_flux_over_mdf MDFs), a sudden drop.
 std::vector<std::string> closure_quality_faults(const ClosureOutcome& c, const MissionParams& p);
 
 enum class VisitStatus { kPending, kNavigating, kTargeting, kSampling, kDone, kSkipped, kFailed };

@@ -136,6 +136,7 @@ std::vector<std::string> MissionParams::validate() const {
   if (!(qc_max_g_factor >= 1.0))
     common::fail(errors, "qc_max_g_factor", "must be >= 1", qc_max_g_factor);
   positive("qc_max_co2_drop_ppm", qc_max_co2_drop_ppm);
+  common::require_non_negative(errors, "qc_fit_min_flux_over_mdf", qc_fit_min_flux_over_mdf);
   if (!(low_battery_fraction >= 0.0 && low_battery_fraction < 1.0)) {
     std::ostringstream m;
     m << "low_battery_fraction: must be within [0, 1) (got " << low_battery_fraction << ")";
@@ -154,6 +155,7 @@ std::vector<std::string> closure_quality_faults(const ClosureOutcome& c, const M
                     f.mdf);
       faults.emplace_back(text);
     }
+    if (!(f.mdf > 0.0 && f.flux >= p.qc_fit_min_flux_over_mdf * f.mdf)) continue;
     if (!(f.r2 >= p.qc_min_co2_r2)) {
       std::snprintf(text, sizeof text, "CO2 fit R2 %.2f below %.2f", f.r2, p.qc_min_co2_r2);
       faults.emplace_back(text);

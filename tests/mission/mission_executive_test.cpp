@@ -552,6 +552,9 @@ TEST(ClosureQuality, NamesEachFaultAndPassesAGoodClosure) {
   EXPECT_NE(all[0].find("R2 0.30 below 0.70"), std::string::npos) << all[0];
   EXPECT_NE(all[1].find("g-factor 6.00 above 4.00"), std::string::npos) << all[1];
   EXPECT_NE(all[2].find("dropped 40.0 ppm"), std::string::npos) << all[2];
+  // A weak or short closure (flux 4 MDFs) is noisy, not a bad fit: its R2
+  // and g-factor are not judged; it still rises.
+  EXPECT_TRUE(closure_quality_faults(closure_with_co2(0.4, 0.55, 0.1, 6.0, 1.0), p).empty());
   // NaN fits (no CO2 record at all) are faults, not passes.
   EXPECT_FALSE(
       closure_quality_faults(
