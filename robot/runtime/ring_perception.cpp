@@ -19,7 +19,15 @@ std::vector<std::string> RingPerceptionParams::validate() const {
 }
 
 RingPerception::RingPerception(const RingPerceptionParams& params, const site::Site& site)
-    : params_(common::validated(params, "ring perception")), site_(site), estimator_(params.pose) {}
+    : params_(common::validated(params, "ring perception")),
+      rings_(std::make_shared<const std::vector<site::Ring>>(site.rings)),
+      estimator_(params.pose) {}
+
+void RingPerception::set_rings(std::vector<site::Ring> rings) {
+  auto next = std::make_shared<const std::vector<site::Ring>>(std::move(rings));
+  std::lock_guard lock(mutex_);
+  rings_ = std::move(next);
+}
 
 RingPerception::~RingPerception() { stop_worker(); }
 
@@ -99,9 +107,14 @@ RingObservation RingPerception::process(const Job& job) const {
   o.T_camera_ring = r.T_camera_ring;
   o.T_map_ring = job.T_map_camera * r.T_camera_ring;
   o.T_odom_ring = job.T_odom_camera * r.T_camera_ring;
-  // Which surveyed ring: the nearest, horizontally.
+  // Which surveyed (or taught) ring: the nearest, horizontally.
+  std::shared_ptr<const std::vector<site::Ring>> rings;
+  {
+    std::lock_guard lock(mutex_);
+    rings = rings_;
+  }
   double best = std::numeric_limits<double>::infinity();
-  for (const auto& ring : site_.rings) {
+  for (const auto& ring : *rings) {
     const double d = (o.T_map_ring.translation().head<2>() - ring.p_map).norm();
     if (d < best) {
       best = d;

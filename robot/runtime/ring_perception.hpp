@@ -78,6 +78,9 @@ class RingPerception {
   /// A job waits or runs: the loop need not capture another frame yet.
   bool busy() const;
   const RingPerceptionParams& params() const { return params_; }
+  /// The rings sightings are matched against, replaced (a ring taught since
+  /// the start); a job already running finishes with the old ones.
+  void set_rings(std::vector<site::Ring> rings);
   /// Which detector runs (and why a configured model did not load).
   const std::string& detector_message() const { return estimator_.detector_message(); }
   std::string_view detector_name() const { return estimator_.detector_name(); }
@@ -87,7 +90,7 @@ class RingPerception {
   void worker_loop();
 
   RingPerceptionParams params_;
-  site::Site site_;
+  std::shared_ptr<const std::vector<site::Ring>> rings_;  // guarded by mutex_, swapped whole
   perception::RingPoseEstimator estimator_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;

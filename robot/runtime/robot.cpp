@@ -969,6 +969,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
     site_.rings.push_back(ring);
   }
   taught_.push_back(ring);
+  if (perception_) perception_->set_rings(site_.rings);  // sightings of it are named now
   {
     std::lock_guard lock(shared_->mutex);
     shared_->rings[ring.name] = ring.p_map;

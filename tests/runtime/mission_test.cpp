@@ -506,3 +506,39 @@ TEST(Mission, ALeakingClosureOnTheTwinIsReseatedAndSampledAgain) {
 
 }  // namespace
 }  // namespace we::runtime
+
+namespace we::runtime {
+namespace {
+
+// A collar set since the survey: the world has R1, the robot's site does
+// not. Taught (RTK fixed, chamber over it), it is a ring perception names
+// when the camera sees it, without a restart.
+TEST(Mission, ARingTaughtSinceTheStartIsOneThatPerceptionRecognises) {
+  NavRig rig(
+      "outdoor", 9,
+      [](site::Site& s) {
+        s.start_pose = {-0.60, 0.0, 0.0};
+      },
+      {}, nullptr,
+      [](site::Site& robot_site) {
+        std::erase_if(robot_site.rings, [](const site::Ring& r) { return r.name == "R1"; });
+      });
+  const auto h = rig.handle();
+  rig.robot->run_for(std::chrono::seconds(30));
+  ASSERT_TRUE(h.post(TeachRing{"N1", 0.05, 0.20}).accepted);
+  rig.robot->run_for(std::chrono::seconds(1));
+  ASSERT_TRUE(rig.sink.saw("teach", "ring N1 taught at")) << "no teach event";
+  // Back up to where the target camera sees the collar (a staging distance).
+  for (int i = 0; i < 45; ++i) {
+    h.post(Teleop{{-0.10, 0.0}});
+    rig.robot->run_for(std::chrono::milliseconds(100));
+  }
+  rig.robot->run_for(std::chrono::seconds(3));
+  const auto t = h.telemetry();
+  ASSERT_TRUE(t.perception_detected) << "the camera does not see the collar from here";
+  EXPECT_EQ(t.perception_ring, "N1");
+  EXPECT_LT(t.perception_survey_offset_m, 0.05);
+}
+
+}  // namespace
+}  // namespace we::runtime

@@ -37,7 +37,8 @@ struct NavRig {
   explicit NavRig(const std::string& profile, std::uint64_t seed = 1,
                   const std::function<void(site::Site&)>& edit_site = {},
                   const std::function<void(config::RobotConfig&)>& edit_config = {},
-                  RecordSink* next = nullptr) {
+                  RecordSink* next = nullptr,
+                  const std::function<void(site::Site&)>& edit_robot_site = {}) {
     sink.next = next;
     auto root = config::load_yaml_file(test::source_dir() / "config" / "wetexplorer.yaml");
     config::apply_override(root, "sim.profile=" + profile);
@@ -52,7 +53,10 @@ struct NavRig {
     if (edit_config) edit_config(cfg);
     auto t = std::make_unique<sim::Twin>(cfg.twin, cfg.robot.kinematics, site.start_pose, site);
     twin = t.get();
-    robot = std::make_unique<Robot>(cfg.robot, site, std::move(t), clock, &sink);
+    // The robot may know less than the world holds (a collar set since the survey).
+    site::Site robot_site = site;
+    if (edit_robot_site) edit_robot_site(robot_site);
+    robot = std::make_unique<Robot>(cfg.robot, robot_site, std::move(t), clock, &sink);
     robot->run_for(std::chrono::seconds(3));  // the lift homes, the estimate settles
   }
   RobotHandle handle() const { return robot->handle(); }
