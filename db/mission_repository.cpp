@@ -46,8 +46,12 @@ MissionRow read_row(Statement& st) {
   return r;
 }
 
-std::string rings_json(const mission::MissionSpec& spec) {
-  return nlohmann::json(spec.rings).dump();
+// ?2..?9 of the insert and the update.
+void bind_fields(Statement& st, const mission::MissionSpec& spec) {
+  st.bind(2, spec.name).bind(3, nlohmann::json(spec.rings).dump()).bind(4, spec.closure_s);
+  st.bind(5, spec.dead_band_s).bind(6, spec.retries_per_ring);
+  st.bind(7, mission::to_string(spec.on_ring_failure)).bind(8, spec.return_to_start ? 1 : 0);
+  st.bind(9, spec.optimise_order ? 1 : 0);
 }
 
 // A stored mission needs a name (schedules and runs refer to it by it).
@@ -79,10 +83,8 @@ StoreResult MissionRepository::add(const mission::MissionSpec& spec) {
       "INSERT INTO missions (site_id, name, ring_order_json, closure_s, dead_band_s, "
       "retries_per_ring, on_ring_failure, return_to_start, optimise_order) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
-  ins.bind(1, site_id).bind(2, spec.name).bind(3, rings_json(spec)).bind(4, spec.closure_s);
-  ins.bind(5, spec.dead_band_s).bind(6, spec.retries_per_ring);
-  ins.bind(7, mission::to_string(spec.on_ring_failure)).bind(8, spec.return_to_start ? 1 : 0);
-  ins.bind(9, spec.optimise_order ? 1 : 0);
+  ins.bind(1, site_id);
+  bind_fields(ins, spec);
   ins.run();
   const std::int64_t id = db_.last_insert_rowid();
   tx.commit();
@@ -104,10 +106,8 @@ StoreResult MissionRepository::update(std::int64_t id, const mission::MissionSpe
       "UPDATE missions SET name = ?2, ring_order_json = ?3, closure_s = ?4, dead_band_s = ?5, "
       "retries_per_ring = ?6, on_ring_failure = ?7, return_to_start = ?8, optimise_order = ?9, "
       "updated_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?1");
-  up.bind(1, id).bind(2, spec.name).bind(3, rings_json(spec)).bind(4, spec.closure_s);
-  up.bind(5, spec.dead_band_s).bind(6, spec.retries_per_ring);
-  up.bind(7, mission::to_string(spec.on_ring_failure)).bind(8, spec.return_to_start ? 1 : 0);
-  up.bind(9, spec.optimise_order ? 1 : 0);
+  up.bind(1, id);
+  bind_fields(up, spec);
   up.run();
   if (db_.changes() == 0)
     return {StoreStatus::kNotFound, 0, "no mission with id " + std::to_string(id)};

@@ -51,8 +51,8 @@ ScheduleRow read_row(Statement& st) {
   return r;
 }
 
-// Binds ?2..?12 of the insert and the update.
-void bind_spec(Statement& st, const mission::ScheduleSpec& s) {
+// Binds ?2..?14 of the insert and the update.
+void bind_spec(Statement& st, const mission::ScheduleSpec& s, UnixSeconds last_due) {
   const bool interval = s.kind == mission::ScheduleKind::kInterval;
   st.bind(2, s.name).bind(3, s.mission_id).bind(4, mission::to_string(s.kind));
   if (interval) {
@@ -71,6 +71,7 @@ void bind_spec(Statement& st, const mission::ScheduleSpec& s) {
     st.bind(12, mission::format_utc(*s.end_utc_s));
   else
     st.bind_null(12);
+  st.bind(13, s.enabled ? 1 : 0).bind(14, mission::format_utc(last_due));
 }
 
 }  // namespace
@@ -83,26 +84,31 @@ std::optional<std::string> ScheduleRepository::time_zone_of_mission(std::int64_t
   return st.column_text(0);
 }
 
-StoreResult ScheduleRepository::add(mission::ScheduleSpec spec, UnixSeconds last_due) {
-  Transaction tx(db_);
+std::optional<StoreResult> ScheduleRepository::refusal(std::int64_t id,
+                                                       mission::ScheduleSpec& spec) {
   const auto zone = time_zone_of_mission(spec.mission_id);
   if (!zone)
-    return {StoreStatus::kNotFound, 0, "no mission with id " + std::to_string(spec.mission_id)};
+    return StoreResult{StoreStatus::kNotFound, 0,
+                       "no mission with id " + std::to_string(spec.mission_id)};
   spec.time_zone = *zone;
   if (const auto errors = spec.validate(); !errors.empty())
-    return {StoreStatus::kInvalid, 0, errors.front()};
-  auto taken = db_.prepare("SELECT id FROM schedules WHERE name = ?1");
-  taken.bind(1, spec.name);
+    return StoreResult{StoreStatus::kInvalid, 0, errors.front()};
+  auto taken = db_.prepare("SELECT id FROM schedules WHERE name = ?2 AND id != ?1");
+  taken.bind(1, id).bind(2, spec.name);
   if (taken.step())
-    return {StoreStatus::kNameTaken, taken.column_int(0),
-            "a schedule named '" + spec.name + "' exists"};
-  taken.reset();
+    return StoreResult{StoreStatus::kNameTaken, taken.column_int(0),
+                       "a schedule named '" + spec.name + "' exists"};
+  return std::nullopt;
+}
+
+StoreResult ScheduleRepository::add(mission::ScheduleSpec spec, UnixSeconds last_due) {
+  Transaction tx(db_);
+  if (auto refused = refusal(0, spec)) return *refused;
   auto ins = db_.prepare(
       "INSERT INTO schedules (name, mission_id, kind, anchor_utc, every_s, cron, window_start, "
       "window_end, catch_up, late_grace_s, end_utc, enabled, last_due_utc) "
       "VALUES (?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
-  bind_spec(ins, spec);
-  ins.bind(13, spec.enabled ? 1 : 0).bind(14, mission::format_utc(last_due));
+  bind_spec(ins, spec, last_due);
   ins.run();
   const std::int64_t id = db_.last_insert_rowid();
   tx.commit();
@@ -112,26 +118,14 @@ StoreResult ScheduleRepository::add(mission::ScheduleSpec spec, UnixSeconds last
 StoreResult ScheduleRepository::update(std::int64_t id, mission::ScheduleSpec spec,
                                        UnixSeconds last_due) {
   Transaction tx(db_);
-  const auto zone = time_zone_of_mission(spec.mission_id);
-  if (!zone)
-    return {StoreStatus::kNotFound, 0, "no mission with id " + std::to_string(spec.mission_id)};
-  spec.time_zone = *zone;
-  if (const auto errors = spec.validate(); !errors.empty())
-    return {StoreStatus::kInvalid, 0, errors.front()};
-  auto taken = db_.prepare("SELECT id FROM schedules WHERE name = ?2 AND id != ?1");
-  taken.bind(1, id).bind(2, spec.name);
-  if (taken.step())
-    return {StoreStatus::kNameTaken, taken.column_int(0),
-            "a schedule named '" + spec.name + "' exists"};
-  taken.reset();
+  if (auto refused = refusal(id, spec)) return *refused;
   auto up = db_.prepare(
       "UPDATE schedules SET name = ?2, mission_id = ?3, kind = ?4, anchor_utc = ?5, every_s = ?6, "
       "cron = ?7, window_start = ?8, window_end = ?9, catch_up = ?10, late_grace_s = ?11, "
       "end_utc = ?12, enabled = ?13, last_due_utc = ?14, "
       "updated_utc = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?1");
   up.bind(1, id);
-  bind_spec(up, spec);
-  up.bind(13, spec.enabled ? 1 : 0).bind(14, mission::format_utc(last_due));
+  bind_spec(up, spec, last_due);
   up.run();
   if (db_.changes() == 0)
     return {StoreStatus::kNotFound, 0, "no schedule with id " + std::to_string(id)};

@@ -70,6 +70,9 @@ class ScheduleRepository {
   std::optional<std::string> time_zone_of_mission(std::int64_t mission_id);
 
  private:
+  /// Why `spec` cannot be stored as schedule `id` (0: a new one): no such
+  /// mission, a field error, a name in use. Sets spec.time_zone to the site's.
+  std::optional<StoreResult> refusal(std::int64_t id, mission::ScheduleSpec& spec);
   Database& db_;
 };
 

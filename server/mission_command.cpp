@@ -6,6 +6,7 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "db/database.hpp"
 #include "db/migrations.hpp"
@@ -28,29 +29,41 @@ nlohmann::json flux_json(const bench::FluxVsTruth& f) {
   return {{"measured", number_or_null(f.measured)}, {"true", number_or_null(f.truth)}};
 }
 
-}  // namespace
-
-int run_simulate_mission(const MissionCli& cli) {
-  AppConfig cfg;
+// One mission's twin and robot as the configuration builds them, on the
+// site's first `rings` rings (0: all); empty after saying why on stderr.
+std::optional<bench::MissionSimulationOptions> mission_setup(
+    const char* command, const std::string& config, const std::string& site_file,
+    const std::string& profile, std::int64_t seed, std::vector<std::string> overrides, int rings,
+    AppConfig& cfg) {
   site::Site site;
-  std::vector<std::string> overrides = cli.overrides;
   // Indoors there is no sky: the mission starts from odometry.
-  if (cli.profile == "indoor") overrides.push_back("mission.require_rtk=false");
-  if (!load_twin_setup("simulate mission", cli.config, cli.site, cli.profile, cli.seed,
-                       std::move(overrides), cfg, site))
-    return 2;
-  if (cli.rings < 0 || cli.rings > static_cast<int>(site.rings.size())) {
-    std::cerr << "wetexplorer simulate mission: --rings must be within [1, " << site.rings.size()
-              << "] for site '" << site.name << "' (got " << cli.rings << ")\n";
-    return 2;
+  if (profile == "indoor") overrides.push_back("mission.require_rtk=false");
+  if (!load_twin_setup(command, config, site_file, profile, seed, std::move(overrides), cfg, site))
+    return std::nullopt;
+  if (rings < 0 || rings > static_cast<int>(site.rings.size())) {
+    std::cerr << "wetexplorer " << command << ": --rings must be within [1, " << site.rings.size()
+              << "] for site '" << site.name << "' (got " << rings << ")\n";
+    return std::nullopt;
   }
   bench::MissionSimulationOptions opt;
   opt.robot = cfg.robot.robot;
   opt.twin = cfg.robot.twin;
   opt.site = site;
   opt.spec.site = site.name;
-  const std::size_t n = cli.rings == 0 ? site.rings.size() : static_cast<std::size_t>(cli.rings);
+  const std::size_t n = rings == 0 ? site.rings.size() : static_cast<std::size_t>(rings);
   for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
+  return opt;
+}
+
+}  // namespace
+
+int run_simulate_mission(const MissionCli& cli) {
+  AppConfig cfg;
+  auto setup = mission_setup("simulate mission", cli.config, cli.site, cli.profile, cli.seed,
+                             cli.overrides, cli.rings, cfg);
+  if (!setup) return 2;
+  auto& opt = *setup;
+  const auto& site = opt.site;
   if (!cli.order.empty()) {
     for (const auto& name : cli.order) {
       if (site.find_ring(name) == nullptr) {
@@ -168,25 +181,11 @@ int run_mission_bench(const MissionBenchCli& cli) {
   nlohmann::json missions = nlohmann::json::array();
   for (int k = 0; k < cli.missions; ++k) {
     AppConfig cfg;
-    site::Site site;
-    std::vector<std::string> overrides = cli.overrides;
-    if (cli.profile == "indoor") overrides.push_back("mission.require_rtk=false");
     const std::int64_t seed = cli.seed + k;
-    if (!load_twin_setup("bench mission", cli.config, cli.site, cli.profile, seed,
-                         std::move(overrides), cfg, site))
-      return 2;
-    if (cli.rings < 0 || cli.rings > static_cast<int>(site.rings.size())) {
-      std::cerr << "wetexplorer bench mission: --rings must be within [1, " << site.rings.size()
-                << "] (got " << cli.rings << ")\n";
-      return 2;
-    }
-    bench::MissionSimulationOptions opt;
-    opt.robot = cfg.robot.robot;
-    opt.twin = cfg.robot.twin;
-    opt.site = site;
-    opt.spec.site = site.name;
-    const std::size_t n = cli.rings == 0 ? site.rings.size() : static_cast<std::size_t>(cli.rings);
-    for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
+    auto setup = mission_setup("bench mission", cli.config, cli.site, cli.profile, seed,
+                               cli.overrides, cli.rings, cfg);
+    if (!setup) return 2;
+    auto& opt = *setup;
     opt.spec.closure_s = cli.closure_s;
     opt.spec.dead_band_s = std::min(cfg.robot.robot.sampling.flux.dead_band_s, 0.5 * cli.closure_s);
     if (auto errors = opt.spec.validate(); !errors.empty()) {
