@@ -18,7 +18,7 @@ RUN ./scripts/build.sh -DWE_BUILD_TESTS=OFF -DWE_BUILD_BENCH=OFF \
 FROM debian:bookworm-slim AS run
 # Runtime libraries only (the -dev packages pull these in at build time).
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
-      libyaml-cpp0.7 libspdlog1.10 libfmt9 libsqlite3-0 libgeographiclib23 \
+      libyaml-cpp0.7 libspdlog1.10 libfmt9 libsqlite3-0 libgeographiclib23 libdate-tz3 tzdata \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/wetexplorer /opt/wetexplorer
 WORKDIR /var/lib/wetexplorer
