@@ -17,10 +17,11 @@ namespace we::server {
 /// POST /api/v1/robot/{estop,estop/release,demo,sample,navigate,navigate/cancel},
 /// GET /api/v1/robot/navigation/path, POST /api/v1/missions/{run,pause,resume,abort}
 /// (mission_handler.hpp), the history (history_handler.hpp:
-/// runs, fluxes, samples, events), and static files.
+/// runs, fluxes, samples, events), stored missions and schedules
+/// (schedule_handler.hpp), and static files.
 Response handle_request(const Request& req, ServerContext& ctx);
 /// True for the routes answered by another thread (handle_request_async):
-/// plan previews and the history reads.
+/// plan previews, the history reads, stored missions and schedules.
 bool is_deferred(const Request& req);
 /// Every route: those answered by another thread (POST /api/v1/plan, on the
 /// robot's planning worker) call `reply` later, the rest at once.

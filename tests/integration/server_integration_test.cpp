@@ -347,11 +347,12 @@ TEST_F(ServerIntegration, AStoredScheduleStartsItsStoredMissionOnTheRobot) {
                 .status,
             404u);
 
-  // Due three seconds from now, then hourly.
+  // Due five seconds from now (creating it takes milliseconds; an anchor
+  // already past at creation would never fire), then hourly.
   const auto now = std::chrono::duration_cast<std::chrono::seconds>(
                        std::chrono::system_clock::now().time_since_epoch())
                        .count();
-  const std::string anchor = mission::format_utc(now + 3);
+  const std::string anchor = mission::format_utc(now + 5);
   const auto made =
       request(port_, http::verb::post, "/api/v1/schedules",
               R"({"name": "soon", "mission_id": )" + mid + R"(, "kind": "interval", "anchor": ")" +
@@ -366,13 +367,13 @@ TEST_F(ServerIntegration, AStoredScheduleStartsItsStoredMissionOnTheRobot) {
   const auto next = json::parse(
       request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?count=3").body);
   ASSERT_EQ(next["next"].size(), 3u);
-  EXPECT_EQ(next["next"][1]["utc"], mission::format_utc(now + 3 + 3600));
+  EXPECT_EQ(next["next"][1]["utc"], mission::format_utc(now + 5 + 3600));
   EXPECT_EQ(request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?count=0").status,
             400u);
   EXPECT_EQ(request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/next?n=2").status, 400u);
 
   json firing;
-  for (int i = 0; i < 150; ++i) {
+  for (int i = 0; i < 250; ++i) {
     const auto f = json::parse(
         request(port_, http::verb::get, "/api/v1/schedules/" + sid + "/firings").body)["firings"];
     if (!f.empty() && f[0]["outcome"] != "requested") {
