@@ -562,6 +562,17 @@ TEST(ClosureQuality, NamesEachFaultAndPassesAGoodClosure) {
           .empty());
 }
 
+// A one-ring mission started and driven to A's closure.
+void to_sampling_at_a(Fixture& f) {
+  MissionSpec one = two_rings();
+  one.rings = {"A"};
+  f.start(one);
+  f.w.navigating();
+  f.step();
+  f.w.navigation_ends(NavOutcome::kReached);
+  f.step();
+}
+
 // A leaking closure: the chamber goes down once more at the same ring, both
 // closures are recorded (the first as failed, with why), and a second bad
 // one is kept as it is (no third).
@@ -569,13 +580,7 @@ TEST(MissionExecutive, ALeakingClosureIsReseatedOnceAndBothAreRecorded) {
   for (const bool second_good : {true, false}) {
     SCOPED_TRACE(second_good ? "second closure good" : "second closure bad too");
     Fixture f;
-    MissionSpec one = two_rings();
-    one.rings = {"A"};
-    f.start(one);
-    f.w.navigating();
-    f.step();
-    f.w.navigation_ends(NavOutcome::kReached);
-    f.step();
+    to_sampling_at_a(f);
     ASSERT_EQ(f.state(), MissionState::kSampling);
     f.w.in.closure = closure_with_co2(0.002, 0.2, 0.01, 1.0, 25.0);  // flat, noisy, a drop
     f.step();
@@ -611,13 +616,7 @@ TEST(MissionExecutive, QualityControlOffSamplesOnce) {
   MissionParams p;
   p.reseat_on_bad_closure = false;
   Fixture f(p);
-  MissionSpec one = two_rings();
-  one.rings = {"A"};
-  f.start(one);
-  f.w.navigating();
-  f.step();
-  f.w.navigation_ends(NavOutcome::kReached);
-  f.step();
+  to_sampling_at_a(f);
   f.w.in.closure = closure_with_co2(0.002, 0.2, 0.01, 1.0, 25.0);
   f.step();
   EXPECT_EQ(f.plant.closures.size(), 1u);
