@@ -49,11 +49,6 @@ std::string export_file_name(const db::HistoryQuery& q, const char* extension) {
   return "wetexplorer-" + site + "-" + stamp + "-" + extension;
 }
 
-std::string_view path_of(const Request& req) {
-  const std::string_view target = to_std(req.target());
-  return target.substr(0, target.find('?'));
-}
-
 json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
 json run_json(const db::RunRow& r) {

@@ -13,6 +13,7 @@
 #include "db/record_writer.hpp"
 #include "db/site_repository.hpp"
 #include "robot/bench/mission_simulation.hpp"
+#include "robot/common/stats.hpp"
 #include "robot/config/robot_config.hpp"
 #include "server/app_config.hpp"
 #include "server/simulate_command.hpp"
@@ -169,6 +170,7 @@ int run_simulate_mission(const MissionCli& cli) {
 }
 
 int run_mission_bench(const MissionBenchCli& cli) {
+  using common::quantile;
   if (cli.profile != "indoor" && cli.profile != "outdoor") {
     std::cerr << "wetexplorer bench mission: --profile must be indoor or outdoor (got '"
               << cli.profile << "')\n";
@@ -221,14 +223,6 @@ int run_mission_bench(const MissionBenchCli& cli) {
                    k + 1, cli.missions, static_cast<long long>(seed), res.status.c_str(),
                    mission_sealed, res.rings.size(), worst_mm);
   }
-  auto quantile = [](std::vector<double> v, double q) {
-    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-    std::sort(v.begin(), v.end());
-    const double at = q * static_cast<double>(v.size() - 1);
-    const auto lo = static_cast<std::size_t>(std::floor(at));
-    const auto hi = std::min(lo + 1, v.size() - 1);
-    return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
-  };
   double mean = 0.0;
   for (const double v : placement_mm) mean += v;
   mean = placement_mm.empty() ? std::numeric_limits<double>::quiet_NaN()

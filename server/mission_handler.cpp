@@ -10,14 +10,6 @@ namespace we::server {
 
 namespace {
 
-Response only_post(const Request& req) {
-  auto res =
-      error_response(req, http::status::method_not_allowed,
-                     std::string(to_std(req.method_string())) + " is not allowed here: use POST");
-  res.set(http::field::allow, "POST");
-  return res;
-}
-
 // A field error of MissionSpec::validate() ("mission: closure_s: ...") names its field.
 std::string field_of(const std::string& error) {
   std::string e = error;
@@ -146,14 +138,18 @@ std::optional<std::string> unknown_ring(const mission::MissionSpec& spec,
 
 Response handle_mission(const Request& req, ServerContext& ctx, std::string_view path) {
   const bool post = req.method() == http::verb::post;
-  if (path == "/api/v1/missions/run") return post ? run(req, ctx) : only_post(req);
-  if (path == "/api/v1/rings/teach") return post ? teach(req, ctx) : only_post(req);
+  if (path == "/api/v1/missions/run") return post ? run(req, ctx) : method_not_allowed(req, "POST");
+  if (path == "/api/v1/rings/teach")
+    return post ? teach(req, ctx) : method_not_allowed(req, "POST");
   if (path == "/api/v1/missions/pause")
-    return post ? command_response(req, ctx.robot.post(runtime::PauseMission{})) : only_post(req);
+    return post ? command_response(req, ctx.robot.post(runtime::PauseMission{}))
+                : method_not_allowed(req, "POST");
   if (path == "/api/v1/missions/resume")
-    return post ? command_response(req, ctx.robot.post(runtime::ResumeMission{})) : only_post(req);
+    return post ? command_response(req, ctx.robot.post(runtime::ResumeMission{}))
+                : method_not_allowed(req, "POST");
   if (path == "/api/v1/missions/abort")
-    return post ? command_response(req, ctx.robot.post(runtime::AbortMission{})) : only_post(req);
+    return post ? command_response(req, ctx.robot.post(runtime::AbortMission{}))
+                : method_not_allowed(req, "POST");
   return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
 }
 

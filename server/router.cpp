@@ -231,9 +231,7 @@ std::optional<Response> refuse_cross_site(const Request& req) {
   const auto method = req.method();
   if (method == http::verb::get || method == http::verb::head || method == http::verb::options)
     return std::nullopt;
-  const std::string_view target = to_std(req.target());
-  const std::string_view path = target.substr(0, target.find('?'));
-  if (path != "/api/v1/robot/estop") {
+  if (path_of(req) != "/api/v1/robot/estop") {
     if (auto why = origin_mismatch(req); !why.empty())
       return error_response(req, http::status::forbidden, why);
   }
@@ -251,9 +249,7 @@ std::optional<Response> refuse_cross_site(const Request& req) {
 }
 
 bool is_deferred(const Request& req) {
-  const std::string_view target = to_std(req.target());
-  return (req.method() == http::verb::post &&
-          target.substr(0, target.find('?')) == "/api/v1/plan") ||
+  return (req.method() == http::verb::post && path_of(req) == "/api/v1/plan") ||
          is_history_route(req) || is_store_route(req);
 }
 
@@ -265,34 +261,35 @@ void handle_request_async(const Request& req, ServerContext& ctx,
   reply(handle_request(req, ctx));
 }
 
-namespace {
-// 405 with the Allow header RFC 9110 requires, naming the methods the route has.
-Response only(const Request& req, const char* allow) {
+Response method_not_allowed(const Request& req, const char* allow) {
   auto res = error_response(
       req, http::status::method_not_allowed,
       std::string(to_std(req.method_string())) + " is not allowed here: use " + allow);
   res.set(http::field::allow, allow);
   return res;
 }
-}  // namespace
+
+std::string_view path_of(const Request& req) {
+  const std::string_view target = to_std(req.target());
+  return target.substr(0, target.find('?'));
+}
 
 Response handle_request(const Request& req, ServerContext& ctx) {
-  const std::string_view target = to_std(req.target());
-  const std::string_view path = target.substr(0, target.find('?'));
+  const std::string_view path = path_of(req);
   const auto method = req.method();
   const bool get = method == http::verb::get || method == http::verb::head;
 
   if (path == "/healthz") {
-    if (!get) return only(req, "GET, HEAD");
+    if (!get) return method_not_allowed(req, "GET, HEAD");
     return json_response(req, http::status::ok, {{"status", "ok"}});
   }
   if (path.starts_with("/api/")) {
     if (path == "/api/v1/status") {
-      if (!get) return only(req, "GET, HEAD");
+      if (!get) return method_not_allowed(req, "GET, HEAD");
       return status(req, ctx);
     }
     if (path == "/api/v1/site") {
-      if (!get) return only(req, "GET, HEAD");
+      if (!get) return method_not_allowed(req, "GET, HEAD");
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
       res.body() = ctx.info.site_json;
       res.prepare_payload();
@@ -300,19 +297,19 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     if (path == "/api/v1/robot/estop") {
       // E-stop has no precondition: the robot accepts it in every mode.
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return command_response(req, ctx.robot.post(runtime::EStop{}));
     }
     if (path == "/api/v1/robot/estop/release") {
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return command_response(req, ctx.robot.post(runtime::ReleaseEStop{}));
     }
     if (path == "/api/v1/robot/demo") {
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return demo(req, ctx);
     }
     if (path == "/api/v1/robot/sample") {
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       std::string ring;
       if (!req.body().empty()) {
         const auto body = nlohmann::json::parse(req.body(), nullptr, false);
@@ -332,28 +329,28 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/plan") {
       // POST is answered by handle_request_async (the plan runs on the
       // robot's planning worker); this synchronous entry only refuses.
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return error_response(req, http::status::service_unavailable,
                             "plan previews are answered asynchronously");
     }
     if (path == "/api/v1/robot/navigate") {
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return navigate(req, ctx);
     }
     if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") ||
         path.starts_with("/api/v1/exports/") || path == "/api/v1/fluxes" ||
         path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses") {
       // GET is answered by handle_request_async, on the database reader.
-      if (!get) return only(req, "GET, HEAD");
+      if (!get) return method_not_allowed(req, "GET, HEAD");
       return error_response(req, http::status::service_unavailable,
                             "history reads are answered asynchronously");
     }
     if (path == "/api/v1/robot/navigate/cancel") {
-      if (method != http::verb::post) return only(req, "POST");
+      if (method != http::verb::post) return method_not_allowed(req, "POST");
       return command_response(req, ctx.robot.post(runtime::CancelNavigation{}));
     }
     if (path == "/api/v1/robot/navigation/path") {
-      if (!get) return only(req, "GET, HEAD");
+      if (!get) return method_not_allowed(req, "GET, HEAD");
       const auto [p, seq] = ctx.robot.navigation_path();
       nlohmann::json poses = nlohmann::json::array();
       if (p)
@@ -374,7 +371,7 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
   }
-  if (!get) return only(req, "GET, HEAD");
+  if (!get) return method_not_allowed(req, "GET, HEAD");
   return static_file(req, ctx);
 }
 

@@ -64,6 +64,11 @@ Response problem_response(unsigned version, bool keep_alive, http::status status
                           const std::string& message, const std::string& field = "");
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const std::string& field = "");
+/// 405 with the Allow header RFC 9110 requires, naming the methods the
+/// route has ("GET, HEAD", "POST").
+Response method_not_allowed(const Request& req, const char* allow);
+/// The request target's path, without the query.
+std::string_view path_of(const Request& req);
 /// What the robot said of a command: 202 {"accepted": true, "message"} when
 /// queued, 409 with its reason when refused.
 Response command_response(const Request& req, const runtime::CommandResult& r);

@@ -22,11 +22,6 @@ using nlohmann::json;
 constexpr std::string_view kMissions = "/api/v1/missions";
 constexpr std::string_view kSchedules = "/api/v1/schedules";
 
-std::string_view path_of(const Request& req) {
-  const std::string_view target = to_std(req.target());
-  return target.substr(0, target.find('?'));
-}
-
 // "/api/v1/schedules/12/next" under kSchedules -> {12, "next"}; id 0 when
 // the path is the collection, -1 when the id is not a positive integer.
 struct Target {
@@ -238,12 +233,7 @@ void handle_store(const Request& req, ServerContext& ctx, std::function<void(Rep
   const Target t = target_of(path, schedules ? kSchedules : kMissions);
   const auto method = req.method();
   const bool get = method == http::verb::get || method == http::verb::head;
-  auto not_allowed = [&](const char* allow) {
-    auto res = error(http::status::method_not_allowed, std::string(to_std(req.method_string())) +
-                                                           " is not allowed here: use " + allow);
-    res.set(http::field::allow, allow);
-    return reply(std::move(res));
-  };
+  auto not_allowed = [&](const char* allow) { return reply(method_not_allowed(req, allow)); };
   if (t.id < 0)
     return reply(error(http::status::not_found,
                        "no such " + std::string(schedules ? "schedule" : "mission") + " in '" +

@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "robot/common/stats.hpp"
 #include "robot/geometry/angles.hpp"
 #include "robot/planning/ompl_planner.hpp"
 
@@ -14,14 +15,7 @@ namespace we::planning {
 
 namespace {
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double idx = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(idx));
-  const auto hi = static_cast<std::size_t>(std::ceil(idx));
-  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
-}
+using common::quantile;
 
 struct Samples {
   std::vector<double> time_ms, length, cost;
