@@ -73,6 +73,15 @@ find_package(Threads REQUIRED)
 find_package(date QUIET)
 we_require(date_FOUND libhowardhinnant-date-dev "Howard Hinnant's date library (IANA time zones for schedules)")
 
+# Debian's libsodium ships a pkg-config file and no CMake config.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(WE_SODIUM QUIET IMPORTED_TARGET libsodium>=1.0.18)
+endif()
+we_require(WE_SODIUM_FOUND libsodium-dev "libsodium 1.0.18 (Argon2id password hashes, login tokens)")
+add_library(we_dep_sodium INTERFACE)
+target_link_libraries(we_dep_sodium INTERFACE PkgConfig::WE_SODIUM)
+
 if(WE_BUILD_TESTS)
   find_package(GTest QUIET)
   we_require(GTest_FOUND "libgtest-dev libgmock-dev" "GoogleTest")

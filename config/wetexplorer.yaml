@@ -347,6 +347,21 @@ server:
   request_timeout_s: 30        # HTTP read/write timeout
   max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted
   host_names: [localhost, wetexplorer.local]  # Host names answered besides IP addresses (DNS rebinding guard)
+  # Logins (README "Logins and roles"). No default password: the first
+  # admin comes from `wetexplorer user add NAME --role admin --password-stdin`
+  # or from the one-time setup secret the server prints when it has no users.
+  auth:
+    session_ttl_h: 12            # a browser login lasts this long [h]
+    script_token_ttl_days: 90    # a script token's life when none is asked for [days]
+    max_script_token_ttl_days: 3650
+    estop_requires_login: false  # false: anyone who reaches the robot can e-stop it
+    password_min_length: 8
+    hash_ops_limit: 2            # Argon2id passes (libsodium INTERACTIVE)
+    hash_mem_limit_mib: 64       # Argon2id memory per hash [MiB]
+    login_per_minute: 10         # login attempts per client address (bucket of login_burst)
+    login_burst: 5
+    login_failure_delay_s: 1     # wait after an account's failed login, doubling ...
+    login_failure_max_delay_s: 60  # ... up to this [s]
 
 # The scheduler (stored schedules start stored missions on the wall clock,
 # in each site's time zone; see the README's mission section).

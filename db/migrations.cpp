@@ -12,7 +12,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 5> kMigrations = {
+constexpr std::array<const char*, 6> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -266,6 +266,17 @@ CREATE TABLE schedule_firings (
   message TEXT NOT NULL DEFAULT ''
 ) STRICT;
 CREATE INDEX schedule_firings_by_schedule ON schedule_firings (schedule_id, id);
+)sql",
+    // 6: logins. A token is a browser's session (from a login, sent as a
+    // cookie) or a script's (made by `wetexplorer token create` or the API,
+    // sent as a Bearer header); it says which, carries a label for people,
+    // and when it was last used.
+    R"sql(
+ALTER TABLE tokens ADD COLUMN kind TEXT NOT NULL DEFAULT 'script'
+  CHECK (kind IN ('session', 'script'));
+ALTER TABLE tokens ADD COLUMN label TEXT NOT NULL DEFAULT '';
+ALTER TABLE tokens ADD COLUMN last_used_utc TEXT;
+CREATE INDEX tokens_by_user ON tokens (user_id);
 )sql",
 };
 

@@ -22,12 +22,29 @@ struct UserRow {
   std::string created_utc;
 };
 
+/// A browser's login session (sent as a cookie) or a script's token (sent
+/// as a Bearer header).
+enum class TokenKind { kSession, kScript };
+const char* to_string(TokenKind kind);
+
 struct TokenRow {
   std::int64_t id = 0;
   std::int64_t user_id = 0;
   std::string created_utc;
   std::string expires_utc;
   bool revoked = false;
+  TokenKind kind = TokenKind::kScript;
+  std::string label;          ///< for people ("field laptop", "login from 192.168.4.20")
+  std::string last_used_utc;  ///< "" when never used
+  std::string user_name;
+};
+
+/// A live token and whose it is.
+struct TokenOwner {
+  UserRow user;
+  std::int64_t token_id = 0;
+  TokenKind kind = TokenKind::kScript;
+  double expires_unix_s = 0.0;  ///< UTC [s since 1970]
 };
 
 /// Users and their API tokens. Only hashes are stored: the password hash the
@@ -50,14 +67,27 @@ class UserRepository {
   /// Removes the user and (by the foreign key) its tokens; false when unknown.
   bool remove(const std::string& name);
 
+  /// How many users there are (none: the server offers its first-start setup).
+  std::int64_t count();
+
   /// Stores a token's hash for `user_id`, valid until `expires_unix_s`.
-  std::int64_t add_token(std::int64_t user_id, const std::string& token_hash,
-                         double expires_unix_s);
-  /// The user a token hash belongs to while it is neither revoked nor
-  /// expired at `now_unix_s`; empty otherwise.
+  std::int64_t add_token(std::int64_t user_id, const std::string& token_hash, double expires_unix_s,
+                         TokenKind kind = TokenKind::kScript, const std::string& label = "");
+  /// The live token with this hash (neither revoked nor expired at
+  /// `now_unix_s`) and its user; empty otherwise.
+  std::optional<TokenOwner> find_token(const std::string& token_hash, double now_unix_s);
+  /// find_token's user.
   std::optional<UserRow> user_of_token(const std::string& token_hash, double now_unix_s);
+  std::optional<TokenRow> token(std::int64_t token_id);
   std::vector<TokenRow> tokens_of(std::int64_t user_id);
+  /// Every user's tokens, revoked and expired ones included, newest first.
+  std::vector<TokenRow> all_tokens();
+  /// Marks the token used at `now_unix_s`.
+  void touch_token(std::int64_t token_id, double now_unix_s);
   bool revoke_token(std::int64_t token_id);
+  /// Revokes every live token of a user (a password or role change, a
+  /// removal); returns how many.
+  int revoke_tokens_of(std::int64_t user_id);
   /// Deletes tokens that expired before `now_unix_s`; returns how many.
   int purge_expired_tokens(double now_unix_s);
 

@@ -21,6 +21,7 @@ PACKAGES=(
   libcli11-dev                                                # command line
   libssl-dev                                                  # SHA-256 (trajectory hashes)
   libhowardhinnant-date-dev tzdata                            # IANA time zones for schedules (system tzdata)
+  libsodium-dev                                               # Argon2id password hashes, login tokens
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests

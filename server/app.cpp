@@ -53,10 +53,12 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
   mission_port_ = make_robot_mission_port(robot_->handle());
   scheduler_ = std::make_unique<ScheduleService>(config.database.path, *mission_port_,
                                                  ScheduleService::Clock{}, config.scheduler);
+  auth_ = std::make_unique<AuthService>(config.database.path, config.auth);
   AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, reader_.get()};
   info.default_closure_s = config.robot.robot.sampling.closure_s;
   info.default_dead_band_s = config.robot.robot.sampling.flux.dead_band_s;
   info.schedules = scheduler_.get();
+  info.auth = auth_.get();
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }
 
@@ -65,6 +67,7 @@ App::~App() { stop(); }
 std::uint16_t App::start() {
   robot_->start();
   scheduler_->start();
+  auth_->start();
   return server_->start();
 }
 
@@ -74,6 +77,7 @@ void App::stop() {
   if (server_) server_->stop();
   if (reader_) reader_->stop();
   if (scheduler_) scheduler_->stop();
+  if (auth_) auth_->stop();
   if (robot_) robot_->stop();
   if (writer_) {
     writer_->stop();

@@ -9,6 +9,7 @@
 #include "robot/runtime/robot.hpp"
 #include "robot/time/clock.hpp"
 #include "server/app_config.hpp"
+#include "server/auth_service.hpp"
 #include "server/schedule_service.hpp"
 #include "server/server.hpp"
 
@@ -33,6 +34,9 @@ class App {
   db::WriterStats writer_stats() const { return writer_->stats(); }
   const site::Site& site() const { return robot_->site(); }
   const AppConfig& config() const { return config_; }
+  /// The one-time secret that creates the first admin (POST
+  /// /api/v1/auth/setup) while the database has no user; "" once it has one.
+  std::string setup_secret() const { return auth_->setup_secret(); }
 
  private:
   AppConfig config_;
@@ -42,6 +46,7 @@ class App {
   std::unique_ptr<db::HistoryReader> reader_;   // outlives the server whose routes use it
   std::unique_ptr<MissionPort> mission_port_;   // the scheduler's view of the robot
   std::unique_ptr<ScheduleService> scheduler_;  // likewise
+  std::unique_ptr<AuthService> auth_;           // likewise
   std::unique_ptr<Server> server_;
   bool stopped_ = false;
 };

@@ -24,7 +24,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.expect_keys(
         s, "server",
         {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
-         "telemetry_max_rate_hz", "request_timeout_s", "max_connections", "host_names"});
+         "telemetry_max_rate_hz", "request_timeout_s", "max_connections", "host_names", "auth"});
     auto& p = cfg.server;
     r.get(s, "address", "server", p.address);
     int port = p.port;
@@ -39,6 +39,30 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.get(s, "max_connections", "server", p.max_connections);
     r.get(s, "host_names", "server", p.host_names);
     r.add_validation(s, "server", p.validate());
+
+    const YAML::Node a = s["auth"];
+    if (a && r.expect_map(a, "server.auth")) {
+      r.expect_keys(a, "server.auth",
+                    {"session_ttl_h", "script_token_ttl_days", "max_script_token_ttl_days",
+                     "estop_requires_login", "password_min_length", "hash_ops_limit",
+                     "hash_mem_limit_mib", "login_per_minute", "login_burst",
+                     "login_failure_delay_s", "login_failure_max_delay_s"});
+      auto& ap = cfg.auth;
+      r.get(a, "session_ttl_h", "server.auth", ap.session_ttl_h);
+      r.get(a, "script_token_ttl_days", "server.auth", ap.script_token_ttl_days);
+      r.get(a, "max_script_token_ttl_days", "server.auth", ap.max_script_token_ttl_days);
+      r.get(a, "estop_requires_login", "server.auth", ap.estop_requires_login);
+      r.get(a, "password_min_length", "server.auth", ap.password_min_length);
+      r.get(a, "hash_ops_limit", "server.auth", ap.hash.ops_limit);
+      double mib = static_cast<double>(ap.hash.mem_limit_bytes) / (1 << 20);
+      if (r.get(a, "hash_mem_limit_mib", "server.auth", mib))
+        ap.hash.mem_limit_bytes = static_cast<std::size_t>(mib * (1 << 20));
+      r.get(a, "login_per_minute", "server.auth", ap.throttle.per_minute);
+      r.get(a, "login_burst", "server.auth", ap.throttle.burst);
+      r.get(a, "login_failure_delay_s", "server.auth", ap.throttle.first_delay_s);
+      r.get(a, "login_failure_max_delay_s", "server.auth", ap.throttle.max_delay_s);
+      r.add_validation(a, "server.auth", ap.validate());
+    }
   }
 
   const YAML::Node d = root["database"];

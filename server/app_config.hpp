@@ -6,6 +6,7 @@
 
 #include "db/record_writer.hpp"
 #include "robot/config/robot_config.hpp"
+#include "server/auth_service.hpp"
 #include "server/schedule_service.hpp"
 #include "server/server.hpp"
 
@@ -22,6 +23,7 @@ struct AppConfig {
   std::filesystem::path file;  ///< the file it was read from
   config::RobotConfig robot;
   ServerParams server;
+  AuthParams auth;  ///< server.auth
   DatabaseConfig database;
   ScheduleServiceParams scheduler;
   std::string log_level = "info";

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "server/access.hpp"
+#include "server/auth_handler.hpp"
 #include "server/router.hpp"
 #include "server/websocket_session.hpp"
 
@@ -11,6 +13,9 @@ HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx)
     : stream_(std::move(socket)), ctx_(ctx) {}
 
 void HttpSession::run() {
+  beast::error_code ec;
+  const auto remote = stream_.socket().remote_endpoint(ec);
+  address_ = ec ? std::string("unknown") : remote.address().to_string();
   net::dispatch(stream_.get_executor(),
                 beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
 }
@@ -71,6 +76,10 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
     refusal->keep_alive(false);
     return send(std::move(*refusal));
   }
+  Caller caller;
+  caller.address = address_;
+  const std::string token = request_token(req);
+  if (ctx_.info.auth && !token.empty()) caller.who = ctx_.info.auth->identify(token);
   if (websocket::is_upgrade(req)) {
     std::string why;
     if (!upgrade_allowed(req, why)) {
@@ -78,22 +87,68 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
       res.keep_alive(false);
       return send(std::move(res));
     }
+    // Without a token the socket authenticates by its first message; a
+    // token that does not work is refused here.
+    if (!token.empty() && !caller.who) {
+      auto res = *refuse_access(req, caller, Access::kViewer);
+      res.keep_alive(false);
+      return send(std::move(res));
+    }
     // The WebSocket gets the raw socket: no tcp_stream timer stays armed under it.
-    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_)->run(std::move(req));
+    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_, caller, token)
+        ->run(std::move(req));
     return;
   }
   if (auto refusal = refuse_cross_site(req)) return send(std::move(*refusal));
-  if (!is_deferred(req)) return send(handle_request(req, ctx_));
+  const Access access =
+      required_access(req, ctx_.info.auth ? ctx_.info.auth->params().estop_requires_login : false);
+  if (access != Access::kPublic && !ctx_.info.auth)
+    return send(error_response(req, http::status::service_unavailable,
+                               "this server has no user store, so only the public routes answer"));
+  if (auto refusal = refuse_access(req, caller, access)) {
+    // A logged-in user refused for their role is worth knowing; anonymous
+    // 401s are not recorded (a flood of them must not fill the event log).
+    if (caller.who)
+      audit(caller.describe() + ": " + std::string(to_std(req.method_string())) + " " +
+                std::string(path_of(req)),
+            refusal->result_int());
+    return send(std::move(*refusal));
+  }
+  // Who changed what is an event (the login routes record their own).
+  const auto method = req.method();
+  const bool audited = method != http::verb::get && method != http::verb::head &&
+                       method != http::verb::options && path_of(req).starts_with("/api/") &&
+                       !is_auth_route(req);
+  std::string action;
+  if (audited)
+    action = caller.describe() + ": " + std::string(to_std(req.method_string())) + " " +
+             std::string(path_of(req));
+  if (!is_deferred(req)) {
+    Response res = handle_request(req, ctx_);
+    if (audited) audit(action, res.result_int());
+    return send(std::move(res));
+  }
   // A deferred reply (a plan on the robot's worker) comes back through the
   // context's registry, which owns this session until then.
   const auto deferred = ctx_.deferred;
-  const auto id = deferred->add([self = shared_from_this()](Reply res) {
+  const auto id = deferred->add([self = shared_from_this(), action](Reply res) {
+    if (!action.empty()) {
+      const unsigned status = std::holds_alternative<Response>(res)
+                                  ? std::get<Response>(res).result_int()
+                                  : std::get<FileReply>(res).head.result_int();
+      self->audit(action, status);
+    }
     net::post(self->stream_.get_executor(),
               [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
   });
   if (id == 0) return do_close();  // shutting down
-  handle_request_async(req, ctx_,
+  handle_request_async(req, ctx_, caller,
                        [deferred, id](Reply res) { deferred->complete(id, std::move(res)); });
+}
+
+void HttpSession::audit(const std::string& action, unsigned status) {
+  ctx_.audit(status < 400 ? runtime::EventLevel::kInfo : runtime::EventLevel::kWarning, "control",
+             action + " -> " + std::to_string(status));
 }
 
 HttpSession::~HttpSession() {

@@ -28,6 +28,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
   bool upgrade_allowed(const Request& req, std::string& why) const;
+  /// A "control" event: `action` (who, method, path) and the status answered.
+  void audit(const std::string& action, unsigned status);
 
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
@@ -36,7 +38,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::shared_ptr<http::response<http::file_body>> file_response_;
   std::filesystem::path sent_file_;  // removed once written
   ServerContext& ctx_;
-  bool head_ = false;  // the request being answered is a HEAD: headers only
+  std::string address_;  // the client's IP address
+  bool head_ = false;    // the request being answered is a HEAD: headers only
   ConnectionSlot slot_{ctx_};
 };
 

@@ -19,6 +19,7 @@
 #include "server/mission_command.hpp"
 #include "server/register_command.hpp"
 #include "server/simulate_command.hpp"
+#include "server/user_commands.hpp"
 #include "server/version.hpp"
 
 namespace {
@@ -82,6 +83,16 @@ int serve(const ServeOptions& o, const std::filesystem::path& dir) {
               << (cfg.robot.simulate ? "simulated robot" : "robot") << ", listening on http://"
               << (cfg.server.address == "0.0.0.0" ? "127.0.0.1" : cfg.server.address) << ":" << port
               << "/" << std::endl;
+    if (const auto secret = app.setup_secret(); !secret.empty()) {
+      // No user yet and no default password: this console is where the
+      // first admin is made (README "Logins and roles").
+      std::cout << "No users yet. Open the dashboard and create the first admin with the one-time "
+                   "setup secret "
+                << secret
+                << "\n(or stop the server and run: wetexplorer user add NAME --role "
+                   "admin --db "
+                << cfg.database.path.string() << " --password-stdin)" << std::endl;
+    }
     int sig = 0;
     sigwait(&signals, &sig);
     spdlog::info("signal {}: shutting down", sig);
@@ -311,6 +322,39 @@ int main(int argc, char** argv) {
   auto* migrate_cmd = db_cmd->add_subcommand("migrate", "Upgrade a database file in place");
   migrate_cmd->add_option("--db", db_file, "SQLite file")->required();
 
+  we::server::UserCli uc;
+  auto* user_cmd = cli.add_subcommand("user", "Users of the dashboard and the API (logins, roles)");
+  user_cmd->require_subcommand(1);
+  auto* user_add = user_cmd->add_subcommand("add", "Add a user; the password comes on stdin");
+  auto* user_list = user_cmd->add_subcommand("list", "List users: name, role, created");
+  auto* user_remove = user_cmd->add_subcommand("remove", "Remove a user and its tokens");
+  auto* user_role = user_cmd->add_subcommand("set-role", "Change a user's role (ends its logins)");
+  auto* user_passwd =
+      user_cmd->add_subcommand("passwd", "Set a user's password from stdin (ends its logins)");
+  for (auto* c : {user_add, user_list, user_remove, user_role, user_passwd}) {
+    c->add_option("--db", uc.db, "SQLite file (created and migrated when needed)")->required();
+    if (c != user_list) c->add_option("name", uc.name, "User name")->required();
+  }
+  user_add->add_option("--role", uc.role, "viewer, operator or admin")->required();
+  user_role->add_option("role", uc.role, "viewer, operator or admin")->required();
+  for (auto* c : {user_add, user_passwd})
+    c->add_flag("--password-stdin", uc.password_stdin,
+                "Read the password from the first line of standard input");
+
+  auto* token_cmd = cli.add_subcommand("token", "Script tokens (Authorization: Bearer)");
+  token_cmd->require_subcommand(1);
+  auto* token_create =
+      token_cmd->add_subcommand("create", "Make a token for a user; prints it and nothing else");
+  auto* token_list = token_cmd->add_subcommand("list", "List tokens (never the tokens themselves)");
+  auto* token_revoke = token_cmd->add_subcommand("revoke", "Revoke a token by its id");
+  for (auto* c : {token_create, token_list, token_revoke})
+    c->add_option("--db", uc.db, "SQLite file")->required();
+  token_create->add_option("--user", uc.name, "Whose token (it has the user's role)")->required();
+  token_create->add_option("--ttl-days", uc.ttl_days, "Days it works (default 90)");
+  token_create->add_option("--label", uc.label, "What it is for");
+  token_list->add_option("--user", uc.name, "Only this user's");
+  token_revoke->add_option("id", uc.token_id, "Token id (token list)")->required();
+
   we::server::RegisterCli rc;
   auto* register_cmd = cli.add_subcommand(
       "register", "Register two point clouds (PCD or PLY): FPFH + RANSAC and/or ICP");
@@ -324,6 +368,14 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   if (*register_cmd) return we::server::run_register(rc);
+  if (*user_cmd) {
+    for (auto* c : {user_add, user_list, user_remove, user_role, user_passwd})
+      if (*c) return we::server::run_user(c->get_name(), uc, std::cin);
+  }
+  if (*token_cmd) {
+    for (auto* c : {token_create, token_list, token_revoke})
+      if (*c) return we::server::run_token(c->get_name(), uc);
+  }
   if (*export_cmd) return we::server::run_export(ec);
   if (*backup_cmd) return we::server::run_db_backup(db_file, backup_out);
   if (*migrate_cmd) return we::server::run_db_migrate(db_file);

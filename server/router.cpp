@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "server/auth_handler.hpp"
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
 #include "server/mission_handler.hpp"
@@ -250,11 +251,12 @@ std::optional<Response> refuse_cross_site(const Request& req) {
 
 bool is_deferred(const Request& req) {
   return (req.method() == http::verb::post && path_of(req) == "/api/v1/plan") ||
-         is_history_route(req) || is_store_route(req);
+         is_history_route(req) || is_store_route(req) || is_auth_route(req);
 }
 
-void handle_request_async(const Request& req, ServerContext& ctx,
+void handle_request_async(const Request& req, ServerContext& ctx, const Caller& caller,
                           std::function<void(Reply)> reply) {
+  if (is_auth_route(req)) return handle_auth(req, ctx, caller, std::move(reply));
   if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
   if (is_store_route(req)) return handle_store(req, ctx, std::move(reply));
   if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));

@@ -21,11 +21,15 @@ namespace we::server {
 /// (schedule_handler.hpp), and static files.
 Response handle_request(const Request& req, ServerContext& ctx);
 /// True for the routes answered by another thread (handle_request_async):
-/// plan previews, the history reads, stored missions and schedules.
+/// plan previews, the history reads, stored missions and schedules, logins
+/// and users.
 bool is_deferred(const Request& req);
+struct Caller;
 /// Every route: those answered by another thread (POST /api/v1/plan, on the
-/// robot's planning worker) call `reply` later, the rest at once.
-void handle_request_async(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply);
+/// robot's planning worker) call `reply` later, the rest at once. `caller`
+/// has passed the access table (access.hpp) already.
+void handle_request_async(const Request& req, ServerContext& ctx, const Caller& caller,
+                          std::function<void(Reply)> reply);
 
 /// Cross-site request guard, checked before any route: a request that can
 /// change something (any method but GET, HEAD and OPTIONS) is refused with

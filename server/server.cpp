@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "server/auth_service.hpp"
 #include "server/beast.hpp"
 #include "server/http_session.hpp"
 #include "server/json_codec.hpp"
@@ -166,6 +167,10 @@ std::uint16_t Server::start() {
   im.telemetry_sub =
       im.ctx.robot.subscribe_telemetry([&im](const runtime::Telemetry& t) { im.on_telemetry(t); });
   im.event_sub = im.ctx.robot.subscribe_events([&im](const runtime::Event& e) { im.on_event(e); });
+  if (im.ctx.info.auth)
+    im.ctx.info.auth->on_revoked([&im](std::int64_t token_id, std::int64_t user_id) {
+      im.ctx.hub.close_revoked(token_id, user_id);
+    });
   im.do_accept();
   im.work.emplace(im.ioc.get_executor());
   for (int i = 0; i < im.ctx.params.io_threads; ++i)
@@ -180,6 +185,7 @@ void Server::stop() {
   im.stopped = true;
   im.ctx.robot.unsubscribe(im.telemetry_sub);
   im.ctx.robot.unsubscribe(im.event_sub);
+  if (im.ctx.info.auth) im.ctx.info.auth->on_revoked({});
   net::post(im.acceptor.get_executor(), [&im] {
     beast::error_code ec;
     im.acceptor.close(ec);

@@ -39,6 +39,7 @@ struct ServerParams {
 
 /// Facts the API reports that the robot does not know.
 class ScheduleService;
+class AuthService;
 
 struct AppInfo {
   std::string version;
@@ -53,6 +54,9 @@ struct AppInfo {
   double default_dead_band_s = 20.0;
   /// Answers the stored missions' and schedules' routes; null: they answer 503.
   ScheduleService* schedules = nullptr;
+  /// Logins, tokens and users; null: every route but the public ones
+  /// (health, the dashboard's files, the e-stop) answers 503.
+  AuthService* auth = nullptr;
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

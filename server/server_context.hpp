@@ -65,6 +65,13 @@ struct ServerContext {
     std::map<std::uint64_t, Completion> waiting;
   };
   std::shared_ptr<Deferred> deferred = std::make_shared<Deferred>();
+
+  /// Records who did what as a robot event (stored and broadcast in order
+  /// with the robot's own; issue "API v1": every control action is an event
+  /// with its user).
+  void audit(runtime::EventLevel level, const std::string& kind, const std::string& message) {
+    robot.post(runtime::Note{level, kind, message.substr(0, 1024)});
+  }
 };
 
 /// One open connection, counted in ServerContext::connections for as long

@@ -53,6 +53,16 @@ void TelemetryHub::close_all() {
   }
 }
 
+void TelemetryHub::close_revoked(std::int64_t token_id, std::int64_t user_id) {
+  std::vector<std::shared_ptr<WebSocketSession>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [raw, weak] : sessions_)
+      if (auto s = weak.lock()) targets.push_back(std::move(s));
+  }
+  for (const auto& s : targets) s->close_if_revoked(token_id, user_id);
+}
+
 std::size_t TelemetryHub::size() const {
   std::lock_guard lock(mutex_);
   return sessions_.size();

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -27,6 +28,8 @@ class TelemetryHub {
   void broadcast_event(const std::shared_ptr<const std::string>& message);
   /// Sends a close frame ("going away") to every session.
   void close_all();
+  /// Closes the sessions on token `token_id` (0: on any token of `user_id`).
+  void close_revoked(std::int64_t token_id, std::int64_t user_id);
   std::size_t size() const;
   std::uint64_t dropped() const { return dropped_.load(); }
   void count_dropped(std::uint64_t n) { dropped_ += n; }

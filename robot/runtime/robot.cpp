@@ -695,6 +695,8 @@ void Robot::apply(const Command& command, time::Time now) {
           emit(EventLevel::kWarning, "mission", "resume refused: " + why, now);
         } else if constexpr (std::is_same_v<T, TeachRing>) {
           teach_ring(c, now);
+        } else if constexpr (std::is_same_v<T, Note>) {
+          emit(c.level, c.kind, c.message, now);
         } else if constexpr (std::is_same_v<T, AbortMission>) {
           if (cancel_ordering(c.why, now)) return;
           if (!mission_->active())

@@ -58,6 +58,10 @@ CommandResult RobotHandle::post(const Command& command) const {
       return {false, m.str()};
     }
   }
+  if (const auto* n = std::get_if<Note>(&command)) {
+    if (n->kind.empty() || n->message.empty() || n->message.size() > 1024)
+      return {false, "note: give a kind and a message of 1 to 1024 characters"};
+  }
   if (const auto* o = std::get_if<AddObstacle>(&command)) {
     if (!std::isfinite(o->p_map.x()) || !std::isfinite(o->p_map.y()) ||
         !(o->radius_m > 0.0 && o->radius_m <= 5.0)) {

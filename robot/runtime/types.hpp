@@ -205,9 +205,16 @@ struct TeachRing {
   double collar_height_m = 0.05;   ///< rim above the ground [m]
   double inner_diameter_m = 0.20;  ///< [m]
 };
+/// An event from outside the loop (who did what, from the server's logins):
+/// stored and broadcast like the robot's own, in order with them.
+struct Note {
+  EventLevel level = EventLevel::kInfo;
+  std::string kind;  ///< e.g. "control", "auth"
+  std::string message;
+};
 using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
                              CancelNavigation, AddObstacle, ClearObstacles, StartMission,
-                             PauseMission, ResumeMission, AbortMission, TeachRing>;
+                             PauseMission, ResumeMission, AbortMission, TeachRing, Note>;
 
 struct CommandResult {
   bool accepted = false;

@@ -75,5 +75,37 @@ TEST(UserRepository, ATokenNamesItsUserUntilItExpiresOrIsRevoked) {
   EXPECT_THROW(users.add_token(bo, "sha256:same", now + 60), DbError);
 }
 
+TEST(UserRepository, AFoundTokenSaysItsKindExpiryAndOwnerAndAUsersTokensAreRevokedTogether) {
+  Users u;
+  UserRepository users(u.db);
+  EXPECT_EQ(users.count(), 0);
+  const auto ana = *users.add("ana", "$argon2id$a", Role::kAdmin);
+  const auto bo = *users.add("bo", "$argon2id$b", Role::kViewer);
+  EXPECT_EQ(users.count(), 2);
+  const double now = 1.8e9;
+  const auto session = users.add_token(ana, "h:s", now + 3600.25, TokenKind::kSession, "login");
+  const auto script = users.add_token(ana, "h:t", now + 86400, TokenKind::kScript, "laptop");
+  users.add_token(bo, "h:b", now + 60);
+  const auto found = users.find_token("h:s", now);
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->token_id, session);
+  EXPECT_EQ(found->kind, TokenKind::kSession);
+  EXPECT_EQ(found->user.name, "ana");
+  EXPECT_NEAR(found->expires_unix_s, now + 3600.25, 0.01);
+  const auto row = users.token(script);
+  ASSERT_TRUE(row);
+  EXPECT_EQ(row->label, "laptop");
+  EXPECT_EQ(row->user_name, "ana");
+  EXPECT_EQ(row->last_used_utc, "");
+  users.touch_token(script, now);
+  EXPECT_EQ(users.token(script)->last_used_utc.substr(0, 10), "2027-01-15");
+  EXPECT_EQ(users.all_tokens().size(), 3u);
+  EXPECT_EQ(users.revoke_tokens_of(ana), 2);
+  EXPECT_FALSE(users.find_token("h:s", now));
+  EXPECT_FALSE(users.find_token("h:t", now));
+  EXPECT_TRUE(users.find_token("h:b", now));  // another user's stays
+  EXPECT_EQ(users.revoke_tokens_of(ana), 0);
+}
+
 }  // namespace
 }  // namespace we::db

@@ -17,50 +17,14 @@
 #include "robot/sim/site_generator.hpp"
 #include "server/app.hpp"
 #include "server/app_config.hpp"
+#include "tests/integration/http_client.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::server {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
+using namespace we::test::http_client;
 using nlohmann::json;
-
-struct Reply {
-  unsigned status;
-  std::string body;
-  std::string content_type;
-  std::string disposition;  ///< Content-Disposition
-  std::string export_rows;  ///< X-Export-Rows
-};
-
-Reply request(std::uint16_t port, http::verb verb, const std::string& target,
-              const std::string& body = "", const std::string& content_type = "application/json",
-              const std::string& origin = "", const std::string& host = "") {
-  net::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-  http::request<http::string_body> req{verb, target, 11};
-  req.set(http::field::host, host.empty() ? "127.0.0.1:" + std::to_string(port) : host);
-  if (!origin.empty()) req.set(http::field::origin, origin);
-  if (!body.empty()) {
-    req.set(http::field::content_type, content_type);
-    req.body() = body;
-  }
-  req.prepare_payload();
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response<http::string_body> res;
-  beast::error_code ec;
-  http::read(stream, buffer, res, ec);
-  if (ec) throw beast::system_error(ec);
-  stream.socket().shutdown(tcp::socket::shutdown_both, ec);
-  return {res.result_int(), res.body(), std::string(res[http::field::content_type]),
-          std::string(res[http::field::content_disposition]), std::string(res["X-Export-Rows"])};
-}
 
 std::int64_t sql_count(const std::filesystem::path& db, const std::string& sql) {
   sqlite3* h = nullptr;
@@ -74,23 +38,6 @@ std::int64_t sql_count(const std::filesystem::path& db, const std::string& sql) 
   return n;
 }
 
-// A WebSocket client of /api/v1/ws on the loopback port; next() reads and
-// parses one message.
-struct WsClient {
-  explicit WsClient(std::uint16_t port) {
-    beast::get_lowest_layer(ws).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-    ws.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/ws");
-  }
-  json next() {
-    buf.consume(buf.size());
-    ws.read(buf);
-    return json::parse(beast::buffers_to_string(buf.data()));
-  }
-  net::io_context ioc;
-  websocket::stream<beast::tcp_stream> ws{ioc};
-  beast::flat_buffer buf;
-};
-
 class ServerIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -100,6 +47,7 @@ class ServerIntegration : public ::testing::Test {
         {"server.address=127.0.0.1", "server.port=0", "database.path=" + db_path_.string(),
          "robot.loop.executor.sim_speed=4", "logging.level=warn",
          std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+    default_token() = grant(db_path_, "olga", db::Role::kOperator);
     app_ = std::make_unique<App>(cfg, WE_BUILD_DIR);
     port_ = app_->start();
   }
@@ -276,6 +224,7 @@ TEST_F(ServerIntegration, HeadAnswersHeadersWithoutABody) {
   for (const char* target : {"/api/v1/site", "/api/v1/runs", "/api/v1/exports/geojson"}) {
     http::request<http::empty_body> head{http::verb::head, target, 11};
     head.set(http::field::host, "127.0.0.1");
+    head.set(http::field::authorization, "Bearer " + default_token());
     http::write(stream, head);
     http::response_parser<http::string_body> p;
     p.skip(true);  // a HEAD response's Content-Length describes the GET's body
@@ -608,6 +557,7 @@ TEST(ServerStorage, AFullDatabaseIsReportedAndTheServerKeepsAnswering) {
       {"server.address=127.0.0.1", "server.port=0", "database.path=" + path.string(),
        "database.max_size_mb=0.01", "robot.loop.executor.sim_speed=8", "logging.level=error",
        std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+  default_token() = grant(path, "olga", db::Role::kOperator);
   App app(cfg, WE_BUILD_DIR);
   const auto port = app.start();
   json storage;
@@ -639,6 +589,7 @@ TEST(ServerLimits, ConnectionsBeyondTheCapAreClosedAtOnce) {
                       {"server.address=127.0.0.1", "server.port=0", "server.max_connections=3",
                        "database.path=" + (dir.path() / "cap.db").string(), "logging.level=warn",
                        std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
+  default_token() = grant(dir.path() / "cap.db", "olga", db::Role::kOperator);
   App app(cfg, WE_BUILD_DIR);
   const auto port = app.start();
   net::io_context ioc;
@@ -786,6 +737,7 @@ TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
        "planning.hybrid_astar.relax_after_iterations=0",
        "planning.hybrid_astar.analytic_expansion_max_length_m=0.01",
        "planning.hybrid_astar.max_planning_time_s=1.5"});
+  default_token() = grant(dir.path() / "w.db", "olga", db::Role::kOperator);
   App app(cfg, WE_BUILD_DIR);
   const auto port = app.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "server/auth_service.hpp"
+#include "server/beast.hpp"
+
+namespace we::server {
+
+/// The browser's login cookie (HttpOnly, SameSite=Strict).
+inline constexpr std::string_view kSessionCookie = "wetexplorer_session";
+
+/// What a route asks of its caller.
+enum class Access { kPublic, kViewer, kOperator, kAdmin };
+const char* to_string(Access access);
+
+/// The one table of who may do what (issue "API v1", roles), by method and
+/// path, before any route runs:
+/// - public: GET /healthz, the dashboard's files, GET /api/v1/auth/session,
+///   POST /api/v1/auth/login and /api/v1/auth/setup, and the e-stop (unless
+///   `estop_requires_login`, then any login);
+/// - admin: /api/v1/users and everything under it;
+/// - viewer: every other read (GET, HEAD), the WebSocket, logging out and
+///   one's own script tokens (/api/v1/auth/tokens);
+/// - operator: every other change (drive, navigate, missions, schedules,
+///   teach, sample, release the e-stop, plan previews): a route added
+///   later is an operator's until said otherwise.
+Access required_access(const Request& req, bool estop_requires_login);
+
+/// The token a request carries: `Authorization: Bearer T`, else the login
+/// cookie; "" when neither.
+std::string request_token(const Request& req);
+
+/// Who is asking: a user (by a live token) or nobody, from an address.
+struct Caller {
+  std::optional<Principal> who;
+  std::string address;  ///< the client's IP address
+  /// "ana (operator) from 192.168.4.20", "anonymous from 192.168.4.20".
+  std::string describe() const;
+  bool has(Access access) const;
+};
+
+/// 401 (no live token; WWW-Authenticate: Bearer) or 403 (a role too low)
+/// as a problem, or empty when `caller` may go on.
+std::optional<Response> refuse_access(const Request& req, const Caller& caller, Access access);
+
+}  // namespace we::server
