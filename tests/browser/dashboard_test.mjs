@@ -3,8 +3,10 @@
 // (driven by playwright-core), and checks that the robot marker moves, the
 // link is live, a planned path is reported, Go drives the robot to a ring
 // along a drawn path and Cancel stops it, and the STOP button e-stops the
-// robot. Writes screenshots.
-import { spawn } from "node:child_process";
+// robot. Logs in first (users made with `wetexplorer user add`), checks a
+// viewer sees no operator controls, and that STOP works logged out.
+// Writes screenshots.
+import { spawn, spawnSync } from "node:child_process";
 import { mkdtempSync, mkdirSync, readFileSync, rmSync } from "node:fs";
 import { createRequire } from "node:module";
 import { tmpdir } from "node:os";
@@ -31,6 +33,26 @@ const tmp = mkdtempSync(path.join(tmpdir(), "we-browser-"));
 
 function fail(msg) {
   throw new Error(msg);
+}
+
+// Users in the database before the server starts, as a field team would
+// make them from the robot's console; returns a script token of the last.
+function addUser(name, role, password) {
+  const db = path.join(tmp, "b.db");
+  const add = spawnSync(binary, ["user", "add", name, "--role", role, "--db", db, "--password-stdin"],
+                        { input: `${password}\n`, encoding: "utf8" });
+  if (add.status !== 0) fail(`user add ${name} failed: ${add.stderr}`);
+  const token = spawnSync(binary, ["token", "create", "--db", db, "--user", name], { encoding: "utf8" });
+  if (token.status !== 0) fail(`token create failed: ${token.stderr}`);
+  return token.stdout.trim();
+}
+
+async function logIn(page, user, password) {
+  await page.waitForSelector("#login-form", { state: "visible", timeout: 15000 });
+  await page.fill("#login-user", user);
+  await page.fill("#login-password", password);
+  await page.tap("#login-submit");
+  await page.waitForSelector("#app", { state: "visible", timeout: 15000 });
 }
 
 async function startServer() {
@@ -64,6 +86,8 @@ async function poseOf(page) {
   }));
 }
 
+addUser("vera", "viewer", "viewer password");
+const operatorToken = addUser("otto", "operator", "operator password");
 const { proc, url } = await startServer();
 const browser = await chromium.launch({
   executablePath: chromiumPath,
@@ -83,6 +107,18 @@ try {
   const errors = [];
   page.on("pageerror", (e) => errors.push(String(e)));
   await page.goto(url, { waitUntil: "load" });
+  // Logged out: the login form and STOP, nothing else.
+  await page.waitForSelector("#login-form", { state: "visible", timeout: 15000 });
+  if (await page.isVisible("#app")) fail("the robot's page shows before a login");
+  await page.screenshot({ path: path.join(outDir, "login.png") });
+  await page.fill("#login-user", "otto");
+  await page.fill("#login-password", "wrong password");
+  await page.tap("#login-submit");
+  await page.waitForFunction(() => document.querySelector("#login-error")?.textContent !== "", null,
+                             { timeout: 15000 });
+  console.log(`wrong password: ${await page.textContent("#login-error")}`);
+  await page.waitForTimeout(1100);  // the account's wait after a failure
+  await logIn(page, "otto", "operator password");
 
   await page.waitForFunction(() => Number(document.querySelector("#pose")?.dataset.seq) > 0, null, { timeout: 15000 });
   await page.waitForFunction(() => document.querySelector("#site-name")?.textContent === "demo", null, { timeout: 15000 });
@@ -167,6 +203,38 @@ try {
   await page.waitForFunction(() => document.querySelector("#mode")?.textContent?.startsWith("estop"), null,
                              { timeout: 10000 });
   await page.screenshot({ path: path.join(outDir, "dashboard_estop.png") });
+  await page.tap("#release");
+  await page.waitForFunction(() => !document.querySelector("#mode")?.textContent?.startsWith("estop"), null,
+                             { timeout: 10000 });
+
+  // A viewer sees the robot but no control it cannot use; STOP stays.
+  const viewer = await context.browser().newContext({ viewport: { width: 390, height: 844 }, isMobile: true,
+                                                      hasTouch: true });
+  const vpage = await viewer.newPage();
+  vpage.on("pageerror", (e) => errors.push(String(e)));
+  await vpage.goto(url, { waitUntil: "load" });
+  await logIn(vpage, "vera", "viewer password");
+  await vpage.waitForFunction(() => Number(document.querySelector("#pose")?.dataset.seq) > 0, null,
+                              { timeout: 15000 });
+  for (const id of ["#go", "#mission-run", "#demo-on", "#release"])
+    if (await vpage.isVisible(id)) fail(`a viewer sees ${id}`);
+  if (!(await vpage.isVisible("#estop"))) fail("a viewer does not see STOP");
+  await vpage.screenshot({ path: path.join(outDir, "dashboard_viewer.png"), fullPage: true });
+  await viewer.close();
+
+  // Logged out, STOP still stops the robot (checked in the robot's own
+  // status, read with the operator's script token).
+  await page.tap("#who");
+  await page.waitForSelector("#login-form", { state: "visible", timeout: 15000 });
+  await page.tap("#estop");
+  let mode = "";
+  for (let i = 0; i < 50 && mode !== "estop"; i++) {
+    const res = await fetch(`${url}api/v1/status`, { headers: { Authorization: `Bearer ${operatorToken}` } });
+    mode = (await res.json()).robot_mode;
+    if (mode !== "estop") await new Promise((r) => setTimeout(r, 100));
+  }
+  if (mode !== "estop") fail(`STOP while logged out left the robot in '${mode}'`);
+  console.log("STOP while logged out: robot_mode estop");
   if (errors.length) fail(`page errors: ${errors.join("; ")}`);
   console.log(`screenshots in ${outDir}`);
   console.log("1 passed, 0 failed");

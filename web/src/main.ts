@@ -1,4 +1,5 @@
 import "./style.css";
+import { fetchSession, logIn, logOut, problemText, setUp, type Session } from "./auth";
 import { MapView } from "./map_view";
 import type { Mission, Navigation, NavigationPath, PlanReply, RobotEvent, ServerMessage, Site, Telemetry } from "./types";
 
@@ -107,7 +108,7 @@ function showNavigation(n: Navigation): void {
 
 async function loadFollowedPath(): Promise<void> {
   try {
-    const res = await fetch("api/v1/robot/navigation/path");
+    const res = await fetch("/api/v1/robot/navigation/path");
     if (!res.ok) return;
     const reply = (await res.json()) as NavigationPath;
     const points = Array.isArray(reply.path) ? reply.path.map(([x, y]) => [x, y] as [number, number]) : [];
@@ -134,27 +135,30 @@ async function post(path: string, body?: unknown): Promise<void> {
       headers: body === undefined ? {} : { "Content-Type": "application/json" },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
+    if (res.status === 401 && path !== "/api/v1/robot/estop") {
+      void showLogin();
+      return;
+    }
     if (!res.ok) {
-      const err = (await res.json().catch(() => ({}))) as { error?: string };
-      showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: err.error ?? res.statusText });
+      showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: await problemText(res) });
     }
   } catch (e) {
     showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: `request failed: ${e}` });
   }
 }
 
-$("estop").addEventListener("click", () => void post("api/v1/robot/estop"));
-$("release").addEventListener("click", () => void post("api/v1/robot/estop/release"));
-$("sample").addEventListener("click", () => void post("api/v1/robot/sample", {}));
-$("demo-on").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: true }));
-$("demo-off").addEventListener("click", () => void post("api/v1/robot/demo", { enabled: false }));
+$("estop").addEventListener("click", () => void post("/api/v1/robot/estop"));
+$("release").addEventListener("click", () => void post("/api/v1/robot/estop/release"));
+$("sample").addEventListener("click", () => void post("/api/v1/robot/sample", {}));
+$("demo-on").addEventListener("click", () => void post("/api/v1/robot/demo", { enabled: true }));
+$("demo-off").addEventListener("click", () => void post("/api/v1/robot/demo", { enabled: false }));
 
 async function planToRing(): Promise<void> {
   const ring = $<HTMLSelectElement>("ring-select").value;
   const status = $("plan-status");
   status.textContent = `planning to ${ring}...`;
   try {
-    const res = await fetch("api/v1/plan", {
+    const res = await fetch("/api/v1/plan", {
       method: "POST",
       headers: { "Content-Type": "application/json" },
       body: JSON.stringify({ ring }),
@@ -179,21 +183,21 @@ $("plan").addEventListener("click", () => void planToRing());
 $("go").addEventListener("click", () => {
   const ring = $<HTMLSelectElement>("ring-select").value;
   map.setPlan([]);
-  void post("api/v1/robot/navigate", { ring });
+  void post("/api/v1/robot/navigate", { ring });
 });
-$("cancel").addEventListener("click", () => void post("api/v1/robot/navigate/cancel"));
+$("cancel").addEventListener("click", () => void post("/api/v1/robot/navigate/cancel"));
 $("mission-run").addEventListener("click", () => {
   const rings = Array.from($<HTMLSelectElement>("ring-select").options).map((o) => o.value);
-  void post("api/v1/missions/run", { rings });
+  void post("/api/v1/missions/run", { rings });
 });
-$("mission-pause").addEventListener("click", () => void post("api/v1/missions/pause"));
-$("mission-resume").addEventListener("click", () => void post("api/v1/missions/resume"));
-$("mission-abort").addEventListener("click", () => void post("api/v1/missions/abort"));
+$("mission-pause").addEventListener("click", () => void post("/api/v1/missions/pause"));
+$("mission-resume").addEventListener("click", () => void post("/api/v1/missions/resume"));
+$("mission-abort").addEventListener("click", () => void post("/api/v1/missions/abort"));
 
 async function loadSite(): Promise<void> {
   for (let attempt = 0; ; attempt++) {
     try {
-      const res = await fetch("api/v1/site");
+      const res = await fetch("/api/v1/site");
       if (res.ok) {
         const site = (await res.json()) as Site;
         $("site-name").textContent = site.name;
@@ -211,7 +215,7 @@ async function loadSite(): Promise<void> {
 
 function connect(attempt = 0): void {
   const proto = location.protocol === "https:" ? "wss:" : "ws:";
-  const url = new URL("api/v1/ws", location.href);
+  const url = new URL("/api/v1/ws", location.href);
   url.protocol = proto;
   const ws = new WebSocket(url);
   ws.onopen = () => {
@@ -220,13 +224,23 @@ function connect(attempt = 0): void {
   };
   ws.onmessage = (ev) => {
     lastMessage = Date.now();
-    const msg = JSON.parse(String(ev.data)) as ServerMessage;
+    let msg: ServerMessage;
+    try {
+      msg = JSON.parse(String(ev.data)) as ServerMessage;
+    } catch {
+      return;  // not JSON: nothing this page can show
+    }
     if (msg.type === "telemetry") showTelemetry(msg);
     else if (msg.type === "event") showEvent(msg);
     else if (msg.type === "hello") $("footer").textContent = `server ${msg.version}`;
   };
-  ws.onclose = () => {
+  ws.onclose = (ev) => {
     setLink("offline");
+    // 1008: the login expired or was revoked; ask again instead of retrying.
+    if (ev.code === 1008) {
+      void showLogin();
+      return;
+    }
     setTimeout(() => connect(attempt + 1), Math.min(5000, 300 * 2 ** attempt));
   };
 }
@@ -236,5 +250,66 @@ setInterval(() => {
   else if (link.textContent === "stale" && Date.now() - lastMessage <= STALE_MS) setLink("live");
 }, 500);
 
-void loadSite();
-connect();
+let started = false;
+
+function startApp(session: Session): void {
+  $("login").hidden = true;
+  $("app").hidden = false;
+  document.body.classList.toggle("role-viewer", session.role === "viewer");
+  const who = $("who");
+  who.hidden = false;
+  who.textContent = `${session.user} · ${session.role}`;
+  if (started) {
+    connect();
+    return;
+  }
+  started = true;
+  void loadSite();
+  connect();
+}
+
+async function showLogin(): Promise<void> {
+  let session: Session;
+  try {
+    session = await fetchSession();
+  } catch (e) {
+    $("login-error").textContent = `the robot does not answer: ${e}`;
+    setTimeout(() => void showLogin(), 2000);
+    return;
+  }
+  if (session.authenticated) return startApp(session);
+  $("app").hidden = true;
+  $("who").hidden = true;
+  $("login").hidden = false;
+  $("secret-row").hidden = !session.setup_required;
+  $("login-title").textContent = session.setup_required ? "Create the first admin" : "Log in";
+  $("login-submit").textContent = session.setup_required ? "Create and log in" : "Log in";
+  $<HTMLInputElement>("login-password").autocomplete = session.setup_required ? "new-password" : "current-password";
+  $("login-hint").textContent = session.estop_requires_login
+    ? "Log in to use the robot (the STOP button too)."
+    : "The STOP button works without a login.";
+}
+
+$("login-form").addEventListener("submit", (ev) => {
+  ev.preventDefault();
+  const user = $<HTMLInputElement>("login-user").value.trim();
+  const password = $<HTMLInputElement>("login-password").value;
+  const secretRow = $("secret-row");
+  const done = secretRow.hidden
+    ? logIn(user, password)
+    : setUp($<HTMLInputElement>("login-secret").value, user, password);
+  void done.then((why) => {
+    $("login-error").textContent = why;
+    $<HTMLInputElement>("login-password").value = "";
+    if (!why) void showLogin();
+  });
+});
+
+$("who").addEventListener("click", () => {
+  void logOut().then(() => {
+    document.body.classList.remove("role-viewer");
+    void showLogin();
+  });
+});
+
+void showLogin();
