@@ -25,6 +25,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests
+  mmdebstrap                                                  # the runtime-package chroot test (Docker's run stage)
 )
 
 missing=()

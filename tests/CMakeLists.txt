@@ -64,6 +64,12 @@ we_test(server_integration_test SOURCES integration/server_integration_test.cpp
   DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
 target_compile_definitions(server_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(schedule_service_test SOURCES integration/schedule_service_test.cpp DEPS we_server)
+# The Docker run stage's package list (derived from the binary) is enough to
+# start it: a bookworm chroot of exactly that list runs --version and serve.
+add_test(NAME deploy.runtime_packages_start_the_binary_in_a_chroot
+  COMMAND "${PROJECT_SOURCE_DIR}/scripts/check-runtime-chroot.sh" $<TARGET_FILE:wetexplorer>)
+set_tests_properties(deploy.runtime_packages_start_the_binary_in_a_chroot
+  PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 we_test(auth_integration_test SOURCES integration/auth_integration_test.cpp
   DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
 target_compile_definitions(auth_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
