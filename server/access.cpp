@@ -23,6 +23,7 @@ Access required_access(const Request& req, bool estop_requires_login) {
   const auto method = req.method();
   const bool read = method == http::verb::get || method == http::verb::head;
   if (path == "/healthz") return Access::kPublic;
+  if (path == "/metrics") return Access::kViewer;  // a scraper sends a viewer's Bearer token
   if (!path.starts_with("/api/")) return Access::kPublic;  // the dashboard's files
   if (path == "/api/v1/auth/session" || path == "/api/v1/auth/login" ||
       path == "/api/v1/auth/setup")

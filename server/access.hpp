@@ -22,7 +22,7 @@ const char* to_string(Access access);
 ///   POST /api/v1/auth/login and /api/v1/auth/setup, and the e-stop (unless
 ///   `estop_requires_login`, then any login);
 /// - admin: /api/v1/users and everything under it;
-/// - viewer: every other read (GET, HEAD), the WebSocket, logging out and
+/// - viewer: every other read (GET, HEAD; /metrics too), the WebSocket, logging out and
 ///   one's own script tokens (/api/v1/auth/tokens);
 /// - operator: every other change (drive, navigate, missions, schedules,
 ///   teach, sample, release the e-stop, plan previews): a route added

@@ -4,6 +4,7 @@
 
 #include "server/access.hpp"
 #include "server/auth_handler.hpp"
+#include "server/metrics.hpp"
 #include "server/router.hpp"
 #include "server/websocket_session.hpp"
 
@@ -72,6 +73,9 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   }
   Request req = parser_->release();
   head_ = req.method() == http::verb::head;
+  read_at_ = std::chrono::steady_clock::now();
+  route_ = route_label(path_of(req));
+  method_ = std::string(to_std(req.method_string()));
   if (auto refusal = refuse_unknown_host(req, ctx_.params.host_names)) {
     refusal->keep_alive(false);
     return send(std::move(*refusal));
@@ -158,12 +162,23 @@ HttpSession::~HttpSession() {
   if (!sent_file_.empty()) std::filesystem::remove(sent_file_, ignored);
 }
 
+void HttpSession::count(unsigned status) {
+  if (route_.empty()) return;  // a parser refusal, or already counted
+  const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_at_).count();
+  ctx_.http_metrics.record(status == 404 ? std::string("unmatched") : route_, status, s);
+  // One line per request at debug: the route's template, never its query.
+  spdlog::debug("http {} {} {} -> {} in {:.2f} ms", address_, method_, route_, status, s * 1e3);
+  route_.clear();
+}
+
 void HttpSession::send(Reply reply) {
   if (auto* res = std::get_if<Response>(&reply)) return send(std::move(*res));
   send_file(std::get<FileReply>(std::move(reply)));
 }
 
 void HttpSession::send_file(FileReply reply) {
+  count(reply.head.result_int());
   std::error_code ignored;
   beast::error_code ec;
   http::file_body::value_type body;
@@ -197,6 +212,7 @@ void HttpSession::send_file(FileReply reply) {
 }
 
 void HttpSession::send(Response res) {
+  count(res.result_int());
   if (head_) {
     // RFC 9110 9.3.2: the GET's headers, Content-Length included, no body.
     const auto length = res.body().size();

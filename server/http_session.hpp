@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <optional>
 
@@ -30,6 +31,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   bool upgrade_allowed(const Request& req, std::string& why) const;
   /// A "control" event: `action` (who, method, path) and the status answered.
   void audit(const std::string& action, unsigned status);
+  /// Counts the answer in /metrics (route_, status, time since read_at_).
+  void count(unsigned status);
 
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
@@ -39,7 +42,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::filesystem::path sent_file_;  // removed once written
   ServerContext& ctx_;
   std::string address_;  // the client's IP address
-  bool head_ = false;    // the request being answered is a HEAD: headers only
+  std::string route_;    // the request's route template, until its answer is counted
+  std::string method_;
+  std::chrono::steady_clock::time_point read_at_{};
+  bool head_ = false;  // the request being answered is a HEAD: headers only
   ConnectionSlot slot_{ctx_};
 };
 

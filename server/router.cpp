@@ -9,6 +9,7 @@
 #include "server/auth_handler.hpp"
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
+#include "server/metrics.hpp"
 #include "server/mission_handler.hpp"
 #include "server/plan_handler.hpp"
 #include "server/schedule_handler.hpp"
@@ -284,6 +285,17 @@ Response handle_request(const Request& req, ServerContext& ctx) {
   if (path == "/healthz") {
     if (!get) return method_not_allowed(req, "GET, HEAD");
     return json_response(req, http::status::ok, {{"status", "ok"}});
+  }
+  if (path == "/metrics") {
+    if (!get) return method_not_allowed(req, "GET, HEAD");
+    Response res{http::status::ok, req.version()};
+    res.set(http::field::server, "wetexplorer");
+    res.set(http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
+    res.set(http::field::cache_control, "no-store");
+    res.keep_alive(req.keep_alive());
+    res.body() = render_metrics(ctx);
+    res.prepare_payload();
+    return res;
   }
   if (path.starts_with("/api/")) {
     if (path == "/api/v1/status") {

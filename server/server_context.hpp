@@ -10,6 +10,7 @@
 
 #include "robot/runtime/robot_handle.hpp"
 #include "server/beast.hpp"
+#include "server/metrics.hpp"
 #include "server/server.hpp"
 #include "server/telemetry_hub.hpp"
 
@@ -28,6 +29,7 @@ struct ServerContext {
   TelemetryHub hub;
   std::atomic<int> connections{0};  ///< sessions alive (ConnectionSlot)
   std::atomic<std::uint64_t> refused_connections{0};
+  HttpMetrics http_metrics;  ///< /metrics: requests by route, status, latency
 
   /// Replies that another thread finishes later (a plan preview on the
   /// robot's planning worker). Each waiting completion owns its session;

@@ -8,8 +8,12 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "db/record_writer.hpp"
@@ -882,6 +886,103 @@ TEST_F(ServerIntegration, CrossOriginWebSocketIsRefused) {
   beast::error_code ec;
   ws.handshake("127.0.0.1:" + std::to_string(port_), "/api/v1/ws", ec);
   EXPECT_TRUE(ec);
+}
+
+// The exposition format's rules (Prometheus text 0.0.4): HELP and TYPE once
+// per name and before its samples, a metric's samples in one group, names
+// and labels well formed, every histogram's buckets cumulative in rising
+// `le` with "+Inf" equal to its count. Returns the problems.
+std::vector<std::string> prometheus_problems(const std::string& text) {
+  std::vector<std::string> problems;
+  const std::regex sample(
+      R"(^([a-zA-Z_:][a-zA-Z0-9_:]*)(\{([a-zA-Z_][a-zA-Z0-9_]*="(\\.|[^"\\])*",?)*\})? (\S+)$)");
+  std::map<std::string, std::string> types;
+  std::set<std::string> finished;
+  std::string current;
+  std::map<std::string, std::pair<double, double>> last_bucket;  // series -> (le, count)
+  std::istringstream in(text);
+  std::string line;
+  if (text.empty() || text.back() != '\n') problems.push_back("does not end with a newline");
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (line.starts_with("# TYPE ")) {
+      std::istringstream l(line.substr(7));
+      std::string name, type;
+      l >> name >> type;
+      if (types.count(name)) problems.push_back("TYPE twice: " + name);
+      types[name] = type;
+      continue;
+    }
+    if (line.starts_with("#")) continue;
+    std::smatch m;
+    if (!std::regex_match(line, m, sample)) {
+      problems.push_back("malformed: " + line);
+      continue;
+    }
+    std::string name = m[1];
+    std::string family = name;
+    for (const char* suffix : {"_bucket", "_sum", "_count"})
+      if (!types.count(family) && family.ends_with(suffix))
+        family = family.substr(0, family.size() - std::string(suffix).size());
+    if (!types.count(family)) problems.push_back("no TYPE before " + name);
+    if (family != current) {
+      if (finished.count(family)) problems.push_back("samples of " + family + " not together");
+      if (!current.empty()) finished.insert(current);
+      current = family;
+    }
+    const double value = m[5] == "+Inf" ? INFINITY : std::stod(m[5]);
+    if (name.ends_with("_bucket") && types[family] == "histogram") {
+      const std::string labels = m[2];
+      const auto le_at = labels.find("le=\"");
+      const std::string series = labels.substr(0, le_at);
+      const std::string le_text = labels.substr(le_at + 4, labels.find('"', le_at + 4) - le_at - 4);
+      const double le = le_text == "+Inf" ? INFINITY : std::stod(le_text);
+      auto& [prev_le, prev_count] = last_bucket[family + series];
+      if (le <= prev_le && prev_count > 0) problems.push_back("le not rising: " + line);
+      if (value < prev_count) problems.push_back("buckets not cumulative: " + line);
+      prev_le = le;
+      prev_count = value;
+    }
+    if (name.ends_with("_count") && types[family] == "histogram") {
+      std::string series = std::string(m[2]);
+      series = series.empty() ? "" : series.substr(0, series.size() - 1) + ",";
+      if (last_bucket[family + series].second != value)
+        problems.push_back("+Inf bucket is not the count: " + line);
+    }
+  }
+  return problems;
+}
+
+TEST_F(ServerIntegration, MetricsAreValidPrometheusTextAndCountWhatHappened) {
+  for (int i = 0; i < 3; ++i) request(port_, http::verb::get, "/api/v1/status");
+  request(port_, http::verb::get, "/api/v1/runs/424242");  // 404: one "unmatched" series
+  request(port_, http::verb::get, "/api/v1/no/such/route/ever");
+  WsClient ws(port_);
+  ws.next_of("telemetry");
+  const auto r = request(port_, http::verb::get, "/metrics");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  EXPECT_EQ(r.content_type, "text/plain; version=0.0.4; charset=utf-8");
+  // The checker itself catches what it is for.
+  EXPECT_FALSE(prometheus_problems("# TYPE x histogram\nx_bucket{le=\"1\"} 2\n"
+                                   "x_bucket{le=\"+Inf\"} 1\nx_sum 1\nx_count 1\n")
+                   .empty());
+  EXPECT_FALSE(prometheus_problems("# TYPE a gauge\na 1\n# TYPE b gauge\nb 1\na 2\n").empty());
+  EXPECT_FALSE(prometheus_problems("a 1\n").empty());
+  const auto problems = prometheus_problems(r.body);
+  EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems) << "\n" << r.body;
+  EXPECT_NE(r.body.find("wetexplorer_http_requests_total{route=\"/api/v1/status\",code=\"200\"} 3"),
+            std::string::npos)
+      << r.body;
+  EXPECT_NE(r.body.find("wetexplorer_http_requests_total{route=\"unmatched\",code=\"404\"} 2"),
+            std::string::npos)
+      << r.body;
+  EXPECT_EQ(r.body.find("no/such"), std::string::npos);  // made-up paths add no series
+  EXPECT_NE(r.body.find("wetexplorer_websocket_clients 1\n"), std::string::npos);
+  EXPECT_NE(r.body.find("wetexplorer_loop_task_runs_total{task=\"control\"}"), std::string::npos)
+      << r.body;
+  EXPECT_NE(r.body.find("wetexplorer_robot_mode{mode=\""), std::string::npos);
+  // Not for strangers.
+  EXPECT_EQ(request_as("-", port_, http::verb::get, "/metrics").status, 401u);
 }
 
 TEST_F(ServerIntegration, ServesTheDashboardWithMimeTypes) {
