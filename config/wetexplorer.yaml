@@ -343,6 +343,7 @@ server:
   io_threads: 2
   body_limit_bytes: 65536      # largest request body accepted
   ws_queue_limit: 256          # events and replies waiting for one WebSocket client before it is closed as too slow (telemetry is conflated)
+  ws_send_buffer_bytes: 65536  # kernel send buffer of a WebSocket: a slow phone's backlog waits where telemetry is conflated (0 = kernel default)
   telemetry_max_rate_hz: 20    # WebSocket telemetry cap in wall-clock time
   request_timeout_s: 30        # HTTP read/write timeout
   max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted

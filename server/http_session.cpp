@@ -41,7 +41,15 @@ bool HttpSession::upgrade_allowed(const Request& req, std::string& why) const {
   // Cross-site WebSocket hijacking guard: a browser always sends Origin; it
   // must name the host the page was served from.
   why = origin_mismatch(req);
-  return why.empty();
+  if (!why.empty()) return false;
+  // A client that asks for subprotocols must ask for ours among them.
+  const std::string_view offered = to_std(req[http::field::sec_websocket_protocol]);
+  if (!offered.empty() && offered.find(kWsProtocol) == std::string_view::npos) {
+    why = "this server speaks the WebSocket subprotocol " + std::string(kWsProtocol) +
+          " (offered: " + std::string(offered) + ")";
+    return false;
+  }
+  return true;
 }
 
 void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {

@@ -3,10 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "robot/mapping/costmap.hpp"
 #include "server/auth_service.hpp"
 #include "server/beast.hpp"
 #include "server/http_session.hpp"
@@ -34,6 +36,11 @@ std::vector<std::string> ServerParams::validate() const {
   if (ws_queue_limit < 32 || ws_queue_limit > 65536) {
     bad("ws_queue_limit",
         "must be within [32, 65536] (got " + std::to_string(ws_queue_limit) + ")");
+  }
+  if (ws_send_buffer_bytes != 0 &&
+      (ws_send_buffer_bytes < 2048 || ws_send_buffer_bytes > (64 << 20))) {
+    bad("ws_send_buffer_bytes", "must be 0 (the kernel's) or within [2048, 64 MiB] (got " +
+                                    std::to_string(ws_send_buffer_bytes) + ")");
   }
   if (!(telemetry_max_rate_hz > 0.0 && telemetry_max_rate_hz <= 100.0)) {
     std::ostringstream m;
@@ -105,7 +112,50 @@ struct Server::Impl {
     net::post(broadcasts, [this, t] {
       auto body = telemetry_to_json(t);
       body["type"] = "telemetry";
-      ctx.hub.broadcast(std::make_shared<const std::string>(body.dump()));
+      ctx.hub.broadcast_state(WsChannel::kTelemetry,
+                              std::make_shared<const std::string>(body.dump()));
+      // The mission channel: the mission's part of telemetry, when it changed.
+      nlohmann::json mission{{"type", "mission"}, {"mission", body["mission"]}};
+      std::string m = mission.dump();
+      if (m != last_mission) {
+        last_mission = m;
+        ctx.hub.broadcast_state(WsChannel::kMission,
+                                std::make_shared<const std::string>(std::move(m)));
+      }
+      // The gas channel: each new analyzer record of the closure under way.
+      if (!t.gas.visit_key.empty() &&
+          (t.gas.visit_key != last_gas_visit || t.gas.count != last_gas_count)) {
+        last_gas_visit = t.gas.visit_key;
+        last_gas_count = t.gas.count;
+        auto finite = [](double v) {
+          return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+        };
+        const nlohmann::json gas{{"type", "gas"},
+                                 {"visit", t.gas.visit_key},
+                                 {"ring", t.gas.ring},
+                                 {"analyzer", t.gas.analyzer},
+                                 {"record", t.gas.count},
+                                 {"t_s", t.gas.t_s},
+                                 {"co2_ppm", finite(t.gas.co2_ppm)},
+                                 {"ch4_ppb", finite(t.gas.ch4_ppb)},
+                                 {"n2o_ppb", finite(t.gas.n2o_ppb)},
+                                 {"h2o_ppm", finite(t.gas.h2o_ppm)}};
+        ctx.hub.broadcast_reliable(WsChannel::kGas,
+                                   std::make_shared<const std::string>(gas.dump()));
+      }
+      // The costmap channel: a new costmap (an obstacle added or cleared).
+      const auto costmap = ctx.robot.costmap();
+      if (costmap && costmap.get() != last_costmap.get()) {
+        last_costmap = costmap;
+        const nlohmann::json c{{"type", "costmap"},
+                               {"version", ++costmap_version},
+                               {"width", costmap->width()},
+                               {"height", costmap->height()},
+                               {"resolution_m", costmap->resolution()},
+                               {"origin_x_m", costmap->origin_x()},
+                               {"origin_y_m", costmap->origin_y()}};
+        ctx.hub.broadcast_state(WsChannel::kCostmap, std::make_shared<const std::string>(c.dump()));
+      }
     });
   }
 
@@ -132,6 +182,12 @@ struct Server::Impl {
   std::vector<std::thread> threads;
   std::mutex throttle_mutex;
   std::chrono::steady_clock::time_point last_telemetry{};
+  // What the channels last sent (touched only on the broadcasts strand).
+  std::string last_mission;
+  std::string last_gas_visit;
+  std::uint64_t last_gas_count = 0;
+  std::shared_ptr<const mapping::Costmap> last_costmap;
+  std::uint64_t costmap_version = 0;
   std::uint64_t telemetry_sub = 0;
   std::uint64_t event_sub = 0;
   bool started = false;

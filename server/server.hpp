@@ -24,6 +24,11 @@ struct ServerParams {
   /// Events and replies waiting for one WebSocket client before it is
   /// closed as too slow (telemetry is conflated and does not count).
   std::size_t ws_queue_limit = 256;
+  /// Kernel send buffer of a WebSocket [bytes] (0: the kernel's own, which
+  /// grows to megabytes): small, so a slow phone's backlog stays in the
+  /// server's queue, where telemetry is conflated, not in the kernel as
+  /// stale frames.
+  int ws_send_buffer_bytes = 65536;
   double telemetry_max_rate_hz = 20.0;  ///< WebSocket telemetry rate cap in wall-clock time [Hz]
   double request_timeout_s = 30.0;      ///< HTTP read/write timeout [s]
   /// Open connections (HTTP and WebSocket) beyond which a new one is closed

@@ -12,7 +12,7 @@ void TelemetryHub::join(const std::shared_ptr<WebSocketSession>& session) {
   // before it joined from the history, the rest live. Queuing only posts.
   std::lock_guard lock(mutex_);
   sessions_[session.get()] = session;
-  for (const auto& m : recent_events_) session->send_reliable(m);
+  for (const auto& m : recent_events_) session->send_reliable(WsChannel::kEvents, m);
 }
 
 void TelemetryHub::broadcast_event(const std::shared_ptr<const std::string>& message) {
@@ -20,7 +20,15 @@ void TelemetryHub::broadcast_event(const std::shared_ptr<const std::string>& mes
   recent_events_.push_back(message);
   if (recent_events_.size() > kRecentEvents) recent_events_.pop_front();
   for (const auto& [raw, weak] : sessions_) {
-    if (auto s = weak.lock()) s->send_reliable(message);
+    if (auto s = weak.lock()) s->send_reliable(WsChannel::kEvents, message);
+  }
+}
+
+void TelemetryHub::broadcast_reliable(WsChannel channel,
+                                      const std::shared_ptr<const std::string>& message) {
+  std::lock_guard lock(mutex_);  // in order with the events
+  for (const auto& [raw, weak] : sessions_) {
+    if (auto s = weak.lock()) s->send_reliable(channel, message);
   }
 }
 
@@ -29,7 +37,8 @@ void TelemetryHub::leave(const WebSocketSession* session) {
   sessions_.erase(session);
 }
 
-void TelemetryHub::broadcast(const std::shared_ptr<const std::string>& message) {
+void TelemetryHub::broadcast_state(WsChannel channel,
+                                   const std::shared_ptr<const std::string>& message) {
   // Copy the pointers out under the lock and send outside it.
   std::vector<std::weak_ptr<WebSocketSession>> targets;
   {
@@ -38,7 +47,7 @@ void TelemetryHub::broadcast(const std::shared_ptr<const std::string>& message) 
     for (const auto& [raw, weak] : sessions_) targets.push_back(weak);
   }
   for (const auto& w : targets) {
-    if (auto s = w.lock()) s->send_telemetry(message);
+    if (auto s = w.lock()) s->send_state(channel, message);
   }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -7,11 +8,24 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 
 namespace we::server {
 
 class WebSocketSession;
+
+/// The WebSocket's channels (docs/websocket.md). Telemetry, mission and
+/// costmap are state: conflated per client (a slow phone gets the newest,
+/// never a backlog). Events and gas samples are never dropped.
+enum class WsChannel { kTelemetry, kEvents, kMission, kGas, kCostmap };
+inline constexpr std::array<std::string_view, 5> kWsChannelNames = {"telemetry", "events",
+                                                                    "mission", "gas", "costmap"};
+/// The subprotocol the server speaks (Sec-WebSocket-Protocol).
+inline constexpr std::string_view kWsProtocol = "wetexplorer.v1";
+/// Close codes besides RFC 6455's (1001 going away at shutdown, 1008 for a
+/// login that failed, expired or was revoked, 1009 a message too big).
+inline constexpr std::uint16_t kWsCloseTooSlow = 4001;  ///< resume from GET /api/v1/events
 
 /// The set of connected WebSocket clients (Beast chat-multi's shared_state):
 /// one serialized message is shared by every session; each session queues it
@@ -20,9 +34,12 @@ class TelemetryHub {
  public:
   void join(const std::shared_ptr<WebSocketSession>& session);
   void leave(const WebSocketSession* session);
-  /// Sends telemetry to every session (conflated per session). Never blocks
-  /// on a socket.
-  void broadcast(const std::shared_ptr<const std::string>& message);
+  /// Sends a frame of a conflated channel (telemetry, mission, costmap) to
+  /// every session subscribed to it. Never blocks on a socket.
+  void broadcast_state(WsChannel channel, const std::shared_ptr<const std::string>& message);
+  /// Sends a message of a reliable channel (gas) to every session
+  /// subscribed to it, never dropped.
+  void broadcast_reliable(WsChannel channel, const std::shared_ptr<const std::string>& message);
   /// Sends an event to every session (never dropped) and keeps it, so a
   /// client that joins later first gets the most recent events, in order.
   void broadcast_event(const std::shared_ptr<const std::string>& message);

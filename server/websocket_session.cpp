@@ -2,11 +2,36 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "server/json_codec.hpp"
 
 namespace we::server {
+
+using nlohmann::json;
+
+namespace {
+
+std::shared_ptr<const std::string> frame(const json& j) {
+  return std::make_shared<const std::string>(j.dump());
+}
+
+// True when the upgrade offers our subprotocol among its comma-separated list.
+bool offers_protocol(std::string_view offered) {
+  while (!offered.empty()) {
+    const auto end = offered.find(',');
+    std::string_view p = offered.substr(0, end);
+    while (!p.empty() && p.front() == ' ') p.remove_prefix(1);
+    while (!p.empty() && p.back() == ' ') p.remove_suffix(1);
+    if (p == kWsProtocol) return true;
+    if (end == std::string_view::npos) break;
+    offered.remove_prefix(end + 1);
+  }
+  return false;
+}
+
+}  // namespace
 
 WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx, Caller caller,
                                    std::string token)
@@ -14,15 +39,31 @@ WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx, Cal
       ctx_(ctx),
       caller_(std::move(caller)),
       token_(std::move(token)),
-      auth_timer_(ws_.get_executor()) {}
+      auth_timer_(ws_.get_executor()),
+      teleop_timer_(ws_.get_executor()) {}
 
-WebSocketSession::~WebSocketSession() { ctx_.hub.leave(this); }
+WebSocketSession::~WebSocketSession() {
+  ctx_.hub.leave(this);
+  // A client gone mid-drive: the motors stop now, not at the robot's own
+  // dead-man.
+  if (teleop_active_) ctx_.robot.post(runtime::Teleop{});
+}
 
 void WebSocketSession::run(Request req) {
+  const bool protocol = offers_protocol(to_std(req[http::field::sec_websocket_protocol]));
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws_.set_option(websocket::stream_base::decorator(
-      [](websocket::response_type& res) { res.set(http::field::server, "wetexplorer"); }));
-  // Client messages are small commands; refuse anything large.
+  ws_.set_option(websocket::stream_base::decorator([protocol](websocket::response_type& res) {
+    res.set(http::field::server, "wetexplorer");
+    // A browser that asked for a subprotocol closes a socket that does not
+    // name it back.
+    if (protocol) res.set(http::field::sec_websocket_protocol, std::string(kWsProtocol));
+  }));
+  if (ctx_.params.ws_send_buffer_bytes > 0) {
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().set_option(
+        net::socket_base::send_buffer_size(ctx_.params.ws_send_buffer_bytes), ignored);
+  }
+  // Client messages are small commands; refuse anything large (1009).
   ws_.read_message_max(64 * 1024);
   ws_.async_accept(req,
                    beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
@@ -37,14 +78,14 @@ void WebSocketSession::on_accept(beast::error_code ec) {
   if (caller_.who) {
     admit();
   } else {
-    const nlohmann::json ask{{"type", "auth_required"},
-                             {"timeout_s", kAuthTimeout.count()},
-                             {"message", "send {\"type\": \"auth\", \"token\": TOKEN} first"}};
-    queue_reliable(std::make_shared<const std::string>(ask.dump()));
+    queue_reliable(frame({{"type", "auth_required"},
+                          {"timeout_s", kAuthTimeout.count()},
+                          {"message", "send {\"type\": \"auth\", \"token\": TOKEN} first"}}));
     auth_timer_.expires_after(kAuthTimeout);
-    auth_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
-      if (ec || self->caller_.who) return;
-      self->close_with(websocket::close_code::policy_error, "no auth message");
+    auth_timer_.async_wait([self = shared_from_this()](beast::error_code e) {
+      if (e || self->caller_.who) return;
+      self->close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
+                       "no auth message");
     });
   }
   do_read();
@@ -53,25 +94,35 @@ void WebSocketSession::on_accept(beast::error_code ec) {
 void WebSocketSession::admit() {
   auth_timer_.cancel();
   ctx_.hub.join(shared_from_this());
-  const nlohmann::json hello{{"type", "hello"},
-                             {"version", ctx_.info.version},
-                             {"site", ctx_.info.site_name},
-                             {"user", caller_.who->user},
-                             {"role", db::to_string(caller_.who->role)},
-                             {"telemetry_max_rate_hz", ctx_.params.telemetry_max_rate_hz}};
-  queue_reliable(std::make_shared<const std::string>(hello.dump()));
+  json channels = json::array();
+  for (const auto name : kWsChannelNames) channels.push_back(name);
+  json subscribed = json::array();
+  for (std::size_t i = 0; i < kWsChannelNames.size(); ++i)
+    if (subscribed_.test(i)) subscribed.push_back(kWsChannelNames[i]);
+  queue_reliable(frame({{"type", "hello"},
+                        {"protocol", kWsProtocol},
+                        {"version", ctx_.info.version},
+                        {"site", ctx_.info.site_name},
+                        {"user", caller_.who->user},
+                        {"role", db::to_string(caller_.who->role)},
+                        {"channels", channels},
+                        {"subscribed", subscribed},
+                        {"telemetry_max_rate_hz", ctx_.params.telemetry_max_rate_hz},
+                        {"teleop_deadman_ms", kTeleopDeadman.count()}}));
 }
 
-void WebSocketSession::close_with(websocket::close_code code, const std::string& reason) {
+void WebSocketSession::close_with(std::uint16_t code, const std::string& reason) {
   if (closing_ || !accepted_) return;
   closing_ = true;
+  stop_teleop();
   reliable_.clear();
-  telemetry_.reset();
+  for (auto& s : state_) s.reset();
   ctx_.hub.leave(this);
   spdlog::info("websocket of {} closed: {}", caller_.describe(), reason);
   // RFC 6455 5.5: a close reason fits in 123 bytes.
-  ws_.async_close(websocket::close_reason(code, reason.substr(0, 123)),
-                  [self = shared_from_this()](beast::error_code) {});
+  ws_.async_close(
+      websocket::close_reason(static_cast<websocket::close_code>(code), reason.substr(0, 123)),
+      [self = shared_from_this()](beast::error_code) {});
 }
 
 void WebSocketSession::close_if_revoked(std::int64_t token_id, std::int64_t user_id) {
@@ -80,7 +131,8 @@ void WebSocketSession::close_if_revoked(std::int64_t token_id, std::int64_t user
       token_id != 0 ? caller_.who->token_id == token_id : caller_.who->user_id == user_id;
   if (!hit) return;
   net::post(ws_.get_executor(), [self = shared_from_this()] {
-    self->close_with(websocket::close_code::policy_error, "token revoked");
+    self->close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
+                     "token revoked");
   });
 }
 
@@ -89,14 +141,14 @@ void WebSocketSession::check_token() {
   if (now < next_check_) return;
   next_check_ = now + std::chrono::seconds(2);
   if (!caller_.who || !ctx_.info.auth) return;
+  const auto policy = static_cast<std::uint16_t>(websocket::close_code::policy_error);
   if (ctx_.info.auth->now() >= caller_.who->expires_unix_s)
-    return close_with(websocket::close_code::policy_error, "session expired");
+    return close_with(policy, "session expired");
   // A token revoked by another process (`wetexplorer token revoke`) is
   // found by looking it up again.
   if (now < next_lookup_) return;
   next_lookup_ = now + std::chrono::seconds(30);
-  if (!ctx_.info.auth->identify(token_))
-    close_with(websocket::close_code::policy_error, "token revoked");
+  if (!ctx_.info.auth->identify(token_)) close_with(policy, "token revoked");
 }
 
 void WebSocketSession::do_read() {
@@ -107,61 +159,149 @@ void WebSocketSession::do_read() {
 void WebSocketSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   if (ec) {
     if (ec != websocket::error::closed) spdlog::debug("websocket read: {}", ec.message());
+    stop_teleop();
     return;
   }
-  // Only a ping is understood for now; commands go through REST.
   const std::string text = beast::buffers_to_string(buffer_.data());
   buffer_.consume(buffer_.size());
-  const auto msg = nlohmann::json::parse(text, nullptr, false);
-  if (!caller_.who) {
-    // Before authentication: one auth message, nothing else.
-    if (!msg.is_object() || msg.value("type", "") != "auth" || !msg.contains("token") ||
-        !msg["token"].is_string())
-      return close_with(websocket::close_code::policy_error, "authenticate first");
-    token_ = msg["token"].get<std::string>();
-    if (ctx_.info.auth) caller_.who = ctx_.info.auth->identify(token_);
+  const auto msg = json::parse(text, nullptr, false);
+  if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string()) {
     if (!caller_.who)
-      return close_with(websocket::close_code::policy_error, "authentication failed");
-    admit();
+      return close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
+                        "authenticate first");
+    ack(nullptr, false, "messages are JSON objects with a string 'type'");
     return do_read();
   }
-  nlohmann::json reply;
-  if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string()) {
-    reply = {{"type", "error"}, {"error", "messages must be JSON objects with a string 'type'"}};
-  } else if (msg["type"] == "ping") {
-    reply = {{"type", "pong"}, {"id", msg.value("id", nlohmann::json())}};
-  } else {
-    reply = {{"type", "error"},
-             {"error", "unknown message type '" + msg["type"].get<std::string>() + "'"}};
+  handle(msg);
+  if (!closing_) do_read();
+}
+
+void WebSocketSession::ack(const json& id, bool ok, const std::string& message) {
+  ack(id, ok, message, json());
+}
+
+void WebSocketSession::ack(const json& id, bool ok, const std::string& message, const json& extra) {
+  json a{{"type", "ack"}, {"id", id}, {"ok", ok}, {"message", message}};
+  if (extra.is_object())
+    for (const auto& [k, v] : extra.items()) a[k] = v;
+  queue_reliable(frame(a));
+}
+
+void WebSocketSession::handle(const json& msg) {
+  const std::string type = msg["type"].get<std::string>();
+  const json id = msg.value("id", json());
+  const auto policy = static_cast<std::uint16_t>(websocket::close_code::policy_error);
+  const bool estop_open = !(ctx_.info.auth && ctx_.info.auth->params().estop_requires_login);
+  // The e-stop first, from anyone the server lets stop the robot.
+  if (type == "estop") {
+    if (!caller_.who && !estop_open) return close_with(policy, "authenticate first");
+    stop_teleop();
+    const auto r = ctx_.robot.post(runtime::EStop{});
+    ctx_.audit(
+        runtime::EventLevel::kInfo, "control",
+        caller_.describe() + ": websocket estop -> " + (r.accepted ? "accepted" : r.message));
+    return ack(id, r.accepted, r.message);
   }
-  queue_reliable(std::make_shared<const std::string>(reply.dump()));
-  do_read();
+  if (!caller_.who) {
+    // Before authentication: one auth message, nothing else.
+    if (type != "auth" || !msg.contains("token") || !msg["token"].is_string())
+      return close_with(policy, "authenticate first");
+    token_ = msg["token"].get<std::string>();
+    if (ctx_.info.auth) caller_.who = ctx_.info.auth->identify(token_);
+    if (!caller_.who) return close_with(policy, "authentication failed");
+    return admit();
+  }
+  if (type == "ping") return queue_reliable(frame({{"type", "pong"}, {"id", id}}));
+  if (type == "teleop") return teleop(msg);
+  if (type == "subscribe" || type == "unsubscribe") {
+    if (!msg.contains("channels") || !msg["channels"].is_array())
+      return ack(id, false, "'channels' must be a list of channel names");
+    std::bitset<kWsChannelNames.size()> change;
+    for (const auto& c : msg["channels"]) {
+      std::size_t i = 0;
+      while (i < kWsChannelNames.size() && !(c.is_string() && c == kWsChannelNames[i])) ++i;
+      if (i == kWsChannelNames.size())
+        return ack(id, false,
+                   "unknown channel " + c.dump() + " (telemetry, events, mission, gas, costmap)");
+      change.set(i);
+    }
+    if (type == "subscribe") {
+      subscribed_ |= change;
+    } else {
+      subscribed_ &= ~change;
+      // A frame of a channel left, still waiting, is not sent after the ack.
+      for (std::size_t i = 0; i < state_.size(); ++i)
+        if (change.test(i)) state_[i].reset();
+    }
+    json now = json::array();
+    for (std::size_t i = 0; i < kWsChannelNames.size(); ++i)
+      if (subscribed_.test(i)) now.push_back(kWsChannelNames[i]);
+    return ack(id, true, type == "subscribe" ? "subscribed" : "unsubscribed",
+               {{"subscribed", now}});
+  }
+  if (type == "auth") return ack(id, false, "already authenticated as " + caller_.who->user);
+  ack(id, false, "unknown message type '" + type + "'");
 }
 
-void WebSocketSession::send_telemetry(std::shared_ptr<const std::string> message) {
-  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::queue_telemetry,
-                                                          shared_from_this(), std::move(message)));
+void WebSocketSession::teleop(const json& msg) {
+  const json id = msg.value("id", json());
+  if (!caller_.has(Access::kOperator))
+    return ack(id, false,
+               "teleop needs an operator; " + caller_.who->user + " is " +
+                   db::to_string(caller_.who->role));
+  if (!msg.contains("vx_mps") || !msg.contains("wz_rps") || !msg["vx_mps"].is_number() ||
+      !msg["wz_rps"].is_number())
+    return ack(id, false,
+               "teleop is {\"type\": \"teleop\", \"vx_mps\": number, \"wz_rps\": number}");
+  const runtime::Teleop cmd{{msg["vx_mps"].get<double>(), msg["wz_rps"].get<double>()}};
+  const auto r = ctx_.robot.post(cmd);
+  if (!r.accepted) return ack(id, false, r.message);
+  if (!teleop_active_)
+    ctx_.audit(runtime::EventLevel::kInfo, "control", caller_.describe() + ": websocket teleop");
+  teleop_active_ = true;
+  // The dead-man: no twist within kTeleopDeadman -> zero.
+  teleop_timer_.expires_after(kTeleopDeadman);
+  teleop_timer_.async_wait([self = shared_from_this()](beast::error_code e) {
+    if (e) return;  // a newer twist re-armed it, or the session closed
+    self->stop_teleop();
+  });
+  if (!id.is_null()) ack(id, true, r.message);
 }
 
-void WebSocketSession::send_reliable(std::shared_ptr<const std::string> message) {
-  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::queue_reliable,
-                                                          shared_from_this(), std::move(message)));
+void WebSocketSession::stop_teleop() {
+  if (!teleop_active_) return;
+  teleop_active_ = false;
+  teleop_timer_.cancel();
+  ctx_.robot.post(runtime::Teleop{});
+}
+
+void WebSocketSession::send_state(WsChannel channel, std::shared_ptr<const std::string> message) {
+  net::post(ws_.get_executor(),
+            beast::bind_front_handler(&WebSocketSession::queue_state, shared_from_this(), channel,
+                                      std::move(message)));
+}
+
+void WebSocketSession::send_reliable(WsChannel channel,
+                                     std::shared_ptr<const std::string> message) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), channel, m = std::move(message)] {
+    if (self->subscribed(channel)) self->queue_reliable(m);
+  });
 }
 
 void WebSocketSession::close() {
   net::post(ws_.get_executor(), [self = shared_from_this()] {
-    if (self->closing_ || !self->accepted_) return;
-    self->closing_ = true;
-    self->ws_.async_close(websocket::close_code::going_away, [self](beast::error_code) {});
+    self->close_with(static_cast<std::uint16_t>(websocket::close_code::going_away),
+                     "server stopping");
   });
 }
 
-void WebSocketSession::queue_telemetry(std::shared_ptr<const std::string> message) {
-  if (closing_) return;
+void WebSocketSession::queue_state(WsChannel channel, std::shared_ptr<const std::string> message) {
+  if (closing_ || !subscribed(channel)) return;
   check_token();
   if (closing_) return;
-  if (telemetry_) ctx_.hub.count_dropped(1);  // superseded before it went out
-  telemetry_ = std::move(message);
+  auto& slot = state_[static_cast<std::size_t>(channel)];
+  if (slot && channel == WsChannel::kTelemetry) ctx_.hub.count_dropped(1);  // superseded
+  slot = std::move(message);
   if (!writing_) write_next();
 }
 
@@ -171,7 +311,7 @@ void WebSocketSession::queue_reliable(std::shared_ptr<const std::string> message
     // Too far behind to keep every event: close it (the client reconnects
     // and reads the event log), never drop one silently.
     spdlog::warn("websocket: client {} messages behind, closing it", reliable_.size());
-    return close_with(websocket::close_code::policy_error, "too slow");
+    return close_with(kWsCloseTooSlow, "too slow");
   }
   reliable_.push_back(std::move(message));
   if (!writing_) write_next();
@@ -182,11 +322,14 @@ void WebSocketSession::write_next() {
   if (!reliable_.empty()) {
     writing_ = std::move(reliable_.front());
     reliable_.pop_front();
-  } else if (telemetry_) {
-    writing_ = std::move(telemetry_);
-    telemetry_.reset();
   } else {
-    return;
+    for (auto& s : state_) {
+      if (!s) continue;
+      writing_ = std::move(s);
+      s.reset();
+      break;
+    }
+    if (!writing_) return;
   }
   ws_.text(true);
   ws_.async_write(net::buffer(*writing_),

@@ -562,6 +562,7 @@ void Robot::on_telemetry(time::Time now) {
   if (sampling_) {
     t.sampling = sampling_->phase_text();
     t.closure_elapsed_s = sampling_->closure_elapsed_s(now);
+    t.gas = sampling_->live_gas();
   }
   t.mission = mission_telemetry(now);
 

@@ -131,6 +131,7 @@ void SamplingCycle::on_record(const std::string& analyzer, const hal::AnalyzerRe
   const Point p{t, rec.co2_ppm.value_or(nan), rec.ch4_ppb.value_or(nan), rec.n2o_ppb.value_or(nan),
                 rec.h2o_ppm.value_or(nan)};
   r.samples.push_back(p);
+  r.last_analyzer = analyzer;
   GasSampleRecord g;
   g.visit_key = r.request.visit_key;
   g.analyzer = analyzer;
@@ -143,6 +144,22 @@ void SamplingCycle::on_record(const std::string& analyzer, const hal::AnalyzerRe
   g.cell_pressure_pa = rec.cell_pressure_pa;
   g.diag = rec.diag;
   outbox_.offer(std::move(g));
+}
+
+LiveGas SamplingCycle::live_gas() const {
+  LiveGas g;
+  if (!run_ || run_->samples.empty()) return g;
+  const Point& p = run_->samples.back();
+  g.visit_key = run_->request.visit_key;
+  g.ring = run_->request.ring;
+  g.analyzer = run_->last_analyzer;
+  g.count = run_->samples.size();
+  g.t_s = p.t;
+  g.co2_ppm = p.co2;
+  g.ch4_ppb = p.ch4;
+  g.n2o_ppb = p.n2o;
+  g.h2o_ppm = p.h2o;
+  return g;
 }
 
 void SamplingCycle::finish_closure(time::Time now) {

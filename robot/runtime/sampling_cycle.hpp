@@ -60,6 +60,8 @@ class SamplingCycle {
   std::string phase_text() const;
   /// Since the chamber touched down [s]; 0 before.
   double closure_elapsed_s(time::Time now) const;
+  /// The closure's newest analyzer record (empty visit key when none).
+  LiveGas live_gas() const;
   const SamplingParams& params() const { return params_; }
 
  private:
@@ -78,6 +80,7 @@ class SamplingCycle {
     /// Every analyzer record of the closure; a gas an analyzer does not
     /// measure is NaN, so each record carries its own analyzer's H2O.
     std::vector<Point> samples;
+    std::string last_analyzer;  ///< whose record samples.back() is
     std::vector<GasFlux> fluxes;
   };
   void finish_closure(time::Time now);

@@ -96,6 +96,20 @@ struct SinkHealth {
   std::array<std::uint64_t, 7> failed{};
 };
 
+/// The newest analyzer record of the closure under way (the gas channel
+/// of the WebSocket); `visit_key` is empty when no closure records.
+struct LiveGas {
+  std::string visit_key;
+  std::string ring;
+  std::string analyzer;
+  std::uint64_t count = 0;  ///< records of the closure so far
+  double t_s = 0.0;  ///< since the chamber touched down [s]
+  double co2_ppm = std::numeric_limits<double>::quiet_NaN();
+  double ch4_ppb = std::numeric_limits<double>::quiet_NaN();
+  double n2o_ppb = std::numeric_limits<double>::quiet_NaN();
+  double h2o_ppm = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct Telemetry {
   std::uint64_t seq = 0;
   double sim_time_s = 0.0;  ///< loop clock [s] (real time on hardware)
@@ -118,6 +132,7 @@ struct Telemetry {
   std::uint64_t loop_overruns = 0;
   std::uint64_t records_dropped = 0;  ///< storage queue overflow count
   SinkHealth storage;                 ///< the record sink's last report
+  LiveGas gas;                        ///< the closure's newest record
   std::string lift_state = "none";    ///< lift::to_string of the lift controller
   double lift_mm = 0.0;               ///< carriage below the top switch [mm]
   std::string sampling;               ///< "" or "<ring>: <phase>"

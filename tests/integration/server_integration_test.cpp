@@ -470,7 +470,8 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   }
   EXPECT_EQ(telemetry, 10);
 
-  // A ping gets a pong; garbage gets an error message, not a dropped socket.
+  // A ping gets a pong; garbage gets a refusal (an ack with ok false), not a
+  // dropped socket.
   ws.write(net::buffer(std::string(R"({"type":"ping","id":7})")));
   ws.write(net::buffer(std::string("garbage")));
   bool pong = false;
@@ -478,7 +479,7 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   for (int i = 0; i < 50 && !(pong && error); ++i) {
     const auto m = client.next();
     pong = pong || (m["type"] == "pong" && m["id"] == 7);
-    error = error || m["type"] == "error";
+    error = error || (m["type"] == "ack" && m["ok"] == false && m["id"].is_null());
   }
   EXPECT_TRUE(pong);
   EXPECT_TRUE(error);

@@ -217,7 +217,8 @@ function connect(attempt = 0): void {
   const proto = location.protocol === "https:" ? "wss:" : "ws:";
   const url = new URL("/api/v1/ws", location.href);
   url.protocol = proto;
-  const ws = new WebSocket(url);
+  // Protocol v1 (docs/websocket.md); the cookie authenticates the upgrade.
+  const ws = new WebSocket(url, "wetexplorer.v1");
   ws.onopen = () => {
     attempt = 0;
     setLink("live");
@@ -237,6 +238,7 @@ function connect(attempt = 0): void {
   ws.onclose = (ev) => {
     setLink("offline");
     // 1008: the login expired or was revoked; ask again instead of retrying.
+    // 4001 (too slow) and the rest: reconnect.
     if (ev.code === 1008) {
       void showLogin();
       return;

@@ -127,7 +127,11 @@ export interface Hello {
   site: string;
 }
 
-export type ServerMessage = Telemetry | RobotEvent | Hello | { type: "pong" | "error" };
+export type ServerMessage =
+  | Telemetry
+  | RobotEvent
+  | Hello
+  | { type: "pong" | "ack" | "auth_required" | "mission" | "gas" | "costmap" };
 
 export interface PlanReply {
   status: string;
