@@ -182,6 +182,7 @@ robot:
     executor:
       mode: paced        # paced: follows the wall clock; lockstep: as fast as possible (batch runs)
       sim_speed: 1.0     # simulated seconds per wall second in paced mode (twin only)
+      realtime_priority: 0  # 1-99: the loop thread under SCHED_FIFO (needs CAP_SYS_NICE; keeps its period under server load); 0: off
     rates_hz:
       encoders: 50       # motor controller reports and odometry
       control: 30        # controller and mode logic (the paper's ~30 Hz)

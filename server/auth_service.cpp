@@ -151,6 +151,14 @@ std::optional<Principal> AuthService::identify(std::string_view token) {
   if (token.empty() || token.size() > 256) return std::nullopt;
   const std::string hash = hash_token(token);
   const double now = clock_();
+  const auto steady = std::chrono::steady_clock::now();
+  {
+    std::shared_lock lock(cache_mutex_);
+    if (const auto it = cache_.find(hash);
+        it != cache_.end() && steady < it->second.until && now < it->second.who.expires_unix_s)
+      return it->second.who;
+  }
+  const std::uint64_t generation = revocations_.load();
   std::lock_guard lock(lookup_mutex_);
   db::UserRepository users(*lookup_db_);
   std::optional<db::TokenOwner> owner;
@@ -171,8 +179,14 @@ std::optional<Principal> AuthService::identify(std::string_view token) {
     }
   }
   if (touched_.size() > 4096) touched_.clear();
-  return Principal{owner->user.id, std::move(owner->user.name), owner->user.role, owner->token_id,
-                   owner->kind,    owner->expires_unix_s};
+  Principal who{owner->user.id, std::move(owner->user.name), owner->user.role, owner->token_id,
+                owner->kind,    owner->expires_unix_s};
+  {
+    std::unique_lock cache_lock(cache_mutex_);
+    if (cache_.size() > 4096) cache_.clear();
+    if (generation == revocations_.load()) cache_[hash] = Cached{who, steady + kCacheFor};
+  }
+  return who;
 }
 
 void AuthService::on_revoked(RevocationFn fn) {
@@ -181,6 +195,14 @@ void AuthService::on_revoked(RevocationFn fn) {
 }
 
 void AuthService::revoked(std::int64_t token_id, std::int64_t user_id) {
+  {
+    std::unique_lock cache_lock(cache_mutex_);
+    ++revocations_;
+    std::erase_if(cache_, [&](const auto& entry) {
+      const Principal& p = entry.second.who;
+      return token_id != 0 ? p.token_id == token_id : p.user_id == user_id;
+    });
+  }
   std::lock_guard lock(listener_mutex_);
   if (listener_) listener_(token_id, user_id);
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -10,9 +11,11 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include "db/user_repository.hpp"
@@ -92,8 +95,12 @@ class AuthService {
   bool submit(Job job);
 
   /// The live token's owner, or empty (unknown, expired, revoked, or its
-  /// user removed). Any thread.
+  /// user removed). Any thread. An answer is remembered for kCacheFor, so
+  /// a busy client costs one database read a second; a revocation through
+  /// this service forgets it at once, one by another process (`wetexplorer
+  /// token revoke`) counts within kCacheFor.
   std::optional<Principal> identify(std::string_view token);
+  static constexpr std::chrono::milliseconds kCacheFor{1000};
   /// Jobs call this after revoking tokens; the listener closes their sockets.
   void revoked(std::int64_t token_id, std::int64_t user_id);
   void on_revoked(RevocationFn fn);
@@ -119,6 +126,14 @@ class AuthService {
 
   std::mutex lookup_mutex_;
   std::unique_ptr<db::Database> lookup_db_;
+  struct Cached {
+    Principal who;
+    std::chrono::steady_clock::time_point until;
+  };
+  std::shared_mutex cache_mutex_;
+  std::unordered_map<std::string, Cached> cache_;  ///< token hash -> its owner, for a while
+  /// Counts revocations: a lookup that raced one is not cached.
+  std::atomic<std::uint64_t> revocations_{0};
   std::map<std::int64_t, double> touched_;  ///< token id -> last_used written [unix s]
 
   std::unique_ptr<db::Database> job_db_;

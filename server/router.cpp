@@ -45,16 +45,38 @@ Response command_response(const Request& req, const runtime::CommandResult& r) {
 namespace {
 
 Response status(const Request& req, ServerContext& ctx) {
-  auto body = telemetry_to_json(ctx.robot.telemetry());
-  body["version"] = ctx.info.version;
-  body["site"] = ctx.info.site_name;
-  body["uptime_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
-  body["websocket_clients"] = ctx.hub.size();
-  body["connections"] = ctx.connections.load();
-  body["refused_connections"] = ctx.refused_connections.load();
-  body["websocket_dropped_telemetry"] = ctx.hub.dropped();
-  return json_response(req, http::status::ok, body);
+  // The telemetry part is serialized once per telemetry frame (20 Hz), not
+  // per request: it is most of the work of the most polled route. The
+  // server's own figures are spliced in fresh.
+  const auto t = ctx.robot.telemetry();
+  std::shared_ptr<const std::string> telemetry;
+  {
+    std::lock_guard lock(ctx.status_cache.mutex);
+    if (!ctx.status_cache.body || ctx.status_cache.seq != t.seq) {
+      ctx.status_cache.seq = t.seq;
+      ctx.status_cache.body = std::make_shared<const std::string>(telemetry_to_json(t).dump());
+    }
+    telemetry = ctx.status_cache.body;
+  }
+  const nlohmann::json extra{
+      {"version", ctx.info.version},
+      {"site", ctx.info.site_name},
+      {"uptime_s",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count()},
+      {"websocket_clients", ctx.hub.size()},
+      {"connections", ctx.connections.load()},
+      {"refused_connections", ctx.refused_connections.load()},
+      {"websocket_dropped_telemetry", ctx.hub.dropped()}};
+  Response res = json_response(req, http::status::ok, nlohmann::json::object());
+  // {"telemetry..."} + {"extra..."} -> {"telemetry...","extra..."}
+  std::string body = *telemetry;
+  body.pop_back();
+  const std::string more = extra.dump();
+  body += ',';
+  body.append(more, 1, std::string::npos);
+  res.body() = std::move(body);
+  res.prepare_payload();
+  return res;
 }
 
 Response demo(const Request& req, ServerContext& ctx) {

@@ -112,6 +112,11 @@ struct Server::Impl {
     net::post(broadcasts, [this, t] {
       auto body = telemetry_to_json(t);
       body["type"] = "telemetry";
+      // When the frame left for the clients (wall clock): their delivery
+      // latency is their receive time minus this.
+      body["server_time_unix_ms"] = std::chrono::duration<double, std::milli>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count();
       ctx.hub.broadcast_state(WsChannel::kTelemetry,
                               std::make_shared<const std::string>(body.dump()));
       // The mission channel: the mission's part of telemetry, when it changed.

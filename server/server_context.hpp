@@ -30,6 +30,12 @@ struct ServerContext {
   std::atomic<int> connections{0};  ///< sessions alive (ConnectionSlot)
   std::atomic<std::uint64_t> refused_connections{0};
   HttpMetrics http_metrics;  ///< /metrics: requests by route, status, latency
+  /// GET /api/v1/status's telemetry part, serialized once per telemetry seq.
+  struct StatusCache {
+    std::mutex mutex;
+    std::uint64_t seq = 0;
+    std::shared_ptr<const std::string> body;
+  } status_cache;
 
   /// Replies that another thread finishes later (a plan preview on the
   /// robot's planning worker). Each waiting completion owns its session;

@@ -115,6 +115,12 @@ if(WE_BUILD_BENCH)
   target_compile_options(storage_crash_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(storage_crash_bench PRIVATE we_db)
   set_target_properties(storage_crash_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  # Run by hand (needs wrk and nginx-light): not a ctest.
+  add_executable(load_bench bench/load_bench.cpp)
+  target_compile_options(load_bench PRIVATE ${WE_WARNINGS})
+  target_link_libraries(load_bench PRIVATE we_server CLI11::CLI11 spdlog::spdlog Boost::system
+                        Boost::headers nlohmann_json::nlohmann_json)
+  set_target_properties(load_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   add_executable(twin_bench bench/twin_bench.cpp)
   target_compile_options(twin_bench PRIVATE ${WE_WARNINGS})
   target_link_libraries(twin_bench PRIVATE we_sim we_config benchmark::benchmark)

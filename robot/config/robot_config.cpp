@@ -380,7 +380,7 @@ void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path,
 void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path,
                    time::ExecutorParams& out) {
   if (!r.expect_map(n, path)) return;
-  r.expect_keys(n, path, {"mode", "sim_speed"});
+  r.expect_keys(n, path, {"mode", "sim_speed", "realtime_priority"});
   std::string mode;
   if (r.get(n, "mode", path, mode)) {
     if (mode == "paced") {
@@ -392,6 +392,7 @@ void read_executor(YamlReader& r, const YAML::Node& n, const std::string& path,
     }
   }
   r.get(n, "sim_speed", path, out.speed_factor);
+  r.get(n, "realtime_priority", path, out.realtime_priority);
   std::vector<std::string> errors;
   for (auto e : out.validate()) {
     if (e.rfind("speed_factor", 0) == 0) e.replace(0, 12, "sim_speed");

@@ -286,6 +286,17 @@ void Robot::start() {
   if (thread_.joinable()) throw std::logic_error("robot: already started");
   if (perception_) perception_->start_worker();
   planning_->start_worker();
+  if (executor_.params().realtime_priority > 0) {
+    // Said once the loop runs (run() sets the priority on its own thread).
+    executor_.post([this] {
+      const std::string why = executor_.realtime_error();
+      emit(why.empty() ? EventLevel::kInfo : EventLevel::kWarning, "loop",
+           why.empty() ? "robot loop at real-time priority " +
+                             std::to_string(executor_.params().realtime_priority)
+                       : "robot loop stays at the normal priority: " + why,
+           executor_.clock().now());
+    });
+  }
   thread_ = std::thread([this] { executor_.run(); });
 }
 

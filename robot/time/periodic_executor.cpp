@@ -1,6 +1,10 @@
 #include "robot/time/periodic_executor.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +18,9 @@ std::vector<std::string> ExecutorParams::validate() const {
     m << "speed_factor: must be a positive number (got " << speed_factor << ")";
     errors.push_back(m.str());
   }
+  if (realtime_priority < 0 || realtime_priority > 99)
+    errors.push_back("realtime_priority: must be within [0, 99] (got " +
+                     std::to_string(realtime_priority) + ")");
   return errors;
 }
 
@@ -56,7 +63,21 @@ std::size_t PeriodicExecutor::add_task(std::string name, double rate_hz, Task ta
 
 void PeriodicExecutor::run_for(Time duration) { run_until(clock_.now() + duration, true); }
 
-void PeriodicExecutor::run() { run_until(Time::max(), false); }
+void PeriodicExecutor::run() {
+  if (params_.realtime_priority > 0 && params_.mode == ExecutorMode::kPaced) {
+    sched_param sp{};
+    sp.sched_priority = params_.realtime_priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    std::lock_guard lock(mutex_);
+    realtime_error_ = rc == 0 ? "" : std::strerror(rc);
+  }
+  run_until(Time::max(), false);
+}
+
+std::string PeriodicExecutor::realtime_error() const {
+  std::lock_guard lock(mutex_);
+  return realtime_error_;
+}
 
 void PeriodicExecutor::stop() {
   {
@@ -150,6 +171,13 @@ void PeriodicExecutor::run_until(Time end, bool bounded) {
         e.tick += skipped;
         e.stats.overruns += static_cast<std::uint64_t>(skipped);
       }
+      const double late_wall_s =
+          std::max(0.0, std::chrono::duration<double>(late).count() / params_.speed_factor);
+      std::size_t bucket = 0;
+      while (bucket < TaskStats::kLateBounds.size() && late_wall_s > TaskStats::kLateBounds[bucket])
+        ++bucket;
+      ++e.stats.late_histogram[bucket];
+      e.stats.max_late_wall_s = std::max(e.stats.max_late_wall_s, late_wall_s);
       const auto w0 = std::chrono::steady_clock::now();
       e.fn(clock_.now());
       const double dt =

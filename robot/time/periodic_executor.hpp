@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -24,6 +25,10 @@ struct ExecutorParams {
   ExecutorMode mode = ExecutorMode::kPaced;
   /// Simulated seconds per wall-clock second in paced mode (1 = real time).
   double speed_factor = 1.0;
+  /// 1-99: run() puts its thread under SCHED_FIFO at this priority (paced
+  /// mode), so the loop keeps its period while the server is loaded; needs
+  /// CAP_SYS_NICE (or root). 0: the default scheduler.
+  int realtime_priority = 0;
 
   /// Problems as "field: message (value)"; empty when valid.
   std::vector<std::string> validate() const;
@@ -34,12 +39,20 @@ struct ExecutorParams {
 /// long); overrun ticks are skipped, not run in a burst, so a late task keeps
 /// its phase. Wall times are measured around each run.
 struct TaskStats {
+  /// Upper bounds of the lateness histogram's buckets [s of wall clock];
+  /// the last bucket takes everything later.
+  static constexpr std::array<double, 10> kLateBounds = {1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3,
+                                                         5e-3, 1e-2,   2e-2, 5e-2, 1e-1};
   std::string name;
   double rate_hz = 0.0;
   std::uint64_t runs = 0;
   std::uint64_t overruns = 0;
   double max_run_wall_s = 0.0;
   double total_run_wall_s = 0.0;
+  /// How late each run started after its deadline, in wall-clock time
+  /// (paced mode; zero in lockstep): the loop's period jitter.
+  std::array<std::uint64_t, kLateBounds.size() + 1> late_histogram{};
+  double max_late_wall_s = 0.0;
 };
 
 /// Single-threaded periodic scheduler for the robot loop (DESIGN.md section 4):
@@ -63,6 +76,9 @@ class PeriodicExecutor {
   void run_for(Time duration);
   /// Runs until stop() is called (from a task, a posted function or another thread).
   void run();
+  /// After run() started: "" when the thread got its real-time priority (or
+  /// none was asked), else why not (e.g. "Operation not permitted").
+  std::string realtime_error() const;
   /// Thread-safe; wakes a sleeping loop.
   void stop();
   bool stopped() const;
@@ -98,6 +114,7 @@ class PeriodicExecutor {
   std::condition_variable cv_;
   std::vector<std::function<void()>> posted_;
   bool stop_ = false;
+  std::string realtime_error_;
   std::vector<TaskStats> stats_snapshot_;
 
   // Paced mode maps loop time to the wall clock: wall = wall0 + (t - t0) / factor.

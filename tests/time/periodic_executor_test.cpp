@@ -88,6 +88,40 @@ TEST(PeriodicExecutor, PacedOnSteadyClockSleepsUntilDeadlines) {
   EXPECT_GE(wall, 0.28);
 }
 
+TEST(PeriodicExecutor, PacedTicksRecordHowLateTheyStartedInWallTime) {
+  SteadyClock clock;
+  PeriodicExecutor ex(clock, {ExecutorMode::kPaced, 1.0});
+  // Both due together; the first takes 4 ms, so the second starts at least
+  // 4 ms after its deadline every time.
+  ex.add_task("slow", 50, [](Time) { std::this_thread::sleep_for(std::chrono::milliseconds(4)); });
+  ex.add_task("after", 50, [](Time) {});
+  ex.run_for(milliseconds(200));
+  const auto stats = ex.stats();
+  const auto& after = stats[1];
+  ASSERT_GE(after.runs, 8u);
+  std::uint64_t counted = 0, late = 0;
+  for (std::size_t b = 0; b < after.late_histogram.size(); ++b) {
+    counted += after.late_histogram[b];
+    // Buckets above 2 ms (bounds index 4 is 2e-3 s).
+    if (b > 4) late += after.late_histogram[b];
+  }
+  EXPECT_EQ(counted, after.runs);
+  EXPECT_EQ(late, after.runs);
+  EXPECT_GE(after.max_late_wall_s, 0.004);
+  EXPECT_LT(stats[0].max_late_wall_s, after.max_late_wall_s);
+}
+
+TEST(PeriodicExecutor, ARealTimePriorityOutsideOneToNinetyNineIsRefused) {
+  ExecutorParams p;
+  p.realtime_priority = 20;
+  EXPECT_TRUE(p.validate().empty());
+  p.realtime_priority = 100;
+  ASSERT_EQ(p.validate().size(), 1u);
+  EXPECT_NE(p.validate()[0].find("realtime_priority"), std::string::npos);
+  p.realtime_priority = -1;
+  EXPECT_EQ(p.validate().size(), 1u);
+}
+
 TEST(PeriodicExecutor, SlowTaskIsCountedAsOverrunAndSkipsTicks) {
   SimClock clock;
   PeriodicExecutor ex(clock, {ExecutorMode::kPaced, 1.0});
