@@ -180,8 +180,9 @@ TEST_F(Auth, RepeatedWrongPasswordsAreThrottledButTheEStopIsNot) {
   // The account now waits a second before its next try.
   auto r = request_as("-", port_, http::verb::post, "/api/v1/auth/login", bad);
   EXPECT_EQ(r.status, 429u) << r.body;
-  // Past the address's bucket (3 tries, then one a minute) even the right
-  // password waits.
+  // After the wait, one more wrong try; the account's wait has doubled to
+  // 2 s, so even the right password is refused for now (the address's
+  // bucket is LoginThrottle's unit test).
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   EXPECT_EQ(as("-", http::verb::post, "/api/v1/auth/login", bad).status, 401u);
   r = as("-", http::verb::post, "/api/v1/auth/login",
