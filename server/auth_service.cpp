@@ -63,14 +63,13 @@ std::string password_problem(std::string_view password, const AuthParams& p) {
 
 AuthService::AuthService(std::filesystem::path db_path, AuthParams params, Clock clock)
     : path_(std::move(db_path)),
-      params_(std::move(params)),
+      params_(common::validated(params, "server.auth")),
       clock_(clock ? std::move(clock) : Clock([] {
         return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
             .count();
       })),
-      throttle_(params_.throttle) {
-  if (auto errors = params_.validate(); !errors.empty())
-    throw std::invalid_argument(common::join_errors("server.auth", errors));
+      throttle_(params_.throttle),
+      jobs_(params_.max_queued) {
   init_sodium();
   lookup_db_ = std::make_unique<db::Database>(path_);
   job_db_ = std::make_unique<db::Database>(path_);
@@ -94,50 +93,29 @@ std::string AuthService::setup_secret() const {
 }
 
 void AuthService::start() {
-  std::lock_guard lock(mutex_);
-  if (started_ || stopping_) return;
+  if (started_ || jobs_.closed()) return;
   started_ = true;
   thread_ = std::thread([this] { run(); });
 }
 
 void AuthService::stop() {
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_ && !thread_.joinable()) return;
-    stopping_ = true;
-  }
-  cv_.notify_all();
+  jobs_.close();
   if (thread_.joinable()) thread_.join();
   // Jobs never run (not started, or queued after the end) still answer.
-  std::deque<Job> left;
-  {
-    std::lock_guard lock(mutex_);
-    left.swap(jobs_);
-  }
-  for (auto& job : left) job(nullptr, "the login service has stopped");
+  while (auto job = jobs_.pop()) (*job)(nullptr, "the login service has stopped");
 }
 
-bool AuthService::submit(Job job) {
-  std::lock_guard lock(mutex_);
-  if (stopping_ || jobs_.size() >= params_.max_queued) return false;
-  jobs_.push_back(std::move(job));
-  cv_.notify_one();
-  return true;
-}
+bool AuthService::submit(Job job) { return jobs_.push(std::move(job)); }
 
 void AuthService::run() {
+  // Until closed and drained: what was queued before the stop runs.
   for (;;) {
-    Job job;
-    {
-      std::unique_lock lock(mutex_);
-      cv_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
-      if (jobs_.empty()) return;
-      job = std::move(jobs_.front());
-      jobs_.pop_front();
-    }
+    jobs_.wait();
+    auto job = jobs_.pop();
+    if (!job) return;  // closed, nothing left
     Store store{*job_db_, *job_users_, clock_()};
     try {
-      job(&store, "");
+      (*job)(&store, "");
     } catch (const std::exception& e) {
       // A job answers its request itself; one that throws (a database
       // error) must not end the service.

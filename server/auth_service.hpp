@@ -2,9 +2,7 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -20,6 +18,7 @@
 
 #include "db/user_repository.hpp"
 #include "server/credentials.hpp"
+#include "server/job_queue.hpp"
 #include "server/login_throttle.hpp"
 
 namespace we::db {
@@ -145,10 +144,7 @@ class AuthService {
   std::mutex listener_mutex_;
   RevocationFn listener_;
 
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<Job> jobs_;
-  bool stopping_ = false;
+  JobQueue<Job> jobs_;
   bool started_ = false;
   std::thread thread_;
 };

@@ -120,10 +120,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   if (auto refusal = refuse_access(req, caller, access)) {
     // A logged-in user refused for their role is worth knowing; anonymous
     // 401s are not recorded (a flood of them must not fill the event log).
-    if (caller.who)
-      audit(caller.describe() + ": " + std::string(to_std(req.method_string())) + " " +
-                std::string(path_of(req)),
-            refusal->result_int());
+    if (caller.who) audit(action_of(req, caller), refusal->result_int());
     return send(std::move(*refusal));
   }
   // Who changed what is an event (the login routes record their own).
@@ -132,9 +129,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
                        method != http::verb::options && path_of(req).starts_with("/api/") &&
                        !is_auth_route(req);
   std::string action;
-  if (audited)
-    action = caller.describe() + ": " + std::string(to_std(req.method_string())) + " " +
-             std::string(path_of(req));
+  if (audited) action = action_of(req, caller);
   if (!is_deferred(req)) {
     Response res = handle_request(req, ctx_);
     if (audited) audit(action, res.result_int());
@@ -156,6 +151,10 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   if (id == 0) return do_close();  // shutting down
   handle_request_async(req, ctx_, caller,
                        [deferred, id](Reply res) { deferred->complete(id, std::move(res)); });
+}
+
+std::string HttpSession::action_of(const Request& req, const Caller& caller) {
+  return caller.describe() + ": " + method_ + " " + std::string(path_of(req));
 }
 
 void HttpSession::audit(const std::string& action, unsigned status) {

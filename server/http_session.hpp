@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "server/access.hpp"
 #include "server/beast.hpp"
 #include "server/server_context.hpp"
 
@@ -29,6 +30,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_write(bool close, beast::error_code ec, std::size_t bytes);
   void do_close();
   bool upgrade_allowed(const Request& req, std::string& why) const;
+  /// "ana (operator) from 10.0.0.2: POST /api/v1/robot/demo": who, method, path.
+  std::string action_of(const Request& req, const Caller& caller);
   /// A "control" event: `action` (who, method, path) and the status answered.
   void audit(const std::string& action, unsigned status);
   /// Counts the answer in /metrics (route_, status, time since read_at_).

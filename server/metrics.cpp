@@ -158,29 +158,29 @@ std::string render_metrics(ServerContext& ctx) {
            static_cast<unsigned long long>(t.storage.failed[i]));
 
   const auto tasks = ctx.robot.loop_stats();
-  header(out, "wetexplorer_loop_task_runs_total", "counter", "Ticks a robot loop task ran.");
-  for (const auto& s : tasks)
-    append(out, "wetexplorer_loop_task_runs_total{task=\"%s\"} %llu\n", escaped(s.name).c_str(),
-           static_cast<unsigned long long>(s.runs));
-  header(out, "wetexplorer_loop_task_overruns_total", "counter",
-         "Ticks a robot loop task skipped because the loop reached them late.");
-  for (const auto& s : tasks)
-    append(out, "wetexplorer_loop_task_overruns_total{task=\"%s\"} %llu\n", escaped(s.name).c_str(),
-           static_cast<unsigned long long>(s.overruns));
-  header(out, "wetexplorer_loop_task_period_seconds", "gauge", "A robot loop task's period.");
-  for (const auto& s : tasks)
-    append(out, "wetexplorer_loop_task_period_seconds{task=\"%s\"} %.6f\n", escaped(s.name).c_str(),
-           s.rate_hz > 0 ? 1.0 / s.rate_hz : 0.0);
-  header(out, "wetexplorer_loop_task_run_seconds_total", "counter",
-         "Wall-clock time spent running a robot loop task.");
-  for (const auto& s : tasks)
-    append(out, "wetexplorer_loop_task_run_seconds_total{task=\"%s\"} %.6f\n",
-           escaped(s.name).c_str(), s.total_run_wall_s);
-  header(out, "wetexplorer_loop_task_max_run_seconds", "gauge",
-         "The longest single run of a robot loop task.");
-  for (const auto& s : tasks)
-    append(out, "wetexplorer_loop_task_max_run_seconds{task=\"%s\"} %.6f\n",
-           escaped(s.name).c_str(), s.max_run_wall_s);
+  // One series per robot loop task.
+  auto per_task = [&](const char* name, const char* type, const char* help, auto value) {
+    header(out, name, type, help);
+    for (const auto& s : tasks)
+      append(out, "%s{task=\"%s\"} %.15g\n", name, escaped(s.name).c_str(),
+             static_cast<double>(value(s)));
+  };
+  per_task("wetexplorer_loop_task_runs_total", "counter", "Ticks a robot loop task ran.",
+           [](const auto& s) { return s.runs; });
+  per_task("wetexplorer_loop_task_overruns_total", "counter",
+           "Ticks a robot loop task skipped because the loop reached them late.",
+           [](const auto& s) { return s.overruns; });
+  per_task("wetexplorer_loop_task_period_seconds", "gauge", "A robot loop task's period.",
+           [](const auto& s) { return s.rate_hz > 0 ? 1.0 / s.rate_hz : 0.0; });
+  per_task("wetexplorer_loop_task_run_seconds_total", "counter",
+           "Wall-clock time spent running a robot loop task.",
+           [](const auto& s) { return s.total_run_wall_s; });
+  per_task("wetexplorer_loop_task_max_run_seconds", "gauge",
+           "The longest single run of a robot loop task.",
+           [](const auto& s) { return s.max_run_wall_s; });
+  per_task("wetexplorer_loop_task_max_late_seconds", "gauge",
+           "The latest a robot loop task's run started after its deadline (wall clock).",
+           [](const auto& s) { return s.max_late_wall_s; });
   return out;
 }
 

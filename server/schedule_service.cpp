@@ -89,7 +89,8 @@ ScheduleService::ScheduleService(std::filesystem::path db_path, MissionPort& por
     : path_(std::move(db_path)),
       port_(port),
       clock_(clock ? std::move(clock) : Clock(system_now)),
-      params_(common::validated(params, "scheduler")) {
+      params_(common::validated(params, "scheduler")),
+      jobs_(params_.max_queued) {
   open();
 }
 
@@ -107,41 +108,22 @@ void ScheduleService::open() {
 }
 
 void ScheduleService::start() {
-  std::lock_guard lock(mutex_);
-  if (started_ || stopping_) return;
+  if (started_ || jobs_.closed()) return;
   started_ = true;
   thread_ = std::thread([this] { run(); });
 }
 
 void ScheduleService::stop() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  cv_.notify_all();
+  jobs_.close();
   if (thread_.joinable()) thread_.join();
   run_jobs();  // what was queued before the stop still gets its reply
 }
 
-bool ScheduleService::submit(Job job) {
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_ || jobs_.size() >= params_.max_queued) return false;
-    jobs_.push_back(std::move(job));
-  }
-  cv_.notify_all();
-  return true;
-}
+bool ScheduleService::submit(Job job) { return jobs_.push(std::move(job)); }
 
 void ScheduleService::run_jobs() {
-  for (;;) {
-    Job job;
-    {
-      std::lock_guard lock(mutex_);
-      if (jobs_.empty()) return;
-      job = std::move(jobs_.front());
-      jobs_.pop_front();
-    }
+  while (auto next = jobs_.pop()) {
+    Job& job = *next;
     if (!db_) open();
     if (!db_) {
       job(nullptr, open_error_);
@@ -163,11 +145,8 @@ void ScheduleService::run() {
       std::chrono::duration<double>(params_.tick_s));
   auto next_tick = std::chrono::steady_clock::now();
   for (;;) {
-    {
-      std::unique_lock lock(mutex_);
-      cv_.wait_until(lock, next_tick, [this] { return stopping_ || !jobs_.empty(); });
-      if (stopping_) return;
-    }
+    jobs_.wait_until(next_tick);
+    if (jobs_.closed()) return;  // stop() answers what is left
     run_jobs();
     if (std::chrono::steady_clock::now() >= next_tick) {
       try {

@@ -15,6 +15,7 @@
 
 #include "robot/mission/schedule.hpp"
 #include "robot/runtime/types.hpp"
+#include "server/job_queue.hpp"
 
 namespace we::db {
 class Database;
@@ -119,10 +120,7 @@ class ScheduleService {
   std::vector<Pending> pending_;
   bool reload_ = true;
 
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<Job> jobs_;
-  bool stopping_ = false;
+  JobQueue<Job> jobs_;
   bool started_ = false;
   std::thread thread_;
 };

@@ -13,6 +13,9 @@ using nlohmann::json;
 
 namespace {
 
+// RFC 6455's 1008: a login that failed, expired or was revoked.
+constexpr auto kPolicy = static_cast<std::uint16_t>(websocket::close_code::policy_error);
+
 std::shared_ptr<const std::string> frame(const json& j) {
   return std::make_shared<const std::string>(j.dump());
 }
@@ -84,8 +87,7 @@ void WebSocketSession::on_accept(beast::error_code ec) {
     auth_timer_.expires_after(kAuthTimeout);
     auth_timer_.async_wait([self = shared_from_this()](beast::error_code e) {
       if (e || self->caller_.who) return;
-      self->close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
-                       "no auth message");
+      self->close_with(kPolicy, "no auth message");
     });
   }
   do_read();
@@ -130,10 +132,8 @@ void WebSocketSession::close_if_revoked(std::int64_t token_id, std::int64_t user
   const bool hit =
       token_id != 0 ? caller_.who->token_id == token_id : caller_.who->user_id == user_id;
   if (!hit) return;
-  net::post(ws_.get_executor(), [self = shared_from_this()] {
-    self->close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
-                     "token revoked");
-  });
+  net::post(ws_.get_executor(),
+            [self = shared_from_this()] { self->close_with(kPolicy, "token revoked"); });
 }
 
 void WebSocketSession::check_token() {
@@ -141,14 +141,13 @@ void WebSocketSession::check_token() {
   if (now < next_check_) return;
   next_check_ = now + std::chrono::seconds(2);
   if (!caller_.who || !ctx_.info.auth) return;
-  const auto policy = static_cast<std::uint16_t>(websocket::close_code::policy_error);
   if (ctx_.info.auth->now() >= caller_.who->expires_unix_s)
-    return close_with(policy, "session expired");
+    return close_with(kPolicy, "session expired");
   // A token revoked by another process (`wetexplorer token revoke`) is
   // found by looking it up again.
   if (now < next_lookup_) return;
   next_lookup_ = now + std::chrono::seconds(30);
-  if (!ctx_.info.auth->identify(token_)) close_with(policy, "token revoked");
+  if (!ctx_.info.auth->identify(token_)) close_with(kPolicy, "token revoked");
 }
 
 void WebSocketSession::do_read() {
@@ -166,9 +165,7 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   buffer_.consume(buffer_.size());
   const auto msg = json::parse(text, nullptr, false);
   if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string()) {
-    if (!caller_.who)
-      return close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
-                        "authenticate first");
+    if (!caller_.who) return close_with(kPolicy, "authenticate first");
     ack(nullptr, false, "messages are JSON objects with a string 'type'");
     return do_read();
   }
@@ -190,11 +187,10 @@ void WebSocketSession::ack(const json& id, bool ok, const std::string& message, 
 void WebSocketSession::handle(const json& msg) {
   const std::string type = msg["type"].get<std::string>();
   const json id = msg.value("id", json());
-  const auto policy = static_cast<std::uint16_t>(websocket::close_code::policy_error);
   const bool estop_open = !(ctx_.info.auth && ctx_.info.auth->params().estop_requires_login);
   // The e-stop first, from anyone the server lets stop the robot.
   if (type == "estop") {
-    if (!caller_.who && !estop_open) return close_with(policy, "authenticate first");
+    if (!caller_.who && !estop_open) return close_with(kPolicy, "authenticate first");
     stop_teleop();
     const auto r = ctx_.robot.post(runtime::EStop{});
     ctx_.audit(
@@ -205,10 +201,10 @@ void WebSocketSession::handle(const json& msg) {
   if (!caller_.who) {
     // Before authentication: one auth message, nothing else.
     if (type != "auth" || !msg.contains("token") || !msg["token"].is_string())
-      return close_with(policy, "authenticate first");
+      return close_with(kPolicy, "authenticate first");
     token_ = msg["token"].get<std::string>();
     if (ctx_.info.auth) caller_.who = ctx_.info.auth->identify(token_);
-    if (!caller_.who) return close_with(policy, "authentication failed");
+    if (!caller_.who) return close_with(kPolicy, "authentication failed");
     return admit();
   }
   if (type == "ping") return queue_reliable(frame({{"type", "pong"}, {"id", id}}));

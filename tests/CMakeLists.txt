@@ -75,7 +75,7 @@ we_test(auth_integration_test SOURCES integration/auth_integration_test.cpp
   DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
 target_compile_definitions(auth_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(server_auth_test SOURCES server/credentials_test.cpp server/login_throttle_test.cpp
-  server/access_test.cpp DEPS we_server Boost::system Boost::headers)
+  server/access_test.cpp server/job_queue_test.cpp DEPS we_server Boost::system Boost::headers)
 
 if(WE_BUILD_WEB)
   find_program(WE_NODE node)
