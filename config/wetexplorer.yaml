@@ -344,6 +344,7 @@ server:
   io_threads: 2
   body_limit_bytes: 65536      # largest request body accepted
   ws_queue_limit: 256          # events and replies waiting for one WebSocket client before it is closed as too slow (telemetry is conflated)
+  command_reply_timeout_s: 0.5  # a command's REST reply waits this long for the loop's outcome, then 202 (the outcome follows on the WebSocket)
   ws_send_buffer_bytes: 65536  # kernel send buffer of a WebSocket: a slow phone's backlog waits where telemetry is conflated (0 = kernel default)
   telemetry_max_rate_hz: 20    # WebSocket telemetry cap in wall-clock time
   request_timeout_s: 30        # HTTP read/write timeout

@@ -6,7 +6,7 @@ we_library(we_server
           simulate_command.cpp mission_command.cpp mission_handler.cpp register_command.cpp
           schedule_service.cpp schedule_handler.cpp
           credentials.cpp login_throttle.cpp auth_service.cpp access.cpp auth_handler.cpp
-          user_commands.cpp metrics.cpp
+          user_commands.cpp metrics.cpp command_route.cpp
   PUBLIC we_runtime we_config we_db we_sim we_planning we_gas we_drivers we_benchmarks we_perception
   PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto
           we_dep_sodium)

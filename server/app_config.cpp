@@ -21,10 +21,11 @@ AppConfig load_app_config(const std::filesystem::path& file,
 
   const YAML::Node s = root["server"];
   if (r.expect_map(s, "server")) {
-    r.expect_keys(s, "server",
-                  {"address", "port", "web_root", "io_threads", "body_limit_bytes",
-                   "ws_queue_limit", "ws_send_buffer_bytes", "telemetry_max_rate_hz",
-                   "request_timeout_s", "max_connections", "host_names", "auth"});
+    r.expect_keys(
+        s, "server",
+        {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
+         "ws_send_buffer_bytes", "telemetry_max_rate_hz", "command_reply_timeout_s",
+         "request_timeout_s", "max_connections", "host_names", "auth"});
     auto& p = cfg.server;
     r.get(s, "address", "server", p.address);
     int port = p.port;
@@ -35,6 +36,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.get(s, "body_limit_bytes", "server", p.body_limit_bytes);
     r.get(s, "ws_queue_limit", "server", p.ws_queue_limit);
     r.get(s, "ws_send_buffer_bytes", "server", p.ws_send_buffer_bytes);
+    r.get(s, "command_reply_timeout_s", "server", p.command_reply_timeout_s);
     r.get(s, "telemetry_max_rate_hz", "server", p.telemetry_max_rate_hz);
     r.get(s, "request_timeout_s", "server", p.request_timeout_s);
     r.get(s, "max_connections", "server", p.max_connections);

@@ -149,7 +149,7 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
               [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
   });
   if (id == 0) return do_close();  // shutting down
-  handle_request_async(req, ctx_, caller,
+  handle_request_async(req, ctx_, caller, stream_.get_executor(),
                        [deferred, id](Reply res) { deferred->complete(id, std::move(res)); });
 }
 

@@ -20,7 +20,9 @@ std::string field_of(const std::string& error) {
   return field;
 }
 
-Response run(const Request& req, ServerContext& ctx) {
+}  // namespace
+
+Prepared prepare_mission_run(const Request& req, ServerContext& ctx) {
   const auto body = nlohmann::json::parse(req.body(), nullptr, false);
   mission::MissionSpec spec;
   spec.closure_s = ctx.info.default_closure_s;
@@ -30,10 +32,10 @@ Response run(const Request& req, ServerContext& ctx) {
   if (const auto missing = unknown_ring(spec, ctx))
     return error_response(req, http::status::not_found, *missing, "rings");
   spec.site = ctx.info.site.name;
-  return command_response(req, ctx.robot.post(runtime::StartMission{spec}));
+  return PreparedCommand{runtime::StartMission{spec}};
 }
 
-Response teach(const Request& req, ServerContext& ctx) {
+Prepared prepare_teach(const Request& req) {
   const auto body = nlohmann::json::parse(req.body(), nullptr, false);
   const char* shape =
       "body must be {\"name\": NAME} with optional \"collar_height_m\" and "
@@ -55,12 +57,8 @@ Response teach(const Request& req, ServerContext& ctx) {
                             std::string("'") + key + "' must be a number [m]", key);
     *out = body[key].get<double>();
   }
-  const auto r = ctx.robot.post(cmd);
-  if (!r.accepted) return error_response(req, http::status::bad_request, r.message, "name");
-  return command_response(req, r);
+  return PreparedCommand{cmd, nlohmann::json::object(), http::status::bad_request, "name"};
 }
-
-}  // namespace
 
 std::optional<FieldError> mission_spec_from_json(const nlohmann::json& body,
                                                  mission::MissionSpec& spec, bool stored) {
@@ -134,23 +132,6 @@ std::optional<std::string> unknown_ring(const mission::MissionSpec& spec,
       return "no ring named '" + name + "' on site '" + ctx.info.site.name + "'";
   }
   return std::nullopt;
-}
-
-Response handle_mission(const Request& req, ServerContext& ctx, std::string_view path) {
-  const bool post = req.method() == http::verb::post;
-  if (path == "/api/v1/missions/run") return post ? run(req, ctx) : method_not_allowed(req, "POST");
-  if (path == "/api/v1/rings/teach")
-    return post ? teach(req, ctx) : method_not_allowed(req, "POST");
-  if (path == "/api/v1/missions/pause")
-    return post ? command_response(req, ctx.robot.post(runtime::PauseMission{}))
-                : method_not_allowed(req, "POST");
-  if (path == "/api/v1/missions/resume")
-    return post ? command_response(req, ctx.robot.post(runtime::ResumeMission{}))
-                : method_not_allowed(req, "POST");
-  if (path == "/api/v1/missions/abort")
-    return post ? command_response(req, ctx.robot.post(runtime::AbortMission{}))
-                : method_not_allowed(req, "POST");
-  return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
 }
 
 }  // namespace we::server

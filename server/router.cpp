@@ -7,10 +7,10 @@
 #include <sstream>
 
 #include "server/auth_handler.hpp"
+#include "server/command_route.hpp"
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
 #include "server/metrics.hpp"
-#include "server/mission_handler.hpp"
 #include "server/plan_handler.hpp"
 #include "server/schedule_handler.hpp"
 #include "server/static_files.hpp"
@@ -36,11 +36,6 @@ Response json_response(const Request& req, http::status status, const nlohmann::
 }
 
 }  // namespace
-
-Response command_response(const Request& req, const runtime::CommandResult& r) {
-  if (!r.accepted) return error_response(req, http::status::conflict, r.message);
-  return json_response(req, http::status::accepted, {{"accepted", true}, {"message", r.message}});
-}
 
 namespace {
 
@@ -77,75 +72,6 @@ Response status(const Request& req, ServerContext& ctx) {
   res.body() = std::move(body);
   res.prepare_payload();
   return res;
-}
-
-Response demo(const Request& req, ServerContext& ctx) {
-  nlohmann::json body;
-  try {
-    body = nlohmann::json::parse(req.body());
-  } catch (const nlohmann::json::parse_error& e) {
-    return error_response(req, http::status::bad_request,
-                          std::string("body is not JSON: ") + e.what());
-  }
-  if (body.is_object()) {
-    if (auto extra = unknown_member(body, {"enabled"}); !extra.empty())
-      return error_response(req, http::status::bad_request,
-                            "unknown member '" + extra + "' (the body is {\"enabled\": bool})",
-                            extra);
-  }
-  if (!body.is_object() || !body.contains("enabled") || !body["enabled"].is_boolean()) {
-    return error_response(req, http::status::bad_request, "body must be {\"enabled\": true|false}",
-                          "enabled");
-  }
-  return command_response(req, ctx.robot.post(runtime::SetDemo{body["enabled"].get<bool>()}));
-}
-
-// POST /api/v1/robot/navigate {"ring": NAME} or {"goal": {x_m, y_m, yaw_rad}},
-// optionally "align": false (stop at a ring's staging pose).
-Response navigate(const Request& req, ServerContext& ctx) {
-  const auto body = nlohmann::json::parse(req.body(), nullptr, false);
-  const char* shape =
-      "body must be {\"ring\": NAME} or {\"goal\": {\"x_m\": number, \"y_m\": number, "
-      "\"yaw_rad\": number}}, with an optional \"align\": true|false";
-  if (body.is_discarded() || !body.is_object())
-    return error_response(req, http::status::bad_request, shape);
-  std::string extra = unknown_member(body, {"ring", "goal", "align"});
-  if (extra.empty() && body.contains("goal") && body["goal"].is_object())
-    extra = unknown_member(body["goal"], {"x_m", "y_m", "yaw_rad"}, "goal.");
-  if (!extra.empty())
-    return error_response(req, http::status::bad_request,
-                          "unknown member '" + extra + "': " + shape, extra);
-  runtime::NavigateTo cmd;
-  if (body.contains("align")) {
-    if (!body["align"].is_boolean())
-      return error_response(req, http::status::bad_request, "'align' must be true or false",
-                            "align");
-    cmd.align = body["align"].get<bool>();
-  }
-  nlohmann::json goal;
-  if (body.contains("ring") && body["ring"].is_string()) {
-    cmd.ring = body["ring"].get<std::string>();
-    if (!ctx.robot.has_ring(cmd.ring)) {  // the robot's site: taught rings included
-      return error_response(req, http::status::not_found,
-                            "no ring named '" + cmd.ring + "' on site '" + ctx.info.site.name + "'",
-                            "ring");
-    }
-    goal = {{"ring", cmd.ring}, {"align", cmd.align}};
-  } else if (body.contains("goal") && body["goal"].is_object()) {
-    const auto& g = body["goal"];
-    if (!g.contains("x_m") || !g.contains("y_m") || !g["x_m"].is_number() ||
-        !g["y_m"].is_number() || (g.contains("yaw_rad") && !g["yaw_rad"].is_number()))
-      return error_response(req, http::status::bad_request, shape, "goal");
-    cmd.pose =
-        geometry::Pose2{g["x_m"].get<double>(), g["y_m"].get<double>(), g.value("yaw_rad", 0.0)};
-    goal = {{"x_m", cmd.pose->x}, {"y_m", cmd.pose->y}, {"yaw_rad", cmd.pose->yaw}};
-  } else {
-    return error_response(req, http::status::bad_request, shape);
-  }
-  const auto r = ctx.robot.post(cmd);
-  if (!r.accepted) return error_response(req, http::status::conflict, r.message);
-  return json_response(req, http::status::accepted,
-                       {{"accepted", true}, {"message", r.message}, {"goal", goal}});
 }
 
 Response static_file(const Request& req, ServerContext& ctx) {
@@ -191,13 +117,21 @@ std::string unknown_member(const nlohmann::json& object,
 }
 
 Response problem_response(unsigned version, bool keep_alive, http::status st,
-                          const std::string& message, const std::string& field) {
+                          const std::string& message, const std::string& field,
+                          const nlohmann::json& extra) {
+  return problem_response(version, keep_alive, st, message, field, &extra);
+}
+
+Response problem_response(unsigned version, bool keep_alive, http::status st,
+                          const std::string& message, const std::string& field,
+                          const nlohmann::json* extra) {
   nlohmann::json body{{"type", "about:blank"},
                       {"title", std::string(to_std(http::obsolete_reason(st)))},
                       {"status", static_cast<unsigned>(st)},
                       {"detail", message},
                       {"error", message}};
   if (!field.empty()) body["field"] = field;
+  if (extra != nullptr) body.update(*extra);
   Response res = server::json_response(version, keep_alive, st, body);
   res.set(http::field::content_type, "application/problem+json");
   return res;
@@ -273,12 +207,14 @@ std::optional<Response> refuse_cross_site(const Request& req) {
 }
 
 bool is_deferred(const Request& req) {
-  return (req.method() == http::verb::post && path_of(req) == "/api/v1/plan") ||
+  return is_command_route(req) ||
+         (req.method() == http::verb::post && path_of(req) == "/api/v1/plan") ||
          is_history_route(req) || is_store_route(req) || is_auth_route(req);
 }
 
 void handle_request_async(const Request& req, ServerContext& ctx, const Caller& caller,
-                          std::function<void(Reply)> reply) {
+                          const net::any_io_executor& ex, std::function<void(Reply)> reply) {
+  if (is_command_route(req)) return handle_command(req, ctx, ex, std::move(reply));
   if (is_auth_route(req)) return handle_auth(req, ctx, caller, std::move(reply));
   if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
   if (is_store_route(req)) return handle_store(req, ctx, std::move(reply));
@@ -331,47 +267,12 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       res.prepare_payload();
       return res;
     }
-    if (path == "/api/v1/robot/estop") {
-      // E-stop has no precondition: the robot accepts it in every mode.
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return command_response(req, ctx.robot.post(runtime::EStop{}));
-    }
-    if (path == "/api/v1/robot/estop/release") {
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return command_response(req, ctx.robot.post(runtime::ReleaseEStop{}));
-    }
-    if (path == "/api/v1/robot/demo") {
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return demo(req, ctx);
-    }
-    if (path == "/api/v1/robot/sample") {
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      std::string ring;
-      if (!req.body().empty()) {
-        const auto body = nlohmann::json::parse(req.body(), nullptr, false);
-        if (body.is_discarded() || !body.is_object() ||
-            (body.contains("ring") && !body["ring"].is_string())) {
-          return error_response(req, http::status::bad_request,
-                                "body must be {} or {\"ring\": NAME}", "ring");
-        }
-        if (auto extra = unknown_member(body, {"ring"}); !extra.empty())
-          return error_response(
-              req, http::status::bad_request,
-              "unknown member '" + extra + "': the body is {} or {\"ring\": NAME}", extra);
-        ring = body.value("ring", "");
-      }
-      return command_response(req, ctx.robot.post(runtime::Sample{ring}));
-    }
     if (path == "/api/v1/plan") {
       // POST is answered by handle_request_async (the plan runs on the
       // robot's planning worker); this synchronous entry only refuses.
       if (method != http::verb::post) return method_not_allowed(req, "POST");
       return error_response(req, http::status::service_unavailable,
                             "plan previews are answered asynchronously");
-    }
-    if (path == "/api/v1/robot/navigate") {
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return navigate(req, ctx);
     }
     if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") ||
         path.starts_with("/api/v1/exports/") || path == "/api/v1/fluxes" ||
@@ -380,10 +281,6 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       if (!get) return method_not_allowed(req, "GET, HEAD");
       return error_response(req, http::status::service_unavailable,
                             "history reads are answered asynchronously");
-    }
-    if (path == "/api/v1/robot/navigate/cancel") {
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return command_response(req, ctx.robot.post(runtime::CancelNavigation{}));
     }
     if (path == "/api/v1/robot/navigation/path") {
       if (!get) return method_not_allowed(req, "GET, HEAD");
@@ -400,8 +297,6 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       return error_response(req, http::status::service_unavailable,
                             "stored missions and schedules are answered asynchronously");
     }
-    if (path.starts_with("/api/v1/missions/") || path == "/api/v1/rings/teach")
-      return handle_mission(req, ctx, path);
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");
     }

@@ -21,15 +21,16 @@ namespace we::server {
 /// (schedule_handler.hpp), and static files.
 Response handle_request(const Request& req, ServerContext& ctx);
 /// True for the routes answered by another thread (handle_request_async):
-/// plan previews, the history reads, stored missions and schedules, logins
-/// and users.
+/// robot commands (the loop's outcome), plan previews, the history reads,
+/// stored missions and schedules, logins and users.
 bool is_deferred(const Request& req);
 struct Caller;
 /// Every route: those answered by another thread (POST /api/v1/plan, on the
 /// robot's planning worker) call `reply` later, the rest at once. `caller`
 /// has passed the access table (access.hpp) already.
+/// `ex` is the session's: it runs the timers of command replies.
 void handle_request_async(const Request& req, ServerContext& ctx, const Caller& caller,
-                          std::function<void(Reply)> reply);
+                          const net::any_io_executor& ex, std::function<void(Reply)> reply);
 
 /// Cross-site request guard, checked before any route: a request that can
 /// change something (any method but GET, HEAD and OPTIONS) is refused with
@@ -64,8 +65,13 @@ Response json_response(unsigned version, bool keep_alive, http::status status,
 /// "title": the status's reason, "status", "detail": message, "field": the
 /// request field at fault when there is one}. "error" repeats the detail for
 /// the clients of the first API version.
+/// `extra` members are added to the problem (RFC 9457 3.2 extensions).
 Response problem_response(unsigned version, bool keep_alive, http::status status,
-                          const std::string& message, const std::string& field = "");
+                          const std::string& message, const std::string& field = "",
+                          const nlohmann::json* extra = nullptr);
+Response problem_response(unsigned version, bool keep_alive, http::status status,
+                          const std::string& message, const std::string& field,
+                          const nlohmann::json& extra);
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const std::string& field = "");
 /// 405 with the Allow header RFC 9110 requires, naming the methods the
@@ -73,8 +79,5 @@ Response error_response(const Request& req, http::status status, const std::stri
 Response method_not_allowed(const Request& req, const char* allow);
 /// The request target's path, without the query.
 std::string_view path_of(const Request& req);
-/// What the robot said of a command: 202 {"accepted": true, "message"} when
-/// queued, 409 with its reason when refused.
-Response command_response(const Request& req, const runtime::CommandResult& r);
 
 }  // namespace we::server

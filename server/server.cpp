@@ -11,6 +11,7 @@
 #include "robot/mapping/costmap.hpp"
 #include "server/auth_service.hpp"
 #include "server/beast.hpp"
+#include "server/command_route.hpp"
 #include "server/http_session.hpp"
 #include "server/json_codec.hpp"
 #include "server/server_context.hpp"
@@ -37,6 +38,9 @@ std::vector<std::string> ServerParams::validate() const {
     bad("ws_queue_limit",
         "must be within [32, 65536] (got " + std::to_string(ws_queue_limit) + ")");
   }
+  if (!(command_reply_timeout_s >= 0.0 && command_reply_timeout_s <= 10.0))
+    bad("command_reply_timeout_s",
+        "must be within [0, 10] s (got " + std::to_string(command_reply_timeout_s) + ")");
   if (ws_send_buffer_bytes != 0 &&
       (ws_send_buffer_bytes < 2048 || ws_send_buffer_bytes > (64 << 20))) {
     bad("ws_send_buffer_bytes", "must be 0 (the kernel's) or within [2048, 64 MiB] (got " +
@@ -174,6 +178,17 @@ struct Server::Impl {
     });
   }
 
+  void on_outcome(const runtime::CommandOutcome& o) {
+    // A REST command's outcome, on the strand with the events, so that it
+    // follows the refusal's event.
+    net::post(broadcasts, [this, o] {
+      auto body = outcome_to_json(o);
+      body["type"] = "command";
+      ctx.hub.broadcast_reliable(WsChannel::kEvents,
+                                 std::make_shared<const std::string>(body.dump()));
+    });
+  }
+
   // The context is declared first so that it is destroyed last: the
   // io_context's destructor destroys the handlers still queued, and with
   // them sessions whose destructors leave ctx.hub.
@@ -195,6 +210,7 @@ struct Server::Impl {
   std::uint64_t costmap_version = 0;
   std::uint64_t telemetry_sub = 0;
   std::uint64_t event_sub = 0;
+  std::uint64_t outcome_sub = 0;
   bool started = false;
   bool stopped = false;
 };
@@ -228,6 +244,8 @@ std::uint16_t Server::start() {
   im.telemetry_sub =
       im.ctx.robot.subscribe_telemetry([&im](const runtime::Telemetry& t) { im.on_telemetry(t); });
   im.event_sub = im.ctx.robot.subscribe_events([&im](const runtime::Event& e) { im.on_event(e); });
+  im.outcome_sub = im.ctx.robot.subscribe_outcomes(
+      [&im](const runtime::CommandOutcome& o) { im.on_outcome(o); });
   if (im.ctx.info.auth)
     im.ctx.info.auth->on_revoked([&im](std::int64_t token_id, std::int64_t user_id) {
       im.ctx.hub.close_revoked(token_id, user_id);
@@ -246,6 +264,7 @@ void Server::stop() {
   im.stopped = true;
   im.ctx.robot.unsubscribe(im.telemetry_sub);
   im.ctx.robot.unsubscribe(im.event_sub);
+  im.ctx.robot.unsubscribe(im.outcome_sub);
   if (im.ctx.info.auth) im.ctx.info.auth->on_revoked({});
   net::post(im.acceptor.get_executor(), [&im] {
     beast::error_code ec;

@@ -31,6 +31,9 @@ struct ServerParams {
   int ws_send_buffer_bytes = 65536;
   double telemetry_max_rate_hz = 20.0;  ///< WebSocket telemetry rate cap in wall-clock time [Hz]
   double request_timeout_s = 30.0;      ///< HTTP read/write timeout [s]
+  /// How long a command's REST reply waits for the robot loop's outcome;
+  /// past it the answer is 202 and the outcome follows on the WebSocket [s].
+  double command_reply_timeout_s = 0.5;
   /// Open connections (HTTP and WebSocket) beyond which a new one is closed
   /// as soon as it is accepted.
   int max_connections = 128;

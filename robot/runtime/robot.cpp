@@ -45,6 +45,18 @@ const char* to_string(EventLevel level) {
   return "unknown";
 }
 
+const char* to_string(MoveLift::Action action) {
+  switch (action) {
+    case MoveLift::Action::kHome:
+      return "home";
+    case MoveLift::Action::kLower:
+      return "lower";
+    case MoveLift::Action::kRaise:
+      return "raise";
+  }
+  return "home";
+}
+
 const char* to_string(StorageFaultPolicy policy) {
   switch (policy) {
     case StorageFaultPolicy::kContinue:
@@ -186,8 +198,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
     shared_->executor = &executor_;
     shared_->max_teleop_speed_mps = params.max_teleop_speed_mps;
     shared_->max_teleop_yaw_rate_rps = params.max_teleop_yaw_rate_rps;
-    shared_->post_to_loop = [this](const Command& c) {
-      executor_.post([this, c] { apply(c, clock_.now()); });
+    shared_->post_to_loop = [this](std::uint64_t id, const Command& c) {
+      executor_.post([this, id, c] { apply(id, c, clock_.now()); });
     };
     shared_->latest.simulated = devices_->simulated();
     shared_->costmap = costmap_;
@@ -242,6 +254,7 @@ Robot::~Robot() {
   stop();
   std::lock_guard lock(shared_->mutex);
   shared_->post_to_loop = nullptr;
+  shared_->pending_outcomes.clear();
   shared_->executor = nullptr;
 }
 
@@ -630,7 +643,35 @@ void Robot::on_pose_log(time::Time now) {
   offer(std::move(r));
 }
 
-void Robot::apply(const Command& command, time::Time now) {
+void Robot::apply(std::uint64_t id, const Command& command, time::Time now) {
+  refusal_.reset();
+  applying_ = true;
+  apply_command(command, now);
+  applying_ = false;
+  publish_outcome({id, !refusal_, refusal_.value_or(""), time::to_seconds(now)});
+}
+
+void Robot::publish_outcome(const CommandOutcome& outcome) {
+  RobotHandle::OutcomeFn done;
+  std::vector<RobotHandle::OutcomeFn> subs;
+  {
+    std::lock_guard lock(shared_->mutex);
+    const auto it = shared_->pending_outcomes.find(outcome.id);
+    if (it == shared_->pending_outcomes.end()) return;  // untracked: nobody asked
+    done = std::move(it->second);
+    shared_->pending_outcomes.erase(it);
+    for (const auto& [sub, fn] : shared_->outcome_subs) subs.push_back(fn);
+  }
+  done(outcome);
+  for (const auto& fn : subs) fn(outcome);
+}
+
+void Robot::refuse(std::string kind, std::string message, time::Time now) {
+  if (applying_ && !refusal_) refusal_ = message;
+  emit(EventLevel::kWarning, std::move(kind), std::move(message), now);
+}
+
+void Robot::apply_command(const Command& command, time::Time now) {
   if (refused_by_mission(command, now)) return;
   std::visit(
       [&](const auto& c) {
@@ -652,10 +693,9 @@ void Robot::apply(const Command& command, time::Time now) {
           }
         } else if constexpr (std::is_same_v<T, SetDemo>) {
           if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
-            emit(EventLevel::kWarning, "command",
-                 std::string("demo ignored: the robot is ") + to_string(mode_), now);
+            refuse("command", std::string("demo refused: the robot is ") + to_string(mode_), now);
           } else if (c.enabled && !demo_) {
-            emit(EventLevel::kWarning, "command", "demo ignored: the site has no demo route", now);
+            refuse("command", "demo refused: the site has no demo route", now);
           } else {
             navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
                                c.enabled ? "the demo route started" : "stopped");
@@ -663,8 +703,12 @@ void Robot::apply(const Command& command, time::Time now) {
                      c.enabled ? "demo started" : "demo stopped");
           }
         } else if constexpr (std::is_same_v<T, Teleop>) {
-          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling)
-            return;  // silently: teleop streams at 10+ Hz
+          if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
+            // No event: teleop streams at 10+ Hz.
+            if (!refusal_)
+              refusal_ = std::string("teleop refused: the robot is ") + to_string(mode_);
+            return;
+          }
           // The operator takes over from the navigator.
           navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
                              "teleop took over");
@@ -680,7 +724,7 @@ void Robot::apply(const Command& command, time::Time now) {
           } else if (begin_navigation(c, now, &why)) {
             return;
           }
-          emit(EventLevel::kWarning, "navigation", "navigation refused: " + why, now);
+          refuse("navigation", "navigation refused: " + why, now);
         } else if constexpr (std::is_same_v<T, CancelNavigation>) {
           stop_navigation("cancelled by the operator", now);
         } else if constexpr (std::is_same_v<T, AddObstacle>) {
@@ -694,7 +738,7 @@ void Robot::apply(const Command& command, time::Time now) {
         } else if constexpr (std::is_same_v<T, PauseMission>) {
           std::string why;
           if (!mission_->pause(time::to_seconds(now), &why))
-            emit(EventLevel::kWarning, "mission", "pause refused: " + why, now);
+            refuse("mission", "pause refused: " + why, now);
         } else if constexpr (std::is_same_v<T, ResumeMission>) {
           std::string why;
           if (mode_ == RobotMode::kEStop) {
@@ -704,16 +748,17 @@ void Robot::apply(const Command& command, time::Time now) {
             if (mode_ == RobotMode::kTeleop) set_mode(RobotMode::kIdle, now, "mission resumed");
             if (mission_->resume(mission_inputs(now, std::nullopt), &why)) return;
           }
-          emit(EventLevel::kWarning, "mission", "resume refused: " + why, now);
+          refuse("mission", "resume refused: " + why, now);
         } else if constexpr (std::is_same_v<T, TeachRing>) {
           teach_ring(c, now);
         } else if constexpr (std::is_same_v<T, Note>) {
           emit(c.level, c.kind, c.message, now);
+        } else if constexpr (std::is_same_v<T, MoveLift>) {
+          move_lift(c, now);
         } else if constexpr (std::is_same_v<T, AbortMission>) {
           if (cancel_ordering(c.why, now)) return;
           if (!mission_->active())
-            return emit(EventLevel::kWarning, "mission", "abort ignored: no mission is running",
-                        now);
+            return refuse("mission", "abort refused: no mission is running", now);
           mission_->abort(c.why, time::to_seconds(now));
         }
       },
@@ -742,7 +787,7 @@ bool Robot::begin_closure(const ClosureStart& closure, time::Time now, std::stri
 
 void Robot::start_sampling(const Sample& cmd, time::Time now) {
   auto refuse = [&](const std::string& why) {
-    emit(EventLevel::kWarning, "sampling", "sampling refused: " + why, now);
+    Robot::refuse("sampling", "sampling refused: " + why, now);
   };
   if (const auto why = closure_refusal(); !why.empty()) return refuse(why);
   // The chamber centre (tcp) from the estimate; the nearest ring, or the named one.
@@ -801,9 +846,9 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   // A requested run key is named, so that whoever asked (the scheduler)
   // can tell its refusal from another's.
   auto refuse = [&](const std::string& why) {
-    emit(EventLevel::kWarning, "mission",
-         "mission refused: " + why + (cmd.run_key.empty() ? "" : " [run " + cmd.run_key + "]"),
-         now);
+    Robot::refuse(
+        "mission",
+        "mission refused: " + why + (cmd.run_key.empty() ? "" : " [run " + cmd.run_key + "]"), now);
   };
   const auto& spec = cmd.spec;
   // Before anything is touched: a second start must not stop the running
@@ -944,9 +989,30 @@ bool Robot::cancel_ordering(const std::string& why, time::Time now) {
   return true;
 }
 
+void Robot::move_lift(const MoveLift& cmd, time::Time now) {
+  const std::string what = std::string("lift ") + to_string(cmd.action);
+  std::string why;
+  const bool moving = std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02;
+  if (!lift_) {
+    why = "this robot has no lift";
+  } else if (mission_->active()) {
+    why = "a mission is running (run " + mission_->run()->run_key + ")";
+  } else if (mode_ != RobotMode::kIdle) {
+    why = std::string("the robot is ") + to_string(mode_) + " (maintenance needs it idle)";
+  } else if (moving) {
+    why = "the robot is moving";
+  } else {
+    const bool started = cmd.action == MoveLift::Action::kHome    ? lift_->home(now, &why)
+                         : cmd.action == MoveLift::Action::kLower ? lift_->lower(now, moving, &why)
+                                                                  : lift_->raise(now, &why);
+    if (started) return emit(EventLevel::kInfo, "lift", what + " (maintenance)", now);
+  }
+  refuse("lift", what + " refused: " + why, now);
+}
+
 void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   auto refuse = [&](const std::string& why) {
-    emit(EventLevel::kWarning, "teach", "ring " + cmd.name + " not taught: " + why, now);
+    Robot::refuse("teach", "ring " + cmd.name + " not taught: " + why, now);
   };
   if (mode_ == RobotMode::kEStop) return refuse("the emergency stop is engaged");
   if (mission_->active() && mission_->run()->state != mission::MissionState::kPaused)
@@ -1059,17 +1125,21 @@ MissionTelemetry Robot::mission_telemetry(time::Time now) const {
 bool Robot::refused_by_mission(const Command& command, time::Time now) {
   if (!mission_->active()) return false;
   const bool paused = mission_->run()->state == mission::MissionState::kPaused;
-  if (std::holds_alternative<Teleop>(command)) return !paused;  // silently: teleop streams
+  if (std::holds_alternative<Teleop>(command)) {  // no event: teleop streams
+    if (!paused && !refusal_)
+      refusal_ = "teleop refused: mission " + mission_->run()->run_key + " owns the robot";
+    return !paused;
+  }
   const char* what = std::holds_alternative<SetDemo>(command)            ? "demo"
                      : std::holds_alternative<Sample>(command)           ? "sample"
                      : std::holds_alternative<NavigateTo>(command)       ? "navigate"
                      : std::holds_alternative<CancelNavigation>(command) ? "cancel navigation"
                                                                          : nullptr;
   if (what == nullptr) return false;
-  emit(EventLevel::kWarning, "command",
-       std::string(what) + " refused: mission " + mission_->run()->run_key +
-           " owns the robot (pause or abort it first)",
-       now);
+  refuse("command",
+         std::string(what) + " refused: mission " + mission_->run()->run_key +
+             " owns the robot (pause or abort it first)",
+         now);
   return true;
 }
 

@@ -148,10 +148,17 @@ class Robot {
   /// Drops an ordering under way (abort, e-stop); false when there is none.
   bool cancel_ordering(const std::string& why, time::Time now);
   void teach_ring(const TeachRing& cmd, time::Time now);
+  void move_lift(const MoveLift& cmd, time::Time now);
   mission::MissionInputs mission_inputs(time::Time now,
                                         std::optional<ClosureOutcome> closure) const;
   MissionTelemetry mission_telemetry(time::Time now) const;
-  void apply(const Command& command, time::Time now);
+  /// Applies a queued command and reports its outcome to the tracker.
+  void apply(std::uint64_t id, const Command& command, time::Time now);
+  void apply_command(const Command& command, time::Time now);
+  /// A command refused on the loop: a warning event, and (while applying)
+  /// the command's outcome.
+  void refuse(std::string kind, std::string message, time::Time now);
+  void publish_outcome(const CommandOutcome& outcome);
   /// A command other than e-stop and mission control while a mission owns
   /// the robot: refused with an event (teleop silently).
   bool refused_by_mission(const Command& command, time::Time now);
@@ -206,6 +213,8 @@ class Robot {
   // belongs to the run `standalone_run_`, one a mission started to the mission.
   std::optional<SamplingCycle> sampling_;
   std::string standalone_run_;
+  bool applying_ = false;               // inside apply(): refusals are the outcome
+  std::optional<std::string> refusal_;  // the first refusal of the command applied
   // Where (odom) the last closure ended: a navigation from there backs out first.
   std::optional<geometry::Vec2> closure_ended_odom_;
   // The mission executive acts on the robot through plant_ (loop thread only).

@@ -11,7 +11,9 @@ namespace we::runtime {
 
 RobotHandle::RobotHandle(std::shared_ptr<RobotShared> shared) : shared_(std::move(shared)) {}
 
-CommandResult RobotHandle::post(const Command& command) const {
+CommandResult RobotHandle::post(const Command& command) const { return post(command, nullptr); }
+
+CommandResult RobotHandle::post(const Command& command, OutcomeFn done) const {
   std::lock_guard lock(shared_->mutex);
   if (!shared_->post_to_loop) return {false, "robot is not running"};
   if (const auto* t = std::get_if<Teleop>(&command)) {
@@ -71,8 +73,10 @@ CommandResult RobotHandle::post(const Command& command) const {
       return {false, m.str()};
     }
   }
-  shared_->post_to_loop(command);
-  return {true, "queued"};
+  const std::uint64_t id = shared_->next_command_id++;
+  if (done) shared_->pending_outcomes.emplace(id, std::move(done));
+  shared_->post_to_loop(id, command);
+  return {true, "queued", id};
 }
 
 bool RobotHandle::has_ring(const std::string& name) const {
@@ -141,10 +145,18 @@ std::uint64_t RobotHandle::subscribe_events(EventFn fn) const {
   return id;
 }
 
+std::uint64_t RobotHandle::subscribe_outcomes(OutcomeFn fn) const {
+  std::lock_guard lock(shared_->mutex);
+  const auto id = shared_->next_id++;
+  shared_->outcome_subs.emplace(id, std::move(fn));
+  return id;
+}
+
 void RobotHandle::unsubscribe(std::uint64_t id) const {
   std::lock_guard lock(shared_->mutex);
   shared_->telemetry_subs.erase(id);
   shared_->event_subs.erase(id);
+  shared_->outcome_subs.erase(id);
 }
 
 }  // namespace we::runtime

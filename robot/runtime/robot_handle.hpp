@@ -32,10 +32,16 @@ class RobotHandle {
  public:
   using TelemetryFn = std::function<void(const Telemetry&)>;
   using EventFn = std::function<void(const Event&)>;
+  using OutcomeFn = std::function<void(const CommandOutcome&)>;
 
   explicit RobotHandle(std::shared_ptr<RobotShared> shared);
 
+  /// Validates and queues; the result carries the command's id.
   CommandResult post(const Command& command) const;
+  /// A tracked command: as post(), and when queued, `done` runs once on the
+  /// loop thread with what the loop made of it, as do the outcome
+  /// subscribers. `done` never runs if the robot stops first.
+  CommandResult post(const Command& command, OutcomeFn done) const;
   Telemetry telemetry() const;
   std::vector<time::TaskStats> loop_stats() const;
   /// The site costmap (immutable snapshot; safe to read from any thread).
@@ -61,6 +67,8 @@ class RobotHandle {
 
   std::uint64_t subscribe_telemetry(TelemetryFn fn) const;
   std::uint64_t subscribe_events(EventFn fn) const;
+  /// The outcomes of tracked commands (post with a callback), whoever posted them.
+  std::uint64_t subscribe_outcomes(OutcomeFn fn) const;
   void unsubscribe(std::uint64_t id) const;
 
  private:

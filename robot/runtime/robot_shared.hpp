@@ -22,8 +22,13 @@ struct RobotShared {
   std::map<std::uint64_t, RobotHandle::TelemetryFn> telemetry_subs;
   std::map<std::uint64_t, RobotHandle::EventFn> event_subs;
   std::uint64_t next_id = 1;
-  /// Set while the Robot lives; commands are posted onto its executor.
-  std::function<void(const Command&)> post_to_loop;
+  /// Set while the Robot lives; commands are posted onto its executor
+  /// under their id.
+  std::function<void(std::uint64_t, const Command&)> post_to_loop;
+  std::uint64_t next_command_id = 1;
+  /// One-shot outcome callbacks of tracked commands, by command id.
+  std::map<std::uint64_t, RobotHandle::OutcomeFn> pending_outcomes;
+  std::map<std::uint64_t, RobotHandle::OutcomeFn> outcome_subs;
   time::PeriodicExecutor* executor = nullptr;
   std::shared_ptr<const mapping::Costmap> costmap;
   double max_teleop_speed_mps = 0.0;

@@ -103,7 +103,7 @@ struct LiveGas {
   std::string ring;
   std::string analyzer;
   std::uint64_t count = 0;  ///< records of the closure so far
-  double t_s = 0.0;  ///< since the chamber touched down [s]
+  double t_s = 0.0;         ///< since the chamber touched down [s]
   double co2_ppm = std::numeric_limits<double>::quiet_NaN();
   double ch4_ppb = std::numeric_limits<double>::quiet_NaN();
   double n2o_ppb = std::numeric_limits<double>::quiet_NaN();
@@ -227,13 +227,33 @@ struct Note {
   std::string kind;  ///< e.g. "control", "auth"
   std::string message;
 };
+/// Lift maintenance by an operator, only while the robot stands idle with no
+/// mission: re-home and lock, lower the chamber to the ground (as a closure
+/// does; the tracks stay interlocked until it is back up), or raise it.
+struct MoveLift {
+  enum class Action { kHome, kLower, kRaise };
+  Action action = Action::kHome;
+};
+const char* to_string(MoveLift::Action action);
 using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
                              CancelNavigation, AddObstacle, ClearObstacles, StartMission,
-                             PauseMission, ResumeMission, AbortMission, TeachRing, Note>;
+                             PauseMission, ResumeMission, AbortMission, TeachRing, Note, MoveLift>;
 
+/// What RobotHandle::post() made of a command: refused there (with the
+/// reason), or queued for the loop under `id`.
 struct CommandResult {
   bool accepted = false;
   std::string message;
+  std::uint64_t id = 0;  ///< 0 when refused before the loop saw it
+};
+
+/// What the loop made of a queued command: applied (its effect has begun),
+/// or refused with the reason (the same text as the refusal's event).
+struct CommandOutcome {
+  std::uint64_t id = 0;
+  bool accepted = true;
+  std::string message;
+  double sim_time_s = 0.0;  ///< the loop clock when applied [s]
 };
 
 // Records the loop hands to storage.

@@ -122,7 +122,7 @@ TEST_F(Auth, ALoginGivesAStrictHttpOnlyCookieThatWorksUntilLogout) {
   EXPECT_EQ(session["kind"], "session");
   EXPECT_EQ(with_cookie(http::verb::get, "/api/v1/status", "").status, 200u);
   EXPECT_EQ(with_cookie(http::verb::post, "/api/v1/robot/demo", R"({"enabled": false})").status,
-            202u);
+            200u);
   // Only a hash of it is stored.
   const std::string token = cookie.substr(cookie.find('=') + 1);
   EXPECT_EQ(sql_text(db_, "SELECT token_hash FROM tokens").find(token), std::string::npos);
@@ -190,18 +190,18 @@ TEST_F(Auth, RepeatedWrongPasswordsAreThrottledButTheEStopIsNot) {
   EXPECT_EQ(r.status, 429u) << r.body;
   // A stranger in the field can still stop the robot, as often as needed.
   for (int i = 0; i < 5; ++i)
-    EXPECT_EQ(as("-", http::verb::post, "/api/v1/robot/estop").status, 202u);
+    EXPECT_EQ(as("-", http::verb::post, "/api/v1/robot/estop").status, 200u);
   for (int i = 0; i < 40 && robot_mode() != "estop"; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(robot_mode(), "estop");
   // Releasing it takes an operator.
   EXPECT_EQ(as("-", http::verb::post, "/api/v1/robot/estop/release").status, 401u);
   EXPECT_EQ(as(viewer_, http::verb::post, "/api/v1/robot/estop/release").status, 403u);
-  EXPECT_EQ(as(operator_, http::verb::post, "/api/v1/robot/estop/release").status, 202u);
-  EXPECT_TRUE(stored_event("control", "anonymous from 127.0.0.1: POST /api/v1/robot/estop -> 202"));
+  EXPECT_EQ(as(operator_, http::verb::post, "/api/v1/robot/estop/release").status, 200u);
+  EXPECT_TRUE(stored_event("control", "anonymous from 127.0.0.1: POST /api/v1/robot/estop -> 200"));
   EXPECT_TRUE(stored_event("control",
                            "olga (operator) from 127.0.0.1: POST "
-                           "/api/v1/robot/estop/release -> 202"));
+                           "/api/v1/robot/estop/release -> 200"));
   EXPECT_TRUE(stored_event("control",
                            "vic (viewer) from 127.0.0.1: POST "
                            "/api/v1/robot/estop/release -> 403"));
@@ -211,7 +211,7 @@ TEST_F(Auth, RepeatedWrongPasswordsAreThrottledButTheEStopIsNot) {
 TEST_F(Auth, TheEStopCanBeMadeToAskForALogin) {
   start({"server.auth.estop_requires_login=true"});
   EXPECT_EQ(as("-", http::verb::post, "/api/v1/robot/estop").status, 401u);
-  EXPECT_EQ(as(viewer_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  EXPECT_EQ(as(viewer_, http::verb::post, "/api/v1/robot/estop").status, 200u);
 }
 
 TEST_F(Auth, ARevokedTokenFailsAtOnceAndItsWebSocketIsClosed) {

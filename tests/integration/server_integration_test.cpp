@@ -341,7 +341,7 @@ TEST_F(ServerIntegration, AStoredScheduleStartsItsStoredMissionOnTheRobot) {
   const auto status = json::parse(request(port_, http::verb::get, "/api/v1/status").body);
   EXPECT_EQ(status["mission"]["run_key"], firing["run_key"]);
   EXPECT_EQ(status["mission"]["name"], "stored");
-  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 202u);
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 200u);
   const std::string run_sql = "SELECT count(*) FROM runs WHERE schedule_id = " + sid +
                               " AND mission_id = " + mid + " AND run_key = '" +
                               firing["run_key"].get<std::string>() + "'";
@@ -378,7 +378,7 @@ TEST_F(ServerIntegration, MissionRoutesStartAndAbortARunThatIsStored) {
   };
   const auto started = request(port_, http::verb::post, "/api/v1/missions/run",
                                R"({"rings": ["R1", "R2"], "closure_s": 60, "name": "it"})");
-  ASSERT_EQ(started.status, 202u) << started.body;
+  ASSERT_EQ(started.status, 200u) << started.body;
   json m;
   for (int i = 0; i < 100; ++i) {
     m = mission();
@@ -390,7 +390,7 @@ TEST_F(ServerIntegration, MissionRoutesStartAndAbortARunThatIsStored) {
   ASSERT_EQ(m["rings"].size(), 2u);
   EXPECT_EQ(m["rings"][0]["ring"], "R1");
   EXPECT_EQ(m["current"], 0);
-  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 202u);
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/missions/abort", "").status, 200u);
   for (int i = 0; i < 50 && mission()["state"] != "aborted"; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(mission()["state"], "aborted");
@@ -485,7 +485,7 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
   EXPECT_TRUE(error);
 
   // E-stop over REST shows up on the stream.
-  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 200u);
   bool estopped = false;
   for (int i = 0; i < 100 && !estopped; ++i) {
     const auto m = client.next();
@@ -507,8 +507,8 @@ TEST_F(ServerIntegration, WebSocketStreamsTelemetryAndPosesReachTheDatabase) {
 // every new one.
 TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
   for (int i = 0; i < 12; ++i) {
-    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
-    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop/release").status, 202u);
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 200u);
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop/release").status, 200u);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the events reach the hub
   WsClient client(port_);
@@ -522,7 +522,7 @@ TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
   for (std::size_t i = 1; i < events.size(); ++i)
     EXPECT_GE(events[i]["sim_time_s"].get<double>(), events[i - 1]["sim_time_s"].get<double>());
   // And a new event arrives after the history.
-  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 200u);
   bool live = false;
   for (int i = 0; i < 400 && !live; ++i) {
     const auto m = client.next();
@@ -576,7 +576,7 @@ TEST(ServerStorage, AFullDatabaseIsReportedAndTheServerKeepsAnswering) {
   EXPECT_GT(storage["refused"]["pose"].get<int>() + storage["failed"]["pose"].get<int>(), 0);
   EXPECT_EQ(storage["failed"]["event"], 0);  // held, not lost
   EXPECT_EQ(request(port, http::verb::get, "/healthz").status, 200u);
-  EXPECT_EQ(request(port, http::verb::post, "/api/v1/robot/estop").status, 202u);
+  EXPECT_EQ(request(port, http::verb::post, "/api/v1/robot/estop").status, 200u);
   json s;
   for (int i = 0; i < 40; ++i) {
     s = json::parse(request(port, http::verb::get, "/api/v1/status").body);
@@ -646,7 +646,7 @@ TEST_F(ServerIntegration, PlansToARingStagingPoseOnTheSiteCostmap) {
 
 TEST_F(ServerIntegration, NavigatesToARingAndCancels) {
   auto r = request(port_, http::verb::post, "/api/v1/robot/navigate", R"({"ring": "R1"})");
-  ASSERT_EQ(r.status, 202u) << r.body;
+  ASSERT_EQ(r.status, 200u) << r.body;
   EXPECT_EQ(json::parse(r.body)["goal"]["ring"], "R1");
   json nav;
   for (int i = 0; i < 100; ++i) {
@@ -664,7 +664,7 @@ TEST_F(ServerIntegration, NavigatesToARingAndCancels) {
   ASSERT_GT(path["path"].size(), 10u);
   EXPECT_NEAR(path["path"].back()[0].get<double>(), nav["goal"]["x_m"].get<double>(), 1e-6);
 
-  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 202u);
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 200u);
   json s;
   for (int i = 0; i < 40; ++i) {
     s = json::parse(request(port_, http::verb::get, "/api/v1/status").body);
@@ -688,7 +688,7 @@ TEST_F(ServerIntegration, NavigatesToARingAndCancels) {
   EXPECT_EQ(request(port_, http::verb::get, "/api/v1/robot/navigate").status, 405u);
   const auto pose = request(port_, http::verb::post, "/api/v1/robot/navigate",
                             R"({"goal": {"x_m": 6.0, "y_m": 6.0, "yaw_rad": 1.57}})");
-  EXPECT_EQ(pose.status, 202u);
+  EXPECT_EQ(pose.status, 200u);
   EXPECT_NEAR(json::parse(pose.body)["goal"]["x_m"].get<double>(), 6.0, 1e-12);
 }
 
@@ -759,7 +759,7 @@ TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
   const auto estop = request(port, http::verb::post, "/api/v1/robot/estop");
   const double estop_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(estop.status, 202u);
+  EXPECT_EQ(estop.status, 200u);
   // The loop applies it at once: the status says so within a control tick or two.
   json s;
   for (int i = 0; i < 20; ++i) {
@@ -848,7 +848,7 @@ TEST_F(ServerIntegration, CrossSiteRequestsCannotDriveTheRobot) {
   ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/demo", R"({"enabled": false})",
                     "application/json", self)
                 .status,
-            202u);
+            200u);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   auto r = request(port_, http::verb::post, "/api/v1/robot/demo", demo_on, "application/json",
                    "http://evil.example");
@@ -867,11 +867,11 @@ TEST_F(ServerIntegration, CrossSiteRequestsCannotDriveTheRobot) {
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/demo", demo_on,
                     "application/json; charset=utf-8", self)
                 .status,
-            202u);
+            200u);
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop", "", "application/json",
                     "http://evil.example")
                 .status,
-            202u);
+            200u);
   EXPECT_EQ(request(port_, http::verb::get, "/api/v1/status", "", "application/json",
                     "http://evil.example")
                 .status,

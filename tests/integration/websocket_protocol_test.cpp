@@ -83,7 +83,7 @@ TEST_F(WebSocketV1, AChannelLeftSendsNothingAfterItsAckAndAJoinedOneStarts) {
   // closure's analyzer records on the gas channel, in time order.
   const auto run = as(operator_, http::verb::post, "/api/v1/missions/run",
                       R"({"rings": ["R1"], "closure_s": 40, "dead_band_s": 5})");
-  ASSERT_EQ(run.status, 202u) << run.body;
+  ASSERT_EQ(run.status, 200u) << run.body;
   bool mission = false;
   int gas = 0;
   double last_t = -1.0;
@@ -193,7 +193,7 @@ TEST_F(WebSocketV1, AClientTooFarBehindIsClosedWith4001AndTheOthersGetEveryEvent
   constexpr int kPosts = 300;
   int control = 0;
   for (int i = 0; i < kPosts; ++i) {
-    ASSERT_EQ(as(operator_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 202u);
+    ASSERT_EQ(as(operator_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 200u);
     for (;;) {
       const auto m = reader.next();
       if (m["type"] == "event" && m["kind"] == "control") {
