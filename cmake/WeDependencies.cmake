@@ -68,6 +68,9 @@ we_require(CLI11_FOUND libcli11-dev "CLI11 (command line)")
 find_package(OpenSSL 3 QUIET COMPONENTS Crypto)
 we_require(OpenSSL_FOUND libssl-dev "OpenSSL libcrypto (SHA-256 of twin trajectories)")
 
+find_package(PNG 1.6.29 QUIET)
+we_require(PNG_FOUND libpng-dev "libpng 1.6.29 (the costmap as PNG: png_image_write_to_memory)")
+
 find_package(Threads REQUIRED)
 
 find_package(date QUIET)

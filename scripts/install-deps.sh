@@ -22,6 +22,7 @@ PACKAGES=(
   libssl-dev                                                  # SHA-256 (trajectory hashes)
   libhowardhinnant-date-dev tzdata                            # IANA time zones for schedules (system tzdata)
   libsodium-dev                                               # Argon2id password hashes, login tokens
+  libpng-dev                                                  # the costmap as PNG
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests

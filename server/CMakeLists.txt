@@ -6,10 +6,10 @@ we_library(we_server
           simulate_command.cpp mission_command.cpp mission_handler.cpp register_command.cpp
           schedule_service.cpp schedule_handler.cpp
           credentials.cpp login_throttle.cpp auth_service.cpp access.cpp auth_handler.cpp
-          user_commands.cpp metrics.cpp command_route.cpp
+          user_commands.cpp metrics.cpp command_route.cpp costmap_png.cpp
   PUBLIC we_runtime we_config we_db we_sim we_planning we_gas we_drivers we_benchmarks we_perception
   PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto
-          we_dep_sodium)
+          we_dep_sodium PNG::PNG)
 target_include_directories(we_server PUBLIC "${CMAKE_BINARY_DIR}/generated")
 
 add_executable(wetexplorer main.cpp)

@@ -58,6 +58,9 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
   info.default_closure_s = config.robot.robot.sampling.closure_s;
   info.default_dead_band_s = config.robot.robot.sampling.flux.dead_band_s;
   info.schedules = scheduler_.get();
+  info.config_json = nlohmann::json{{"file", config.file.string()},
+                                    {"config", nlohmann::json::parse(config.effective_json)}}
+                         .dump();
   info.auth = auth_.get();
   server_ = std::make_unique<Server>(sp, robot_->handle(), std::move(info));
 }

@@ -27,6 +27,8 @@ struct AppConfig {
   DatabaseConfig database;
   ScheduleServiceParams scheduler;
   std::string log_level = "info";
+  /// The file with the overrides applied, as JSON (GET /api/v1/config).
+  std::string effective_json;
 };
 
 /// Reads `file`, applies `overrides` ("key.path=value", in order) and maps the

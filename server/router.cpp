@@ -6,8 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "robot/mapping/costmap.hpp"
 #include "server/auth_handler.hpp"
 #include "server/command_route.hpp"
+#include "server/costmap_png.hpp"
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
 #include "server/metrics.hpp"
@@ -71,6 +73,43 @@ Response status(const Request& req, ServerContext& ctx) {
   body.append(more, 1, std::string::npos);
   res.body() = std::move(body);
   res.prepare_payload();
+  return res;
+}
+
+// The robot's costmap (no-go zones, collars, run-time obstacles, inflated)
+// as a PNG; the headers place it in map: cell (0, 0) of the grid is the
+// image's bottom-left pixel, its lower-left corner at the origin.
+Response costmap_png(const Request& req, ServerContext& ctx) {
+  const auto costmap = ctx.robot.costmap();
+  if (!costmap) return error_response(req, http::status::service_unavailable, "no costmap yet");
+  std::shared_ptr<const std::string> png;
+  {
+    // Encoded once per costmap (a few ms for the 100 m map): it changes
+    // only when obstacles are added or cleared.
+    std::lock_guard lock(ctx.costmap_png.mutex);
+    if (ctx.costmap_png.costmap != costmap) {
+      ctx.costmap_png.png = std::make_shared<const std::string>(encode_costmap_png(*costmap));
+      ctx.costmap_png.costmap = costmap;
+    }
+    png = ctx.costmap_png.png;
+  }
+  Response res{http::status::ok, req.version()};
+  res.set(http::field::server, "wetexplorer");
+  res.set(http::field::content_type, "image/png");
+  res.set(http::field::cache_control, "no-store");
+  auto number = [](double v) {
+    std::ostringstream m;
+    m.precision(12);
+    m << v;
+    return m.str();
+  };
+  res.set("X-Costmap-Resolution-M", number(costmap->resolution()));
+  res.set("X-Costmap-Origin-X-M", number(costmap->origin_x()));
+  res.set("X-Costmap-Origin-Y-M", number(costmap->origin_y()));
+  res.keep_alive(req.keep_alive());
+  if (req.method() != http::verb::head) res.body() = *png;
+  res.prepare_payload();
+  if (req.method() == http::verb::head) res.content_length(png->size());
   return res;
 }
 
@@ -259,6 +298,17 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/status") {
       if (!get) return method_not_allowed(req, "GET, HEAD");
       return status(req, ctx);
+    }
+    if (path == "/api/v1/config") {
+      if (!get) return method_not_allowed(req, "GET, HEAD");
+      Response res = json_response(req, http::status::ok, nlohmann::json::object());
+      res.body() = ctx.info.config_json;
+      res.prepare_payload();
+      return res;
+    }
+    if (path == "/api/v1/costmap.png") {
+      if (!get) return method_not_allowed(req, "GET, HEAD");
+      return costmap_png(req, ctx);
     }
     if (path == "/api/v1/site") {
       if (!get) return method_not_allowed(req, "GET, HEAD");

@@ -65,6 +65,8 @@ struct AppInfo {
   /// Logins, tokens and users; null: every route but the public ones
   /// (health, the dashboard's files, the e-stop) answers 503.
   AuthService* auth = nullptr;
+  /// GET /api/v1/config's: the configuration in effect (file and overrides).
+  std::string config_json = "{}";
 };
 
 /// The REST + WebSocket server (Boost.Beast on an io_context). It reaches

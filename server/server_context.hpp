@@ -36,6 +36,12 @@ struct ServerContext {
     std::uint64_t seq = 0;
     std::shared_ptr<const std::string> body;
   } status_cache;
+  /// GET /api/v1/costmap.png's body, encoded once per costmap.
+  struct CostmapPngCache {
+    std::mutex mutex;
+    std::shared_ptr<const mapping::Costmap> costmap;  ///< the one `png` shows
+    std::shared_ptr<const std::string> png;
+  } costmap_png;
 
   /// Replies that another thread finishes later (a plan preview on the
   /// robot's planning worker). Each waiting completion owns its session;

@@ -61,7 +61,8 @@ we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
 we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
   DEPS we_sim we_drivers)
 we_test(server_integration_test SOURCES integration/server_integration_test.cpp
-  DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
+  DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json
+       PNG::PNG)
 target_compile_definitions(server_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(schedule_service_test SOURCES integration/schedule_service_test.cpp DEPS we_server)
 # The Docker run stage's package list (derived from the binary) is enough to

@@ -6,6 +6,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -56,6 +57,7 @@ struct Reply {
   std::string export_rows;  ///< X-Export-Rows
   std::string set_cookie;
   std::string allow;
+  std::map<std::string, std::string> headers = {};  ///< every field, by its lower-case name
 };
 
 /// One request on a fresh connection. `token` "-" sends no token at all;
@@ -86,13 +88,20 @@ inline Reply request_as(const std::string& token, std::uint16_t port, http::verb
   http::read(stream, buffer, res, ec);
   if (ec) throw beast::system_error(ec);
   stream.socket().shutdown(tcp::socket::shutdown_both, ec);
+  std::map<std::string, std::string> headers;
+  for (const auto& f : res) {
+    std::string name(f.name_string());
+    for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    headers[name] = std::string(f.value());
+  }
   return {res.result_int(),
           res.body(),
           std::string(res[http::field::content_type]),
           std::string(res[http::field::content_disposition]),
           std::string(res["X-Export-Rows"]),
           std::string(res[http::field::set_cookie]),
-          std::string(res[http::field::allow])};
+          std::string(res[http::field::allow]),
+          std::move(headers)};
 }
 
 /// request_as with default_token().

@@ -1,6 +1,7 @@
 // The server on an ephemeral loopback port with a temporary database, talked
 // to over real HTTP and WebSocket (Beast's synchronous client).
 #include <gtest/gtest.h>
+#include <png.h>
 #include <sqlite3.h>
 #include <yaml-cpp/yaml.h>
 
@@ -62,6 +63,68 @@ class ServerIntegration : public ::testing::Test {
   std::unique_ptr<App> app_;
   std::uint16_t port_ = 0;
 };
+
+TEST_F(ServerIntegration, TheConfigInEffectIsJsonWithItsOverridesAndTypes) {
+  const auto r = request(port_, http::verb::get, "/api/v1/config");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  const auto c = json::parse(r.body);
+  EXPECT_NE(c["file"].get<std::string>().find("wetexplorer.yaml"), std::string::npos);
+  const auto& server = c["config"]["server"];
+  EXPECT_EQ(server["port"], 0);  // the override, as a number
+  EXPECT_EQ(server["address"], "127.0.0.1");
+  EXPECT_TRUE(server["io_threads"].is_number_integer()) << server.dump();
+  EXPECT_TRUE(server["telemetry_max_rate_hz"].is_number()) << server.dump();
+  EXPECT_TRUE(server["host_names"].is_array()) << server.dump();
+  EXPECT_EQ(c["config"]["database"]["path"], db_path_.string());
+  EXPECT_EQ(request(port_, http::verb::post, "/api/v1/config", "{}").status, 405u);
+}
+
+TEST_F(ServerIntegration, TheCostmapIsAPngOfTheGridNorthUpPlacedByItsHeaders) {
+  const auto r = request(port_, http::verb::get, "/api/v1/costmap.png");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  EXPECT_EQ(r.content_type, "image/png");
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  ASSERT_TRUE(png_image_begin_read_from_memory(&image, r.body.data(), r.body.size()))
+      << image.message;
+  image.format = PNG_FORMAT_GRAY;
+  std::vector<std::uint8_t> pixels(PNG_IMAGE_SIZE(image));
+  ASSERT_TRUE(png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) << image.message;
+  const double res = std::stod(r.headers.at("x-costmap-resolution-m"));
+  const double ox = std::stod(r.headers.at("x-costmap-origin-x-m"));
+  const double oy = std::stod(r.headers.at("x-costmap-origin-y-m"));
+  ASSERT_GT(res, 0.0);
+  const int w = static_cast<int>(image.width);
+  const int h = static_cast<int>(image.height);
+  // The pixel of a map point: column from x, row from the top (largest y).
+  auto at = [&](double x, double y) {
+    const int cx = static_cast<int>(std::floor((x - ox) / res));
+    const int cy = static_cast<int>(std::floor((y - oy) / res));
+    EXPECT_TRUE(cx >= 0 && cy >= 0 && cx < w && cy < h) << x << ", " << y;
+    return pixels[static_cast<std::size_t>(h - 1 - cy) * static_cast<std::size_t>(w) +
+                  static_cast<std::size_t>(cx)];
+  };
+  const auto site = json::parse(request(port_, http::verb::get, "/api/v1/site").body);
+  // A no-go zone's centre is lethal; where the robot starts is free.
+  bool zone = false;
+  for (const auto& z : site["no_go_zones"]) {
+    if (z["kind"] == "boundary") continue;  // the area to stay inside
+    double cx = 0.0, cy = 0.0;
+    for (const auto& v : z["polygon_m"]) {
+      cx += v[0].get<double>();
+      cy += v[1].get<double>();
+    }
+    cx /= static_cast<double>(z["polygon_m"].size());
+    cy /= static_cast<double>(z["polygon_m"].size());
+    EXPECT_EQ(at(cx, cy), 254) << z["name"];
+    zone = true;
+  }
+  ASSERT_TRUE(zone) << "the demo site has no no-go zone to check";
+  EXPECT_LT(at(site["start_pose"]["x_m"].get<double>(), site["start_pose"]["y_m"].get<double>()),
+            253);
+  // HEAD: the same headers, no body.
+  EXPECT_EQ(request(port_, http::verb::head, "/api/v1/costmap.png").body, "");
+}
 
 TEST_F(ServerIntegration, StatusHealthAndSite) {
   ASSERT_NE(port_, 0);
