@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "db/record_writer.hpp"
+#include "robot/mapping/costmap.hpp"
 #include "robot/mission/schedule.hpp"
 #include "robot/sim/site_generator.hpp"
 #include "server/app.hpp"
@@ -122,6 +123,17 @@ TEST_F(ServerIntegration, TheCostmapIsAPngOfTheGridNorthUpPlacedByItsHeaders) {
   ASSERT_TRUE(zone) << "the demo site has no no-go zone to check";
   EXPECT_LT(at(site["start_pose"]["x_m"].get<double>(), site["start_pose"]["y_m"].get<double>()),
             253);
+  // Every pixel is the robot's own grid's cell, the rows flipped (north up).
+  const auto grid = app_->robot().costmap();
+  ASSERT_EQ(grid->width(), w);
+  ASSERT_EQ(grid->height(), h);
+  EXPECT_DOUBLE_EQ(grid->origin_y(), oy);
+  int mismatches = 0;
+  for (int cy = 0; cy < h; ++cy)
+    for (int cx = 0; cx < w; ++cx)
+      mismatches += pixels[static_cast<std::size_t>(h - 1 - cy) * static_cast<std::size_t>(w) +
+                           static_cast<std::size_t>(cx)] != grid->cost(cx, cy);
+  EXPECT_EQ(mismatches, 0);
   // HEAD: the same headers, no body.
   EXPECT_EQ(request(port_, http::verb::head, "/api/v1/costmap.png").body, "");
 }
