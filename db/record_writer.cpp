@@ -107,8 +107,11 @@ class RecordWriter::Statements {
         pose(db.prepare("INSERT INTO poses (t_s, wall_utc_s, x_m, y_m, z_m, roll_rad, pitch_rad, "
                         "yaw_rad, vx_mps, wz_rps, source) "
                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)")),
-        event(db.prepare("INSERT INTO events (t_s, wall_utc_s, level, kind, message) "
-                         "VALUES (?1, ?2, ?3, ?4, ?5)")),
+        // Under the number the loop gave it (live WebSocket events carry
+        // it), unless another writer took that number: then the next free.
+        event(db.prepare("INSERT INTO events (id, t_s, wall_utc_s, level, kind, message) "
+                         "VALUES (CASE WHEN ?6 > 0 AND NOT EXISTS (SELECT 1 FROM events "
+                         "WHERE id = ?6) THEN ?6 END, ?1, ?2, ?3, ?4, ?5)")),
         // Times are the records' own (when the loop offered them), not the
         // commit's, which can be hours later after a storage fault.
         run(db.prepare("INSERT INTO runs (run_key, status, started_utc) VALUES (?1, 'running', "
@@ -206,7 +209,8 @@ void RecordWriter::Statements::write(const Item& item) {
     pose.bind(11, p->source).run();
   } else if (const auto* e = std::get_if<runtime::EventRecord>(&item.record)) {
     event.bind(1, e->event.sim_time_s).bind(2, wall).bind(3, runtime::to_string(e->event.level));
-    event.bind(4, e->event.kind).bind(5, e->event.message).run();
+    event.bind(4, e->event.kind).bind(5, e->event.message);
+    event.bind(6, static_cast<std::int64_t>(e->event.seq)).run();
   } else if (const auto* v = std::get_if<runtime::VisitRecord>(&item.record)) {
     run.bind(1, v->run_key).bind(2, wall).run();
     visit.bind(13, wall).bind(1, v->run_key).bind(2, v->site).bind(3, v->ring).bind(4, v->status);
@@ -254,6 +258,12 @@ RecordWriter::RecordWriter(const std::filesystem::path& db_path, const WriterPar
   // Open once here so a path that can never work fails at construction; any
   // later failure (on the thread) is kept in health() and retried.
   Database probe(path_);
+  try {
+    auto max = probe.prepare("SELECT COALESCE(MAX(id), 0) FROM events");
+    if (max.step()) first_event_seq_ = static_cast<std::uint64_t>(max.column_int(0)) + 1;
+  } catch (const DbError&) {
+    // No events table yet (an unmigrated file): numbering starts at 1.
+  }
   thread_ = std::thread([this] { run(); });
 }
 

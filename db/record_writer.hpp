@@ -106,6 +106,7 @@ class RecordWriter final : public runtime::RecordSink {
   /// As offer(), returning the record's sequence number, or 0 when refused.
   std::uint64_t offer_seq(runtime::Record record) noexcept;
   runtime::SinkHealth health() const noexcept override;
+  std::uint64_t first_event_seq() const noexcept override { return first_event_seq_; }
   /// Waits until everything accepted so far is committed; false when that did
   /// not happen within `timeout_s` (the database is not writable).
   bool flush(double timeout_s = 30.0);
@@ -137,6 +138,7 @@ class RecordWriter final : public runtime::RecordSink {
 
   std::filesystem::path path_;
   WriterParams params_;
+  std::uint64_t first_event_seq_ = 1;  ///< one past the stored events at construction
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::condition_variable idle_cv_;

@@ -23,6 +23,7 @@ PACKAGES=(
   libhowardhinnant-date-dev tzdata                            # IANA time zones for schedules (system tzdata)
   libsodium-dev                                               # Argon2id password hashes, login tokens
   libpng-dev                                                  # the costmap as PNG
+  python3-jsonschema                                          # the OpenAPI test's schema checks (/usr/bin/python3)
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests

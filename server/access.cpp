@@ -1,6 +1,7 @@
 #include "server/access.hpp"
 
 #include "server/router.hpp"
+#include "server/routes.hpp"
 
 namespace we::server {
 
@@ -20,22 +21,12 @@ const char* to_string(Access access) {
 
 Access required_access(const Request& req, bool estop_requires_login) {
   const std::string_view path = path_of(req);
+  if (!is_api_path(path)) return Access::kPublic;  // the dashboard's files
+  const auto m = match_route(req.method(), path);
+  if (m.route == nullptr) return Access::kOperator;  // answered 404 anyway
+  if (m.route->path == "/api/v1/robot/estop" && estop_requires_login) return Access::kViewer;
   const auto method = req.method();
-  const bool read = method == http::verb::get || method == http::verb::head;
-  if (path == "/healthz") return Access::kPublic;
-  if (path == "/metrics") return Access::kViewer;  // a scraper sends a viewer's Bearer token
-  if (!path.starts_with("/api/")) return Access::kPublic;  // the dashboard's files
-  if (path == "/api/v1/auth/session" || path == "/api/v1/auth/login" ||
-      path == "/api/v1/auth/setup")
-    return Access::kPublic;
-  if (path == "/api/v1/robot/estop")
-    return estop_requires_login ? Access::kViewer : Access::kPublic;
-  if (path == "/api/v1/users" || path.starts_with("/api/v1/users/")) return Access::kAdmin;
-  if (read) return Access::kViewer;
-  if (path == "/api/v1/auth/logout" || path == "/api/v1/auth/tokens" ||
-      path.starts_with("/api/v1/auth/tokens/"))
-    return Access::kViewer;
-  return Access::kOperator;
+  return method == http::verb::get || method == http::verb::head ? m.route->read : m.route->change;
 }
 
 namespace {

@@ -16,17 +16,10 @@ inline constexpr std::string_view kSessionCookie = "wetexplorer_session";
 enum class Access { kPublic, kViewer, kOperator, kAdmin };
 const char* to_string(Access access);
 
-/// The one table of who may do what (issue "API v1", roles), by method and
-/// path, before any route runs:
-/// - public: GET /healthz, the dashboard's files, GET /api/v1/auth/session,
-///   POST /api/v1/auth/login and /api/v1/auth/setup, and the e-stop (unless
-///   `estop_requires_login`, then any login);
-/// - admin: /api/v1/users and everything under it;
-/// - viewer: every other read (GET, HEAD; /metrics too), the WebSocket, logging out and
-///   one's own script tokens (/api/v1/auth/tokens);
-/// - operator: every other change (drive, navigate, missions, schedules,
-///   teach, sample, release the e-stop, plan previews): a route added
-///   later is an operator's until said otherwise.
+/// Who may call a request: the route's (routes.hpp) access for its
+/// method, the dashboard's files public; the e-stop needs a login when
+/// `estop_requires_login`. A path no route matches is an operator's (the
+/// session answers it 404 before this matters).
 Access required_access(const Request& req, bool estop_requires_login);
 
 /// The token a request carries: `Authorization: Bearer T`, else the login

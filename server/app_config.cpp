@@ -1,52 +1,10 @@
 #include "server/app_config.hpp"
 
 #include <nlohmann/json.hpp>
-#include <regex>
+
+#include "server/yaml_json.hpp"
 
 namespace we::server {
-
-namespace {
-
-// yaml-cpp has no JSON emitter. Plain scalars are resolved by the YAML 1.2
-// core schema (null, booleans, integers, floats; infinities and NaN, which
-// JSON lacks, stay strings); quoted ones are strings.
-nlohmann::json to_json(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: {
-      nlohmann::json out = nlohmann::json::object();
-      for (const auto& kv : node) out[kv.first.as<std::string>()] = to_json(kv.second);
-      return out;
-    }
-    case YAML::NodeType::Sequence: {
-      nlohmann::json out = nlohmann::json::array();
-      for (const auto& item : node) out.push_back(to_json(item));
-      return out;
-    }
-    case YAML::NodeType::Scalar: {
-      const std::string& v = node.Scalar();
-      if (node.Tag() == "!") return v;  // quoted
-      static const std::regex kNull("~|null|Null|NULL");
-      static const std::regex kInt("[-+]?[0-9]+");
-      static const std::regex kFloat(R"([-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?)");
-      if (v.empty() || std::regex_match(v, kNull)) return nullptr;
-      if (v == "true" || v == "True" || v == "TRUE") return true;
-      if (v == "false" || v == "False" || v == "FALSE") return false;
-      if (std::regex_match(v, kInt)) {
-        try {
-          return std::stoll(v);
-        } catch (const std::out_of_range&) {
-          return v;
-        }
-      }
-      if (std::regex_match(v, kFloat)) return std::stod(v);
-      return v;
-    }
-    default:
-      return nullptr;
-  }
-}
-
-}  // namespace
 
 AppConfig load_app_config(const std::filesystem::path& file,
                           const std::vector<std::string>& overrides) {
@@ -55,7 +13,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
 
   AppConfig cfg;
   cfg.file = std::filesystem::absolute(file);
-  cfg.effective_json = to_json(root).dump();
+  cfg.effective_json = yaml_to_json(root).dump();
   config::YamlReader r(file.string());
   if (!root.IsMap()) {
     r.add("(root)", "the configuration must be a map of sections");

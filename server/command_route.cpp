@@ -95,12 +95,8 @@ Prepared navigate(const Request& req, ServerContext& ctx) {
 
 // A command whose request has no body: one is refused, not ignored.
 Prepared bodiless(const Request& req, runtime::Command command) {
-  if (!req.body().empty()) {
-    const auto body = nlohmann::json::parse(req.body(), nullptr, false);
-    if (body.is_discarded() || !body.is_object() || !body.empty())
-      return error_response(req, http::status::bad_request,
-                            "this command takes no body (or {}): " + req.body().substr(0, 80));
-  }
+  if (const auto bad = refuse_body(req.body()))
+    return error_response(req, http::status::bad_request, bad->message, bad->field);
   return PreparedCommand{std::move(command)};
 }
 
@@ -142,7 +138,7 @@ bool is_command_route(const Request& req) {
 
 nlohmann::json outcome_to_json(const runtime::CommandOutcome& o) {
   return {{"id", o.id},
-          {"status", o.accepted ? "accepted" : "refused"},
+          {"outcome", o.accepted ? "accepted" : "refused"},
           {"accepted", o.accepted},
           {"message", o.accepted ? (o.message.empty() ? "applied" : o.message) : o.message},
           {"sim_time_s", o.sim_time_s}};
@@ -166,7 +162,7 @@ void handle_command(const Request& req, ServerContext& ctx, const net::any_io_ex
         if (!wait) return;
         if (!o.accepted) {
           return reply(problem_response(version, keep_alive, http::status::conflict, o.message, "",
-                                        {{"command_id", o.id}, {"status", "refused"}}));
+                                        {{"command_id", o.id}, {"outcome", "refused"}}));
         }
         nlohmann::json body = outcome_to_json(o);
         body.update(extra);
@@ -175,7 +171,7 @@ void handle_command(const Request& req, ServerContext& ctx, const net::any_io_ex
   if (!r.accepted) return reply(error_response(req, p.refused_status, r.message, p.refused_field));
   const auto queued = [reply, version, keep_alive, extra, id = r.id] {
     nlohmann::json body{{"id", id},
-                        {"status", "queued"},
+                        {"outcome", "queued"},
                         {"accepted", true},
                         {"message",
                          "queued; the outcome follows on the WebSocket's events channel as "

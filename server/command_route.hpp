@@ -29,10 +29,10 @@ bool is_command_route(const Request& req);
 
 /// Posts the route's command as a tracked command and answers with what
 /// became of it (issue "API v1", errors and outcomes): 200 {"id",
-/// "status": "accepted", "message"} when the loop applied it within
+/// "outcome": "accepted", "message"} when the loop applied it within
 /// server.command_reply_timeout_s, 409 problem+json {"command_id",
-/// "status": "refused", "detail": the reason} when the loop (or the handle)
-/// refused it, else 202 {"id", "status": "queued"}; the outcome then comes
+/// "outcome": "refused", "detail": the reason} when the loop (or the handle)
+/// refused it, else 202 {"id", "outcome": "queued"}; the outcome then comes
 /// on the WebSocket's events channel as {"type": "command", "id", ...}.
 /// `ex` runs the reply's timer.
 void handle_command(const Request& req, ServerContext& ctx, const net::any_io_executor& ex,

@@ -6,6 +6,7 @@
 #include "server/auth_handler.hpp"
 #include "server/metrics.hpp"
 #include "server/router.hpp"
+#include "server/routes.hpp"
 #include "server/websocket_session.hpp"
 
 namespace we::server {
@@ -82,11 +83,33 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
   Request req = parser_->release();
   head_ = req.method() == http::verb::head;
   read_at_ = std::chrono::steady_clock::now();
-  route_ = route_label(path_of(req));
   method_ = std::string(to_std(req.method_string()));
+  const std::string_view path = path_of(req);
+  RouteMatch match;
+  if (is_api_path(path)) {
+    match = match_route(req.method(), path);
+    route_ = match.route ? std::string(match.route->path) : std::string("unmatched");
+  } else {
+    route_ = "static";
+  }
   if (auto refusal = refuse_unknown_host(req, ctx_.params.host_names)) {
     refusal->keep_alive(false);
     return send(std::move(*refusal));
+  }
+  // The route table is what is served: nothing else under /api reaches a handler.
+  if (is_api_path(path) && match.route == nullptr)
+    return send(error_response(
+        req, http::status::not_found,
+        "no such endpoint: " + std::string(path) +
+            (match.near ? ": an {id} of " + std::string(match.near->path) + " is a positive integer"
+                        : std::string(" (GET /api/v1/openapi.json lists them)"))));
+  if (match.route != nullptr && !match.method_allowed) {
+    const std::string allow = allow_header(*match.route);
+    auto res = error_response(
+        req, http::status::method_not_allowed,
+        std::string(to_std(req.method_string())) + " is not allowed here: use " + allow);
+    res.set(http::field::allow, allow);
+    return send(std::move(res));
   }
   Caller caller;
   caller.address = address_;
@@ -173,7 +196,7 @@ void HttpSession::count(unsigned status) {
   if (route_.empty()) return;  // a parser refusal, or already counted
   const double s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_at_).count();
-  ctx_.http_metrics.record(status == 404 ? std::string("unmatched") : route_, status, s);
+  ctx_.http_metrics.record(route_, status, s);
   // One line per request at debug: the route's template, never its query.
   spdlog::debug("http {} {} {} -> {} in {:.2f} ms", address_, method_, route_, status, s * 1e3);
   route_.clear();

@@ -148,7 +148,8 @@ json telemetry_to_json(const runtime::Telemetry& t) {
 }
 
 json event_to_json(const runtime::Event& e) {
-  return json{{"sim_time_s", e.sim_time_s},
+  return json{{"seq", e.seq},
+              {"sim_time_s", e.sim_time_s},
               {"level", runtime::to_string(e.level)},
               {"kind", e.kind},
               {"message", e.message}};

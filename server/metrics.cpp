@@ -33,13 +33,6 @@ std::string escaped(std::string_view v) {
   return out;
 }
 
-bool digits(std::string_view s) {
-  if (s.empty()) return false;
-  for (const char c : s)
-    if (c < '0' || c > '9') return false;
-  return true;
-}
-
 constexpr const char* kRecordKinds[] = {"pose", "event", "visit", "gas_sample",
                                         "flux", "run",   "ring"};
 
@@ -83,30 +76,6 @@ void HttpMetrics::render(std::string& out) const {
     append(out, "wetexplorer_http_request_duration_seconds_count{route=\"%s\"} %llu\n", r.c_str(),
            static_cast<unsigned long long>(l.count));
   }
-}
-
-std::string route_label(std::string_view path) {
-  if (path == "/healthz" || path == "/metrics") return std::string(path);
-  if (!path.starts_with("/api/")) return "static";
-  std::string out;
-  std::string_view previous;
-  std::size_t start = 1;
-  while (start <= path.size()) {
-    const auto end = std::min(path.find('/', start), path.size());
-    const std::string_view segment = path.substr(start, end - start);
-    out += '/';
-    if (digits(segment))
-      out += "{id}";
-    else if (previous == "users" && !segment.empty())
-      out += "{name}";
-    else if (previous == "exports" && !segment.empty())
-      out += "{format}";
-    else
-      out += segment;
-    previous = segment;
-    start = end + 1;
-  }
-  return out;
 }
 
 std::string render_metrics(ServerContext& ctx) {

@@ -13,7 +13,8 @@ namespace we::server {
 struct ServerContext;
 
 /// Requests by route and status and their latency, for /metrics. Routes are
-/// templates (route_label), so the label set is bounded. Thread-safe.
+/// templates (routes.hpp; "static" for the dashboard's files, "unmatched" for
+/// no route), so the label set is bounded. Thread-safe.
 class HttpMetrics {
  public:
   /// Histogram bucket upper bounds [s].
@@ -33,13 +34,6 @@ class HttpMetrics {
   std::map<std::pair<std::string, unsigned>, std::uint64_t> requests_;
   std::map<std::string, Latency> latency_;
 };
-
-/// The route template of a request path: "/api/v1/runs/12" ->
-/// "/api/v1/runs/{id}", "/api/v1/users/ana" -> "/api/v1/users/{name}",
-/// "/api/v1/exports/csv" -> "/api/v1/exports/{format}", anything outside
-/// /api and /healthz -> "static". The label of an answer that was 404 is
-/// "unmatched" (the caller says), so made-up paths add no series.
-std::string route_label(std::string_view path);
 
 /// GET /metrics: HTTP, WebSocket, connection, storage writer and robot loop
 /// figures as Prometheus text.

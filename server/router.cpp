@@ -13,6 +13,7 @@
 #include "server/history_handler.hpp"
 #include "server/json_codec.hpp"
 #include "server/metrics.hpp"
+#include "server/openapi.hpp"
 #include "server/plan_handler.hpp"
 #include "server/schedule_handler.hpp"
 #include "server/static_files.hpp"
@@ -155,6 +156,16 @@ std::string unknown_member(const nlohmann::json& object,
   return "";
 }
 
+std::optional<BodyFault> refuse_body(const std::string& body) {
+  if (body.empty()) return std::nullopt;
+  const auto j = nlohmann::json::parse(body, nullptr, false);
+  if (j.is_object() && j.empty()) return std::nullopt;
+  const std::string field = j.is_object() ? j.begin().key() : "";
+  return BodyFault{"this command takes no body (or {})" +
+                       (field.empty() ? std::string() : ": unknown member '" + field + "'"),
+                   field};
+}
+
 Response problem_response(unsigned version, bool keep_alive, http::status st,
                           const std::string& message, const std::string& field,
                           const nlohmann::json& extra) {
@@ -170,7 +181,10 @@ Response problem_response(unsigned version, bool keep_alive, http::status st,
                       {"detail", message},
                       {"error", message}};
   if (!field.empty()) body["field"] = field;
-  if (extra != nullptr) body.update(*extra);
+  // Extensions never replace the problem's own members (RFC 9457 3.1).
+  if (extra != nullptr)
+    for (const auto& [key, value] : extra->items())
+      if (!body.contains(key)) body[key] = value;
   Response res = server::json_response(version, keep_alive, st, body);
   res.set(http::field::content_type, "application/problem+json");
   return res;
@@ -298,6 +312,13 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     if (path == "/api/v1/status") {
       if (!get) return method_not_allowed(req, "GET, HEAD");
       return status(req, ctx);
+    }
+    if (path == "/api/v1/openapi.json") {
+      if (!get) return method_not_allowed(req, "GET, HEAD");
+      Response res = json_response(req, http::status::ok, nlohmann::json::object());
+      res.body() = openapi_json(ctx.info.version);
+      res.prepare_payload();
+      return res;
     }
     if (path == "/api/v1/config") {
       if (!get) return method_not_allowed(req, "GET, HEAD");

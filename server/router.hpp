@@ -56,6 +56,14 @@ std::string unknown_member(const nlohmann::json& object,
                            std::initializer_list<std::string_view> known,
                            const std::string& prefix = "");
 
+/// What is wrong with the body of a request that takes none ("" or {}
+/// are fine): the message and the first member's name.
+struct BodyFault {
+  std::string message;
+  std::string field;
+};
+std::optional<BodyFault> refuse_body(const std::string& body);
+
 /// A JSON response for a request of HTTP `version` with `keep_alive`
 /// (given as values, for a reply that is sent after the request is gone).
 Response json_response(unsigned version, bool keep_alive, http::status status,

@@ -107,14 +107,16 @@ json firing_json(const db::FiringRow& f) {
           {"message", f.message}};
 }
 
+std::string unknown_schedule_member(const json& body) {
+  return unknown_member(body, {"name", "mission_id", "kind", "anchor", "every_s", "cron", "window",
+                               "catch_up", "late_grace_s", "end", "enabled"});
+}
+
 // A schedule body over `s` (which holds the mission's zone once known).
 // The zone is needed for local times, so it is read in two steps: the
 // mission id first (by the caller), then the rest.
+// Members are checked first (unknown_schedule_member), before the mission.
 std::optional<FieldError> schedule_from_json(const json& body, mission::ScheduleSpec& s) {
-  if (auto extra = unknown_member(body, {"name", "mission_id", "kind", "anchor", "every_s", "cron",
-                                         "window", "catch_up", "late_grace_s", "end", "enabled"});
-      !extra.empty())
-    return FieldError{"unknown member '" + extra + "'", extra};
   if (!body.contains("name") || !body["name"].is_string())
     return FieldError{"'name' must be a string of 1 to 64 characters", "name"};
   s.name = body["name"].get<std::string>();
@@ -249,6 +251,10 @@ void handle_store(const Request& req, ServerContext& ctx, std::function<void(Rep
   if (!t.action.empty() && !post_action && !get_action)
     return reply(error(http::status::not_found, "no such endpoint: " + path));
   if (post_action && method != http::verb::post) return not_allowed("POST");
+  if (post_action) {
+    if (const auto bad = refuse_body(req.body()))
+      return reply(error(http::status::bad_request, bad->message, bad->field));
+  }
   if (get_action && !get) return not_allowed("GET, HEAD");
 
   std::string why;
@@ -346,6 +352,8 @@ void handle_store(const Request& req, ServerContext& ctx, std::function<void(Rep
           return reply(error(http::status::bad_request,
                              "body must be a JSON object with name, mission_id, kind and the "
                              "rule (anchor and every_s, or cron)"));
+        if (const auto extra = unknown_schedule_member(body); !extra.empty())
+          return reply(error(http::status::bad_request, "unknown member '" + extra + "'", extra));
         if (!body.contains("mission_id") || !body["mission_id"].is_number_integer())
           return reply(error(http::status::bad_request,
                              "'mission_id' must be the id of a stored mission", "mission_id"));

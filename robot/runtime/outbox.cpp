@@ -8,7 +8,7 @@
 namespace we::runtime {
 
 void Outbox::emit(EventLevel level, std::string kind, std::string message, time::Time now) {
-  Event e{time::to_seconds(now), level, std::move(kind), std::move(message)};
+  Event e{time::to_seconds(now), level, std::move(kind), std::move(message), next_event_seq_++};
   std::vector<RobotHandle::EventFn> subs;
   {
     std::lock_guard lock(shared_.mutex);

@@ -16,7 +16,8 @@ struct RobotShared;
 class Outbox {
  public:
   /// `shared` and `sink` (may be null: nothing stored) outlive the outbox.
-  Outbox(RobotShared& shared, RecordSink* sink) : shared_(shared), sink_(sink) {}
+  Outbox(RobotShared& shared, RecordSink* sink)
+      : shared_(shared), sink_(sink), next_event_seq_(sink ? sink->first_event_seq() : 1) {}
 
   void emit(EventLevel level, std::string kind, std::string message, time::Time now);
   void offer(Record record);
@@ -32,6 +33,7 @@ class Outbox {
   RecordSink* sink_;
   std::uint64_t dropped_ = 0;
   std::uint64_t reported_ = 0;
+  std::uint64_t next_event_seq_;  ///< Event::seq of the next emit()
 };
 
 }  // namespace we::runtime

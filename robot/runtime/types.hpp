@@ -167,6 +167,9 @@ struct Event {
   EventLevel level = EventLevel::kInfo;
   std::string kind;     ///< machine-readable, e.g. "estop", "mode"
   std::string message;  ///< for people
+  /// Its number in the event log (the database's events.id, GET
+  /// /api/v1/events?since=), given by the Outbox in emit order; 0 before.
+  std::uint64_t seq = 0;
 };
 
 // Commands posted through RobotHandle; validated there, applied on the loop.
@@ -351,6 +354,9 @@ class RecordSink {
   virtual ~RecordSink() = default;
   virtual bool offer(Record record) noexcept = 0;
   virtual SinkHealth health() const noexcept { return {}; }
+  /// The number the next event is to be stored under (one past the
+  /// largest stored), so that live events carry the log's own numbers.
+  virtual std::uint64_t first_event_seq() const noexcept { return 1; }
 };
 
 }  // namespace we::runtime

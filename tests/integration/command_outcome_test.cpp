@@ -53,11 +53,11 @@ TEST_F(CommandOutcomes, ARefusalOnTheLoopIs409WithTheIdAndTheReasonAndReachesThe
   const auto body = json::parse(r.body);
   ASSERT_TRUE(body["command_id"].is_number_unsigned()) << r.body;
   EXPECT_GT(body["command_id"].get<std::uint64_t>(), 0u);
-  EXPECT_EQ(body["status"], "refused");
+  EXPECT_EQ(body["outcome"], "refused");
   EXPECT_NE(body["detail"].get<std::string>().find("sampling refused: the "), std::string::npos)
       << r.body;
   const auto m = outcome_of(ws, body["command_id"].get<std::uint64_t>());
-  EXPECT_EQ(m["status"], "refused");
+  EXPECT_EQ(m["outcome"], "refused");
   EXPECT_EQ(m["accepted"], false);
   EXPECT_EQ(m["message"], body["detail"]);
 
@@ -72,7 +72,7 @@ TEST_F(CommandOutcomes, AnAppliedCommandIs200WithItsIdAndIdsIncrease) {
   const auto stop = as("-", http::verb::post, "/api/v1/robot/estop");
   ASSERT_EQ(stop.status, 200u) << stop.body;
   const auto a = json::parse(stop.body);
-  EXPECT_EQ(a["status"], "accepted");
+  EXPECT_EQ(a["outcome"], "accepted");
   EXPECT_EQ(a["accepted"], true);
   EXPECT_TRUE(a["sim_time_s"].is_number());
   EXPECT_TRUE(wait_for([](const json& s) { return s["robot_mode"] == "estop"; }, 2.0));
@@ -92,9 +92,9 @@ TEST_F(CommandOutcomes, WithNoWaitTheAnswerIs202AndTheOutcomeFollowsOnTheWebSock
   const auto r = as(operator_, http::verb::post, "/api/v1/robot/sample", "{}");
   ASSERT_EQ(r.status, 202u) << r.body;
   const auto queued = json::parse(r.body);
-  EXPECT_EQ(queued["status"], "queued");
+  EXPECT_EQ(queued["outcome"], "queued");
   const auto m = outcome_of(ws, queued["id"].get<std::uint64_t>());
-  EXPECT_EQ(m["status"], "refused");
+  EXPECT_EQ(m["outcome"], "refused");
   EXPECT_NE(m["message"].get<std::string>().find("sampling refused"), std::string::npos);
 }
 

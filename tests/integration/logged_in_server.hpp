@@ -59,8 +59,8 @@ class LoggedInServer : public ::testing::Test {
     app_.reset();
     default_token().clear();
   }
-  Reply as(const std::string& token, http::verb verb, const std::string& target,
-           const std::string& body = "") {
+  test::http_client::Reply as(const std::string& token, http::verb verb, const std::string& target,
+                              const std::string& body = "") {
     return request_as(token, port_, verb, target, body);
   }
   std::string robot_mode() {

@@ -54,6 +54,7 @@ class ServerIntegration : public ::testing::Test {
          "robot.loop.executor.sim_speed=4", "logging.level=warn",
          std::string("server.web_root=") + WE_BUILD_DIR + "/web"});
     default_token() = grant(db_path_, "olga", db::Role::kOperator);
+    app_config_ = cfg;
     app_ = std::make_unique<App>(cfg, WE_BUILD_DIR);
     port_ = app_->start();
   }
@@ -61,6 +62,7 @@ class ServerIntegration : public ::testing::Test {
 
   test::TempDir dir_;
   std::filesystem::path db_path_;
+  AppConfig app_config_;
   std::unique_ptr<App> app_;
   std::uint16_t port_ = 0;
 };
@@ -286,7 +288,8 @@ TEST_F(ServerIntegration, HistoryRoutesReadWhatWasStored) {
   expect_error("/api/v1/events?since=-3", 400, "'since' must be a non-negative integer");
   expect_error("/api/v1/runs?ring=R2&ring=R3", 400, "given twice");
   expect_error("/api/v1/runs/99999", 404, "no run with id 99999");
-  expect_error("/api/v1/runs/abc", 404, "a run id is a positive integer");
+  expect_error("/api/v1/runs/abc", 404, "an {id} of /api/v1/runs/{id} is a positive integer");
+  expect_error("/api/v1/missions/0", 404, "an {id} of /api/v1/missions/{id} is a positive integer");
   expect_error("/api/v1/poses?ring=R1", 400, "unknown query parameter 'ring'");
   const auto post = request(port_, http::verb::post, "/api/v1/runs", "{}");
   EXPECT_EQ(post.status, 405u);
@@ -607,6 +610,67 @@ TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
   }
   EXPECT_TRUE(live);
   client.ws.close(websocket::close_code::normal);
+}
+
+// A live event carries its number in the event log, so a client that was
+// closed as too slow resumes with GET /api/v1/events?since= exactly where it
+// left off; a restart numbers on from what is stored.
+TEST_F(ServerIntegration, LiveEventsCarryTheLogsNumbersAndResumeExactly) {
+  auto live_events = [](WsClient& ws, const std::string& until) {
+    std::vector<json> out;
+    for (int i = 0; i < 2000; ++i) {
+      auto m = ws.next();
+      if (m["type"] != "event") continue;
+      out.push_back(m);
+      if (m["message"].get<std::string>().find(until) != std::string::npos) break;
+    }
+    return out;
+  };
+  auto stored_after = [&](std::uint64_t since) {
+    for (int i = 0; i < 100; ++i) {
+      const auto page = json::parse(
+          request(port_, http::verb::get, "/api/v1/events?since=" + std::to_string(since)).body);
+      if (!page["rows"].empty()) return page["rows"];
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return json::array();
+  };
+  {
+    WsClient ws(port_);
+    ws.next_of("hello");
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 200u);
+    ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop/release").status, 200u);
+    const auto events = live_events(ws, "emergency stop released");
+    ASSERT_FALSE(events.empty());
+    for (std::size_t i = 1; i < events.size(); ++i)
+      EXPECT_EQ(events[i]["seq"].get<std::uint64_t>(),
+                events[i - 1]["seq"].get<std::uint64_t>() + 1)
+          << events[i].dump();
+    // The log holds each under the same number.
+    const auto& last = events.back();
+    const auto seq = last["seq"].get<std::uint64_t>();
+    ASSERT_GT(seq, 1u);
+    const auto rows = stored_after(seq - 1);
+    ASSERT_FALSE(rows.empty());
+    EXPECT_EQ(rows[0]["seq"], seq);
+    EXPECT_EQ(rows[0]["message"], last["message"]);
+  }
+  const auto before = sql_count(db_path_, "SELECT MAX(id) FROM events");
+  ASSERT_GT(before, 0);
+  app_.reset();
+  app_ = std::make_unique<App>(app_config_, WE_BUILD_DIR);
+  port_ = app_->start();
+  WsClient ws(port_);
+  ws.next_of("hello");
+  ASSERT_EQ(request(port_, http::verb::post, "/api/v1/robot/estop").status, 200u);
+  const auto events = live_events(ws, "emergency stop");
+  ASSERT_FALSE(events.empty());
+  const auto seq = events.back()["seq"].get<std::uint64_t>();
+  EXPECT_GT(seq, static_cast<std::uint64_t>(before));
+  const auto rows = stored_after(seq - 1);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0]["seq"], seq);
+  EXPECT_EQ(rows[0]["message"], events.back()["message"]);
 }
 
 // A WebSocket client still connected when the server is destroyed (it
@@ -1031,7 +1095,7 @@ std::vector<std::string> prometheus_problems(const std::string& text) {
 
 TEST_F(ServerIntegration, MetricsAreValidPrometheusTextAndCountWhatHappened) {
   for (int i = 0; i < 3; ++i) request(port_, http::verb::get, "/api/v1/status");
-  request(port_, http::verb::get, "/api/v1/runs/424242");  // 404: one "unmatched" series
+  request(port_, http::verb::get, "/api/v1/runs/424242");  // 404 of a route: its series
   request(port_, http::verb::get, "/api/v1/no/such/route/ever");
   WsClient ws(port_);
   ws.next_of("telemetry");
@@ -1049,8 +1113,12 @@ TEST_F(ServerIntegration, MetricsAreValidPrometheusTextAndCountWhatHappened) {
   EXPECT_NE(r.body.find("wetexplorer_http_requests_total{route=\"/api/v1/status\",code=\"200\"} 3"),
             std::string::npos)
       << r.body;
-  EXPECT_NE(r.body.find("wetexplorer_http_requests_total{route=\"unmatched\",code=\"404\"} 2"),
+  EXPECT_NE(r.body.find("wetexplorer_http_requests_total{route=\"unmatched\",code=\"404\"} 1"),
             std::string::npos)
+      << r.body;
+  EXPECT_NE(
+      r.body.find("wetexplorer_http_requests_total{route=\"/api/v1/runs/{id}\",code=\"404\"} 1"),
+      std::string::npos)
       << r.body;
   EXPECT_EQ(r.body.find("no/such"), std::string::npos);  // made-up paths add no series
   EXPECT_NE(r.body.find("wetexplorer_websocket_clients 1\n"), std::string::npos);
