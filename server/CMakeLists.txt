@@ -6,19 +6,16 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${WE_OPENAPI_YAM
 file(READ "${WE_OPENAPI_YAML}" WE_OPENAPI_TEXT)
 configure_file(openapi_text.cpp.in "${CMAKE_BINARY_DIR}/generated/server/openapi_text.cpp" @ONLY)
 
+# The server: HTTP and WebSocket, the API's handlers, the app that wires
+# the robot, the twin and the database to them. The command line is cli/.
 we_library(we_server
   SOURCES app.cpp app_config.cpp server.cpp http_session.cpp websocket_session.cpp telemetry_hub.cpp
-          router.cpp static_files.cpp json_codec.cpp bench_commands.cpp plan_handler.cpp licor_json.cpp flux_command.cpp gnss_command.cpp db_commands.cpp history_handler.cpp
-          simulate_command.cpp mission_command.cpp mission_handler.cpp register_command.cpp
-          schedule_service.cpp schedule_handler.cpp
+          router.cpp static_files.cpp json_codec.cpp plan_handler.cpp history_handler.cpp
+          mission_handler.cpp schedule_service.cpp schedule_handler.cpp
           credentials.cpp login_throttle.cpp auth_service.cpp access.cpp auth_handler.cpp
-          user_commands.cpp metrics.cpp command_route.cpp costmap_png.cpp routes.cpp
+          metrics.cpp command_route.cpp costmap_png.cpp routes.cpp
           openapi.cpp yaml_json.cpp "${CMAKE_BINARY_DIR}/generated/server/openapi_text.cpp"
-  PUBLIC we_runtime we_config we_db we_sim we_planning we_gas we_drivers we_benchmarks we_perception
-  PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto
+  PUBLIC we_runtime we_config we_db we_sim
+  PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog
           we_dep_sodium PNG::PNG)
 target_include_directories(we_server PUBLIC "${CMAKE_BINARY_DIR}/generated")
-
-add_executable(wetexplorer main.cpp)
-target_compile_options(wetexplorer PRIVATE ${WE_WARNINGS})
-target_link_libraries(wetexplorer PRIVATE we_server CLI11::CLI11 spdlog::spdlog)

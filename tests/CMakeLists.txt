@@ -8,7 +8,7 @@ we_test(control_test SOURCES control/regulated_pure_pursuit_test.cpp control/vel
   control/tcp_aligner_test.cpp DEPS we_control)
 we_test(planning_test SOURCES planning/hybrid_a_star_test.cpp planning/path_collision_test.cpp
   DEPS we_planning we_config we_sim)
-we_test(gas_test SOURCES gas/flux_test.cpp DEPS we_gas we_server)
+we_test(gas_test SOURCES gas/flux_test.cpp DEPS we_gas we_cli)
 add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)

@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "robot/gas/licor_file.hpp"
-#include "server/flux_command.hpp"
-#include "server/licor_json.hpp"
+#include "cli/flux_command.hpp"
+#include "cli/licor_json.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::gas {

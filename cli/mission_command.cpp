@@ -1,4 +1,4 @@
-#include "server/mission_command.hpp"
+#include "cli/mission_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 #include "robot/common/stats.hpp"
 #include "robot/config/robot_config.hpp"
 #include "server/app_config.hpp"
-#include "server/simulate_command.hpp"
+#include "cli/simulate_command.hpp"
 
 namespace we::server {
 

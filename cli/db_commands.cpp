@@ -1,4 +1,4 @@
-#include "server/db_commands.hpp"
+#include "cli/db_commands.hpp"
 
 #include <unistd.h>
 

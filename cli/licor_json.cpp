@@ -1,4 +1,4 @@
-#include "server/licor_json.hpp"
+#include "cli/licor_json.hpp"
 
 #include <fstream>
 #include <nlohmann/json.hpp>

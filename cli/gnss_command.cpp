@@ -1,4 +1,4 @@
-#include "server/gnss_command.hpp"
+#include "cli/gnss_command.hpp"
 
 #include <cstdio>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "server/register_command.hpp"
+#include "cli/register_command.hpp"
 
 #include <cstdio>
 #include <iostream>

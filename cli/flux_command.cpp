@@ -1,4 +1,4 @@
-#include "server/flux_command.hpp"
+#include "cli/flux_command.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include "robot/gas/flux.hpp"
 #include "robot/gas/licor_file.hpp"
-#include "server/licor_json.hpp"
+#include "cli/licor_json.hpp"
 
 namespace we::server {
 

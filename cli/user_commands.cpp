@@ -1,4 +1,4 @@
-#include "server/user_commands.hpp"
+#include "cli/user_commands.hpp"
 
 #include <chrono>
 #include <iostream>

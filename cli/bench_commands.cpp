@@ -1,4 +1,4 @@
-#include "server/bench_commands.hpp"
+#include "cli/bench_commands.hpp"
 
 #include <unistd.h>
 

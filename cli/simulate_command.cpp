@@ -1,4 +1,4 @@
-#include "server/simulate_command.hpp"
+#include "cli/simulate_command.hpp"
 
 #include <openssl/evp.h>
 
