@@ -54,7 +54,7 @@ App::App(const AppConfig& config, const std::filesystem::path& exe_dir) : config
   scheduler_ = std::make_unique<ScheduleService>(config.database.path, *mission_port_,
                                                  ScheduleService::Clock{}, config.scheduler);
   auth_ = std::make_unique<AuthService>(config.database.path, config.auth);
-  AppInfo info{kVersion, site.name, site_to_json(site).dump(), site, reader_.get()};
+  AppInfo info{kVersion, site.name, site, reader_.get()};
   info.default_closure_s = config.robot.robot.sampling.closure_s;
   info.default_dead_band_s = config.robot.robot.sampling.flux.dead_band_s;
   info.schedules = scheduler_.get();

@@ -333,8 +333,20 @@ Response handle_request(const Request& req, ServerContext& ctx) {
     }
     if (path == "/api/v1/site") {
       if (!get) return method_not_allowed(req, "GET, HEAD");
+      // The robot's site now: a ring taught since the start is in it.
+      const auto site = ctx.robot.site();
+      if (!site) return error_response(req, http::status::service_unavailable, "no site yet");
+      std::shared_ptr<const std::string> body;
+      {
+        std::lock_guard lock(ctx.site_json.mutex);
+        if (ctx.site_json.site != site) {
+          ctx.site_json.json = std::make_shared<const std::string>(site_to_json(*site).dump());
+          ctx.site_json.site = site;
+        }
+        body = ctx.site_json.json;
+      }
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
-      res.body() = ctx.info.site_json;
+      res.body() = *body;
       res.prepare_payload();
       return res;
     }

@@ -52,7 +52,6 @@ class AuthService;
 struct AppInfo {
   std::string version;
   std::string site_name;
-  std::string site_json;  ///< GET /api/v1/site body
   site::Site site;
   /// Runs the history routes' reads off the io threads; null: they answer 503.
   db::HistoryReader* history = nullptr;

@@ -36,6 +36,12 @@ struct ServerContext {
     std::uint64_t seq = 0;
     std::shared_ptr<const std::string> body;
   } status_cache;
+  /// GET /api/v1/site's body, serialized once per site snapshot.
+  struct SiteCache {
+    std::mutex mutex;
+    std::shared_ptr<const site::Site> site;
+    std::shared_ptr<const std::string> json;
+  } site_json;
   /// GET /api/v1/costmap.png's body, encoded once per costmap.
   struct CostmapPngCache {
     std::mutex mutex;

@@ -205,6 +205,7 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
     shared_->costmap = costmap_;
     shared_->planning = planning_.get();
     for (const auto& r : site.rings) shared_->rings[r.name] = r.p_map;
+    shared_->site = std::make_shared<const site::Site>(site_);
   }
   if (devices_->lift() != nullptr) {
     lift_.emplace(params.lift, *devices_->lift());
@@ -1053,6 +1054,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   {
     std::lock_guard lock(shared_->mutex);
     shared_->rings[ring.name] = ring.p_map;
+    shared_->site = std::make_shared<const site::Site>(site_);
   }
   const auto geo = ltp_.to_wgs84(geometry::Vec3(ring.p_map.x(), ring.p_map.y(), 0.0));
   offer(RingRecord{site_.name, ring.name, ring.p_map.x(), ring.p_map.y(), geo.lat_deg, geo.lon_deg,

@@ -79,6 +79,11 @@ CommandResult RobotHandle::post(const Command& command, OutcomeFn done) const {
   return {true, "queued", id};
 }
 
+std::shared_ptr<const site::Site> RobotHandle::site() const {
+  std::lock_guard lock(shared_->mutex);
+  return shared_->site;
+}
+
 bool RobotHandle::has_ring(const std::string& name) const {
   std::lock_guard lock(shared_->mutex);
   return shared_->rings.contains(name);

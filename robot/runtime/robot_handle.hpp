@@ -17,6 +17,9 @@ class Costmap;
 namespace we::navigation {
 struct PlanOutcome;
 }
+namespace we::site {
+struct Site;
+}
 #include "robot/time/periodic_executor.hpp"
 
 namespace we::runtime {
@@ -62,6 +65,8 @@ class RobotHandle {
   /// sequence number (telemetry's navigation.path_seq).
   std::pair<std::shared_ptr<const planning::Path>, std::uint64_t> navigation_path() const;
 
+  /// The robot's site now (taught rings included): a snapshot, safe to keep.
+  std::shared_ptr<const site::Site> site() const;
   /// Whether the site has a ring of that name (taught ones included).
   bool has_ring(const std::string& name) const;
 

@@ -33,6 +33,8 @@ struct RobotShared {
   std::shared_ptr<const mapping::Costmap> costmap;
   double max_teleop_speed_mps = 0.0;
   double max_teleop_yaw_rate_rps = 0.0;
+  /// The robot's site as it is now (taught rings included); replaced, never changed.
+  std::shared_ptr<const site::Site> site;
   /// Surveyed ring positions by name (map [m]), for validating goals.
   std::map<std::string, geometry::Vec2> rings;
   /// The robot's planning worker while the Robot lives (plan previews).

@@ -612,6 +612,31 @@ TEST_F(ServerIntegration, AJoiningClientGetsEveryRecentEventInOrder) {
   client.ws.close(websocket::close_code::normal);
 }
 
+// GET /api/v1/site is the robot's site now: a ring taught over REST is in it.
+TEST_F(ServerIntegration, ARingTaughtOverRestIsInTheSiteBody) {
+  auto names = [&] {
+    std::set<std::string> out;
+    const auto site = json::parse(request(port_, http::verb::get, "/api/v1/site").body);
+    for (const auto& r : site["rings"]) out.insert(r["name"].get<std::string>());
+    return out;
+  };
+  EXPECT_FALSE(names().contains("T9"));
+  // Taught only on RTK fixed: wait for the fix (the loop refuses until then).
+  unsigned status = 0;
+  for (int i = 0; i < 200 && status != 200u; ++i) {
+    const auto r = request(port_, http::verb::post, "/api/v1/rings/teach", R"({"name": "T9"})");
+    status = r.status;
+    if (status != 200u) {
+      ASSERT_EQ(status, 409u) << r.body;
+      ASSERT_NE(r.body.find("RTK is not fixed"), std::string::npos) << r.body;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  ASSERT_EQ(status, 200u) << "RTK never fixed";
+  EXPECT_TRUE(names().contains("T9"));
+  EXPECT_TRUE(names().contains("R1"));
+}
+
 // A live event carries its number in the event log, so a client that was
 // closed as too slow resumes with GET /api/v1/events?since= exactly where it
 // left off; a restart numbers on from what is stored.

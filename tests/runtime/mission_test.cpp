@@ -331,6 +331,11 @@ TEST(Mission, TeachRecordsTheRingUnderTheChamberOnRtkFixed) {
               1e3 * (it->p_map - truth).norm());
   EXPECT_LT((it->p_map - truth).norm(), 0.03);
   EXPECT_TRUE(rig.handle().has_ring("T1"));
+  // The handle's snapshot of the site (GET /api/v1/site) has it too.
+  const auto snapshot = rig.handle().site();
+  ASSERT_TRUE(snapshot);
+  EXPECT_TRUE(std::any_of(snapshot->rings.begin(), snapshot->rings.end(),
+                          [](const auto& r) { return r.name == "T1"; }));
   const auto map = rig.robot->costmap();
   int cx = 0, cy = 0;
   ASSERT_TRUE(map->world_to_cell(it->p_map.x(), it->p_map.y(), cx, cy));
