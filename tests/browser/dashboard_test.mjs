@@ -186,6 +186,23 @@ try {
   await page.waitForFunction(() => document.querySelector("#mission-status")?.dataset.state === "aborted",
                              null, { timeout: 10000 });
 
+  // Lift maintenance: lowered and raised again while the robot stands; a
+  // refusal (nothing to raise) is shown with the loop's reason.
+  await page.waitForFunction(() => document.querySelector("#lift")?.dataset.state === "home_locked" &&
+                             (document.querySelector("#mode")?.textContent ?? "").startsWith("idle"), null,
+                             { timeout: 20000 });
+  await page.waitForTimeout(500);  // standing still
+  await page.tap("#lift-lower");
+  await page.waitForFunction(() => ["lowering", "contact", "sealed"].includes(
+    document.querySelector("#lift")?.dataset.state ?? ""), null, { timeout: 10000 });
+  await page.tap("#lift-raise");
+  await page.waitForFunction(() => document.querySelector("#lift")?.dataset.state === "home_locked", null,
+                             { timeout: 20000 });
+  await page.tap("#lift-raise");
+  await page.waitForFunction(() => [...document.querySelectorAll("#events li")].some(
+    (li) => li.textContent.includes("lift raise refused")), null, { timeout: 10000 });
+  console.log(`lift: lowered and raised; ${await page.textContent("#lift")}`);
+
   // The storage card and a download from the Data card: the flux table's
   // header, as `wetexplorer export --format fluxes-csv` writes it.
   const storage = await page.textContent("#storage");

@@ -45,6 +45,7 @@ function showTelemetry(t: Telemetry): void {
     ? `ok · ${t.storage.queued} queued`
     : `NOT WRITING · ${t.storage.queued} held: ${t.storage.error}`;
   $("lift").textContent = `${t.lift.state} · ${fmt(t.lift.position_mm, 0)} mm`;
+  $("lift").dataset.state = t.lift.state;
   // What the position UKF fuses: RTK fixed / float / none, and its 1-sigma.
   const rtk = ["no RTK", "RTK float", "RTK fixed"][t.gnss.carr_soln] ?? "no RTK";
   const fix = t.gnss.fix_type >= 3 ? rtk : "no fix";
@@ -152,6 +153,8 @@ $("release").addEventListener("click", () => void post("/api/v1/robot/estop/rele
 $("sample").addEventListener("click", () => void post("/api/v1/robot/sample", {}));
 $("demo-on").addEventListener("click", () => void post("/api/v1/robot/demo", { enabled: true }));
 $("demo-off").addEventListener("click", () => void post("/api/v1/robot/demo", { enabled: false }));
+for (const action of ["home", "lower", "raise"])
+  $(`lift-${action}`).addEventListener("click", () => void post(`/api/v1/robot/lift/${action}`));
 
 async function planToRing(): Promise<void> {
   const ring = $<HTMLSelectElement>("ring-select").value;
