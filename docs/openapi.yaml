@@ -420,6 +420,57 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Site"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+  /api/v1/zones:
+    get:
+      tags: [robot]
+      summary: The no-go zones and the boundary as GeoJSON (RFC 7946, WGS84 through the site's datum)
+      operationId: getZones
+      x-access: viewer
+      responses:
+        "200":
+          description: A FeatureCollection of Polygons, exterior rings closed and counterclockwise; properties name, kind and polygon_m (map metres).
+          content:
+            application/geo+json:
+              schema:
+                type: object
+                required: [type, features]
+                properties:
+                  type: {const: FeatureCollection}
+                  name: {type: string}
+                  features:
+                    type: array
+                    items:
+                      type: object
+                      required: [type, geometry, properties]
+                      properties:
+                        type: {const: Feature}
+                        geometry:
+                          type: object
+                          required: [type, coordinates]
+                          properties:
+                            type: {const: Polygon}
+                            coordinates:
+                              type: array
+                              minItems: 1
+                              items:
+                                type: array
+                                minItems: 4
+                                items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+                        properties:
+                          type: object
+                          required: [name, kind, polygon_m]
+                          properties:
+                            name: {type: string}
+                            kind: {enum: [vegetation, pond, collar, boundary, other]}
+                            polygon_m: {type: array, items: {type: array, items: {type: number}}}
+              example:
+                type: FeatureCollection
+                name: demo
+                features:
+                  - type: Feature
+                    geometry: {type: Polygon, coordinates: [[[9.5810, 56.2295], [9.5811, 56.2295], [9.5811, 56.2296], [9.5810, 56.2295]]]}
+                    properties: {name: pond, kind: pond, polygon_m: [[0.0, 0.0], [6.2, 0.0], [6.2, 11.1]]}
+        "401": {$ref: "#/components/responses/Unauthorized"}
   /api/v1/costmap.png:
     get:
       tags: [robot]

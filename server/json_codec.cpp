@@ -1,8 +1,10 @@
 #include "server/json_codec.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "db/record_writer.hpp"
+#include "robot/geometry/geodesy.hpp"
 
 namespace we::server {
 
@@ -153,6 +155,36 @@ json event_to_json(const runtime::Event& e) {
               {"level", runtime::to_string(e.level)},
               {"kind", e.kind},
               {"message", e.message}};
+}
+
+json zones_to_geojson(const site::Site& s) {
+  const geometry::LocalTangentPlane ltp(s.datum);
+  json features = json::array();
+  for (const auto& z : s.no_go_zones) {
+    geometry::Polygon poly = z.polygon;
+    // RFC 7946 3.1.6: exterior rings counterclockwise (shoelace area > 0).
+    double twice_area = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const auto& a = poly[i];
+      const auto& b = poly[(i + 1) % poly.size()];
+      twice_area += a.x() * b.y() - b.x() * a.y();
+    }
+    if (twice_area < 0.0) std::reverse(poly.begin(), poly.end());
+    json ring = json::array();
+    json map = json::array();
+    for (const auto& v : z.polygon) map.push_back({v.x(), v.y()});
+    for (std::size_t i = 0; i <= poly.size(); ++i) {
+      const auto& v = poly[i % poly.size()];  // the first vertex again closes it
+      const auto geo = ltp.to_wgs84(geometry::Vec3(v.x(), v.y(), 0.0));
+      ring.push_back({geo.lon_deg, geo.lat_deg});
+    }
+    features.push_back(
+        {{"type", "Feature"},
+         {"geometry", {{"type", "Polygon"}, {"coordinates", json::array({ring})}}},
+         {"properties",
+          {{"name", z.name}, {"kind", site::to_string(z.kind)}, {"polygon_m", map}}}});
+  }
+  return {{"type", "FeatureCollection"}, {"name", s.name}, {"features", features}};
 }
 
 json site_to_json(const site::Site& s) {

@@ -13,5 +13,10 @@ nlohmann::json telemetry_to_json(const runtime::Telemetry& t);
 nlohmann::json event_to_json(const runtime::Event& e);
 /// The site for the dashboard: datum, rings and no-go zones in map metres.
 nlohmann::json site_to_json(const site::Site& s);
+/// The site's no-go zones (and its boundary) as a GeoJSON FeatureCollection
+/// (RFC 7946): WGS84 [lon, lat] through the site's datum, each exterior ring
+/// closed and counterclockwise; properties name, kind and polygon_m (the
+/// vertices in map metres, as the site holds them).
+nlohmann::json zones_to_geojson(const site::Site& s);
 
 }  // namespace we::server

@@ -327,6 +327,13 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       res.prepare_payload();
       return res;
     }
+    if (path == "/api/v1/zones") {
+      const auto site = ctx.robot.site();
+      if (!site) return error_response(req, http::status::service_unavailable, "no site yet");
+      Response res = json_response(req, http::status::ok, zones_to_geojson(*site));
+      res.set(http::field::content_type, "application/geo+json");
+      return res;
+    }
     if (path == "/api/v1/costmap.png") {
       if (!get) return method_not_allowed(req, "GET, HEAD");
       return costmap_png(req, ctx);

@@ -29,6 +29,7 @@ constexpr std::array kRoutes = {
     Route{"/api/v1/status", "GET"},
     Route{"/api/v1/config", "GET"},
     Route{"/api/v1/site", "GET"},
+    Route{"/api/v1/zones", "GET"},
     Route{"/api/v1/costmap.png", "GET"},
     Route{"/api/v1/ws", "GET"},
     Route{"/api/v1/robot/estop", "POST", kPub, kPub},

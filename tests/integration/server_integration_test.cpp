@@ -82,6 +82,50 @@ TEST_F(ServerIntegration, TheConfigInEffectIsJsonWithItsOverridesAndTypes) {
   EXPECT_EQ(request(port_, http::verb::post, "/api/v1/config", "{}").status, 405u);
 }
 
+// The zones as GeoJSON: [lon, lat], closed, counterclockwise, each vertex
+// where the site's map metres put it (checked against an equirectangular
+// approximation, good to millimetres this close to the datum).
+TEST_F(ServerIntegration, TheZonesAreGeoJsonInWgs84ClosedAndCounterclockwise) {
+  const auto r = request(port_, http::verb::get, "/api/v1/zones");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  EXPECT_EQ(r.content_type, "application/geo+json");
+  const auto fc = json::parse(r.body);
+  const auto site = json::parse(request(port_, http::verb::get, "/api/v1/site").body);
+  ASSERT_EQ(fc["type"], "FeatureCollection");
+  ASSERT_EQ(fc["features"].size(), site["no_go_zones"].size());
+  const double lat0 = site["datum"]["lat_deg"].get<double>();
+  const double lon0 = site["datum"]["lon_deg"].get<double>();
+  constexpr double kPi = 3.14159265358979323846;
+  // Metres per degree on WGS84 at lat0 (the usual series to cos 5 phi).
+  const double phi = lat0 * kPi / 180.0;
+  const double m_per_deg_lat = 111132.954 - 559.822 * std::cos(2 * phi) + 1.175 * std::cos(4 * phi);
+  const double m_per_deg_lon =
+      111412.84 * std::cos(phi) - 93.5 * std::cos(3 * phi) + 0.118 * std::cos(5 * phi);
+  for (std::size_t i = 0; i < fc["features"].size(); ++i) {
+    const auto& f = fc["features"][i];
+    const auto& zone = site["no_go_zones"][i];
+    EXPECT_EQ(f["properties"]["name"], zone["name"]);
+    const auto& ring = f["geometry"]["coordinates"][0];
+    ASSERT_EQ(ring.size(), zone["polygon_m"].size() + 1) << zone["name"];
+    EXPECT_EQ(ring.front(), ring.back()) << "not closed: " << zone["name"];
+    double twice_area = 0.0;
+    for (std::size_t k = 0; k + 1 < ring.size(); ++k)
+      twice_area += ring[k][0].get<double>() * ring[k + 1][1].get<double>() -
+                    ring[k + 1][0].get<double>() * ring[k][1].get<double>();
+    EXPECT_GT(twice_area, 0.0) << "clockwise: " << zone["name"];
+    // Every map vertex is one of the ring's.
+    for (const auto& v : zone["polygon_m"]) {
+      double best = 1e9;
+      for (const auto& c : ring) {
+        const double x = (c[0].get<double>() - lon0) * m_per_deg_lon;
+        const double y = (c[1].get<double>() - lat0) * m_per_deg_lat;
+        best = std::min(best, std::hypot(x - v[0].get<double>(), y - v[1].get<double>()));
+      }
+      EXPECT_LT(best, 0.005) << zone["name"] << " vertex " << v.dump();
+    }
+  }
+}
+
 TEST_F(ServerIntegration, TheCostmapIsAPngOfTheGridNorthUpPlacedByItsHeaders) {
   const auto r = request(port_, http::verb::get, "/api/v1/costmap.png");
   ASSERT_EQ(r.status, 200u) << r.body;
