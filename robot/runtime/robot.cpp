@@ -697,6 +697,8 @@ void Robot::apply_command(const Command& command, time::Time now) {
             refuse("command", std::string("demo refused: the robot is ") + to_string(mode_), now);
           } else if (c.enabled && !demo_) {
             refuse("command", "demo refused: the site has no demo route", now);
+          } else if (const auto lift = lift_forbids_motion(); c.enabled && !lift.empty()) {
+            refuse("command", "demo refused: " + lift, now);
           } else {
             navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
                                c.enabled ? "the demo route started" : "stopped");
@@ -708,6 +710,11 @@ void Robot::apply_command(const Command& command, time::Time now) {
             // No event: teleop streams at 10+ Hz.
             if (!refusal_)
               refusal_ = std::string("teleop refused: the robot is ") + to_string(mode_);
+            return;
+          }
+          if (const auto lift = lift_forbids_motion();
+              !lift.empty() && (c.twist.vx != 0.0 || c.twist.wz != 0.0)) {
+            if (!refusal_) refusal_ = "teleop refused: " + lift;
             return;
           }
           // The operator takes over from the navigator.
@@ -722,6 +729,8 @@ void Robot::apply_command(const Command& command, time::Time now) {
           std::string why;
           if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
             why = std::string("the robot is ") + to_string(mode_);
+          } else if (const auto lift = lift_forbids_motion(); !lift.empty()) {
+            why = lift;
           } else if (begin_navigation(c, now, &why)) {
             return;
           }
@@ -988,6 +997,18 @@ bool Robot::cancel_ordering(const std::string& why, time::Time now) {
   emit(EventLevel::kWarning, "mission",
        "mission not started: " + why + " while its rings were being ordered", now);
   return true;
+}
+
+std::string Robot::lift_forbids_motion() const {
+  if (!lift_) return "";
+  // Homing and raising end locked by themselves (the tracks wait for them);
+  // a chamber down or a faulted lift stays so until someone acts.
+  const auto s = lift_->state();
+  if (s == lift::LiftState::kLowering || s == lift::LiftState::kContact ||
+      s == lift::LiftState::kSealed)
+    return std::string("the chamber is down (lift ") + lift::to_string(s) + "): raise it first";
+  if (s == lift::LiftState::kFault) return "the lift has a fault: home it first";
+  return "";
 }
 
 void Robot::move_lift(const MoveLift& cmd, time::Time now) {

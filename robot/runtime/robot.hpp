@@ -149,6 +149,9 @@ class Robot {
   bool cancel_ordering(const std::string& why, time::Time now);
   void teach_ring(const TeachRing& cmd, time::Time now);
   void move_lift(const MoveLift& cmd, time::Time now);
+  /// Why the lift forbids driving now ("" when it does not): the chamber
+  /// down or going down, or a lift fault. Homing and raising do not count.
+  std::string lift_forbids_motion() const;
   mission::MissionInputs mission_inputs(time::Time now,
                                         std::optional<ClosureOutcome> closure) const;
   MissionTelemetry mission_telemetry(time::Time now) const;

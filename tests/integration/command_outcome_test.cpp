@@ -98,7 +98,7 @@ TEST_F(CommandOutcomes, WithNoWaitTheAnswerIs202AndTheOutcomeFollowsOnTheWebSock
   EXPECT_NE(m["message"].get<std::string>().find("sampling refused"), std::string::npos);
 }
 
-TEST_F(CommandOutcomes, TheLiftMovesForMaintenanceOnlyWhileTheRobotStandsAndTheTracksWait) {
+TEST_F(CommandOutcomes, TheLiftMovesForMaintenanceOnlyWhileTheRobotStandsAndNothingDrivesWhileItIsDown) {
   start({"robot.loop.executor.sim_speed=10"});
   // Driving the demo route: refused, with the reason.
   auto r = as(operator_, http::verb::post, "/api/v1/robot/lift/lower");
@@ -116,18 +116,20 @@ TEST_F(CommandOutcomes, TheLiftMovesForMaintenanceOnlyWhileTheRobotStandsAndTheT
   ASSERT_TRUE(wait_for([](const json& s) {
     return s["lift"]["state"] == "contact" || s["lift"]["state"] == "sealed";
   })) << status()["lift"].dump();
-  // The chamber is down: a goal is accepted but the tracks do not turn.
+  // The chamber is down: driving is refused with the reason, and nothing moves.
   const double x0 = status()["pose"]["x_m"].get<double>();
-  ASSERT_EQ(as(operator_, http::verb::post, "/api/v1/robot/navigate",
-               R"({"goal": {"x_m": 8.0, "y_m": 8.0, "yaw_rad": 0.0}})")
-                .status,
-            200u);
+  r = as(operator_, http::verb::post, "/api/v1/robot/navigate",
+         R"({"goal": {"x_m": 8.0, "y_m": 8.0, "yaw_rad": 0.0}})");
+  EXPECT_EQ(r.status, 409u) << r.body;
+  EXPECT_NE(r.body.find("the chamber is down"), std::string::npos) << r.body;
+  r = as(operator_, http::verb::post, "/api/v1/robot/demo", R"({"enabled": true})");
+  EXPECT_EQ(r.status, 409u) << r.body;
+  EXPECT_NE(r.body.find("raise it first"), std::string::npos) << r.body;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto down = status();
   EXPECT_LT(std::abs(down["pose"]["x_m"].get<double>() - x0), 0.01) << down["pose"].dump();
   EXPECT_NE(down["lift"]["state"], "home_locked");
-  ASSERT_EQ(as(operator_, http::verb::post, "/api/v1/robot/navigate/cancel").status, 200u);
-  ASSERT_TRUE(wait_for([&](const json& s) { return standing(s); }));
+  EXPECT_EQ(down["robot_mode"], "idle");
   r = as(operator_, http::verb::post, "/api/v1/robot/lift/raise");
   ASSERT_EQ(r.status, 200u) << r.body;
   EXPECT_TRUE(wait_for([](const json& s) { return s["lift"]["state"] == "home_locked"; }))
