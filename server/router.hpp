@@ -12,13 +12,9 @@
 
 namespace we::server {
 
-/// Request -> response, touching no socket (Beast's handle_request role).
-/// Routes: GET /healthz, GET /api/v1/status, GET /api/v1/site,
-/// POST /api/v1/robot/{estop,estop/release,demo,sample,navigate,navigate/cancel},
-/// GET /api/v1/robot/navigation/path, POST /api/v1/missions/{run,pause,resume,abort}
-/// (mission_handler.hpp), the history (history_handler.hpp:
-/// runs, fluxes, samples, events), stored missions and schedules
-/// (schedule_handler.hpp), and static files.
+/// Request -> response, touching no socket (Beast's handle_request role),
+/// for the routes answered at once; the route table (routes.hpp) has
+/// already refused unknown paths and methods and checked the caller.
 Response handle_request(const Request& req, ServerContext& ctx);
 /// True for the routes answered by another thread (handle_request_async):
 /// robot commands (the loop's outcome), plan previews, the history reads,
