@@ -146,7 +146,6 @@ nlohmann::json outcome_to_json(const runtime::CommandOutcome& o) {
 
 void handle_command(const Request& req, ServerContext& ctx, const net::any_io_executor& ex,
                     std::function<void(Reply)> reply) {
-  if (req.method() != http::verb::post) return reply(method_not_allowed(req, "POST"));
   Prepared prepared = prepare(req, ctx, path_of(req));
   if (auto* refusal = std::get_if<Response>(&prepared)) return reply(std::move(*refusal));
   auto& p = std::get<PreparedCommand>(prepared);

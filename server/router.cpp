@@ -47,15 +47,7 @@ Response status(const Request& req, ServerContext& ctx) {
   // per request: it is most of the work of the most polled route. The
   // server's own figures are spliced in fresh.
   const auto t = ctx.robot.telemetry();
-  std::shared_ptr<const std::string> telemetry;
-  {
-    std::lock_guard lock(ctx.status_cache.mutex);
-    if (!ctx.status_cache.body || ctx.status_cache.seq != t.seq) {
-      ctx.status_cache.seq = t.seq;
-      ctx.status_cache.body = std::make_shared<const std::string>(telemetry_to_json(t).dump());
-    }
-    telemetry = ctx.status_cache.body;
-  }
+  const auto telemetry = ctx.status_body.get(t.seq, [&t] { return telemetry_to_json(t).dump(); });
   const nlohmann::json extra{
       {"version", ctx.info.version},
       {"site", ctx.info.site_name},
@@ -83,17 +75,10 @@ Response status(const Request& req, ServerContext& ctx) {
 Response costmap_png(const Request& req, ServerContext& ctx) {
   const auto costmap = ctx.robot.costmap();
   if (!costmap) return error_response(req, http::status::service_unavailable, "no costmap yet");
-  std::shared_ptr<const std::string> png;
-  {
-    // Encoded once per costmap (a few ms for the 100 m map): it changes
-    // only when obstacles are added or cleared.
-    std::lock_guard lock(ctx.costmap_png.mutex);
-    if (ctx.costmap_png.costmap != costmap) {
-      ctx.costmap_png.png = std::make_shared<const std::string>(encode_costmap_png(*costmap));
-      ctx.costmap_png.costmap = costmap;
-    }
-    png = ctx.costmap_png.png;
-  }
+  // Encoded once per costmap: it changes only when obstacles are added or
+  // cleared.
+  const auto png =
+      ctx.costmap_png.get(costmap, [&costmap] { return encode_costmap_png(*costmap); });
   Response res{http::status::ok, req.version()};
   res.set(http::field::server, "wetexplorer");
   res.set(http::field::content_type, "image/png");
@@ -289,16 +274,14 @@ std::string_view path_of(const Request& req) {
 }
 
 Response handle_request(const Request& req, ServerContext& ctx) {
+  // The session has matched the route table already (routes.hpp): the
+  // method is the route's; the deferred routes never come here.
   const std::string_view path = path_of(req);
-  const auto method = req.method();
-  const bool get = method == http::verb::get || method == http::verb::head;
 
   if (path == "/healthz") {
-    if (!get) return method_not_allowed(req, "GET, HEAD");
     return json_response(req, http::status::ok, {{"status", "ok"}});
   }
   if (path == "/metrics") {
-    if (!get) return method_not_allowed(req, "GET, HEAD");
     Response res{http::status::ok, req.version()};
     res.set(http::field::server, "wetexplorer");
     res.set(http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
@@ -310,18 +293,15 @@ Response handle_request(const Request& req, ServerContext& ctx) {
   }
   if (path.starts_with("/api/")) {
     if (path == "/api/v1/status") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       return status(req, ctx);
     }
     if (path == "/api/v1/openapi.json") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
       res.body() = openapi_json(ctx.info.version);
       res.prepare_payload();
       return res;
     }
     if (path == "/api/v1/config") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
       res.body() = ctx.info.config_json;
       res.prepare_payload();
@@ -335,45 +315,19 @@ Response handle_request(const Request& req, ServerContext& ctx) {
       return res;
     }
     if (path == "/api/v1/costmap.png") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       return costmap_png(req, ctx);
     }
     if (path == "/api/v1/site") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       // The robot's site now: a ring taught since the start is in it.
       const auto site = ctx.robot.site();
       if (!site) return error_response(req, http::status::service_unavailable, "no site yet");
-      std::shared_ptr<const std::string> body;
-      {
-        std::lock_guard lock(ctx.site_json.mutex);
-        if (ctx.site_json.site != site) {
-          ctx.site_json.json = std::make_shared<const std::string>(site_to_json(*site).dump());
-          ctx.site_json.site = site;
-        }
-        body = ctx.site_json.json;
-      }
+      const auto body = ctx.site_body.get(site, [&site] { return site_to_json(*site).dump(); });
       Response res = json_response(req, http::status::ok, nlohmann::json::object());
       res.body() = *body;
       res.prepare_payload();
       return res;
     }
-    if (path == "/api/v1/plan") {
-      // POST is answered by handle_request_async (the plan runs on the
-      // robot's planning worker); this synchronous entry only refuses.
-      if (method != http::verb::post) return method_not_allowed(req, "POST");
-      return error_response(req, http::status::service_unavailable,
-                            "plan previews are answered asynchronously");
-    }
-    if (path == "/api/v1/runs" || path.starts_with("/api/v1/runs/") ||
-        path.starts_with("/api/v1/exports/") || path == "/api/v1/fluxes" ||
-        path == "/api/v1/samples" || path == "/api/v1/events" || path == "/api/v1/poses") {
-      // GET is answered by handle_request_async, on the database reader.
-      if (!get) return method_not_allowed(req, "GET, HEAD");
-      return error_response(req, http::status::service_unavailable,
-                            "history reads are answered asynchronously");
-    }
     if (path == "/api/v1/robot/navigation/path") {
-      if (!get) return method_not_allowed(req, "GET, HEAD");
       const auto [p, seq] = ctx.robot.navigation_path();
       nlohmann::json poses = nlohmann::json::array();
       if (p)
@@ -382,17 +336,14 @@ Response handle_request(const Request& req, ServerContext& ctx) {
           req, http::status::ok,
           {{"seq", seq}, {"path", poses}, {"path_format", "[x_m, y_m, yaw_rad, reverse]"}});
     }
-    if (is_store_route(req)) {
-      // Answered by handle_request_async, on the scheduler's thread.
-      return error_response(req, http::status::service_unavailable,
-                            "stored missions and schedules are answered asynchronously");
-    }
     if (path == "/api/v1/ws") {
       return error_response(req, http::status::upgrade_required, "this is a WebSocket endpoint");
     }
     return error_response(req, http::status::not_found, "no such endpoint: " + std::string(path));
   }
-  if (!get) return method_not_allowed(req, "GET, HEAD");
+  const auto method = req.method();
+  if (method != http::verb::get && method != http::verb::head)
+    return method_not_allowed(req, "GET, HEAD");  // the dashboard's files
   return static_file(req, ctx);
 }
 

@@ -16,6 +16,28 @@
 
 namespace we::server {
 
+/// A response body made once per version of what it shows (a telemetry seq,
+/// a snapshot's pointer) and shared by every request until that changes.
+template <typename Key>
+class BodyCache {
+ public:
+  /// The body for `key`, made by `make()` (under the lock: one thread makes it).
+  template <typename Make>
+  std::shared_ptr<const std::string> get(const Key& key, Make make) {
+    std::lock_guard lock(mutex_);
+    if (!body_ || !(key_ == key)) {
+      body_ = std::make_shared<const std::string>(make());
+      key_ = key;
+    }
+    return body_;
+  }
+
+ private:
+  std::mutex mutex_;
+  Key key_{};
+  std::shared_ptr<const std::string> body_;
+};
+
 /// What every session and handler shares. Lives as long as the Server.
 struct ServerContext {
   ServerContext(const ServerParams& p, runtime::RobotHandle r, AppInfo i)
@@ -31,23 +53,11 @@ struct ServerContext {
   std::atomic<std::uint64_t> refused_connections{0};
   HttpMetrics http_metrics;  ///< /metrics: requests by route, status, latency
   /// GET /api/v1/status's telemetry part, serialized once per telemetry seq.
-  struct StatusCache {
-    std::mutex mutex;
-    std::uint64_t seq = 0;
-    std::shared_ptr<const std::string> body;
-  } status_cache;
+  BodyCache<std::uint64_t> status_body;
   /// GET /api/v1/site's body, serialized once per site snapshot.
-  struct SiteCache {
-    std::mutex mutex;
-    std::shared_ptr<const site::Site> site;
-    std::shared_ptr<const std::string> json;
-  } site_json;
+  BodyCache<std::shared_ptr<const site::Site>> site_body;
   /// GET /api/v1/costmap.png's body, encoded once per costmap.
-  struct CostmapPngCache {
-    std::mutex mutex;
-    std::shared_ptr<const mapping::Costmap> costmap;  ///< the one `png` shows
-    std::shared_ptr<const std::string> png;
-  } costmap_png;
+  BodyCache<std::shared_ptr<const mapping::Costmap>> costmap_png;
 
   /// Replies that another thread finishes later (a plan preview on the
   /// robot's planning worker). Each waiting completion owns its session;
