@@ -57,7 +57,7 @@ std::uint64_t PlanningService::submit(PlanJob job, Priority priority, Done done)
       return id;
     }
   }
-  execute(entry);
+  execute(entry)();
   return entry.id;
 }
 
@@ -72,7 +72,7 @@ void PlanningService::post(std::function<void()> work) {
       return;
     }
   }
-  execute(entry);
+  execute(entry)();
 }
 
 void PlanningService::cancel(std::uint64_t id) {
@@ -121,21 +121,28 @@ void PlanningService::worker_loop() {
     running_id_ = entry.id;
     cancel_running_ = false;
     lock.unlock();
-    execute(entry);
+    auto deliver = execute(entry);
     lock.lock();
     running_ = false;
     running_id_ = 0;
+    // The callback runs once the worker is idle: whoever it answers may
+    // ask for the next preview at once and is not refused as "busy".
+    lock.unlock();
+    deliver();
+    lock.lock();
   }
 }
 
-void PlanningService::execute(Entry& entry) {
+std::function<void()> PlanningService::execute(Entry& entry) {
   std::lock_guard exec(execute_mutex_);
   if (entry.work) {
     entry.work();
-    return;
+    return [] {};
   }
-  PlanOutcome out = plan(entry.id, entry.job, cancel_running_);
-  if (entry.done) entry.done(std::move(out));
+  auto out = std::make_shared<PlanOutcome>(plan(entry.id, entry.job, cancel_running_));
+  return [done = std::move(entry.done), out] {
+    if (done) done(std::move(*out));
+  };
 }
 
 PlanOutcome PlanningService::plan(std::uint64_t id, const PlanJob& job,

@@ -114,7 +114,9 @@ class PlanningService {
     std::function<void()> work;
   };
   void worker_loop();
-  void execute(Entry& entry);
+  /// Runs the entry; returns what delivers its outcome (its callback), for
+  /// the caller to run once the worker no longer counts as busy.
+  std::function<void()> execute(Entry& entry);
   PlanOutcome plan(std::uint64_t id, const PlanJob& job, const std::atomic<bool>& cancel);
 
   PlanningServiceParams params_;

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <future>
 
 #include "robot/config/robot_config.hpp"
+#include "robot/navigation/planning_service.hpp"
 #include "robot/runtime/robot.hpp"
 #include "robot/sim/twin.hpp"
 #include "tests/runtime/nav_rig.hpp"
@@ -244,3 +246,22 @@ TEST(Navigation, TheVelocityLoopHoldsSpeedOnSoftGround) {
 
 }  // namespace
 }  // namespace we::runtime
+
+// A preview's callback runs once the worker counts itself idle, so whoever
+// it answers may ask for the next preview at once. (It ran while the worker
+// was still "running": a client's next request, arriving in between, was
+// refused as busy, 503.)
+TEST(PlanningService, APreviewAskedFromTheLastOnesCallbackIsAccepted) {
+  we::navigation::PlanningService service{we::navigation::PlanningServiceParams{}};
+  service.start_worker();
+  std::promise<std::uint64_t> second;
+  auto got = second.get_future();
+  const auto first = service.submit(
+      {}, we::navigation::PlanningService::Priority::kPreview, [&](we::navigation::PlanOutcome) {
+        second.set_value(service.submit({}, we::navigation::PlanningService::Priority::kPreview,
+                                        [](we::navigation::PlanOutcome) {}));
+      });
+  ASSERT_NE(first, 0u);
+  ASSERT_EQ(got.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  EXPECT_NE(got.get(), 0u) << "the next preview was refused as busy";
+}
