@@ -215,6 +215,7 @@ planning:
     inflation_radius_m: 0.80   # >= the footprint's circumscribed radius (0.57 m here)
     cost_scaling_factor: 3.0   # k in 252 exp(-k (d - r_inscribed)) [1/m]: low and wide
     collar_radius_m: 0.15      # every ring is a no-go disc of this radius for driving
+    max_side_m: 250.0          # a site mapped larger than this on a side is refused
   hybrid_astar:
     angle_bins: 72             # 5 deg heading bins
     min_turning_radius_m: 0.20 # paper

@@ -12,7 +12,7 @@ namespace {
 // entry: add a new one. Tables are STRICT so a wrong type is an error, not a
 // silent conversion. Times: *_utc are ISO-8601 text, t_s is the robot loop
 // clock [s], wall_utc_s is Unix time [s].
-constexpr std::array<const char*, 6> kMigrations = {
+constexpr std::array<const char*, 7> kMigrations = {
     R"sql(
 CREATE TABLE sites (
   id INTEGER PRIMARY KEY,
@@ -277,6 +277,13 @@ ALTER TABLE tokens ADD COLUMN kind TEXT NOT NULL DEFAULT 'script'
 ALTER TABLE tokens ADD COLUMN label TEXT NOT NULL DEFAULT '';
 ALTER TABLE tokens ADD COLUMN last_used_utc TEXT;
 CREATE INDEX tokens_by_user ON tokens (user_id);
+)sql",
+    // 7: sites edited through the API. A ring put or retired there, and a
+    // site's no-go zones replaced there, are newer than the site file, which
+    // is loaded again at every start: the file no longer overwrites them.
+    R"sql(
+ALTER TABLE rings ADD COLUMN edited_utc TEXT;
+ALTER TABLE sites ADD COLUMN zones_edited_utc TEXT;
 )sql",
 };
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "db/database.hpp"
+#include "db/site_repository.hpp"
 
 namespace we::db {
 
@@ -42,6 +43,8 @@ const char* to_string(RecordKind kind) {
       return "run";
     case RecordKind::kRing:
       return "ring";
+    case RecordKind::kSiteEdit:
+      return "site_edit";
   }
   return "?";
 }
@@ -195,6 +198,24 @@ class RecordWriter::Statements {
 
   /// Binds and runs one record's statements.
   void write(const Item& item);
+  /// Site edits are rare: the repository's own statements write them.
+  void write_site_edit(const runtime::SiteEditRecord& e) {
+    SiteRepository sites(db);
+    bool known = false;
+    switch (e.edit.action) {
+      case runtime::EditSite::Action::kPutRing:
+        known = sites.put_ring(e.site, e.edit.ring);
+        break;
+      case runtime::EditSite::Action::kRetireRing:
+        // Already retired is what the edit asked for.
+        known = sites.retire_ring(e.site, e.edit.ring.name) || sites.id_of(e.site).has_value();
+        break;
+      case runtime::EditSite::Action::kReplaceZones:
+        known = sites.replace_zones(e.site, e.edit.zones);
+        break;
+    }
+    if (!known) throw DbError("site edit: no site named '" + e.site + "' in the database");
+  }
 
   Database db;
   Statement pose, event, run, run_state, visit, ring, sample, flux;
@@ -234,6 +255,8 @@ void RecordWriter::Statements::write(const Item& item) {
     ring.bind(1, t->site).bind(2, t->name).bind(3, t->x_m).bind(4, t->y_m).bind(5, t->lat_deg);
     ring.bind(6, t->lon_deg).bind(7, t->collar_height_m).bind(8, t->inner_diameter_m);
     ring.bind(9, wall).bind(10, t->carr_soln).bind(11, t->position_sigma_m).run();
+  } else if (const auto* e = std::get_if<runtime::SiteEditRecord>(&item.record)) {
+    write_site_edit(*e);
   } else if (const auto* g = std::get_if<runtime::GasSampleRecord>(&item.record)) {
     sample.bind(1, g->visit_key).bind(2, g->analyzer).bind(3, g->t_s).bind(4, wall);
     sample.bind(5, finite_or_null(g->co2_ppm)).bind(6, finite_or_null(g->ch4_ppb));

@@ -16,8 +16,8 @@
 namespace we::db {
 
 /// The kinds of record, in the order of runtime::Record's alternatives.
-enum class RecordKind { kPose, kEvent, kVisit, kGasSample, kFlux, kRun, kRing };
-inline constexpr std::size_t kRecordKinds = 7;
+enum class RecordKind { kPose, kEvent, kVisit, kGasSample, kFlux, kRun, kRing, kSiteEdit };
+inline constexpr std::size_t kRecordKinds = 8;
 const char* to_string(RecordKind kind);
 
 struct WriterParams {

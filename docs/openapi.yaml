@@ -34,6 +34,7 @@ tags:
   - name: system
   - name: auth
   - name: robot
+  - name: sites
   - name: missions
   - name: schedules
   - name: history
@@ -431,38 +432,7 @@ paths:
           description: A FeatureCollection of Polygons, exterior rings closed and counterclockwise; properties name, kind and polygon_m (map metres).
           content:
             application/geo+json:
-              schema:
-                type: object
-                required: [type, features]
-                properties:
-                  type: {const: FeatureCollection}
-                  name: {type: string}
-                  features:
-                    type: array
-                    items:
-                      type: object
-                      required: [type, geometry, properties]
-                      properties:
-                        type: {const: Feature}
-                        geometry:
-                          type: object
-                          required: [type, coordinates]
-                          properties:
-                            type: {const: Polygon}
-                            coordinates:
-                              type: array
-                              minItems: 1
-                              items:
-                                type: array
-                                minItems: 4
-                                items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
-                        properties:
-                          type: object
-                          required: [name, kind, polygon_m]
-                          properties:
-                            name: {type: string}
-                            kind: {enum: [vegetation, pond, collar, boundary, other]}
-                            polygon_m: {type: array, items: {type: array, items: {type: number}}}
+              schema: {$ref: "#/components/schemas/Zones"}
               example:
                 type: FeatureCollection
                 name: demo
@@ -687,6 +657,166 @@ paths:
                 inner_diameter_m: {type: number, exclusiveMinimum: 0, maximum: 1}
             example: {name: R7, collar_height_m: 0.05, inner_diameter_m: 0.2}
       responses: *command_responses
+  /api/v1/sites:
+    get:
+      tags: [sites]
+      summary: Every stored site; `robot` marks the one the robot works on
+      operationId: listSites
+      x-access: viewer
+      responses:
+        "200":
+          description: The sites.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [sites]
+                properties:
+                  sites: {type: array, items: {$ref: "#/components/schemas/SiteSummary"}}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+    post:
+      tags: [sites]
+      summary: A new site, with no rings or zones yet
+      operationId: createSite
+      x-access: operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              allOf:
+                - {$ref: "#/components/schemas/SiteBody"}
+                - {required: [name, datum]}
+            example: {name: fen-2, datum: {lat_deg: 55.7, lon_deg: 12.4, alt_m: 3.0}, time_zone: Europe/Copenhagen}
+      responses:
+        "201":
+          description: The site.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StoredSite"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "409": {$ref: "#/components/responses/Conflict"}
+  /api/v1/sites/{id}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      tags: [sites]
+      summary: One site with its rings (map metres and WGS-84) and no-go zones (GeoJSON); the robot's as the robot has it now
+      operationId: getStoredSite
+      x-access: viewer
+      responses:
+        "200":
+          description: The site.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StoredSite"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+    put:
+      tags: [sites]
+      summary: A site's datum and time zone (409 for the robot's site, whose datum frames every ring and pose)
+      operationId: updateSite
+      x-access: operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/SiteUpdate"}
+            example: {time_zone: Europe/Copenhagen}
+      responses:
+        "200":
+          description: The site.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StoredSite"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+    delete:
+      tags: [sites]
+      summary: Delete a site with its rings and zones (409 for the robot's, or while missions or measurements refer to it)
+      operationId: deleteSite
+      x-access: operator
+      responses:
+        "200":
+          description: Deleted.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [deleted]
+                properties:
+                  deleted: {type: integer}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/Conflict"}
+  /api/v1/sites/{id}/zones:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+    get:
+      tags: [sites]
+      summary: A site's no-go zones and boundary as GeoJSON
+      operationId: getSiteZones
+      x-access: viewer
+      responses:
+        "200":
+          description: A FeatureCollection, as GET /api/v1/zones gives the robot's.
+          content:
+            application/geo+json:
+              schema: {$ref: "#/components/schemas/Zones"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+    put:
+      tags: [sites]
+      summary: Replace every no-go zone (and the boundary); on the robot's site a robot command that rebuilds the costmap
+      operationId: replaceSiteZones
+      x-access: operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/ZonesBody"}
+            example:
+              type: FeatureCollection
+              features:
+                - type: Feature
+                  properties: {name: peat cutting, kind: pond}
+                  geometry: {type: Polygon, coordinates: [[[9.58113, 56.22955], [9.58116, 56.22955], [9.58116, 56.22957], [9.58113, 56.22957], [9.58113, 56.22955]]]}
+      responses: &site_edit_responses
+        "200": {$ref: "#/components/responses/SiteEdited"}
+        "202": {$ref: "#/components/responses/CommandQueued"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "409": {$ref: "#/components/responses/CommandRefused"}
+  /api/v1/sites/{id}/rings/{name}:
+    parameters:
+      - $ref: "#/components/parameters/Id"
+      - {name: name, in: path, required: true, description: "the ring's name, %-escaped", schema: {type: string, minLength: 1, maxLength: 64}, example: R7}
+    put:
+      tags: [sites]
+      summary: Add the ring or move it; on the robot's site a robot command (refused while a mission drives or the robot navigates)
+      operationId: putRing
+      x-access: operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/RingBody"}
+            example: {x_m: 6.5, y_m: 6.5, collar_height_m: 0.05, inner_diameter_m: 0.2}
+      responses: *site_edit_responses
+    delete:
+      tags: [sites]
+      summary: Retire the ring (its visits and samples keep it)
+      operationId: retireRing
+      x-access: operator
+      responses: *site_edit_responses
   /api/v1/missions/run:
     post:
       tags: [missions]
@@ -837,21 +967,7 @@ paths:
       operationId: runStoredMission
       x-access: operator
       requestBody: {$ref: "#/components/requestBodies/None"}
-      responses:
-        "202":
-          description: Queued on the robot (its progress is status' mission).
-          content:
-            application/json:
-              schema:
-                type: object
-                required: [accepted, message]
-                properties:
-                  accepted: {const: true}
-                  message: {type: string}
-        "401": {$ref: "#/components/responses/Unauthorized"}
-        "403": {$ref: "#/components/responses/Forbidden"}
-        "404": {$ref: "#/components/responses/NotFound"}
-        "409": {$ref: "#/components/responses/Conflict"}
+      responses: *command_responses
   /api/v1/schedules:
     get:
       tags: [schedules]
@@ -1251,6 +1367,12 @@ components:
         application/json:
           schema: {$ref: "#/components/schemas/CommandOutcome"}
           example: {id: 12, outcome: accepted, accepted: true, message: applied, sim_time_s: 144.04}
+    SiteEdited:
+      description: The robot applied the edit (`outcome` accepted, with the command's `id`), or, for another site, it is stored.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/SiteEdit"}
+          example: {id: 14, outcome: accepted, accepted: true, message: applied, sim_time_s: 52.1, site: 1, ring: {name: R7, x_m: 6.5, y_m: 6.5, lat_deg: 56.22956, lon_deg: 9.58111, collar_height_m: 0.05, inner_diameter_m: 0.2, tilt_rad: 0.0}}
     CommandQueued:
       description: Queued; the loop did not answer in time. The outcome follows on the WebSocket's events channel under the id.
       content:
@@ -1349,6 +1471,163 @@ components:
         prefixItems: [{type: number}, {type: number}, {type: number}, {type: boolean}]
         minItems: 4
         maxItems: 4
+    Datum:
+      type: object
+      additionalProperties: false
+      required: [lat_deg, lon_deg]
+      properties:
+        lat_deg: {type: number, minimum: -90, maximum: 90}
+        lon_deg: {type: number, minimum: -180, maximum: 180}
+        alt_m: {type: number, minimum: -500, maximum: 9000}
+    SiteBody:
+      type: object
+      additionalProperties: false
+      properties:
+        name: {type: string, minLength: 1, maxLength: 64}
+        datum: {$ref: "#/components/schemas/Datum"}
+        time_zone: {type: string, description: an IANA time zone}
+    SiteUpdate:
+      type: object
+      additionalProperties: false
+      properties:
+        datum: {$ref: "#/components/schemas/Datum"}
+        time_zone: {type: string, description: an IANA time zone}
+    SiteSummary:
+      type: object
+      required: [id, name, robot, datum, time_zone, rings, zones, updated_utc]
+      properties:
+        id: {type: integer, minimum: 1}
+        name: {type: string}
+        robot: {type: boolean, description: the site the robot works on}
+        datum: {$ref: "#/components/schemas/Datum"}
+        time_zone: {type: string}
+        rings: {type: integer, minimum: 0}
+        zones: {type: integer, minimum: 0}
+        updated_utc: {type: string}
+    SiteRing:
+      type: object
+      required: [name, x_m, y_m, lat_deg, lon_deg, collar_height_m, inner_diameter_m, tilt_rad]
+      properties:
+        name: {type: string}
+        x_m: {type: number}
+        y_m: {type: number}
+        lat_deg: {type: number}
+        lon_deg: {type: number}
+        collar_height_m: {type: number}
+        inner_diameter_m: {type: number}
+        tilt_rad: {type: number}
+    StoredSite:
+      type: object
+      required: [id, name, robot, datum, time_zone, rings, zones, updated_utc]
+      properties:
+        id: {type: integer, minimum: 1}
+        name: {type: string}
+        robot: {type: boolean}
+        datum: {$ref: "#/components/schemas/Datum"}
+        time_zone: {type: string}
+        rings: {type: array, items: {$ref: "#/components/schemas/SiteRing"}}
+        zones: {$ref: "#/components/schemas/Zones"}
+        updated_utc: {type: string}
+    RingBody:
+      type: object
+      additionalProperties: false
+      description: Where the ring is, by map metres or by WGS-84 through the site's datum (one of the two), and its collar.
+      properties:
+        x_m: {type: number}
+        y_m: {type: number}
+        lat_deg: {type: number, minimum: -90, maximum: 90}
+        lon_deg: {type: number, minimum: -180, maximum: 180}
+        collar_height_m: {type: number, minimum: 0, exclusiveMaximum: 0.5}
+        inner_diameter_m: {type: number, exclusiveMinimum: 0.05, exclusiveMaximum: 1}
+        tilt_rad: {type: number}
+      oneOf:
+        - {required: [x_m, y_m]}
+        - {required: [lat_deg, lon_deg]}
+    SiteEdit:
+      type: object
+      required: [outcome, site]
+      properties:
+        outcome: {enum: [accepted, stored]}
+        id: {type: integer, minimum: 1, description: the robot command's (the robot's site)}
+        accepted: {type: boolean}
+        message: {type: string}
+        sim_time_s: {type: number}
+        site: {type: integer, minimum: 1}
+        ring: {$ref: "#/components/schemas/SiteRing"}
+        retired: {type: string, description: the retired ring's name}
+        zones: {type: integer, minimum: 0, description: how many zones the site has now}
+    Zones:
+      type: object
+      required: [type, features]
+      properties:
+        type: {const: FeatureCollection}
+        name: {type: string}
+        features:
+          type: array
+          items:
+            type: object
+            required: [type, geometry, properties]
+            properties:
+              type: {const: Feature}
+              geometry:
+                type: object
+                required: [type, coordinates]
+                properties:
+                  type: {const: Polygon}
+                  coordinates:
+                    type: array
+                    minItems: 1
+                    items:
+                      type: array
+                      minItems: 4
+                      items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+              properties:
+                type: object
+                required: [name, kind, polygon_m]
+                properties:
+                  name: {type: string}
+                  kind: {enum: [vegetation, pond, collar, boundary, other]}
+                  polygon_m: {type: array, items: {type: array, items: {type: number}}}
+    ZonesBody:
+      type: object
+      additionalProperties: false
+      required: [type, features]
+      description: What GET gives is accepted back (polygon_m is ignored; the coordinates count). One exterior ring per zone, closed, [lon, lat] or [lon, lat, alt].
+      properties:
+        type: {const: FeatureCollection}
+        name: {type: string}
+        bbox: {type: array}
+        features:
+          type: array
+          maxItems: 256
+          items:
+            type: object
+            additionalProperties: false
+            required: [type, geometry]
+            properties:
+              type: {const: Feature}
+              id: {}
+              bbox: {type: array}
+              geometry:
+                type: object
+                required: [type, coordinates]
+                properties:
+                  type: {const: Polygon}
+                  coordinates:
+                    type: array
+                    minItems: 1
+                    maxItems: 1
+                    items:
+                      type: array
+                      minItems: 4
+                      items: {type: array, minItems: 2, maxItems: 3, items: {type: number}}
+              properties:
+                type: object
+                additionalProperties: false
+                properties:
+                  name: {type: string, minLength: 1}
+                  kind: {enum: [vegetation, pond, collar, boundary, other]}
+                  polygon_m: {type: array}
     Site:
       type: object
       required: [name, time_zone, datum, start_pose, rings, no_go_zones, demo_route_m]

@@ -11,7 +11,7 @@ configure_file(openapi_text.cpp.in "${CMAKE_BINARY_DIR}/generated/server/openapi
 we_library(we_server
   SOURCES app.cpp app_config.cpp server.cpp http_session.cpp websocket_session.cpp telemetry_hub.cpp
           router.cpp static_files.cpp json_codec.cpp plan_handler.cpp history_handler.cpp
-          mission_handler.cpp schedule_service.cpp schedule_handler.cpp
+          mission_handler.cpp schedule_service.cpp schedule_handler.cpp site_handler.cpp
           credentials.cpp login_throttle.cpp auth_service.cpp access.cpp auth_handler.cpp
           metrics.cpp command_route.cpp costmap_png.cpp routes.cpp
           openapi.cpp yaml_json.cpp "${CMAKE_BINARY_DIR}/generated/server/openapi_text.cpp"

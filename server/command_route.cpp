@@ -148,15 +148,20 @@ void handle_command(const Request& req, ServerContext& ctx, const net::any_io_ex
                     std::function<void(Reply)> reply) {
   Prepared prepared = prepare(req, ctx, path_of(req));
   if (auto* refusal = std::get_if<Response>(&prepared)) return reply(std::move(*refusal));
-  auto& p = std::get<PreparedCommand>(prepared);
-  const unsigned version = req.version();
-  const bool keep_alive = req.keep_alive();
+  post_command(std::move(std::get<PreparedCommand>(prepared)),
+               {req.version(), req.keep_alive(), ctx.robot, ctx.params.command_reply_timeout_s, ex},
+               std::move(reply));
+}
+
+void post_command(PreparedCommand p, const CommandReplyTo& to, std::function<void(Reply)> reply) {
+  const unsigned version = to.version;
+  const bool keep_alive = to.keep_alive;
   const nlohmann::json extra = std::move(p.extra);
   // `reply` completes a deferred reply, which takes the first answer and
   // ignores the rest: the loop's outcome and the timer race for it. A bound
   // of 0 never waits: the outcome is only broadcast.
-  const bool wait = ctx.params.command_reply_timeout_s > 0.0;
-  const auto r = ctx.robot.post(
+  const bool wait = to.timeout_s > 0.0;
+  const auto r = to.robot.post(
       p.command, [reply, version, keep_alive, extra, wait](const runtime::CommandOutcome& o) {
         if (!wait) return;
         if (!o.accepted) {
@@ -167,7 +172,9 @@ void handle_command(const Request& req, ServerContext& ctx, const net::any_io_ex
         body.update(extra);
         reply(json_response(version, keep_alive, http::status::ok, body));
       });
-  if (!r.accepted) return reply(error_response(req, p.refused_status, r.message, p.refused_field));
+  if (!r.accepted)
+    return reply(
+        problem_response(version, keep_alive, p.refused_status, r.message, p.refused_field));
   const auto queued = [reply, version, keep_alive, extra, id = r.id] {
     nlohmann::json body{{"id", id},
                         {"outcome", "queued"},
@@ -181,8 +188,8 @@ void handle_command(const Request& req, ServerContext& ctx, const net::any_io_ex
   };
   if (!wait) return queued();
   auto timer = std::make_shared<net::steady_timer>(
-      ex, std::chrono::duration_cast<net::steady_timer::duration>(
-              std::chrono::duration<double>(ctx.params.command_reply_timeout_s)));
+      to.executor, std::chrono::duration_cast<net::steady_timer::duration>(
+                       std::chrono::duration<double>(to.timeout_s)));
   timer->async_wait([timer, queued](beast::error_code) { queued(); });
 }
 

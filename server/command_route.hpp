@@ -38,6 +38,19 @@ bool is_command_route(const Request& req);
 void handle_command(const Request& req, ServerContext& ctx, const net::any_io_executor& ex,
                     std::function<void(Reply)> reply);
 
+/// Where and how long a command's answer waits (handle_command's rules).
+struct CommandReplyTo {
+  unsigned version = 11;  ///< the request's HTTP version
+  bool keep_alive = true;
+  runtime::RobotHandle robot;
+  double timeout_s = 0.5;         ///< server.command_reply_timeout_s
+  net::any_io_executor executor;  ///< runs the timer
+};
+/// Posts a prepared command and answers as handle_command does; callable
+/// from any thread (the site routes post from the store's).
+void post_command(PreparedCommand command, const CommandReplyTo& to,
+                  std::function<void(Reply)> reply);
+
 /// The JSON of an outcome, as REST replies and WebSocket messages carry it.
 nlohmann::json outcome_to_json(const runtime::CommandOutcome& outcome);
 

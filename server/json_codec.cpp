@@ -187,6 +187,97 @@ json zones_to_geojson(const site::Site& s) {
   return {{"type", "FeatureCollection"}, {"name", s.name}, {"features", features}};
 }
 
+std::string zones_from_geojson(const json& doc, const geometry::LocalTangentPlane& ltp,
+                               std::vector<site::NoGoZone>& out, std::string& field) {
+  out.clear();
+  auto unknown = [](const json& object, std::initializer_list<std::string_view> known) {
+    for (const auto& [name, value] : object.items())
+      if (std::find(known.begin(), known.end(), name) == known.end()) return name;
+    return std::string();
+  };
+  if (doc.is_object()) {
+    if (auto extra = unknown(doc, {"type", "features", "name", "bbox"}); !extra.empty()) {
+      field = extra;
+      return "unknown member '" + extra + "'";
+    }
+  }
+  if (!doc.is_object() || doc.value("type", json()) != "FeatureCollection" ||
+      !doc.contains("features") || !doc["features"].is_array()) {
+    field = "type";
+    return "body must be a GeoJSON FeatureCollection: {\"type\": \"FeatureCollection\", "
+           "\"features\": [...]}";
+  }
+  const auto& features = doc["features"];
+  if (features.size() > runtime::EditSite::kMaxZones) {
+    field = "features";
+    return "at most " + std::to_string(runtime::EditSite::kMaxZones) + " zones";
+  }
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const std::string at = "features[" + std::to_string(i) + "]";
+    const auto& f = features[i];
+    auto fail = [&](const std::string& where, const std::string& why) {
+      field = at + where;
+      return field + ": " + why;
+    };
+    if (!f.is_object() || f.value("type", json()) != "Feature")
+      return fail("", "must be a GeoJSON Feature");
+    if (auto extra = unknown(f, {"type", "geometry", "properties", "id", "bbox"}); !extra.empty())
+      return fail("." + extra, "unknown member");
+    const json shape = f.value("geometry", json());
+    if (!shape.is_object() || shape.value("type", json()) != "Polygon" ||
+        !shape.contains("coordinates") || !shape["coordinates"].is_array())
+      return fail(".geometry", "must be a Polygon with coordinates");
+    const auto& rings = shape["coordinates"];
+    if (rings.size() != 1)
+      return fail(".geometry.coordinates",
+                  "give one exterior ring (a zone with holes is two zones here)");
+    const auto& ring = rings[0];
+    if (!ring.is_array() || ring.size() < 4 ||
+        ring.size() > runtime::EditSite::kMaxZoneVertices + 1)
+      return fail(".geometry.coordinates",
+                  "a ring of 4 to " + std::to_string(runtime::EditSite::kMaxZoneVertices + 1) +
+                      " positions, the last the first again");
+    site::NoGoZone zone;
+    std::vector<geometry::Wgs84> geo;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const auto& p = ring[k];
+      const std::string where = ".geometry.coordinates[0][" + std::to_string(k) + "]";
+      if (!p.is_array() || p.size() < 2 || p.size() > 3 || !p[0].is_number() || !p[1].is_number() ||
+          (p.size() == 3 && !p[2].is_number()))
+        return fail(where, "a position is [lon, lat] or [lon, lat, alt] in degrees");
+      const double lon = p[0].get<double>();
+      const double lat = p[1].get<double>();
+      if (!(lon >= -180.0 && lon <= 180.0 && lat >= -90.0 && lat <= 90.0))
+        return fail(where, "longitude within [-180, 180], latitude within [-90, 90] degrees");
+      geo.push_back({lat, lon, 0.0});
+    }
+    if (geo.front().lat_deg != geo.back().lat_deg || geo.front().lon_deg != geo.back().lon_deg)
+      return fail(".geometry.coordinates", "the ring must end where it starts (RFC 7946 3.1.6)");
+    geo.pop_back();
+    for (const auto& g : geo) zone.polygon.push_back(ltp.to_map(g).head<2>());
+    const json props = f.value("properties", json::object());
+    if (!props.is_object()) return fail(".properties", "must be an object");
+    if (auto extra = unknown(props, {"name", "kind", "polygon_m"}); !extra.empty())
+      return fail(".properties." + extra, "unknown member (name, kind)");
+    zone.name = "zone-" + std::to_string(i + 1);
+    if (props.contains("name")) {
+      if (!props["name"].is_string() || props["name"].get<std::string>().empty())
+        return fail(".properties.name", "must be a non-empty string");
+      zone.name = props["name"].get<std::string>();
+    }
+    if (props.contains("kind")) {
+      const auto kind = props["kind"].is_string()
+                            ? site::no_go_kind_from_string(props["kind"].get<std::string>())
+                            : std::nullopt;
+      if (!kind)
+        return fail(".properties.kind", "one of vegetation, pond, collar, boundary, other");
+      zone.kind = *kind;
+    }
+    out.push_back(std::move(zone));
+  }
+  return "";
+}
+
 json site_to_json(const site::Site& s) {
   json rings = json::array();
   for (const auto& r : s.rings) {

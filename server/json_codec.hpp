@@ -18,5 +18,12 @@ nlohmann::json site_to_json(const site::Site& s);
 /// closed and counterclockwise; properties name, kind and polygon_m (the
 /// vertices in map metres, as the site holds them).
 nlohmann::json zones_to_geojson(const site::Site& s);
+/// The other way: a FeatureCollection of Polygon features (exterior ring
+/// only, closed, [lon, lat] or [lon, lat, alt]; properties "name" and "kind",
+/// and polygon_m, which is ignored: the coordinates are what counts) to
+/// zones in map metres through `ltp`. Empty on success; else what is wrong,
+/// with `field` set to where ("features[2].geometry.coordinates").
+std::string zones_from_geojson(const nlohmann::json& doc, const geometry::LocalTangentPlane& ltp,
+                               std::vector<site::NoGoZone>& out, std::string& field);
 
 }  // namespace we::server

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "db/record_writer.hpp"
 #include "server/server_context.hpp"
 
 namespace we::server {
@@ -33,8 +34,7 @@ std::string escaped(std::string_view v) {
   return out;
 }
 
-constexpr const char* kRecordKinds[] = {"pose", "event", "visit", "gas_sample",
-                                        "flux", "run",   "ring"};
+const char* record_kind(std::size_t i) { return db::to_string(static_cast<db::RecordKind>(i)); }
 
 }  // namespace
 
@@ -118,12 +118,12 @@ std::string render_metrics(ServerContext& ctx) {
   header(out, "wetexplorer_storage_refused_records_total", "counter",
          "Records refused at offer (queue full, thinned, paused), by kind.");
   for (std::size_t i = 0; i < t.storage.refused.size(); ++i)
-    append(out, "wetexplorer_storage_refused_records_total{kind=\"%s\"} %llu\n", kRecordKinds[i],
+    append(out, "wetexplorer_storage_refused_records_total{kind=\"%s\"} %llu\n", record_kind(i),
            static_cast<unsigned long long>(t.storage.refused[i]));
   header(out, "wetexplorer_storage_failed_records_total", "counter",
          "Records accepted, then rejected by the database or given up, by kind.");
   for (std::size_t i = 0; i < t.storage.failed.size(); ++i)
-    append(out, "wetexplorer_storage_failed_records_total{kind=\"%s\"} %llu\n", kRecordKinds[i],
+    append(out, "wetexplorer_storage_failed_records_total{kind=\"%s\"} %llu\n", record_kind(i),
            static_cast<unsigned long long>(t.storage.failed[i]));
 
   const auto tasks = ctx.robot.loop_stats();

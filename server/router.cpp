@@ -16,6 +16,7 @@
 #include "server/openapi.hpp"
 #include "server/plan_handler.hpp"
 #include "server/schedule_handler.hpp"
+#include "server/site_handler.hpp"
 #include "server/static_files.hpp"
 
 namespace we::server {
@@ -247,7 +248,7 @@ std::optional<Response> refuse_cross_site(const Request& req) {
 bool is_deferred(const Request& req) {
   return is_command_route(req) ||
          (req.method() == http::verb::post && path_of(req) == "/api/v1/plan") ||
-         is_history_route(req) || is_store_route(req) || is_auth_route(req);
+         is_history_route(req) || is_store_route(req) || is_auth_route(req) || is_site_route(req);
 }
 
 void handle_request_async(const Request& req, ServerContext& ctx, const Caller& caller,
@@ -255,7 +256,8 @@ void handle_request_async(const Request& req, ServerContext& ctx, const Caller& 
   if (is_command_route(req)) return handle_command(req, ctx, ex, std::move(reply));
   if (is_auth_route(req)) return handle_auth(req, ctx, caller, std::move(reply));
   if (is_history_route(req)) return handle_history(req, ctx, std::move(reply));
-  if (is_store_route(req)) return handle_store(req, ctx, std::move(reply));
+  if (is_store_route(req)) return handle_store(req, ctx, ex, std::move(reply));
+  if (is_site_route(req)) return handle_site(req, ctx, ex, std::move(reply));
   if (is_deferred(req)) return handle_plan(req, ctx, std::move(reply));
   reply(handle_request(req, ctx));
 }

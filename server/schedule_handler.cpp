@@ -7,6 +7,7 @@
 
 #include "db/mission_repository.hpp"
 #include "db/schedule_repository.hpp"
+#include "server/command_route.hpp"
 #include "server/history_handler.hpp"
 #include "server/mission_handler.hpp"
 #include "server/router.hpp"
@@ -220,7 +221,8 @@ bool is_store_route(const Request& req) {
          path.starts_with("/api/v1/schedules/");
 }
 
-void handle_store(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply) {
+void handle_store(const Request& req, ServerContext& ctx, const net::any_io_executor& ex,
+                  std::function<void(Reply)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
   auto error = [version, keep_alive](http::status st, const std::string& message,
@@ -281,6 +283,7 @@ void handle_store(const Request& req, ServerContext& ctx, std::function<void(Rep
   const double default_closure_s = ctx.info.default_closure_s;
   const double default_dead_band_s = ctx.info.default_dead_band_s;
   runtime::RobotHandle robot = ctx.robot;
+  const CommandReplyTo to{version, keep_alive, ctx.robot, ctx.params.command_reply_timeout_s, ex};
   auto job = [=](ScheduleService::Store* store, const std::string& open_error) {
     if (store == nullptr)
       return reply(error(http::status::service_unavailable, "database: " + open_error));
@@ -336,9 +339,8 @@ void handle_store(const Request& req, ServerContext& ctx, std::function<void(Rep
             return reply(error(http::status::conflict,
                                "mission " + std::to_string(t.id) + " names ring '" + ring +
                                    "', which site '" + robot_site + "' no longer has"));
-        const auto r = robot.post(runtime::StartMission{m->spec});
-        if (!r.accepted) return reply(error(http::status::conflict, r.message));
-        return reply(ok(http::status::accepted, {{"accepted", true}, {"message", r.message}}));
+        return post_command(PreparedCommand{runtime::StartMission{m->spec}, {{"mission_id", t.id}}},
+                            to, reply);
       }
 
       // Schedules.

@@ -12,7 +12,8 @@ namespace we::server {
 ///   GET  /api/v1/missions                  {"missions": [MISSION, ...]}
 ///   POST /api/v1/missions                  a mission body with "name" (mission_handler.hpp) -> 201
 ///   GET | PUT | DELETE /api/v1/missions/{id}
-///   POST /api/v1/missions/{id}/run         starts it now: 202, or 409 with the robot's reason
+///   POST /api/v1/missions/{id}/run         starts it now, answered as a robot command
+///                                          (command_route.hpp) with "mission_id"
 ///   GET  /api/v1/schedules                 {"schedules": [SCHEDULE, ...]}
 ///   POST /api/v1/schedules                 {"name", "mission_id", "kind": "interval"|"cron",
 ///        "anchor": TIME, "every_s": s (interval), "cron": "m h dom mon dow" (cron),
@@ -26,6 +27,7 @@ namespace we::server {
 /// ("...Z", "...+02:00"). 400 names the field, 404 an unknown id or ring,
 /// 409 a name taken or a mission with runs, 503 when the scheduler is busy.
 bool is_store_route(const Request& req);
-void handle_store(const Request& req, ServerContext& ctx, std::function<void(Reply)> reply);
+void handle_store(const Request& req, ServerContext& ctx, const net::any_io_executor& ex,
+                  std::function<void(Reply)> reply);
 
 }  // namespace we::server

@@ -497,7 +497,8 @@ void read_planning(YamlReader& r, const YAML::Node& n, PlanningConfig& out) {
                    {"padding_m", &cm.padding_m},
                    {"inflation_radius_m", &cm.inflation_radius_m},
                    {"cost_scaling_factor", &cm.cost_scaling_factor},
-                   {"collar_radius_m", &cm.collar_radius_m}});
+                   {"collar_radius_m", &cm.collar_radius_m},
+                   {"max_side_m", &cm.max_side_m}});
     std::vector<std::string> errors;
     for (const auto& e : cm.validate(out.footprint)) {
       if (e.rfind("footprint.", 0) != 0) errors.push_back(e);  // reported under robot.footprint

@@ -1,6 +1,7 @@
 #include "robot/mapping/costmap.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -43,6 +44,8 @@ std::vector<std::string> CostmapParams::validate(const Footprint& footprint) con
                      fmt(footprint.circumscribed_radius()) + " m (got " + fmt(inflation_radius_m) +
                      ")");
   }
+  if (!(max_side_m >= 1.0 && max_side_m <= 2000.0))
+    errors.push_back("max_side_m: must be within [1, 2000] m (got " + fmt(max_side_m) + ")");
   for (const auto& e : footprint.validate()) errors.push_back("footprint." + e);
   return errors;
 }
@@ -75,14 +78,28 @@ Costmap::Costmap(double origin_x_m, double origin_y_m, int width_cells, int heig
                                          0.5 * std::sqrt(2.0) * params.resolution_m);
 }
 
-Costmap Costmap::from_site(const site::Site& site, const CostmapParams& params,
-                           const Footprint& footprint) {
+namespace {
+// The map's extent: what the operator maps plus padding and a collar [m].
+std::array<double, 4> padded_extent(const site::Site& site, const CostmapParams& params) {
   auto [min_x, min_y, max_x, max_y] = site::extent(site);
   const double pad = params.padding_m + params.collar_radius_m;
-  min_x -= pad;
-  min_y -= pad;
-  max_x += pad;
-  max_y += pad;
+  return {min_x - pad, min_y - pad, max_x + pad, max_y + pad};
+}
+}  // namespace
+
+std::string Costmap::size_refusal(const site::Site& site, const CostmapParams& params) {
+  const auto [min_x, min_y, max_x, max_y] = padded_extent(site, params);
+  if (max_x - min_x <= params.max_side_m && max_y - min_y <= params.max_side_m) return "";
+  return "the site's map would be " + common::format_value(max_x - min_x) + " m x " +
+         common::format_value(max_y - min_y) + " m, beyond costmap.max_side_m " +
+         common::format_value(params.max_side_m) + " m (a ring or zone far from the others?)";
+}
+
+Costmap Costmap::from_site(const site::Site& site, const CostmapParams& params,
+                           const Footprint& footprint) {
+  if (auto why = size_refusal(site, params); !why.empty())
+    throw std::invalid_argument("costmap of site '" + site.name + "': " + why);
+  const auto [min_x, min_y, max_x, max_y] = padded_extent(site, params);
   const int w = static_cast<int>(std::ceil((max_x - min_x) / params.resolution_m));
   const int h = static_cast<int>(std::ceil((max_y - min_y) / params.resolution_m));
   Costmap map(min_x, min_y, w, h, params, footprint);

@@ -24,6 +24,9 @@ struct CostmapParams {
   double cost_scaling_factor =
       3.0;  ///< k of 252 exp(-k (d - r_inscribed)) [1/m]; low and wide, as Smac wants
   double collar_radius_m = 0.15;  ///< every ring is a no-go disc of this radius (the collar) [m]
+  /// A site mapped wider or taller than this (zones, rings and padding) is
+  /// refused: 250 m at 5 cm is 25 M cells, about 0.3 GB of layers [m].
+  double max_side_m = 250.0;
 
   /// Problems as "field: message (value)". Needs the footprint for the
   /// circumscribed-radius rule (Nav2 #4735: a smaller inflation radius lets
@@ -45,6 +48,9 @@ class Costmap {
   /// zone and collar rasterised and inflated.
   static Costmap from_site(const site::Site& site, const CostmapParams& params,
                            const Footprint& footprint);
+  /// Why from_site() would refuse the site's size (the limit and the
+  /// site's sides), or empty.
+  static std::string size_refusal(const site::Site& site, const CostmapParams& params);
 
   // Layers. Changes take effect at the next update().
   void add_no_go(const geometry::Polygon& polygon_map);

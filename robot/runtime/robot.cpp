@@ -739,10 +739,10 @@ void Robot::apply_command(const Command& command, time::Time now) {
           stop_navigation("cancelled by the operator", now);
         } else if constexpr (std::is_same_v<T, AddObstacle>) {
           obstacles_.push_back(c);
-          rebuild_costmap(now);
+          rebuild_costmap(now, std::to_string(obstacles_.size()) + " run-time obstacle(s)");
         } else if constexpr (std::is_same_v<T, ClearObstacles>) {
           obstacles_.clear();
-          rebuild_costmap(now);
+          rebuild_costmap(now, "run-time obstacles cleared");
         } else if constexpr (std::is_same_v<T, StartMission>) {
           start_mission(c, now);
         } else if constexpr (std::is_same_v<T, PauseMission>) {
@@ -761,6 +761,8 @@ void Robot::apply_command(const Command& command, time::Time now) {
           refuse("mission", "resume refused: " + why, now);
         } else if constexpr (std::is_same_v<T, TeachRing>) {
           teach_ring(c, now);
+        } else if constexpr (std::is_same_v<T, EditSite>) {
+          edit_site(c, now);
         } else if constexpr (std::is_same_v<T, Note>) {
           emit(c.level, c.kind, c.message, now);
         } else if constexpr (std::is_same_v<T, MoveLift>) {
@@ -1070,13 +1072,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   } else {
     site_.rings.push_back(ring);
   }
-  taught_.push_back(ring);
-  if (perception_) perception_->set_rings(site_.rings);  // sightings of it are named now
-  {
-    std::lock_guard lock(shared_->mutex);
-    shared_->rings[ring.name] = ring.p_map;
-    shared_->site = std::make_shared<const site::Site>(site_);
-  }
+  publish_site();
   const auto geo = ltp_.to_wgs84(geometry::Vec3(ring.p_map.x(), ring.p_map.y(), 0.0));
   offer(RingRecord{site_.name, ring.name, ring.p_map.x(), ring.p_map.y(), geo.lat_deg, geo.lon_deg,
                    ring.collar_height_m, ring.inner_diameter_m, last_pvt_->carr_soln,
@@ -1086,7 +1082,71 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
                 ring.name.c_str(), moved ? "taught again" : "taught", ring.p_map.x(),
                 ring.p_map.y(), estimate_->position_sigma_m);
   emit(EventLevel::kInfo, "teach", text, now);
-  rebuild_costmap(now);  // its collar is a no-go disc for driving from now on
+  rebuild_costmap(now, "ring " + ring.name + " taught");  // its collar is a no-go disc from now on
+}
+
+void Robot::edit_site(const EditSite& cmd, time::Time now) {
+  using Action = EditSite::Action;
+  const std::string what = cmd.action == Action::kPutRing ? "ring " + cmd.ring.name + " put"
+                           : cmd.action == Action::kRetireRing
+                               ? "ring " + cmd.ring.name + " retired"
+                               : "no-go zones replaced";
+  auto refuse = [&](const std::string& why) {
+    Robot::refuse("site", "site edit refused (" + what + "): " + why, now);
+  };
+  // The costmap under a path being followed must not change beneath it.
+  if (mission_->active() && mission_->run()->state != mission::MissionState::kPaused)
+    return refuse("a mission is running (pause it first)");
+  if (navigator_->active()) return refuse("the robot is navigating (cancel it first)");
+  site::Site edited = site_;
+  switch (cmd.action) {
+    case Action::kPutRing: {
+      site::Ring* ring = edited.find_ring(cmd.ring.name);
+      if (ring != nullptr) {
+        // What the twin emits under a collar is not the operator's to edit.
+        site::Ring moved = cmd.ring;
+        moved.sim_flux_co2 = ring->sim_flux_co2;
+        moved.sim_flux_ch4 = ring->sim_flux_ch4;
+        moved.sim_flux_n2o = ring->sim_flux_n2o;
+        *ring = moved;
+      } else {
+        edited.rings.push_back(cmd.ring);
+      }
+      break;
+    }
+    case Action::kRetireRing: {
+      const auto it = std::find_if(edited.rings.begin(), edited.rings.end(),
+                                   [&](const site::Ring& r) { return r.name == cmd.ring.name; });
+      if (it == edited.rings.end()) return refuse("no ring named '" + cmd.ring.name + "'");
+      if (mission_->active()) {
+        const auto& rings = mission_->run()->spec.rings;
+        if (std::find(rings.begin(), rings.end(), cmd.ring.name) != rings.end())
+          return refuse("the paused mission (run " + mission_->run()->run_key + ") visits it");
+      }
+      edited.rings.erase(it);
+      break;
+    }
+    case Action::kReplaceZones:
+      edited.no_go_zones = cmd.zones;
+      break;
+  }
+  if (auto errors = edited.validate(); !errors.empty())
+    return refuse(common::join_errors("site", errors));
+  if (auto why = mapping::Costmap::size_refusal(edited, params_.costmap); !why.empty())
+    return refuse(why);
+  site_ = std::move(edited);
+  publish_site();
+  offer(SiteEditRecord{site_.name, cmd});
+  emit(EventLevel::kInfo, "site", what, now);
+  rebuild_costmap(now, what);
+}
+
+void Robot::publish_site() {
+  if (perception_) perception_->set_rings(site_.rings);  // sightings of new rings are named
+  std::lock_guard lock(shared_->mutex);
+  shared_->rings.clear();
+  for (const auto& r : site_.rings) shared_->rings[r.name] = r.p_map;
+  shared_->site = std::make_shared<const site::Site>(site_);
 }
 
 mission::MissionInputs Robot::mission_inputs(time::Time now,
@@ -1219,19 +1279,17 @@ void Robot::stop_navigation(const std::string& why, time::Time now) {
 // The costmap with the run-time obstacle layer, rebuilt on the planning
 // worker (inflating a large site takes tens of milliseconds, too long for
 // the loop) and swapped in on the loop; only the newest rebuild lands.
-void Robot::rebuild_costmap(time::Time now) {
+void Robot::rebuild_costmap(time::Time now, const std::string& why) {
   const auto generation = ++costmap_generation_;
-  const auto base = costmap_;
+  // From the site as it is now: a moved or retired ring leaves no collar
+  // behind, and an edited zone no trace of its old outline.
+  auto site = std::make_shared<const site::Site>(site_);
   const auto obstacles = obstacles_;
-  const auto taught = taught_;
-  const double collar_radius_m = params_.costmap.collar_radius_m;
-  emit(EventLevel::kInfo, "costmap",
-       std::to_string(obstacles.size()) + " run-time obstacle(s): rebuilding the costmap", now);
-  planning_->post([this, base, obstacles, taught, collar_radius_m, generation] {
-    auto map = std::make_shared<mapping::Costmap>(*base);
-    map->clear_obstacles();
+  emit(EventLevel::kInfo, "costmap", why + ": rebuilding the costmap", now);
+  planning_->post([this, site, obstacles, generation] {
+    auto map = std::make_shared<mapping::Costmap>(
+        mapping::Costmap::from_site(*site, params_.costmap, params_.footprint));
     for (const auto& o : obstacles) map->add_obstacle_disc(o.p_map, o.radius_m);
-    for (const auto& r : taught) map->add_no_go_disc(r.p_map, collar_radius_m);
     map->update();
     std::shared_ptr<const mapping::Costmap> snapshot = std::move(map);
     executor_.post([this, snapshot, generation] {

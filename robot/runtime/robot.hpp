@@ -135,7 +135,9 @@ class Robot {
   navigation::NavInputs navigation_inputs(time::Time now) const;
   bool begin_navigation(const NavigateTo& cmd, time::Time now, std::string* why);
   void stop_navigation(const std::string& why, time::Time now);
-  void rebuild_costmap(time::Time now);
+  /// Rebuilds the costmap from the site and the run-time obstacles on the
+  /// planning worker; `why` goes into the event.
+  void rebuild_costmap(time::Time now, const std::string& why);
   void publish_navigation_path();
   /// Why a closure may not start now ("" when it may).
   std::string closure_refusal() const;
@@ -148,6 +150,9 @@ class Robot {
   /// Drops an ordering under way (abort, e-stop); false when there is none.
   bool cancel_ordering(const std::string& why, time::Time now);
   void teach_ring(const TeachRing& cmd, time::Time now);
+  void edit_site(const EditSite& cmd, time::Time now);
+  /// The site changed (taught or edited rings, zones): every reader gets it.
+  void publish_site();
   void move_lift(const MoveLift& cmd, time::Time now);
   /// Why the lift forbids driving now ("" when it does not): the chamber
   /// down or going down, or a lift fault. Homing and raising do not count.
@@ -239,7 +244,6 @@ class Robot {
   // Navigation (loop thread only).
   std::vector<navigation::RingSighting> sightings_;  // since the navigator's last update
   std::vector<AddObstacle> obstacles_;               // the costmap's run-time layer
-  std::vector<site::Ring> taught_;                   // rings taught since the start (their collars)
   std::uint64_t costmap_generation_ = 0;             // the newest rebuild asked for
   std::uint64_t published_path_seq_ = 0;
   time::Time last_control_{0};

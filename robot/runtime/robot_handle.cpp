@@ -60,6 +60,20 @@ CommandResult RobotHandle::post(const Command& command, OutcomeFn done) const {
       return {false, m.str()};
     }
   }
+  if (const auto* e = std::get_if<EditSite>(&command)) {
+    // Cheap shape checks; the loop validates the edited site as a whole.
+    if (e->ring.name.empty() || e->ring.name.size() > 64) {
+      if (e->action != EditSite::Action::kReplaceZones)
+        return {false, "site edit: the ring needs a name of 1 to 64 characters"};
+    }
+    if (e->zones.size() > EditSite::kMaxZones)
+      return {false, "site edit: at most " + std::to_string(EditSite::kMaxZones) + " no-go zones"};
+    for (const auto& z : e->zones) {
+      if (z.polygon.size() > EditSite::kMaxZoneVertices)
+        return {false, "site edit: zone '" + z.name + "' has more than " +
+                           std::to_string(EditSite::kMaxZoneVertices) + " vertices"};
+    }
+  }
   if (const auto* n = std::get_if<Note>(&command)) {
     if (n->kind.empty() || n->message.empty() || n->message.size() > 1024)
       return {false, "note: give a kind and a message of 1 to 1024 characters"};

@@ -13,6 +13,7 @@
 #include "robot/hal/battery.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/mission/mission.hpp"
+#include "robot/site/site.hpp"
 
 namespace we::runtime {
 
@@ -90,10 +91,11 @@ struct SinkHealth {
   double last_commit_ms = 0.0;      ///< the last commit's duration
   double max_commit_ms = 0.0;
   /// By kind, in the order of Record's alternatives (pose, event, visit, gas
-  /// sample, flux, run, ring): refused by offer() (queue full, thinned, paused) ...
-  std::array<std::uint64_t, 7> refused{};
+  /// sample, flux, run, ring, site edit): refused by offer() (queue full,
+  /// thinned, paused) ...
+  std::array<std::uint64_t, 8> refused{};
   /// ... and accepted, then rejected by the database or given up.
-  std::array<std::uint64_t, 7> failed{};
+  std::array<std::uint64_t, 8> failed{};
 };
 
 /// The newest analyzer record of the closure under way (the gas channel
@@ -223,6 +225,19 @@ struct TeachRing {
   double collar_height_m = 0.05;   ///< rim above the ground [m]
   double inner_diameter_m = 0.20;  ///< [m]
 };
+/// An operator's edit of the robot's site map (the REST site routes): a ring
+/// put (added, or moved and resized) or retired, or every no-go zone
+/// replaced. Refused while a mission drives or the robot navigates (the map
+/// under the path it follows would change); applied, it rebuilds the costmap
+/// from the edited site and is stored (SiteEditRecord).
+struct EditSite {
+  static constexpr std::size_t kMaxZones = 256;
+  static constexpr std::size_t kMaxZoneVertices = 4096;
+  enum class Action { kPutRing, kRetireRing, kReplaceZones };
+  Action action = Action::kPutRing;
+  site::Ring ring;                    ///< kPutRing; kRetireRing reads only its name
+  std::vector<site::NoGoZone> zones;  ///< kReplaceZones, vertices in `map` [m]
+};
 /// An event from outside the loop (who did what, from the server's logins):
 /// stored and broadcast like the robot's own, in order with them.
 struct Note {
@@ -238,9 +253,10 @@ struct MoveLift {
   Action action = Action::kHome;
 };
 const char* to_string(MoveLift::Action action);
-using Command = std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo,
-                             CancelNavigation, AddObstacle, ClearObstacles, StartMission,
-                             PauseMission, ResumeMission, AbortMission, TeachRing, Note, MoveLift>;
+using Command =
+    std::variant<EStop, ReleaseEStop, SetDemo, Teleop, Sample, NavigateTo, CancelNavigation,
+                 AddObstacle, ClearObstacles, StartMission, PauseMission, ResumeMission,
+                 AbortMission, TeachRing, Note, MoveLift, EditSite>;
 
 /// What RobotHandle::post() made of a command: refused there (with the
 /// reason), or queued for the loop under `id`.
@@ -342,8 +358,13 @@ struct RingRecord {
   int carr_soln = 0;              ///< the fix it was taught on: 2 RTK fixed
   double position_sigma_m = 0.0;  ///< the estimate's horizontal 1 sigma then [m]
 };
+/// A site edit the loop applied (EditSite), for the store.
+struct SiteEditRecord {
+  std::string site;
+  EditSite edit;
+};
 using Record = std::variant<PoseRecord, EventRecord, VisitRecord, GasSampleRecord, FluxRecord,
-                            RunRecord, RingRecord>;
+                            RunRecord, RingRecord, SiteEditRecord>;
 static_assert(std::variant_size_v<Record> == std::tuple_size_v<decltype(SinkHealth::refused)>,
               "SinkHealth counts one entry per kind of Record");
 

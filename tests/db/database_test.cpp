@@ -198,5 +198,72 @@ TEST(SiteRepository, UpsertKeepsRingIdsAndRetiresInsteadOfDeleting) {
   EXPECT_EQ(count(db, "SELECT count(*) FROM rings WHERE retired = 0"), 2);
 }
 
+// The site file is loaded again at every start; what the API wrote since
+// is newer and must survive it (before, a ring added through the API was
+// retired, a retired one came back and edited zones were replaced).
+TEST(SiteRepository, EditsThroughTheApiOutliveTheNextLoadOfTheFile) {
+  test::TempDir dir;
+  Database db(dir.path() / "a.db");
+  migrate(db);
+  SiteRepository repo(db);
+  repo.upsert(demo_site());
+  site::Ring added{"C", {7.0, 8.0}, 0.04, 0.3, 0.0};
+  ASSERT_TRUE(repo.put_ring("s1", added));
+  site::Ring moved = demo_site().rings[1];
+  moved.p_map = {5.0, 6.0};
+  ASSERT_TRUE(repo.put_ring("s1", moved));
+  ASSERT_TRUE(repo.retire_ring("s1", "A"));
+  EXPECT_FALSE(repo.retire_ring("s1", "A"));  // already retired
+  ASSERT_TRUE(repo.replace_zones(
+      "s1", {{"reeds", site::NoGoKind::kVegetation, {{2, 2}, {3, 2}, {3, 3}, {2, 3}}}}));
+  EXPECT_FALSE(repo.put_ring("nowhere", added));
+
+  repo.upsert(demo_site());  // the next start
+  const auto s = repo.load("s1");
+  ASSERT_TRUE(s);
+  ASSERT_EQ(s->rings.size(), 2u);
+  EXPECT_EQ(s->find_ring("A"), nullptr);
+  ASSERT_NE(s->find_ring("C"), nullptr);
+  EXPECT_DOUBLE_EQ(s->find_ring("C")->inner_diameter_m, 0.3);
+  ASSERT_NE(s->find_ring("B"), nullptr);
+  EXPECT_DOUBLE_EQ(s->find_ring("B")->p_map.x(), 5.0);
+  ASSERT_EQ(s->no_go_zones.size(), 1u);
+  EXPECT_EQ(s->no_go_zones[0].name, "reeds");
+  EXPECT_EQ(s->no_go_zones[0].polygon.size(), 4u);
+  // The ring's WGS-84 position follows its map position through the datum.
+  EXPECT_NEAR(
+      static_cast<double>(count(db, "SELECT round(lat_deg * 1e7) FROM rings WHERE name = 'C'")),
+      56.0 * 1e7 + 8.0 / 111400.0 * 1e7, 2.0);
+}
+
+TEST(SiteRepository, ASiteIsCreatedUpdatedListedAndRemovedWithItsRings) {
+  test::TempDir dir;
+  Database db(dir.path() / "a.db");
+  migrate(db);
+  SiteRepository repo(db);
+  const auto id = repo.create("fen", {55.5, 12.5, 3.0}, "Europe/Copenhagen");
+  ASSERT_TRUE(id);
+  EXPECT_FALSE(repo.create("fen", {0, 0, 0}, "UTC"));
+  EXPECT_EQ(repo.id_of("fen"), id);
+  EXPECT_EQ(repo.name_of(*id), "fen");
+  ASSERT_TRUE(repo.put_ring("fen", {"A", {1.0, 1.0}, 0.05, 0.2, 0.0}));
+  ASSERT_TRUE(repo.update(*id, {55.6, 12.6, 4.0}, "UTC"));
+  const auto list = repo.list();
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].rings, 1);
+  EXPECT_DOUBLE_EQ(list[0].datum.lat_deg, 55.6);
+  EXPECT_EQ(list[0].time_zone, "UTC");
+  EXPECT_EQ(repo.dependents(*id).visits, 0);
+  db.exec("INSERT INTO runs (status) VALUES ('completed')");
+  db.exec(
+      "INSERT INTO ring_visits (run_id, ring_id, started_utc, status) VALUES (1, (SELECT id "
+      "FROM rings WHERE name = 'A'), 'x', 'done')");
+  EXPECT_EQ(repo.dependents(*id).visits, 1);
+  db.exec("DELETE FROM ring_visits");
+  ASSERT_TRUE(repo.remove(*id));
+  EXPECT_FALSE(repo.remove(*id));
+  EXPECT_EQ(count(db, "SELECT count(*) FROM rings"), 0);
+}
+
 }  // namespace
 }  // namespace we::db

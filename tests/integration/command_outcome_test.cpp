@@ -85,6 +85,29 @@ TEST_F(CommandOutcomes, AnAppliedCommandIs200WithItsIdAndIdsIncrease) {
   EXPECT_EQ(with_body.status, 400u) << with_body.body;
 }
 
+// A stored mission run from the store's thread is a robot command like the
+// others (it answered a bare 202 whatever the robot then decided).
+TEST_F(CommandOutcomes, AStoredMissionsRunIsAnsweredWithTheLoopsOutcome) {
+  start();
+  const auto stored = as(operator_, http::verb::post, "/api/v1/missions",
+                         R"({"name": "one ring", "rings": ["R1"], "closure_s": 60})");
+  ASSERT_EQ(stored.status, 201u) << stored.body;
+  const auto id = json::parse(stored.body)["id"].get<std::int64_t>();
+  const std::string run = "/api/v1/missions/" + std::to_string(id) + "/run";
+  const auto first = as(operator_, http::verb::post, run);
+  ASSERT_EQ(first.status, 200u) << first.body;
+  const auto a = json::parse(first.body);
+  EXPECT_EQ(a["outcome"], "accepted");
+  EXPECT_EQ(a["mission_id"], id);
+  EXPECT_GT(a["id"].get<std::uint64_t>(), 0u);
+  const auto second = as(operator_, http::verb::post, run);
+  ASSERT_EQ(second.status, 409u) << second.body;
+  const auto b = json::parse(second.body);
+  EXPECT_EQ(b["outcome"], "refused");
+  EXPECT_GT(b["command_id"].get<std::uint64_t>(), a["id"].get<std::uint64_t>());
+  ASSERT_EQ(as(operator_, http::verb::post, "/api/v1/missions/abort").status, 200u);
+}
+
 TEST_F(CommandOutcomes, WithNoWaitTheAnswerIs202AndTheOutcomeFollowsOnTheWebSocket) {
   start({"server.command_reply_timeout_s=0"});
   WsClient ws(port_, viewer_);
@@ -98,7 +121,8 @@ TEST_F(CommandOutcomes, WithNoWaitTheAnswerIs202AndTheOutcomeFollowsOnTheWebSock
   EXPECT_NE(m["message"].get<std::string>().find("sampling refused"), std::string::npos);
 }
 
-TEST_F(CommandOutcomes, TheLiftMovesForMaintenanceOnlyWhileTheRobotStandsAndNothingDrivesWhileItIsDown) {
+TEST_F(CommandOutcomes,
+       TheLiftMovesForMaintenanceOnlyWhileTheRobotStandsAndNothingDrivesWhileItIsDown) {
   start({"robot.loop.executor.sim_speed=10"});
   // Driving the demo route: refused, with the reason.
   auto r = as(operator_, http::verb::post, "/api/v1/robot/lift/lower");

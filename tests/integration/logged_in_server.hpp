@@ -52,7 +52,14 @@ class LoggedInServer : public ::testing::Test {
       admin_ = grant(db_, "ada", db::Role::kAdmin, "admin password");
     }
     default_token() = "-";
+    cfg_ = cfg;
     app_ = std::make_unique<App>(cfg, WE_BUILD_DIR);
+    port_ = app_->start();
+  }
+  /// Stops the server and starts it again on the same database and config.
+  void restart() {
+    app_.reset();
+    app_ = std::make_unique<App>(cfg_, WE_BUILD_DIR);
     port_ = app_->start();
   }
   void TearDown() override {
@@ -79,6 +86,7 @@ class LoggedInServer : public ::testing::Test {
 
   test::TempDir dir_;
   std::filesystem::path db_;
+  AppConfig cfg_;
   std::unique_ptr<App> app_;
   std::uint16_t port_ = 0;
   std::string viewer_, operator_, admin_;
