@@ -9,9 +9,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "robot/config/yaml_reader.hpp"
-#include "server/app.hpp"
-#include "server/app_config.hpp"
 #include "cli/bench_commands.hpp"
 #include "cli/db_commands.hpp"
 #include "cli/flux_command.hpp"
@@ -20,6 +17,9 @@
 #include "cli/register_command.hpp"
 #include "cli/simulate_command.hpp"
 #include "cli/user_commands.hpp"
+#include "robot/config/yaml_reader.hpp"
+#include "server/app.hpp"
+#include "server/app_config.hpp"
 #include "server/version.hpp"
 
 namespace {
@@ -80,7 +80,8 @@ int serve(const ServeOptions& o, const std::filesystem::path& dir) {
     we::server::App app(cfg, dir);
     const auto port = app.start();
     std::cout << "wetexplorer " << we::server::kVersion << ": site '" << app.site().name << "', "
-              << (cfg.robot.simulate ? "simulated robot" : "robot") << ", listening on http://"
+              << (cfg.robot.simulate ? "simulated robot" : "robot") << ", listening on "
+              << (cfg.server.tls.enabled ? "https://" : "http://")
               << (cfg.server.address == "0.0.0.0" ? "127.0.0.1" : cfg.server.address) << ":" << port
               << "/" << std::endl;
     if (const auto secret = app.setup_secret(); !secret.empty()) {

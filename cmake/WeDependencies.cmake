@@ -65,8 +65,9 @@ we_require(spdlog_FOUND libspdlog-dev "spdlog (logging)")
 find_package(CLI11 QUIET)
 we_require(CLI11_FOUND libcli11-dev "CLI11 (command line)")
 
-find_package(OpenSSL 3 QUIET COMPONENTS Crypto)
-we_require(OpenSSL_FOUND libssl-dev "OpenSSL libcrypto (SHA-256 of twin trajectories)")
+find_package(OpenSSL 3 QUIET COMPONENTS Crypto SSL)
+we_require(OpenSSL_FOUND libssl-dev
+           "OpenSSL (libcrypto: SHA-256 of twin trajectories; libssl: the server's optional TLS)")
 
 find_package(PNG 1.6.29 QUIET)
 we_require(PNG_FOUND libpng-dev "libpng 1.6.29 (the costmap as PNG: png_image_write_to_memory)")

@@ -351,6 +351,12 @@ server:
   request_timeout_s: 30        # HTTP read/write timeout
   max_connections: 128         # open HTTP + WebSocket connections; more are closed as soon as accepted
   host_names: [localhost, wetexplorer.local]  # Host names answered besides IP addresses (DNS rebinding guard)
+  # HTTPS and WSS on the port instead of plain HTTP (README "TLS"): PEM files,
+  # relative to this file; the login cookie is Secure then.
+  tls:
+    enabled: false
+    certificate_file: ""         # the certificate chain, the robot's first
+    private_key_file: ""
   # Logins (README "Logins and roles"). No default password: the first
   # admin comes from `wetexplorer user add NAME --role admin --password-stdin`
   # or from the one-time setup secret the server prints when it has no users.

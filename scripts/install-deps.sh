@@ -19,7 +19,8 @@ PACKAGES=(
   libyaml-cpp-dev                                             # config files
   libspdlog-dev                                               # logging
   libcli11-dev                                                # command line
-  libssl-dev                                                  # SHA-256 (trajectory hashes)
+  libssl-dev                                                  # SHA-256 (trajectory hashes), the server's TLS
+  openssl                                                     # the CLI: the TLS tests make their certificate with it
   libhowardhinnant-date-dev tzdata                            # IANA time zones for schedules (system tzdata)
   libsodium-dev                                               # Argon2id password hashes, login tokens
   libpng-dev                                                  # the costmap as PNG

@@ -13,9 +13,9 @@ we_library(we_server
           router.cpp static_files.cpp json_codec.cpp plan_handler.cpp history_handler.cpp
           mission_handler.cpp schedule_service.cpp schedule_handler.cpp site_handler.cpp
           credentials.cpp login_throttle.cpp auth_service.cpp access.cpp auth_handler.cpp
-          metrics.cpp command_route.cpp costmap_png.cpp routes.cpp
+          metrics.cpp command_route.cpp costmap_png.cpp routes.cpp flex_stream.cpp
           openapi.cpp yaml_json.cpp "${CMAKE_BINARY_DIR}/generated/server/openapi_text.cpp"
   PUBLIC we_runtime we_config we_db we_sim
   PRIVATE Boost::system Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog
-          we_dep_sodium PNG::PNG)
+          we_dep_sodium PNG::PNG OpenSSL::SSL)
 target_include_directories(we_server PUBLIC "${CMAKE_BINARY_DIR}/generated")

@@ -30,7 +30,7 @@ AppConfig load_app_config(const std::filesystem::path& file,
         s, "server",
         {"address", "port", "web_root", "io_threads", "body_limit_bytes", "ws_queue_limit",
          "ws_send_buffer_bytes", "telemetry_max_rate_hz", "command_reply_timeout_s",
-         "request_timeout_s", "max_connections", "host_names", "auth"});
+         "request_timeout_s", "max_connections", "host_names", "tls", "auth"});
     auto& p = cfg.server;
     r.get(s, "address", "server", p.address);
     int port = p.port;
@@ -46,6 +46,19 @@ AppConfig load_app_config(const std::filesystem::path& file,
     r.get(s, "request_timeout_s", "server", p.request_timeout_s);
     r.get(s, "max_connections", "server", p.max_connections);
     r.get(s, "host_names", "server", p.host_names);
+    const YAML::Node t = s["tls"];
+    if (t && r.expect_map(t, "server.tls")) {
+      r.expect_keys(t, "server.tls", {"enabled", "certificate_file", "private_key_file"});
+      r.get(t, "enabled", "server.tls", p.tls.enabled);
+      // Relative to the configuration file, as the site file is.
+      for (const auto& [key, out] : {std::pair{"certificate_file", &p.tls.certificate_file},
+                                     std::pair{"private_key_file", &p.tls.private_key_file}}) {
+        std::string file;
+        if (r.get(t, key, "server.tls", file) && !file.empty())
+          *out = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                           : cfg.file.parent_path() / file;
+      }
+    }
     r.add_validation(s, "server", p.validate());
 
     const YAML::Node a = s["auth"];

@@ -48,6 +48,7 @@ struct Asked {
   std::string body;
   unsigned version;
   bool keep_alive;
+  bool secure;  ///< over TLS: the cookie is Secure
 
   Response ok(http::status st, const json& body_json) const {
     return json_response(version, keep_alive, st, body_json);
@@ -106,7 +107,7 @@ Response logged_in(const Asked& a, http::status st, const db::UserRow& user,
             {"expires_utc", utc(expires_unix_s)}};
   if (bearer) body["token"] = token;
   auto res = a.ok(st, body);
-  if (!bearer) res.set(http::field::set_cookie, session_cookie(token, ttl_s));
+  if (!bearer) res.set(http::field::set_cookie, session_cookie(token, ttl_s, a.secure));
   return res;
 }
 
@@ -116,12 +117,12 @@ void note(ServerContext& ctx, runtime::EventLevel level, const std::string& mess
 
 }  // namespace
 
-std::string session_cookie(const std::string& token, double max_age_s) {
-  // No Secure flag: on plain http://192.168.x.x a browser drops a Secure
-  // cookie (the robot's Wi-Fi is the transport guard until TLS is on).
+std::string session_cookie(const std::string& token, double max_age_s, bool secure) {
+  // Secure only over TLS: on plain http://192.168.x.x a browser drops a
+  // Secure cookie (the robot's Wi-Fi is then the transport's only guard).
   const long age = token.empty() ? 0 : static_cast<long>(max_age_s);
-  return std::string(kSessionCookie) + "=" + token +
-         "; Path=/; HttpOnly; SameSite=Strict; Max-Age=" + std::to_string(age);
+  return std::string(kSessionCookie) + "=" + token + "; Path=/; HttpOnly; SameSite=Strict" +
+         (secure ? "; Secure" : "") + "; Max-Age=" + std::to_string(age);
 }
 
 bool is_auth_route(const Request& req) {
@@ -139,7 +140,8 @@ void handle_auth(const Request& req, ServerContext& ctx, const Caller& caller,
                 q == std::string_view::npos ? std::string() : std::string(target.substr(q + 1)),
                 req.body(),
                 req.version(),
-                req.keep_alive()};
+                req.keep_alive(),
+                ctx.params.tls.enabled};
   const bool get = a.method == http::verb::get || a.method == http::verb::head;
   AuthService* auth = ctx.info.auth;
   if (auth == nullptr)
@@ -256,7 +258,7 @@ void handle_auth(const Request& req, ServerContext& ctx, const Caller& caller,
       auth->revoked(who.token_id, 0);
       note(ctx, runtime::EventLevel::kInfo, desc + " logged out");
       auto res = a.no_content();
-      res.set(http::field::set_cookie, session_cookie("", 0));
+      res.set(http::field::set_cookie, session_cookie("", 0, a.secure));
       res.set("Clear-Site-Data", "\"cookies\"");
       reply(std::move(res));
     };

@@ -34,7 +34,7 @@ void handle_auth(const Request& req, ServerContext& ctx, const Caller& caller,
                  std::function<void(Reply)> reply);
 
 /// The Set-Cookie value that stores `token` for `max_age_s`, or (empty
-/// token) one that deletes the cookie.
-std::string session_cookie(const std::string& token, double max_age_s);
+/// token) one that deletes the cookie; `secure` over TLS.
+std::string session_cookie(const std::string& token, double max_age_s, bool secure);
 
 }  // namespace we::server

@@ -11,15 +11,38 @@
 
 namespace we::server {
 
-HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx)
-    : stream_(std::move(socket)), ctx_(ctx) {}
+namespace {
+FlexStream make_stream(tcp::socket&& socket, ssl::context* tls) {
+  return tls ? FlexStream(std::move(socket), *tls) : FlexStream(std::move(socket));
+}
+}  // namespace
+
+HttpSession::HttpSession(tcp::socket&& socket, ServerContext& ctx, ssl::context* tls)
+    : stream_(make_stream(std::move(socket), tls)), ctx_(ctx) {}
 
 void HttpSession::run() {
   beast::error_code ec;
-  const auto remote = stream_.socket().remote_endpoint(ec);
+  const auto remote = stream_.transport().socket().remote_endpoint(ec);
   address_ = ec ? std::string("unknown") : remote.address().to_string();
-  net::dispatch(stream_.get_executor(),
-                beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+  if (!stream_.is_tls()) {
+    return net::dispatch(stream_.get_executor(),
+                         beast::bind_front_handler(&HttpSession::do_read, shared_from_this()));
+  }
+  // The handshake has the request's time limit; a client speaking plain
+  // HTTP to the TLS port fails it and is closed.
+  stream_.transport().expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(ctx_.params.request_timeout_s)));
+  stream_.tls().async_handshake(
+      ssl::stream_base::server,
+      beast::bind_front_handler(&HttpSession::on_handshake, shared_from_this()));
+}
+
+void HttpSession::on_handshake(beast::error_code ec) {
+  if (ec) {
+    spdlog::debug("tls handshake from {}: {}", address_, ec.message());
+    return;
+  }
+  do_read();
 }
 
 void HttpSession::do_read() {
@@ -27,7 +50,7 @@ void HttpSession::do_read() {
   // Boost 1.74: body_limit(boost::none) rejects every body, so always a number.
   parser_->body_limit(ctx_.params.body_limit_bytes);
   parser_->header_limit(16 * 1024);
-  stream_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+  stream_.transport().expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(ctx_.params.request_timeout_s)));
   http::async_read(stream_, buffer_, *parser_,
                    beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
@@ -129,8 +152,9 @@ void HttpSession::on_read(beast::error_code ec, std::size_t /*bytes*/) {
       res.keep_alive(false);
       return send(std::move(res));
     }
-    // The WebSocket gets the raw socket: no tcp_stream timer stays armed under it.
-    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_, caller, token)
+    // The WebSocket keeps its own timeouts: no tcp_stream timer stays armed under it.
+    stream_.transport().expires_never();
+    std::make_shared<WebSocketSession>(std::move(stream_), ctx_, caller, token)
         ->run(std::move(req));
     return;
   }
@@ -272,8 +296,13 @@ void HttpSession::on_write(bool close, beast::error_code ec, std::size_t /*bytes
 }
 
 void HttpSession::do_close() {
+  if (stream_.is_tls()) {
+    // close_notify, then the socket closes with the session.
+    stream_.transport().expires_after(std::chrono::seconds(5));
+    return stream_.tls().async_shutdown([self = shared_from_this()](beast::error_code) {});
+  }
   beast::error_code ec;
-  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  stream_.transport().socket().shutdown(tcp::socket::shutdown_send, ec);
 }
 
 }  // namespace we::server

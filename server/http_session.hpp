@@ -6,22 +6,25 @@
 
 #include "server/access.hpp"
 #include "server/beast.hpp"
+#include "server/flex_stream.hpp"
 #include "server/server_context.hpp"
 
 namespace we::server {
 
 /// One HTTP/1.1 connection: read a request, answer it, repeat (keep-alive),
 /// with a timeout on every read and write and an explicit body limit. Hands
-/// the socket to a WebSocketSession on an upgrade of /api/v1/ws.
+/// the stream to a WebSocketSession on an upgrade of /api/v1/ws.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, ServerContext& ctx);
+  /// Speaks TLS with `tls`'s certificate when it is given (server.tls).
+  HttpSession(tcp::socket&& socket, ServerContext& ctx, ssl::context* tls);
   ~HttpSession();
   HttpSession(const HttpSession&) = delete;
   HttpSession& operator=(const HttpSession&) = delete;
   void run();
 
  private:
+  void on_handshake(beast::error_code ec);
   void do_read();
   void on_read(beast::error_code ec, std::size_t bytes);
   void send(Response res);
@@ -37,7 +40,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   /// Counts the answer in /metrics (route_, status, time since read_at_).
   void count(unsigned status);
 
-  beast::tcp_stream stream_;
+  FlexStream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> response_;

@@ -59,6 +59,8 @@ std::vector<std::string> ServerParams::validate() const {
     if (h.empty() || h.find_first_of(" :/") != std::string::npos)
       bad("host_names", "entries must be bare host names (got '" + h + "')");
   }
+  if (tls.enabled && (tls.certificate_file.empty() || tls.private_key_file.empty()))
+    bad("tls", "enabled needs certificate_file and private_key_file (PEM)");
   if (!(request_timeout_s >= 1.0 && request_timeout_s <= 600.0)) {
     std::ostringstream m;
     m << "must be within [1, 600] s (got " << request_timeout_s << ")";
@@ -69,7 +71,9 @@ std::vector<std::string> ServerParams::validate() const {
 
 struct Server::Impl {
   Impl(const ServerParams& p, runtime::RobotHandle robot, AppInfo info)
-      : ctx(p, std::move(robot), std::move(info)),
+      : tls(p.tls.enabled ? make_tls_context(p.tls.certificate_file, p.tls.private_key_file)
+                          : nullptr),
+        ctx(p, std::move(robot), std::move(info)),
         ioc(p.io_threads),
         acceptor(net::make_strand(ioc)),
         accept_timer(acceptor.get_executor()),
@@ -97,7 +101,7 @@ struct Server::Impl {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
-        std::make_shared<HttpSession>(std::move(socket), ctx)->run();
+        std::make_shared<HttpSession>(std::move(socket), ctx, tls.get())->run();
       }
       do_accept();
     });
@@ -189,9 +193,10 @@ struct Server::Impl {
     });
   }
 
-  // The context is declared first so that it is destroyed last: the
-  // io_context's destructor destroys the handlers still queued, and with
-  // them sessions whose destructors leave ctx.hub.
+  // The TLS and server contexts are declared first so that they are
+  // destroyed last: the io_context's destructor destroys the handlers still
+  // queued, and with them sessions whose destructors leave ctx.hub.
+  std::unique_ptr<ssl::context> tls;
   ServerContext ctx;
   net::io_context ioc;
   tcp::acceptor acceptor;

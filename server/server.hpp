@@ -41,6 +41,14 @@ struct ServerParams {
   /// rebinding guard: a page whose own name is made to resolve to the robot
   /// sends that name as Host, and is refused).
   std::vector<std::string> host_names = {"localhost", "wetexplorer.local"};
+  /// HTTPS and WSS instead of plain HTTP (server.tls; README "TLS"): the
+  /// port then speaks only TLS (1.2 or later), with this PEM certificate
+  /// chain and its private key, and the login cookie is Secure.
+  struct Tls {
+    bool enabled = false;
+    std::filesystem::path certificate_file;
+    std::filesystem::path private_key_file;
+  } tls;
 
   std::vector<std::string> validate() const;
 };

@@ -36,9 +36,9 @@ bool offers_protocol(std::string_view offered) {
 
 }  // namespace
 
-WebSocketSession::WebSocketSession(tcp::socket&& socket, ServerContext& ctx, Caller caller,
+WebSocketSession::WebSocketSession(FlexStream&& stream, ServerContext& ctx, Caller caller,
                                    std::string token)
-    : ws_(std::move(socket)),
+    : ws_(std::move(stream)),
       ctx_(ctx),
       caller_(std::move(caller)),
       token_(std::move(token)),
@@ -63,7 +63,7 @@ void WebSocketSession::run(Request req) {
   }));
   if (ctx_.params.ws_send_buffer_bytes > 0) {
     beast::error_code ignored;
-    beast::get_lowest_layer(ws_).socket().set_option(
+    ws_.next_layer().transport().socket().set_option(
         net::socket_base::send_buffer_size(ctx_.params.ws_send_buffer_bytes), ignored);
   }
   // Client messages are small commands; refuse anything large (1009).
@@ -250,7 +250,20 @@ void WebSocketSession::teleop(const json& msg) {
     return ack(id, false,
                "teleop is {\"type\": \"teleop\", \"vx_mps\": number, \"wz_rps\": number}");
   const runtime::Teleop cmd{{msg["vx_mps"].get<double>(), msg["wz_rps"].get<double>()}};
-  const auto r = ctx_.robot.post(cmd);
+  // A twist with an id is acknowledged with what the loop made of it (a
+  // twist while e-stopped or with the chamber down is refused there); the
+  // session may be gone by then, so the callback holds it weakly.
+  runtime::RobotHandle::OutcomeFn done;
+  if (!id.is_null()) {
+    done = [weak = weak_from_this(), id](const runtime::CommandOutcome& o) {
+      const auto self = weak.lock();
+      if (!self) return;
+      net::post(self->ws_.get_executor(), [self, id, o] {
+        self->ack(id, o.accepted, o.accepted ? "applied" : o.message, {{"command_id", o.id}});
+      });
+    };
+  }
+  const auto r = ctx_.robot.post(cmd, std::move(done));
   if (!r.accepted) return ack(id, false, r.message);
   if (!teleop_active_)
     ctx_.audit(runtime::EventLevel::kInfo, "control", caller_.describe() + ": websocket teleop");
@@ -261,7 +274,6 @@ void WebSocketSession::teleop(const json& msg) {
     if (e) return;  // a newer twist re-armed it, or the session closed
     self->stop_teleop();
   });
-  if (!id.is_null()) ack(id, true, r.message);
 }
 
 void WebSocketSession::stop_teleop() {

@@ -11,6 +11,7 @@
 
 #include "server/access.hpp"
 #include "server/beast.hpp"
+#include "server/flex_stream.hpp"
 #include "server/server_context.hpp"
 
 namespace we::server {
@@ -31,7 +32,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
  public:
   static constexpr std::chrono::seconds kAuthTimeout{10};
   static constexpr std::chrono::milliseconds kTeleopDeadman{300};
-  WebSocketSession(tcp::socket&& socket, ServerContext& ctx, Caller caller, std::string token);
+  WebSocketSession(FlexStream&& stream, ServerContext& ctx, Caller caller, std::string token);
   ~WebSocketSession();
 
   void run(Request req);
@@ -69,7 +70,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
   void on_write(beast::error_code ec, std::size_t bytes);
   bool subscribed(WsChannel c) const { return subscribed_.test(static_cast<std::size_t>(c)); }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<FlexStream> ws_;
   beast::flat_buffer buffer_;
   std::deque<std::shared_ptr<const std::string>> reliable_;
   /// The newest frame of each conflated channel not yet written.

@@ -73,8 +73,9 @@ set_tests_properties(deploy.runtime_packages_start_the_binary_in_a_chroot
   PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 we_test(auth_integration_test SOURCES integration/auth_integration_test.cpp
   integration/websocket_protocol_test.cpp integration/command_outcome_test.cpp
-  integration/openapi_test.cpp integration/site_routes_test.cpp
-  DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json)
+  integration/openapi_test.cpp integration/site_routes_test.cpp integration/tls_test.cpp
+  DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json
+       OpenSSL::SSL)
 target_compile_definitions(auth_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(server_auth_test SOURCES server/credentials_test.cpp server/login_throttle_test.cpp
   server/access_test.cpp server/job_queue_test.cpp DEPS we_server Boost::system Boost::headers)

@@ -5,7 +5,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <chrono>
 #include <filesystem>
+#include <stdexcept>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -126,9 +128,27 @@ struct WsClient {
     }
     ws.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/ws");
   }
-  nlohmann::json next() {
+  /// Throws when no message comes within `timeout`: a server that stops
+  /// talking fails the test instead of hanging it (a blocking read has no
+  /// time limit: Asio waits on the socket again after SO_RCVTIMEO).
+  nlohmann::json next(std::chrono::seconds timeout = std::chrono::seconds(60)) {
     buf.consume(buf.size());
-    ws.read(buf);
+    beast::error_code ec;
+    bool done = false;
+    ws.async_read(buf, [&](beast::error_code e, std::size_t) {
+      ec = e;
+      done = true;
+    });
+    ioc.restart();
+    ioc.run_for(timeout);
+    if (!done) {
+      beast::get_lowest_layer(ws).cancel();
+      ioc.restart();
+      ioc.run();
+      throw std::runtime_error("WsClient: no message within " + std::to_string(timeout.count()) +
+                               " s");
+    }
+    if (ec) throw beast::system_error(ec);
     return nlohmann::json::parse(beast::buffers_to_string(buf.data()));
   }
   /// The next message of `type`, skipping telemetry and other types.

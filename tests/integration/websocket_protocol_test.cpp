@@ -152,6 +152,26 @@ TEST_F(WebSocketV1, TeleopDrivesAndStopsWhenTheTwistsStop) {
   EXPECT_TRUE(stored_event("control", "olga (operator) from 127.0.0.1: websocket teleop"));
 }
 
+// A twist's ack is the loop's word on it, not the queue's: while e-stopped
+// the loop refuses it (it was acknowledged "queued" before).
+TEST_F(WebSocketV1, ATeleopAckSaysWhatTheLoopMadeOfTheTwist) {
+  start();
+  WsClient ws(port_, operator_);
+  ws.next_of("hello");
+  ws.send({{"type", "teleop"}, {"vx_mps", 0.1}, {"wz_rps", 0.0}, {"id", 1}});
+  const auto applied = ws.next_of("ack");
+  EXPECT_EQ(applied["ok"], true) << applied.dump();
+  EXPECT_GT(applied["command_id"].get<std::uint64_t>(), 0u);
+  ws.send({{"type", "estop"}, {"id", 2}});
+  EXPECT_EQ(ws.next_of("ack")["ok"], true);
+  ws.send({{"type", "teleop"}, {"vx_mps", 0.1}, {"wz_rps", 0.0}, {"id", 3}});
+  const auto refused = ws.next_of("ack");
+  EXPECT_EQ(refused["id"], 3);
+  EXPECT_EQ(refused["ok"], false) << refused.dump();
+  EXPECT_NE(refused["message"].get<std::string>().find("estop"), std::string::npos)
+      << refused.dump();
+}
+
 TEST_F(WebSocketV1, TheEStopWorksOverTheSocketBeforeAnyLogin) {
   start();
   WsClient ws(port_, "-");
