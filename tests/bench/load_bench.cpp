@@ -4,7 +4,8 @@
 // command; 50 WebSocket clients take the 20 Hz telemetry (delivery latency
 // from the frame's server_time_unix_ms); the robot loop's start lateness is
 // compared with and without the load; the e-stop's latency is measured from
-// the request to the robot applying it (motors zero), under the load.
+// the request to the robot applying it (motors zero), under the load, and
+// again on the 100 m wetland while a plan runs on the planning worker.
 //
 //   build/bench/load_bench [--duration S] [--clients N] [--connections C] [--json]
 //
@@ -29,6 +30,7 @@
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "tests/integration/http_client.hpp"
+#include "tests/integration/wetland_site.hpp"
 
 extern char** environ;
 
@@ -162,6 +164,38 @@ pid_t spawn(const std::vector<std::string>& argv) {
   return pid;
 }
 
+// `n` e-stops over HTTP from anyone, each from the request to the loop
+// applying it (its "mode estop" event) [ms], released and driving again
+// between them; sorted.
+std::vector<double> measure_estops(const we::runtime::RobotHandle& robot, std::uint16_t port,
+                                   const std::string& op, int n) {
+  std::vector<double> estop_ms;
+  std::mutex estop_mutex;
+  double estop_sent = 0.0;
+  const auto sub = robot.subscribe_events([&](const we::runtime::Event& e) {
+    if (e.kind == "mode" && e.message.starts_with("mode estop")) {
+      std::lock_guard lock(estop_mutex);
+      estop_ms.push_back(unix_ms() - estop_sent);
+    }
+  });
+  for (int i = 0; i < n; ++i) {
+    {
+      std::lock_guard lock(estop_mutex);
+      estop_sent = unix_ms();
+    }
+    request_as("-", port, http::verb::post, "/api/v1/robot/estop");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    request_as(op, port, http::verb::post, "/api/v1/robot/estop/release");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    request_as(op, port, http::verb::post, "/api/v1/robot/demo", R"({"enabled": true})");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  robot.unsubscribe(sub);
+  std::lock_guard lock(estop_mutex);
+  std::sort(estop_ms.begin(), estop_ms.end());
+  return estop_ms;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -222,28 +256,7 @@ int main(int argc, char** argv) {
   });
   // E-stops in the second half of the wrk run: request -> the loop applying it.
   std::this_thread::sleep_for(std::chrono::duration<double>(duration_s / 2));
-  std::vector<double> estop_ms;
-  std::mutex estop_mutex;
-  double estop_sent = 0.0;
-  const auto sub = robot.subscribe_events([&](const we::runtime::Event& e) {
-    if (e.kind == "mode" && e.message.starts_with("mode estop")) {
-      std::lock_guard lock(estop_mutex);
-      estop_ms.push_back(unix_ms() - estop_sent);
-    }
-  });
-  for (int i = 0; i < 5; ++i) {
-    {
-      std::lock_guard lock(estop_mutex);
-      estop_sent = unix_ms();
-    }
-    request_as("-", port, http::verb::post, "/api/v1/robot/estop");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    request_as(op, port, http::verb::post, "/api/v1/robot/estop/release");
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    request_as(op, port, http::verb::post, "/api/v1/robot/demo", R"({"enabled": true})");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  }
-  robot.unsubscribe(sub);
+  auto estop_ms = measure_estops(robot, port, op, 5);
   wrk.join();
   const auto loaded = minus(lateness(robot), load0);
   auto latencies = swarm.stop();
@@ -271,10 +284,53 @@ int main(int argc, char** argv) {
     kill(nginx, SIGQUIT);
     waitpid(nginx, nullptr, 0);
   }
+  // 4. The e-stop on the 100 m wetland while a plan preview runs on the
+  // robot's planning worker all the time, under the same load. The search
+  // is made to use its whole time limit (no relaxed search, no analytic
+  // shot), as in ServerOnTheWetland.APlanOnTheLargeMapDoesNotDelayTheEStop.
+  std::vector<double> plan_estop_ms;
+  int plans = 0;
+  {
+    const fs::path wdb = tmp / "wetland.db";
+    const std::string wop = grant(wdb, "olga", we::db::Role::kOperator);
+    const std::string wviewer = grant(wdb, "vic", we::db::Role::kViewer);
+    auto wcfg = we::server::load_app_config(
+        root / "config/wetexplorer.yaml",
+        {"server.address=127.0.0.1", "server.port=0", "database.path=" + wdb.string(),
+         "site_file=" + we::test::write_wetland_site(tmp).string(), "logging.level=error",
+         "robot.loop.executor.sim_speed=1", "robot.perception.enabled=false",
+         "robot.loop.executor.realtime_priority=" + std::to_string(realtime_priority),
+         "planning.hybrid_astar.relax_after_iterations=0",
+         "planning.hybrid_astar.analytic_expansion_max_length_m=0.01",
+         "planning.hybrid_astar.max_planning_time_s=1.5"});
+    we::server::App wetland(wcfg, root / "build");
+    const auto wport = wetland.start();
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    std::atomic<bool> planning{true};
+    std::thread planner([&] {
+      while (planning) {
+        const auto r = request_as(wop, wport, http::verb::post, "/api/v1/plan",
+                                  R"({"goal": {"x_m": 93.47, "y_m": 49.20, "yaw_rad": -1.88}})");
+        if (r.status != 503u) ++plans;
+      }
+    });
+    WsSwarm wswarm(wport, wviewer, clients);
+    wswarm.start();
+    std::thread wwrk([&] {
+      run_wrk("http://127.0.0.1:" + std::to_string(wport) + "/api/v1/status",
+              "Authorization: Bearer " + wviewer, connections, duration_s, nullptr);
+    });
+    std::this_thread::sleep_for(std::chrono::duration<double>(duration_s / 2));
+    plan_estop_ms = measure_estops(wetland.robot(), wport, wop, 5);
+    wwrk.join();
+    planning = false;
+    planner.join();
+    wswarm.stop();
+    wetland.stop();
+  }
   fs::remove_all(tmp);
 
   std::sort(latencies.begin(), latencies.end());
-  std::sort(estop_ms.begin(), estop_ms.end());
   const double p50 = we::common::quantile(latencies, 0.5);
   const double p99 = we::common::quantile(latencies, 0.99);
   const double idle_p99_ms = histogram_quantile(idle, 0.99) * 1e3;
@@ -294,7 +350,11 @@ int main(int argc, char** argv) {
                  {"loop_late_p99_load_ms", load_p99_ms},
                  {"estops", estop_ms.size()},
                  {"estop_median_ms", estop_med},
-                 {"estop_max_ms", estop_max}};
+                 {"estop_max_ms", estop_max},
+                 {"plans_during_estops", plans},
+                 {"estop_planning_median_ms",
+                  plan_estop_ms.empty() ? -1 : we::common::quantile(plan_estop_ms, 0.5)},
+                 {"estop_planning_max_ms", plan_estop_ms.empty() ? -1 : plan_estop_ms.back()}};
   if (as_json) {
     std::cout << out.dump(2) << "\n";
     return 0;
@@ -317,6 +377,11 @@ int main(int argc, char** argv) {
   std::printf("%-44s %12.2f %14s\n", "loop start lateness p99, load [ms]", load_p99_ms, "+ <= 1");
   std::printf("%-44s %12.1f %14s\n", "e-stop request -> applied, median [ms]", estop_med, "");
   std::printf("%-44s %12.1f %14s\n", "e-stop request -> applied, max [ms]", estop_max, "<= 100");
+  std::printf("%-44s %12.1f %14s\n", "e-stop, 100 m map planning, median [ms]",
+              out["estop_planning_median_ms"].get<double>(), "");
+  std::printf("%-44s %12.1f %14s\n", "e-stop, 100 m map planning, max [ms]",
+              out["estop_planning_max_ms"].get<double>(), "<= 100");
+  std::printf("%-44s %12d %14s\n", "plans answered meanwhile (1.5 s each)", plans, "");
   std::printf("\n(lateness: histogram bucket bounds, 0.1 ms to 100 ms; status body %zu bytes)\n",
               body.size());
   return 0;

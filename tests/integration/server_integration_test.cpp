@@ -24,6 +24,7 @@
 #include "server/app.hpp"
 #include "server/app_config.hpp"
 #include "tests/integration/http_client.hpp"
+#include "tests/integration/wetland_site.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::server {
@@ -900,46 +901,12 @@ TEST_F(ServerIntegration, NavigatesToARingAndCancels) {
   EXPECT_NEAR(json::parse(pose.body)["goal"]["x_m"].get<double>(), 6.0, 1e-12);
 }
 
-// The 100 m wetland as the robot's site, written out as a site file.
-std::filesystem::path write_wetland_site(const std::filesystem::path& dir) {
-  const auto site = sim::generate_wetland_site({});
-  YAML::Emitter y;
-  y << YAML::BeginMap << YAML::Key << "name" << YAML::Value << site.name;
-  y << YAML::Key << "datum" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "lat_deg"
-    << YAML::Value << site.datum.lat_deg << YAML::Key << "lon_deg" << YAML::Value
-    << site.datum.lon_deg << YAML::Key << "alt_m" << YAML::Value << site.datum.alt_m
-    << YAML::EndMap;
-  y << YAML::Key << "start_pose" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-    << "x_m" << YAML::Value << site.start_pose.x << YAML::Key << "y_m" << YAML::Value
-    << site.start_pose.y << YAML::Key << "yaw_rad" << YAML::Value << site.start_pose.yaw
-    << YAML::EndMap;
-  y << YAML::Key << "rings" << YAML::Value << YAML::BeginSeq;
-  for (const auto& r : site.rings) {
-    y << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name << YAML::Key
-      << "x_m" << YAML::Value << r.p_map.x() << YAML::Key << "y_m" << YAML::Value << r.p_map.y()
-      << YAML::EndMap;
-  }
-  y << YAML::EndSeq << YAML::Key << "no_go_zones" << YAML::Value << YAML::BeginSeq;
-  for (const auto& z : site.no_go_zones) {
-    y << YAML::BeginMap << YAML::Key << "name" << YAML::Value << z.name << YAML::Key << "kind"
-      << YAML::Value << std::string(site::to_string(z.kind)) << YAML::Key << "polygon_m"
-      << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const auto& v : z.polygon)
-      y << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << YAML::EndSeq;
-    y << YAML::EndSeq << YAML::EndMap;
-  }
-  y << YAML::EndSeq << YAML::EndMap;
-  const auto file = dir / "wetland.yaml";
-  std::ofstream(file) << y.c_str();
-  return file;
-}
-
 // A plan preview on the 100 m map runs on the robot's planning worker: the
 // e-stop is answered at once while it runs, and a second preview is told
 // the planner is busy instead of waiting behind it.
 TEST(ServerOnTheWetland, APlanOnTheLargeMapDoesNotDelayTheEStop) {
   test::TempDir dir;
-  const auto site_file = write_wetland_site(dir.path());
+  const auto site_file = test::write_wetland_site(dir.path());
   auto cfg = load_app_config(
       test::source_dir() / "config" / "wetexplorer.yaml",
       {"server.address=127.0.0.1", "server.port=0",
