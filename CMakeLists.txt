@@ -7,6 +7,7 @@ option(WE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OF
 option(WE_BUILD_TESTS "Build the unit, integration and browser tests" ON)
 option(WE_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
 option(WE_BUILD_WEB "Build the dashboard with npm (needs web/node_modules)" ON)
+option(WE_FUZZ "Build the libFuzzer targets under tests/fuzz (Clang; scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +30,16 @@ if(WE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(WE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WE_FUZZ needs Clang for libFuzzer (CXX=clang++-14; got "
+                        "${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(WeDependencies)
 include(WeTargets)
@@ -48,4 +59,7 @@ if(WE_BUILD_WEB)
 endif()
 if(WE_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(WE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

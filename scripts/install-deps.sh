@@ -26,6 +26,7 @@ PACKAGES=(
   libpng-dev                                                  # the costmap as PNG
   python3-jsonschema                                          # the OpenAPI test's schema checks (/usr/bin/python3)
   libgtest-dev libgmock-dev libbenchmark-dev                  # tests, benchmarks
+  clang-14 libclang-rt-14-dev                                 # libFuzzer and its sanitizers (scripts/fuzz.sh)
   nodejs npm                                                  # dashboard build
   chromium                                                    # browser tests
   mmdebstrap                                                  # the runtime-package chroot test (Docker's run stage)

@@ -83,6 +83,10 @@ AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source) {
           std::find(s.columns.begin(), s.columns.end(), "SECONDS") != s.columns.end() &&
           std::find(s.columns.begin(), s.columns.end(), "NANOSECONDS") != s.columns.end();
       if (!has_time) throw fail("DATAH has no SECONDS and NANOSECONDS columns");
+      for (std::size_t i = 0; i < s.columns.size(); ++i)
+        for (std::size_t k = 0; k < i; ++k)
+          if (s.columns[k] == s.columns[i])
+            throw fail("DATAH names column " + s.columns[i] + " twice");
       for (const auto& c : s.columns) {
         if (!is_text_column(c)) s.numeric[c];
       }
@@ -124,7 +128,8 @@ AnalyzerSeries parse_licor_data(std::istream& in, const std::string& source) {
                    "')");
       const std::string key = line.substr(0, colon);
       const std::string value = trim(line.substr(colon + 1));
-      const std::string v = value.empty() ? value : value.substr(value.find_first_not_of(" \t"));
+      const auto first = value.find_first_not_of(" \t");  // a value of only tabs is empty
+      const std::string v = first == std::string::npos ? std::string() : value.substr(first);
       if (key == "Model") s.model = v;
       if (key == "SN") s.serial = v;
       if (key == "Software Version") s.software_version = v;

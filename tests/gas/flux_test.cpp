@@ -465,5 +465,22 @@ TEST(LicorFile, BadInputNamesFileLineAndField) {
   EXPECT_FALSE(parse_iso8601_utc("yesterday"));
 }
 
+// Found by tests/fuzz/licor_data_fuzz: a header value of only tabs threw
+// std::out_of_range past the documented ImportError, and a column named
+// twice in DATAH gave that column two values per row.
+TEST(LicorFile, AHeaderOfTabsAndAColumnNamedTwiceAreHandled) {
+  std::istringstream tabs("Model:\t\t\nDATAH\tSECONDS\tNANOSECONDS\nDATA\t1\t0\n");
+  const auto s = parse_licor_data(tabs, "tabs.data");
+  EXPECT_EQ(s.model, "");
+  EXPECT_EQ(s.t_unix_s.size(), 1u);
+  std::istringstream twice("DATAH\tSECONDS\tNANOSECONDS\tCO2\tCO2\nDATA\t1\t0\t400\t401\n");
+  try {
+    parse_licor_data(twice, "twice.data");
+    FAIL() << "a column named twice was read";
+  } catch (const ImportError& e) {
+    EXPECT_STREQ(e.what(), "twice.data:1: DATAH names column CO2 twice");
+  }
+}
+
 }  // namespace
 }  // namespace we::gas
