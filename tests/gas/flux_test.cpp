@@ -7,9 +7,9 @@
 #include <random>
 #include <sstream>
 
-#include "robot/gas/licor_file.hpp"
 #include "cli/flux_command.hpp"
 #include "cli/licor_json.hpp"
+#include "robot/gas/licor_file.hpp"
 #include "tests/test_paths.hpp"
 
 namespace we::gas {
