@@ -78,6 +78,19 @@ Response problem_response(unsigned version, bool keep_alive, http::status status
                           const nlohmann::json& extra);
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const std::string& field = "");
+/// The answers of a deferred reply, made after the request is gone: its
+/// HTTP version and keep-alive, kept by value.
+struct Answers {
+  unsigned version = 11;
+  bool keep_alive = true;
+  Response ok(http::status status, const nlohmann::json& body) const {
+    return json_response(version, keep_alive, status, body);
+  }
+  Response error(http::status status, const std::string& message,
+                 const std::string& field = "") const {
+    return problem_response(version, keep_alive, status, message, field);
+  }
+};
 /// 405 with the Allow header RFC 9110 requires, naming the methods the
 /// route has ("GET, HEAD", "POST").
 Response method_not_allowed(const Request& req, const char* allow);

@@ -225,13 +225,7 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
                   std::function<void(Reply)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
-  auto error = [version, keep_alive](http::status st, const std::string& message,
-                                     const std::string& field = "") {
-    return problem_response(version, keep_alive, st, message, field);
-  };
-  auto ok = [version, keep_alive](http::status st, const json& body) {
-    return json_response(version, keep_alive, st, body);
-  };
+  const Answers a{version, keep_alive};
   const std::string path(path_of(req));
   const bool schedules = path.starts_with(kSchedules);
   const Target t = target_of(path, schedules ? kSchedules : kMissions);
@@ -239,9 +233,9 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
   const bool get = method == http::verb::get || method == http::verb::head;
   auto not_allowed = [&](const char* allow) { return reply(method_not_allowed(req, allow)); };
   if (t.id < 0)
-    return reply(error(http::status::not_found,
-                       "no such " + std::string(schedules ? "schedule" : "mission") + " in '" +
-                           path + "': an id is a positive integer"));
+    return reply(a.error(http::status::not_found,
+                         "no such " + std::string(schedules ? "schedule" : "mission") + " in '" +
+                             path + "': an id is a positive integer"));
   // Which method each route takes.
   if (t.id == 0 && !get && method != http::verb::post) return not_allowed("GET, HEAD, POST");
   if (t.id > 0 && t.action.empty() && !get && method != http::verb::put &&
@@ -251,33 +245,34 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
       !schedules ? t.action == "run" : (t.action == "enable" || t.action == "disable");
   const bool get_action = schedules && (t.action == "next" || t.action == "firings");
   if (!t.action.empty() && !post_action && !get_action)
-    return reply(error(http::status::not_found, "no such endpoint: " + path));
+    return reply(a.error(http::status::not_found, "no such endpoint: " + path));
   if (post_action && method != http::verb::post) return not_allowed("POST");
   if (post_action) {
     if (const auto bad = refuse_body(req.body()))
-      return reply(error(http::status::bad_request, bad->message, bad->field));
+      return reply(a.error(http::status::bad_request, bad->message, bad->field));
   }
   if (get_action && !get) return not_allowed("GET, HEAD");
 
   std::string why;
   const auto query = parse_query(to_std(req.target()), &why);
-  if (!query) return reply(error(http::status::bad_request, why));
+  if (!query) return reply(a.error(http::status::bad_request, why));
   int count = 10;
   for (const auto& [key, value] : *query) {
     const bool takes = get_action && key == (t.action == "next" ? "count" : "limit");
     int n = 0;
     const auto r = std::from_chars(value.data(), value.data() + value.size(), n);
     if (!takes)
-      return reply(error(http::status::bad_request, "unknown query parameter '" + key + "'", key));
+      return reply(
+          a.error(http::status::bad_request, "unknown query parameter '" + key + "'", key));
     if (r.ec != std::errc() || r.ptr != value.data() + value.size() || n < 1 || n > 100)
-      return reply(error(http::status::bad_request,
-                         "'" + key + "' must be an integer within [1, 100] (got '" + value + "')",
-                         key));
+      return reply(a.error(http::status::bad_request,
+                           "'" + key + "' must be an integer within [1, 100] (got '" + value + "')",
+                           key));
     count = n;
   }
 
   if (ctx.info.schedules == nullptr)
-    return reply(error(http::status::service_unavailable, "this server has no scheduler"));
+    return reply(a.error(http::status::service_unavailable, "this server has no scheduler"));
   const std::string body_text = req.body();
   const std::string robot_site = ctx.info.site.name;
   const double default_closure_s = ctx.info.default_closure_s;
@@ -286,7 +281,7 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
   const CommandReplyTo to{version, keep_alive, ctx.robot, ctx.params.command_reply_timeout_s, ex};
   auto job = [=](ScheduleService::Store* store, const std::string& open_error) {
     if (store == nullptr)
-      return reply(error(http::status::service_unavailable, "database: " + open_error));
+      return reply(a.error(http::status::service_unavailable, "database: " + open_error));
     try {
       db::MissionRepository missions(store->db);
       db::ScheduleRepository repo(store->db);
@@ -298,47 +293,47 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
         if (t.id == 0 && get) {
           json list = json::array();
           for (const auto& m : missions.list()) list.push_back(mission_json(m));
-          return reply(ok(http::status::ok, {{"missions", list}}));
+          return reply(a.ok(http::status::ok, {{"missions", list}}));
         }
         if (t.id == 0 || method == http::verb::put) {
           mission::MissionSpec spec;
           spec.closure_s = default_closure_s;
           spec.dead_band_s = default_dead_band_s;
           if (const auto bad = mission_spec_from_json(body, spec, true))
-            return reply(error(http::status::bad_request, bad->message, bad->field));
+            return reply(a.error(http::status::bad_request, bad->message, bad->field));
           for (const auto& ring : spec.rings)
             if (!robot.has_ring(ring))
-              return reply(error(http::status::not_found,
-                                 "no ring named '" + ring + "' on site '" + robot_site + "'",
-                                 "rings"));
+              return reply(a.error(http::status::not_found,
+                                   "no ring named '" + ring + "' on site '" + robot_site + "'",
+                                   "rings"));
           spec.site = robot_site;
           const auto r = t.id == 0 ? missions.add(spec) : missions.update(t.id, spec);
-          if (!r.ok()) return reply(error(status_of(r.status), r.message));
+          if (!r.ok()) return reply(a.error(status_of(r.status), r.message));
           store->changed();
-          return reply(ok(t.id == 0 ? http::status::created : http::status::ok,
+          return reply(a.ok(t.id == 0 ? http::status::created : http::status::ok,
                           mission_json(*missions.find(r.id))));
         }
         const auto m = missions.find(t.id);
         if (!m)
           return reply(
-              error(http::status::not_found, "no mission with id " + std::to_string(t.id)));
-        if (get) return reply(ok(http::status::ok, mission_json(*m)));
+              a.error(http::status::not_found, "no mission with id " + std::to_string(t.id)));
+        if (get) return reply(a.ok(http::status::ok, mission_json(*m)));
         if (method == http::verb::delete_) {
           const auto r = missions.remove(t.id);
-          if (!r.ok()) return reply(error(status_of(r.status), r.message));
+          if (!r.ok()) return reply(a.error(status_of(r.status), r.message));
           store->changed();
-          return reply(ok(http::status::ok, {{"deleted", t.id}}));
+          return reply(a.ok(http::status::ok, {{"deleted", t.id}}));
         }
         // POST .../run: the stored mission, now.
         if (m->spec.site != robot_site)
-          return reply(error(http::status::conflict,
-                             "mission " + std::to_string(t.id) + " is for site '" + m->spec.site +
-                                 "'; the robot is on '" + robot_site + "'"));
+          return reply(a.error(http::status::conflict,
+                               "mission " + std::to_string(t.id) + " is for site '" + m->spec.site +
+                                   "'; the robot is on '" + robot_site + "'"));
         for (const auto& ring : m->spec.rings)
           if (!robot.has_ring(ring))
-            return reply(error(http::status::conflict,
-                               "mission " + std::to_string(t.id) + " names ring '" + ring +
-                                   "', which site '" + robot_site + "' no longer has"));
+            return reply(a.error(http::status::conflict,
+                                 "mission " + std::to_string(t.id) + " names ring '" + ring +
+                                     "', which site '" + robot_site + "' no longer has"));
         return post_command(PreparedCommand{runtime::StartMission{m->spec}, {{"mission_id", t.id}}},
                             to, reply);
       }
@@ -347,72 +342,74 @@ void handle_store(const Request& req, ServerContext& ctx, const net::any_io_exec
       if (t.id == 0 && get) {
         json list = json::array();
         for (const auto& s : repo.list()) list.push_back(schedule_json(s, store->now));
-        return reply(ok(http::status::ok, {{"schedules", list}}));
+        return reply(a.ok(http::status::ok, {{"schedules", list}}));
       }
       if (t.id == 0 || method == http::verb::put) {
         if (body.is_discarded() || !body.is_object())
-          return reply(error(http::status::bad_request,
-                             "body must be a JSON object with name, mission_id, kind and the "
-                             "rule (anchor and every_s, or cron)"));
+          return reply(a.error(http::status::bad_request,
+                               "body must be a JSON object with name, mission_id, kind and the "
+                               "rule (anchor and every_s, or cron)"));
         if (const auto extra = unknown_schedule_member(body); !extra.empty())
-          return reply(error(http::status::bad_request, "unknown member '" + extra + "'", extra));
+          return reply(a.error(http::status::bad_request, "unknown member '" + extra + "'", extra));
         if (!body.contains("mission_id") || !body["mission_id"].is_number_integer())
-          return reply(error(http::status::bad_request,
-                             "'mission_id' must be the id of a stored mission", "mission_id"));
+          return reply(a.error(http::status::bad_request,
+                               "'mission_id' must be the id of a stored mission", "mission_id"));
         mission::ScheduleSpec spec;
         spec.mission_id = body["mission_id"].get<std::int64_t>();
         const auto m = missions.find(spec.mission_id);
         if (!m)
-          return reply(error(http::status::not_found,
-                             "no mission with id " + std::to_string(spec.mission_id),
-                             "mission_id"));
+          return reply(a.error(http::status::not_found,
+                               "no mission with id " + std::to_string(spec.mission_id),
+                               "mission_id"));
         // Local times are the mission's site's.
         spec.time_zone = repo.time_zone_of_mission(spec.mission_id).value_or("UTC");
         if (const auto bad = schedule_from_json(body, spec))
-          return reply(error(http::status::bad_request, bad->message, bad->field));
+          return reply(a.error(http::status::bad_request, bad->message, bad->field));
         // A new or changed rule owes nothing from before now.
         const auto r = t.id == 0 ? repo.add(spec, store->now) : repo.update(t.id, spec, store->now);
-        if (!r.ok()) return reply(error(status_of(r.status), r.message));
+        if (!r.ok()) return reply(a.error(status_of(r.status), r.message));
         store->changed();
-        return reply(ok(t.id == 0 ? http::status::created : http::status::ok,
+        return reply(a.ok(t.id == 0 ? http::status::created : http::status::ok,
                         schedule_json(*repo.find(r.id), store->now)));
       }
       const auto s = repo.find(t.id);
       if (!s)
-        return reply(error(http::status::not_found, "no schedule with id " + std::to_string(t.id)));
+        return reply(
+            a.error(http::status::not_found, "no schedule with id " + std::to_string(t.id)));
       if (t.action == "next") {
         json next = json::array();
         if (s->spec.enabled)
           for (const auto u : mission::ScheduleRule(s->spec).next_n(
                    std::max(store->now, s->last_due_utc_s), count))
             next.push_back(time_json(u, s->spec.time_zone));
-        return reply(ok(http::status::ok, {{"schedule", s->id},
-                                           {"time_zone", s->spec.time_zone},
-                                           {"enabled", s->spec.enabled},
-                                           {"next", next}}));
+        return reply(a.ok(http::status::ok, {{"schedule", s->id},
+                                             {"time_zone", s->spec.time_zone},
+                                             {"enabled", s->spec.enabled},
+                                             {"next", next}}));
       }
       if (t.action == "firings") {
         json list = json::array();
         for (const auto& f : repo.firings(t.id, count)) list.push_back(firing_json(f));
-        return reply(ok(http::status::ok, {{"schedule", s->id}, {"firings", list}}));
+        return reply(a.ok(http::status::ok, {{"schedule", s->id}, {"firings", list}}));
       }
       if (t.action == "enable" || t.action == "disable") {
         const auto r = repo.set_enabled(t.id, t.action == "enable", store->now);
-        if (!r.ok()) return reply(error(status_of(r.status), r.message));
+        if (!r.ok()) return reply(a.error(status_of(r.status), r.message));
         store->changed();
-        return reply(ok(http::status::ok, schedule_json(*repo.find(t.id), store->now)));
+        return reply(a.ok(http::status::ok, schedule_json(*repo.find(t.id), store->now)));
       }
-      if (get) return reply(ok(http::status::ok, schedule_json(*s, store->now)));
+      if (get) return reply(a.ok(http::status::ok, schedule_json(*s, store->now)));
       const auto r = repo.remove(t.id);
-      if (!r.ok()) return reply(error(status_of(r.status), r.message));
+      if (!r.ok()) return reply(a.error(status_of(r.status), r.message));
       store->changed();
-      return reply(ok(http::status::ok, {{"deleted", t.id}}));
+      return reply(a.ok(http::status::ok, {{"deleted", t.id}}));
     } catch (const db::DbError& e) {
-      return reply(error(http::status::internal_server_error, e.what()));
+      return reply(a.error(http::status::internal_server_error, e.what()));
     }
   };
   if (!ctx.info.schedules->submit(std::move(job)))
-    reply(error(http::status::service_unavailable, "the scheduler is busy; try again in a moment"));
+    reply(
+        a.error(http::status::service_unavailable, "the scheduler is busy; try again in a moment"));
 }
 
 }  // namespace we::server

@@ -214,17 +214,11 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
                  std::function<void(Reply)> reply) {
   const unsigned version = req.version();
   const bool keep_alive = req.keep_alive();
-  auto error = [version, keep_alive](http::status st, const std::string& message,
-                                     const std::string& field = "") {
-    return problem_response(version, keep_alive, st, message, field);
-  };
-  auto ok = [version, keep_alive](http::status st, const json& body) {
-    return json_response(version, keep_alive, st, body);
-  };
+  const Answers a{version, keep_alive};
   const Target t = target_of(path_of(req));
   if (t.bad_ring)
-    return reply(error(http::status::not_found,
-                       "a ring's name in the path is 1 to 64 characters, %-escaped"));
+    return reply(a.error(http::status::not_found,
+                         "a ring's name in the path is 1 to 64 characters, %-escaped"));
   const auto method = req.method();
   const bool get = method == http::verb::get || method == http::verb::head;
   const bool has_body = method == http::verb::post || method == http::verb::put;
@@ -233,37 +227,37 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
                : json();
   if (!has_body) {
     if (const auto bad = refuse_body(req.body()))
-      return reply(error(http::status::bad_request, bad->message, bad->field));
+      return reply(a.error(http::status::bad_request, bad->message, bad->field));
   }
   if (ctx.info.schedules == nullptr)
-    return reply(error(http::status::service_unavailable, "this server has no store"));
+    return reply(a.error(http::status::service_unavailable, "this server has no store"));
 
   const std::string robot_site = ctx.info.site_name;
   const CommandReplyTo to{version, keep_alive, ctx.robot, ctx.params.command_reply_timeout_s, ex};
   runtime::RobotHandle robot = ctx.robot;
   auto job = [=](ScheduleService::Store* store, const std::string& open_error) {
     if (store == nullptr)
-      return reply(error(http::status::service_unavailable, "database: " + open_error));
+      return reply(a.error(http::status::service_unavailable, "database: " + open_error));
     try {
       db::SiteRepository sites(store->db);
       if (t.id == 0 && get) {
         json list = json::array();
         for (const auto& s : sites.list()) list.push_back(summary_json(s, s.name == robot_site));
-        return reply(ok(http::status::ok, {{"sites", list}}));
+        return reply(a.ok(http::status::ok, {{"sites", list}}));
       }
       if (t.id == 0) {  // POST: a new site
         site::Site s;
         if (auto bad = site_from_json(body, s, true))
-          return reply(error(http::status::bad_request, bad->message, bad->field));
+          return reply(a.error(http::status::bad_request, bad->message, bad->field));
         const auto id = sites.create(s.name, s.datum, s.time_zone);
         if (!id)
           return reply(
-              error(http::status::conflict, "a site named '" + s.name + "' exists", "name"));
-        return reply(ok(http::status::created, site_json(s, *id, false, "")));
+              a.error(http::status::conflict, "a site named '" + s.name + "' exists", "name"));
+        return reply(a.ok(http::status::created, site_json(s, *id, false, "")));
       }
       const auto name = sites.name_of(t.id);
       if (!name)
-        return reply(error(http::status::not_found, "no site with id " + std::to_string(t.id)));
+        return reply(a.error(http::status::not_found, "no site with id " + std::to_string(t.id)));
       const bool robots = *name == robot_site;
       std::string updated;
       for (const auto& s : sites.list())
@@ -272,42 +266,42 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
       // not be committed yet); another's as stored.
       const auto live = robots ? robot.site() : nullptr;
       if (robots && !live)
-        return reply(error(http::status::service_unavailable, "the robot has no site yet"));
+        return reply(a.error(http::status::service_unavailable, "the robot has no site yet"));
       const std::optional<site::Site> stored =
           robots ? std::optional<site::Site>(*live) : sites.load(*name);
       const site::Site& site = *stored;
 
       if (t.part.empty()) {
-        if (get) return reply(ok(http::status::ok, site_json(site, t.id, robots, updated)));
+        if (get) return reply(a.ok(http::status::ok, site_json(site, t.id, robots, updated)));
         site::Site edited = site;
         if (method == http::verb::put) {
           if (auto bad = site_from_json(body, edited, false))
-            return reply(error(http::status::bad_request, bad->message, bad->field));
+            return reply(a.error(http::status::bad_request, bad->message, bad->field));
         }
         if (robots)
-          return reply(error(http::status::conflict,
-                             "site '" + *name +
-                                 "' is the robot's: its datum frames every ring and pose, and "
-                                 "the robot works on it (edit its site file and restart)"));
+          return reply(a.error(http::status::conflict,
+                               "site '" + *name +
+                                   "' is the robot's: its datum frames every ring and pose, and "
+                                   "the robot works on it (edit its site file and restart)"));
         if (method == http::verb::delete_) {
           const auto d = sites.dependents(t.id);
           if (d.missions > 0 || d.visits > 0)
-            return reply(error(http::status::conflict,
-                               "site '" + *name + "' has " + std::to_string(d.missions) +
-                                   " mission(s) and " + std::to_string(d.visits) +
-                                   " ring visit(s) with their samples; delete the missions "
-                                   "first (measurements are never deleted)"));
+            return reply(a.error(http::status::conflict,
+                                 "site '" + *name + "' has " + std::to_string(d.missions) +
+                                     " mission(s) and " + std::to_string(d.visits) +
+                                     " ring visit(s) with their samples; delete the missions "
+                                     "first (measurements are never deleted)"));
           sites.remove(t.id);
-          return reply(ok(http::status::ok, {{"deleted", t.id}}));
+          return reply(a.ok(http::status::ok, {{"deleted", t.id}}));
         }
         sites.update(t.id, edited.datum, edited.time_zone);
         for (const auto& s : sites.list())
           if (s.id == t.id) updated = s.updated_utc;
-        return reply(ok(http::status::ok, site_json(edited, t.id, false, updated)));
+        return reply(a.ok(http::status::ok, site_json(edited, t.id, false, updated)));
       }
 
       if (t.part == "zones" && get) {
-        auto res = ok(http::status::ok, zones_to_geojson(site));
+        auto res = a.ok(http::status::ok, zones_to_geojson(site));
         res.set(http::field::content_type, "application/geo+json");
         return reply(std::move(res));
       }
@@ -317,19 +311,19 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
         edit.action = runtime::EditSite::Action::kReplaceZones;
         std::string field;
         if (auto why = zones_from_geojson(body, ltp, edit.zones, field); !why.empty())
-          return reply(error(http::status::bad_request, why, field));
+          return reply(a.error(http::status::bad_request, why, field));
       } else if (method == http::verb::put) {
         edit.action = runtime::EditSite::Action::kPutRing;
         edit.ring.name = t.ring;
         if (const auto* known = site.find_ring(t.ring)) edit.ring = *known;
         if (auto bad = ring_from_json(body, ltp, edit.ring))
-          return reply(error(http::status::bad_request, bad->message, bad->field));
+          return reply(a.error(http::status::bad_request, bad->message, bad->field));
       } else {
         edit.action = runtime::EditSite::Action::kRetireRing;
         edit.ring.name = t.ring;
         if (site.find_ring(t.ring) == nullptr)
-          return reply(error(http::status::not_found,
-                             "site '" + *name + "' has no ring named '" + t.ring + "'"));
+          return reply(a.error(http::status::not_found,
+                               "site '" + *name + "' has no ring named '" + t.ring + "'"));
       }
       json extra{{"site", t.id}};
       if (edit.action == runtime::EditSite::Action::kPutRing)
@@ -357,19 +351,19 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
           break;
       }
       if (auto errors = edited.validate(); !errors.empty())
-        return reply(error(http::status::bad_request, common::join_errors("site", errors)));
+        return reply(a.error(http::status::bad_request, common::join_errors("site", errors)));
       if (edit.action == runtime::EditSite::Action::kPutRing) sites.put_ring(*name, edit.ring);
       if (edit.action == runtime::EditSite::Action::kRetireRing) sites.retire_ring(*name, t.ring);
       if (edit.action == runtime::EditSite::Action::kReplaceZones)
         sites.replace_zones(*name, edit.zones);
       extra["outcome"] = "stored";
-      return reply(ok(http::status::ok, extra));
+      return reply(a.ok(http::status::ok, extra));
     } catch (const db::DbError& e) {
-      return reply(error(http::status::internal_server_error, e.what()));
+      return reply(a.error(http::status::internal_server_error, e.what()));
     }
   };
   if (!ctx.info.schedules->submit(std::move(job)))
-    reply(error(http::status::service_unavailable, "the store is busy; try again in a moment"));
+    reply(a.error(http::status::service_unavailable, "the store is busy; try again in a moment"));
 }
 
 }  // namespace we::server

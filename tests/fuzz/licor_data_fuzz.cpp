@@ -7,14 +7,9 @@
 #include <string>
 
 #include "robot/gas/licor_file.hpp"
+#include "tests/fuzz/fuzz_input.hpp"
 
-namespace {
-void check(bool ok, const char* what) {
-  if (ok) return;
-  std::fprintf(stderr, "invariant broken: %s\n", what);
-  std::abort();
-}
-}  // namespace
+using we::fuzz::check;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

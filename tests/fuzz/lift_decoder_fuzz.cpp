@@ -9,13 +9,7 @@
 #include "robot/lift/lift_protocol.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
-namespace {
-void check(bool ok, const char* what) {
-  if (ok) return;
-  std::fprintf(stderr, "invariant broken: %s\n", what);
-  std::abort();
-}
-}  // namespace
+using we::fuzz::check;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   we::lift::Decoder decoder;
