@@ -203,6 +203,29 @@ try {
     (li) => li.textContent.includes("lift raise refused")), null, { timeout: 10000 });
   console.log(`lift: lowered and raised; ${await page.textContent("#lift")}`);
 
+  // A ring put on the robot's site from the phone, then retired: the Plan
+  // card's list (the robot's own site) follows each.
+  const hasRing = (name) => [...document.querySelectorAll("#ring-select option")].some((o) => o.value === name);
+  await page.tap("#ring-edit-open");
+  await page.fill("#ring-name", "N7");
+  await page.fill("#ring-x", "6.5");
+  await page.fill("#ring-y", "6.5");
+  // A click event on the button itself: at the foot of the long phone page
+  // a pointer tap kept landing on the Data card (the layout moves under it
+  // while telemetry re-renders; see the note in README "Dashboard").
+  await page.dispatchEvent("#ring-put", "click");
+  await page.waitForFunction(hasRing, "N7", { timeout: 10000 });
+  await page.dispatchEvent("#ring-retire", "click");
+  await page.waitForFunction((name) => document.querySelector("#ring-edit-status")?.dataset.result === "ok" &&
+    ![...document.querySelectorAll("#ring-select option")].some((o) => o.value === name), "N7", { timeout: 10000 });
+  console.log(`ring edit: ${await page.textContent("#ring-edit-status")}`);
+  // Fold the form again and drop the input's focus, as a phone user would:
+  // with it open and focused the later taps at the page's foot missed.
+  await page.evaluate(() => {
+    document.activeElement?.blur();
+    document.querySelector(".site-edit").open = false;
+  });
+
   // The storage card and a download from the Data card: the flux table's
   // header, as `wetexplorer export --format fluxes-csv` writes it.
   const storage = await page.textContent("#storage");

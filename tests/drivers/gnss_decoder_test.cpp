@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 
 #include "tests/test_paths.hpp"
 
@@ -275,6 +276,35 @@ TEST(GnssDecoder, AFalseSyncWithAnAbsurdLengthDoesNotHoldBackTheFramesAfterIt) {
       pos += n;
     }
     EXPECT_EQ(got, 6u);
+  }
+}
+
+// A message of counted blocks has exactly header + n * block bytes: a length
+// between them is a false sync at once, not a wait for kilobytes (found by
+// the 10-minute fuzz run, which held 3 KB behind a NAV-SAT header).
+TEST(GnssDecoder, ACountedMessageWhoseLengthIsNotWholeBlocksIsNotWaitedFor) {
+  const auto with_length = [](std::uint8_t cls, std::uint8_t id, std::uint16_t len) {
+    std::vector<std::uint8_t> s = {0xB5,
+                                   0x62,
+                                   cls,
+                                   id,
+                                   static_cast<std::uint8_t>(len & 0xFF),
+                                   static_cast<std::uint8_t>(len >> 8)};
+    s.insert(s.end(), 40, 0x00);  // the start of a payload, no frame in it
+    return s;
+  };
+  for (const auto& [cls, id, bad, good] :
+       std::vector<std::tuple<std::uint8_t, std::uint8_t, std::uint16_t, std::uint16_t>>{
+           {0x01, 0x35, 3001, 8 + 12 * 200},    // NAV-SAT
+           {0x01, 0x43, 2001, 8 + 16 * 100},    // NAV-SIG
+           {0x02, 0x15, 7937, 16 + 32 * 200},   // RXM-RAWX
+           {0x02, 0x13, 1003, 8 + 4 * 200}}) {  // RXM-SFRBX
+    GnssDecoder off;
+    off.feed(with_length(cls, id, bad));
+    EXPECT_EQ(off.pending(), 0u) << "length " << bad << " held back";
+    GnssDecoder whole;
+    whole.feed(with_length(cls, id, good));
+    EXPECT_EQ(whole.pending(), 46u) << "length " << good << " is a frame to wait for";
   }
 }
 

@@ -20,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   we::fuzz::feed_in_chunks(data, size, [&](const std::uint8_t* p, std::size_t n) {
     const auto messages = decoder.feed(p, n);
     reported += messages.size();
-    // The longest frame it waits for is a UBX frame of 2560 payload bytes.
-    check(decoder.pending() <= 2560 + 8 + 64, "pending bytes beyond the longest frame");
+    // The longest frame it waits for is an RXM-RAWX of 255 measurements
+    // (16 + 32 * 255 payload bytes), plus what one chunk brought.
+    check(decoder.pending() <= 16 + 32 * 255 + 8 + 64, "pending bytes beyond the longest frame");
     for (const auto& m : messages) {
       const auto* other = std::get_if<NmeaOther>(&m);
       if (other == nullptr) continue;

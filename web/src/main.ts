@@ -129,23 +129,31 @@ function showEvent(e: RobotEvent): void {
   while (list.children.length > 30) list.lastElementChild?.remove();
 }
 
-async function post(path: string, body?: unknown): Promise<void> {
+// A change request; a refusal shows as an event with the server's reason.
+// Resolves to whether it was accepted.
+async function send(method: string, path: string, body?: unknown): Promise<boolean> {
   try {
     const res = await fetch(path, {
-      method: "POST",
+      method,
       headers: body === undefined ? {} : { "Content-Type": "application/json" },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
     if (res.status === 401 && path !== "/api/v1/robot/estop") {
       void showLogin();
-      return;
+      return false;
     }
     if (!res.ok) {
       showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: await problemText(res) });
     }
+    return res.ok;
   } catch (e) {
     showEvent({ type: "event", sim_time_s: NaN, level: "error", kind: "ui", message: `request failed: ${e}` });
+    return false;
   }
+}
+
+async function post(path: string, body?: unknown): Promise<void> {
+  await send("POST", path, body);
 }
 
 $("estop").addEventListener("click", () => void post("/api/v1/robot/estop"));
@@ -196,6 +204,49 @@ $("mission-run").addEventListener("click", () => {
 $("mission-pause").addEventListener("click", () => void post("/api/v1/missions/pause"));
 $("mission-resume").addEventListener("click", () => void post("/api/v1/missions/resume"));
 $("mission-abort").addEventListener("click", () => void post("/api/v1/missions/abort"));
+
+// The robot's own site's id in the store (the site routes take it).
+async function robotSiteId(): Promise<number | null> {
+  try {
+    const res = await fetch("/api/v1/sites");
+    if (!res.ok) return null;
+    const reply = (await res.json()) as { sites?: { id: number; robot: boolean }[] };
+    return reply.sites?.find((s) => s.robot)?.id ?? null;
+  } catch {
+    return null;
+  }
+}
+
+// Put (add or move) or retire a ring of the robot's site; the robot
+// refuses while a mission drives or it navigates, with the reason.
+async function editRing(retire: boolean): Promise<void> {
+  const status = $("ring-edit-status");
+  const name = $<HTMLInputElement>("ring-name").value.trim();
+  const x = Number($<HTMLInputElement>("ring-x").value);
+  const y = Number($<HTMLInputElement>("ring-y").value);
+  status.dataset.result = "";
+  if (!name) {
+    status.textContent = "give the ring's name";
+    return;
+  }
+  if (!retire && ($<HTMLInputElement>("ring-x").value === "" || !Number.isFinite(x) ||
+                  $<HTMLInputElement>("ring-y").value === "" || !Number.isFinite(y))) {
+    status.textContent = "give x and y in metres";
+    return;
+  }
+  const id = await robotSiteId();
+  if (id === null) {
+    status.textContent = "the robot's site is not in the store";
+    return;
+  }
+  const path = `/api/v1/sites/${id}/rings/${encodeURIComponent(name)}`;
+  const ok = retire ? await send("DELETE", path) : await send("PUT", path, { x_m: x, y_m: y });
+  status.dataset.result = ok ? "ok" : "refused";
+  status.textContent = ok ? `${name} ${retire ? "retired" : `at (${fmt(x)}, ${fmt(y)}) m`}` : `${name}: refused (see events)`;
+  if (ok) void loadSite();
+}
+$("ring-put").addEventListener("click", () => void editRing(false));
+$("ring-retire").addEventListener("click", () => void editRing(true));
 
 async function loadSite(): Promise<void> {
   for (let attempt = 0; ; attempt++) {

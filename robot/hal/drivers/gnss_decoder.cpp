@@ -24,6 +24,12 @@ constexpr std::size_t kMaxOtherUbxPayload = 2560;
 // byte), and kMaxOtherUbxPayload for the rest. A header outside them is a
 // false sync (a 0xB5 0x62 in noise or in another frame's payload) and is
 // skipped at once instead of waiting for up to 64 kB that never form a frame.
+// A header and up to 255 repeated blocks: the length is exactly that, so a
+// false sync's random length is refused most of the time at the header.
+bool blocks(std::size_t len, std::size_t header, std::size_t block) {
+  return len >= header && len <= header + block * 255 && (len - header) % block == 0;
+}
+
 bool plausible_ubx_length(std::uint8_t cls, std::uint8_t id, std::size_t len) {
   if (cls == 0x01) {
     switch (id) {
@@ -36,15 +42,15 @@ bool plausible_ubx_length(std::uint8_t cls, std::uint8_t id, std::size_t len) {
       case 0x14:
         return len == 36;  // NAV-HPPOSLLH
       case 0x35:
-        return len <= 8 + 12 * 255;  // NAV-SAT
+        return blocks(len, 8, 12);  // NAV-SAT
       case 0x43:
-        return len <= 8 + 16 * 255;  // NAV-SIG
+        return blocks(len, 8, 16);  // NAV-SIG
       default:
         break;
     }
   }
-  if (cls == 0x02 && id == 0x15) return len <= 16 + 32 * 255;  // RXM-RAWX
-  if (cls == 0x02 && id == 0x13) return len <= 8 + 4 * 255;    // RXM-SFRBX
+  if (cls == 0x02 && id == 0x15) return blocks(len, 16, 32);  // RXM-RAWX
+  if (cls == 0x02 && id == 0x13) return blocks(len, 8, 4);    // RXM-SFRBX
   return len <= kMaxOtherUbxPayload;
 }
 
