@@ -210,9 +210,9 @@ try {
   await page.fill("#ring-name", "N7");
   await page.fill("#ring-x", "6.5");
   await page.fill("#ring-y", "6.5");
-  // A click event on the button itself: at the foot of the long phone page
-  // a pointer tap kept landing on the Data card (the layout moves under it
-  // while telemetry re-renders; see the note in README "Dashboard").
+  // A click event on the button itself: with the form open and an input
+  // focused, a pointer tap at the foot of the long phone page landed on the
+  // Data card above it.
   await page.dispatchEvent("#ring-put", "click");
   await page.waitForFunction(hasRing, "N7", { timeout: 10000 });
   await page.dispatchEvent("#ring-retire", "click");
