@@ -229,8 +229,7 @@ std::string zones_from_geojson(const json& doc, const geometry::LocalTangentPlan
       return fail(".geometry", "must be a Polygon with coordinates");
     const auto& rings = shape["coordinates"];
     if (rings.size() != 1)
-      return fail(".geometry.coordinates",
-                  "give one exterior ring (a zone with holes is two zones here)");
+      return fail(".geometry.coordinates", "give one exterior ring: a zone here has no holes");
     const auto& ring = rings[0];
     if (!ring.is_array() || ring.size() < 4 ||
         ring.size() > runtime::EditSite::kMaxZoneVertices + 1)
