@@ -5,6 +5,7 @@
 
 #include "db/record_writer.hpp"
 #include "robot/geometry/geodesy.hpp"
+#include "robot/geometry/polygon.hpp"
 
 namespace we::server {
 
@@ -162,14 +163,8 @@ json zones_to_geojson(const site::Site& s) {
   json features = json::array();
   for (const auto& z : s.no_go_zones) {
     geometry::Polygon poly = z.polygon;
-    // RFC 7946 3.1.6: exterior rings counterclockwise (shoelace area > 0).
-    double twice_area = 0.0;
-    for (std::size_t i = 0; i < poly.size(); ++i) {
-      const auto& a = poly[i];
-      const auto& b = poly[(i + 1) % poly.size()];
-      twice_area += a.x() * b.y() - b.x() * a.y();
-    }
-    if (twice_area < 0.0) std::reverse(poly.begin(), poly.end());
+    // RFC 7946 3.1.6: exterior rings counterclockwise.
+    if (geometry::signed_area(poly) < 0.0) std::reverse(poly.begin(), poly.end());
     json ring = json::array();
     json map = json::array();
     for (const auto& v : z.polygon) map.push_back({v.x(), v.y()});

@@ -259,9 +259,12 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
       if (!name)
         return reply(a.error(http::status::not_found, "no site with id " + std::to_string(t.id)));
       const bool robots = *name == robot_site;
-      std::string updated;
-      for (const auto& s : sites.list())
-        if (s.id == t.id) updated = s.updated_utc;
+      const auto updated_of = [&] {
+        for (const auto& s : sites.list())
+          if (s.id == t.id) return s.updated_utc;
+        return std::string();
+      };
+      const std::string updated = updated_of();
       // The robot's site as the robot has it now (an edit it accepted may
       // not be committed yet); another's as stored.
       const auto live = robots ? robot.site() : nullptr;
@@ -295,9 +298,7 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
           return reply(a.ok(http::status::ok, {{"deleted", t.id}}));
         }
         sites.update(t.id, edited.datum, edited.time_zone);
-        for (const auto& s : sites.list())
-          if (s.id == t.id) updated = s.updated_utc;
-        return reply(a.ok(http::status::ok, site_json(edited, t.id, false, updated)));
+        return reply(a.ok(http::status::ok, site_json(edited, t.id, false, updated_of())));
       }
 
       if (t.part == "zones" && get) {
@@ -335,21 +336,7 @@ void handle_site(const Request& req, ServerContext& ctx, const net::any_io_execu
 
       // Another site: checked as the robot checks its own, then stored.
       site::Site edited = site;
-      switch (edit.action) {
-        case runtime::EditSite::Action::kPutRing:
-          if (auto* r = edited.find_ring(edit.ring.name)) {
-            *r = edit.ring;
-          } else {
-            edited.rings.push_back(edit.ring);
-          }
-          break;
-        case runtime::EditSite::Action::kRetireRing:
-          std::erase_if(edited.rings, [&](const site::Ring& r) { return r.name == t.ring; });
-          break;
-        case runtime::EditSite::Action::kReplaceZones:
-          edited.no_go_zones = edit.zones;
-          break;
-      }
+      runtime::apply_site_edit(edit, edited);  // a retired ring was found above
       if (auto errors = edited.validate(); !errors.empty())
         return reply(a.error(http::status::bad_request, common::join_errors("site", errors)));
       if (edit.action == runtime::EditSite::Action::kPutRing) sites.put_ring(*name, edit.ring);

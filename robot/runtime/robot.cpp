@@ -45,6 +45,32 @@ const char* to_string(EventLevel level) {
   return "unknown";
 }
 
+std::string apply_site_edit(const EditSite& edit, site::Site& site) {
+  switch (edit.action) {
+    case EditSite::Action::kPutRing:
+      if (site::Ring* ring = site.find_ring(edit.ring.name)) {
+        // What the twin emits under a collar is not the operator's to edit.
+        site::Ring moved = edit.ring;
+        moved.sim_flux_co2 = ring->sim_flux_co2;
+        moved.sim_flux_ch4 = ring->sim_flux_ch4;
+        moved.sim_flux_n2o = ring->sim_flux_n2o;
+        *ring = moved;
+      } else {
+        site.rings.push_back(edit.ring);
+      }
+      return "";
+    case EditSite::Action::kRetireRing:
+      if (std::erase_if(site.rings,
+                        [&](const site::Ring& r) { return r.name == edit.ring.name; }) == 0)
+        return "no ring named '" + edit.ring.name + "'";
+      return "";
+    case EditSite::Action::kReplaceZones:
+      site.no_go_zones = edit.zones;
+      return "";
+  }
+  return "";
+}
+
 const char* to_string(MoveLift::Action action) {
   switch (action) {
     case MoveLift::Action::kHome:
@@ -1098,38 +1124,13 @@ void Robot::edit_site(const EditSite& cmd, time::Time now) {
   if (mission_->active() && mission_->run()->state != mission::MissionState::kPaused)
     return refuse("a mission is running (pause it first)");
   if (navigator_->active()) return refuse("the robot is navigating (cancel it first)");
-  site::Site edited = site_;
-  switch (cmd.action) {
-    case Action::kPutRing: {
-      site::Ring* ring = edited.find_ring(cmd.ring.name);
-      if (ring != nullptr) {
-        // What the twin emits under a collar is not the operator's to edit.
-        site::Ring moved = cmd.ring;
-        moved.sim_flux_co2 = ring->sim_flux_co2;
-        moved.sim_flux_ch4 = ring->sim_flux_ch4;
-        moved.sim_flux_n2o = ring->sim_flux_n2o;
-        *ring = moved;
-      } else {
-        edited.rings.push_back(cmd.ring);
-      }
-      break;
-    }
-    case Action::kRetireRing: {
-      const auto it = std::find_if(edited.rings.begin(), edited.rings.end(),
-                                   [&](const site::Ring& r) { return r.name == cmd.ring.name; });
-      if (it == edited.rings.end()) return refuse("no ring named '" + cmd.ring.name + "'");
-      if (mission_->active()) {
-        const auto& rings = mission_->run()->spec.rings;
-        if (std::find(rings.begin(), rings.end(), cmd.ring.name) != rings.end())
-          return refuse("the paused mission (run " + mission_->run()->run_key + ") visits it");
-      }
-      edited.rings.erase(it);
-      break;
-    }
-    case Action::kReplaceZones:
-      edited.no_go_zones = cmd.zones;
-      break;
+  if (cmd.action == Action::kRetireRing && mission_->active()) {
+    const auto& rings = mission_->run()->spec.rings;
+    if (std::find(rings.begin(), rings.end(), cmd.ring.name) != rings.end())
+      return refuse("the paused mission (run " + mission_->run()->run_key + ") visits it");
   }
+  site::Site edited = site_;
+  if (auto why = apply_site_edit(cmd, edited); !why.empty()) return refuse(why);
   if (auto errors = edited.validate(); !errors.empty())
     return refuse(common::join_errors("site", errors));
   if (auto why = mapping::Costmap::size_refusal(edited, params_.costmap); !why.empty())

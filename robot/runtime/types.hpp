@@ -238,6 +238,10 @@ struct EditSite {
   site::Ring ring;                    ///< kPutRing; kRetireRing reads only its name
   std::vector<site::NoGoZone> zones;  ///< kReplaceZones, vertices in `map` [m]
 };
+/// Applies `edit` to `site` (a ring put keeps what the twin emits under a
+/// ring it moves). Returns why it cannot ("" when done): a ring to retire
+/// that the site does not have. The caller validates the edited site.
+std::string apply_site_edit(const EditSite& edit, site::Site& site);
 /// An event from outside the loop (who did what, from the server's logins):
 /// stored and broadcast like the robot's own, in order with them.
 struct Note {
