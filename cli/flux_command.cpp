@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/licor_json.hpp"
 #include "robot/gas/flux.hpp"
 #include "robot/gas/licor_file.hpp"
-#include "cli/licor_json.hpp"
 
 namespace we::server {
 

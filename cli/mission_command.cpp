@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cli/simulate_command.hpp"
 #include "db/database.hpp"
 #include "db/migrations.hpp"
 #include "db/record_writer.hpp"
@@ -16,7 +17,6 @@
 #include "robot/common/stats.hpp"
 #include "robot/config/robot_config.hpp"
 #include "server/app_config.hpp"
-#include "cli/simulate_command.hpp"
 
 namespace we::server {
 

@@ -6,8 +6,8 @@
 #include "db/database.hpp"
 #include "db/migrations.hpp"
 #include "db/user_repository.hpp"
-#include "server/auth_service.hpp"
-#include "server/credentials.hpp"
+#include "server/api/auth_service.hpp"
+#include "server/api/credentials.hpp"
 
 namespace we::server {
 

@@ -8,7 +8,7 @@
 #include "db/migrations.hpp"
 #include "db/site_repository.hpp"
 #include "robot/sim/twin.hpp"
-#include "server/json_codec.hpp"
+#include "server/api/json_codec.hpp"
 #include "server/version.hpp"
 
 namespace we::server {

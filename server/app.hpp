@@ -8,10 +8,10 @@
 #include "db/record_writer.hpp"
 #include "robot/runtime/robot.hpp"
 #include "robot/time/clock.hpp"
+#include "server/api/auth_service.hpp"
+#include "server/api/schedule_service.hpp"
 #include "server/app_config.hpp"
-#include "server/auth_service.hpp"
-#include "server/schedule_service.hpp"
-#include "server/server.hpp"
+#include "server/http/server.hpp"
 
 namespace we::server {
 

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/yaml_json.hpp"
+#include "server/api/yaml_json.hpp"
 
 namespace we::server {
 

@@ -6,9 +6,9 @@
 
 #include "db/record_writer.hpp"
 #include "robot/config/robot_config.hpp"
-#include "server/auth_service.hpp"
-#include "server/schedule_service.hpp"
-#include "server/server.hpp"
+#include "server/api/auth_service.hpp"
+#include "server/api/schedule_service.hpp"
+#include "server/http/server.hpp"
 
 namespace we::server {
 

@@ -44,6 +44,9 @@ if(EXISTS "${WE_BUNNY}/bun0.pcd")
             "-DBOUNDS=0,0:-0.745:-0.645 1,0:0.669:0.769 0,3:-3.735:-3.535 1,3:-2.487:-2.287 2,3:0.678:0.878"
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/register_check.cmake")
 endif()
+# Every include of robot/, db/, server/ and cli/ points the way README "Layout" allows.
+add_test(NAME layout.layers
+  COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layers.py" "${PROJECT_SOURCE_DIR}")
 we_test(config_test SOURCES config/config_test.cpp DEPS we_config we_server)
 we_test(db_test SOURCES db/database_test.cpp db/record_writer_test.cpp db/dataset_export_test.cpp
   db/backup_test.cpp db/history_repository_test.cpp
@@ -78,7 +81,7 @@ we_test(auth_integration_test SOURCES integration/auth_integration_test.cpp
        OpenSSL::SSL)
 target_compile_definitions(auth_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(server_auth_test SOURCES server/credentials_test.cpp server/login_throttle_test.cpp
-  server/access_test.cpp server/job_queue_test.cpp DEPS we_server Boost::system Boost::headers)
+  server/access_test.cpp server/job_queue_test.cpp DEPS we_api)
 
 if(WE_BUILD_WEB)
   find_program(WE_NODE node)

@@ -7,15 +7,15 @@
 #include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <filesystem>
-#include <stdexcept>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "db/database.hpp"
 #include "db/migrations.hpp"
 #include "db/user_repository.hpp"
-#include "server/credentials.hpp"
+#include "server/api/credentials.hpp"
 
 namespace we::test::http_client {
 

@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "server/routes.hpp"
+#include "server/api/routes.hpp"
 #include "tests/integration/logged_in_server.hpp"
 
 namespace we::server {

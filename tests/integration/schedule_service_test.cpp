@@ -1,4 +1,4 @@
-#include "server/schedule_service.hpp"
+#include "server/api/schedule_service.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Sites, rings and no-go zones over REST (server/site_handler.hpp): the
+// Sites, rings and no-go zones over REST (server/api/site_handler.hpp): the
 // robot's own site is edited through the robot (its costmap follows), other
 // sites in the store, and every edit outlives a restart that loads the site
 // file again.

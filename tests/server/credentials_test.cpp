@@ -1,4 +1,4 @@
-#include "server/credentials.hpp"
+#include "server/api/credentials.hpp"
 
 #include <gtest/gtest.h>
 

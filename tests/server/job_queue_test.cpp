@@ -1,4 +1,4 @@
-#include "server/job_queue.hpp"
+#include "server/api/job_queue.hpp"
 
 #include <gtest/gtest.h>
 

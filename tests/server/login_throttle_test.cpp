@@ -1,4 +1,4 @@
-#include "server/login_throttle.hpp"
+#include "server/api/login_throttle.hpp"
 
 #include <gtest/gtest.h>
 

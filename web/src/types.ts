@@ -1,4 +1,4 @@
-// Shapes of the server's JSON (server/json_codec.cpp). Map frame: ENU metres
+// Shapes of the server's JSON (server/api/json_codec.cpp). Map frame: ENU metres
 // at the site datum, x east, y north; angles in radians.
 
 export type Point = [number, number];
