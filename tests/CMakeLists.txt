@@ -81,7 +81,7 @@ we_test(auth_integration_test SOURCES integration/auth_integration_test.cpp
        OpenSSL::SSL)
 target_compile_definitions(auth_integration_test PRIVATE WE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 we_test(server_auth_test SOURCES server/credentials_test.cpp server/login_throttle_test.cpp
-  server/access_test.cpp server/job_queue_test.cpp DEPS we_api)
+  server/access_test.cpp server/job_queue_test.cpp server/telemetry_hub_test.cpp DEPS we_api)
 
 if(WE_BUILD_WEB)
   find_program(WE_NODE node)

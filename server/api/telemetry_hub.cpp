@@ -13,20 +13,34 @@ void TelemetryHub::join(const std::shared_ptr<HubClient>& session) {
   for (const auto& m : recent_events_) session->send_reliable(WsChannel::kEvents, m);
 }
 
+// The reliable sends queue under the lock (so every client gets them in one
+// order), but the clients locked for it are released only after it: one of
+// them may have lost every other owner meanwhile (its socket closed), and
+// its destructor leaves the hub, which takes this lock.
 void TelemetryHub::broadcast_event(const std::shared_ptr<const std::string>& message) {
+  std::vector<std::shared_ptr<HubClient>> held;
   std::lock_guard lock(mutex_);
   recent_events_.push_back(message);
   if (recent_events_.size() > kRecentEvents) recent_events_.pop_front();
-  for (const auto& [raw, weak] : sessions_) {
-    if (auto s = weak.lock()) s->send_reliable(WsChannel::kEvents, message);
-  }
+  send_reliable_locked(WsChannel::kEvents, message, held);
 }
 
 void TelemetryHub::broadcast_reliable(WsChannel channel,
                                       const std::shared_ptr<const std::string>& message) {
+  std::vector<std::shared_ptr<HubClient>> held;
   std::lock_guard lock(mutex_);  // in order with the events
+  send_reliable_locked(channel, message, held);
+}
+
+void TelemetryHub::send_reliable_locked(WsChannel channel,
+                                        const std::shared_ptr<const std::string>& message,
+                                        std::vector<std::shared_ptr<HubClient>>& held) {
+  held.reserve(sessions_.size());
   for (const auto& [raw, weak] : sessions_) {
-    if (auto s = weak.lock()) s->send_reliable(channel, message);
+    if (auto s = weak.lock()) {
+      s->send_reliable(channel, message);
+      held.push_back(std::move(s));
+    }
   }
 }
 

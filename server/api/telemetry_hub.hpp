@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 namespace we::server {
 
@@ -67,6 +68,11 @@ class TelemetryHub {
   void count_dropped(std::uint64_t n) { dropped_ += n; }
 
  private:
+  /// Queues `message` on every client; the clients it locked go into
+  /// `held`, to be released after mutex_ (declare `held` before the lock).
+  void send_reliable_locked(WsChannel channel, const std::shared_ptr<const std::string>& message,
+                            std::vector<std::shared_ptr<HubClient>>& held);
+
   mutable std::mutex mutex_;
   std::unordered_map<const HubClient*, std::weak_ptr<HubClient>> sessions_;
   std::deque<std::shared_ptr<const std::string>> recent_events_;
