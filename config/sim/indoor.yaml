@@ -19,3 +19,4 @@ camera:
   edge_hole_fraction: 0.2
   sun_variation: 0.03          # ceiling lights
   rgb_noise: 1.5
+ring_survey_sigma_m: 0.005   # a tape and a square in the lab: the true collars within millimetres of the site file

@@ -26,3 +26,4 @@ camera:
   edge_hole_fraction: 0.4
   sun_variation: 0.35          # sun and cloud shadow
   rgb_noise: 3.0
+ring_survey_sigma_m: 0.015   # an RTK pole survey: the true collars 1-2 cm from the site file

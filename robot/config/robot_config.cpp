@@ -693,10 +693,26 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   if (r.expect_map(sim, "sim") && sim.IsDefined()) {
     const std::string sp = "sim";
     r.expect_keys(sim, sp,
-                  {"enabled", "seed", "physics_rate_hz", "motor_time_constant_s", "encoder_rate_hz",
-                   "encoder_counts_per_rev", "encoder_rpm_noise", "drive_watchdog_s",
-                   "motor_load_droop", "motor_grade_droop", "battery", "slip", "imu", "gnss",
-                   "terrain", "body", "profile", "camera", "seat_leak_probability"});
+                  {"enabled",
+                   "seed",
+                   "physics_rate_hz",
+                   "motor_time_constant_s",
+                   "encoder_rate_hz",
+                   "encoder_counts_per_rev",
+                   "encoder_rpm_noise",
+                   "drive_watchdog_s",
+                   "motor_load_droop",
+                   "motor_grade_droop",
+                   "battery",
+                   "slip",
+                   "imu",
+                   "gnss",
+                   "terrain",
+                   "body",
+                   "profile",
+                   "camera",
+                   "seat_leak_probability",
+                   "ring_survey_sigma_m"});
     const YAML::Node camera = sim["camera"];
     if (r.expect_map(camera, "sim.camera")) {
       auto& cn = cfg.twin.camera_noise;
@@ -784,6 +800,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     r.get(sim, "encoder_rpm_noise", sp, t.encoder_rpm_noise);
     r.get(sim, "drive_watchdog_s", sp, t.drive_watchdog_s);
     r.get(sim, "seat_leak_probability", sp, t.seat_leak_probability);
+    r.get(sim, "ring_survey_sigma_m", sp, t.ring_survey_sigma_m);
     r.get(sim, "motor_load_droop", sp, t.motor_load_droop);
     r.get(sim, "motor_grade_droop", sp, t.motor_grade_droop);
     const YAML::Node b = sim["battery"];

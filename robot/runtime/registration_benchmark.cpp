@@ -65,12 +65,15 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
             opt.seed * 100000 + static_cast<std::uint64_t>(s) * 100 + static_cast<std::uint64_t>(r);
         sim::Twin twin(tp, {}, base, site);
         const auto frame = twin.cameras().front()->capture();
-        // Ground truth (the renderer's collar pose) and what the robot would
-        // know of gravity: the AHRS attitude through the camera mount.
+        // Ground truth (the renderer's collar pose: the twin's true collar,
+        // not the survey) and what the robot would know of gravity: the AHRS
+        // attitude through the camera mount.
         const geometry::Isometry3 T_map_camera =
             twin.ground_truth().T_map_base_3d() * tp.cameras.front().T_base_camera;
+        const geometry::Vec2 p_true = twin.world().rings.front().p_map;
         const geometry::Isometry3 T_map_ring = geometry::make_isometry(
-            {0.0, 0.0, twin.terrain().height(0.0, 0.0)}, {ring.tilt_rad, 0.0, 0.0});
+            {p_true.x(), p_true.y(), twin.terrain().height(p_true.x(), p_true.y())},
+            {ring.tilt_rad, 0.0, 0.0});
         const geometry::Isometry3 T_camera_ring = T_map_camera.inverse() * T_map_ring;
         const geometry::Vec3 up = T_map_camera.linear().transpose() * geometry::Vec3::UnitZ();
         for (int m = 0; m < 3; ++m) {

@@ -43,6 +43,8 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "drive_watchdog_s", drive_watchdog_s);
   if (!(seat_leak_probability >= 0.0 && seat_leak_probability <= 1.0))
     common::fail(errors, "seat_leak_probability", "must be within [0, 1]", seat_leak_probability);
+  if (!(ring_survey_sigma_m >= 0.0 && ring_survey_sigma_m <= 1.0))
+    common::fail(errors, "ring_survey_sigma_m", "must be within [0, 1] m", ring_survey_sigma_m);
   if (!(motor_load_droop >= 0.0 && motor_load_droop < 0.5))
     common::fail(errors, "motor_load_droop", "must be within [0, 0.5)", motor_load_droop);
   if (!(motor_grade_droop >= 0.0 && motor_grade_droop <= 3.0))
@@ -155,15 +157,20 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
       world_(world) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("twin", errors));
+  if (params.ring_survey_sigma_m > 0.0) {
+    std::mt19937_64 survey_rng(params.seed ^ 0x51e7c0a1ull);
+    std::normal_distribution<double> n(0.0, params.ring_survey_sigma_m);
+    for (auto& ring : world_.rings) ring.p_map += geometry::Vec2(n(survey_rng), n(survey_rng));
+  }
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
   battery_ = std::make_unique<SimBattery>();
   lift_ = std::make_unique<SimLift>(params.lift);
   gas_ = std::make_unique<ChamberGas>(params.gas, params.seed ^ 0x9e3779b97f4a7c15ULL);
   // Each sensor has its own stream from the seed, so adding one does not change the others.
   imu_ = std::make_unique<SimImu>(params.imu, params.seed ^ 0xa0761d6478bd642fULL);
-  gnss_ = std::make_unique<SimGnss>(params.gnss, world.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
-  terrain_ = std::make_unique<Terrain>(params.terrain, world, params.seed ^ 0x8ebc6af09c88c6e3ULL);
-  contacts_ = std::make_unique<ContactMonitor>(world, params.body_length_m, params.body_width_m);
+  gnss_ = std::make_unique<SimGnss>(params.gnss, world_.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
+  terrain_ = std::make_unique<Terrain>(params.terrain, world_, params.seed ^ 0x8ebc6af09c88c6e3ULL);
+  contacts_ = std::make_unique<ContactMonitor>(world_, params.body_length_m, params.body_width_m);
   for (std::size_t i = 0; i < params.cameras.size(); ++i) {
     cameras_.push_back(std::make_unique<SimCamera>(
         *this, params.cameras[i], params.seed ^ (0x2545f4914f6cdd1dULL * (i + 1))));

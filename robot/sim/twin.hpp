@@ -90,6 +90,11 @@ struct TwinParams {
   /// stem under the rim): the chamber then exchanges air with the outside
   /// until it is lifted. Drawn per seating from its own stream of the seed [-].
   double seat_leak_probability = 0.0;
+  /// The true collars lie this far from where the site file (the survey)
+  /// puts them, per axis, 1 sigma, drawn per ring from its own stream of the
+  /// seed: an RTK pole survey is good to 1-2 cm, a tape in a lab to a few
+  /// millimetres. The robot only knows the survey [m].
+  double ring_survey_sigma_m = 0.0;
 
   std::vector<std::string> validate() const;
 };
@@ -149,6 +154,12 @@ class Twin final : public hal::DeviceSet {
   void step(time::Time now) override;
 
   const GroundTruth& ground_truth() const { return truth_; }
+
+  /// The world as it truly is: the site with its rings where they truly lie
+
+  /// (ring_survey_sigma_m from the site file's survey). For grading only.
+
+  const site::Site& world() const { return world_; }
   /// Test access to inject lift faults and read the true chamber state.
   SimLift& sim_lift() { return *lift_; }
   /// The next `n` seatings on a collar leak (vegetation under the rim),

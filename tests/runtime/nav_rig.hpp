@@ -81,8 +81,15 @@ struct NavRig {
       if (r.name == name) return r;
     throw std::runtime_error("no ring " + name);
   }
+  /// Where the ring truly is: the twin's world (the profile moves each
+  /// collar from the site file's survey by sim.ring_survey_sigma_m).
+  const site::Ring& true_ring(const std::string& name) const {
+    for (const auto& r : twin->world().rings)
+      if (r.name == name) return r;
+    throw std::runtime_error("no ring " + name + " in the twin's world");
+  }
   /// Lowers the chamber (a sampling cycle) and returns where it touched
-  /// down: the true distance from the rim's centre to the ring's [m], or
+  /// down: the true distance from the rim's centre to the true ring's [m], or
   /// NaN when it never rested.
   double lower_and_measure(const std::string& name) {
     if (!handle().post(Sample{name}).accepted) return std::nan("");
@@ -90,7 +97,7 @@ struct NavRig {
       robot->run_for(std::chrono::milliseconds(100));
     if (!twin->ground_truth().chamber_resting) return std::nan("");
     sealed = twin->ground_truth().chamber_sealed;
-    return (twin->ground_truth().p_map_chamber - ring(name).p_map).norm();
+    return (twin->ground_truth().p_map_chamber - true_ring(name).p_map).norm();
   }
   bool sealed = false;
 

@@ -250,6 +250,55 @@ TEST(TwinGimbal, TheChamberHangsPlumbSoATiltedBodySwingsItSideways) {
   EXPECT_NEAR(t.p_map_chamber.y(), -pivot * std::sin(std::atan(0.2)), 0.01);
 }
 
+// The site file is a survey: the true collars lie off it by the profile's
+// sigma, per axis, seeded; the chamber meets the true collar, not the
+// surveyed one. With sigma 0 the world is the survey.
+TEST(TwinWorld, TheTrueCollarsLieOffTheSurveyByItsSigmaAndTheChamberMeetsTheTrueOne) {
+  site::Site survey = open_site();
+  for (int i = 0; i < 400; ++i)
+    survey.rings.push_back({"R" + std::to_string(i), {-10.0 + (i % 20), -10.0 + (i / 20)}});
+  auto offsets = [&](std::uint64_t seed, double sigma) {
+    TwinParams p;
+    p.seed = seed;
+    p.ring_survey_sigma_m = sigma;
+    const Twin twin(p, {}, {0, 0, 0}, survey);
+    std::vector<geometry::Vec2> d;
+    for (std::size_t i = 0; i < survey.rings.size(); ++i)
+      d.push_back(twin.world().rings[i].p_map - survey.rings[i].p_map);
+    return d;
+  };
+  const auto a = offsets(1, 0.015);
+  double sx = 0.0, sy = 0.0, mx = 0.0, my = 0.0;
+  for (const auto& d : a) {
+    mx += d.x() / a.size();
+    my += d.y() / a.size();
+    sx += d.x() * d.x() / a.size();
+    sy += d.y() * d.y() / a.size();
+  }
+  EXPECT_NEAR(std::sqrt(sx), 0.015, 0.0015);
+  EXPECT_NEAR(std::sqrt(sy), 0.015, 0.0015);
+  EXPECT_NEAR(mx, 0.0, 0.0025);
+  EXPECT_NEAR(my, 0.0, 0.0025);
+  EXPECT_EQ(offsets(1, 0.015), a);  // seeded
+  EXPECT_NE(offsets(2, 0.015), a);
+  for (const auto& d : offsets(1, 0.0)) EXPECT_EQ(d, geometry::Vec2::Zero());
+
+  // The chamber hangs over the survey of R0; the twin measures it from the true R0.
+  TwinParams p;
+  p.seed = 3;
+  p.ring_survey_sigma_m = 0.03;
+  site::Site one = open_site();
+  one.rings.push_back({"R0", {2.0, 1.0}});
+  Twin twin(p, {}, {2.0 - p.tcp_offset_x_m, 1.0, 0.0}, one);
+  twin.step(Time{0});
+  twin.step(Time{0} + std::chrono::milliseconds(4));
+  const auto& t = twin.ground_truth();
+  const double true_offset = (twin.world().rings[0].p_map - one.rings[0].p_map).norm();
+  ASSERT_GT(true_offset, 0.005);
+  EXPECT_NEAR((t.p_map_chamber - one.rings[0].p_map).norm(), 0.0, 1e-3);
+  EXPECT_NEAR(t.tcp_radial_error_m, true_offset, 1e-3);
+}
+
 TEST(ScriptedRoute, Loop7mIsAClosedSevenMetreLoop) {
   const auto route = scripted_route("loop7m", {1.0, 2.0, 0.3});
   ASSERT_GT(route.size(), 100u);
