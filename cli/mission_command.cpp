@@ -142,7 +142,9 @@ int run_simulate_mission(const MissionCli& cli) {
                      {"wall_seconds", res.wall_seconds},
                      {"realtime_factor", res.realtime_factor},
                      {"battery_used_wh", res.battery_used_wh},
-                     {"distance_m", res.distance_m}};
+                     {"distance_m", res.distance_m},
+                     {"max_map_error_m", res.max_map_error_m},
+                     {"final_map_error_m", res.final_map_error_m}};
   if (writer) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : res.contacts)
@@ -162,9 +164,11 @@ int run_simulate_mission(const MissionCli& cli) {
     }
     std::printf(
         "%d of %zu sealed, %d collisions, %d no-go entries, %.0f s simulated in %.1f s "
-        "(%.0fx real time), %.1f Wh\n",
+        "(%.0fx real time), %.1f Wh; map estimate off the truth by %.3f m at worst, %.3f m "
+        "at the end\n",
         res.sealed, res.rings.size(), res.collisions, res.no_go_entries, res.sim_seconds,
-        res.wall_seconds, res.realtime_factor, res.battery_used_wh);
+        res.wall_seconds, res.realtime_factor, res.battery_used_wh, res.max_map_error_m,
+        res.final_map_error_m);
   }
   return res.status == "completed" ? 0 : 1;
 }
@@ -178,6 +182,7 @@ int run_mission_bench(const MissionBenchCli& cli) {
   }
   std::vector<double> placement_mm;
   std::vector<double> realtime;
+  std::vector<double> map_error_m;  // each mission's worst
   int rings = 0, sealed = 0, completed = 0, contacts = 0, reseated = 0;
   double sim_s = 0.0, wall_s = 0.0;
   nlohmann::json missions = nlohmann::json::array();
@@ -212,11 +217,13 @@ int run_mission_bench(const MissionBenchCli& cli) {
     sim_s += res.sim_seconds;
     wall_s += res.wall_seconds;
     realtime.push_back(res.realtime_factor);
+    map_error_m.push_back(res.max_map_error_m);
     missions.push_back({{"seed", seed},
                         {"status", res.status},
                         {"sealed", mission_sealed},
                         {"rings", res.rings.size()},
                         {"worst_placement_mm", worst_mm},
+                        {"max_map_error_m", res.max_map_error_m},
                         {"contacts", res.contacts.size()}});
     if (!cli.json)
       std::fprintf(stderr, "mission %d/%d (seed %lld): %s, %d of %zu sealed, worst %.1f mm\n",
@@ -245,6 +252,9 @@ int run_mission_bench(const MissionBenchCli& cli) {
         {"p95", number_or_null(quantile(placement_mm, 0.95))},
         {"max", number_or_null(quantile(placement_mm, 1.0))},
         {"n", placement_mm.size()}}},
+      {"max_map_error_m",
+       {{"median", number_or_null(quantile(map_error_m, 0.5))},
+        {"max", number_or_null(quantile(map_error_m, 1.0))}}},
       {"target", {{"placement_mean_mm", target_mm}, {"sealed_share", 1.0}, {"met", met}}},
       {"sim_seconds", sim_s},
       {"wall_seconds", wall_s},
@@ -259,6 +269,8 @@ int run_mission_bench(const MissionBenchCli& cli) {
                 cli.missions, rings, 100.0 * sealed_share, mean, quantile(placement_mm, 0.5),
                 quantile(placement_mm, 0.95), quantile(placement_mm, 1.0), contacts,
                 met ? "met" : "missed");
+    std::printf("map estimate off the truth, each mission's worst: median %.3f m, max %.3f m\n",
+                quantile(map_error_m, 0.5), quantile(map_error_m, 1.0));
   }
   return 0;
 }

@@ -63,11 +63,19 @@ robot:
       accel_sigma_mps2: 0.05
       odometry_timeout_s: 0.5
       imu_timeout_s: 0.1
+    # Rings registered by perception are surveyed landmarks: where the robot
+    # sees one against where the site puts it corrects the map pose (position
+    # and yaw). Indoors, on odometry alone, this is what bounds the drift.
+    ring_landmarks:
+      enabled: true
+      sigma_m: 0.015                 # the survey (RTK pole: 1-2 cm) and the registration, per axis [m]
+      sigma_per_m: 0.02              # odometry from the capture to the fusion, per metre driven
     position_ukf:                    # + AHRS attitude + dual-antenna RTK -> pose in map
       attitude_sigma_deg: 0.05
       float_inflation: 3.0           # RTK float: the receiver's accuracies times this
       gate_position: 16.27           # chi-square 99.9 %, 3 dof: a 1 m jump at RTK fixed is rejected
       gate_heading: 10.83            # chi-square 99.9 %, 1 dof
+      gate_landmark: 13.82           # chi-square 99.9 %, 2 dof: a registered ring against its survey
       gate_after_outage: 1.0e4       # the first fixes after an outage may correct a drift
       recovery_window_s: 3.0
       gnss_timeout_s: 1.0            # no accepted fix for this long is an outage
@@ -329,6 +337,7 @@ sim:
   #          float_sigma_m, outages_s: [[start_s, end_s]], float_windows_s: [...]}
   #   camera: {depth_noise_per_m2, hole_fraction, edge_hole_fraction, edge_threshold,
   #            sun_variation, sun_elevation_deg, rgb_noise}
+  #   ring_survey_sigma_m: the true collars this far (1 sigma per axis) from the site file
   battery:
     capacity_ah: 35            # 24 V 35 Ah Li-ion pack (paper)
     full_v: 29.4               # 7S open-circuit voltage, full

@@ -46,13 +46,16 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     if (g.chamber_resting && !resting && m.current >= 0 &&
         m.current < static_cast<int>(std::min(truth.size(), m.rings.size()))) {
       auto& r = truth[static_cast<std::size_t>(m.current)];
-      for (const auto& ring : opt.site.rings) {
+      for (const auto& ring : twin.world().rings) {
         if (ring.name != m.rings[static_cast<std::size_t>(m.current)].ring) continue;
         r.placement_error_mm = 1e3 * (g.p_map_chamber - ring.p_map).norm();
         r.sealed = g.chamber_sealed;
       }
     }
     resting = g.chamber_resting;
+    const geometry::Vec2 p_est = h.telemetry().p_map_base.head<2>();
+    res.final_map_error_m = (p_est - geometry::Vec2(g.T_map_base.x, g.T_map_base.y)).norm();
+    res.max_map_error_m = std::max(res.max_map_error_m, res.final_map_error_m);
     for (auto& c : twin.take_contacts()) {
       res.contacts.push_back(
           {time::to_seconds(c.stamp),

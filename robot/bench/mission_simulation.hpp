@@ -55,6 +55,10 @@ struct MissionSimulationResult {
   double realtime_factor = 0.0;  ///< simulated over wall seconds
   double battery_used_wh = 0.0;  ///< the twin's battery model
   double distance_m = 0.0;       ///< driven, by the twin's truth [m]
+  /// The map estimate against the truth, in the plane, sampled every 0.1 s:
+  /// the worst over the run and at its end [m].
+  double max_map_error_m = 0.0;
+  double final_map_error_m = 0.0;
   /// Every contact and no-go entry: when, what, and the mission's state then.
   struct Contact {
     double t_s = 0.0;

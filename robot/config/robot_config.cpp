@@ -157,7 +157,11 @@ void read_localization(YamlReader& r, const YAML::Node& n,
   const std::string p = "robot.localization";
   r.read_fields(
       n, p, {{"output_rate_hz", &out.output_rate_hz}, {"accel_range_mps2", &out.accel_range_mps2}},
-      {"velocity_ukf", "position_ukf"});
+      {"velocity_ukf", "position_ukf", "ring_landmarks"});
+  r.read_fields(child(n, "ring_landmarks"), p + ".ring_landmarks",
+                {{"enabled", &out.ring_landmarks.enabled},
+                 {"sigma_m", &out.ring_landmarks.sigma_m},
+                 {"sigma_per_m", &out.ring_landmarks.sigma_per_m}});
   auto& v = out.velocity;
   r.read_fields(child(n, "velocity_ukf"), p + ".velocity_ukf",
                 {{"odom_vx_sigma_mps", &v.odom_vx_sigma_mps},
@@ -178,6 +182,7 @@ void read_localization(YamlReader& r, const YAML::Node& n,
                  {"float_inflation", &q.float_inflation},
                  {"gate_position", &q.gate_position},
                  {"gate_heading", &q.gate_heading},
+                 {"gate_landmark", &q.gate_landmark},
                  {"gate_after_outage", &q.gate_after_outage},
                  {"recovery_window_s", &q.recovery_window_s},
                  {"gnss_timeout_s", &q.gnss_timeout_s},

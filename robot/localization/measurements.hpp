@@ -29,4 +29,16 @@ struct GnssFix {
   double heading_acc_rad = 1.0;
 };
 
+/// A surveyed landmark seen by the robot (a ring registered by perception):
+/// where the robot sees it, in base_link, and where the site's survey puts
+/// it. Only its horizontal position in map is used (the survey has no height).
+struct LandmarkFix {
+  time::Time stamp{0};                                      ///< on the robot clock
+  geometry::Vec3 p_base_landmark = geometry::Vec3::Zero();  ///< seen, base_link at `stamp` [m]
+  geometry::Vec2 p_map_landmark = geometry::Vec2::Zero();   ///< surveyed, map [m]
+  /// Horizontal, per axis: the survey, the registration and the odometry
+  /// that carried the sighting to `stamp` [m].
+  double sigma_m = 0.01;
+};
+
 }  // namespace we::localization

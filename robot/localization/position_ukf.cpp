@@ -30,6 +30,7 @@ std::vector<std::string> PositionUkfParams::validate() const {
   require_positive(e, "min_position_sigma_m", min_position_sigma_m);
   require_positive(e, "gate_position", gate_position);
   require_positive(e, "gate_heading", gate_heading);
+  require_positive(e, "gate_landmark", gate_landmark);
   require_positive(e, "gate_after_outage", gate_after_outage);
   common::require_non_negative(e, "recovery_window_s", recovery_window_s);
   require_positive(e, "gnss_timeout_s", gnss_timeout_s);
@@ -178,13 +179,15 @@ void PositionUkf::add_attitude(time::Time stamp, double roll, double pitch) {
   add(stamp, AttitudeMeas{roll, pitch});
 }
 
-void PositionUkf::add_gnss(const GnssFix& fix) {
-  // The smoothed output must not see the correction as a jump: what the fix
-  // changes, at the filter's present time, goes into the output offset.
+void PositionUkf::add_gnss(const GnssFix& fix) { add_correction(fix.stamp, fix); }
+
+void PositionUkf::add_landmark(const LandmarkFix& fix) { add_correction(fix.stamp, fix); }
+
+void PositionUkf::add_correction(time::Time stamp, Measurement m) {
   const State before = ukf_.x();
   const time::Time t_before = t_;
   const auto reinitialisations = stats_.reinitialisations;
-  add(fix.stamp, fix);
+  add(stamp, std::move(m));
   if (stats_.reinitialisations != reinitialisations) return;  // the output restarts too
   const State expected = propagate(before, time::to_seconds(t_ - t_before));
   const State& after = ukf_.x();
@@ -260,6 +263,8 @@ void PositionUkf::fuse_one(time::Time stamp, const Measurement& m) {
     ukf_.update<2>([](const State& x) { return Eigen::Vector2d(x(3), x(4)); },
                    Eigen::Vector2d(a->roll, a->pitch), Eigen::Matrix2d::Identity() * s * s,
                    {true, true});
+  } else if (const auto* l = std::get_if<LandmarkFix>(&m)) {
+    fuse_landmark(*l);
   } else {
     fuse_gnss(stamp, std::get<GnssFix>(m));
   }
@@ -363,6 +368,28 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
       Eigen::Matrix<double, 1, 1>(fix.yaw_baseline_rad), Eigen::Matrix<double, 1, 1>(sy * sy),
       {true}, recovering ? params_.gate_after_outage : params_.gate_heading);
   if (rh.accepted && !replaying_) ++stats_.headings_accepted;
+}
+
+// The landmark seen, carried into map by the state's pose and full attitude
+// (so the drop from the camera to the ground tilts with the body, and the
+// survey needs no height), against its survey in the plane. A sighting at a
+// lever of about 0.5 m ahead makes the yaw observable together with the
+// position.
+void PositionUkf::fuse_landmark(const LandmarkFix& fix) {
+  const Vec3 seen = fix.p_base_landmark;
+  AttitudeCache cache;
+  const double s2 = fix.sigma_m * fix.sigma_m;
+  const auto r = ukf_.update<2>(
+      [&seen, &cache](const State& x) {
+        return Eigen::Vector2d((x.head<3>() + cache.at(x).R * seen).head<2>());
+      },
+      Eigen::Vector2d(fix.p_map_landmark), Eigen::Matrix2d::Identity() * s2, {},
+      params_.gate_landmark);
+  if (replaying_) return;
+  if (r.accepted)
+    ++stats_.landmarks_accepted;
+  else
+    ++stats_.landmarks_rejected;
 }
 
 // The pose from the fix itself: base_link is the antenna less the lever arm

@@ -36,6 +36,7 @@ struct PositionUkfParams {
   double min_position_sigma_m = 0.005;
   double gate_position = 16.27;    ///< chi-square, 3 dof, 99.9 %
   double gate_heading = 10.83;     ///< chi-square, 1 dof, 99.9 %
+  double gate_landmark = 13.82;    ///< chi-square, 2 dof, 99.9 %
   double gate_after_outage = 1e4;  ///< wider gate for the first fixes after an outage
   double recovery_window_s = 3.0;  ///< how long after an outage the wider gate holds
   double gnss_timeout_s = 1.0;     ///< no accepted fix for this long is an outage
@@ -64,7 +65,8 @@ struct PositionUkfParams {
 /// The position UKF: the 3D pose in `map` from the velocity UKF's twist with
 /// the accelerometer sample of the same instant, the AHRS roll and pitch, and
 /// the dual-antenna RTK fix: the main antenna's position through its lever
-/// arm, and the moving-base heading (used only when valid and RTK fixed).
+/// arm, and the moving-base heading (used only when valid and RTK fixed);
+/// and surveyed landmarks (rings registered by perception).
 ///
 /// States: robot_localization's 15 (position, roll/pitch/yaw, body velocity,
 /// body rates, body acceleration) and three of the tracks' slip, which RTK
@@ -103,10 +105,12 @@ class PositionUkf {
     std::size_t gnss_rejected = 0;  ///< failed the gate
     std::size_t gnss_ignored = 0;   ///< no fix, or no heading to use
     std::size_t headings_accepted = 0;
-    std::size_t replays = 0;            ///< late measurements that rewound the filter
-    std::size_t too_late = 0;           ///< older than the history: dropped
-    std::size_t resets = 0;             ///< covariance restarted after a numerical failure
-    std::size_t reinitialisations = 0;  ///< restarted from RTK after reinit_after_s of rejections
+    std::size_t landmarks_accepted = 0;
+    std::size_t landmarks_rejected = 0;  ///< failed the gate
+    std::size_t replays = 0;             ///< late measurements that rewound the filter
+    std::size_t too_late = 0;            ///< older than the history: dropped
+    std::size_t resets = 0;              ///< covariance restarted after a numerical failure
+    std::size_t reinitialisations = 0;   ///< restarted from RTK after reinit_after_s of rejections
   };
 
   /// Throws std::invalid_argument for invalid params.
@@ -121,6 +125,10 @@ class PositionUkf {
                  const std::optional<geometry::Vec3>& specific_force = std::nullopt);
   void add_attitude(time::Time stamp, double roll, double pitch);
   void add_gnss(const GnssFix& fix);
+  /// A surveyed landmark seen from base_link: the pose moves so that the
+  /// landmark seen lands on its survey (position and yaw, through the lever
+  /// of the sighting). Indoors, without GNSS, this is what bounds the drift.
+  void add_landmark(const LandmarkFix& fix);
 
   /// The smoothed output, predicted to `now` (call it at the output rate, 20 Hz).
   Estimate estimate(time::Time now);
@@ -137,7 +145,7 @@ class PositionUkf {
   struct AttitudeMeas {
     double roll, pitch;
   };
-  using Measurement = std::variant<TwistMeas, AttitudeMeas, GnssFix>;
+  using Measurement = std::variant<TwistMeas, AttitudeMeas, GnssFix, LandmarkFix>;
   struct Entry {
     time::Time stamp;
     Measurement m;
@@ -152,6 +160,11 @@ class PositionUkf {
   Cov initial_covariance(double position_sigma_m, double yaw_sigma_rad) const;
   void fuse_twist(const TwistMeas& t);
   void fuse_gnss(time::Time stamp, const GnssFix& fix);
+  void fuse_landmark(const LandmarkFix& fix);
+  /// add() for a measurement that corrects the pose (GNSS, a landmark): what
+  /// it changes at the filter's present time goes into the output offset,
+  /// so the smoothed output never jumps.
+  void add_correction(time::Time stamp, Measurement m);
   void reinitialise(const GnssFix& fix);
   /// After a reinitialisation: the history holds the diverged states, so it
   /// restarts with this measurement (true), and nothing is replayed.

@@ -27,6 +27,8 @@ std::vector<std::string> LocalizationParams::validate() const {
   common::require_positive(errors, "output_rate_hz", output_rate_hz);
   common::require_positive(errors, "twist_rate_hz", twist_rate_hz);
   common::require_positive(errors, "accel_range_mps2", accel_range_mps2);
+  common::require_positive(errors, "ring_landmarks.sigma_m", ring_landmarks.sigma_m);
+  common::require_non_negative(errors, "ring_landmarks.sigma_per_m", ring_landmarks.sigma_per_m);
   return errors;
 }
 
@@ -105,6 +107,21 @@ void LocalizationPipeline::on_gnss(const std::vector<hal::drivers::GnssMessage>&
       }
     }
   }
+}
+
+bool LocalizationPipeline::on_ring_landmark(const geometry::Vec3& p_odom_ring,
+                                            const geometry::Isometry3& T_odom_base_capture,
+                                            const geometry::Vec2& p_map_survey) {
+  if (!params_.ring_landmarks.enabled || !last_imu_) return false;
+  const geometry::Isometry3 T_odom_base = odometry_.pose();  // at the newest IMU sample
+  const double driven = (T_odom_base.translation() - T_odom_base_capture.translation()).norm();
+  localization::LandmarkFix fix;
+  fix.stamp = last_imu_->stamp;
+  fix.p_base_landmark = T_odom_base.inverse() * p_odom_ring;
+  fix.p_map_landmark = p_map_survey;
+  fix.sigma_m = params_.ring_landmarks.sigma_m + params_.ring_landmarks.sigma_per_m * driven;
+  timed(update_ns_, updates_, [&] { position_.add_landmark(fix); });
+  return true;
 }
 
 void LocalizationPipeline::emit_fix(const hal::drivers::UbxNavPvt& pvt,

@@ -25,6 +25,17 @@ struct LocalizationParams {
   /// The accelerometer's full scale (PhidgetSpatial 1044: +-8 g). A sample
   /// at it is clipped, not a measurement: both UKFs use its gyro alone [m/s^2].
   double accel_range_mps2 = 8.0 * localization::kStandardGravity;
+  /// Rings registered by perception correct the map pose: they are
+  /// surveyed landmarks (the paper's recovery "using computer-vision
+  /// feedback"). Indoors, with odometry alone, they bound the drift.
+  struct RingLandmarks {
+    bool enabled = true;
+    double sigma_m =
+        0.015;  ///< the survey (an RTK pole: 1-2 cm) and the registration, per axis [m]
+    /// The odometry that carries a sighting from its capture to the fusion,
+    /// per metre driven in between [m/m].
+    double sigma_per_m = 0.02;
+  } ring_landmarks;
 
   std::vector<std::string> validate() const;
 };
@@ -49,6 +60,14 @@ class LocalizationPipeline {
   void on_imu(const std::vector<hal::ImuSample>& samples);
   /// Decoded messages that arrived at `arrival` on the robot clock.
   void on_gnss(const std::vector<hal::drivers::GnssMessage>& messages, time::Time arrival);
+  /// A surveyed ring seen at `p_odom_ring` (through odom at its capture, when
+  /// base_link was at `T_odom_base_capture`). It is carried by the odometry
+  /// to the newest IMU sample and fused there: no rewind of the position
+  /// UKF, and the odometry of a fraction of a second adds little (its error
+  /// goes into the sigma). False when it was not fused (off, or no IMU yet).
+  bool on_ring_landmark(const geometry::Vec3& p_odom_ring,
+                        const geometry::Isometry3& T_odom_base_capture,
+                        const geometry::Vec2& p_map_survey);
 
   localization::PositionUkf::Estimate estimate(time::Time now) { return position_.estimate(now); }
   /// odom -> base_link: the velocity UKF's twist integrated in 3D.

@@ -507,6 +507,7 @@ void Robot::publish(const RingObservation& o, time::Time now) {
   if (o.detected && !o.ring.empty() && mode_ == RobotMode::kNavigating) {
     sightings_.push_back({o.ring, o.T_odom_ring.translation().head<2>(), o.stamp_s, o.registered});
   }
+  if (o.registered && !o.ring.empty()) correct_from_ring(o);
   // One event when what is seen changes (another ring, or registration won
   // or lost), not one per frame.
   const bool changed = !last_observation_ || last_observation_->ring != o.ring ||
@@ -528,6 +529,20 @@ void Robot::publish(const RingObservation& o, time::Time now) {
                   o.ring.c_str(), 100.0 * o.survey_offset_m, o.message.c_str());
     emit(EventLevel::kWarning, "perception", text, now);
   }
+}
+
+// A registered ring is a surveyed landmark: where the robot sees it against
+// where the site says it is corrects the map pose. Only registrations (a
+// centroid guess is off by centimetres), and only rings of the site.
+void Robot::correct_from_ring(const RingObservation& o) {
+  const auto ring = std::find_if(site_.rings.begin(), site_.rings.end(),
+                                 [&o](const site::Ring& r) { return r.name == o.ring; });
+  const auto T_base_camera = frames_.lookup("base_link", perception_frame_);
+  if (ring == site_.rings.end() || !T_base_camera) return;
+  // base_link at the capture, from the sighting itself: odom -> camera -> base.
+  const geometry::Isometry3 T_odom_base_capture =
+      o.T_odom_ring * o.T_camera_ring.inverse() * T_base_camera->inverse();
+  localization_.on_ring_landmark(o.T_odom_ring.translation(), T_odom_base_capture, ring->p_map);
 }
 
 void Robot::on_telemetry(time::Time now) {

@@ -130,6 +130,7 @@ class Robot {
   void on_imu(time::Time now);
   void on_gnss(time::Time now);
   void on_localization(time::Time now);
+  void correct_from_ring(const RingObservation& o);
   void on_perception(time::Time now);
   void publish(const RingObservation& o, time::Time now);
   navigation::NavInputs navigation_inputs(time::Time now) const;

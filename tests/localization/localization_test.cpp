@@ -1,10 +1,13 @@
 // The velocity and position UKFs and the localization pipeline.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <random>
+#include <tuple>
+#include <vector>
 
 #include "robot/geometry/angles.hpp"
 #include "robot/localization/odometry_3d.hpp"
@@ -99,6 +102,58 @@ TEST(PositionUkf, NoFixIsIgnoredFloatIsTrustedLessAndHeadingNeedsRtkFixed) {
   run.twist(ukf, 0.04);
   ukf.add_gnss(run.fix_at(0.04));
   EXPECT_EQ(ukf.stats().headings_accepted, 1u);
+}
+
+// Indoors, no GNSS: the filter starts 29 cm and 3 deg off (odometry drift
+// from an earlier leg). Rings registered ahead, seen from base_link, pull
+// the pose onto the survey, position and yaw; the smoothed output gets
+// there in steps, never in a jump; a sighting 1 m from the survey (a
+// wrong association) is turned away by the gate once the pose is good.
+TEST(PositionUkf, RegisteredRingsPullADriftedPoseOntoTheirSurvey) {
+  StraightRun run;
+  const std::vector<geometry::Vec2> rings = {{1.5, 0.3}, {3.5, -0.3}, {5.5, 0.2}};
+  auto drive = [&](bool with_landmarks) {
+    PositionUkf ukf(run.params, geometry::make_isometry({0.25, -0.15, 0}, {0, 0, 0.05}));
+    double max_step = 0.0;
+    geometry::Vec3 last_out = ukf.estimate(Time(0)).T_map_base.translation();
+    for (int k = 0; k <= 500; ++k) {  // 10 s at 0.5 m/s
+      const double t = 0.02 * k;
+      run.twist(ukf, t);
+      if (with_landmarks && k % 25 == 0) {  // perception at 2 Hz
+        for (const auto& r : rings) {
+          const geometry::Vec3 p_base(r.x() - run.p_base(t).x(), r.y(), -0.05);
+          if (p_base.x() < 0.4 || p_base.x() > 1.0) continue;  // in the camera's view
+          ukf.add_landmark({time::from_seconds(t), p_base, r, 0.01});
+        }
+      }
+      if (k % 5 == 0) {  // the output at 10 Hz here
+        const geometry::Vec3 out = ukf.estimate(time::from_seconds(t)).T_map_base.translation();
+        max_step = std::max(max_step, (out - last_out).norm() - 0.5 * 0.1);
+        last_out = out;
+      }
+    }
+    const auto e = ukf.estimate(time::from_seconds(10.0));
+    const double yaw = geometry::rpy_from_rotation(e.T_map_base.linear()).yaw;
+    return std::tuple((ukf.state().head<2>() - run.p_base(10.0).head<2>()).norm(),
+                      std::abs(ukf.state()(5)), std::abs(yaw), max_step, ukf.stats());
+  };
+  const auto [dead_reckoning_error, dr_yaw, dr_out_yaw, dr_step, dr_stats] = drive(false);
+  EXPECT_GT(dead_reckoning_error, 0.05);  // nothing else corrects it
+  EXPECT_GT(dr_yaw, 0.04);
+  const auto [error, yaw, out_yaw, step, stats] = drive(true);
+  EXPECT_LT(error, 0.02);
+  EXPECT_LT(yaw, geometry::deg_to_rad(0.5));
+  EXPECT_LT(out_yaw, geometry::deg_to_rad(1.0));
+  EXPECT_LE(step, run.params.max_output_step_m + 1e-3);  // the output never jumps
+  EXPECT_GE(stats.landmarks_accepted, 6u);
+  EXPECT_EQ(stats.landmarks_rejected, 0u);
+
+  PositionUkf ukf(run.params, geometry::make_isometry({0.0, 0.0, 0}, {}), 0.01, 0.002);
+  for (int k = 0; k <= 50; ++k) run.twist(ukf, 0.02 * k);
+  const geometry::Vec3 before = ukf.state().head<3>();
+  ukf.add_landmark({time::from_seconds(1.0), {0.6, 0.0, -0.05}, {1.5 + 1.0, 0.0}, 0.01});
+  EXPECT_EQ(ukf.stats().landmarks_rejected, 1u);
+  EXPECT_EQ((ukf.state().head<3>() - before).norm(), 0.0);
 }
 
 TEST(PositionUkf, ALateEpochIsReplayedAndEqualsFusingItInOrder) {

@@ -46,6 +46,33 @@ TEST_P(NavigationOnProfile, DrivesToARingAndPutsTheChamberOverIt) {
 
 INSTANTIATE_TEST_SUITE_P(Profiles, NavigationOnProfile, ::testing::Values("indoor", "outdoor"));
 
+// Indoors, no GNSS: the robot starts believing it is 12 cm left of where
+// it truly is (the odometry drift of an earlier leg, in effect). Driving to
+// R2 it registers the collar; the ring, a surveyed landmark, moves the map
+// estimate onto the truth. Without the landmark update the error stays.
+TEST(Navigation, ARegisteredRingCorrectsAMapEstimateThatStartedOff) {
+  auto error_after = [](bool landmarks) {
+    NavRig rig(
+        "indoor", 4, {},
+        [landmarks](config::RobotConfig& c) {
+          c.robot.localization.ring_landmarks.enabled = landmarks;
+        },
+        nullptr, [](site::Site& s) { s.start_pose.y += 0.12; });
+    const auto nav = rig.navigate({"R2", std::nullopt, true});
+    EXPECT_EQ(nav.outcome, "reached") << nav.message;
+    EXPECT_EQ(nav.targeting, "registered");
+    const auto& g = rig.twin->ground_truth();
+    const geometry::Vec2 p_est = rig.handle().telemetry().p_map_base.head<2>();
+    return (p_est - geometry::Vec2(g.T_map_base.x, g.T_map_base.y)).norm();
+  };
+  const double with = error_after(true);
+  const double without = error_after(false);
+  std::printf("map estimate off the truth at R2: %.1f mm with ring landmarks, %.1f mm without\n",
+              1e3 * with, 1e3 * without);
+  EXPECT_LT(with, 0.03);
+  EXPECT_GT(without, 0.09);
+}
+
 // An obstacle lands on the path (the operator marks it; the twin puts a
 // post there): the robot stops before it and the replan goes round it.
 TEST(Navigation, AnObstacleDroppedOnThePathIsAvoidedByAReplan) {
