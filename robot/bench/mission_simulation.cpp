@@ -46,9 +46,8 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     if (g.chamber_resting && !resting && m.current >= 0 &&
         m.current < static_cast<int>(std::min(truth.size(), m.rings.size()))) {
       auto& r = truth[static_cast<std::size_t>(m.current)];
-      for (const auto& ring : twin.world().rings) {
-        if (ring.name != m.rings[static_cast<std::size_t>(m.current)].ring) continue;
-        r.placement_error_mm = 1e3 * (g.p_map_chamber - ring.p_map).norm();
+      if (const auto* ring = twin.true_ring(m.rings[static_cast<std::size_t>(m.current)].ring)) {
+        r.placement_error_mm = 1e3 * (g.p_map_chamber - ring->p_map).norm();
         r.sealed = g.chamber_sealed;
       }
     }

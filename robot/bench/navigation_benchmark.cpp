@@ -37,13 +37,6 @@ struct Stats {
   }
 };
 
-// Where the ring truly is: the twin's world, not the survey the robot knows.
-geometry::Vec2 true_ring(const sim::Twin& twin, const std::string& name) {
-  for (const auto& r : twin.world().rings)
-    if (r.name == name) return r.p_map;
-  throw std::logic_error("navigation bench: no ring " + name + " in the twin's world");
-}
-
 // A seeded start where the footprint is free at every heading, at least a
 // metre from the target ring, within the rings' extent grown by `margin`.
 bool draw_start(std::mt19937_64& rng, const mapping::FootprintChecker& checker,
@@ -140,7 +133,8 @@ NavigationBenchmarkResult run_navigation_benchmark(const NavigationBenchmarkOpti
         robot.run_for(milliseconds(100));
       if (twin.ground_truth().chamber_resting) {
         const auto& g = twin.ground_truth();
-        m.tcp_truth_error_mm = 1e3 * (g.p_map_chamber - true_ring(twin, ring.name)).norm();
+        // Against where the ring truly is, not the survey the robot knows.
+        m.tcp_truth_error_mm = 1e3 * (g.p_map_chamber - twin.true_ring(ring.name)->p_map).norm();
         m.tcp_error_mm = 1e3 * (g.p_map_chamber - true_target).norm();
         m.sealed = g.chamber_sealed;
       }

@@ -109,10 +109,10 @@ void LocalizationPipeline::on_gnss(const std::vector<hal::drivers::GnssMessage>&
   }
 }
 
-bool LocalizationPipeline::on_ring_landmark(const geometry::Vec3& p_odom_ring,
+void LocalizationPipeline::on_ring_landmark(const geometry::Vec3& p_odom_ring,
                                             const geometry::Isometry3& T_odom_base_capture,
                                             const geometry::Vec2& p_map_survey) {
-  if (!params_.ring_landmarks.enabled || !last_imu_) return false;
+  if (!params_.ring_landmarks.enabled || !last_imu_) return;
   const geometry::Isometry3 T_odom_base = odometry_.pose();  // at the newest IMU sample
   const double driven = (T_odom_base.translation() - T_odom_base_capture.translation()).norm();
   localization::LandmarkFix fix;
@@ -121,7 +121,6 @@ bool LocalizationPipeline::on_ring_landmark(const geometry::Vec3& p_odom_ring,
   fix.p_map_landmark = p_map_survey;
   fix.sigma_m = params_.ring_landmarks.sigma_m + params_.ring_landmarks.sigma_per_m * driven;
   timed(update_ns_, updates_, [&] { position_.add_landmark(fix); });
-  return true;
 }
 
 void LocalizationPipeline::emit_fix(const hal::drivers::UbxNavPvt& pvt,

@@ -64,8 +64,9 @@ class LocalizationPipeline {
   /// base_link was at `T_odom_base_capture`). It is carried by the odometry
   /// to the newest IMU sample and fused there: no rewind of the position
   /// UKF, and the odometry of a fraction of a second adds little (its error
-  /// goes into the sigma). False when it was not fused (off, or no IMU yet).
-  bool on_ring_landmark(const geometry::Vec3& p_odom_ring,
+  /// goes into the sigma). Nothing happens when ring_landmarks is off or no
+  /// IMU sample has come yet.
+  void on_ring_landmark(const geometry::Vec3& p_odom_ring,
                         const geometry::Isometry3& T_odom_base_capture,
                         const geometry::Vec2& p_map_survey);
 

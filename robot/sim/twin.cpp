@@ -217,6 +217,12 @@ void Twin::teleport(const geometry::Pose2& T_map_base) {
   locate_chamber();
 }
 
+const site::Ring* Twin::true_ring(const std::string& name) const {
+  for (const auto& r : world_.rings)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
 void Twin::add_obstacle(const site::Obstacle& obstacle) {
   world_.sim.obstacles.push_back(obstacle);
   contacts_->add_obstacle(obstacle);

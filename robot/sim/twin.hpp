@@ -160,6 +160,8 @@ class Twin final : public hal::DeviceSet {
   /// (ring_survey_sigma_m from the site file's survey). For grading only.
 
   const site::Site& world() const { return world_; }
+  /// The ring of that name where it truly lies; null when the world has none.
+  const site::Ring* true_ring(const std::string& name) const;
   /// Test access to inject lift faults and read the true chamber state.
   SimLift& sim_lift() { return *lift_; }
   /// The next `n` seatings on a collar leak (vegetation under the rim),

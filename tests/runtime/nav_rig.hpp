@@ -84,8 +84,7 @@ struct NavRig {
   /// Where the ring truly is: the twin's world (the profile moves each
   /// collar from the site file's survey by sim.ring_survey_sigma_m).
   const site::Ring& true_ring(const std::string& name) const {
-    for (const auto& r : twin->world().rings)
-      if (r.name == name) return r;
+    if (const auto* r = twin->true_ring(name)) return *r;
     throw std::runtime_error("no ring " + name + " in the twin's world");
   }
   /// Lowers the chamber (a sampling cycle) and returns where it touched
