@@ -30,8 +30,8 @@ struct LocalizationParams {
   /// feedback"). Indoors, with odometry alone, they bound the drift.
   struct RingLandmarks {
     bool enabled = true;
-    double sigma_m =
-        0.015;  ///< the survey (an RTK pole: 1-2 cm) and the registration, per axis [m]
+    /// The survey (an RTK pole: 1-2 cm) and the registration, per axis [m].
+    double sigma_m = 0.015;
     /// The odometry that carries a sighting from its capture to the fusion,
     /// per metre driven in between [m/m].
     double sigma_per_m = 0.02;
