@@ -37,7 +37,8 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
   const auto step = std::chrono::milliseconds(100);
   for (; t < timeout_s; t += 0.1) {
     robot.run_for(step);
-    m = h.telemetry().mission;
+    const auto telemetry = h.telemetry();  // one snapshot a step, for the mission and the pose
+    m = telemetry.mission;
     const auto& g = twin.ground_truth();
     // A touch-down is graded for the ring the mission is at: where the rim
     // truly rests against the true ring, and whether it truly seals.
@@ -52,7 +53,7 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
       }
     }
     resting = g.chamber_resting;
-    const geometry::Vec2 p_est = h.telemetry().p_map_base.head<2>();
+    const geometry::Vec2 p_est = telemetry.p_map_base.head<2>();
     res.final_map_error_m = (p_est - geometry::Vec2(g.T_map_base.x, g.T_map_base.y)).norm();
     res.max_map_error_m = std::max(res.max_map_error_m, res.final_map_error_m);
     for (auto& c : twin.take_contacts()) {

@@ -70,7 +70,7 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
         // attitude through the camera mount.
         const geometry::Isometry3 T_map_camera =
             twin.ground_truth().T_map_base_3d() * tp.cameras.front().T_base_camera;
-        const geometry::Vec2 p_true = twin.world().rings.front().p_map;
+        const geometry::Vec2 p_true = twin.true_ring(ring.name)->p_map;
         const geometry::Isometry3 T_map_ring = geometry::make_isometry(
             {p_true.x(), p_true.y(), twin.terrain().height(p_true.x(), p_true.y())},
             {ring.tilt_rad, 0.0, 0.0});
