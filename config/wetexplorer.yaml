@@ -49,6 +49,11 @@ robot:
   # turn rate: sigma = base + k |v| (+ k |w|), because that is when tracks slip.
   localization:
     output_rate_hz: 20               # map -> base_link for control and telemetry
+    twist_rate_hz: 250               # velocity UKF twist + AHRS into the position UKF (every IMU sample)
+    stationary_twist_rate_hz: 10     # the same while standing still (a closure): a held zero twist is exact
+    stationary_after_s: 0.5          # standing = encoder counts unchanged this long
+    stationary_max_speed_mps: 0.01   # ... and the velocity UKF's twist below these
+    stationary_max_yaw_rate_rps: 0.02
     accel_range_mps2: 78.45          # the IMU's full scale (+-8 g): a sample at it is clipped
     velocity_ukf:                    # encoders + IMU -> body twist
       odom_vx_sigma_mps: 0.01

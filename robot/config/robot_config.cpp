@@ -155,9 +155,15 @@ void read_localization(YamlReader& r, const YAML::Node& n,
     return;
   }
   const std::string p = "robot.localization";
-  r.read_fields(
-      n, p, {{"output_rate_hz", &out.output_rate_hz}, {"accel_range_mps2", &out.accel_range_mps2}},
-      {"velocity_ukf", "position_ukf", "ring_landmarks"});
+  r.read_fields(n, p,
+                {{"output_rate_hz", &out.output_rate_hz},
+                 {"twist_rate_hz", &out.twist_rate_hz},
+                 {"stationary_twist_rate_hz", &out.stationary_twist_rate_hz},
+                 {"stationary_after_s", &out.stationary_after_s},
+                 {"stationary_max_speed_mps", &out.stationary_max_speed_mps},
+                 {"stationary_max_yaw_rate_rps", &out.stationary_max_yaw_rate_rps},
+                 {"accel_range_mps2", &out.accel_range_mps2}},
+                {"velocity_ukf", "position_ukf", "ring_landmarks"});
   r.read_fields(child(n, "ring_landmarks"), p + ".ring_landmarks",
                 {{"enabled", &out.ring_landmarks.enabled},
                  {"sigma_m", &out.ring_landmarks.sigma_m},

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "robot/common/checks.hpp"
@@ -10,6 +11,9 @@
 namespace we::runtime {
 
 namespace {
+// Before any twist went in: the next one is due at once.
+constexpr time::Time kLongAgo{std::numeric_limits<std::int64_t>::min() / 2};
+
 // Adds the wall time of `f` to `ns` and counts one call.
 template <class F>
 void timed(double& ns, std::size_t& count, F&& f) {
@@ -26,6 +30,14 @@ std::vector<std::string> LocalizationParams::validate() const {
   common::add_prefixed(errors, "position.", position.validate());
   common::require_positive(errors, "output_rate_hz", output_rate_hz);
   common::require_positive(errors, "twist_rate_hz", twist_rate_hz);
+  common::require_positive(errors, "stationary_twist_rate_hz", stationary_twist_rate_hz);
+  if (stationary_twist_rate_hz > twist_rate_hz)
+    errors.push_back("stationary_twist_rate_hz: must not exceed twist_rate_hz (got " +
+                     common::format_value(stationary_twist_rate_hz) + " Hz over " +
+                     common::format_value(twist_rate_hz) + " Hz)");
+  common::require_non_negative(errors, "stationary_after_s", stationary_after_s);
+  common::require_non_negative(errors, "stationary_max_speed_mps", stationary_max_speed_mps);
+  common::require_non_negative(errors, "stationary_max_yaw_rate_rps", stationary_max_yaw_rate_rps);
   common::require_positive(errors, "accel_range_mps2", accel_range_mps2);
   common::require_positive(errors, "ring_landmarks.sigma_m", ring_landmarks.sigma_m);
   common::require_non_negative(errors, "ring_landmarks.sigma_per_m", ring_landmarks.sigma_per_m);
@@ -43,10 +55,17 @@ LocalizationPipeline::LocalizationPipeline(const LocalizationParams& params,
       position_(params.position, T_map_base0),
       odometry_(T_map_base0),
       kinematic_pose_(geometry::to_pose2(T_map_base0)),
-      twist_period_(time::from_seconds(1.0 / params.twist_rate_hz)) {}
+      twist_period_(time::from_seconds(1.0 / params.twist_rate_hz)),
+      stationary_period_(time::from_seconds(1.0 / params.stationary_twist_rate_hz)) {}
 
 void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
   if (last_encoders_) {
+    // Counts are integers: unchanged means the tracks stood (a speed in
+    // r/min may carry the controller's noise at rest).
+    if (s.left_count != last_encoders_->left_count || s.right_count != last_encoders_->right_count)
+      counts_still_since_.reset();
+    else if (!counts_still_since_)
+      counts_still_since_ = last_encoders_->stamp;
     const double dt = time::to_seconds(s.stamp - last_encoders_->stamp);
     if (dt > 0.0 && dt < 1.0) {
       // The controller's r/min is the mean over its window, so it holds for the whole dt.
@@ -72,7 +91,16 @@ void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
       if (dt > 0.0 && dt < 1.0) {
         const auto twist = velocity_.twist(m.stamp);
         odometry_.integrate(twist.v, twist.w, rpy.roll, rpy.pitch, dt);
-        if (twist.valid && m.stamp - last_twist_out_ >= twist_period_) {
+        const bool was_stationary = stationary_;
+        stationary_ =
+            counts_still_since_ &&
+            m.stamp - *counts_still_since_ >= time::from_seconds(params_.stationary_after_s) &&
+            twist.v.norm() < params_.stationary_max_speed_mps &&
+            twist.w.norm() < params_.stationary_max_yaw_rate_rps;
+        // Moving again: this sample's twist goes in at once.
+        if (was_stationary && !stationary_) last_twist_out_ = kLongAgo;
+        const time::Time period = stationary_ ? stationary_period_ : twist_period_;
+        if (twist.valid && m.stamp - last_twist_out_ >= period) {
           last_twist_out_ = m.stamp;
           timed(update_ns_, updates_, [&] {
             position_.add_twist(m.stamp, twist.v, twist.w, twist.cov,

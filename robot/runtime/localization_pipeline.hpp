@@ -22,6 +22,16 @@ struct LocalizationParams {
   double output_rate_hz = 20.0;  ///< position UKF output (the frames tree, control, telemetry)
   double twist_rate_hz = 250.0;  ///< velocity UKF twist and AHRS attitude into the position UKF
                                  ///< (every IMU sample: a held twist lags the yaw in turns)
+  /// The same while the robot stands still: no encoder count has changed for
+  /// stationary_after_s and the velocity UKF's twist is below the two limits.
+  /// A held zero twist is exact then, and a closure stands for minutes, so
+  /// the 250 Hz updates would only repeat themselves (and the 250 Hz
+  /// twists are strongly correlated: each fused as independent is
+  /// over-confident) [Hz].
+  double stationary_twist_rate_hz = 10.0;
+  double stationary_after_s = 0.5;            ///< counts unchanged this long: standing [s]
+  double stationary_max_speed_mps = 0.01;     ///< |v| of the velocity UKF below this [m/s]
+  double stationary_max_yaw_rate_rps = 0.02;  ///< |w| of the velocity UKF below this [rad/s]
   /// The accelerometer's full scale (PhidgetSpatial 1044: +-8 g). A sample
   /// at it is clipped, not a measurement: both UKFs use its gyro alone [m/s^2].
   double accel_range_mps2 = 8.0 * localization::kStandardGravity;
@@ -89,6 +99,11 @@ class LocalizationPipeline {
   /// Mean wall time of one position-UKF measurement (predict + update,
   /// replays included) so far [us].
   double position_update_us() const { return updates_ ? update_ns_ / 1e3 / updates_ : 0.0; }
+  /// Measurements given to the position UKF so far (twists, attitudes,
+  /// fixes, landmarks).
+  std::size_t position_updates() const { return updates_; }
+  /// Standing still (the twist goes in at stationary_twist_rate_hz).
+  bool stationary() const { return stationary_; }
 
  private:
   void emit_fix(const hal::drivers::UbxNavPvt& pvt, const hal::drivers::UbxRelPosNed* rel);
@@ -105,6 +120,9 @@ class LocalizationPipeline {
   std::optional<hal::EncoderSample> last_encoders_;
   std::optional<hal::ImuSample> last_imu_;
   time::Time twist_period_;
+  time::Time stationary_period_;
+  std::optional<time::Time> counts_still_since_;  // encoder counts unchanged from then
+  bool stationary_ = false;
   time::Time last_twist_out_{std::numeric_limits<std::int64_t>::min() / 2};
   std::optional<hal::drivers::UbxNavPvt> pending_pvt_;
   std::optional<std::int64_t> itow_offset_ns_;  // robot clock minus GPS time of week
