@@ -107,6 +107,7 @@ robot:
     rate_hz: 2
     max_range_m: 1.0             # beyond it the chamber hides the ground from this camera
     max_survey_offset_m: 0.3     # farther from every surveyed ring: not one of them
+    while_following: false       # navigating: look only while targeting, aligning and backing out
     method: global_icp           # icp | global | global_icp
     min_overlap: 0.2             # the paper's success threshold
     detector:                    # the classical detector (the default)

@@ -221,6 +221,7 @@ void read_perception(YamlReader& r, const YAML::Node& n, const std::filesystem::
                  {"rate_hz", &out.rate_hz},
                  {"max_range_m", &out.max_range_m},
                  {"max_survey_offset_m", &out.max_survey_offset_m},
+                 {"while_following", &out.while_following},
                  {"method", &method},
                  {"min_overlap", &out.pose.min_overlap}},
                 {"detector", "model"});

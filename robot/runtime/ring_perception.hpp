@@ -22,6 +22,13 @@ struct RingPerceptionParams {
   double rate_hz = 2.0;           ///< frames looked at per second while a ring is near [Hz]
   double max_range_m = 1.0;  ///< look while a surveyed ring in view is this close to the camera [m]
   double max_survey_offset_m = 0.3;  ///< farther from every surveyed ring is none of them [m]
+  /// During a navigation, look while planning and following the path too,
+  /// not only while targeting, aligning (whose frames place the TCP) and
+  /// backing out of a ring (whose sightings fix the heading for the next
+  /// leg). On the way a frame only adds a map correction and the display's
+  /// ring, for a frame's cost: most of a simulated mission's wall time, and
+  /// a real camera's frames cost the worker.
+  bool while_following = false;
   perception::RegistrationMethod method = perception::RegistrationMethod::kGlobalIcp;
   perception::RingPoseParams pose;
 

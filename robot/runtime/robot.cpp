@@ -469,6 +469,15 @@ void Robot::on_perception(time::Time now) {
   // collar, a frame tells nothing new for the cost of a render (the twin's
   // costliest sensor) or of the worker (a real camera).
   if (mode_ == RobotMode::kSampling) return;
+  // Navigating: the frames of targeting and aligning place the TCP; backing
+  // out of a ring just sampled, the collar sweeps across the image as the
+  // robot leaves, the sightings that fix the map heading for the next leg.
+  // Following a path, a frame adds little more (RingPerceptionParams).
+  if (mode_ == RobotMode::kNavigating && !params_.perception.while_following && navigator_) {
+    const auto phase = navigator_->status().phase;
+    if (phase == navigation::NavPhase::kPlanning || phase == navigation::NavPhase::kFollowing)
+      return;
+  }
   // Look only while a surveyed ring is within range and in view of the
   // camera (rendering a frame is the twin's costliest sensor, and a real
   // camera's frames cost the worker): the frames tree gives the camera in map
@@ -496,6 +505,7 @@ void Robot::on_perception(time::Time now) {
   if (!T_odom_camera) return;
   auto frame = perception_camera_->capture();
   if (!frame) return;
+  ++perception_frames_;
   perception_->submit({std::move(*frame), *T_map_camera, *T_odom_camera, now});
   // Without a worker (lockstep) the result is ready at once.
   if (auto o = perception_->take()) publish(*o, now);
@@ -589,6 +599,7 @@ void Robot::on_telemetry(time::Time now) {
   }
   if (last_imu_) t.imu_yaw_rate_rps = last_imu_->angular_velocity.z();
   if (perception_) t.perception_detector = std::string(perception_->detector_name());
+  t.perception_frames = perception_frames_;
   if (last_observation_) {
     const auto& o = *last_observation_;
     t.perception_detected = o.detected;

@@ -240,6 +240,7 @@ class Robot {
   hal::RgbdCamera* perception_camera_ = nullptr;
   std::string perception_frame_;  // the camera's optical frame in frames_
   hal::CameraIntrinsics perception_intrinsics_;
+  std::uint64_t perception_frames_ = 0;
   std::optional<RingObservation> last_observation_;
 
   // Navigation (loop thread only).

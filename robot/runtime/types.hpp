@@ -156,7 +156,8 @@ struct Telemetry {
   double perception_survey_offset_m = 0.0;  ///< horizontal, from the surveyed position [m]
   double perception_overlap = 0.0;
   double perception_time_ms = 0.0;
-  double perception_age_s = -1.0;  ///< since the frame's capture [s]; -1 none yet
+  double perception_age_s = -1.0;       ///< since the frame's capture [s]; -1 none yet
+  std::uint64_t perception_frames = 0;  ///< frames looked at since the start
   NavigationTelemetry navigation;
   MissionTelemetry mission;
 };

@@ -73,6 +73,55 @@ TEST(Navigation, ARegisteredRingCorrectsAMapEstimateThatStartedOff) {
   EXPECT_GT(without, 0.09);
 }
 
+// A navigation looks at frames while targeting and aligning (their frames
+// place the TCP) and backing out, not while following the path: there a
+// frame would only add a map correction, for the cost of a render and a
+// registration. With while_following the camera looks there too when a
+// ring is in view.
+TEST(Navigation, TheCameraLooksWhileFollowingThePathOnlyWhenAskedTo) {
+  struct Frames {
+    std::uint64_t following = 0, total = 0;
+    NavigationTelemetry nav;
+  };
+  auto count = [](bool while_following) {
+    NavRig rig("indoor", 2, {}, [while_following](config::RobotConfig& c) {
+      c.robot.perception.while_following = while_following;
+    });
+    const auto h = rig.handle();
+    EXPECT_TRUE(h.post(NavigateTo{"R2", std::nullopt, true}).accepted);
+    Frames out;
+    auto before = h.telemetry();
+    for (double t = 0.0; t < 120.0; t += 0.05) {
+      rig.robot->run_for(milliseconds(50));
+      const auto now = h.telemetry();
+      const auto added = now.perception_frames - before.perception_frames;
+      if (before.navigation.phase == "following" && now.navigation.phase == "following")
+        out.following += added;
+      before = now;
+      if (now.mode != RobotMode::kNavigating) break;
+    }
+    out.total = before.perception_frames;
+    out.nav = before.navigation;
+    return out;
+  };
+  const auto targeting_only = count(false);
+  const auto also_following = count(true);
+  std::printf(
+      "frames to R2: %llu (%llu while following) by default, %llu (%llu) with "
+      "while_following\n",
+      static_cast<unsigned long long>(targeting_only.total),
+      static_cast<unsigned long long>(targeting_only.following),
+      static_cast<unsigned long long>(also_following.total),
+      static_cast<unsigned long long>(also_following.following));
+  for (const auto* f : {&targeting_only, &also_following}) {
+    EXPECT_EQ(f->nav.outcome, "reached") << f->nav.message;
+    EXPECT_EQ(f->nav.targeting, "registered");
+  }
+  EXPECT_GT(targeting_only.total, 3u);
+  EXPECT_EQ(targeting_only.following, 0u);
+  EXPECT_GT(also_following.following, 0u);
+}
+
 // An obstacle lands on the path (the operator marks it; the twin puts a
 // post there): the robot stops before it and the replan goes round it.
 TEST(Navigation, AnObstacleDroppedOnThePathIsAvoidedByAReplan) {

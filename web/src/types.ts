@@ -63,6 +63,7 @@ export interface Telemetry {
     survey_offset_m: number;
     overlap: number;
     age_s: number;
+    frames: number;
   };
   navigation: Navigation;
   mission: Mission;
