@@ -28,6 +28,10 @@ if(WE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
                       -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own aligned allocator under ASan, while Debian's
+  # PCL was built with glibc's (16-byte aligned) malloc: a cloud allocated in
+  # libpcl and freed here would then go to the wrong free. Keep glibc's.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 if(WE_FUZZ)

@@ -357,7 +357,7 @@ TEST(Odometry3d, ClimbsASlopeItsPitchSays) {
   Odometry3d odo;
   const double pitch = -0.1;  // nose up
   for (int i = 0; i < 100; ++i) odo.integrate({0.5, 0, 0}, {0, 0, 0}, 0.0, pitch, 0.02);
-  const auto p = odo.pose().translation();
+  const geometry::Vec3 p = odo.pose().translation();
   EXPECT_NEAR(p.x(), 1.0 * std::cos(0.1), 1e-9);
   EXPECT_NEAR(p.z(), 1.0 * std::sin(0.1), 1e-9);
 }

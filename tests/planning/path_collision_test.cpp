@@ -110,6 +110,9 @@ TEST(PathCollision, WithoutReverseEveryPathDrivesForward) {
   const auto map = mapping::Costmap::from_site(cluttered_site(7), {}, {});
   HybridAStarParams p;
   p.allow_reverse = false;
+  // The count below is the search's, not the machine's: forward-only
+  // searches run long, and a sanitizer build is 3-5x slower.
+  p.max_planning_time_s = 30.0;
   HybridAStar planner(map, p);
   int planned = 0;
   for (const auto& [start, goal] : sample_pairs(planner.checker(), 12, 2.0, 7)) {
