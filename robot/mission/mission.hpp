@@ -5,6 +5,7 @@
 
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/pose.hpp"
+#include "robot/mission/ring_order.hpp"
 
 namespace we::mission {
 
@@ -78,10 +79,14 @@ struct MissionParams {
 
 /// What a mission is expected to draw from the battery [Wh]: the tour from
 /// `start` through `rings` (map, in order) and back when the spec says so,
-/// its length the straight lines times tour_path_factor, at idle power for
-/// the whole time plus driving's energy per metre.
+/// at idle power for the whole time plus driving's energy per metre. Each
+/// leg is its planned path cost when `planned` has one (Hybrid-A* on the
+/// costmap: planned[i][j] from i to j, 0 the start, k the k-th ring; it may
+/// hold more rings than `rings`, whose prefix is priced), else its straight
+/// line times tour_path_factor.
 double estimate_energy_wh(const MissionSpec& spec, const std::vector<geometry::Vec2>& rings,
-                          const geometry::Vec2& start, const MissionParams& params);
+                          const geometry::Vec2& start, const MissionParams& params,
+                          const TourCosts* planned = nullptr);
 
 /// The chosen model's flux of one gas of a closure.
 struct GasFlux {

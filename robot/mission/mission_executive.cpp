@@ -174,15 +174,21 @@ std::vector<std::string> closure_quality_faults(const ClosureOutcome& c, const M
 }
 
 double estimate_energy_wh(const MissionSpec& spec, const std::vector<geometry::Vec2>& rings,
-                          const geometry::Vec2& start, const MissionParams& params) {
-  double straight_m = 0.0;
-  geometry::Vec2 at = start;
-  for (const auto& p : rings) {
-    straight_m += (p - at).norm();
-    at = p;
-  }
-  if (spec.return_to_start) straight_m += (start - at).norm();
-  const double path_m = params.tour_path_factor * straight_m;
+                          const geometry::Vec2& start, const MissionParams& params,
+                          const TourCosts* planned) {
+  // Leg i -> j (0 the start, k the k-th ring).
+  auto leg_m = [&](std::size_t i, std::size_t j) {
+    if (planned != nullptr && i < planned->size() && j < (*planned)[i].size()) {
+      const double c = (*planned)[i][j];
+      if (std::isfinite(c) && c >= 0.0 && c < kUnreachable) return c;
+    }
+    const geometry::Vec2& a = i == 0 ? start : rings[i - 1];
+    const geometry::Vec2& b = j == 0 ? start : rings[j - 1];
+    return params.tour_path_factor * (b - a).norm();
+  };
+  double path_m = 0.0;
+  for (std::size_t k = 1; k <= rings.size(); ++k) path_m += leg_m(k - 1, k);
+  if (spec.return_to_start) path_m += leg_m(rings.size(), 0);
   const double time_s =
       path_m / params.tour_speed_mps +
       static_cast<double>(rings.size()) * (spec.closure_s + params.ring_overhead_s);

@@ -929,12 +929,18 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   for (const auto& name : spec.rings)
     if (site_.find_ring(name) == nullptr)
       return refuse("no ring named '" + name + "' on site '" + site_.name + "'");
-  if (ordering_) return refuse("another mission's rings are being ordered");
-  if (spec.optimise_order && spec.rings.size() > 1) return order_rings(cmd, now);
+  if (ordering_) return refuse("another mission's rings are being planned");
+  // The tour is planned first when its order or its price needs it; then
+  // this runs again with the legs' planned costs.
+  std::optional<mission::TourCosts> planned = std::exchange(planned_tour_, std::nullopt);
+  const bool check_battery = battery_.stamp.count() > 0;
+  if (!planned && !spec.rings.empty() &&
+      ((spec.optimise_order && spec.rings.size() > 1) || check_battery))
+    return plan_tour(cmd, now);
   // The battery check: rings are dropped from the end until what is left
   // fits above the low-battery threshold; none fitting is a refusal.
   mission::MissionSpec run_spec = spec;
-  if (battery_.stamp.count() > 0) {
+  if (check_battery) {
     const auto& mp = params_.mission;
     const double available_wh =
         (battery_.state_of_charge - mp.low_battery_fraction) * mp.battery_capacity_wh;
@@ -942,7 +948,7 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
     auto need = [&](const mission::MissionSpec& s) {
       std::vector<geometry::Vec2> at;
       for (const auto& name : s.rings) at.push_back(site_.find_ring(name)->p_map);
-      return mission::estimate_energy_wh(s, at, start, mp);
+      return mission::estimate_energy_wh(s, at, start, mp, planned ? &*planned : nullptr);
     };
     const double full_wh = need(run_spec);
     while (!run_spec.rings.empty() && need(run_spec) > available_wh) run_spec.rings.pop_back();
@@ -956,10 +962,11 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
     }
     if (run_spec.rings.size() < spec.rings.size()) {
       std::snprintf(text, sizeof text,
-                    "mission shortened to its first %zu of %zu rings: it needs about %.0f Wh, the "
-                    "battery (%.0f %%) has %.0f Wh above the low-battery threshold",
+                    "mission shortened to its first %zu of %zu rings: it needs about %.0f Wh "
+                    "(%s), the battery (%.0f %%) has %.0f Wh above the low-battery threshold",
                     run_spec.rings.size(), spec.rings.size(), full_wh,
-                    100.0 * battery_.state_of_charge, available_wh);
+                    planned ? "planned paths" : "straight lines", 100.0 * battery_.state_of_charge,
+                    available_wh);
       emit(EventLevel::kWarning, "mission", text, now);
     }
   }
@@ -976,12 +983,15 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   if (!mission_->start(run_spec, run_key, mission_inputs(now, std::nullopt), &why)) refuse(why);
 }
 
-// Every leg of the tour planned on the planning worker (never the loop):
-// from the start to each ring's staging pose, between staging poses, and
-// back; the cheapest order (mission::best_ring_order) then starts the
-// mission through start_mission again. A staging pose's heading depends on
-// the approach: each ring's is the one planned from the start.
-void Robot::order_rings(const StartMission& cmd, time::Time now) {
+// Every leg of the tour planned on the planning worker (never the loop),
+// for the ring order and the battery check. To optimise the order: from
+// the start to each ring's staging pose, between staging poses and back,
+// the cheapest order by mission::best_ring_order; else the given order's
+// legs and each ring's way back (a shortened mission returns from there).
+// A staging pose's heading depends on the approach: each ring's is the one
+// planned from the start (optimised) or from the ring before (given).
+// start_mission then runs again with the costs, in the order it will go.
+void Robot::plan_tour(const StartMission& cmd, time::Time now) {
   ordering_ = true;
   const auto generation = ++ordering_generation_;
   const geometry::Isometry3 T = T_map_base();
@@ -990,55 +1000,83 @@ void Robot::order_rings(const StartMission& cmd, time::Time now) {
   std::vector<geometry::Vec2> rings;
   for (const auto& name : cmd.spec.rings) rings.push_back(site_.find_ring(name)->p_map);
   const std::size_t n = rings.size();
+  const bool optimise = cmd.spec.optimise_order && n > 1;
+  const bool back = cmd.spec.return_to_start;
+  const std::size_t plans = optimise ? n * n + (back ? n : 0) : n + (back ? n : 0);
   emit(EventLevel::kInfo, "mission",
-       "ordering " + std::to_string(n) + " rings by planned path cost (" +
-           std::to_string(n * n + (cmd.spec.return_to_start ? n : 0)) + " plans)",
+       std::string(optimise ? "ordering " : "pricing the tour of ") + std::to_string(n) +
+           " rings by planned path cost (" + std::to_string(plans) + " plans)",
        now);
-  planning_->post([this, cmd, start, rings, map = costmap_, generation] {
+  planning_->post([this, cmd, start, rings, map = costmap_, generation, optimise, back] {
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t n = rings.size();
-    mission::TourCosts costs(n + 1, std::vector<double>(n + 1, 0.0));
+    mission::TourCosts costs(n + 1, std::vector<double>(n + 1, mission::kUnreachable));
     std::vector<std::optional<geometry::Pose2>> staging(n);
-    auto cost = [](const navigation::PlanOutcome& o) {
+    auto plan = [&](const geometry::Pose2& from, std::size_t to) {
+      const auto o = planning_->plan_in_work({from, {}, rings[to], map});
+      return std::pair{o.ok() ? o.cost_m : mission::kUnreachable,
+                       o.status != planning::PlanStatus::kGoalInCollision
+                           ? std::optional<geometry::Pose2>(o.goal)
+                           : std::nullopt};
+    };
+    auto plan_back = [&](std::size_t from) {
+      if (!staging[from]) return mission::kUnreachable;
+      const auto o = planning_->plan_in_work({*staging[from], start, std::nullopt, map});
       return o.ok() ? o.cost_m : mission::kUnreachable;
     };
-    for (std::size_t j = 0; j < n; ++j) {
-      const auto o = planning_->plan_in_work({start, {}, rings[j], map});
-      costs[0][j + 1] = cost(o);
-      if (o.status != planning::PlanStatus::kGoalInCollision) staging[j] = o.goal;
-    }
-    for (std::size_t i = 0; i < n; ++i) {
+    if (optimise) {
+      for (std::size_t j = 0; j < n; ++j) std::tie(costs[0][j + 1], staging[j]) = plan(start, j);
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < n; ++j)
+          if (i != j && staging[i]) costs[i + 1][j + 1] = plan(*staging[i], j).first;
+    } else {
+      std::optional<geometry::Pose2> from = start;
       for (std::size_t j = 0; j < n; ++j) {
-        if (i == j) continue;
-        costs[i + 1][j + 1] = staging[i]
-                                  ? cost(planning_->plan_in_work({*staging[i], {}, rings[j], map}))
-                                  : mission::kUnreachable;
+        if (!from) break;  // the legs after an unplannable ring are priced by straight lines
+        std::tie(costs[j][j + 1], staging[j]) = plan(*from, j);
+        from = staging[j];
       }
-      if (cmd.spec.return_to_start)
-        costs[i + 1][0] =
-            staging[i] ? cost(planning_->plan_in_work({*staging[i], start, std::nullopt, map}))
-                       : mission::kUnreachable;
     }
-    const auto best = mission::best_ring_order(costs, cmd.spec.return_to_start);
+    if (back)
+      for (std::size_t i = 0; i < n; ++i) costs[i + 1][0] = plan_back(i);
+    mission::RingOrder best;
+    if (optimise) {
+      best = mission::best_ring_order(costs, back);
+    } else {
+      for (std::size_t k = 0; k < n; ++k) best.order.push_back(static_cast<int>(k));
+      best.cost = best.given_cost = mission::tour_cost(costs, best.order, back);
+      best.exact = true;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    executor_.post([this, cmd, best, generation, seconds] {
+    executor_.post([this, cmd, best, costs, generation, seconds, optimise] {
       if (generation != ordering_generation_) return;  // aborted meanwhile
       ordering_ = false;
       StartMission ordered = cmd;
       ordered.spec.optimise_order = false;
       ordered.spec.rings.clear();
       std::string names;
+      // The costs in the order it will go: 0 the start, k its k-th ring.
+      const std::size_t n = best.order.size();
+      mission::TourCosts in_order(n + 1, std::vector<double>(n + 1, mission::kUnreachable));
+      auto index = [&](std::size_t k) { return k == 0 ? 0 : best.order[k - 1] + 1; };
+      for (std::size_t i = 0; i <= n; ++i)
+        for (std::size_t j = 0; j <= n; ++j)
+          in_order[i][j] =
+              costs[static_cast<std::size_t>(index(i))][static_cast<std::size_t>(index(j))];
       for (const int k : best.order) {
         ordered.spec.rings.push_back(cmd.spec.rings[static_cast<std::size_t>(k)]);
         names += (names.empty() ? "" : " ") + ordered.spec.rings.back();
       }
-      char text[200];
-      std::snprintf(text, sizeof text,
-                    "about %.1f m of planned travel (as given %.1f m; %s, planned in %.1f s)",
-                    best.cost, best.given_cost, best.exact ? "exact" : "heuristic", seconds);
       const auto now = clock_.now();
-      emit(EventLevel::kInfo, "mission", "ring order " + names + ": " + text, now);
+      if (optimise) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "about %.1f m of planned travel (as given %.1f m; %s, planned in %.1f s)",
+                      best.cost, best.given_cost, best.exact ? "exact" : "heuristic", seconds);
+        emit(EventLevel::kInfo, "mission", "ring order " + names + ": " + text, now);
+      }
+      planned_tour_ = std::move(in_order);
       start_mission(ordered, now);
     });
   });
@@ -1049,7 +1087,7 @@ bool Robot::cancel_ordering(const std::string& why, time::Time now) {
   ordering_ = false;
   ++ordering_generation_;
   emit(EventLevel::kWarning, "mission",
-       "mission not started: " + why + " while its rings were being ordered", now);
+       "mission not started: " + why + " while its tour was being planned", now);
   return true;
 }
 

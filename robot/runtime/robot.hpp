@@ -147,7 +147,7 @@ class Robot {
   void end_standalone_run(const ClosureOutcome& outcome, time::Time now);
   void abort_sampling(const std::string& why, time::Time now);
   void start_mission(const StartMission& cmd, time::Time now);
-  void order_rings(const StartMission& cmd, time::Time now);
+  void plan_tour(const StartMission& cmd, time::Time now);
   /// Drops an ordering under way (abort, e-stop); false when there is none.
   bool cancel_ordering(const std::string& why, time::Time now);
   void teach_ring(const TeachRing& cmd, time::Time now);
@@ -230,10 +230,11 @@ class Robot {
   class Plant;
   std::unique_ptr<Plant> plant_;
   std::unique_ptr<mission::MissionExecutive> mission_;
-  std::uint64_t runs_started_ = 0;         // run keys: unique within a process lifetime
-  std::int64_t mission_schedule_id_ = 0;   // of the mission running (0: started by hand)
-  bool ordering_ = false;                  // a mission's rings are being ordered (order_rings)
-  std::uint64_t ordering_generation_ = 0;  // a result of an older ordering is dropped
+  std::uint64_t runs_started_ = 0;                  // run keys: unique within a process lifetime
+  std::int64_t mission_schedule_id_ = 0;            // of the mission running (0: started by hand)
+  bool ordering_ = false;                           // a mission's tour is being planned (plan_tour)
+  std::optional<mission::TourCosts> planned_tour_;  // for the start_mission plan_tour calls
+  std::uint64_t ordering_generation_ = 0;           // a result of an older ordering is dropped
 
   // Ring perception (the estimate runs on its worker; the rest on the loop).
   std::unique_ptr<RingPerception> perception_;

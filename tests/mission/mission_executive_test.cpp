@@ -144,6 +144,41 @@ struct Fixture {
   }
 };
 
+// The energy of a tour: planned legs where there are plans (a prefix of
+// the planned rings is priced with its own way back), straight lines times
+// tour_path_factor where a leg could not be planned.
+TEST(MissionEnergy, PlannedLegsReplaceTheStraightLinesWhereTheyExist) {
+  MissionParams p;
+  MissionSpec spec;
+  spec.rings = {"A", "B"};
+  spec.closure_s = 100.0;
+  spec.return_to_start = true;
+  const geometry::Vec2 start(0.0, 0.0);
+  const std::vector<geometry::Vec2> rings = {{3.0, 0.0}, {3.0, 4.0}};
+  auto energy = [&](double path_m, std::size_t n) {
+    const double time_s =
+        path_m / p.tour_speed_mps + static_cast<double>(n) * (spec.closure_s + p.ring_overhead_s);
+    return p.idle_power_w * time_s / 3600.0 + p.drive_energy_wh_per_m * path_m;
+  };
+  // Straight: 3 + 4 + 5 m, times the factor.
+  EXPECT_NEAR(estimate_energy_wh(spec, rings, start, p), energy(p.tour_path_factor * 12.0, 2),
+              1e-9);
+  TourCosts planned(3, std::vector<double>(3, kUnreachable));
+  planned[0][1] = 10.0;  // start -> A
+  planned[1][2] = 20.0;  // A -> B
+  planned[2][0] = 30.0;  // B -> start
+  planned[1][0] = 11.0;  // A -> start
+  EXPECT_NEAR(estimate_energy_wh(spec, rings, start, p, &planned), energy(60.0, 2), 1e-9);
+  // The mission shortened to A: its own way back.
+  MissionSpec first = spec;
+  first.rings = {"A"};
+  EXPECT_NEAR(estimate_energy_wh(first, {rings[0]}, start, p, &planned), energy(21.0, 1), 1e-9);
+  // A leg that could not be planned is priced by its straight line.
+  planned[2][0] = kUnreachable;
+  EXPECT_NEAR(estimate_energy_wh(spec, rings, start, p, &planned),
+              energy(30.0 + p.tour_path_factor * 5.0, 2), 1e-9);
+}
+
 TEST(MissionExecutive, TheHappyPathVisitsEveryRingInOrderAndReturnsToTheStart) {
   Fixture f;
   std::string why;

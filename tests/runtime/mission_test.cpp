@@ -398,6 +398,7 @@ TEST(Mission, ABatteryTooLowForTheWholeMissionShortensOrRefusesIt) {
     EXPECT_LT(m.rings.size(), 6u);
     EXPECT_EQ(m.rings.front().ring, "R1");
     EXPECT_TRUE(rig.sink.saw("mission", "mission shortened to its first"));
+    EXPECT_TRUE(rig.sink.saw("mission", "(planned paths)"));
   }
   {
     NavRig rig("outdoor", 10, {},
@@ -407,6 +408,42 @@ TEST(Mission, ABatteryTooLowForTheWholeMissionShortensOrRefusesIt) {
     EXPECT_EQ(rig.handle().telemetry().mission.state, "idle");
     EXPECT_TRUE(rig.sink.saw("mission", "not even the first ring fits"));
   }
+}
+
+// The battery check prices the tour by its planned paths, not straight
+// lines: a ditch between the rows of rings (open only at the east end)
+// makes R1 -> R4 -> home far longer than the straight lines times
+// tour_path_factor. The charge covers the straight-line price with 10 % to
+// spare: priced by straight lines the mission would start whole; priced by
+// its plans it is shortened to R1.
+TEST(Mission, TheBatteryCheckPricesTheTourByItsPlannedPaths) {
+  auto ditch = [](site::Site& s) {
+    std::erase_if(s.no_go_zones, [](const site::NoGoZone& z) { return z.name == "willow"; });
+    std::erase_if(s.sim.obstacles, [](const site::Obstacle& o) { return o.name == "willow"; });
+    s.no_go_zones.push_back(
+        {"ditch", site::NoGoKind::kPond, {{-3.0, 2.3}, {5.8, 2.3}, {5.8, 2.7}, {-3.0, 2.7}}});
+  };
+  const mission::MissionSpec two = spec_of({"R1", "R4"}, 60.0);
+  const mission::MissionParams mp;
+  site::Site site = config::load_site_file(test::source_dir() / "config" / "sites" / "demo.yaml");
+  ditch(site);
+  const geometry::Vec2 start(site.start_pose.x, site.start_pose.y);
+  const double straight_wh = mission::estimate_energy_wh(
+      two, {site.find_ring("R1")->p_map, site.find_ring("R4")->p_map}, start, mp);
+  const double soc = mp.low_battery_fraction + 1.1 * straight_wh / mp.battery_capacity_wh;
+  NavRig rig("outdoor", 10, ditch,
+             [soc](config::RobotConfig& c) { c.twin.initial_state_of_charge = soc; });
+  ASSERT_TRUE(rig.handle().post(StartMission{two}).accepted);
+  ASSERT_TRUE(run_until(rig, 30.0, [](const Telemetry& t) { return t.mission.state != "idle"; }));
+  const auto m = rig.handle().telemetry().mission;
+  ASSERT_EQ(m.rings.size(), 1u);
+  EXPECT_EQ(m.rings.front().ring, "R1");
+  EXPECT_TRUE(
+      rig.sink.saw("mission", "pricing the tour of 2 rings by planned path cost (4 plans)"));
+  EXPECT_TRUE(rig.sink.saw("mission", "mission shortened to its first 1 of 2 rings"));
+  EXPECT_TRUE(rig.sink.saw("mission", "(planned paths)"));
+  rig.handle().post(AbortMission{});
+  rig.robot->run_for(milliseconds(200));
 }
 
 }  // namespace
@@ -459,7 +496,7 @@ TEST(Mission, AbortWhileOrderingStartsNothing) {
   EXPECT_EQ(h.telemetry().mission.state, "idle");
   EXPECT_TRUE(rig.sink.saw("mission",
                            "mission not started: aborted by the operator while its "
-                           "rings were being ordered"));
+                           "tour was being planned"));
   EXPECT_FALSE(rig.sink.saw("mission", "ring order "));
 }
 
