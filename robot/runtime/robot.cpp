@@ -193,6 +193,7 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
       ltp_(site.datum),
       localization_(params.localization, kinematics_, site.datum,
                     geometry::to_isometry(site.start_pose)),
+      intake_(*devices_, localization_),
       executor_(clock, params.executor),
       shared_(std::make_shared<RobotShared>()),
       velocity_loop_(params.velocity_loop, kinematics_),
@@ -361,16 +362,11 @@ void Robot::run_for(time::Time duration) {
 geometry::Isometry3 Robot::T_map_base() const { return *frames_.lookup("map", "base_link"); }
 
 bool Robot::rtk_fixed() const {
-  return estimate_ && estimate_->gnss_ok && last_pvt_ && last_pvt_->carr_soln == 2;
+  return estimate_ && estimate_->gnss_ok && intake_.last_pvt() &&
+         intake_.last_pvt()->carr_soln == 2;
 }
 
-void Robot::on_encoders(time::Time /*now*/) {
-  auto sample = devices_->drive().poll_encoders();
-  if (!sample) return;
-  localization_.on_encoders(*sample);
-  twist_ = localization_.encoder_twist();
-  last_encoders_ = sample;
-}
+void Robot::on_encoders(time::Time /*now*/) { intake_.poll_encoders(); }
 
 // The position UKF's output at its rate: the frames tree, then control and
 // telemetry read it from there.
@@ -449,18 +445,17 @@ void Robot::on_control(time::Time now) {
   // first encoder report).
   // A stale measurement (the controller stopped reporting) must not wind
   // the loop up: then the set-points are the kinematic ones alone.
-  const bool fresh = last_encoders_ && time::to_seconds(now - last_encoders_->stamp) < 0.2;
+  const bool fresh =
+      intake_.last_encoders() && time::to_seconds(now - intake_.last_encoders()->stamp) < 0.2;
   if (!fresh) velocity_loop_.reset();
-  rpm_cmd_ = fresh ? velocity_loop_.update(cmd, last_encoders_->left_motor_rpm,
-                                           last_encoders_->right_motor_rpm, dt)
+  rpm_cmd_ = fresh ? velocity_loop_.update(cmd, intake_.last_encoders()->left_motor_rpm,
+                                           intake_.last_encoders()->right_motor_rpm, dt)
                    : kinematics_.inverse(cmd);
   // Sent every tick, zero included, so the controller's watchdog stays fed.
   devices_->drive().command_motor_rpm(rpm_cmd_.left, rpm_cmd_.right);
 }
 
-void Robot::on_battery(time::Time /*now*/) {
-  if (auto b = devices_->battery().poll()) battery_ = *b;
-}
+void Robot::on_battery(time::Time /*now*/) { intake_.poll_battery(); }
 
 void Robot::on_perception(time::Time now) {
   if (auto o = perception_->take()) publish(*o, now);
@@ -565,14 +560,14 @@ void Robot::on_telemetry(time::Time now) {
   t.p_map_base = T.translation();
   t.rpy_map_base = geometry::rpy_from_rotation(T.linear());
   t.wgs84 = ltp_.to_wgs84(t.p_map_base);
-  t.twist = twist_;
+  t.twist = intake_.encoder_twist();
   t.left_rpm_cmd = rpm_cmd_.left;
   t.right_rpm_cmd = rpm_cmd_.right;
-  if (last_encoders_) {
-    t.left_rpm = last_encoders_->left_motor_rpm;
-    t.right_rpm = last_encoders_->right_motor_rpm;
+  if (intake_.last_encoders()) {
+    t.left_rpm = intake_.last_encoders()->left_motor_rpm;
+    t.right_rpm = intake_.last_encoders()->right_motor_rpm;
   }
-  t.battery = battery_;
+  t.battery = intake_.battery();
   t.odometry_distance_m = localization_.odometry_distance_m();
   if (estimate_) {
     t.position_sigma_m = estimate_->position_sigma_m;
@@ -587,17 +582,19 @@ void Robot::on_telemetry(time::Time now) {
     t.lift_state = lift::to_string(lift_->state());
     t.lift_mm = lift_->position_mm();
   }
-  if (last_pvt_) {
-    t.gnss_fix_type = last_pvt_->fix_type;
-    t.gnss_carr_soln = last_pvt_->carr_soln;
-    t.gnss_wgs84 = {last_pvt_->lat_deg, last_pvt_->lon_deg, last_pvt_->height_m};
-    t.gnss_h_acc_m = last_pvt_->h_acc_m;
+  if (intake_.last_pvt()) {
+    t.gnss_fix_type = intake_.last_pvt()->fix_type;
+    t.gnss_carr_soln = intake_.last_pvt()->carr_soln;
+    t.gnss_wgs84 = {intake_.last_pvt()->lat_deg, intake_.last_pvt()->lon_deg,
+                    intake_.last_pvt()->height_m};
+    t.gnss_h_acc_m = intake_.last_pvt()->h_acc_m;
   }
-  if (last_relpos_) {
-    t.gnss_heading_deg = last_relpos_->heading_deg;
-    t.gnss_heading_valid = last_relpos_->heading_valid() && last_relpos_->carr_soln() == 2;
+  if (intake_.last_relpos()) {
+    t.gnss_heading_deg = intake_.last_relpos()->heading_deg;
+    t.gnss_heading_valid =
+        intake_.last_relpos()->heading_valid() && intake_.last_relpos()->carr_soln() == 2;
   }
-  if (last_imu_) t.imu_yaw_rate_rps = last_imu_->angular_velocity.z();
+  if (intake_.last_imu()) t.imu_yaw_rate_rps = intake_.last_imu()->angular_velocity.z();
   if (perception_) t.perception_detector = std::string(perception_->detector_name());
   t.perception_frames = perception_frames_;
   if (last_observation_) {
@@ -691,8 +688,8 @@ void Robot::on_pose_log(time::Time now) {
   r.roll = rpy.roll;
   r.pitch = rpy.pitch;
   r.yaw = rpy.yaw;
-  r.vx = twist_.vx;
-  r.wz = twist_.wz;
+  r.vx = intake_.encoder_twist().vx;
+  r.wz = intake_.encoder_twist().wz;
   offer(std::move(r));
 }
 
@@ -834,7 +831,8 @@ std::string Robot::closure_refusal() const {
       mode_ == RobotMode::kNavigating)
     return std::string("the robot is ") + to_string(mode_);
   if (!sampling_ || devices_->analyzers().empty()) return "this robot has no lift or no analyzers";
-  if (std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02) return "the robot is moving";
+  if (std::abs(intake_.encoder_twist().vx) > 0.02 || std::abs(intake_.encoder_twist().wz) > 0.02)
+    return "the robot is moving";
   if (!lift_->home_locked()) return std::string("the lift is ") + lift::to_string(lift_->state());
   return "";
 }
@@ -933,7 +931,7 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   // The tour is planned first when its order or its price needs it; then
   // this runs again with the legs' planned costs.
   std::optional<mission::TourCosts> planned = std::exchange(planned_tour_, std::nullopt);
-  const bool check_battery = battery_.stamp.count() > 0;
+  const bool check_battery = intake_.battery().stamp.count() > 0;
   if (!planned && !spec.rings.empty() &&
       ((spec.optimise_order && spec.rings.size() > 1) || check_battery))
     return plan_tour(cmd, now);
@@ -943,7 +941,7 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
   if (check_battery) {
     const auto& mp = params_.mission;
     const double available_wh =
-        (battery_.state_of_charge - mp.low_battery_fraction) * mp.battery_capacity_wh;
+        (intake_.battery().state_of_charge - mp.low_battery_fraction) * mp.battery_capacity_wh;
     const geometry::Vec2 start = T_map_base().translation().head<2>();
     auto need = [&](const mission::MissionSpec& s) {
       std::vector<geometry::Vec2> at;
@@ -957,7 +955,8 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
       std::snprintf(text, sizeof text,
                     "the battery (%.0f %%) has %.0f Wh above the low-battery threshold; not even "
                     "the first ring fits (the whole mission needs about %.0f Wh)",
-                    100.0 * battery_.state_of_charge, std::max(0.0, available_wh), full_wh);
+                    100.0 * intake_.battery().state_of_charge, std::max(0.0, available_wh),
+                    full_wh);
       return refuse(text);
     }
     if (run_spec.rings.size() < spec.rings.size()) {
@@ -965,8 +964,8 @@ void Robot::start_mission(const StartMission& cmd, time::Time now) {
                     "mission shortened to its first %zu of %zu rings: it needs about %.0f Wh "
                     "(%s), the battery (%.0f %%) has %.0f Wh above the low-battery threshold",
                     run_spec.rings.size(), spec.rings.size(), full_wh,
-                    planned ? "planned paths" : "straight lines", 100.0 * battery_.state_of_charge,
-                    available_wh);
+                    planned ? "planned paths" : "straight lines",
+                    100.0 * intake_.battery().state_of_charge, available_wh);
       emit(EventLevel::kWarning, "mission", text, now);
     }
   }
@@ -1106,7 +1105,8 @@ std::string Robot::lift_forbids_motion() const {
 void Robot::move_lift(const MoveLift& cmd, time::Time now) {
   const std::string what = std::string("lift ") + to_string(cmd.action);
   std::string why;
-  const bool moving = std::abs(twist_.vx) > 0.02 || std::abs(twist_.wz) > 0.02;
+  const bool moving =
+      std::abs(intake_.encoder_twist().vx) > 0.02 || std::abs(intake_.encoder_twist().wz) > 0.02;
   if (!lift_) {
     why = "this robot has no lift";
   } else if (mission_->active()) {
@@ -1135,7 +1135,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   if (!rtk_fixed()) {
     std::ostringstream m;
     m << "RTK is not fixed (carrier solution "
-      << (last_pvt_ ? (last_pvt_->carr_soln == 1 ? "float" : "none") : "none yet")
+      << (intake_.last_pvt() ? (intake_.last_pvt()->carr_soln == 1 ? "float" : "none") : "none yet")
       << (estimate_ && !estimate_->gnss_ok ? ", no fix fused recently" : "") << ")";
     return refuse(m.str());
   }
@@ -1165,7 +1165,7 @@ void Robot::teach_ring(const TeachRing& cmd, time::Time now) {
   publish_site();
   const auto geo = ltp_.to_wgs84(geometry::Vec3(ring.p_map.x(), ring.p_map.y(), 0.0));
   offer(RingRecord{site_.name, ring.name, ring.p_map.x(), ring.p_map.y(), geo.lat_deg, geo.lon_deg,
-                   ring.collar_height_m, ring.inner_diameter_m, last_pvt_->carr_soln,
+                   ring.collar_height_m, ring.inner_diameter_m, intake_.last_pvt()->carr_soln,
                    estimate_->position_sigma_m});
   char text[200];
   std::snprintf(text, sizeof text, "ring %s %s at (%.3f, %.3f) m (RTK fixed, sigma %.3f m)",
@@ -1221,7 +1221,7 @@ mission::MissionInputs Robot::mission_inputs(time::Time now,
   in.T_map_base = geometry::to_pose2(T_map_base());
   in.rtk_fixed = rtk_fixed();
   if (estimate_) in.position_sigma_m = estimate_->position_sigma_m;
-  if (battery_.stamp.count() > 0) in.battery_fraction = battery_.state_of_charge;
+  if (intake_.battery().stamp.count() > 0) in.battery_fraction = intake_.battery().state_of_charge;
   in.perception = perception_ != nullptr;
   const auto& st = navigator_->status();
   in.nav_active = navigator_->active();
@@ -1374,27 +1374,16 @@ void Robot::publish_navigation_path() {
 }
 
 void Robot::on_imu(time::Time /*now*/) {
-  auto samples = devices_->imu()->poll();
-  localization_.on_imu(samples);
-  if (!samples.empty()) last_imu_ = samples.back();
+  intake_.poll_imu();
   // odom -> base_link follows the odometry at the IMU rate; map -> odom
   // moves only with the position UKF's output (on_localization).
   frames_.set_dynamic("odom", "base_link", localization_.T_odom_base());
 }
 
 void Robot::on_gnss(time::Time now) {
-  const auto messages = gnss_decoder_.feed(devices_->gnss()->read());
-  localization_.on_gnss(messages, now);
-  const auto restarts = localization_.position_ukf().stats().reinitialisations;
-  if (restarts != localization_restarts_) {
-    localization_restarts_ = restarts;
+  if (intake_.poll_gnss(now))
     emit(EventLevel::kWarning, "localization",
          "position estimate restarted from RTK: every fixed epoch had failed the gate", now);
-  }
-  for (const auto& m : messages) {
-    if (const auto* pvt = std::get_if<hal::drivers::UbxNavPvt>(&m)) last_pvt_ = *pvt;
-    if (const auto* rel = std::get_if<hal::drivers::UbxRelPosNed>(&m)) last_relpos_ = *rel;
-  }
 }
 
 void Robot::on_gas(time::Time /*now*/) {

@@ -13,7 +13,6 @@
 #include "robot/geometry/geodesy.hpp"
 #include "robot/hal/camera.hpp"
 #include "robot/hal/device_set.hpp"
-#include "robot/hal/drivers/gnss_decoder.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
 #include "robot/lift/lift_controller.hpp"
 #include "robot/mapping/costmap.hpp"
@@ -25,6 +24,7 @@
 #include "robot/runtime/ring_perception.hpp"
 #include "robot/runtime/robot_handle.hpp"
 #include "robot/runtime/sampling_cycle.hpp"
+#include "robot/runtime/sensor_intake.hpp"
 #include "robot/runtime/types.hpp"
 #include "robot/site/site.hpp"
 #include "robot/time/periodic_executor.hpp"
@@ -187,6 +187,7 @@ class Robot {
   kinematics::TrackedKinematics kinematics_;
   geometry::LocalTangentPlane ltp_;
   LocalizationPipeline localization_;  // loop thread only
+  SensorIntake intake_;                // loop thread only
   geometry::FramesTree frames_;
   time::PeriodicExecutor executor_;
   std::shared_ptr<RobotShared> shared_;
@@ -200,20 +201,12 @@ class Robot {
 
   // Loop state (loop thread only).
   RobotMode mode_ = RobotMode::kIdle;
-  kinematics::Twist2 twist_;  // measured by the encoders
-  std::optional<hal::EncoderSample> last_encoders_;
-  hal::BatterySample battery_;
   kinematics::TrackRpm rpm_cmd_;
   kinematics::Twist2 teleop_twist_;
   time::Time teleop_stamp_{0};
   std::uint64_t telemetry_seq_ = 0;
   bool storage_ok_ = true;  // the sink's health at the last telemetry tick
   std::optional<lift::LiftController> lift_;
-  hal::drivers::GnssDecoder gnss_decoder_;
-  std::optional<hal::drivers::UbxNavPvt> last_pvt_;
-  std::optional<hal::drivers::UbxRelPosNed> last_relpos_;
-  std::size_t localization_restarts_ = 0;  // the position UKF's reinitialisations reported so far
-  std::optional<hal::ImuSample> last_imu_;
   std::optional<localization::PositionUkf::Estimate> estimate_;
   bool lift_wait_reported_ = false;
 
