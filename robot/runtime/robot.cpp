@@ -196,7 +196,7 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
       intake_(*devices_, localization_),
       executor_(clock, params.executor),
       shared_(std::make_shared<RobotShared>()),
-      velocity_loop_(params.velocity_loop, kinematics_),
+      motion_(params.velocity_loop, kinematics_, devices_->drive()),
       outbox_(*shared_, sink) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(join_errors("robot", errors));
@@ -384,9 +384,7 @@ void Robot::on_control(time::Time now) {
   kinematics::Twist2 cmd;
   switch (mode_) {
     case RobotMode::kEStop:
-      rpm_cmd_ = {};
-      velocity_loop_.reset();
-      devices_->drive().stop();
+      motion_.stop();
       return;
     case RobotMode::kNavigating: {
       cmd = navigator_->update(navigation_inputs(now));
@@ -428,31 +426,12 @@ void Robot::on_control(time::Time now) {
   if (mode_ != RobotMode::kNavigating && mode_ != RobotMode::kTeleop && mode_ != RobotMode::kDemo)
     cmd = {};
   // Interlock: no driving unless the chamber is up and locked.
-  if (lift_ && !lift_->home_locked() && (cmd.vx != 0.0 || cmd.wz != 0.0)) {
-    cmd = {};
-    if (!lift_wait_reported_) {
-      emit(EventLevel::kInfo, "lift",
-           std::string("waiting for the lift (") + lift::to_string(lift_->state()) +
-               ") to be home and locked before driving",
-           now);
-      lift_wait_reported_ = true;
-    }
-  } else if (lift_ && lift_->home_locked()) {
-    lift_wait_reported_ = false;
-  }
-  // Twist -> motor set-points through the per-track velocity loop on the
-  // encoders' measured speed (the kinematic set-point alone before the
-  // first encoder report).
-  // A stale measurement (the controller stopped reporting) must not wind
-  // the loop up: then the set-points are the kinematic ones alone.
-  const bool fresh =
-      intake_.last_encoders() && time::to_seconds(now - intake_.last_encoders()->stamp) < 0.2;
-  if (!fresh) velocity_loop_.reset();
-  rpm_cmd_ = fresh ? velocity_loop_.update(cmd, intake_.last_encoders()->left_motor_rpm,
-                                           intake_.last_encoders()->right_motor_rpm, dt)
-                   : kinematics_.inverse(cmd);
-  // Sent every tick, zero included, so the controller's watchdog stays fed.
-  devices_->drive().command_motor_rpm(rpm_cmd_.left, rpm_cmd_.right);
+  const bool motion_allowed = !lift_ || lift_->home_locked();
+  if (motion_.drive(cmd, motion_allowed, intake_.last_encoders(), now, dt))
+    emit(EventLevel::kInfo, "lift",
+         std::string("waiting for the lift (") + lift::to_string(lift_->state()) +
+             ") to be home and locked before driving",
+         now);
 }
 
 void Robot::on_battery(time::Time /*now*/) { intake_.poll_battery(); }
@@ -561,8 +540,8 @@ void Robot::on_telemetry(time::Time now) {
   t.rpy_map_base = geometry::rpy_from_rotation(T.linear());
   t.wgs84 = ltp_.to_wgs84(t.p_map_base);
   t.twist = intake_.encoder_twist();
-  t.left_rpm_cmd = rpm_cmd_.left;
-  t.right_rpm_cmd = rpm_cmd_.right;
+  t.left_rpm_cmd = motion_.rpm_cmd().left;
+  t.right_rpm_cmd = motion_.rpm_cmd().right;
   if (intake_.last_encoders()) {
     t.left_rpm = intake_.last_encoders()->left_motor_rpm;
     t.right_rpm = intake_.last_encoders()->right_motor_rpm;
@@ -727,8 +706,7 @@ void Robot::apply_command(const Command& command, time::Time now) {
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
         if constexpr (std::is_same_v<T, EStop>) {
-          rpm_cmd_ = {};
-          devices_->drive().stop();
+          motion_.stop();
           navigator_->cancel(navigation::NavOutcome::kEStopped, time::to_seconds(now),
                              "emergency stop");
           mission_->abort("emergency stop", time::to_seconds(now));

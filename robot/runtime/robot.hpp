@@ -6,7 +6,6 @@
 #include <thread>
 #include <vector>
 
-#include "robot/control/velocity_loop.hpp"
 #include "robot/control/waypoint_follower.hpp"
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/frames_tree.hpp"
@@ -20,6 +19,7 @@
 #include "robot/navigation/navigator.hpp"
 #include "robot/navigation/planning_service.hpp"
 #include "robot/runtime/localization_pipeline.hpp"
+#include "robot/runtime/motion_output.hpp"
 #include "robot/runtime/outbox.hpp"
 #include "robot/runtime/ring_perception.hpp"
 #include "robot/runtime/robot_handle.hpp"
@@ -193,7 +193,7 @@ class Robot {
   std::shared_ptr<RobotShared> shared_;
   std::shared_ptr<const mapping::Costmap> costmap_;
   std::optional<control::WaypointFollower> demo_;
-  control::VelocityLoop velocity_loop_;
+  MotionOutput motion_;
   // The planning worker outlives the navigator that queues work on it.
   std::unique_ptr<navigation::PlanningService> planning_;
   std::unique_ptr<navigation::Navigator> navigator_;
@@ -201,14 +201,12 @@ class Robot {
 
   // Loop state (loop thread only).
   RobotMode mode_ = RobotMode::kIdle;
-  kinematics::TrackRpm rpm_cmd_;
   kinematics::Twist2 teleop_twist_;
   time::Time teleop_stamp_{0};
   std::uint64_t telemetry_seq_ = 0;
   bool storage_ok_ = true;  // the sink's health at the last telemetry tick
   std::optional<lift::LiftController> lift_;
   std::optional<localization::PositionUkf::Estimate> estimate_;
-  bool lift_wait_reported_ = false;
 
   Outbox outbox_;
   // The sampling cycle (with a lift); a closure a Sample command started
