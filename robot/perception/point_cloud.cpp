@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 
 namespace we::perception {
 
@@ -57,6 +58,22 @@ LoadResult load_point_cloud(const std::filesystem::path& file) {
   };
   if (!has("x") || !has("y") || !has("z")) {
     r.error = file.string() + ": has no x, y, z fields";
+    return r;
+  }
+  // PCL's conversion takes the first point's address of the cloud it sizes
+  // from width x height (undefined for none) and copies rows of row_step
+  // from the blob without checking the blob holds them.
+  const std::uint64_t points = std::uint64_t{blob.width} * blob.height;
+  if (points == 0) {
+    r.error = file.string() + ": holds no points";
+    return r;
+  }
+  if (std::uint64_t{blob.row_step} < std::uint64_t{blob.point_step} * blob.width ||
+      blob.data.size() < std::uint64_t{blob.row_step} * blob.height) {
+    r.error = file.string() + ": the data is shorter than its header says (" +
+              std::to_string(blob.width) + " x " + std::to_string(blob.height) + " points of " +
+              std::to_string(blob.point_step) + " bytes, " + std::to_string(blob.data.size()) +
+              " bytes)";
     return r;
   }
   const bool normals = has("normal_x") && has("normal_y") && has("normal_z");

@@ -148,6 +148,16 @@ TEST(PointCloudFiles, BadInputGivesAClearErrorAndNoCloud) {
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.error.find("bad.pcd"), std::string::npos) << r.error;
   EXPECT_TRUE(r.cloud.points.empty());
+  // A header that promises no points (PCL would take the address of the
+  // first of none, found by UBSan) and one that promises more than the data.
+  const auto none = dir.write("none.pcd",
+                              "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                              "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                              "POINTS 0\nDATA ascii\n");
+  const auto empty = load_point_cloud(none);
+  EXPECT_FALSE(empty.ok());
+  EXPECT_NE(empty.error.find("none.pcd"), std::string::npos) << empty.error;
+  EXPECT_TRUE(empty.cloud.points.empty());
 }
 
 TEST(Registration, TooFewPointsIsAResultNotACrash) {
