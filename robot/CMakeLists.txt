@@ -92,6 +92,7 @@ we_library(we_runtime
   SOURCES runtime/robot.cpp runtime/robot_handle.cpp runtime/localization_pipeline.cpp
           runtime/ring_perception.cpp runtime/outbox.cpp runtime/sampling_cycle.cpp
           runtime/sensor_intake.cpp runtime/motion_output.cpp
+          runtime/telemetry_builder.cpp
   PUBLIC we_mission we_hal we_control we_navigation we_site we_kinematics we_time we_geometry we_mapping we_lift
          we_gas we_drivers we_localization we_perception)
 

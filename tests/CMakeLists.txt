@@ -56,7 +56,7 @@ add_test(NAME cli.export_and_backup_on_a_fresh_database
   COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer> -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_export
           -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_check.cmake")
 we_test(runtime_test SOURCES runtime/robot_test.cpp runtime/ring_perception_test.cpp
-  runtime/motion_output_test.cpp
+  runtime/motion_output_test.cpp runtime/telemetry_builder_test.cpp
   runtime/localization_pipeline_test.cpp runtime/navigation_test.cpp runtime/mission_test.cpp
   DEPS we_runtime we_sim we_config we_db)
 we_test(mission_test SOURCES mission/mission_executive_test.cpp mission/schedule_test.cpp

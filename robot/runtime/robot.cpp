@@ -11,6 +11,7 @@
 #include "robot/common/checks.hpp"
 #include "robot/mission/ring_order.hpp"
 #include "robot/runtime/robot_shared.hpp"
+#include "robot/runtime/telemetry_builder.hpp"
 #include "robot/site/collar_model.hpp"
 
 namespace we::runtime {
@@ -561,57 +562,13 @@ void Robot::on_telemetry(time::Time now) {
     t.lift_state = lift::to_string(lift_->state());
     t.lift_mm = lift_->position_mm();
   }
-  if (intake_.last_pvt()) {
-    t.gnss_fix_type = intake_.last_pvt()->fix_type;
-    t.gnss_carr_soln = intake_.last_pvt()->carr_soln;
-    t.gnss_wgs84 = {intake_.last_pvt()->lat_deg, intake_.last_pvt()->lon_deg,
-                    intake_.last_pvt()->height_m};
-    t.gnss_h_acc_m = intake_.last_pvt()->h_acc_m;
-  }
-  if (intake_.last_relpos()) {
-    t.gnss_heading_deg = intake_.last_relpos()->heading_deg;
-    t.gnss_heading_valid =
-        intake_.last_relpos()->heading_valid() && intake_.last_relpos()->carr_soln() == 2;
-  }
+  add_gnss(intake_.last_pvt(), intake_.last_relpos(), t);
   if (intake_.last_imu()) t.imu_yaw_rate_rps = intake_.last_imu()->angular_velocity.z();
   if (perception_) t.perception_detector = std::string(perception_->detector_name());
   t.perception_frames = perception_frames_;
-  if (last_observation_) {
-    const auto& o = *last_observation_;
-    t.perception_detected = o.detected;
-    t.perception_ring = o.ring;
-    t.perception_registered = o.registered;
-    t.p_map_ring_seen = o.T_map_ring.translation();
-    t.perception_survey_offset_m = o.survey_offset_m;
-    t.perception_overlap = o.overlap;
-    t.perception_time_ms = o.time_ms;
-    t.perception_age_s = time::to_seconds(now) - o.stamp_s;
-  }
-  {
-    const auto& st = navigator_->status();
-    auto& n = t.navigation;
-    n.phase = navigation::to_string(st.phase);
-    n.outcome = navigation::to_string(st.outcome);
-    n.message = st.message;
-    n.ring = st.goal.ring;
-    n.has_goal = st.has_staging;
-    n.goal = st.staging;
-    n.distance_left_m = st.distance_left_m;
-    n.eta_s = st.eta_s;
-    n.tracking_error_m = st.tracking_error_m;
-    n.tcp_error_m = st.tcp_error_m;
-    n.staging_time_s = st.staging_time_s;
-    n.plan_ms = st.plan_ms;
-    n.path_length_m = st.path_length_m;
-    n.replans = st.replans;
-    n.path_seq = st.path_seq;
-    n.targeting = navigation::to_string(st.targeting);
-    n.target_frames = st.target_frames;
-    n.target_odom = st.target_odom;
-    n.target_set_s = st.target_set_s;
-    n.controller = control::to_string(st.rpp);
-    if (st.path_seq != published_path_seq_) publish_navigation_path();
-  }
+  if (last_observation_) add_perception(*last_observation_, now, t);
+  t.navigation = navigation_telemetry(navigator_->status());
+  if (navigator_->status().path_seq != published_path_seq_) publish_navigation_path();
   if (sampling_) {
     t.sampling = sampling_->phase_text();
     t.closure_elapsed_s = sampling_->closure_elapsed_s(now);
