@@ -595,23 +595,23 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
-      r.expect_keys(fp, "robot.footprint", {"length_m", "width_m", "center_offset_x_m"});
-      r.get(fp, "length_m", "robot.footprint", f.length_m);
-      r.get(fp, "width_m", "robot.footprint", f.width_m);
-      r.get(fp, "center_offset_x_m", "robot.footprint", f.center_offset_x_m);
+      r.read_fields(fp, "robot.footprint",
+                    {{"length_m", &f.length_m},
+                     {"width_m", &f.width_m},
+                     {"center_offset_x_m", &f.center_offset_x_m}});
       r.add_validation(fp, "robot.footprint", f.validate());
     }
     auto& p = cfg.robot;
 
     const YAML::Node k = robot["kinematics"];
     if (r.expect_map(k, "robot.kinematics")) {
-      r.expect_keys(k, "robot.kinematics",
-                    {"track_separation_m", "sprocket_radius_m", "gear_ratio", "max_motor_rpm"});
-      r.get(k, "track_separation_m", "robot.kinematics", p.kinematics.track_separation_m);
-      r.get(k, "sprocket_radius_m", "robot.kinematics", p.kinematics.sprocket_radius_m);
-      r.get(k, "gear_ratio", "robot.kinematics", p.kinematics.gear_ratio);
-      r.get(k, "max_motor_rpm", "robot.kinematics", p.kinematics.max_motor_rpm);
-      r.add_validation(k, "robot.kinematics", p.kinematics.validate());
+      auto& kin = p.kinematics;
+      r.read_fields(k, "robot.kinematics",
+                    {{"track_separation_m", &kin.track_separation_m},
+                     {"sprocket_radius_m", &kin.sprocket_radius_m},
+                     {"gear_ratio", &kin.gear_ratio},
+                     {"max_motor_rpm", &kin.max_motor_rpm}});
+      r.add_validation(k, "robot.kinematics", kin.validate());
     }
 
     read_frames(r, robot["frames"], "robot.frames", p.frames);
@@ -627,62 +627,40 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
       const YAML::Node rates = child(loop, "rates_hz");
       if (r.expect_map(rates, "robot.loop.rates_hz")) {
         const std::string rp = "robot.loop.rates_hz";
-        r.expect_keys(rates, rp,
-                      {"encoders", "control", "telemetry", "battery", "pose_log", "imu", "gnss"});
-        r.get(rates, "imu", rp, p.rates.imu_hz);
-        r.get(rates, "gnss", rp, p.rates.gnss_hz);
-        r.get(rates, "encoders", rp, p.rates.encoders_hz);
-        r.get(rates, "control", rp, p.rates.control_hz);
-        r.get(rates, "telemetry", rp, p.rates.telemetry_hz);
-        r.get(rates, "battery", rp, p.rates.battery_hz);
-        r.get(rates, "pose_log", rp, p.rates.pose_log_hz);
-        auto rate_ok = [&](const char* key, double hz) {
-          if (!(hz > 0.0 && hz <= 1000.0)) {
-            r.add(rp + "." + key,
-                  "must be within (0, 1000] Hz (got " + YamlReader::dump(child(rates, key)) + ")",
-                  child(rates, key));
-          }
-        };
-        rate_ok("encoders", p.rates.encoders_hz);
-        rate_ok("control", p.rates.control_hz);
-        rate_ok("telemetry", p.rates.telemetry_hz);
-        rate_ok("battery", p.rates.battery_hz);
-        rate_ok("pose_log", p.rates.pose_log_hz);
-        rate_ok("imu", p.rates.imu_hz);
-        rate_ok("gnss", p.rates.gnss_hz);
+        auto& rt = p.rates;
+        r.read_fields(rates, rp,
+                      {{"encoders", &rt.encoders_hz},
+                       {"control", &rt.control_hz},
+                       {"telemetry", &rt.telemetry_hz},
+                       {"battery", &rt.battery_hz},
+                       {"pose_log", &rt.pose_log_hz},
+                       {"imu", &rt.imu_hz},
+                       {"gnss", &rt.gnss_hz}});
+        r.add_validation(rates, rp, rt.validate());
       }
     }
 
     const YAML::Node demo = robot["demo"];
     if (r.expect_map(demo, "robot.demo")) {
       const std::string dp = "robot.demo";
-      r.expect_keys(demo, dp,
-                    {"on_start", "cruise_speed_mps", "max_yaw_rate_rps", "heading_gain",
-                     "arrive_radius_m", "rotate_in_place_rad"});
-      r.get(demo, "on_start", dp, p.demo_on_start);
-      r.get(demo, "cruise_speed_mps", dp, p.demo.cruise_speed_mps);
-      r.get(demo, "max_yaw_rate_rps", dp, p.demo.max_yaw_rate_rps);
-      r.get(demo, "heading_gain", dp, p.demo.heading_gain);
-      r.get(demo, "arrive_radius_m", dp, p.demo.arrive_radius_m);
-      r.get(demo, "rotate_in_place_rad", dp, p.demo.rotate_in_place_rad);
+      r.read_fields(demo, dp,
+                    {{"on_start", &p.demo_on_start},
+                     {"cruise_speed_mps", &p.demo.cruise_speed_mps},
+                     {"max_yaw_rate_rps", &p.demo.max_yaw_rate_rps},
+                     {"heading_gain", &p.demo.heading_gain},
+                     {"arrive_radius_m", &p.demo.arrive_radius_m},
+                     {"rotate_in_place_rad", &p.demo.rotate_in_place_rad}});
       r.add_validation(demo, dp, p.demo.validate());
     }
 
     const YAML::Node teleop = robot["teleop"];
     if (r.expect_map(teleop, "robot.teleop")) {
       const std::string tp = "robot.teleop";
-      r.expect_keys(teleop, tp, {"timeout_s", "max_speed_mps", "max_yaw_rate_rps"});
-      r.get(teleop, "timeout_s", tp, p.teleop_timeout_s);
-      r.get(teleop, "max_speed_mps", tp, p.max_teleop_speed_mps);
-      r.get(teleop, "max_yaw_rate_rps", tp, p.max_teleop_yaw_rate_rps);
-      auto pos = [&](const char* key, double v) {
-        if (!(v > 0.0))
-          r.add(tp + "." + key, "must be a positive number (got " + std::to_string(v) + ")",
-                child(teleop, key));
-      };
-      pos("timeout_s", p.teleop_timeout_s);
-      pos("max_speed_mps", p.max_teleop_speed_mps);
-      pos("max_yaw_rate_rps", p.max_teleop_yaw_rate_rps);
+      r.read_fields(teleop, tp,
+                    {{"timeout_s", &p.teleop.timeout_s},
+                     {"max_speed_mps", &p.teleop.max_speed_mps},
+                     {"max_yaw_rate_rps", &p.teleop.max_yaw_rate_rps}});
+      r.add_validation(teleop, tp, p.teleop.validate());
     }
   }
 

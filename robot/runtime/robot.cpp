@@ -113,24 +113,31 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "navigation.", navigation.validate());
   prefixed(errors, "velocity_loop.", velocity_loop.validate());
   prefixed(errors, "mission.", mission.validate());
+  prefixed(errors, "rates.", rates.validate());
+  prefixed(errors, "teleop.", teleop.validate());
+  return errors;
+}
+
+std::vector<std::string> LoopRates::validate() const {
+  std::vector<std::string> errors;
   auto rate = [&](const char* name, double hz) {
-    if (!(hz > 0.0 && hz <= 1000.0)) {
-      std::ostringstream m;
-      m << "rates." << name << ": must be within (0, 1000] Hz (got " << hz << ")";
-      errors.push_back(m.str());
-    }
+    if (!(hz > 0.0 && hz <= 1000.0)) common::fail(errors, name, "must be within (0, 1000] Hz", hz);
   };
-  rate("encoders_hz", rates.encoders_hz);
-  rate("control_hz", rates.control_hz);
-  rate("telemetry_hz", rates.telemetry_hz);
-  rate("battery_hz", rates.battery_hz);
-  rate("pose_log_hz", rates.pose_log_hz);
-  rate("imu_hz", rates.imu_hz);
-  rate("gnss_hz", rates.gnss_hz);
-  auto positive = [&](const char* name, double v) { common::require_positive(errors, name, v); };
-  positive("teleop_timeout_s", teleop_timeout_s);
-  positive("max_teleop_speed_mps", max_teleop_speed_mps);
-  positive("max_teleop_yaw_rate_rps", max_teleop_yaw_rate_rps);
+  rate("encoders", encoders_hz);
+  rate("control", control_hz);
+  rate("telemetry", telemetry_hz);
+  rate("battery", battery_hz);
+  rate("pose_log", pose_log_hz);
+  rate("imu", imu_hz);
+  rate("gnss", gnss_hz);
+  return errors;
+}
+
+std::vector<std::string> TeleopParams::validate() const {
+  std::vector<std::string> errors;
+  common::require_positive(errors, "timeout_s", timeout_s);
+  common::require_positive(errors, "max_speed_mps", max_speed_mps);
+  common::require_positive(errors, "max_yaw_rate_rps", max_yaw_rate_rps);
   return errors;
 }
 
@@ -224,8 +231,8 @@ Robot::Robot(const RobotParams& params, const site::Site& site,
   {
     std::lock_guard lock(shared_->mutex);
     shared_->executor = &executor_;
-    shared_->max_teleop_speed_mps = params.max_teleop_speed_mps;
-    shared_->max_teleop_yaw_rate_rps = params.max_teleop_yaw_rate_rps;
+    shared_->max_teleop_speed_mps = params.teleop.max_speed_mps;
+    shared_->max_teleop_yaw_rate_rps = params.teleop.max_yaw_rate_rps;
     shared_->post_to_loop = [this](std::uint64_t id, const Command& c) {
       executor_.post([this, id, c] { apply(id, c, clock_.now()); });
     };
@@ -403,7 +410,7 @@ void Robot::on_control(time::Time now) {
       if (!sampling_ || !sampling_->active()) set_mode(RobotMode::kIdle, now, "sampling ended");
       break;
     case RobotMode::kTeleop:
-      if (time::to_seconds(now - teleop_stamp_) > params_.teleop_timeout_s) {
+      if (time::to_seconds(now - teleop_stamp_) > params_.teleop.timeout_s) {
         set_mode(RobotMode::kIdle, now, "teleop timed out (dead-man)");
       } else {
         cmd = teleop_twist_;

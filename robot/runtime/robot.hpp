@@ -54,6 +54,19 @@ struct LoopRates {
   double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
   double imu_hz = 250.0;       ///< IMU intake [Hz]
   double gnss_hz = 10.0;       ///< GNSS byte intake (the receiver sends 5 Hz) [Hz]
+
+  /// Each within (0, 1000] Hz; named as in config (robot.loop.rates_hz:
+  /// "encoders", "imu", ...).
+  std::vector<std::string> validate() const;
+};
+
+/// Driving by hand (the API's teleop).
+struct TeleopParams {
+  double timeout_s = 0.5;         ///< dead-man: stop without a fresh teleop twist [s]
+  double max_speed_mps = 0.5;     ///< speed limit [m/s]
+  double max_yaw_rate_rps = 1.0;  ///< yaw-rate limit [rad/s]
+
+  std::vector<std::string> validate() const;
 };
 
 /// What the robot does while storage cannot write (RecordSink::health).
@@ -70,12 +83,10 @@ struct RobotParams {
   std::vector<StaticFrame> frames;
   std::vector<CameraConfig> cameras;
   control::WaypointFollowerParams demo;
-  bool demo_on_start = true;             ///< drive the demo route when nothing else runs
-  double teleop_timeout_s = 0.5;         ///< dead-man: stop without a fresh teleop twist [s]
-  double max_teleop_speed_mps = 0.5;     ///< teleop speed limit [m/s]
-  double max_teleop_yaw_rate_rps = 1.0;  ///< teleop yaw-rate limit [rad/s]
-  mapping::Footprint footprint;          ///< chassis outline for collision checks
-  mapping::CostmapParams costmap;        ///< the site costmap built at start-up
+  bool demo_on_start = true;  ///< drive the demo route when nothing else runs
+  TeleopParams teleop;
+  mapping::Footprint footprint;    ///< chassis outline for collision checks
+  mapping::CostmapParams costmap;  ///< the site costmap built at start-up
   lift::LiftParams lift;
   SamplingParams sampling;
   LocalizationParams localization;

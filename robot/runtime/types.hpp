@@ -181,7 +181,7 @@ struct ReleaseEStop {};
 struct SetDemo {
   bool enabled = true;
 };
-/// Operator twist; the robot stops when none arrives within teleop_timeout_s.
+/// Operator twist; the robot stops when none arrives within teleop.timeout_s.
 struct Teleop {
   kinematics::Twist2 twist;
 };

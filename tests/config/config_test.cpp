@@ -79,6 +79,7 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
                            "  kinematics: {track_separation_m: -0.5, gear_ratio: 0}\n"
                            "  loop: {rates_hz: {control: 5000}, executor: {mode: fast}}\n"
                            "  demo: {cruise_speed_mps: abc}\n"
+                           "  teleop: {timeout_s: 0, max_speed_mps: 0.5}\n"
                            "server: {port: 70000, address: not-an-ip}\n"
                            "database: {batch_max: 0}\n"
                            "scheduler: {tick_s: 0}\n"
@@ -92,8 +93,12 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
     EXPECT_TRUE(has_error(e, "robot.kinematics.track_separation_m")) << all;
     EXPECT_TRUE(has_error(e, "-0.5")) << all;
     EXPECT_TRUE(has_error(e, "robot.kinematics.gear_ratio")) << all;
-    EXPECT_TRUE(has_error(e, "robot.loop.rates_hz.control")) << all;
-    EXPECT_TRUE(has_error(e, "5000")) << all;
+    EXPECT_TRUE(has_error(
+        e, "robot.loop.rates_hz.control: must be within (0, 1000] Hz (got 5000) [line 4]"))
+        << all;
+    EXPECT_TRUE(has_error(e, "robot.teleop.timeout_s: must be a positive number (got 0) [line 6]"))
+        << all;
+    EXPECT_FALSE(has_error(e, "robot.teleop.max_speed_mps")) << all;
     EXPECT_TRUE(has_error(e, "robot.loop.executor.mode")) << all;
     EXPECT_TRUE(has_error(e, "robot.demo.cruise_speed_mps: expected a number (got 'abc')")) << all;
     EXPECT_TRUE(has_error(e, "server.port")) << all;
@@ -103,7 +108,7 @@ TEST(AppConfig, EveryOutOfRangeValueIsReportedWithPathAndValue) {
     EXPECT_TRUE(has_error(e, "scheduler.tick_s")) << all;
     EXPECT_TRUE(has_error(e, "sim.battery.empty_v")) << all;
     EXPECT_TRUE(has_error(e, "typo_section: unknown key")) << all;
-    EXPECT_EQ(e.errors().size(), 11u) << all;
+    EXPECT_EQ(e.errors().size(), 12u) << all;
     // The offending line is given where the field is in the file.
     EXPECT_TRUE(has_error(
         e, "robot.kinematics.track_separation_m: must be a positive number (got -0.5) [line 3]"))
