@@ -56,7 +56,8 @@ LocalizationPipeline::LocalizationPipeline(const LocalizationParams& params,
       odometry_(T_map_base0),
       kinematic_pose_(geometry::to_pose2(T_map_base0)),
       twist_period_(time::from_seconds(1.0 / params.twist_rate_hz)),
-      stationary_period_(time::from_seconds(1.0 / params.stationary_twist_rate_hz)) {}
+      stationary_period_(time::from_seconds(1.0 / params.stationary_twist_rate_hz)),
+      stationary_after_(time::from_seconds(params.stationary_after_s)) {}
 
 void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
   if (last_encoders_) {
@@ -92,11 +93,9 @@ void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
         const auto twist = velocity_.twist(m.stamp);
         odometry_.integrate(twist.v, twist.w, rpy.roll, rpy.pitch, dt);
         const bool was_stationary = stationary_;
-        stationary_ =
-            counts_still_since_ &&
-            m.stamp - *counts_still_since_ >= time::from_seconds(params_.stationary_after_s) &&
-            twist.v.norm() < params_.stationary_max_speed_mps &&
-            twist.w.norm() < params_.stationary_max_yaw_rate_rps;
+        stationary_ = counts_still_since_ && m.stamp - *counts_still_since_ >= stationary_after_ &&
+                      twist.v.norm() < params_.stationary_max_speed_mps &&
+                      twist.w.norm() < params_.stationary_max_yaw_rate_rps;
         // Moving again: this sample's twist goes in at once.
         if (was_stationary && !stationary_) last_twist_out_ = kLongAgo;
         const time::Time period = stationary_ ? stationary_period_ : twist_period_;

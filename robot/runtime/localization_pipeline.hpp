@@ -121,6 +121,7 @@ class LocalizationPipeline {
   std::optional<hal::ImuSample> last_imu_;
   time::Time twist_period_;
   time::Time stationary_period_;
+  time::Time stationary_after_;                   // params_.stationary_after_s
   std::optional<time::Time> counts_still_since_;  // encoder counts unchanged from then
   bool stationary_ = false;
   time::Time last_twist_out_{std::numeric_limits<std::int64_t>::min() / 2};

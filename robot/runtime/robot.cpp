@@ -985,8 +985,6 @@ void Robot::plan_tour(const StartMission& cmd, time::Time now) {
       best = mission::best_ring_order(costs, back);
     } else {
       for (std::size_t k = 0; k < n; ++k) best.order.push_back(static_cast<int>(k));
-      best.cost = best.given_cost = mission::tour_cost(costs, best.order, back);
-      best.exact = true;
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
