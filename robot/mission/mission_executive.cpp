@@ -271,6 +271,13 @@ bool MissionExecutive::resume(const MissionInputs& in, std::string* why) {
     case MissionState::kReturning:
       go_home(in, "resumed: returning to the start");
       break;
+    case MissionState::kWaitingGnss:
+      if (waiting_on_return_) {
+        go_home(in, "resumed: returning to the start");
+      } else {
+        continue_run(in);
+      }
+      break;
     default:
       continue_run(in);
       break;
@@ -279,6 +286,14 @@ bool MissionExecutive::resume(const MissionInputs& in, std::string* why) {
 }
 
 void MissionExecutive::abort(const std::string& why, double now_s) {
+  stop_run(MissionState::kAborted, why, now_s);
+}
+
+void MissionExecutive::fail(const std::string& why, double now_s) {
+  stop_run(MissionState::kFailed, why, now_s);
+}
+
+void MissionExecutive::stop_run(MissionState end, const std::string& why, double now_s) {
   if (!active()) return;
   auto& r = *run_;
   if (r.state == MissionState::kSampling) {
@@ -288,7 +303,7 @@ void MissionExecutive::abort(const std::string& why, double now_s) {
     v.faults.push_back("closure aborted: " + why);
   }
   plant_.stop_navigation(why);
-  finish(MissionState::kAborted, now_s, why);
+  finish(end, now_s, why);
 }
 
 bool MissionExecutive::low_battery(const MissionInputs& in) const {
@@ -333,6 +348,7 @@ void MissionExecutive::step(const MissionInputs& in) {
                            in.nav_phase == navigation::NavPhase::kFollowing;
       if (params_.require_rtk && !in.rtk_fixed && driving) {
         plant_.stop_navigation("RTK lost");
+        waiting_on_return_ = false;
         return enter(MissionState::kWaitingGnss, in.now_s,
                      "RTK fix lost while driving to " + r.visits[r.current].ring +
                          ": stopped until it is fixed again",
@@ -356,6 +372,12 @@ void MissionExecutive::step(const MissionInputs& in) {
       return on_navigation_end(in);
     }
     case MissionState::kWaitingGnss:
+      if (in.rtk_fixed && waiting_on_return_) {
+        std::string why;
+        if (!plant_.navigate_to_pose(r.start_pose, &why))
+          return finish(MissionState::kCompleted, in.now_s, r.message + "; cannot return: " + why);
+        return enter(MissionState::kReturning, in.now_s, "RTK fixed again: returning to the start");
+      }
       if (in.rtk_fixed) {
         // Go on with the same attempt: losing the fix is not the ring's fault.
         std::string why;
@@ -391,6 +413,15 @@ void MissionExecutive::step(const MissionInputs& in) {
       }
       return;
     case MissionState::kReturning:
+      if (params_.require_rtk && !in.rtk_fixed && in.nav_active &&
+          (in.nav_phase == navigation::NavPhase::kBackingOut ||
+           in.nav_phase == navigation::NavPhase::kPlanning ||
+           in.nav_phase == navigation::NavPhase::kFollowing)) {
+        plant_.stop_navigation("RTK lost");
+        waiting_on_return_ = true;
+        return enter(MissionState::kWaitingGnss, in.now_s,
+                     "RTK fix lost on the way back: stopped until it is fixed again", true);
+      }
       if (in.nav_active) {
         if (in_state_s > params_.return_timeout_s) {
           plant_.stop_navigation("mission: return timeout");

@@ -67,6 +67,8 @@ class MissionExecutive {
   bool resume(const MissionInputs& in, std::string* why);
   /// Ends the run: motors zero, chamber raised, every sample kept.
   void abort(const std::string& why, double now_s);
+  /// The same for a fault the robot cannot go on from (the run ends failed).
+  void fail(const std::string& why, double now_s);
   /// One tick (at MissionParams::tick_hz).
   void step(const MissionInputs& in);
 
@@ -85,6 +87,7 @@ class MissionExecutive {
   void continue_run(const MissionInputs& in);
   void go_home(const MissionInputs& in, const std::string& why);
   void finish(MissionState s, double now_s, std::string message);
+  void stop_run(MissionState end, const std::string& why, double now_s);
   void set_visit(VisitStatus s, bool final, const std::string& message);
   bool low_battery(const MissionInputs& in) const;
   double timeout_of(MissionState s) const;
@@ -97,6 +100,7 @@ class MissionExecutive {
   int failed_attempts_ = 0;  // of the current ring
   bool pause_after_closure_ = false;
   bool home_after_closure_ = false;
+  bool waiting_on_return_ = false;  // kWaitingGnss stopped the way back, not a ring's leg
   MissionState paused_from_ = MissionState::kIdle;
   ClosureStart
       last_closure_;  // what the current ring's closure was asked with (a re-seat repeats it)

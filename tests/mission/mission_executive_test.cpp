@@ -488,6 +488,54 @@ TEST(MissionExecutive, RtkLostWhileDrivingStopsAndWaitsThenGoesOn) {
   EXPECT_EQ(f.ex->run()->visits[0].attempts, 1) << "losing the fix costs no attempt";
 }
 
+// The way back is driven on the map estimate like the legs to rings: the
+// executive stopped for a lost fix only on those and drove home on float.
+TEST(MissionExecutive, RtkLostOnTheWayBackStopsAndWaitsThenReturns) {
+  Fixture f;
+  f.start();
+  f.visit("A");
+  f.visit("B");
+  ASSERT_EQ(f.state(), MissionState::kReturning);
+  f.w.navigating();
+  f.step();
+  f.w.in.rtk_fixed = false;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kWaitingGnss);
+  EXPECT_TRUE(f.plant.called("stop: RTK lost"));
+  f.w.navigation_ends(NavOutcome::kCancelled);
+  for (int i = 0; i < 50; ++i) f.step();
+  EXPECT_EQ(f.state(), MissionState::kWaitingGnss) << "the cancelled way back ends nothing";
+  const auto homes = std::count(f.plant.calls.begin(), f.plant.calls.end(), "home");
+  f.w.in.rtk_fixed = true;
+  f.step();
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_EQ(std::count(f.plant.calls.begin(), f.plant.calls.end(), "home"), homes + 1);
+  // Paused while waiting on the way back, resume returns (not to a ring).
+  f.w.navigating();
+  f.step();
+  f.w.in.rtk_fixed = false;
+  f.step();
+  ASSERT_EQ(f.state(), MissionState::kWaitingGnss);
+  std::string why;
+  ASSERT_TRUE(f.ex->pause(f.w.in.now_s, &why)) << why;
+  f.w.in.rtk_fixed = true;
+  ASSERT_TRUE(f.ex->resume(f.w.tick(), &why)) << why;
+  EXPECT_EQ(f.state(), MissionState::kReturning);
+  EXPECT_EQ(std::count(f.plant.calls.begin(), f.plant.calls.end(), "home"), homes + 2);
+}
+
+TEST(MissionExecutive, FailEndsTheRunFailedWithTheChamberRaised) {
+  Fixture f;
+  f.start();
+  f.drive_and_end(NavOutcome::kReached);
+  ASSERT_EQ(f.state(), MissionState::kSampling);
+  f.ex->fail("IMU lost", f.w.in.now_s);
+  EXPECT_TRUE(f.plant.called("abort closure: IMU lost"));
+  EXPECT_EQ(f.state(), MissionState::kFailed);
+  EXPECT_STREQ(f.ex->run()->run_status(), "failed");
+  EXPECT_EQ(f.ex->run()->visits[0].status, VisitStatus::kFailed);
+}
+
 TEST(MissionExecutive, RtkThatNeverComesBackFailsTheRun) {
   Fixture f;
   std::string why;
