@@ -220,6 +220,11 @@ robot:
     timeout_s: 0.5
     max_speed_mps: 0.5
     max_yaw_rate_rps: 1.0
+  # The IMU's samples drive the odometry and the position UKF: none for this
+  # long and the robot stops, a mission fails (chamber raised, samples kept),
+  # and motion is refused until samples come again.
+  watchdog:
+    imu_timeout_s: 0.2
 
 # Global planning on the site (Nav2 Smac Hybrid-A* style; paper's penalties).
 planning:
@@ -274,6 +279,8 @@ lift:
   move_margin_s: 5            # a move may take its ideal time plus this
   link_timeout_s: 0.5         # no reply from the controller for this long is a fault
   top_clear_mm: 5             # the top switch must open once the carriage is this far down
+  fault_retry_interval_s: 10  # after a fault (not an e-stop) home again this often ...
+  fault_retries: 6            # ... this many times: the chamber up and locked is the safe state
 
 # One sampling cycle at a ring: lower, close, compute fluxes, raise.
 sampling:

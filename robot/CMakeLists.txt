@@ -84,7 +84,7 @@ we_library(we_mission
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
           sim/terrain.cpp sim/contact_monitor.cpp sim/route_runner.cpp sim/scene_renderer.cpp
-          sim/frame_io.cpp
+          sim/frame_io.cpp sim/sim_faults.cpp
   PUBLIC we_hal we_kinematics we_site we_lift
   PRIVATE we_drivers we_dep_opencv)
 

@@ -427,7 +427,9 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                    {"home_timeout_s", &p.home_timeout_s},
                    {"move_margin_s", &p.move_margin_s},
                    {"link_timeout_s", &p.link_timeout_s},
-                   {"top_clear_mm", &p.top_clear_mm}});
+                   {"top_clear_mm", &p.top_clear_mm},
+                   {"fault_retry_interval_s", &p.fault_retry_interval_s},
+                   {"fault_retries", &p.fault_retries}});
     r.add_validation(l, "lift", p.validate());
   }
   if (r.expect_map(sm, "sampling") && sm.IsDefined()) {
@@ -591,7 +593,7 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
   if (r.expect_map(robot, "robot") && robot.IsDefined()) {
     r.expect_keys(robot, "robot",
                   {"kinematics", "footprint", "frames", "cameras", "loop", "demo", "teleop",
-                   "localization", "perception", "navigation", "velocity_loop"});
+                   "watchdog", "localization", "perception", "navigation", "velocity_loop"});
     const YAML::Node fp = robot["footprint"];
     if (r.expect_map(fp, "robot.footprint")) {
       auto& f = cfg.planning.footprint;
@@ -661,6 +663,12 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                      {"max_speed_mps", &p.teleop.max_speed_mps},
                      {"max_yaw_rate_rps", &p.teleop.max_yaw_rate_rps}});
       r.add_validation(teleop, tp, p.teleop.validate());
+    }
+
+    const YAML::Node watchdog = robot["watchdog"];
+    if (r.expect_map(watchdog, "robot.watchdog")) {
+      r.read_fields(watchdog, "robot.watchdog", {{"imu_timeout_s", &p.watchdog.imu_timeout_s}});
+      r.add_validation(watchdog, "robot.watchdog", p.watchdog.validate());
     }
   }
 

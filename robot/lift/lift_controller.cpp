@@ -23,6 +23,10 @@ std::vector<std::string> LiftParams::validate() const {
   positive("home_timeout_s", home_timeout_s);
   positive("link_timeout_s", link_timeout_s);
   positive("top_clear_mm", top_clear_mm);
+  positive("fault_retry_interval_s", fault_retry_interval_s);
+  if (fault_retries < 0 || fault_retries > 1000)
+    errors.push_back("fault_retries: must be within [0, 1000] (got " +
+                     std::to_string(fault_retries) + ")");
   if (!(overtravel_mm >= 0.0))
     errors.push_back("overtravel_mm: must be >= 0 (got " + fmt(overtravel_mm) + ")");
   if (!(move_margin_s >= 0.0))
@@ -92,6 +96,7 @@ void LiftController::set_fault(const std::string& why) {
   state_ = LiftState::kFault;
   step_ = Step::kNone;
   fault_ = why;
+  fault_since_ = now_;
   link_.write(encode(Frame{++seq_, MsgType::kStop, {}}));
 }
 
@@ -101,6 +106,7 @@ bool LiftController::home(time::Time now, std::string* why) {
     return false;
   }
   fault_.clear();
+  estopped_ = false;
   then_lower_ = false;
   state_ = LiftState::kHoming;
   send(MsgType::kHome);
@@ -142,6 +148,7 @@ void LiftController::estop(time::Time /*now*/) {
   state_ = LiftState::kFault;
   step_ = Step::kNone;
   fault_ = "e-stop";
+  estopped_ = true;
 }
 
 void LiftController::tick(time::Time now) {
@@ -177,6 +184,12 @@ void LiftController::tick(time::Time now) {
               " s");
     return;
   }
+  if (state_ == LiftState::kFault && !estopped_ && retries_used_ < params_.fault_retries &&
+      time::to_seconds(now - fault_since_) >= params_.fault_retry_interval_s) {
+    ++retries_used_;
+    home(now);
+    return;
+  }
   if (state_ == LiftState::kFault || !got_status) return;
   const double pos = position_mm();
   if (status_.has(status_flag::kStall)) return set_fault("stepper stall at " + fmt(pos) + " mm");
@@ -208,6 +221,7 @@ void LiftController::tick(time::Time now) {
         } else {
           state_ = LiftState::kHomeLocked;
           step_ = Step::kNone;
+          retries_used_ = 0;
         }
       }
       break;

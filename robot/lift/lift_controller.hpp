@@ -23,6 +23,12 @@ struct LiftParams {
   double move_margin_s = 5.0;    ///< a move may take its ideal time plus this [s]
   double link_timeout_s = 0.5;   ///< no reply for this long is a fault [s]
   double top_clear_mm = 5.0;     ///< after leaving home, the top switch must be open past this [mm]
+  /// After a fault (not an e-stop) the lift homes again, up to fault_retries
+  /// times this far apart: the chamber up and locked is the robot's safe
+  /// state, and a stall may be a reed or ice that frees itself. A lift
+  /// that homes resets the count [s].
+  double fault_retry_interval_s = 10.0;
+  int fault_retries = 6;
 
   std::vector<std::string> validate() const;
 };
@@ -56,12 +62,15 @@ class LiftController {
   /// Back up to the top switch and lock the brackets.
   bool raise(time::Time now, std::string* why = nullptr);
   void estop(time::Time now);
-  /// Sends requests and reads replies; call at the control rate.
+  /// Sends requests and reads replies, and retries a faulted lift
+  /// (fault_retries); call at the control rate.
   void tick(time::Time now);
 
   LiftState state() const { return state_; }
   bool home_locked() const { return state_ == LiftState::kHomeLocked; }
   const std::string& fault() const { return fault_; }
+  /// Homing attempts made since the last fault after which the lift homed.
+  int fault_retries_used() const { return retries_used_; }
   double position_mm() const { return status_.position_steps / params_.steps_per_mm; }
   const Status& device_status() const { return status_; }
   double contact_mm() const { return contact_mm_; }
@@ -92,6 +101,9 @@ class LiftController {
   std::optional<ErrorCode> nack_;
   double contact_mm_ = 0.0;
   double target_mm_ = 0.0;
+  bool estopped_ = false;  // the fault is an e-stop: only a command homes it
+  time::Time fault_since_{0};
+  int retries_used_ = 0;
 };
 
 }  // namespace we::lift

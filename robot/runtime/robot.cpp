@@ -115,6 +115,7 @@ std::vector<std::string> RobotParams::validate() const {
   prefixed(errors, "mission.", mission.validate());
   prefixed(errors, "rates.", rates.validate());
   prefixed(errors, "teleop.", teleop.validate());
+  prefixed(errors, "watchdog.", watchdog.validate());
   return errors;
 }
 
@@ -130,6 +131,13 @@ std::vector<std::string> LoopRates::validate() const {
   rate("pose_log", pose_log_hz);
   rate("imu", imu_hz);
   rate("gnss", gnss_hz);
+  return errors;
+}
+
+std::vector<std::string> WatchdogParams::validate() const {
+  std::vector<std::string> errors;
+  if (!(imu_timeout_s > 0.0 && imu_timeout_s <= 10.0))
+    common::fail(errors, "imu_timeout_s", "must be within (0, 10] s", imu_timeout_s);
   return errors;
 }
 
@@ -387,6 +395,7 @@ void Robot::on_localization(time::Time now) {
 
 void Robot::on_control(time::Time now) {
   if (lift_) lift_->tick(now);
+  watch_imu(now);
   const double dt = time::to_seconds(now - last_control_);
   last_control_ = now;
   kinematics::Twist2 cmd;
@@ -688,7 +697,7 @@ void Robot::apply_command(const Command& command, time::Time now) {
             refuse("command", std::string("demo refused: the robot is ") + to_string(mode_), now);
           } else if (c.enabled && !demo_) {
             refuse("command", "demo refused: the site has no demo route", now);
-          } else if (const auto lift = lift_forbids_motion(); c.enabled && !lift.empty()) {
+          } else if (const auto lift = motion_forbidden(); c.enabled && !lift.empty()) {
             refuse("command", "demo refused: " + lift, now);
           } else {
             navigator_->cancel(navigation::NavOutcome::kCancelled, time::to_seconds(now),
@@ -703,7 +712,7 @@ void Robot::apply_command(const Command& command, time::Time now) {
               refusal_ = std::string("teleop refused: the robot is ") + to_string(mode_);
             return;
           }
-          if (const auto lift = lift_forbids_motion();
+          if (const auto lift = motion_forbidden();
               !lift.empty() && (c.twist.vx != 0.0 || c.twist.wz != 0.0)) {
             if (!refusal_) refusal_ = "teleop refused: " + lift;
             return;
@@ -720,7 +729,7 @@ void Robot::apply_command(const Command& command, time::Time now) {
           std::string why;
           if (mode_ == RobotMode::kEStop || mode_ == RobotMode::kSampling) {
             why = std::string("the robot is ") + to_string(mode_);
-          } else if (const auto lift = lift_forbids_motion(); !lift.empty()) {
+          } else if (const auto lift = motion_forbidden(); !lift.empty()) {
             why = lift;
           } else if (begin_navigation(c, now, &why)) {
             return;
@@ -1030,7 +1039,32 @@ bool Robot::cancel_ordering(const std::string& why, time::Time now) {
   return true;
 }
 
-std::string Robot::lift_forbids_motion() const {
+void Robot::watch_imu(time::Time now) {
+  if (devices_->imu() == nullptr) return;
+  if (!imu_watch_from_) imu_watch_from_ = now;  // the first sample has until the timeout
+  const double silent_s =
+      time::to_seconds(now - intake_.last_imu_arrival().value_or(*imu_watch_from_));
+  const bool lost = silent_s > params_.watchdog.imu_timeout_s;
+  if (lost == imu_lost_) return;
+  imu_lost_ = lost;
+  if (!lost) {
+    emit(EventLevel::kInfo, "imu", "IMU samples again: motion allowed", now);
+    return;
+  }
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "no IMU sample for %.2f s: the pose cannot follow the tracks, stopped", silent_s);
+  emit(EventLevel::kError, "imu", text, now);
+  const double now_s = time::to_seconds(now);
+  mission_->fail(std::string("IMU lost: ") + text, now_s);
+  if (navigator_->active())
+    navigator_->cancel(navigation::NavOutcome::kCancelled, now_s, "IMU lost");
+  if (mode_ == RobotMode::kNavigating || mode_ == RobotMode::kDemo || mode_ == RobotMode::kTeleop)
+    set_mode(RobotMode::kIdle, now, "IMU lost: stopped");
+}
+
+std::string Robot::motion_forbidden() const {
+  if (imu_lost_) return "the IMU sends no samples: the pose cannot follow the tracks";
   if (!lift_) return "";
   // Homing and raising end locked by themselves (the tracks wait for them);
   // a chamber down or a faulted lift stays so until someone acts.
@@ -1247,6 +1281,7 @@ bool Robot::begin_navigation(const NavigateTo& cmd, time::Time now, std::string*
     if (why != nullptr) *why = std::move(text);
     return false;
   };
+  if (imu_lost_) return refuse(motion_forbidden());
   navigation::NavGoal goal;
   goal.align = cmd.align;
   if (!cmd.ring.empty()) {
@@ -1313,8 +1348,8 @@ void Robot::publish_navigation_path() {
   shared_->navigation_path_seq = published_path_seq_;
 }
 
-void Robot::on_imu(time::Time /*now*/) {
-  intake_.poll_imu();
+void Robot::on_imu(time::Time now) {
+  intake_.poll_imu(now);
   // odom -> base_link follows the odometry at the IMU rate; map -> odom
   // moves only with the position UKF's output (on_localization).
   frames_.set_dynamic("odom", "base_link", localization_.T_odom_base());

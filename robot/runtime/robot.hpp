@@ -69,6 +69,18 @@ struct TeleopParams {
   std::vector<std::string> validate() const;
 };
 
+/// The sensors the robot cannot drive without (config `robot.watchdog`).
+struct WatchdogParams {
+  /// No IMU sample this long: the IMU is lost. Its samples drive the
+  /// odometry and the position UKF, so without them the pose stands still
+  /// while the tracks move: the robot stops, a mission fails (the chamber is
+  /// raised, every sample kept) and motion is refused until samples come
+  /// again. 50 samples at the PhidgetSpatial's 250 Hz [s].
+  double imu_timeout_s = 0.2;
+
+  std::vector<std::string> validate() const;
+};
+
 /// What the robot does while storage cannot write (RecordSink::health).
 enum class StorageFaultPolicy {
   kContinue,  ///< go on: science records are held in memory until the disk is back
@@ -85,6 +97,7 @@ struct RobotParams {
   control::WaypointFollowerParams demo;
   bool demo_on_start = true;  ///< drive the demo route when nothing else runs
   TeleopParams teleop;
+  WatchdogParams watchdog;
   mapping::Footprint footprint;    ///< chassis outline for collision checks
   mapping::CostmapParams costmap;  ///< the site costmap built at start-up
   lift::LiftParams lift;
@@ -166,9 +179,11 @@ class Robot {
   /// The site changed (taught or edited rings, zones): every reader gets it.
   void publish_site();
   void move_lift(const MoveLift& cmd, time::Time now);
-  /// Why the lift forbids driving now ("" when it does not): the chamber
+  /// Why nothing may drive now ("" when it may): the IMU lost, the chamber
   /// down or going down, or a lift fault. Homing and raising do not count.
-  std::string lift_forbids_motion() const;
+  std::string motion_forbidden() const;
+  /// The IMU watchdog (WatchdogParams): on losing the IMU, stop and fail a mission.
+  void watch_imu(time::Time now);
   mission::MissionInputs mission_inputs(time::Time now,
                                         std::optional<ClosureOutcome> closure) const;
   MissionTelemetry mission_telemetry(time::Time now) const;
@@ -215,7 +230,9 @@ class Robot {
   kinematics::Twist2 teleop_twist_;
   time::Time teleop_stamp_{0};
   std::uint64_t telemetry_seq_ = 0;
-  bool storage_ok_ = true;  // the sink's health at the last telemetry tick
+  bool storage_ok_ = true;                    // the sink's health at the last telemetry tick
+  bool imu_lost_ = false;                     // no IMU sample for watchdog.imu_timeout_s
+  std::optional<time::Time> imu_watch_from_;  // the first control tick
   std::optional<lift::LiftController> lift_;
   std::optional<localization::PositionUkf::Estimate> estimate_;
 

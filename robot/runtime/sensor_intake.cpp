@@ -16,12 +16,14 @@ void SensorIntake::poll_battery() {
   if (auto b = devices_.battery().poll()) battery_ = *b;
 }
 
-void SensorIntake::poll_imu() {
+void SensorIntake::poll_imu(time::Time now) {
   auto* imu = devices_.imu();
   if (imu == nullptr) return;
   auto samples = imu->poll();
   localization_.on_imu(samples);
-  if (!samples.empty()) last_imu_ = samples.back();
+  if (samples.empty()) return;
+  last_imu_ = samples.back();
+  last_imu_arrival_ = now;
 }
 
 bool SensorIntake::poll_gnss(time::Time now) {

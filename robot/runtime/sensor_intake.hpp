@@ -27,8 +27,9 @@ class SensorIntake {
   void poll_encoders();
   /// Reads the battery monitor.
   void poll_battery();
-  /// Reads every IMU sample since the last call (none without an IMU).
-  void poll_imu();
+  /// Reads every IMU sample since the last call (none without an IMU);
+  /// `now` is their arrival on the loop clock.
+  void poll_imu(time::Time now);
   /// Reads the GNSS bytes since the last call and decodes them; `now` is
   /// their arrival on the loop clock. Returns true when the position
   /// estimate restarted from RTK since the last call.
@@ -40,6 +41,8 @@ class SensorIntake {
   /// The newest battery reading (stamp 0 before the first).
   const hal::BatterySample& battery() const { return battery_; }
   const std::optional<hal::ImuSample>& last_imu() const { return last_imu_; }
+  /// When the newest IMU sample arrived; none before the first.
+  const std::optional<time::Time>& last_imu_arrival() const { return last_imu_arrival_; }
   const std::optional<hal::drivers::UbxNavPvt>& last_pvt() const { return last_pvt_; }
   const std::optional<hal::drivers::UbxRelPosNed>& last_relpos() const { return last_relpos_; }
   const hal::drivers::GnssDecoder& gnss_decoder() const { return gnss_decoder_; }
@@ -52,6 +55,7 @@ class SensorIntake {
   std::optional<hal::EncoderSample> last_encoders_;
   hal::BatterySample battery_;
   std::optional<hal::ImuSample> last_imu_;
+  std::optional<time::Time> last_imu_arrival_;
   std::optional<hal::drivers::UbxNavPvt> last_pvt_;
   std::optional<hal::drivers::UbxRelPosNed> last_relpos_;
   std::size_t restarts_ = 0;  // the position UKF's reinitialisations reported so far

@@ -48,13 +48,14 @@ void ChamberGas::sample(double now_s, time::Time stamp) {
   a.h2o_ppm = params_.h2o_ppm + params_.h2o_noise_ppm * n01(rng_);
   a.cell_temperature_k = 328.15;  // LI-7810 cavity at 55 C
   a.cell_pressure_pa = 39744.0;
-  li7810_.pending_ = a;
   hal::AnalyzerRecord b;
   b.stamp = stamp;
   b.n2o_ppb = n2o_ + params_.n2o_noise_ppb * n01(rng_);
   b.h2o_ppm = params_.h2o_ppm + params_.h2o_noise_ppm * n01(rng_);
   b.cell_temperature_k = 328.15;
   b.cell_pressure_pa = 39826.0;
+  if (silent_) return;  // measured (the noise streams stay as they were), not sent
+  li7810_.pending_ = a;
   li7820_.pending_ = b;
 }
 

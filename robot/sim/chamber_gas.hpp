@@ -39,6 +39,9 @@ class ChamberGas {
   void step(double dt, bool resting, bool sealed, double flux_co2, double flux_ch4,
             double flux_n2o);
   void sample(double now_s, time::Time stamp);
+  /// Silent: the analyzers measure on but send nothing (their network link
+  /// or their MQTT broker is down).
+  void set_silent(bool silent) { silent_ = silent; }
 
   double co2_ppm() const { return co2_; }
   double ch4_ppb() const { return ch4_; }
@@ -65,6 +68,7 @@ class ChamberGas {
   std::mt19937_64 rng_;
   double co2_, ch4_, n2o_;
   double next_sample_s_ = 0.0;
+  bool silent_ = false;
   SimAnalyzer li7810_{"LI-7810"};
   SimAnalyzer li7820_{"LI-7820"};
 };

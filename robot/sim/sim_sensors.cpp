@@ -76,7 +76,7 @@ void SimImu::step(double t_s, time::Time stamp, const BodyState& s) {
   const geometry::Mat3 R_ahrs = geometry::rotation_from_rpy(
       {s.roll + tilt_sigma * n01(rng_), s.pitch + tilt_sigma * n01(rng_), yaw_ahrs_});
   m.orientation = geometry::Quat(R_ahrs);
-  pending_.push_back(m);
+  if (!silent_) pending_.push_back(m);
 }
 
 SimGnss::SimGnss(const GnssSimParams& params, const geometry::Wgs84& datum, std::uint64_t seed)
@@ -95,8 +95,8 @@ void SimGnss::step(double t_s, const BodyState& s) {
   const auto T = s.T_map_base_3d();
   const geometry::Vec3 p_main = T * params_.p_base_main;
   const geometry::Vec3 p_aux = T * params_.p_base_aux;
-  const bool outage = inside(params_.outages, t_s);
-  const bool rtk_float = !outage && inside(params_.float_windows, t_s);
+  const bool outage = forced_outage_ || inside(params_.outages, t_s);
+  const bool rtk_float = !outage && (forced_float_ || inside(params_.float_windows, t_s));
   const double h_sigma = rtk_float ? params_.float_sigma_m : params_.horizontal_sigma_m;
   const double v_sigma = rtk_float ? 2.0 * params_.float_sigma_m : params_.vertical_sigma_m;
   const geometry::Vec3 noisy(p_main.x() + h_sigma * n01(rng_), p_main.y() + h_sigma * n01(rng_),

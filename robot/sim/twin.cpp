@@ -131,6 +131,7 @@ class Twin::SimCamera final : public hal::RgbdCamera {
   const std::string& name() const override { return params_.name; }
   const hal::CameraIntrinsics& intrinsics() const override { return params_.intrinsics; }
   std::optional<hal::RgbdFrame> capture() override {
+    if (twin_.faults_.cameras_dark) return std::nullopt;
     hal::RgbdFrame frame;
     twin_.render(params_, rng_, frame);
     return frame;
@@ -305,6 +306,8 @@ void Twin::step(time::Time now) {
   body.ax = ax_;
   body.ay = ay_;
   body.az = az_;
+  imu_->set_silent(faults_.imu_silent);
+  gnss_->force(faults_.gnss_outage, faults_.rtk_float);
   imu_->step(time::to_seconds(now), now, body);
   gnss_->step(time::to_seconds(now), body);
   last_step_ = now;
@@ -390,6 +393,7 @@ void Twin::step_chamber(double dt, time::Time now) {
                       std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
   gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0,
              over_collar ? ring->sim_flux_ch4 : 0.0, over_collar ? ring->sim_flux_n2o : 0.0);
+  gas_->set_silent(faults_.analyzers_silent);
   gas_->sample(time::to_seconds(now), now);
   truth_.lift_carriage_mm = lift_->carriage_mm();
   truth_.chamber_resting = resting;
@@ -433,8 +437,8 @@ void Twin::integrate(double dt, time::Time now) {
   const double track_r = vehicle_.track_speed(truth_.right_motor_rpm);
   const double b = vehicle_.params().track_separation_m;
   const double turn_slip = sp.turn_slip_per_rps * std::abs(track_r - track_l) / b;
-  truth_.slip_left = std::min(0.9, (slip_l_ + turn_slip) * soft);
-  truth_.slip_right = std::min(0.9, (slip_r_ + turn_slip) * soft);
+  truth_.slip_left = std::min(0.9, std::max((slip_l_ + turn_slip) * soft, faults_.slip_patch));
+  truth_.slip_right = std::min(0.9, std::max((slip_r_ + turn_slip) * soft, faults_.slip_patch));
   // On a slope the tracks' speed is along the ground: its plane projection shrinks by cos(pitch).
   const double v_l = track_l * (1.0 - truth_.slip_left) * std::cos(truth_.pitch_rad);
   const double v_r = track_r * (1.0 - truth_.slip_right) * std::cos(truth_.pitch_rad);

@@ -14,6 +14,7 @@
 #include "robot/sim/chamber_gas.hpp"
 #include "robot/sim/contact_monitor.hpp"
 #include "robot/sim/scene_renderer.hpp"
+#include "robot/sim/sim_faults.hpp"
 #include "robot/sim/sim_lift.hpp"
 #include "robot/sim/sim_sensors.hpp"
 #include "robot/sim/terrain.hpp"
@@ -164,6 +165,8 @@ class Twin final : public hal::DeviceSet {
   const site::Ring* true_ring(const std::string& name) const;
   /// Test access to inject lift faults and read the true chamber state.
   SimLift& sim_lift() { return *lift_; }
+  /// The device faults in force from the next step on (fault injection).
+  TwinFaults& faults() { return faults_; }
   /// The next `n` seatings on a collar leak (vegetation under the rim),
   /// whatever seat_leak_probability draws.
   void leak_next_seatings(int n) { forced_leaks_ = n; }
@@ -194,6 +197,7 @@ class Twin final : public hal::DeviceSet {
   std::mt19937_64 rng_;
   std::mt19937_64 leak_rng_;  // seatings' leaks only, so the other streams stay as they were
   int forced_leaks_ = 0;
+  TwinFaults faults_;
   bool seated_ = false;      // the rim rests on a collar
   bool seat_leaks_ = false;  // ... and this seating leaks
   std::unique_ptr<Drive> drive_;

@@ -57,8 +57,17 @@ TEST(LiftProtocol, BadChecksumIsRejectedAndTheNextFrameStillDecodes) {
 }
 
 // The controller against the twin's firmware, both stepped like the robot loop.
+// Without the fault retries unless asked: most tests check how a fault is
+// detected, the retries have their own.
+LiftParams without_retries() {
+  LiftParams p;
+  p.fault_retries = 0;
+  return p;
+}
+
 struct Bench {
-  Bench() : lift(sim::SimLiftParams{}), ctl(LiftParams{}, lift) {}
+  explicit Bench(const LiftParams& p = without_retries())
+      : lift(sim::SimLiftParams{}), ctl(p, lift) {}
   // Runs `s` seconds: mechanism at 250 Hz, controller at 30 Hz. Surface 0.05 m (a collar).
   void run(double s, double surface = 0.05) {
     const int steps = static_cast<int>(s * 250);
@@ -107,6 +116,58 @@ TEST(LiftController, StallIsAFault) {
   b.run(2.0);
   EXPECT_EQ(b.ctl.state(), LiftState::kFault);
   EXPECT_NE(b.ctl.fault().find("stall"), std::string::npos) << b.ctl.fault();
+}
+
+// A stall that frees itself (a reed in the screw): the lift homes again
+// every fault_retry_interval_s, and once it is up and locked the count
+// starts over. A stall that stays is given up after fault_retries.
+TEST(LiftController, AFaultIsRetriedUntilTheChamberIsHomeThenTheCountStartsOver) {
+  LiftParams p;
+  p.fault_retry_interval_s = 10.0;
+  p.fault_retries = 3;
+  Bench b(p);
+  b.ctl.home(b.now);
+  b.run(3.0);
+  ASSERT_TRUE(b.ctl.lower(b.now, false));
+  b.run(5.0);
+  ASSERT_GT(b.lift.carriage_mm(), 20.0);
+  b.lift.faults().stall = true;
+  b.run(1.0);
+  ASSERT_EQ(b.ctl.state(), LiftState::kFault);
+  b.run(8.0);  // before the interval: no retry yet
+  EXPECT_EQ(b.ctl.state(), LiftState::kFault);
+  EXPECT_EQ(b.ctl.fault_retries_used(), 0);
+  b.run(2.0);  // the first retry, into the stall again
+  EXPECT_EQ(b.ctl.fault_retries_used(), 1);
+  EXPECT_EQ(b.ctl.state(), LiftState::kFault);
+  b.lift.faults().stall = false;
+  b.run(30.0);  // the second retry homes
+  EXPECT_EQ(b.ctl.state(), LiftState::kHomeLocked) << b.ctl.fault();
+  EXPECT_NEAR(b.lift.carriage_mm(), 0.0, 0.1);
+  EXPECT_TRUE(b.lift.brackets_locked());
+  EXPECT_EQ(b.ctl.fault_retries_used(), 0);
+
+  // A stall that stays: three retries, then the fault stands for an operator.
+  ASSERT_TRUE(b.ctl.lower(b.now, false));
+  b.run(5.0);
+  b.lift.faults().stall = true;
+  b.run(60.0);
+  EXPECT_EQ(b.ctl.state(), LiftState::kFault);
+  EXPECT_EQ(b.ctl.fault_retries_used(), 3);
+}
+
+TEST(LiftController, AnEStopIsNeverRetried) {
+  LiftParams p;
+  p.fault_retry_interval_s = 1.0;
+  Bench b(p);
+  b.ctl.home(b.now);
+  b.run(3.0);
+  b.ctl.lower(b.now, false);
+  b.run(5.0);
+  b.ctl.estop(b.now);
+  b.run(20.0);
+  EXPECT_EQ(b.ctl.state(), LiftState::kFault);
+  EXPECT_EQ(b.ctl.fault_retries_used(), 0);
 }
 
 TEST(LiftController, StuckTopSwitchIsDetected) {

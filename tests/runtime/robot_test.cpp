@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -186,6 +187,49 @@ TEST(Robot, TeleopStopsWhenTheDeadManTimesOut) {
   EXPECT_NEAR(rig.twin->ground_truth().twist.vx, 0.0, 1e-3);
   EXPECT_FALSE(h.post(Teleop{{5.0, 0.0}}).accepted);
   EXPECT_FALSE(h.post(Teleop{{NAN, 0.0}}).accepted);
+}
+
+// The IMU's samples drive the odometry: without them the pose stands still
+// while the tracks move. The watchdog stops the robot, refuses motion while
+// the IMU is silent and lets it drive again when samples come back.
+TEST(Robot, AnImuThatFallsSilentStopsTheRobotAndMotionIsRefusedUntilItSpeaksAgain) {
+  Rig rig;
+  const auto h = rig.robot->handle();
+  rig.robot->run_for(seconds(2));  // the lift homes and locks
+  auto drive = [&](double s) {
+    for (double t = 0.0; t < s; t += 0.1) {
+      h.post(Teleop{{0.4, 0.0}});
+      rig.robot->run_for(std::chrono::milliseconds(100));
+    }
+  };
+  drive(1.0);
+  ASSERT_EQ(h.telemetry().mode, RobotMode::kTeleop);
+  ASSERT_GT(rig.twin->ground_truth().twist.vx, 0.2);
+  rig.twin->faults().imu_silent = true;
+  drive(1.0);  // the operator keeps pushing the stick
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kIdle);
+  EXPECT_NEAR(rig.twin->ground_truth().twist.vx, 0.0, 0.01);
+  const double x_stopped = rig.twin->ground_truth().T_map_base.x;
+  drive(2.0);
+  EXPECT_NEAR(rig.twin->ground_truth().T_map_base.x, x_stopped, 0.005) << "teleop drove blind";
+  NavigateTo to_ring;
+  to_ring.ring = rig.site.rings.front().name;
+  h.post(to_ring);
+  rig.robot->run_for(std::chrono::milliseconds(200));
+  auto has_event = [&](const std::string& kind, const std::string& part) {
+    return std::any_of(rig.sink.events.begin(), rig.sink.events.end(), [&](const Event& e) {
+      return e.kind == kind && e.message.find(part) != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(has_event("imu", "no IMU sample for"));
+  EXPECT_TRUE(has_event("navigation", "the IMU sends no samples"));
+  EXPECT_NE(h.telemetry().mode, RobotMode::kNavigating);
+  rig.twin->faults().imu_silent = false;
+  rig.robot->run_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(has_event("imu", "IMU samples again"));
+  drive(1.0);
+  EXPECT_EQ(h.telemetry().mode, RobotMode::kTeleop);
+  EXPECT_GT(rig.twin->ground_truth().twist.vx, 0.2);
 }
 
 TEST(Robot, SameSeedGivesTheSameRunAndAnotherSeedADifferentOne) {
