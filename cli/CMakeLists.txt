@@ -3,7 +3,8 @@
 # link the benchmark harnesses and the offline tools.
 we_library(we_cli
   SOURCES bench_commands.cpp flux_command.cpp licor_json.cpp gnss_command.cpp db_commands.cpp
-          simulate_command.cpp mission_command.cpp register_command.cpp user_commands.cpp
+          simulate_command.cpp mission_command.cpp mission_db.cpp fault_command.cpp register_command.cpp
+          user_commands.cpp
   PUBLIC we_server we_benchmarks we_perception we_gas we_drivers we_planning
   PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto we_dep_sodium)
 

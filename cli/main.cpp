@@ -11,6 +11,7 @@
 
 #include "cli/bench_commands.hpp"
 #include "cli/db_commands.hpp"
+#include "cli/fault_command.hpp"
 #include "cli/flux_command.hpp"
 #include "cli/gnss_command.hpp"
 #include "cli/mission_command.hpp"
@@ -196,6 +197,27 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   mission_bench_cmd->add_option("--set", mb.overrides, "Override a config value: key.path=value");
   mission_bench_cmd->add_flag("--json", mb.json, "Print one JSON object");
+  we::server::FaultBenchCli fb;
+  auto* fault_bench_cmd = bench_cmd->add_subcommand(
+      "faults",
+      "Each fault injected into a mission at each phase: what the robot did against its rule");
+  fault_bench_cmd->add_option("--config", fb.config, "Configuration file");
+  fault_bench_cmd->add_option("--site", fb.site, "Site file (default: the config's site_file)");
+  fault_bench_cmd->add_option("--profile", fb.profile, "indoor or outdoor (default outdoor)");
+  fault_bench_cmd->add_option("--seed", fb.seed, "Seed of every mission (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  fault_bench_cmd->add_option("--rings", fb.rings, "The site's first N rings (default 6)")
+      ->check(CLI::PositiveNumber);
+  fault_bench_cmd->add_option("--closure-s", fb.closure_s, "Closure time [s] (default 60)")
+      ->check(CLI::PositiveNumber);
+  fault_bench_cmd->add_option("--duration-s", fb.duration_s, "Each fault in force [s] (default 30)")
+      ->check(CLI::NonNegativeNumber);
+  fault_bench_cmd->add_option("--kinds", fb.kinds, "Only these faults (comma separated)")
+      ->delimiter(',');
+  fault_bench_cmd->add_option("--phases", fb.phases, "Only these phases (comma separated)")
+      ->delimiter(',');
+  fault_bench_cmd->add_option("--set", fb.overrides, "Override a config value: key.path=value");
+  fault_bench_cmd->add_flag("--json", fb.json, "Print one JSON object");
   auto* navigation_cmd = bench_cmd->add_subcommand("navigation",
                                                    "The paper's navigation table: seeded missions "
                                                    "on the ring grid, staging pose, TCP placement");
@@ -294,6 +316,8 @@ int main(int argc, char** argv) {
                         "Let the robot order the rings by planned path cost (Hybrid-A*)");
   mission_cmd->add_option("--db", mc.db,
                           "Store the whole run (mission, visits, samples, fluxes, events, poses)");
+  mission_cmd->add_option("--faults", mc.faults,
+                          "Inject the faults of this file (a faults: list) and grade each");
   mission_cmd->add_option("--set", mc.overrides, "Override a config value: key.path=value");
   mission_cmd->add_flag("--json", mc.json, "Print one JSON object");
 
@@ -401,6 +425,10 @@ int main(int argc, char** argv) {
   if (*mission_bench_cmd) {
     if (mb.config.empty()) mb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_mission_bench(mb);
+  }
+  if (*fault_bench_cmd) {
+    if (fb.config.empty()) fb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_fault_bench(fb);
   }
   if (*navigation_cmd) {
     if (nb.config.empty()) nb.config = we::server::find_default_config(exe_dir(argv[0])).string();

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cli/mission_db.hpp"
+#include "cli/mission_setup.hpp"
 #include "cli/simulate_command.hpp"
 #include "db/database.hpp"
 #include "db/migrations.hpp"
@@ -30,8 +32,8 @@ nlohmann::json flux_json(const bench::FluxVsTruth& f) {
   return {{"measured", number_or_null(f.measured)}, {"true", number_or_null(f.truth)}};
 }
 
-// One mission's twin and robot as the configuration builds them, on the
-// site's first `rings` rings (0: all); empty after saying why on stderr.
+}  // namespace
+
 std::optional<bench::MissionSimulationOptions> mission_setup(
     const char* command, const std::string& config, const std::string& site_file,
     const std::string& profile, std::int64_t seed, std::vector<std::string> overrides, int rings,
@@ -55,8 +57,6 @@ std::optional<bench::MissionSimulationOptions> mission_setup(
   for (std::size_t i = 0; i < n; ++i) opt.spec.rings.push_back(site.rings[i].name);
   return opt;
 }
-
-}  // namespace
 
 int run_simulate_mission(const MissionCli& cli) {
   AppConfig cfg;
@@ -85,27 +85,36 @@ int run_simulate_mission(const MissionCli& cli) {
     return 2;
   }
 
-  std::unique_ptr<db::RecordWriter> writer;
-  if (!cli.db.empty()) {
+  if (!cli.faults.empty()) {
     try {
-      db::Database database(cli.db);
-      db::migrate(database);
-      db::SiteRepository(database).upsert(site);
-      writer = std::make_unique<db::RecordWriter>(cli.db, cfg.database.writer);
-    } catch (const std::exception& e) {
-      std::cerr << "wetexplorer simulate mission: " << cli.db << ": " << e.what() << "\n";
+      opt.faults = config::load_fault_file(cli.faults);
+    } catch (const config::ConfigError& e) {
+      std::cerr << "wetexplorer simulate mission: " << e.what() << "\n";
       return 2;
     }
-    opt.sink = writer.get();
+  }
+  // A fault run always keeps its records in a database (a temporary one
+  // without --db): "every acknowledged record kept" is checked on a file.
+  std::optional<TempDbFile> temp_db;
+  std::string db_path = cli.db;
+  if (db_path.empty() && !opt.faults.empty()) db_path = temp_db.emplace().path.string();
+  std::unique_ptr<MissionDb> database;
+  if (!db_path.empty()) {
+    try {
+      database = std::make_unique<MissionDb>(db_path, site, cfg.database.writer);
+    } catch (const std::exception& e) {
+      std::cerr << "wetexplorer simulate mission: " << db_path << ": " << e.what() << "\n";
+      return 2;
+    }
+    attach(*database, opt);
   }
   const auto res = bench::run_mission_simulation(opt);
   std::uint64_t db_dropped = 0;
-  if (writer) {
-    const bool flushed = writer->flush(30.0);
-    writer->stop();
-    db_dropped = writer->stats().dropped();
-    if (!flushed) {
-      std::cerr << "wetexplorer simulate mission: not every record reached " << cli.db << "\n";
+  if (database) {
+    const std::string lost = database->audit();  // the run's own, once
+    db_dropped = database->dropped();
+    if (!lost.empty()) {
+      std::cerr << "wetexplorer simulate mission: " << db_path << ": " << lost << "\n";
       return 1;
     }
   }
@@ -145,7 +154,11 @@ int run_simulate_mission(const MissionCli& cli) {
                      {"distance_m", res.distance_m},
                      {"max_map_error_m", res.max_map_error_m},
                      {"final_map_error_m", res.final_map_error_m}};
-  if (writer) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
+  if (database && !cli.db.empty()) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
+  out["driven_chamber_down_m"] = res.driven_chamber_down_m;
+  nlohmann::json faults = nlohmann::json::array();
+  for (const auto& f : res.faults) faults.push_back(fault_json(f));
+  if (!opt.faults.empty()) out["faults"] = faults;
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : res.contacts)
     contacts.push_back(
@@ -169,6 +182,14 @@ int run_simulate_mission(const MissionCli& cli) {
         res.sealed, res.rings.size(), res.collisions, res.no_go_entries, res.sim_seconds,
         res.wall_seconds, res.realtime_factor, res.battery_used_wh, res.max_map_error_m,
         res.final_map_error_m);
+    for (const auto& f : res.faults)
+      std::printf("fault %s: %s -> %s\n", f.spec.describe().c_str(), fault_did(f).c_str(),
+                  f.met ? "rule met" : ("rule broken: " + f.why).c_str());
+  }
+  if (!opt.faults.empty()) {
+    const bool all_met =
+        std::all_of(res.faults.begin(), res.faults.end(), [](const auto& f) { return f.met; });
+    return all_met ? 0 : 1;
   }
   return res.status == "completed" ? 0 : 1;
 }

@@ -18,6 +18,7 @@ struct MissionCli {
   std::vector<std::string> order;  ///< ring names in visit order; replaces --rings
   bool optimise_order = false;     ///< the robot orders them by planned path cost
   std::string db;                  ///< when set: the whole run is stored in this SQLite file
+  std::string faults;  ///< a fault schedule file (config::load_fault_file); graded in the output
   bool json = false;
   std::vector<std::string> overrides;
 };

@@ -103,5 +103,5 @@ we_library(we_config
 # Benchmarks that need the twin and the robot's pipelines together.
 we_library(we_benchmarks
   SOURCES runtime/localization_benchmark.cpp runtime/registration_benchmark.cpp
-          bench/navigation_benchmark.cpp bench/mission_simulation.cpp
+          bench/navigation_benchmark.cpp bench/mission_simulation.cpp bench/fault_injection.cpp
   PUBLIC we_runtime we_sim we_drivers we_perception)

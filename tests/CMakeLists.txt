@@ -59,6 +59,8 @@ we_test(runtime_test SOURCES runtime/robot_test.cpp runtime/ring_perception_test
   runtime/motion_output_test.cpp runtime/telemetry_builder_test.cpp
   runtime/localization_pipeline_test.cpp runtime/navigation_test.cpp runtime/mission_test.cpp
   DEPS we_runtime we_sim we_config we_db)
+# Faults injected into short missions on the twin, a real SQLite file each.
+we_test(fault_injection_test SOURCES runtime/fault_injection_test.cpp DEPS we_cli)
 we_test(mission_test SOURCES mission/mission_executive_test.cpp mission/schedule_test.cpp
   mission/ring_order_test.cpp DEPS we_mission)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
@@ -145,6 +147,17 @@ if(WE_BUILD_BENCH)
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mission_check
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/mission_check.cmake")
   set_tests_properties(cli.simulate_mission_runs_and_stores_a_mission PROPERTIES TIMEOUT 300)
+  # The shipped fault drill on the demo site's six rings: exit 0 only when
+  # every fault was injected and the robot met its rule.
+  add_test(NAME cli.simulate_mission_meets_every_rule_of_the_fault_drill
+    COMMAND wetexplorer simulate mission --config ${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            --profile outdoor --closure-s 30 --faults ${PROJECT_SOURCE_DIR}/config/faults/drill.yaml)
+  set_tests_properties(cli.simulate_mission_meets_every_rule_of_the_fault_drill PROPERTIES TIMEOUT 300)
+  add_test(NAME cli.simulate_mission_rejects_a_fault_file_that_is_no_schedule
+    COMMAND wetexplorer simulate mission --config ${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            --rings 1 --faults ${PROJECT_SOURCE_DIR}/config/sites/demo.yaml)
+  set_tests_properties(cli.simulate_mission_rejects_a_fault_file_that_is_no_schedule
+    PROPERTIES PASS_REGULAR_EXPRESSION "unknown key")
   add_test(NAME bench.wetexplorer_bench_navigation_smoke
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml

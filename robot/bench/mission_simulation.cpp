@@ -24,6 +24,10 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
       opt.timeout_s > 0.0
           ? opt.timeout_s
           : 600.0 + static_cast<double>(opt.spec.rings.size()) * (opt.spec.closure_s + 600.0);
+  FaultInjector faults(opt.faults, twin, opt.external_fault);
+  // Every run begins in positioning: a fault tied to it (at_s 0) is in
+  // force before the mission's first look at the fix.
+  faults.step(0.0, "positioning", "");
   const auto accepted = h.post(runtime::StartMission{opt.spec});
   if (!accepted.accepted) {
     res.status = "refused";
@@ -31,6 +35,7 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     return res;
   }
   std::vector<MissionSimulationRing> truth(opt.spec.rings.size());
+  geometry::Vec2 p_prev(twin.ground_truth().T_map_base.x, twin.ground_truth().T_map_base.y);
   bool resting = false;
   double t = 0.0;
   runtime::MissionTelemetry m;
@@ -40,6 +45,15 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     const auto telemetry = h.telemetry();  // one snapshot a step, for the mission and the pose
     m = telemetry.mission;
     const auto& g = twin.ground_truth();
+    const bool at_ring =
+        m.current >= 0 && m.current < static_cast<int>(m.rings.size()) &&
+        (m.state == "navigating" || m.state == "targeting" || m.state == "sampling" ||
+         m.state == "waiting_gnss" || m.state == "paused");
+    faults.step(t + 0.1, m.state, at_ring ? m.rings[static_cast<std::size_t>(m.current)].ring : "");
+    const geometry::Vec2 p_true(g.T_map_base.x, g.T_map_base.y);
+    if (g.lift_carriage_mm > 1.0 || !twin.sim_lift().brackets_locked())
+      res.driven_chamber_down_m += (p_true - p_prev).norm();
+    p_prev = p_true;
     // A touch-down is graded for the ring the mission is at: where the rim
     // truly rests against the true ring, and whether it truly seals.
     // (By the mission's own list: an optimised order is not the spec's. A
@@ -64,8 +78,23 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     }
     if (m.state == "completed" || m.state == "aborted" || m.state == "failed") break;
   }
+  const bool timed_out = t >= timeout_s;
+  // After a faulted run the robot has until kSettleS to reach its safe
+  // state (a faulted lift homes again once a stall frees itself): the
+  // faults run out their time, and it is graded when it is still.
+  constexpr double kSettleS = 180.0;
+  auto settled = [&] {
+    const auto& g = twin.ground_truth();
+    return !faults.in_force() && g.lift_carriage_mm < 1.0 && twin.sim_lift().brackets_locked() &&
+           std::abs(g.left_motor_rpm) < 1.0 && std::abs(g.right_motor_rpm) < 1.0;
+  };
+  for (double extra = 0.0; !opt.faults.empty() && extra < kSettleS && !settled(); extra += 0.1) {
+    robot.run_for(step);
+    t += 0.1;
+    faults.step(t, m.state, "");
+  }
   robot.stop();
-  res.status = t >= timeout_s ? "timeout" : m.state;
+  res.status = timed_out ? "timeout" : m.state;
   res.message = m.message;
   const auto& g = twin.ground_truth();
   res.collisions = g.collisions;
@@ -93,6 +122,10 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     res.sealed += r.sealed;
     res.rings.push_back(r);
   }
+  std::vector<FaultInjector::Visit> visits;
+  for (const auto& r : res.rings) visits.push_back({r.ring, r.status, r.fault});
+  res.faults =
+      faults.finish(res.status, visits, opt.audit_records ? opt.audit_records() : std::string());
   res.sim_seconds = time::to_seconds(clock.now());
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

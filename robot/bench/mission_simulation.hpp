@@ -1,8 +1,10 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "robot/bench/fault_injection.hpp"
 #include "robot/mission/mission.hpp"
 #include "robot/runtime/robot.hpp"
 #include "robot/sim/twin.hpp"
@@ -20,6 +22,14 @@ struct MissionSimulationOptions {
   /// (each ring's closure plus 10 minutes, plus 10 minutes) [s].
   double timeout_s = 0.0;
   runtime::RecordSink* sink = nullptr;  ///< where the robot's records go (may be null)
+  /// Faults injected into the twin on their triggers and graded in the result.
+  std::vector<sim::FaultSpec> faults;
+  /// Switches the faults the twin does not own (disk_full: whoever owns the
+  /// database); without it such a fault is reported not injected.
+  ExternalFault external_fault;
+  /// After the run: "" when every record the sink acknowledged is in the
+  /// database, else what is missing (null: not checked).
+  std::function<std::string()> audit_records;
 };
 
 /// A flux the robot measured next to the twin's truth.
@@ -67,6 +77,10 @@ struct MissionSimulationResult {
     std::string mission_state;
   };
   std::vector<Contact> contacts;
+  /// Driven (truth) while the chamber was not up and locked: the interlock
+  /// says never [m].
+  double driven_chamber_down_m = 0.0;
+  std::vector<FaultOutcome> faults;  ///< one per injected fault, in the options' order
 };
 
 /// The truth is read here and only here; the robot sees the twin's sensors.

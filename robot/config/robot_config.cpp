@@ -978,4 +978,47 @@ site::Site load_site_file(const std::filesystem::path& file) {
   return read_site(load_yaml_file(file), file.string());
 }
 
+std::vector<sim::FaultSpec> read_faults(const YAML::Node& root, const std::string& source) {
+  YamlReader r(source);
+  std::vector<sim::FaultSpec> faults;
+  if (!is_map(root)) {
+    r.add("", "expected a map with a 'faults:' list");
+  } else {
+    r.expect_keys(root, "", {"faults"});
+    const YAML::Node list = root["faults"];
+    if (!is_sequence(list)) r.add("faults", "expected a list of faults", list);
+    for (std::size_t i = 0; is_sequence(list) && i < list.size(); ++i) {
+      const std::string p = "faults[" + std::to_string(i) + "]";
+      const YAML::Node f = list[i];
+      if (!r.expect_map(f, p) || !is_map(f)) continue;
+      sim::FaultSpec spec;
+      std::string kind;
+      r.read_fields(f, p,
+                    {{"kind", &kind},
+                     {"phase", &spec.phase},
+                     {"occurrence", &spec.occurrence},
+                     {"at_s", &spec.at_s},
+                     {"duration_s", &spec.duration_s},
+                     {"slip", &spec.slip}});
+      if (const auto k = sim::fault_kind_from_string(kind)) {
+        spec.kind = *k;
+      } else {
+        r.add(p + ".kind",
+              "must be one of gnss_outage, rtk_float, imu_freeze, slip_patch, lift_stall, "
+              "analyzer_silent, camera_blackout, disk_full (got '" +
+                  kind + "')",
+              f["kind"]);
+      }
+      r.add_validation(f, p, spec.validate());
+      faults.push_back(spec);
+    }
+  }
+  r.throw_if_errors();
+  return faults;
+}
+
+std::vector<sim::FaultSpec> load_fault_file(const std::filesystem::path& file) {
+  return read_faults(load_yaml_file(file), file.string());
+}
+
 }  // namespace we::config

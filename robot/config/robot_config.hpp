@@ -43,4 +43,10 @@ site::Site load_site_file(const std::filesystem::path& file);
 /// The same from an already parsed document (tests, uploads).
 site::Site read_site(const YAML::Node& root, const std::string& source);
 
+/// A fault schedule (`wetexplorer simulate mission --faults FILE`): a
+/// `faults:` list of {kind, phase, occurrence, at_s, duration_s, slip}
+/// (sim::FaultSpec). Throws ConfigError listing every problem.
+std::vector<sim::FaultSpec> load_fault_file(const std::filesystem::path& file);
+std::vector<sim::FaultSpec> read_faults(const YAML::Node& root, const std::string& source);
+
 }  // namespace we::config
