@@ -223,6 +223,60 @@ TEST(SiteFile, ProblemsAreAllReported) {
   }
 }
 
+// The hardening issue's bad sites: a zone that crosses itself (not only a
+// symmetric bow-tie, whose area is zero), a repeated vertex, a ring in a
+// pond or outside the boundary, a start in a zone, a non-finite point.
+TEST(SiteFile, CrossedZonesAndRingsOrAStartWhereTheRobotCannotBeAreRefused) {
+  const std::string head =
+      "name: t\n"
+      "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+      "start_pose: {x_m: 1, y_m: 1, yaw_rad: 0}\n";
+  try {
+    config::read_site(
+        YAML::Load(head +
+                   "rings: [{name: A, x_m: 5, y_m: 5}, {name: B, x_m: 30, y_m: 5},"
+                   " {name: C, x_m: 8, y_m: 8}]\n"
+                   "no_go_zones:\n"
+                   "  - {name: fence, kind: boundary, polygon_m: [[0, 0], [20, 0], [20, 20], "
+                   "[0, 20]]}\n"
+                   "  - {name: pond, kind: pond, polygon_m: [[4, 4], [6, 4], [6, 6], [4, 6]]}\n"
+                   "  - {name: kink, kind: vegetation, polygon_m: [[10, 10], [14, 10], [10, 14], "
+                   "[15, 12]]}\n"
+                   "  - {name: twice, kind: other, polygon_m: [[15, 1], [16, 1], [16, 1], [16, "
+                   "2]]}\n"
+                   "  - {name: collar C, kind: collar, polygon_m: [[7.8, 7.8], [8.2, 7.8], [8.2, "
+                   "8.2], [7.8, 8.2]]}\n"),
+        "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string all = e.what();
+    EXPECT_TRUE(has_error(e, "rings[0]: ring 'A' lies inside no_go_zones[1] ('pond', pond)"))
+        << all;
+    EXPECT_TRUE(has_error(e, "rings[1]: ring 'B' lies outside the site's boundary")) << all;
+    EXPECT_TRUE(has_error(e, "no_go_zones[2].polygon: crosses itself")) << all;
+    EXPECT_TRUE(has_error(e, "no_go_zones[3].polygon[1]: repeats the next vertex")) << all;
+    EXPECT_EQ(all.find("rings[2]"), std::string::npos)
+        << "a ring in its own collar disc is fine: " << all;
+  }
+  try {
+    config::read_site(
+        YAML::Load("name: t\n"
+                   "datum: {lat_deg: 56.0, lon_deg: 10.0}\n"
+                   "start_pose: {x_m: 5, y_m: 5, yaw_rad: 0}\n"
+                   "rings: [{name: A, x_m: 1, y_m: 1}]\n"
+                   "no_go_zones: [{name: reeds, kind: vegetation, polygon_m: [[4, 4], [6, 4], "
+                   "[6, 6], [4, 6]]}]\n"
+                   "demo_route_m: [[0, 0], [.inf, 1]]\n"),
+        "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(
+        has_error(e, "start_pose: the start lies inside no_go_zones[0] ('reeds', vegetation)"))
+        << e.what();
+    EXPECT_TRUE(has_error(e, "demo_route_m[1]") || has_error(e, "demo_route[1]")) << e.what();
+  }
+}
+
 TEST(SiteFile, MissingFileIsAClearError) {
   try {
     config::load_site_file("/nonexistent/site.yaml");

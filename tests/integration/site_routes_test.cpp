@@ -166,9 +166,15 @@ TEST_F(SiteRoutes, AnotherSiteIsCreatedEditedAndDeletedInTheStore) {
   r = as(operator_, http::verb::put, base + "/zones", bow_tie.dump());
   EXPECT_EQ(r.status, 400u) << r.body;
   EXPECT_NE(r.body.find("no_go_zones[0].polygon"), std::string::npos) << r.body;
+  // A square over ring A: the ring could never be reached, so it is refused too.
   json square = bow_tie;
   square["features"][0]["geometry"]["coordinates"][0] = {
       {12.4, 55.7}, {12.4001, 55.7}, {12.4001, 55.7001}, {12.4, 55.7001}, {12.4, 55.7}};
+  r = as(operator_, http::verb::put, base + "/zones", square.dump());
+  EXPECT_EQ(r.status, 400u) << r.body;
+  EXPECT_NE(r.body.find("ring 'A' lies inside no_go_zones[0]"), std::string::npos) << r.body;
+  square["features"][0]["geometry"]["coordinates"][0] = {
+      {12.4002, 55.7}, {12.4003, 55.7}, {12.4003, 55.7001}, {12.4002, 55.7001}, {12.4002, 55.7}};
   r = as(operator_, http::verb::put, base + "/zones", square.dump());
   ASSERT_EQ(r.status, 200u) << r.body;
   got = json::parse(as(viewer_, http::verb::get, base + "/zones").body);
@@ -237,9 +243,12 @@ TEST_F(SiteRoutes, BadBodiesAreRefusedNamingWhereAndChangeNothing) {
               R"({"x_m": 1, "y_m": 1, "inner_diameter_m": 3})");
   EXPECT_EQ(r.status, 409u) << r.body;
   EXPECT_NE(r.body.find("inner_diameter_m"), std::string::npos) << r.body;
+  // The demo site has a boundary: a ring a kilometre off lies outside it
+  // (without a boundary the costmap's max_side_m refuses it).
   r = as(operator_, http::verb::put, base + "/rings/Z", R"({"x_m": 1000, "y_m": 1})");
   EXPECT_EQ(r.status, 409u) << r.body;
-  EXPECT_NE(r.body.find("max_side_m"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("rings[6]: ring 'Z' lies outside the site's boundary"), std::string::npos)
+      << r.body;
   EXPECT_EQ(as(viewer_, http::verb::put, base + "/rings/Z", R"({"x_m": 1, "y_m": 1})").status,
             403u);
   EXPECT_EQ(live_site(), before);

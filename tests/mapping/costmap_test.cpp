@@ -43,6 +43,25 @@ TEST(Costmap, PolygonBecomesLethalCellsAndInflationFollowsNav2) {
   EXPECT_EQ(map.cost(cx, cy), kFreeCost);
 }
 
+// A ring typed a kilometre off (a site without a boundary to refuse it)
+// would ask for a costmap of gigabytes: the size check says so first.
+TEST(Costmap, ASiteWiderThanMaxSideIsRefusedBeforeItsGridIsMade) {
+  site::Site site;
+  site.name = "far";
+  site::Ring near, far;
+  near.name = "A";
+  near.p_map = {1.0, 1.0};
+  far.name = "B";
+  far.p_map = {1000.0, 1.0};
+  site.rings = {near};
+  CostmapParams params;
+  params.max_side_m = 250.0;
+  EXPECT_EQ(Costmap::size_refusal(site, params), "");
+  site.rings.push_back(far);
+  const auto why = Costmap::size_refusal(site, params);
+  EXPECT_NE(why.find("beyond costmap.max_side_m 250 m"), std::string::npos) << why;
+}
+
 TEST(Costmap, BoundaryMarksEverythingOutside) {
   auto map = empty_map();
   map.add_keep_inside({{1.0, 1.0}, {5.0, 1.0}, {5.0, 5.0}, {1.0, 5.0}});
