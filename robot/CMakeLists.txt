@@ -76,16 +76,21 @@ we_library(we_gas
   PUBLIC we_time
   PRIVATE Boost::headers)
 # The mission executive: the workflow as a state machine over the robot's parts.
-we_library(we_mission
-  SOURCES mission/mission_executive.cpp mission/schedule.cpp mission/ring_order.cpp
-  PUBLIC we_navigation we_gas we_geometry
+# Schedules and time zones (the system tzdata through date-tz), alone: the
+# site file's time-zone check needs it without the navigation stack.
+we_library(we_schedule
+  SOURCES mission/schedule.cpp
   PRIVATE date::date-tz)
+we_library(we_mission
+  SOURCES mission/mission_executive.cpp mission/ring_order.cpp
+  PUBLIC we_navigation we_gas we_geometry we_schedule)
 
+we_library(we_sim_faults SOURCES sim/sim_faults.cpp)
 we_library(we_sim
   SOURCES sim/twin.cpp sim/site_generator.cpp sim/sim_lift.cpp sim/chamber_gas.cpp sim/sim_sensors.cpp
           sim/terrain.cpp sim/contact_monitor.cpp sim/route_runner.cpp sim/scene_renderer.cpp
-          sim/frame_io.cpp sim/sim_faults.cpp
-  PUBLIC we_hal we_kinematics we_site we_lift
+          sim/frame_io.cpp
+  PUBLIC we_hal we_kinematics we_site we_lift we_sim_faults
   PRIVATE we_drivers we_dep_opencv)
 
 we_library(we_runtime
@@ -96,9 +101,14 @@ we_library(we_runtime
   PUBLIC we_mission we_hal we_control we_navigation we_site we_kinematics we_time we_geometry we_mapping we_lift
          we_gas we_drivers we_localization we_perception)
 
+# Site files and fault schedules, light enough for a fuzz target.
+we_library(we_config_site
+  SOURCES config/yaml_reader.cpp config/site_config.cpp
+  PUBLIC yaml-cpp we_site we_sim_faults
+  PRIVATE we_schedule)
 we_library(we_config
-  SOURCES config/yaml_reader.cpp config/robot_config.cpp
-  PUBLIC yaml-cpp we_runtime we_sim we_site we_planning)
+  SOURCES config/robot_config.cpp
+  PUBLIC we_config_site we_runtime we_sim we_site we_planning)
 
 # Benchmarks that need the twin and the robot's pipelines together.
 we_library(we_benchmarks

@@ -2,7 +2,8 @@
 # Builds the libFuzzer targets (Clang 14, ASan + UBSan, tests/fuzz) into
 # build-fuzz/ and runs each for SECONDS (default 60) from a seed corpus made
 # at run time from ../shared/data (or $WETEXPLORER_DATA): the GNSS captures
-# cut into 4 KB pieces, the LI-COR .data files cut into 100-line pieces.
+# cut into 4 KB pieces, the LI-COR .data files cut into 100-line pieces; the
+# site and fault file readers from config/sites/ and config/faults/.
 # Nothing of the corpus is committed. A finding stops the script with a
 # non-zero exit; its input is under build-fuzz/findings/TARGET/ (minimise it
 # with TARGET -minimize_crash=1 INPUT, commit it under
@@ -15,7 +16,7 @@ EACH="${1:-60}"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${WE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 DATA="${WETEXPLORER_DATA:-$ROOT/../shared/data}"
-TARGETS=(gnss_decoder_fuzz lift_decoder_fuzz licor_data_fuzz)
+TARGETS=(gnss_decoder_fuzz lift_decoder_fuzz licor_data_fuzz site_file_fuzz fault_file_fuzz)
 
 if [[ ! -f "$BUILD/build.ninja" ]]; then
   CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$BUILD" -G Ninja \
@@ -26,7 +27,10 @@ cmake --build "$BUILD" -j "${WE_JOBS:-2}" --target "${TARGETS[@]}"
 
 CORPUS="$BUILD/corpus"
 rm -rf "$CORPUS"
-mkdir -p "$CORPUS"/{gnss_decoder_fuzz,lift_decoder_fuzz,licor_data_fuzz}
+for t in "${TARGETS[@]}"; do mkdir -p "$CORPUS/$t"; done
+# The repository's own hand-written files seed the YAML readers.
+cp "$ROOT"/config/sites/*.yaml "$CORPUS/site_file_fuzz/"
+cp "$ROOT"/config/faults/*.yaml "$CORPUS/fault_file_fuzz/"
 if [[ -d "$DATA" ]]; then
   for f in "$DATA"/gnss/*.log "$DATA"/gnss/*.ubx; do
     [[ -f "$f" ]] && split -b 4096 "$f" "$CORPUS/gnss_decoder_fuzz/$(basename "$f")."

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "robot/config/site_config.hpp"
 #include "robot/config/yaml_reader.hpp"
 #include "robot/mapping/costmap.hpp"
 #include "robot/planning/hybrid_a_star.hpp"
@@ -35,18 +36,5 @@ struct RobotConfig {
 /// a relative site_file. Errors go into `reader`.
 RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::path& config_dir,
                               YamlReader& reader);
-
-/// Loads and validates a site file (config/sites/*.yaml). Positions may be in
-/// map metres (x_m, y_m) or WGS84 (lat_deg, lon_deg). Throws ConfigError
-/// listing every problem.
-site::Site load_site_file(const std::filesystem::path& file);
-/// The same from an already parsed document (tests, uploads).
-site::Site read_site(const YAML::Node& root, const std::string& source);
-
-/// A fault schedule (`wetexplorer simulate mission --faults FILE`): a
-/// `faults:` list of {kind, phase, occurrence, at_s, duration_s, slip}
-/// (sim::FaultSpec). Throws ConfigError listing every problem.
-std::vector<sim::FaultSpec> load_fault_file(const std::filesystem::path& file);
-std::vector<sim::FaultSpec> read_faults(const YAML::Node& root, const std::string& source);
 
 }  // namespace we::config

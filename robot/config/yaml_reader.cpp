@@ -105,7 +105,11 @@ YAML::Node merge_over(const YAML::Node& base, const YAML::Node& over) {
   if (!is_map(base) || !is_map(over)) return YAML::Clone(over.IsDefined() ? over : base);
   YAML::Node out = YAML::Clone(base);
   for (const auto& kv : over) {
-    const auto key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {  // a list or map as a key: kept, the reader's key check names it
+      out[YAML::Clone(kv.first)] = YAML::Clone(kv.second);
+      continue;
+    }
+    const auto key = kv.first.Scalar();
     out[key] = merge_over(base[key], kv.second);
   }
   return out;
@@ -132,7 +136,14 @@ void YamlReader::report_unknown(const YAML::Node& map, const std::string& path,
                                 const std::vector<const char*>& allowed) {
   if (!is_map(map)) return;
   for (const auto& kv : map) {
-    const auto key = kv.first.as<std::string>();
+    // `{a: 1}: 2` or `[x]: 2` parses as YAML, but no key of ours is a list
+    // or a map (as<std::string> threw yaml-cpp's BadConversion here).
+    if (!kv.first.IsScalar()) {
+      add(path.empty() ? "(root)" : path,
+          "a key must be a plain name (got '" + dump(kv.first) + "')", kv.first);
+      continue;
+    }
+    const auto key = kv.first.Scalar();
     const bool known =
         std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
     if (!known) {
@@ -151,7 +162,11 @@ void YamlReader::add_validation(const YAML::Node& map, const std::string& path,
     YAML::Node at;
     if (is_map(map) && !field.empty() && field.find('.') == std::string::npos &&
         field.find('[') == std::string::npos) {
-      at = map[field];
+      // A missing key's node is invalid: assigning it throws
+      // YAML::InvalidNode (a site file without `name:` did), so keep the
+      // line only of a field that is there.
+      const YAML::Node n = map[field];
+      if (n.IsDefined()) at = n;
     }
     errors_.push_back(join(path, e) + line_of(at));
   }
@@ -159,6 +174,28 @@ void YamlReader::add_validation(const YAML::Node& map, const std::string& path,
 
 void YamlReader::throw_if_errors() const {
   if (!errors_.empty()) throw ConfigError(source_, errors_);
+}
+
+bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size,
+              std::vector<double>& out) {
+  if (!is_sequence(n) || n.size() != size) {
+    r.add(path,
+          "expected a list of " + std::to_string(size) + " numbers (got '" + YamlReader::dump(n) +
+              "')",
+          n);
+    return false;
+  }
+  out.clear();
+  for (std::size_t i = 0; i < size; ++i) {
+    try {
+      out.push_back(n[i].as<double>());
+    } catch (const YAML::Exception&) {
+      r.add(path + "[" + std::to_string(i) + "]",
+            "expected a number (got '" + YamlReader::dump(n[i]) + "')", n[i]);
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace we::config

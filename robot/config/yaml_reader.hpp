@@ -123,4 +123,9 @@ class YamlReader {
   std::vector<std::string> errors_;
 };
 
+/// Reads `n` as a list of exactly `size` numbers into `out`; records the
+/// error (with `path`) and returns false otherwise.
+bool read_vec(YamlReader& r, const YAML::Node& n, const std::string& path, std::size_t size,
+              std::vector<double>& out);
+
 }  // namespace we::config

@@ -277,6 +277,41 @@ TEST(SiteFile, CrossedZonesAndRingsOrAStartWhereTheRobotCannotBeAreRefused) {
   }
 }
 
+// Found by site_file_fuzz: a validation error about a key the file does not
+// have (no name:, no start_pose:) threw yaml-cpp's InvalidNode out of the
+// reader instead of a ConfigError.
+TEST(SiteFile, AProblemWithAKeyTheFileLacksIsAConfigError) {
+  try {
+    config::read_site(YAML::Load("datum: {lat_deg: 56, lon_deg: 10}\n"
+                                 "no_go_zones: [{name: z, kind: pond, polygon_m: [[-1, -1], "
+                                 "[1, -1], [1, 1], [-1, 1]]}]\n"),
+                      "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "name: must not be empty")) << e.what();
+    EXPECT_TRUE(has_error(e, "start_pose: the start lies inside no_go_zones[0]")) << e.what();
+  }
+}
+
+// Found by fault_file_fuzz and site_file_fuzz: a flow map used as a key
+// (`{kind: x}: 1` is valid YAML) threw yaml-cpp's BadConversion out of the
+// unknown-key check.
+TEST(SiteFile, AKeyThatIsAMapOrAListIsNamedNotThrown) {
+  try {
+    config::read_site(YAML::Load("name: t\ndatum: {lat_deg: 56, lon_deg: 10}\n{a: 1}: 2\n"),
+                      "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "(root): a key must be a plain name (got '{a: 1}')")) << e.what();
+  }
+  try {
+    config::read_faults(YAML::Load("faults:\n  - {kind: lift_stall, [1, 2]: 3}\n"), "inline");
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "faults[0]: a key must be a plain name")) << e.what();
+  }
+}
+
 TEST(SiteFile, MissingFileIsAClearError) {
   try {
     config::load_site_file("/nonexistent/site.yaml");

@@ -1,0 +1,2 @@
+faults:
+  - {kind: lift_stall, [1, 2]: 3}
