@@ -101,7 +101,10 @@ int run_simulate_mission(const MissionCli& cli) {
   std::unique_ptr<MissionDb> database;
   if (!db_path.empty()) {
     try {
-      database = std::make_unique<MissionDb>(db_path, site, cfg.database.writer);
+      const bool disk_full =
+          std::any_of(opt.faults.begin(), opt.faults.end(),
+                      [](const sim::FaultSpec& f) { return f.kind == sim::FaultKind::kDiskFull; });
+      database = std::make_unique<MissionDb>(db_path, site, cfg.database.writer, disk_full);
     } catch (const std::exception& e) {
       std::cerr << "wetexplorer simulate mission: " << db_path << ": " << e.what() << "\n";
       return 2;

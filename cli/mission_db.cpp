@@ -16,9 +16,11 @@ namespace we::server {
 
 namespace {
 
-// With no cap configured, a fault run caps its file here: the filler of a
-// full disk then needs at most this much of the real disk [MB].
-constexpr double kFaultRunCapMb = 64.0;
+// The writer's file is capped this far above its size at the start (or
+// lower, where the configuration caps it lower): the filler of a full disk
+// then takes at most this much of the real disk, whatever cap the
+// configuration allows [MB].
+constexpr double kFaultRoomMb = 64.0;
 
 std::int64_t pragma_int(db::Database& d, const char* sql) {
   auto st = d.prepare(sql);
@@ -36,14 +38,20 @@ std::int64_t count_rows(const std::filesystem::path& path, const char* table) {
 }  // namespace
 
 MissionDb::MissionDb(const std::filesystem::path& path, const site::Site& site,
-                     db::WriterParams params)
+                     db::WriterParams params, bool disk_full_room)
     : path_(path) {
+  double size_mb = 0.0;
   {
     db::Database database(path);
     db::migrate(database);
     db::SiteRepository(database).upsert(site);
+    size_mb = static_cast<double>(pragma_int(database, "PRAGMA page_count") *
+                                  pragma_int(database, "PRAGMA page_size")) /
+              1e6;
   }
-  if (params.max_size_mb <= 0.0) params.max_size_mb = kFaultRunCapMb;
+  const double room_cap_mb = size_mb + kFaultRoomMb;
+  if (disk_full_room && (params.max_size_mb <= 0.0 || params.max_size_mb > room_cap_mb))
+    params.max_size_mb = room_cap_mb;
   cap_mb_ = params.max_size_mb;
   writer_ = std::make_unique<db::RecordWriter>(path, params);
 }
@@ -69,6 +77,7 @@ std::string MissionDb::set_disk_full(bool on) {
   // Another connection, without the writer's cap: as another program
   // filling the disk, it may take the file past the cap; the writer then
   // cannot add a page until the filler is dropped and its pages are free.
+  if (cap_mb_ <= 0.0) return "the file has no cap to fill up to";
   db::Database other(path_, 30000);
   if (on) {
     other.exec("CREATE TABLE IF NOT EXISTS fault_filler (b BLOB)");

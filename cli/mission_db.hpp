@@ -16,13 +16,16 @@ namespace we::server {
 /// The database of a simulated mission: migrated, the site stored, the
 /// robot's records through a RecordWriter, each record the writer
 /// acknowledged counted by kind (independently of the writer's own stats),
-/// and a full disk made for real: the writer's file is capped (its
-/// max_size_mb, as configured or 64 MB) and another connection fills the
-/// file up to the cap, then frees it.
+/// and a full disk made for real: the writer's file is capped (64 MB above
+/// its size at the start, or the configured max_size_mb when lower) and
+/// another connection fills the file up to the cap, then frees it.
 class MissionDb final : public runtime::RecordSink {
  public:
   /// Throws db::DbError or std::invalid_argument when the file cannot be used.
-  MissionDb(const std::filesystem::path& path, const site::Site& site, db::WriterParams params);
+  /// `disk_full_room`: cap the file for a disk_full fault (else the
+  /// configured cap stands and a disk_full fault fills up to it).
+  MissionDb(const std::filesystem::path& path, const site::Site& site, db::WriterParams params,
+            bool disk_full_room = true);
   ~MissionDb() override;
 
   bool offer(runtime::Record record) noexcept override;

@@ -46,11 +46,6 @@ FaultInjector::FaultInjector(std::vector<sim::FaultSpec> faults, sim::Twin& twin
   }
 }
 
-bool FaultInjector::any(sim::FaultKind kind) const {
-  return std::any_of(slots_.begin(), slots_.end(),
-                     [&](const Slot& s) { return s.out.spec.kind == kind; });
-}
-
 bool FaultInjector::in_force() const {
   return std::any_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.on; });
 }
@@ -117,8 +112,7 @@ void FaultInjector::step(double t_s, const std::string& mission_state, const std
   for (auto& s : slots_) {
     if (!s.out.injected && s.due_s >= 0.0 && t_s + 1e-9 >= s.due_s) {
       if (s.out.spec.kind == sim::FaultKind::kDiskFull && !external_) {
-        s.done = true;  // nobody owns a database here: reported not injected
-        s.due_s = -1.0;
+        s.due_s = -1.0;  // nobody owns a database here: reported not injected
         continue;
       }
       set(s, true);
@@ -139,7 +133,6 @@ void FaultInjector::step(double t_s, const std::string& mission_state, const std
       s.out.driven_blind_m += moved;
     if (s.out.spec.duration_s > 0.0 && t_s + 1e-9 >= s.out.start_s + s.out.spec.duration_s) {
       set(s, false);
-      s.done = true;
       s.out.end_s = t_s;
     }
   }

@@ -86,7 +86,6 @@ class FaultInjector {
   std::vector<FaultOutcome> finish(const std::string& run_status, const std::vector<Visit>& visits,
                                    const std::string& records);
 
-  bool any(sim::FaultKind kind) const;
   /// A fault is switched on now.
   bool in_force() const;
 
@@ -94,7 +93,6 @@ class FaultInjector {
   struct Slot {
     FaultOutcome out;
     bool on = false;
-    bool done = false;
     double due_s = -1.0;
     int contacts_at_start = 0;
     std::vector<std::string> rings;  // current while it was in force
