@@ -395,7 +395,6 @@ void Robot::on_localization(time::Time now) {
 
 void Robot::on_control(time::Time now) {
   if (lift_) lift_->tick(now);
-  watch_imu(now);
   const double dt = time::to_seconds(now - last_control_);
   last_control_ = now;
   kinematics::Twist2 cmd;
@@ -1067,7 +1066,8 @@ std::string Robot::motion_forbidden() const {
   if (imu_lost_) return "the IMU sends no samples: the pose cannot follow the tracks";
   if (!lift_) return "";
   // Homing and raising end locked by themselves (the tracks wait for them);
-  // a chamber down or a faulted lift stays so until someone acts.
+  // a chamber down or a faulted lift stays so until someone acts or the
+  // lift's own fault retry homes it (LiftParams::fault_retries).
   const auto s = lift_->state();
   if (s == lift::LiftState::kLowering || s == lift::LiftState::kContact ||
       s == lift::LiftState::kSealed)
@@ -1350,6 +1350,9 @@ void Robot::publish_navigation_path() {
 
 void Robot::on_imu(time::Time now) {
   intake_.poll_imu(now);
+  // Right after the poll: a loop that stalled finds the samples the device
+  // queued meanwhile, so only a device that truly went quiet trips it.
+  watch_imu(now);
   // odom -> base_link follows the odometry at the IMU rate; map -> odom
   // moves only with the position UKF's output (on_localization).
   frames_.set_dynamic("odom", "base_link", localization_.T_odom_base());
