@@ -1,6 +1,7 @@
 // wetexplorer: the robot server. One binary, subcommands sharing the config
 // and the core (DESIGN.md section 4a). Later issues add simulate, bench,
 // gnss, flux, register and export; only working subcommands are listed.
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -392,6 +393,11 @@ int main(int argc, char** argv) {
   register_cmd->add_flag("--json", rc.json, "Print one JSON object");
 
   CLI11_PARSE(cli, argc, argv);
+  // The offline commands print their results (JSON, tables) on stdout: their
+  // log lines (the record writer's, the planner's) go to stderr. The server
+  // keeps the default logger.
+  if (!cli.get_subcommands().empty() && !*serve_cmd)
+    spdlog::set_default_logger(spdlog::stderr_color_mt("wetexplorer"));
   if (*register_cmd) return we::server::run_register(rc);
   if (*user_cmd) {
     for (auto* c : {user_add, user_list, user_remove, user_role, user_passwd})
