@@ -147,17 +147,15 @@ if(WE_BUILD_BENCH)
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mission_check
             -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/mission_check.cmake")
   set_tests_properties(cli.simulate_mission_runs_and_stores_a_mission PROPERTIES TIMEOUT 300)
-  # The shipped fault drill on the demo site's six rings: exit 0 only when
-  # every fault was injected and the robot met its rule.
+  # The shipped fault drill on the demo site's six rings (every rule met,
+  # figures checked) and a file that is no fault schedule (exit 2, named).
   add_test(NAME cli.simulate_mission_meets_every_rule_of_the_fault_drill
-    COMMAND wetexplorer simulate mission --config ${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
-            --profile outdoor --closure-s 30 --faults ${PROJECT_SOURCE_DIR}/config/faults/drill.yaml)
+    COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
+            -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
+            -DDRILL=${PROJECT_SOURCE_DIR}/config/faults/drill.yaml
+            -DBAD=${PROJECT_SOURCE_DIR}/config/sites/demo.yaml
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/fault_drill_check.cmake")
   set_tests_properties(cli.simulate_mission_meets_every_rule_of_the_fault_drill PROPERTIES TIMEOUT 300)
-  add_test(NAME cli.simulate_mission_rejects_a_fault_file_that_is_no_schedule
-    COMMAND wetexplorer simulate mission --config ${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
-            --rings 1 --faults ${PROJECT_SOURCE_DIR}/config/sites/demo.yaml)
-  set_tests_properties(cli.simulate_mission_rejects_a_fault_file_that_is_no_schedule
-    PROPERTIES PASS_REGULAR_EXPRESSION "unknown key")
   add_test(NAME bench.wetexplorer_bench_navigation_smoke
     COMMAND "${CMAKE_COMMAND}" -DBIN=$<TARGET_FILE:wetexplorer>
             -DCONFIG=${PROJECT_SOURCE_DIR}/config/wetexplorer.yaml
