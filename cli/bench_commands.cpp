@@ -101,7 +101,9 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
     if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
     // The paper's table is from the fen: the outdoor profile unless --profile
     // says otherwise, whatever the config's.
-    const auto cfg = load_app_config(cli.config, {"sim.profile=" + cli.profile});
+    std::vector<std::string> overrides{"sim.profile=" + cli.profile};
+    overrides.insert(overrides.end(), cli.overrides.begin(), cli.overrides.end());
+    const auto cfg = load_app_config(cli.config, overrides);
     opt.twin = cfg.robot.twin;
     opt.kinematics = cfg.robot.robot.kinematics;
     opt.localization = cfg.robot.robot.localization;
@@ -123,11 +125,25 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
                        {"profile", cli.profile},
                        {"duration_s", opt.duration_s},
                        {"distance_m", r.distance_m},
-                       {"gnss_rejected", r.gnss_rejected}};
+                       {"gnss_rejected", r.gnss_rejected},
+                       {"tilt_err_deg", number(r.tilt_err_deg)},
+                       {"rtk_fix_err_m", number(r.rtk_fix_err_m)},
+                       {"rtk_time_fraction",
+                        {{"fixed", r.rtk_time_fraction.fixed},
+                         {"float", r.rtk_time_fraction.rtk_float},
+                         {"none", r.rtk_time_fraction.none},
+                         {"epochs", r.rtk_time_fraction.epochs}}},
+                       {"nees",
+                        {{"mean", number(r.nees.mean)},
+                         {"dof", r.nees.dof},
+                         {"lower", number(r.nees.lower)},
+                         {"upper", number(r.nees.upper)},
+                         {"samples", r.nees.samples}}}};
     for (const auto& row : r.rows) {
       out["rows"].push_back({{"method", row.method},
                              {"pos_err_m", number(row.pos_err_m)},
                              {"pos_std_m", number(row.pos_std_m)},
+                             {"pos_err_vs_rtk_m", number(row.pos_err_vs_rtk_m)},
                              {"head_err_deg", number(row.head_err_deg)},
                              {"head_std_deg", number(row.head_std_deg)},
                              {"samples", row.samples}});
@@ -137,12 +153,21 @@ int run_localization_bench(const LocalizationBenchCli& cli) {
   }
   std::printf("Localization in the twin, %s profile: %d runs of %s, %.0f s each, %.1f m driven\n",
               cli.profile.c_str(), opt.runs, opt.route.c_str(), opt.duration_s, r.distance_m);
-  std::printf("%-14s %12s %12s %14s %14s %8s\n", "method", "pos err [m]", "pos std [m]",
-              "head err [deg]", "head std [deg]", "samples");
+  std::printf("%-14s %12s %12s %13s %14s %14s %8s\n", "method", "pos err [m]", "pos std [m]",
+              "vs RTK [m]", "head err [deg]", "head std [deg]", "samples");
   for (const auto& row : r.rows) {
-    std::printf("%-14s %12.4f %12.4f %14.3f %14.3f %8zu\n", row.method.c_str(), row.pos_err_m,
-                row.pos_std_m, row.head_err_deg, row.head_std_deg, row.samples);
+    std::printf("%-14s %12.4f %12.4f %13.4f %14.3f %14.3f %8zu\n", row.method.c_str(),
+                row.pos_err_m, row.pos_std_m, row.pos_err_vs_rtk_m, row.head_err_deg,
+                row.head_std_deg, row.samples);
   }
+  std::printf("fused roll and pitch: %.3f deg from the true up (mean)\n", r.tilt_err_deg);
+  std::printf("RTK-fixed readings: %.4f m from the true antenna (mean, 3D)\n", r.rtk_fix_err_m);
+  std::printf("RTK epochs: %.1f %% fixed, %.1f %% float, %.1f %% no fix (%zu epochs)\n",
+              100.0 * r.rtk_time_fraction.fixed, 100.0 * r.rtk_time_fraction.rtk_float,
+              100.0 * r.rtk_time_fraction.none, r.rtk_time_fraction.epochs);
+  std::printf(
+      "position UKF NEES: mean %.2f (%d dof; 95 %% bounds of the mean %.2f-%.2f, %zu samples)\n",
+      r.nees.mean, r.nees.dof, r.nees.lower, r.nees.upper, r.nees.samples);
   std::printf("position UKF: %.1f us per measurement (predict + update), %zu fixes rejected\n",
               r.ukf_update_us, r.gnss_rejected);
   return 0;

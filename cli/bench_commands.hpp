@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace we::server {
 
@@ -22,6 +23,7 @@ struct LocalizationBenchCli {
   std::string route = "loop7m";     ///< loop7m (the paper's) or grid5m (turns on the spot)
   std::string profile = "outdoor";  ///< the paper's fen; indoor has no RTK at all
   std::string config;
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE, laid over the config
 };
 
 /// `wetexplorer bench localization`: the paper's localization table in the

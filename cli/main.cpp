@@ -165,9 +165,14 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   localization_cmd->add_option("--route", lb.route, "loop7m (default, the paper's) or grid5m")
       ->check(CLI::IsMember({"loop7m", "grid5m"}));
-  localization_cmd->add_option("--profile", lb.profile, "outdoor (default) or indoor (no RTK)")
-      ->check(CLI::IsMember({"outdoor", "indoor"}));
+  localization_cmd
+      ->add_option("--profile", lb.profile,
+                   "outdoor (default, an open field), wetland_edge (trees: RTK float and "
+                   "outages) or indoor (no RTK)")
+      ->check(CLI::IsMember({"outdoor", "wetland_edge", "indoor"}));
   localization_cmd->add_option("--config", lb.config, "Configuration file");
+  localization_cmd->add_option("--set", lb.overrides,
+                               "KEY=VALUE laid over the configuration (repeatable)");
 
   we::server::RegistrationBenchCli rb;
   auto* registration_cmd = bench_cmd->add_subcommand(

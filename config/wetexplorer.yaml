@@ -55,6 +55,17 @@ robot:
     stationary_max_speed_mps: 0.01   # ... and the velocity UKF's twist below these
     stationary_max_yaw_rate_rps: 0.02
     accel_range_mps2: 78.45          # the IMU's full scale (+-8 g): a sample at it is clipped
+    encoder_accel_tau_s: 0.1         # the encoder speed's rate of change, smoothed, for the attitude
+    gnss_latency_s: 0.05             # the receiver's time of validity to bytes, measured against its PPS
+    # Roll and pitch: `own` runs the robot's attitude filter on the raw IMU
+    # samples with the body's acceleration (from the twist) taken out;
+    # `device` takes the IMU's own AHRS orientation, which leans in turns.
+    attitude:
+      source: own
+      kp: 0.2                        # pull towards gravity [rad/s]: a 5 s crossover
+      ki: 0.002                      # gyro bias learning [rad/s^2]
+      max_bias_dps: 0.5
+      accel_gate_mps2: 1.5           # |f - a| this far from g: a shock, no correction
     velocity_ukf:                    # encoders + IMU -> body twist
       odom_vx_sigma_mps: 0.01
       odom_vx_sigma_per_mps: 0.05
@@ -66,6 +77,8 @@ robot:
       odom_wz_sigma_per_rps: 0.4     # the ICR shift: encoder yaw rate 10-50 % high on grass
       gyro_sigma_dps: 0.1            # PhidgetSpatial white noise per sample
       accel_sigma_mps2: 0.05
+      accel_bias_sigma_mps2: 0.05    # the accelerometer's z error (bias, scale on 1 g): learned
+      accel_bias_random_walk: 1.0e-4 # [m/s^2/sqrt(s)]
       odometry_timeout_s: 0.5
       imu_timeout_s: 0.1
     # Rings registered by perception are surveyed landmarks: where the robot
@@ -78,6 +91,12 @@ robot:
     position_ukf:                    # + AHRS attitude + dual-antenna RTK -> pose in map
       attitude_sigma_deg: 0.05
       float_inflation: 3.0           # RTK float: the receiver's accuracies times this
+      # The RTK error correlated over minutes (multipath and atmosphere, about
+      # 9 mm per axis at the ZED-F9P's 1 cm CEP) and the antennas' mounting
+      # (5 mm): a floor under the covariance, since averaging epochs cannot
+      # shrink it (bench localization: NEES 3.3, inside its 95 % bounds).
+      gnss_correlated_sigma_m: 0.011          # per horizontal axis
+      gnss_correlated_vertical_sigma_m: 0.018
       gate_position: 16.27           # chi-square 99.9 %, 3 dof: a 1 m jump at RTK fixed is rejected
       gate_heading: 10.83            # chi-square 99.9 %, 1 dof
       gate_landmark: 13.82           # chi-square 99.9 %, 2 dof: a registered ring against its survey
@@ -327,8 +346,10 @@ mission:
 # The digital twin (used whenever no robot is attached; the default).
 sim:
   enabled: true                # false needs hardware drivers (not in this build yet)
-  # Noise profile: config/sim/indoor.yaml (lab floor, no GPS, little slip) or
-  # config/sim/outdoor.yaml (fen: 10 cm peat bumps, grass slip, RTK GPS). It
+  # Noise profile: config/sim/indoor.yaml (lab floor, no GPS, little slip),
+  # config/sim/outdoor.yaml (fen: 10 cm peat bumps, grass slip, RTK GPS in an
+  # open field) or config/sim/wetland_edge.yaml (outdoor by trees: RTK float
+  # and outages every few minutes). A profile may `extends:` another. It
   # sets terrain, slip, IMU, GNSS and camera noise; keys given here win over it.
   profile: outdoor
   seed: 1                      # every random draw of the twin comes from this seed
@@ -342,12 +363,44 @@ sim:
     length_m: 0.90
     width_m: 0.70
     track_length_m: 0.80       # ground contact length of each track
+  # The IMU's own errors, the same device on every ground (fidelity.md §3,
+  # PhidgetSpatial 1044_0): bias random walks from the Allan minima, an
+  # initial accelerometer bias and scale errors (assumptions: no datasheet
+  # figure). Its attitude filter is Mahony's with x-io's default gain.
+  imu:
+    gyro_bias_walk_dps: 8.0e-5   # 1.4e-6 rad/s^2/sqrt(Hz)
+    accel_bias_g: 0.001
+    accel_bias_walk_g: 3.6e-6    # 3.5e-5 m/s^3/sqrt(Hz)
+    gyro_scale_sigma: 0.003
+    accel_scale_sigma: 0.003
+    ahrs_kp: 0.5
+  # How far the true robot is from its calibration (the frames, kinematics
+  # and site file above stay what the core reads): 1 sigma, drawn per seed,
+  # cut at 3 sigma. Mounting and hand-eye residuals, part tolerances and
+  # collars set by hand (assumptions of ours, README "Twin fidelity").
+  calibration:
+    antenna_sigma_m: 0.005         # phase centre and mounting of each antenna
+    imu_mount_sigma_deg: 0.3
+    camera_position_sigma_m: 0.002 # hand-eye calibration residual
+    camera_rotation_sigma_deg: 0.2
+    track_separation_sigma: 0.01   # relative: where the tracks really bear
+    sprocket_radius_sigma: 0.005   # relative: track tension and wear
+    tcp_offset_sigma_m: 0.003      # the chamber's mounting
+    collar_diameter_sigma_m: 0.002 # PVC pipe tolerance
+    collar_height_sigma_m: 0.005   # collars pushed into the peat by hand
   # The rest comes from the profile; every key can be given here as well:
   #   terrain: {bump_amplitude_m, bump_wavelength_m, resolution_m, margin_m}
   #   slip: {icr_factor, longitudinal_slip, slip_noise, lateral_gain, turn_slip_per_rps}
-  #   imu: {rate_hz, gyro_bias_dps, gyro_noise_dps, accel_noise_g, ahrs_tilt_noise_deg}
+  #   imu: {rate_hz, gyro_bias_dps, gyro_noise_dps, gyro_bias_walk_dps, gyro_scale_sigma,
+  #         accel_noise_g, accel_bias_g, accel_bias_walk_g, accel_scale_sigma,
+  #         vibration_g_per_mps, vibration_dps_per_mps, track_pitch_m, ahrs_kp, ahrs_ki}
   #   gnss: {rate_hz, horizontal_sigma_m, vertical_sigma_m, relative_sigma_m,
-  #          float_sigma_m, outages_s: [[start_s, end_s]], float_windows_s: [...]}
+  #          float_sigma_m, float_tau_s, multipath_sigma_m, multipath_tau_s,
+  #          multipath_length_m, atmosphere_sigma_m, atmosphere_tau_s,
+  #          velocity_sigma_mps, latency_s, latency_jitter_s, float_spells_per_h,
+  #          float_spell_mean_s, outages_per_h, outage_mean_s, reconvergence_s,
+  #          wrong_fixes_per_h, wrong_fix_offset_m, wrong_fix_mean_s,
+  #          outages_s: [[start_s, end_s]], float_windows_s: [...]}
   #   camera: {depth_noise_per_m2, hole_fraction, edge_hole_fraction, edge_threshold,
   #            sun_variation, sun_elevation_deg, rgb_noise}
   #   ring_survey_sigma_m: the true collars this far (1 sigma per axis) from the site file

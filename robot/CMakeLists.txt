@@ -56,6 +56,7 @@ we_library(we_navigation
 
 we_library(we_localization
   SOURCES localization/velocity_ukf.cpp localization/position_ukf.cpp localization/odometry_3d.cpp
+          localization/attitude_filter.cpp
   PUBLIC we_kinematics we_time we_hal)
 # PCL and OpenCV stay in the .cpp files: the headers speak Eigen and std.
 we_library(we_perception

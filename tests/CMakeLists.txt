@@ -64,7 +64,7 @@ we_test(fault_injection_test SOURCES runtime/fault_injection_test.cpp DEPS we_cl
 we_test(mission_test SOURCES mission/mission_executive_test.cpp mission/schedule_test.cpp
   mission/ring_order_test.cpp DEPS we_mission)
 we_test(lift_test SOURCES lift/lift_test.cpp DEPS we_lift we_sim)
-we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
+we_test(sim_test SOURCES sim/chamber_gas_test.cpp sim/twin_sensors_test.cpp sim/twin_fidelity_test.cpp sim/twin_world_test.cpp sim/scene_renderer_test.cpp
   DEPS we_sim we_drivers)
 we_test(server_integration_test SOURCES integration/server_integration_test.cpp
   DEPS we_server we_sim SQLite::SQLite3 Boost::system Boost::headers nlohmann_json::nlohmann_json

@@ -20,3 +20,8 @@ camera:
   sun_variation: 0.03          # ceiling lights
   rgb_noise: 1.5
 ring_survey_sigma_m: 0.005   # a tape and a square in the lab: the true collars within millimetres of the site file
+# Track vibration, RMS per m/s of speed (an assumption: no measured level for
+# small tracked robots was found, fidelity.md §3): a smooth floor.
+imu:
+  vibration_g_per_mps: 0.01
+  vibration_dps_per_mps: 0.05

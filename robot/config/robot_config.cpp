@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "robot/gas/flux.hpp"
 #include "robot/geometry/geodesy.hpp"
@@ -68,8 +69,26 @@ void read_localization(YamlReader& r, const YAML::Node& n,
                  {"stationary_after_s", &out.stationary_after_s},
                  {"stationary_max_speed_mps", &out.stationary_max_speed_mps},
                  {"stationary_max_yaw_rate_rps", &out.stationary_max_yaw_rate_rps},
-                 {"accel_range_mps2", &out.accel_range_mps2}},
-                {"velocity_ukf", "position_ukf", "ring_landmarks"});
+                 {"accel_range_mps2", &out.accel_range_mps2},
+                 {"encoder_accel_tau_s", &out.encoder_accel_tau_s},
+                 {"gnss_latency_s", &out.gnss_latency_s}},
+                {"velocity_ukf", "position_ukf", "ring_landmarks", "attitude"});
+  const YAML::Node attitude = child(n, "attitude");
+  if (r.expect_map(attitude, p + ".attitude")) {
+    r.read_fields(attitude, p + ".attitude",
+                  {{"kp", &out.attitude.kp},
+                   {"ki", &out.attitude.ki},
+                   {"max_bias_dps", &out.attitude.max_bias_dps},
+                   {"accel_gate_mps2", &out.attitude.accel_gate_mps2}},
+                  {"source"});
+    std::string source = "own";
+    r.get(attitude, "source", p + ".attitude", source);
+    if (source == "own" || source == "device")
+      out.device_attitude = source == "device";
+    else
+      r.add(p + ".attitude.source", "must be own or device (got '" + source + "')",
+            attitude["source"]);
+  }
   r.read_fields(child(n, "ring_landmarks"), p + ".ring_landmarks",
                 {{"enabled", &out.ring_landmarks.enabled},
                  {"sigma_m", &out.ring_landmarks.sigma_m},
@@ -86,11 +105,15 @@ void read_localization(YamlReader& r, const YAML::Node& n,
                  {"odom_wz_sigma_per_rps", &v.odom_wz_sigma_per_rps},
                  {"gyro_sigma_dps", &v.gyro_sigma_dps},
                  {"accel_sigma_mps2", &v.accel_sigma_mps2},
+                 {"accel_bias_sigma_mps2", &v.accel_bias_sigma_mps2},
+                 {"accel_bias_random_walk", &v.accel_bias_random_walk},
                  {"odometry_timeout_s", &v.odometry_timeout_s},
                  {"imu_timeout_s", &v.imu_timeout_s}});
   auto& q = out.position;
   r.read_fields(child(n, "position_ukf"), p + ".position_ukf",
                 {{"attitude_sigma_deg", &q.attitude_sigma_deg},
+                 {"gnss_correlated_sigma_m", &q.gnss_correlated_sigma_m},
+                 {"gnss_correlated_vertical_sigma_m", &q.gnss_correlated_vertical_sigma_m},
                  {"float_inflation", &q.float_inflation},
                  {"gate_position", &q.gate_position},
                  {"gate_heading", &q.gate_heading},
@@ -239,33 +262,59 @@ void read_navigation(YamlReader& r, const YAML::Node& nav, const YAML::Node& vel
 // `sim.profile` names a noise profile (config/sim/<name>.yaml, or a path
 // relative to the config folder) holding sim keys; the config's own sim keys
 // are laid over it, so a profile sets the scene and the config tunes it.
-YAML::Node with_profile(YamlReader& r, const YAML::Node& sim,
-                        const std::filesystem::path& config_dir) {
-  std::string profile;
-  if (!r.get(sim, "profile", "sim", profile) || profile.empty()) return sim;
+// A profile file, with the profile it `extends` (one file may build on
+// another: wetland_edge is outdoor with trees) laid under it.
+std::optional<YAML::Node> load_profile(YamlReader& r, const std::string& profile,
+                                       const YAML::Node& where,
+                                       const std::filesystem::path& config_dir, int depth) {
   std::filesystem::path file = profile;
   if (file.extension() != ".yaml" && file.extension() != ".yml")
     file = std::filesystem::path("sim") / (profile + ".yaml");
   if (file.is_relative()) file = config_dir / file;
   if (!std::filesystem::exists(file)) {
     r.add("sim.profile",
-          "no profile file " + file.string() + " (expected indoor, outdoor or a .yaml path)",
-          sim["profile"]);
-    return sim;
+          "no profile file " + file.string() +
+              " (expected indoor, outdoor, wetland_edge or a .yaml path)",
+          where);
+    return std::nullopt;
   }
   YAML::Node base;
   try {
     base = load_yaml_file(file);
   } catch (const ConfigError& e) {
-    r.add("sim.profile", e.what(), sim["profile"]);
-    return sim;
+    r.add("sim.profile", e.what(), where);
+    return std::nullopt;
   }
   if (!is_map(base)) {
-    r.add("sim.profile", file.string() + " must be a map of sim keys", sim["profile"]);
-    return sim;
+    r.add("sim.profile", file.string() + " must be a map of sim keys", where);
+    return std::nullopt;
   }
   if (base["profile"]) r.add("sim.profile", file.string() + " must not name another profile");
-  return merge_over(base, sim);
+  const YAML::Node extends = base["extends"];
+  if (!extends) return base;
+  if (!extends.IsScalar() || extends.Scalar().empty()) {
+    r.add("sim.profile", file.string() + ": extends must name a profile", where);
+    return std::nullopt;
+  }
+  if (depth >= 4) {
+    r.add("sim.profile", file.string() + ": profiles extend each other more than 4 deep (a cycle?)",
+          where);
+    return std::nullopt;
+  }
+  const std::string parent = extends.Scalar();
+  base.remove("extends");
+  const auto under = load_profile(r, parent, where, config_dir, depth + 1);
+  if (!under) return std::nullopt;
+  return merge_over(*under, base);
+}
+
+YAML::Node with_profile(YamlReader& r, const YAML::Node& sim,
+                        const std::filesystem::path& config_dir) {
+  std::string profile;
+  if (!r.get(sim, "profile", "sim", profile) || profile.empty()) return sim;
+  const auto base = load_profile(r, profile, sim["profile"], config_dir, 0);
+  if (!base) return sim;
+  return merge_over(*base, sim);
 }
 
 void read_frames(YamlReader& r, const YAML::Node& n, const std::string& path,
@@ -616,7 +665,22 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                    "profile",
                    "camera",
                    "seat_leak_probability",
-                   "ring_survey_sigma_m"});
+                   "ring_survey_sigma_m",
+                   "calibration"});
+    const YAML::Node calibration = sim["calibration"];
+    if (r.expect_map(calibration, "sim.calibration")) {
+      auto& ce = cfg.twin.calibration;
+      r.read_fields(calibration, "sim.calibration",
+                    {{"antenna_sigma_m", &ce.antenna_sigma_m},
+                     {"imu_mount_sigma_deg", &ce.imu_mount_sigma_deg},
+                     {"camera_position_sigma_m", &ce.camera_position_sigma_m},
+                     {"camera_rotation_sigma_deg", &ce.camera_rotation_sigma_deg},
+                     {"track_separation_sigma", &ce.track_separation_sigma},
+                     {"sprocket_radius_sigma", &ce.sprocket_radius_sigma},
+                     {"tcp_offset_sigma_m", &ce.tcp_offset_sigma_m},
+                     {"collar_diameter_sigma_m", &ce.collar_diameter_sigma_m},
+                     {"collar_height_sigma_m", &ce.collar_height_sigma_m}});
+    }
     const YAML::Node camera = sim["camera"];
     if (r.expect_map(camera, "sim.camera")) {
       auto& cn = cfg.twin.camera_noise;
@@ -662,8 +726,17 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                     {{"rate_hz", &im.rate_hz},
                      {"gyro_bias_dps", &im.gyro_bias_dps},
                      {"gyro_noise_dps", &im.gyro_noise_dps},
+                     {"gyro_bias_walk_dps", &im.gyro_bias_walk_dps},
+                     {"gyro_scale_sigma", &im.gyro_scale_sigma},
                      {"accel_noise_g", &im.accel_noise_g},
-                     {"ahrs_tilt_noise_deg", &im.ahrs_tilt_noise_deg}});
+                     {"accel_bias_g", &im.accel_bias_g},
+                     {"accel_bias_walk_g", &im.accel_bias_walk_g},
+                     {"accel_scale_sigma", &im.accel_scale_sigma},
+                     {"vibration_g_per_mps", &im.vibration_g_per_mps},
+                     {"vibration_dps_per_mps", &im.vibration_dps_per_mps},
+                     {"track_pitch_m", &im.track_pitch_m},
+                     {"ahrs_kp", &im.ahrs_kp},
+                     {"ahrs_ki", &im.ahrs_ki}});
     }
     const YAML::Node gnss = sim["gnss"];
     if (r.expect_map(gnss, "sim.gnss")) {
@@ -674,7 +747,24 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                      {"horizontal_sigma_m", &g.horizontal_sigma_m},
                      {"vertical_sigma_m", &g.vertical_sigma_m},
                      {"relative_sigma_m", &g.relative_sigma_m},
-                     {"float_sigma_m", &g.float_sigma_m}},
+                     {"float_sigma_m", &g.float_sigma_m},
+                     {"float_tau_s", &g.float_tau_s},
+                     {"multipath_sigma_m", &g.multipath_sigma_m},
+                     {"multipath_tau_s", &g.multipath_tau_s},
+                     {"multipath_length_m", &g.multipath_length_m},
+                     {"atmosphere_sigma_m", &g.atmosphere_sigma_m},
+                     {"atmosphere_tau_s", &g.atmosphere_tau_s},
+                     {"velocity_sigma_mps", &g.velocity_sigma_mps},
+                     {"latency_s", &g.latency_s},
+                     {"latency_jitter_s", &g.latency_jitter_s},
+                     {"float_spells_per_h", &g.float_spells_per_h},
+                     {"float_spell_mean_s", &g.float_spell_mean_s},
+                     {"outages_per_h", &g.outages_per_h},
+                     {"outage_mean_s", &g.outage_mean_s},
+                     {"reconvergence_s", &g.reconvergence_s},
+                     {"wrong_fixes_per_h", &g.wrong_fixes_per_h},
+                     {"wrong_fix_offset_m", &g.wrong_fix_offset_m},
+                     {"wrong_fix_mean_s", &g.wrong_fix_mean_s}},
                     {"outages_s", "float_windows_s"});
       auto windows = [&](const char* key, std::vector<std::pair<double, double>>& out) {
         const YAML::Node w = child(gnss, key);
@@ -749,7 +839,10 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
     }
     r.add_validation(sim, sp, sim_errors);
   }
-  // The twin mounts its cameras where the calibration says they are.
+  // The twin is built to the calibration (its antennas and cameras where the
+  // frames put them); sim.calibration then draws how far the true robot is off.
+  cfg.twin.gnss.p_base_main = cfg.robot.localization.position.p_base_gnss_main;
+  cfg.twin.gnss.p_base_aux = cfg.robot.localization.position.p_base_gnss_aux;
   for (const auto& c : cfg.robot.cameras) {
     for (const auto& f : cfg.robot.frames) {
       if (f.parent == "base_link" && f.child == c.frame_id && c.intrinsics.validate().empty())

@@ -18,6 +18,7 @@ using geometry::Vec3;
 
 std::vector<std::string> PositionUkfParams::validate() const {
   std::vector<std::string> e;
+  using common::require_non_negative;
   using common::require_positive;
   require_positive(e, "attitude_sigma_deg", attitude_sigma_deg);
   require_positive(e, "twist_v_sigma_floor_mps", twist_v_sigma_floor_mps);
@@ -28,6 +29,8 @@ std::vector<std::string> PositionUkfParams::validate() const {
   if (!(float_inflation >= 1.0))
     common::fail(e, "float_inflation", "must be >= 1", float_inflation);
   require_positive(e, "min_position_sigma_m", min_position_sigma_m);
+  require_non_negative(e, "gnss_correlated_sigma_m", gnss_correlated_sigma_m);
+  require_non_negative(e, "gnss_correlated_vertical_sigma_m", gnss_correlated_vertical_sigma_m);
   require_positive(e, "gate_position", gate_position);
   require_positive(e, "gate_heading", gate_heading);
   require_positive(e, "gate_landmark", gate_landmark);
@@ -297,22 +300,26 @@ void PositionUkf::fuse_twist(const TwistMeas& t) {
     ukf_.update<6>(twist, z, R6);
     return;
   }
-  // With the accelerometer, one 9-D update (one pass over the sigma points).
-  // It feels the body acceleration, the transport term w x v and gravity
-  // seen in the tilted body: a + w x v + R^T g.
-  Eigen::Matrix<double, 9, 1> z;
-  z << t.v, t.w, *t.specific_force;
-  Eigen::Matrix<double, 9, 9> R = Eigen::Matrix<double, 9, 9>::Zero();
+  // With the accelerometer's z axis, one 7-D update (one pass over the
+  // sigma points). It feels the body acceleration, the transport term
+  // w x v and gravity seen in the tilted body: (a + w x v + R^T g).z. Only
+  // z: that is the heave the twist does not carry, and it is blind to a
+  // small tilt error (g (1 - cos)), while the horizontal axes would read
+  // g sin(tilt error) and any bias as an acceleration and integrate them
+  // (the twist already holds what the accelerometer says horizontally).
+  Eigen::Matrix<double, 7, 1> z;
+  z << t.v, t.w, t.specific_force->z();
+  Eigen::Matrix<double, 7, 7> R = Eigen::Matrix<double, 7, 7>::Zero();
   R.topLeftCorner<6, 6>() = R6;
-  R.bottomRightCorner<3, 3>().diagonal().setConstant(params_.accel_sigma_mps2 *
-                                                     params_.accel_sigma_mps2);
+  R(6, 6) = params_.accel_sigma_mps2 * params_.accel_sigma_mps2;
   AttitudeCache cache;
-  ukf_.update<9>(
+  ukf_.update<7>(
       [&twist, &cache](const State& x) {
-        Eigen::Matrix<double, 9, 1> h;
+        Eigen::Matrix<double, 7, 1> h;
         const Vec3 v = x.segment<3>(6), w = x.segment<3>(9);
-        h << twist(x), x.segment<3>(12) + w.cross(v) +
-                           cache.at(x).R.transpose() * Vec3(0.0, 0.0, kStandardGravity);
+        const Vec3 f = x.segment<3>(12) + w.cross(v) +
+                       cache.at(x).R.transpose() * Vec3(0.0, 0.0, kStandardGravity);
+        h << twist(x), f.z();
         return h;
       },
       z, R);
@@ -354,6 +361,10 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
   rejecting_since_.reset();
   if (!replaying_) ++stats_.gnss_accepted;
   last_gnss_accept_ = std::max(last_gnss_accept_.value_or(stamp), stamp);
+  // The receiver's error is correlated over minutes (multipath, the
+  // atmosphere): epochs fused as independent would shrink the covariance
+  // below what they can know. Its correlated part is a floor.
+  if (fix.carr_soln == 2) floor_covariance();
 
   // Moving-base heading: only when valid and RTK fixed (a float baseline can
   // be off by a wavelength).
@@ -368,6 +379,23 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
       Eigen::Matrix<double, 1, 1>(fix.yaw_baseline_rad), Eigen::Matrix<double, 1, 1>(sy * sy),
       {true}, recovering ? params_.gate_after_outage : params_.gate_heading);
   if (rh.accepted && !replaying_) ++stats_.headings_accepted;
+}
+
+void PositionUkf::floor_covariance() {
+  Cov P = ukf_.P();
+  const double h = params_.gnss_correlated_sigma_m, v = params_.gnss_correlated_vertical_sigma_m;
+  bool changed = false;
+  // Raising a diagonal element adds a positive semi-definite matrix: P stays a covariance.
+  auto raise = [&](int i, double sigma) {
+    if (P(i, i) < sigma * sigma) {
+      P(i, i) = sigma * sigma;
+      changed = true;
+    }
+  };
+  raise(0, h);
+  raise(1, h);
+  raise(2, v);
+  if (changed) ukf_.set(ukf_.x(), P);
 }
 
 // The landmark seen, carried into map by the state's pose and full attitude

@@ -28,12 +28,18 @@ struct PositionUkfParams {
   /// Tracks riding over hummocks lift the body along its own z: the
   /// velocity UKF's vz = 0 is only good to about this [m/s].
   double twist_vz_sigma_mps = 0.1;
-  /// The accelerometer, fused with each twist: PhidgetSpatial noise
-  /// (0.0027 m/s^2 a sample) with room for vibration [m/s^2]. It carries the
-  /// velocity between twists and RTK epochs, the heave above all.
+  /// The accelerometer's z axis, fused with each twist: PhidgetSpatial
+  /// noise (0.0027 m/s^2 a sample) with room for vibration [m/s^2]. It
+  /// carries the heave between twists and RTK epochs.
   double accel_sigma_mps2 = 0.02;
   double float_inflation = 3.0;  ///< RTK float: the receiver's accuracies times this
   double min_position_sigma_m = 0.005;
+  /// The RTK fix's error correlated over minutes (multipath, atmosphere,
+  /// base station): averaging epochs cannot shrink it, so after an RTK-fixed
+  /// update the position's covariance keeps at least this, per horizontal
+  /// axis and vertically [m].
+  double gnss_correlated_sigma_m = 0.011;
+  double gnss_correlated_vertical_sigma_m = 0.018;
   double gate_position = 16.27;    ///< chi-square, 3 dof, 99.9 %
   double gate_heading = 10.83;     ///< chi-square, 1 dof, 99.9 %
   double gate_landmark = 13.82;    ///< chi-square, 2 dof, 99.9 %
@@ -133,8 +139,11 @@ class PositionUkf {
   /// The smoothed output, predicted to `now` (call it at the output rate, 20 Hz).
   Estimate estimate(time::Time now);
   const Stats& stats() const { return stats_; }
-  /// The filter's own state (not smoothed), for tests.
+  /// The filter's own state (not smoothed) and covariance at its own time,
+  /// for tests and the consistency check of the benchmark.
   const State& state() const { return ukf_.x(); }
+  const Cov& covariance() const { return ukf_.P(); }
+  time::Time time() const { return t_; }
 
  private:
   struct TwistMeas {
@@ -165,6 +174,8 @@ class PositionUkf {
   /// it changes at the filter's present time goes into the output offset,
   /// so the smoothed output never jumps.
   void add_correction(time::Time stamp, Measurement m);
+  /// Keeps the position's covariance at least the receiver's correlated error.
+  void floor_covariance();
   void reinitialise(const GnssFix& fix);
   /// After a reinitialisation: the history holds the diverged states, so it
   /// restarts with this measurement (true), and nothing is replayed.

@@ -9,8 +9,15 @@
 namespace we::localization {
 
 namespace {
-using State = Eigen::Matrix<double, 9, 1>;  // v (0-2), w (3-5), a (6-8), base_link
-using Cov = Eigen::Matrix<double, 9, 9>;
+// v (0-2), w (3-5), a (6-8) in base_link, the accelerometer's bias along its z (9).
+using State = Eigen::Matrix<double, 10, 1>;
+using Cov = Eigen::Matrix<double, 10, 10>;
+
+Cov initial_covariance(const VelocityUkfParams& p) {
+  Cov P = Cov::Identity() * 1e-2;
+  P(9, 9) = p.accel_bias_sigma_mps2 * p.accel_bias_sigma_mps2;
+  return P;
+}
 }  // namespace
 
 std::vector<std::string> VelocityUkfParams::validate() const {
@@ -30,13 +37,15 @@ std::vector<std::string> VelocityUkfParams::validate() const {
   require_positive(e, "accel_random_walk", accel_random_walk);
   require_positive(e, "rate_random_walk", rate_random_walk);
   require_non_negative(e, "velocity_random_walk", velocity_random_walk);
+  require_positive(e, "accel_bias_sigma_mps2", accel_bias_sigma_mps2);
+  require_positive(e, "accel_bias_random_walk", accel_bias_random_walk);
   require_positive(e, "odometry_timeout_s", odometry_timeout_s);
   require_positive(e, "imu_timeout_s", imu_timeout_s);
   return e;
 }
 
 VelocityUkf::VelocityUkf(const VelocityUkfParams& params)
-    : params_(params), ukf_(params.unscented, State::Zero(), Cov::Identity() * 1e-2) {
+    : params_(params), ukf_(params.unscented, State::Zero(), initial_covariance(params)) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument(common::join_errors("velocity ukf", errors));
 }
@@ -53,11 +62,12 @@ void VelocityUkf::predict_to(time::Time t) {
   const double qv = params_.velocity_random_walk * params_.velocity_random_walk * dt;
   const double qw = params_.rate_random_walk * params_.rate_random_walk * dt;
   const double qa = params_.accel_random_walk * params_.accel_random_walk * dt;
-  Q.diagonal() << qv, qv, qv, qw, qw, qw, qa, qa, qa;
+  const double qb = params_.accel_bias_random_walk * params_.accel_bias_random_walk * dt;
+  Q.diagonal() << qv, qv, qv, qw, qw, qw, qa, qa, qa, qb;
   ukf_.predict(
       [dt](const State& x) {
         State y = x;
-        y.head<3>() += x.tail<3>() * dt;  // constant acceleration in the body frame
+        y.head<3>() += x.segment<3>(6) * dt;  // constant acceleration in the body frame
         return y;
       },
       Q);
@@ -101,14 +111,17 @@ void VelocityUkf::add_imu(const hal::ImuSample& m, bool with_accelerometer) {
   R.diagonal() << sg * sg, sg * sg, sg * sg, sa * sa, sa * sa, sa * sa;
   ukf_.update<6>(
       [](const State& x) {
-        // The accelerometer feels dv/dt plus the transport term w x v.
+        // The accelerometer feels dv/dt plus the transport term w x v, and
+        // its own bias along z (a scale error on gravity acts as one).
         Eigen::Matrix<double, 6, 1> h;
         const geometry::Vec3 v = x.head<3>(), w = x.segment<3>(3);
-        h << w, x.tail<3>() + w.cross(v);
+        h << w, x.segment<3>(6) + w.cross(v) + geometry::Vec3(0.0, 0.0, x(9));
         return h;
       },
       z, R);
 }
+
+double VelocityUkf::accel_bias_z() const { return ukf_.x()(9); }
 
 VelocityUkf::Twist VelocityUkf::twist(time::Time now) const {
   Twist t;

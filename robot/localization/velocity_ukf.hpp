@@ -29,15 +29,21 @@ struct VelocityUkfParams {
   double accel_random_walk = 4.0;      ///< process noise of the acceleration [m/s^3 / sqrt(Hz)]
   double rate_random_walk = 1.0;       ///< process noise of the body rates [rad/s^2 / sqrt(Hz)]
   double velocity_random_walk = 0.05;  ///< extra velocity process noise [m/s / sqrt(s)]
-  double odometry_timeout_s = 0.5;     ///< no encoders for this long: twist invalid
+  /// The accelerometer's error along its z axis: a bias, and its scale
+  /// error on the 1 g it always feels (0.3 % is 0.03 m/s^2). Integrated,
+  /// it is a vertical speed the loose vz constraint would let through.
+  double accel_bias_sigma_mps2 = 0.05;   ///< initial uncertainty [m/s^2]
+  double accel_bias_random_walk = 1e-4;  ///< [m/s^2 / sqrt(s)]
+  double odometry_timeout_s = 0.5;       ///< no encoders for this long: twist invalid
   double imu_timeout_s = 0.1;
 
   std::vector<std::string> validate() const;
 };
 
 /// The velocity UKF: body-frame linear velocity, angular rate and linear
-/// acceleration (9 states) from encoder odometry, the gyro and the
-/// accelerometer (gravity removed with the AHRS roll and pitch).
+/// acceleration, and the accelerometer's bias along z (10 states) from
+/// encoder odometry, the gyro and the accelerometer (gravity removed with
+/// the attitude's roll and pitch).
 class VelocityUkf {
  public:
   struct Twist {
@@ -55,11 +61,13 @@ class VelocityUkf {
   /// `with_accelerometer` false: the gyro alone (a clipped accelerometer sample).
   void add_imu(const hal::ImuSample& m, bool with_accelerometer = true);
   Twist twist(time::Time now) const;
+  /// The accelerometer's bias along its z axis, as learned [m/s^2].
+  double accel_bias_z() const;
 
  private:
   void predict_to(time::Time t);
 
-  using Filter = Ukf<9>;
+  using Filter = Ukf<10>;
   VelocityUkfParams params_;
   Filter ukf_;
   std::optional<time::Time> t_;

@@ -39,6 +39,10 @@ std::vector<std::string> LocalizationParams::validate() const {
   common::require_non_negative(errors, "stationary_max_speed_mps", stationary_max_speed_mps);
   common::require_non_negative(errors, "stationary_max_yaw_rate_rps", stationary_max_yaw_rate_rps);
   common::require_positive(errors, "accel_range_mps2", accel_range_mps2);
+  common::add_prefixed(errors, "attitude.", attitude.validate());
+  common::require_positive(errors, "encoder_accel_tau_s", encoder_accel_tau_s);
+  if (!(gnss_latency_s >= 0.0 && gnss_latency_s < 0.5))
+    common::fail(errors, "gnss_latency_s", "must be within [0, 0.5) s", gnss_latency_s);
   common::require_positive(errors, "ring_landmarks.sigma_m", ring_landmarks.sigma_m);
   common::require_non_negative(errors, "ring_landmarks.sigma_per_m", ring_landmarks.sigma_per_m);
   return errors;
@@ -55,6 +59,8 @@ LocalizationPipeline::LocalizationPipeline(const LocalizationParams& params,
       position_(params.position, T_map_base0),
       odometry_(T_map_base0),
       kinematic_pose_(geometry::to_pose2(T_map_base0)),
+      attitude_(params.attitude),
+      gnss_latency_ns_(std::llround(params.gnss_latency_s * 1e9)),
       twist_period_(time::from_seconds(1.0 / params.twist_rate_hz)),
       stationary_period_(time::from_seconds(1.0 / params.stationary_twist_rate_hz)),
       stationary_after_(time::from_seconds(params.stationary_after_s)) {}
@@ -70,7 +76,10 @@ void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
     const double dt = time::to_seconds(s.stamp - last_encoders_->stamp);
     if (dt > 0.0 && dt < 1.0) {
       // The controller's r/min is the mean over its window, so it holds for the whole dt.
+      const double vx_before = encoder_twist_.vx;
       encoder_twist_ = kinematics_.forward(s.left_motor_rpm, s.right_motor_rpm);
+      const double k = dt / (dt + params_.encoder_accel_tau_s);
+      encoder_accel_ += k * ((encoder_twist_.vx - vx_before) / dt - encoder_accel_);
       kinematic_pose_ = kinematics::integrate(kinematic_pose_, encoder_twist_, dt);
       distance_m_ += std::abs(encoder_twist_.vx) * dt;
       velocity_.add_odometry({s.stamp, encoder_twist_.vx, encoder_twist_.wz});
@@ -82,9 +91,21 @@ void LocalizationPipeline::on_encoders(const hal::EncoderSample& s) {
 // The twist is read after each gyro update: between the encoder update and
 // the next IMU sample the filter leans on the slipping odometry.
 void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
-  for (const auto& m : samples) {
-    const bool clipped = m.specific_force.cwiseAbs().maxCoeff() >= params_.accel_range_mps2;
+  for (const hal::ImuSample& raw : samples) {
+    const bool clipped = raw.specific_force.cwiseAbs().maxCoeff() >= params_.accel_range_mps2;
     if (clipped) ++clipped_accel_;
+    hal::ImuSample m = raw;
+    if (!params_.device_attitude) {
+      // The body's own acceleration, from the twist so far: speeding up
+      // along the track and the transport term w x v of a turn.
+      const auto before = velocity_.twist(m.stamp);
+      geometry::Vec3 a_motion = geometry::Vec3(encoder_accel_, 0.0, 0.0);
+      if (before.valid) a_motion += before.w.cross(before.v);
+      const double dt = last_imu_ ? time::to_seconds(m.stamp - last_imu_->stamp) : 0.0;
+      attitude_.update(m.angular_velocity, m.specific_force, a_motion,
+                       dt > 0.0 && dt < 1.0 ? dt : 0.0);
+      if (attitude_.initialised()) m.orientation = attitude_.orientation();
+    }
     velocity_.add_imu(m, !clipped);
     const auto rpy = geometry::rpy_from_rotation(m.orientation.toRotationMatrix());
     if (last_imu_) {
@@ -102,8 +123,11 @@ void LocalizationPipeline::on_imu(const std::vector<hal::ImuSample>& samples) {
         if (twist.valid && m.stamp - last_twist_out_ >= period) {
           last_twist_out_ = m.stamp;
           timed(update_ns_, updates_, [&] {
+            // Less the accelerometer's bias the velocity UKF has learned.
+            const geometry::Vec3 f =
+                m.specific_force - geometry::Vec3(0.0, 0.0, velocity_.accel_bias_z());
             position_.add_twist(m.stamp, twist.v, twist.w, twist.cov,
-                                clipped ? std::nullopt : std::optional(m.specific_force));
+                                clipped ? std::nullopt : std::optional(f));
           });
           timed(update_ns_, updates_,
                 [&] { position_.add_attitude(m.stamp, rpy.roll, rpy.pitch); });
@@ -155,7 +179,11 @@ void LocalizationPipeline::emit_fix(const hal::drivers::UbxNavPvt& pvt,
   if (static_cast<std::int64_t>(pvt.itow_ms) == last_itow_ms_) return;
   last_itow_ms_ = pvt.itow_ms;
   localization::GnssFix fix;
-  fix.stamp = time::Time(static_cast<std::int64_t>(pvt.itow_ms) * 1'000'000 + *itow_offset_ns_);
+  // The smallest delay seen is the receiver's own latency plus the clocks'
+  // offset; its latency is a calibration (measured against the PPS), so
+  // what remains is the time of validity on the robot clock.
+  fix.stamp = time::Time(static_cast<std::int64_t>(pvt.itow_ms) * 1'000'000 + *itow_offset_ns_ -
+                         gnss_latency_ns_);
   fix.position_valid = pvt.gnss_fix_ok && pvt.fix_type >= 3 && pvt.fix_type != 5;
   fix.carr_soln = pvt.carr_soln;
   fix.p_map_antenna = ltp_.to_map({pvt.lat_deg, pvt.lon_deg, pvt.height_m});

@@ -10,6 +10,7 @@
 #include "robot/hal/drivers/gnss_decoder.hpp"
 #include "robot/hal/imu.hpp"
 #include "robot/kinematics/tracked_kinematics.hpp"
+#include "robot/localization/attitude_filter.hpp"
 #include "robot/localization/odometry_3d.hpp"
 #include "robot/localization/position_ukf.hpp"
 #include "robot/localization/velocity_ukf.hpp"
@@ -19,6 +20,18 @@ namespace we::runtime {
 struct LocalizationParams {
   localization::VelocityUkfParams velocity;
   localization::PositionUkfParams position;
+  /// Roll and pitch from the raw IMU samples with the body's own
+  /// acceleration taken out (the robot's AHRS); `device_attitude` uses the
+  /// IMU's own orientation instead (a device with a trusted AHRS).
+  localization::AttitudeFilterParams attitude;
+  bool device_attitude = false;
+  /// The encoder speed's rate of change, as the body's acceleration along
+  /// the track for the attitude filter, is smoothed over this [s].
+  double encoder_accel_tau_s = 0.1;
+  /// The receiver's latency from an epoch's time of validity to its first
+  /// byte, measured once against its PPS (u-blox gives no figure): the
+  /// smallest delay seen is this plus the clocks' offset [s].
+  double gnss_latency_s = 0.05;
   double output_rate_hz = 20.0;  ///< position UKF output (the frames tree, control, telemetry)
   double twist_rate_hz = 250.0;  ///< velocity UKF twist and AHRS attitude into the position UKF
                                  ///< (every IMU sample: a held twist lags the yaw in turns)
@@ -53,11 +66,13 @@ struct LocalizationParams {
 /// The robot's localization, sensor bytes in, pose out (DESIGN.md section 4;
 /// the paper's two UKFs): encoders -> forward kinematics -> velocity UKF
 /// (with the IMU) -> 3D odometry (odom -> base_link) and the position UKF
-/// (with the AHRS attitude and the RTK fix) -> map -> base_link.
+/// (with the attitude and the RTK fix) -> map -> base_link. Roll and pitch
+/// come from the robot's own attitude filter on the raw IMU samples, the
+/// body's acceleration (from the twist) taken out.
 ///
 /// GNSS epochs are stamped with their time of validity: the receiver's GPS
 /// time of week mapped onto the robot clock by the smallest arrival delay
-/// seen so far (a fixed transport latency cancels; jitter does not push
+/// seen so far less the receiver's calibrated latency (jitter does not push
 /// stamps late).
 class LocalizationPipeline {
  public:
@@ -116,6 +131,9 @@ class LocalizationPipeline {
   localization::Odometry3d odometry_;
   geometry::Pose2 kinematic_pose_;
   kinematics::Twist2 encoder_twist_;
+  double encoder_accel_ = 0.0;  // d(vx)/dt of the encoders, smoothed [m/s^2]
+  localization::AttitudeFilter attitude_;
+  std::int64_t gnss_latency_ns_;
   double distance_m_ = 0.0;
   std::optional<hal::EncoderSample> last_encoders_;
   std::optional<hal::ImuSample> last_imu_;

@@ -66,16 +66,25 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
         sim::Twin twin(tp, {}, base, site);
         const auto frame = twin.cameras().front()->capture();
         // Ground truth (the renderer's collar pose: the twin's true collar,
-        // not the survey) and what the robot would know of gravity: the AHRS
-        // attitude through the camera mount.
+        // not the survey, through the camera's true mounting) and what the
+        // robot would know of gravity: the attitude through the calibrated
+        // mount.
+        const geometry::Isometry3 T_map_base = twin.ground_truth().T_map_base_3d();
         const geometry::Isometry3 T_map_camera =
-            twin.ground_truth().T_map_base_3d() * tp.cameras.front().T_base_camera;
-        const geometry::Vec2 p_true = twin.true_ring(ring.name)->p_map;
+            T_map_base * twin.true_params().cameras.front().T_base_camera;
+        const site::Ring& true_ring = *twin.true_ring(ring.name);
+        const geometry::Vec2 p_true = true_ring.p_map;
         const geometry::Isometry3 T_map_ring = geometry::make_isometry(
             {p_true.x(), p_true.y(), twin.terrain().height(p_true.x(), p_true.y())},
             {ring.tilt_rad, 0.0, 0.0});
         const geometry::Isometry3 T_camera_ring = T_map_camera.inverse() * T_map_ring;
-        const geometry::Vec3 up = T_map_camera.linear().transpose() * geometry::Vec3::UnitZ();
+        const geometry::Vec3 up =
+            (T_map_base * tp.cameras.front().T_base_camera).linear().transpose() *
+            geometry::Vec3::UnitZ();
+        // Graded at the rim's centre, where the chamber seats: the template
+        // has the site file's height, the true collar its own.
+        const geometry::Vec3 p_camera_rim =
+            T_camera_ring * geometry::Vec3(0.0, 0.0, true_ring.collar_height_m);
         for (int m = 0; m < 3; ++m) {
           const auto res = estimator.estimate(*frame, methods[m], up);
           auto& a = acc[m];
@@ -85,7 +94,9 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
           if (!res.registered) continue;
           ++a.successes;
           a.pos_mm.push_back(
-              1e3 * (res.T_camera_ring.translation() - T_camera_ring.translation()).norm());
+              1e3 *
+              (res.T_camera_ring * geometry::Vec3(0.0, 0.0, ring.collar_height_m) - p_camera_rim)
+                  .norm());
           const double c = std::clamp(
               res.T_camera_ring.linear().col(2).dot(T_camera_ring.linear().col(2)), -1.0, 1.0);
           a.rot_deg.push_back(geometry::rad_to_deg(std::acos(c)));

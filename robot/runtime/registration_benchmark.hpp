@@ -28,7 +28,7 @@ struct RegistrationBenchmarkOptions {
 struct RegistrationRow {
   std::string env;
   std::string method;
-  double pos_err_mm = 0.0;      ///< mean over successful frames
+  double pos_err_mm = 0.0;      ///< mean over successful frames, at the rim centre
   double rot_err_deg = 0.0;     ///< collar axis, mean over successful frames
   double overlap = 0.0;         ///< mean over detected frames
   double success = 0.0;         ///< registered with overlap >= 0.2, percent of frames

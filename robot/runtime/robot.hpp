@@ -53,7 +53,11 @@ struct LoopRates {
   double battery_hz = 1.0;     ///< battery monitor [Hz]
   double pose_log_hz = 5.0;    ///< pose rows written to the database [Hz]
   double imu_hz = 250.0;       ///< IMU intake [Hz]
-  double gnss_hz = 10.0;       ///< GNSS byte intake (the receiver sends 5 Hz) [Hz]
+  /// GNSS byte intake (the receiver sends 5 Hz). The bytes are stamped on
+  /// arrival and the epoch's time of validity found from the smallest
+  /// delay, so the intake runs at the IMU rate: a slower one adds up to its
+  /// period to every delay, in phase with the epochs [Hz].
+  double gnss_hz = 250.0;
 
   /// Each within (0, 1000] Hz; named as in config (robot.loop.rates_hz:
   /// "encoders", "imu", ...).

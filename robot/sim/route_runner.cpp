@@ -124,10 +124,8 @@ RouteRunStats run_route(Twin& twin, const kinematics::TrackedKinematics& kinemat
   RouteRunStats stats;
   const auto step = time::from_seconds(1.0 / twin.step_rate_hz());
   const auto control_period = time::from_seconds(1.0 / drive.control_rate_hz);
-  const auto gnss_period = time::from_seconds(0.1);
   const auto end = time::from_seconds(duration_s);
   time::Time next_control{0};
-  time::Time next_gnss{0};
   for (time::Time now{0}; now <= end; now += step) {
     if (now >= next_control) {
       const auto rpm = kinematics.inverse(driver.update(twin.ground_truth().T_map_base));
@@ -146,11 +144,11 @@ RouteRunStats run_route(Twin& twin, const kinematics::TrackedKinematics& kinemat
       stats.imu_samples += samples.size();
       if (observer.on_imu && !samples.empty()) observer.on_imu(samples);
     }
-    if (auto* gnss = twin.gnss(); gnss != nullptr && now >= next_gnss) {
+    // The serial bytes as they come (a driver stamps them on arrival).
+    if (auto* gnss = twin.gnss(); gnss != nullptr) {
       const auto bytes = gnss->read();
       stats.gnss_bytes += bytes.size();
       if (observer.on_gnss && !bytes.empty()) observer.on_gnss(bytes, now);
-      next_gnss += gnss_period;
     }
     stats.sim_seconds = time::to_seconds(now);
   }

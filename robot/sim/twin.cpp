@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "robot/common/checks.hpp"
 #include "robot/geometry/angles.hpp"
@@ -32,6 +33,23 @@ std::vector<std::string> SlipParams::validate() const {
   if (!(turn_slip_per_rps >= 0.0 && turn_slip_per_rps <= 0.5))
     common::fail(errors, "turn_slip_per_rps", "must be within [0, 0.5] s/rad", turn_slip_per_rps);
   return errors;
+}
+
+std::vector<std::string> CalibrationErrorParams::validate() const {
+  std::vector<std::string> e;
+  for (const auto& [name, v, most] : {std::tuple{"antenna_sigma_m", antenna_sigma_m, 0.1},
+                                      {"imu_mount_sigma_deg", imu_mount_sigma_deg, 5.0},
+                                      {"camera_position_sigma_m", camera_position_sigma_m, 0.05},
+                                      {"camera_rotation_sigma_deg", camera_rotation_sigma_deg, 5.0},
+                                      {"track_separation_sigma", track_separation_sigma, 0.1},
+                                      {"sprocket_radius_sigma", sprocket_radius_sigma, 0.1},
+                                      {"tcp_offset_sigma_m", tcp_offset_sigma_m, 0.05},
+                                      {"collar_diameter_sigma_m", collar_diameter_sigma_m, 0.02},
+                                      {"collar_height_sigma_m", collar_height_sigma_m, 0.02}}) {
+    if (!(v >= 0.0 && v <= most))
+      common::fail(e, name, "must be within [0, " + common::format_value(most) + "]", v);
+  }
+  return e;
 }
 
 std::vector<std::string> TwinParams::validate() const {
@@ -68,6 +86,7 @@ std::vector<std::string> TwinParams::validate() const {
     errors.push_back(m.str());
   }
   common::add_prefixed(errors, "slip.", slip.validate());
+  common::add_prefixed(errors, "calibration.", calibration.validate());
   common::add_prefixed(errors, "terrain.", terrain.validate());
   common::add_prefixed(errors, "camera_noise.", camera_noise.validate());
   for (std::size_t i = 0; i < cameras.size(); ++i) {
@@ -78,15 +97,8 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "body_width_m", body_width_m);
   positive(errors, "track_length_m", track_length_m);
   positive(errors, "chamber_height_m", chamber_height_m);
-  common::require_positive(errors, "imu.rate_hz", imu.rate_hz);
-  common::require_non_negative(errors, "imu.gyro_bias_dps", imu.gyro_bias_dps);
-  common::require_non_negative(errors, "imu.gyro_noise_dps", imu.gyro_noise_dps);
-  common::require_non_negative(errors, "imu.accel_noise_g", imu.accel_noise_g);
-  common::require_positive(errors, "gnss.rate_hz", gnss.rate_hz);
-  common::require_non_negative(errors, "gnss.horizontal_sigma_m", gnss.horizontal_sigma_m);
-  common::require_non_negative(errors, "gnss.vertical_sigma_m", gnss.vertical_sigma_m);
-  common::require_non_negative(errors, "gnss.relative_sigma_m", gnss.relative_sigma_m);
-  common::require_non_negative(errors, "gnss.float_sigma_m", gnss.float_sigma_m);
+  common::add_prefixed(errors, "imu.", imu.validate());
+  common::add_prefixed(errors, "gnss.", gnss.validate());
   if (imu.rate_hz > physics_rate_hz || gnss.rate_hz > physics_rate_hz) {
     errors.push_back("imu.rate_hz: sensors cannot report faster than physics_rate_hz");
   }
@@ -152,6 +164,7 @@ class Twin::SimBattery final : public hal::Battery {
 Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& vehicle,
            const geometry::Pose2& T_map_base_start, const site::Site& world)
     : params_(params),
+      vehicle_params_(vehicle),
       vehicle_(vehicle),
       rng_(params.seed),
       leak_rng_(params.seed ^ 0x5ea71eaull),
@@ -163,18 +176,20 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
     std::normal_distribution<double> n(0.0, params.ring_survey_sigma_m);
     for (auto& ring : world_.rings) ring.p_map += geometry::Vec2(n(survey_rng), n(survey_rng));
   }
+  draw_calibration();
   drive_ = std::make_unique<Drive>(vehicle.max_motor_rpm);
   battery_ = std::make_unique<SimBattery>();
   lift_ = std::make_unique<SimLift>(params.lift);
   gas_ = std::make_unique<ChamberGas>(params.gas, params.seed ^ 0x9e3779b97f4a7c15ULL);
   // Each sensor has its own stream from the seed, so adding one does not change the others.
-  imu_ = std::make_unique<SimImu>(params.imu, params.seed ^ 0xa0761d6478bd642fULL);
-  gnss_ = std::make_unique<SimGnss>(params.gnss, world_.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
+  imu_ = std::make_unique<SimImu>(params_.imu, params.seed ^ 0xa0761d6478bd642fULL);
+  gnss_ =
+      std::make_unique<SimGnss>(params_.gnss, world_.datum, params.seed ^ 0xe7037ed1a0b428dbULL);
   terrain_ = std::make_unique<Terrain>(params.terrain, world_, params.seed ^ 0x8ebc6af09c88c6e3ULL);
   contacts_ = std::make_unique<ContactMonitor>(world_, params.body_length_m, params.body_width_m);
-  for (std::size_t i = 0; i < params.cameras.size(); ++i) {
+  for (std::size_t i = 0; i < params_.cameras.size(); ++i) {
     cameras_.push_back(std::make_unique<SimCamera>(
-        *this, params.cameras[i], params.seed ^ (0x2545f4914f6cdd1dULL * (i + 1))));
+        *this, params_.cameras[i], params.seed ^ (0x2545f4914f6cdd1dULL * (i + 1))));
   }
   slip_l_ = slip_r_ = params.slip.longitudinal_slip;
   truth_.gyro_bias = imu_->gyro_bias();
@@ -185,6 +200,36 @@ Twin::Twin(const TwinParams& params, const kinematics::TrackedKinematicsParams& 
   battery_->sample_.voltage_v =
       params.battery_empty_v +
       (params.battery_full_v - params.battery_empty_v) * params.initial_state_of_charge;
+}
+
+// The true geometry: what the calibration says, off by a draw per seed.
+void Twin::draw_calibration() {
+  const CalibrationErrorParams& c = params_.calibration;
+  std::mt19937_64 rng(params_.seed ^ 0xca11b4a7e5ULL);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto draw = [&](double sigma) { return sigma * std::clamp(n01(rng), -3.0, 3.0); };
+  auto draw3 = [&](double sigma) { return geometry::Vec3(draw(sigma), draw(sigma), draw(sigma)); };
+  auto rotation = [&](double sigma_deg) {
+    const geometry::Vec3 a = draw3(geometry::deg_to_rad(sigma_deg));
+    return geometry::rotation_from_rpy({a.x(), a.y(), a.z()});
+  };
+  params_.gnss.p_base_main += draw3(c.antenna_sigma_m);
+  params_.gnss.p_base_aux += draw3(c.antenna_sigma_m);
+  params_.imu.R_base_imu = rotation(c.imu_mount_sigma_deg) * params_.imu.R_base_imu;
+  for (auto& cam : params_.cameras) {
+    geometry::Isometry3 err = geometry::Isometry3::Identity();
+    err.linear() = rotation(c.camera_rotation_sigma_deg);
+    err.translation() = draw3(c.camera_position_sigma_m);
+    cam.T_base_camera = err * cam.T_base_camera;
+  }
+  vehicle_params_.track_separation_m *= 1.0 + draw(c.track_separation_sigma);
+  vehicle_params_.sprocket_radius_m *= 1.0 + draw(c.sprocket_radius_sigma);
+  vehicle_ = kinematics::TrackedKinematics(vehicle_params_);
+  params_.tcp_offset_x_m += draw(c.tcp_offset_sigma_m);
+  for (auto& ring : world_.rings) {
+    ring.inner_diameter_m += draw(c.collar_diameter_sigma_m);
+    ring.collar_height_m = std::max(0.0, ring.collar_height_m + draw(c.collar_height_sigma_m));
+  }
 }
 
 Twin::~Twin() = default;

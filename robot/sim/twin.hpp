@@ -47,6 +47,24 @@ struct SimCameraParams {
   geometry::Isometry3 T_base_camera = geometry::Isometry3::Identity();  ///< optical frame
 };
 
+/// How far the twin's true geometry lies from the calibration the core
+/// reads (config frames, kinematics, the site file): 1 sigma, drawn per seed
+/// from its own stream and cut at 3 sigma, so that no benchmark runs on a
+/// robot built exactly to its drawings. Defaults: none.
+struct CalibrationErrorParams {
+  double antenna_sigma_m = 0.0;            ///< each antenna's phase centre, per axis [m]
+  double imu_mount_sigma_deg = 0.0;        ///< the IMU's mounting rotation, per axis [deg]
+  double camera_position_sigma_m = 0.0;    ///< each camera's mounting, per axis [m]
+  double camera_rotation_sigma_deg = 0.0;  ///< [deg]
+  double track_separation_sigma = 0.0;     ///< relative [1]
+  double sprocket_radius_sigma = 0.0;      ///< relative [1]
+  double tcp_offset_sigma_m = 0.0;         ///< the chamber's mounting ahead of base_link [m]
+  double collar_diameter_sigma_m = 0.0;    ///< each collar's inner diameter [m]
+  double collar_height_sigma_m = 0.0;      ///< each collar's rim height [m]
+
+  std::vector<std::string> validate() const;
+};
+
 /// Settings of the digital twin: a tracked vehicle on the site's terrain.
 struct TwinParams {
   std::uint64_t seed = 1;               ///< every random draw comes from this seed
@@ -96,6 +114,7 @@ struct TwinParams {
   /// seed: an RTK pole survey is good to 1-2 cm, a tape in a lab to a few
   /// millimetres. The robot only knows the survey [m].
   double ring_survey_sigma_m = 0.0;
+  CalibrationErrorParams calibration;
 
   std::vector<std::string> validate() const;
 };
@@ -155,6 +174,12 @@ class Twin final : public hal::DeviceSet {
   void step(time::Time now) override;
 
   const GroundTruth& ground_truth() const { return truth_; }
+  /// The twin as it was built: the params and the vehicle with the
+  /// calibration draw applied (ground truth, for tests and benchmarks).
+  const TwinParams& true_params() const { return params_; }
+  const kinematics::TrackedKinematicsParams& true_vehicle() const { return vehicle_params_; }
+  /// The GNSS receiver's solution at its last epoch (ground truth).
+  RtkState rtk_state() const { return gnss_->state(); }
 
   /// The world as it truly is: the site with its rings where they truly lie
 
@@ -184,6 +209,7 @@ class Twin final : public hal::DeviceSet {
   class Drive;
   class SimBattery;
   class SimCamera;
+  void draw_calibration();
   void render(const SimCameraParams& camera, std::mt19937_64& rng, hal::RgbdFrame& out);
   void integrate(double dt, time::Time now);
   /// `dt` > 0: the tracks sink into soft ground over time; 0: at once (set-up).
@@ -193,6 +219,7 @@ class Twin final : public hal::DeviceSet {
   void step_chamber(double dt, time::Time now);
 
   TwinParams params_;
+  kinematics::TrackedKinematicsParams vehicle_params_;
   kinematics::TrackedKinematics vehicle_;
   std::mt19937_64 rng_;
   std::mt19937_64 leak_rng_;  // seatings' leaks only, so the other streams stay as they were

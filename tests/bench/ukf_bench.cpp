@@ -59,7 +59,7 @@ void BM_PositionUkfTwist(benchmark::State& state) {
 BENCHMARK(BM_PositionUkfTwist)->Unit(benchmark::kMicrosecond);
 
 // As the robot runs it: the twist and the accelerometer sample of the same
-// instant, one 9-D update.
+// instant (its z axis), one 7-D update.
 void BM_PositionUkfTwistAndAccelerometer(benchmark::State& state) {
   we::localization::PositionUkf ukf({}, we::geometry::Isometry3::Identity());
   const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;

@@ -362,6 +362,63 @@ TEST(SimProfile, AnUnknownProfileOrBadNoiseIsReported) {
   }
 }
 
+// The wetland edge builds on the outdoor profile: the fen's terrain and
+// slip, its own receiver spells; every new twin section reaches the params.
+TEST(SimProfile, AProfileExtendsAnotherAndTheTwinsErrorSourcesAreRead) {
+  const auto file = test::source_dir() / "config" / "wetexplorer.yaml";
+  const auto outdoor = server::load_app_config(file, {"sim.profile=outdoor"}).robot.twin;
+  const auto edge = server::load_app_config(file, {"sim.profile=wetland_edge"}).robot.twin;
+  EXPECT_DOUBLE_EQ(edge.terrain.bump_amplitude_m, outdoor.terrain.bump_amplitude_m);
+  EXPECT_DOUBLE_EQ(edge.slip.icr_factor, outdoor.slip.icr_factor);
+  EXPECT_DOUBLE_EQ(edge.gnss.latency_s, outdoor.gnss.latency_s);
+  EXPECT_GT(edge.gnss.outages_per_h, 4.0 * outdoor.gnss.outages_per_h);
+  EXPECT_GT(edge.gnss.multipath_sigma_m, outdoor.gnss.multipath_sigma_m);
+  EXPECT_GT(outdoor.gnss.float_spells_per_h, 0.0);
+  EXPECT_GT(outdoor.gnss.atmosphere_sigma_m, 0.0);
+  EXPECT_GT(outdoor.imu.gyro_bias_walk_dps, 0.0);
+  EXPECT_GT(outdoor.imu.vibration_g_per_mps, 0.0);
+  EXPECT_GT(outdoor.calibration.antenna_sigma_m, 0.0);
+  EXPECT_GT(outdoor.calibration.tcp_offset_sigma_m, 0.0);
+  // The twin's antennas are where the frames say; the draw moves them.
+  const auto cfg = server::load_app_config(file);
+  EXPECT_EQ(cfg.robot.twin.gnss.p_base_main,
+            cfg.robot.robot.localization.position.p_base_gnss_main);
+  const auto tuned = server::load_app_config(
+      file, {"sim.profile=wetland_edge", "sim.gnss.outages_per_h=0",
+             "sim.calibration.antenna_sigma_m=0.01", "robot.localization.attitude.source=device"});
+  EXPECT_DOUBLE_EQ(tuned.robot.twin.gnss.outages_per_h, 0.0);
+  EXPECT_DOUBLE_EQ(tuned.robot.twin.calibration.antenna_sigma_m, 0.01);
+  EXPECT_TRUE(tuned.robot.robot.localization.device_attitude);
+}
+
+TEST(SimProfile, ACycleOfProfilesOrBadErrorSourcesAreReported) {
+  test::TempDir dir;
+  dir.write("sim/a.yaml", "extends: b\n");
+  dir.write("sim/b.yaml", "extends: a\n");
+  const auto cfg = dir.write("c.yaml", "sim:\n  profile: a\n");
+  try {
+    server::load_app_config(cfg);
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "more than 4 deep (a cycle?)")) << e.what();
+  }
+  const auto file = test::source_dir() / "config" / "wetexplorer.yaml";
+  try {
+    server::load_app_config(
+        file,
+        {"sim.gnss.multipath_tau_s=0", "sim.gnss.latency_s=2", "sim.imu.gyro_scale_sigma=0.5",
+         "sim.calibration.imu_mount_sigma_deg=-1", "robot.localization.attitude.source=magic"});
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_TRUE(has_error(e, "sim.gnss.multipath_tau_s")) << e.what();
+    EXPECT_TRUE(has_error(e, "sim.gnss.latency_s")) << e.what();
+    EXPECT_TRUE(has_error(e, "sim.imu.gyro_scale_sigma")) << e.what();
+    EXPECT_TRUE(has_error(e, "sim.calibration.imu_mount_sigma_deg")) << e.what();
+    EXPECT_TRUE(has_error(e, "robot.localization.attitude.source: must be own or device"))
+        << e.what();
+  }
+}
+
 TEST(SiteFile, TheTwinOnlySimSectionIsReadAndChecked) {
   test::TempDir dir;
   const auto good = dir.write("good.yaml", site_yaml() +

@@ -260,6 +260,8 @@ TEST(PositionUkf, HoursOfRtkWithoutOdometryStayFiniteAndPositiveDefinite) {
 TEST(PositionUkf, LearnsTheTracksSlipFromRtk) {
   const double s0 = 1.04, s1 = 0.04, k = 0.05;  // the truth
   PositionUkfParams params;
+  // The fixes here carry white noise alone: nothing correlated to floor.
+  params.gnss_correlated_sigma_m = params.gnss_correlated_vertical_sigma_m = 0.0;
   PositionUkf ukf(params, geometry::make_isometry({0, 0, 0}, {}));
   std::mt19937_64 rng(7);
   std::normal_distribution<double> n01(0.0, 1.0);
@@ -313,6 +315,7 @@ TEST(PositionUkf, LearnsTheTracksSlipFromRtk) {
 TEST(PositionUkf, TheAccelerometerCarriesTheHeaveBetweenRtkHeights) {
   auto height_error = [](bool with_accelerometer) {
     PositionUkfParams params;
+    params.gnss_correlated_sigma_m = params.gnss_correlated_vertical_sigma_m = 0.0;  // white fixes
     PositionUkf ukf(params, geometry::make_isometry({0, 0, 0}, {}));
     std::mt19937_64 rng(3);
     std::normal_distribution<double> n01(0.0, 1.0);

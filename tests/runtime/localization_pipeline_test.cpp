@@ -14,7 +14,7 @@ using std::chrono::milliseconds;
 // +8 g along x at 3 s. Returns the velocity UKF's and the position UKF's
 // forward speed at the end, and how many samples the pipeline saw clipped.
 struct ShockRun {
-  double velocity_ukf_vx, position_ukf_vx;
+  double velocity_ukf_vx, position_ukf_vx, position_ukf_vz;
   std::size_t clipped;
 };
 ShockRun drive_through_a_shock(bool shock, double accel_range_mps2) {
@@ -29,11 +29,15 @@ ShockRun drive_through_a_shock(bool shock, double accel_range_mps2) {
     hal::ImuSample s;
     s.stamp = t;
     s.specific_force = geometry::Vec3(0.0, 0.0, localization::kStandardGravity);
-    if (shock && i == 250 * 3) s.specific_force.x() = 8.0 * localization::kStandardGravity;
+    // A kick forward and up: the velocity UKF takes the accelerometer's
+    // three axes, the position UKF its z (the heave).
+    if (shock && i == 250 * 3)
+      s.specific_force = geometry::Vec3(8.0, 0.0, 9.0) * localization::kStandardGravity;
     loc.on_imu({s});
   }
   const time::Time end = milliseconds(4 * 250 * 4);
-  return {loc.velocity_twist(end).v.x(), loc.estimate(end).v_base.x(),
+  const auto e = loc.estimate(end);
+  return {loc.velocity_twist(end).v.x(), e.v_base.x(), e.v_base.z(),
           loc.clipped_accelerometer_samples()};
 }
 
@@ -47,10 +51,13 @@ TEST(LocalizationPipeline, AClippedAccelerometerSampleIsNotIntegrated) {
   EXPECT_EQ(clipped.clipped, 1u);
   EXPECT_NEAR(clipped.velocity_ukf_vx, calm.velocity_ukf_vx, 0.002);
   EXPECT_NEAR(clipped.position_ukf_vx, calm.position_ukf_vx, 0.002);
-  // Integrated as if it were motion, the same sample throws the estimate off.
+  EXPECT_NEAR(clipped.position_ukf_vz, calm.position_ukf_vz, 0.002);
+  // Integrated as if it were motion, the same sample throws the position
+  // UKF's heave off (the velocity UKF's odometry pulls its vx back within
+  // the second before the end).
   const auto integrated = drive_through_a_shock(true, 1e6);
   EXPECT_EQ(integrated.clipped, 0u);
-  EXPECT_GT(std::abs(integrated.position_ukf_vx - calm.position_ukf_vx), 0.02);
+  EXPECT_GT(std::abs(integrated.position_ukf_vz - calm.position_ukf_vz), 0.02);
 }
 
 // 10 s standing (encoder counts unchanged), then 4 s straight ahead: 1 s

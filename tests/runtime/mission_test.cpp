@@ -82,8 +82,10 @@ TEST(Mission, TwoRingsOutdoorsAreSampledAndTheWholeRunIsStored) {
   ASSERT_TRUE(rig.handle().post(StartMission{spec_of({"R1", "R2"}, 300.0)}).accepted);
   const auto m = run_mission(rig, 1800.0);
   ASSERT_EQ(m.state, "completed") << m.message;
-  EXPECT_NE(m.message.find("2 of 2 rings sampled; back at the start"), std::string::npos)
-      << m.message;
+  // The last word is the return's (the receiver may have lost its fix on
+  // the way, as this seed's does: then it waited for RTK and went on).
+  EXPECT_NE(m.message.find("back at the start"), std::string::npos) << m.message;
+  EXPECT_TRUE(rig.sink.saw("mission", "2 of 2 rings sampled")) << m.message;
   const auto& g = rig.twin->ground_truth();
   EXPECT_EQ(g.collisions, 0);
   EXPECT_EQ(g.no_go_entries, 0);

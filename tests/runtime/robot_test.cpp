@@ -483,6 +483,10 @@ TEST(Robot, AtAStagingPoseTheTargetCameraFindsTheRingInMap) {
   params.frames = {{"base_link", "camera_target", T_base_camera}};
   params.cameras = {{"target", "camera_target", {}}};
   params.demo_on_start = false;
+  // This twin's receiver errs by white noise alone (TwinParams' defaults):
+  // averaged, it is millimetres, with no correlated part to floor.
+  params.localization.position.gnss_correlated_sigma_m = 0.0;
+  params.localization.position.gnss_correlated_vertical_sigma_m = 0.0;
   sim::TwinParams tp;
   tp.seed = 5;
   tp.cameras.push_back({"target", "camera_target", {}, T_base_camera});
