@@ -185,6 +185,7 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
       if (env.twin.cameras.empty())
         throw std::runtime_error("robot.cameras has no 'target' camera");
       opt.environments.push_back(env);
+      opt.pose = cfg.robot.robot.perception.pose;  // the configured perception parameters
     }
   } catch (const std::exception& e) {
     std::cerr << "wetexplorer bench registration: " << e.what() << "\n";
@@ -204,6 +205,10 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
                              {"rot_err_deg", number(r.rot_err_deg)},
                              {"overlap", number(r.overlap)},
                              {"success", r.success},
+                             {"truth_success", r.truth_success},
+                             {"pos_err_all_mm", number(r.pos_err_all_mm)},
+                             {"pos_err_common_mm", number(r.pos_err_common_mm)},
+                             {"pos_err_map_mm", number(r.pos_err_map_mm)},
                              {"time_ms_median", number(r.time_ms_median)},
                              {"frames", r.frames}});
     }
@@ -212,12 +217,21 @@ int run_registration_bench(const RegistrationBenchCli& cli) {
   }
   std::printf("Ring registration in the twin: %d setups x %d runs per environment\n", opt.setups,
               opt.runs);
-  std::printf("%-8s %-11s %12s %13s %8s %9s %14s\n", "env", "method", "pos err [mm]",
-              "axis err [deg]", "overlap", "success %", "time median ms");
+  std::printf("%-8s %-11s %12s %13s %8s %9s %9s %10s %10s %10s %14s\n", "env", "method",
+              "pos err [mm]", "axis err [deg]", "overlap", "success %", "truth %", "all [mm]",
+              "common [mm]", "map [mm]", "time median ms");
   for (const auto& r : rows) {
-    std::printf("%-8s %-11s %12.2f %13.2f %8.2f %9.0f %14.1f\n", r.env.c_str(), r.method.c_str(),
-                r.pos_err_mm, r.rot_err_deg, r.overlap, r.success, r.time_ms_median);
+    std::printf("%-8s %-11s %12.2f %13.2f %8.2f %9.0f %9.0f %10.2f %10.2f %10.2f %14.1f\n",
+                r.env.c_str(), r.method.c_str(), r.pos_err_mm, r.rot_err_deg, r.overlap, r.success,
+                r.truth_success, r.pos_err_all_mm, r.pos_err_common_mm, r.pos_err_map_mm,
+                r.time_ms_median);
   }
+  std::printf(
+      "pos/axis err: over the frames each method registered (its own verdict); truth %%: "
+      "a pose within %.0f mm and %.0f deg of the truth; all: every frame with a pose "
+      "(fallbacks too); common: the frames all methods registered; map: through the "
+      "calibrated camera mount; time: frames that reached registration\n",
+      opt.truth_pos_mm, opt.truth_rot_deg);
   return 0;
 }
 

@@ -12,8 +12,14 @@ namespace we::runtime {
 namespace {
 
 struct Accumulator {
-  std::vector<double> pos_mm, rot_deg, overlap, time_ms;
-  int frames = 0, successes = 0;
+  std::vector<double> pos_mm, rot_deg, overlap, time_ms, pos_all_mm, pos_common_mm, map_mm;
+  int frames = 0, successes = 0, truth_successes = 0;
+};
+
+// One method's answer for one frame, graded against the truth.
+struct Graded {
+  bool detected = false, registered = false, has_pose = false;
+  double pos_mm = 0.0, rot_deg = 0.0, map_mm = 0.0;
 };
 
 double mean(const std::vector<double>& v) {
@@ -85,22 +91,43 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
         // has the site file's height, the true collar its own.
         const geometry::Vec3 p_camera_rim =
             T_camera_ring * geometry::Vec3(0.0, 0.0, true_ring.collar_height_m);
+        // Where the robot would put the rim in map: its (here exact) pose
+        // through the calibrated camera mount, against the true rim.
+        const geometry::Isometry3 T_map_camera_believed =
+            T_map_base * tp.cameras.front().T_base_camera;
+        const geometry::Vec3 p_map_rim = T_map_camera * p_camera_rim;
+        Graded graded[3];
         for (int m = 0; m < 3; ++m) {
           const auto res = estimator.estimate(*frame, methods[m], up);
           auto& a = acc[m];
+          auto& g = graded[m];
           ++a.frames;
-          a.time_ms.push_back(res.time_ms);
-          if (res.detected) a.overlap.push_back(res.overlap);
-          if (!res.registered) continue;
-          ++a.successes;
-          a.pos_mm.push_back(
-              1e3 *
-              (res.T_camera_ring * geometry::Vec3(0.0, 0.0, ring.collar_height_m) - p_camera_rim)
-                  .norm());
+          g.detected = res.detected;
+          g.registered = res.registered;
+          // A detection gives a pose, registered or the flagged centroid fallback.
+          g.has_pose = res.detected && (res.registered || res.used_fallback);
+          if (res.detected) {
+            a.time_ms.push_back(res.time_ms);  // frames that reached registration
+            a.overlap.push_back(res.overlap);
+          }
+          if (!g.has_pose) continue;
+          const geometry::Vec3 rim_seen =
+              res.T_camera_ring * geometry::Vec3(0.0, 0.0, ring.collar_height_m);
+          g.pos_mm = 1e3 * (rim_seen - p_camera_rim).norm();
           const double c = std::clamp(
               res.T_camera_ring.linear().col(2).dot(T_camera_ring.linear().col(2)), -1.0, 1.0);
-          a.rot_deg.push_back(geometry::rad_to_deg(std::acos(c)));
+          g.rot_deg = geometry::rad_to_deg(std::acos(c));
+          g.map_mm = 1e3 * (T_map_camera_believed * rim_seen - p_map_rim).norm();
+          a.pos_all_mm.push_back(g.pos_mm);
+          if (g.pos_mm < opt.truth_pos_mm && g.rot_deg < opt.truth_rot_deg) ++a.truth_successes;
+          if (!res.registered) continue;
+          ++a.successes;
+          a.pos_mm.push_back(g.pos_mm);
+          a.rot_deg.push_back(g.rot_deg);
+          a.map_mm.push_back(g.map_mm);
         }
+        if (graded[0].registered && graded[1].registered && graded[2].registered)
+          for (int m = 0; m < 3; ++m) acc[m].pos_common_mm.push_back(graded[m].pos_mm);
       }
     }
     for (int m = 0; m < 3; ++m) {
@@ -111,6 +138,10 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
       row.rot_err_deg = mean(acc[m].rot_deg);
       row.overlap = mean(acc[m].overlap);
       row.success = 100.0 * acc[m].successes / std::max(1, acc[m].frames);
+      row.truth_success = 100.0 * acc[m].truth_successes / std::max(1, acc[m].frames);
+      row.pos_err_all_mm = mean(acc[m].pos_all_mm);
+      row.pos_err_common_mm = mean(acc[m].pos_common_mm);
+      row.pos_err_map_mm = mean(acc[m].map_mm);
       row.time_ms_median = median(acc[m].time_ms);
       row.frames = acc[m].frames;
       rows.push_back(row);

@@ -23,6 +23,10 @@ struct RegistrationBenchmarkOptions {
   int setups = 10;
   int runs = 10;
   std::uint64_t seed = 1;
+  /// A frame succeeds by the truth when its pose (registered or the
+  /// fallback) is within both of these of the true collar [mm, deg].
+  double truth_pos_mm = 5.0;
+  double truth_rot_deg = 2.0;
 };
 
 struct RegistrationRow {
@@ -31,8 +35,14 @@ struct RegistrationRow {
   double pos_err_mm = 0.0;      ///< mean over successful frames, at the rim centre
   double rot_err_deg = 0.0;     ///< collar axis, mean over successful frames
   double overlap = 0.0;         ///< mean over detected frames
-  double success = 0.0;         ///< registered with overlap >= 0.2, percent of frames
-  double time_ms_median = 0.0;  ///< whole pipeline per frame
+  double success = 0.0;         ///< registered with overlap >= 0.2, percent of frames (its verdict)
+  double truth_success = 0.0;   ///< percent of frames within the truth-graded limits
+  double pos_err_all_mm = 0.0;  ///< over every frame with a pose, fallbacks included
+  double pos_err_common_mm = 0.0;  ///< over the frames every method registered
+  /// The rim in map through the calibrated camera mount (the robot's pose
+  /// exact) against the true rim: what placement inherits, over registered frames.
+  double pos_err_map_mm = 0.0;
+  double time_ms_median = 0.0;  ///< whole pipeline per frame that reached registration
   int frames = 0;
 };
 

@@ -354,6 +354,7 @@ void Twin::step(time::Time now) {
   imu_->set_silent(faults_.imu_silent);
   gnss_->force(faults_.gnss_outage, faults_.rtk_float);
   imu_->step(time::to_seconds(now), now, body);
+  truth_.gyro_bias = imu_->gyro_bias();  // it walks
   gnss_->step(time::to_seconds(now), body);
   last_step_ = now;
   truth_.stamp = now;

@@ -188,11 +188,17 @@ TEST_F(GnssCaptures, RelPosNedWithoutABaseIsNotValid) {
 TEST_F(GnssCaptures, TruncatedAndCorruptedCapturesAreReportedNotCrashed) {
   auto bytes = read_bytes(dir_ / "iotech_f9p_movingbase_relposned_20210922-125248.ubx");
   // Truncated in the middle of the last frame.
-  GnssDecoder cut;
+  GnssDecoder cut, whole;
   const auto part = cut.feed(std::vector<std::uint8_t>(
       bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() - 20)));
-  EXPECT_LT(part.size(), 15u);
+  const auto all = whole.feed(bytes);
+  ASSERT_EQ(all.size(), 15u);
+  // Every frame before the cut, the cut one held back, not a message lost or made up.
+  ASSERT_EQ(part.size(), 14u);
+  for (std::size_t i = 0; i < part.size(); ++i)
+    EXPECT_EQ(message_name(part[i]), message_name(all[i]));
   EXPECT_GT(cut.pending(), 0u);
+  EXPECT_EQ(cut.stats().checksum_failures, 0u);
   // A flipped payload byte fails its checksum; the frames after it still decode.
   bytes[10] ^= 0x5A;
   GnssDecoder bad;

@@ -40,7 +40,17 @@ ONLY_IN = [
     ("boost/asio/ssl", ["server/http/"], "TLS is the HTTP side's"),
     ("boost/beast", ["server/"], "Beast stays in server/"),
     ("sqlite3.h", ["db/"], "SQLite stays in db/"),
+    ("robot/sim/", ["robot/sim/", "robot/bench/", "robot/config/",
+                    "robot/runtime/localization_benchmark", "robot/runtime/registration_benchmark",
+                    "server/", "cli/"],
+     "the core never sees the twin's truth: only the twin, its config, the benchmark "
+     "harnesses and the app that builds it include robot/sim"),
 ]
+
+# The same for linking: the targets of robot/CMakeLists.txt that may link
+# the twin (we_sim; we_sim_faults is the fault schedule's types alone).
+SIM_LINKERS = {"we_sim", "we_config", "we_benchmarks"}
+LIBRARY = re.compile(r"we_library\(\s*(\w+)([^)]*)\)", re.S)
 
 ROOTS = ["robot", "db", "server", "cli"]
 
@@ -78,9 +88,23 @@ def check(root):
     return files, problems
 
 
+def check_links(root):
+    cmake = root / "robot" / "CMakeLists.txt"
+    if not cmake.exists():
+        return []
+    problems = []
+    for m in LIBRARY.finditer(cmake.read_text()):
+        name, body = m.group(1), m.group(2)
+        if name not in SIM_LINKERS and re.search(r"\bwe_sim\b", body):
+            problems.append(f"robot/CMakeLists.txt: {name} links we_sim: the core never sees the "
+                            "twin's truth")
+    return problems
+
+
 def main():
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
     files, problems = check(root)
+    problems += check_links(root)
     if files == 0:
         print(f"check_layers: no source files under {root}", file=sys.stderr)
         return 1

@@ -104,6 +104,31 @@ TEST(PositionUkf, NoFixIsIgnoredFloatIsTrustedLessAndHeadingNeedsRtkFixed) {
   EXPECT_EQ(ukf.stats().headings_accepted, 1u);
 }
 
+// The same 4 cm offset, once RTK fixed and once float, into two filters
+// settled alike: the float fix (its accuracies times float_inflation) moves
+// the estimate less, by about the ratio of the gains.
+TEST(PositionUkf, AFloatFixPullsTheEstimateLessThanAFixedOne) {
+  StraightRun run;
+  auto pull = [&](int carr_soln) {
+    PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+    for (int k = 0; k <= 250; ++k) {  // 5 s settling on fixed epochs
+      const double t = 0.02 * k;
+      run.twist(ukf, t);
+      if (k % 10 == 0) ukf.add_gnss(run.fix_at(t));
+    }
+    const double y_before = ukf.state()(1);
+    auto f = run.fix_at(5.0, {0.0, 0.04, 0.0});
+    f.carr_soln = carr_soln;
+    ukf.add_gnss(f);
+    return ukf.state()(1) - y_before;
+  };
+  const double fixed = pull(2), rtk_float = pull(1);
+  std::printf("a 4 cm offset pulls %.1f mm fixed, %.1f mm float\n", 1e3 * fixed, 1e3 * rtk_float);
+  EXPECT_GT(fixed, 0.005);  // the fixed epoch does move it
+  EXPECT_GT(rtk_float, 0.0);
+  EXPECT_LT(rtk_float, 0.5 * fixed);
+}
+
 // Indoors, no GNSS: the filter starts 29 cm and 3 deg off (odometry drift
 // from an earlier leg). Rings registered ahead, seen from base_link, pull
 // the pose onto the survey, position and yaw; the smoothed output gets

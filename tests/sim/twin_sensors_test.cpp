@@ -65,6 +65,7 @@ TEST(TwinGnss, EmitsUbxThatTheRealDecoderReadsWithValidChecksums) {
 
 TEST(TwinImu, MeasuresGravityAndTheTurnRateWithItsBias) {
   TwinParams p;
+  p.imu.gyro_bias_dps = 0.2;  // large enough to see in 2 s of samples
   Twin twin(p, {}, {0.0, 0.0, 0.0}, test::bare_site());
   Time now{0};
   drive(twin, now, 2.0, 0.0, 0.0);
@@ -76,8 +77,11 @@ TEST(TwinImu, MeasuresGravityAndTheTurnRateWithItsBias) {
     gz += s.angular_velocity.z();
   }
   EXPECT_NEAR(fz / rest.size(), 9.80665, 0.01);
-  // 500 samples of 0.095 deg/s noise average to 0.004 deg/s; the bias is 0.0015 deg/s (1 sigma).
-  EXPECT_NEAR(gz / rest.size(), twin.ground_truth().gyro_bias.z(), geometry::deg_to_rad(0.02));
+  // 500 samples of 0.095 deg/s noise average to 0.004 deg/s (1 sigma); the
+  // bias is 0.2 deg/s (1 sigma) here, so a gyro without it fails.
+  const double bias = twin.ground_truth().gyro_bias.z();
+  ASSERT_GT(std::abs(bias), geometry::deg_to_rad(0.03));
+  EXPECT_NEAR(gz / rest.size(), bias, geometry::deg_to_rad(0.015));
   drive(twin, now, 4.0, -600.0, 600.0);  // turn on the spot
   const auto turning = twin.imu()->poll();
   const double wz = twin.ground_truth().twist.wz;
