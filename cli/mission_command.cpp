@@ -156,6 +156,7 @@ int run_simulate_mission(const MissionCli& cli) {
                      {"battery_used_wh", res.battery_used_wh},
                      {"distance_m", res.distance_m},
                      {"max_map_error_m", res.max_map_error_m},
+                     {"max_map_error_t_s", res.max_map_error_t_s},
                      {"final_map_error_m", res.final_map_error_m}};
   if (database && !cli.db.empty()) out["db"] = {{"path", cli.db}, {"records_dropped", db_dropped}};
   out["driven_chamber_down_m"] = res.driven_chamber_down_m;

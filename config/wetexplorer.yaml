@@ -103,7 +103,7 @@ robot:
       gate_after_outage: 1.0e4       # the first fixes after an outage may correct a drift
       recovery_window_s: 3.0
       gnss_timeout_s: 1.0            # no accepted fix for this long is an outage
-      reinit_after_s: 5.0            # RTK fixed but rejected this long: restart from the fix
+      reinit_after_s: 15.0           # RTK fixed but rejected this long: restart from the fix (a wrong fix is held seconds)
       twist_timeout_s: 0.5
       history_s: 1.0                 # late GNSS epochs up to this old are replayed
       max_output_step_m: 0.04        # corrections reach the output at most 4 cm per 50 ms

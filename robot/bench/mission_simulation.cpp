@@ -69,7 +69,10 @@ MissionSimulationResult run_mission_simulation(const MissionSimulationOptions& o
     resting = g.chamber_resting;
     const geometry::Vec2 p_est = telemetry.p_map_base.head<2>();
     res.final_map_error_m = (p_est - geometry::Vec2(g.T_map_base.x, g.T_map_base.y)).norm();
-    res.max_map_error_m = std::max(res.max_map_error_m, res.final_map_error_m);
+    if (res.final_map_error_m > res.max_map_error_m) {
+      res.max_map_error_m = res.final_map_error_m;
+      res.max_map_error_t_s = time::to_seconds(g.stamp);
+    }
     for (auto& c : twin.take_contacts()) {
       res.contacts.push_back(
           {time::to_seconds(c.stamp),

@@ -68,6 +68,7 @@ struct MissionSimulationResult {
   /// The map estimate against the truth, in the plane, sampled every 0.1 s:
   /// the worst over the run and at its end [m].
   double max_map_error_m = 0.0;
+  double max_map_error_t_s = 0.0;  ///< when it was largest (sim time) [s]
   double final_map_error_m = 0.0;
   /// Every contact and no-go entry: when, what, and the mission's state then.
   struct Contact {

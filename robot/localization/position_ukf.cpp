@@ -252,6 +252,7 @@ void PositionUkf::fuse(time::Time stamp, const Measurement& m) {
     ukf_.set(ukf_.x(), initial_covariance(params_.reset_position_sigma_m, 0.2));
     t_ = std::max(t_, stamp);
     last_gnss_accept_.reset();
+    last_gnss_valid_.reset();
     ++stats_.resets;
   }
 }
@@ -331,9 +332,13 @@ void PositionUkf::fuse_gnss(time::Time stamp, const GnssFix& fix) {
     return;
   }
   // An outage ends with this fix: the estimate may have drifted by more than
-  // the normal gate allows, so a wider gate holds for a while.
+  // the normal gate allows, so a wider gate holds for a while. An outage is
+  // no valid fix at all; fixes the gate turned away are not one (else a
+  // wrong integer fix, rejected for gnss_timeout_s, would open the wide gate
+  // and be let in).
   const bool was_out =
-      !last_gnss_accept_ || time::to_seconds(stamp - *last_gnss_accept_) > params_.gnss_timeout_s;
+      !last_gnss_valid_ || time::to_seconds(stamp - *last_gnss_valid_) > params_.gnss_timeout_s;
+  last_gnss_valid_ = std::max(last_gnss_valid_.value_or(stamp), stamp);
   if (was_out &&
       (!outage_end_ || *outage_end_ < stamp - time::from_seconds(params_.recovery_window_s)))
     outage_end_ = stamp;
@@ -443,6 +448,7 @@ void PositionUkf::reinitialise(const GnssFix& fix) {
   offset_yaw_ = 0.0;
   rejecting_since_.reset();
   last_gnss_accept_ = fix.stamp;
+  last_gnss_valid_ = fix.stamp;
   ++stats_.reinitialisations;
 }
 

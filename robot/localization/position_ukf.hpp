@@ -45,10 +45,14 @@ struct PositionUkfParams {
   double gate_landmark = 13.82;    ///< chi-square, 2 dof, 99.9 %
   double gate_after_outage = 1e4;  ///< wider gate for the first fixes after an outage
   double recovery_window_s = 3.0;  ///< how long after an outage the wider gate holds
-  double gnss_timeout_s = 1.0;     ///< no accepted fix for this long is an outage
+  /// No valid fix for this long is an outage (the wide gate follows it);
+  /// none accepted for this long, and gnss_ok is false [s].
+  double gnss_timeout_s = 1.0;
   /// RTK-fixed epochs turned away by every gate for this long mean the
   /// estimate, not the receiver, is wrong: the filter restarts from the fix [s].
-  double reinit_after_s = 5.0;
+  /// Long enough that a wrong integer fix (held seconds, then float) is
+  /// waited out rather than jumped to; a kidnapped robot waits this long.
+  double reinit_after_s = 15.0;
   double twist_timeout_s = 0.5;
   double history_s = 1.0;           ///< late measurements up to this old are replayed
   double max_output_step_m = 0.04;  ///< a correction reaches the output at most this per output
@@ -187,6 +191,7 @@ class PositionUkf {
   bool started_ = false;
   std::deque<Entry> history_;
   std::optional<time::Time> last_gnss_accept_;
+  std::optional<time::Time> last_gnss_valid_;  // the last position-valid fix, accepted or not
   std::optional<time::Time> last_twist_;
   std::optional<time::Time> outage_end_;  // the first fix after an outage
   // The first of the RTK-fixed epochs rejected in a row.

@@ -240,8 +240,9 @@ TEST(PositionUkf, AfterAThirtySecondOutageItRecoversWithinTwoSecondsWithoutJumpi
 // a 1 cm sigma): every RTK-fixed epoch fails the gate, and after
 // reinit_after_s of that the filter restarts from the fix instead of
 // rejecting the receiver for ever.
-TEST(PositionUkf, RestartsFromRtkWhenEveryFixedEpochIsRejectedForFiveSeconds) {
+TEST(PositionUkf, RestartsFromRtkWhenEveryFixedEpochIsRejectedForReinitAfterS) {
   StraightRun run;
+  run.params.reinit_after_s = 5.0;
   PositionUkf ukf(run.params, geometry::make_isometry({20.0, -5.0, 0.0}, {0.0, 0.0, 0.3}), 0.01,
                   0.001);
   double err_at_4s = 0.0;
@@ -259,6 +260,37 @@ TEST(PositionUkf, RestartsFromRtkWhenEveryFixedEpochIsRejectedForFiveSeconds) {
   EXPECT_LT((e.T_map_base.translation() - run.p_base(10.0)).norm(), 0.05);
   EXPECT_NEAR(geometry::to_pose2(e.T_map_base).yaw, 0.0, 0.01);
   EXPECT_TRUE(e.gnss_ok);
+}
+
+// A wrong integer fix: the receiver says RTK fixed, 24 cm off, for 6 s.
+// Every such epoch fails the gate; rejected epochs are not an outage, so
+// the wide gate of a recovery never opens for them, and the estimate stays
+// put until the receiver is right again (then its epochs are taken at once).
+TEST(PositionUkf, AWrongFixRejectedForSecondsIsNotLetInAsIfAnOutageHadEnded) {
+  StraightRun run;
+  PositionUkf ukf(run.params, geometry::make_isometry({0, 0, 0}, {}));
+  double worst = 0.0;
+  std::size_t rejected_before = 0, accepted_wrong = 0;
+  for (int k = 0; k <= 50 * 20; ++k) {
+    const double t = 0.02 * k;
+    run.twist(ukf, t);
+    const bool wrong = t >= 8.0 && t < 14.0;
+    if (k % 10 == 0) {
+      const auto accepted = ukf.stats().gnss_accepted;
+      ukf.add_gnss(run.fix_at(t, wrong ? geometry::Vec3(0.0, 0.24, 0.0) : geometry::Vec3::Zero()));
+      if (wrong) accepted_wrong += ukf.stats().gnss_accepted - accepted;
+    }
+    if (t < 8.0) rejected_before = ukf.stats().gnss_rejected;
+    if (t > 5.0)
+      worst = std::max(
+          worst,
+          (ukf.estimate(time::from_seconds(t)).T_map_base.translation() - run.p_base(t)).norm());
+  }
+  EXPECT_EQ(rejected_before, 0u);
+  EXPECT_EQ(accepted_wrong, 0u);
+  EXPECT_EQ(ukf.stats().gnss_rejected, 30u);     // 6 s at 5 Hz
+  EXPECT_EQ(ukf.stats().reinitialisations, 0u);  // 6 s is short of reinit_after_s
+  EXPECT_LT(worst, 0.03);
 }
 
 TEST(PositionUkf, HoursOfRtkWithoutOdometryStayFiniteAndPositiveDefinite) {

@@ -117,9 +117,9 @@ TEST(Robot, AKidnappedRobotRestartsItsEstimateFromRtk) {
   auto pose = rig.twin->ground_truth().T_map_base;
   pose.x += 3.0;
   rig.twin->teleport(pose);
-  rig.robot->run_for(seconds(3));
+  rig.robot->run_for(seconds(10));
   EXPECT_GT(std::abs(rig.robot->handle().telemetry().p_map_base.x() - pose.x), 2.0);
-  rig.robot->run_for(seconds(5));
+  rig.robot->run_for(seconds(8));  // reinit_after_s is 15 s
   const auto t = rig.robot->handle().telemetry();
   EXPECT_NEAR(t.p_map_base.x(), pose.x, 0.05);
   EXPECT_NEAR(t.p_map_base.y(), pose.y, 0.05);
