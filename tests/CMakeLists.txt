@@ -18,6 +18,7 @@ add_test(NAME cli.flux_goflux_reading_on_the_li7810_closure
           -DDATA=${PROJECT_SOURCE_DIR}/../shared/data
           -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/flux_check.cmake")
 we_test(localization_test SOURCES localization/ukf_test.cpp localization/localization_test.cpp
+  localization/attitude_filter_test.cpp
   DEPS we_localization)
 we_test(drivers_test SOURCES drivers/gnss_decoder_test.cpp DEPS we_drivers)
 add_test(NAME cli.gnss_decode_unreadable_file_fails COMMAND wetexplorer gnss decode /nonexistent/capture.ubx)
