@@ -220,7 +220,7 @@ void Twin::draw_calibration() {
     geometry::Isometry3 err = geometry::Isometry3::Identity();
     err.linear() = rotation(c.camera_rotation_sigma_deg);
     err.translation() = draw3(c.camera_position_sigma_m);
-    cam.T_base_camera = err * cam.T_base_camera;
+    cam.T_base_camera = cam.T_base_camera * err;  // about the camera's own centre
   }
   vehicle_params_.track_separation_m *= 1.0 + draw(c.track_separation_sigma);
   vehicle_params_.sprocket_radius_m *= 1.0 + draw(c.sprocket_radius_sigma);
