@@ -23,7 +23,8 @@ namespace we::sim {
 /// complementary filter, x-io's default gain): under acceleration and in
 /// turns its roll and pitch lean towards the specific force, as a real
 /// AHRS's do. The error sources beyond white noise and the constant bias
-/// default to off; the profiles in config/sim set them.
+/// default to off; config/wetexplorer.yaml (the device) and the profiles in
+/// config/sim (the vibration of their ground) set them.
 struct ImuSimParams {
   double rate_hz = 250.0;
   double gyro_bias_dps = 0.0015;       ///< 1 sigma of each axis's initial bias [deg/s]
@@ -64,7 +65,8 @@ struct ImuSimParams {
 /// Spell rates and lengths are assumptions (no published dwell times were
 /// found, fidelity.md §2). The bytes of an epoch leave `latency_s` plus up to
 /// `latency_jitter_s` after its time of validity (in order: a serial line).
-/// The new sources default to off; the profiles in config/sim set them.
+/// The new sources default to off (but for the velocity noise); the
+/// profiles in config/sim set them.
 struct GnssSimParams {
   double rate_hz = 5.0;
   double horizontal_sigma_m = 0.015;  ///< white, per axis, RTK fixed (the paper: about 1.5 cm)
