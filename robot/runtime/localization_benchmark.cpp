@@ -31,11 +31,9 @@ double mean_of(const std::vector<double>& v) {
 
 // A method without samples has no error: NaN (null in the JSON), not 0.
 void mean_std(const std::vector<double>& v, double& mean, double& sd) {
-  mean = sd = std::numeric_limits<double>::quiet_NaN();
+  mean = sd = mean_of(v);
   if (v.empty()) return;
-  mean = sd = 0.0;
-  for (double x : v) mean += x;
-  mean /= static_cast<double>(v.size());
+  sd = 0.0;
   for (double x : v) sd += (x - mean) * (x - mean);
   sd = std::sqrt(sd / static_cast<double>(v.size()));
 }
@@ -177,14 +175,12 @@ LocalizationBenchmarkResult run_localization_benchmark(const LocalizationBenchma
       const auto& fix = loc.last_fix();
       if (fix && fix->position_valid && fix->heading_valid && fix->stamp != last_raw_stamp) {
         last_raw_stamp = fix->stamp;
-        for (auto it = truth_history.rbegin(); it != truth_history.rend(); ++it) {
-          if (it->first > fix->stamp) continue;
+        if (const auto* T = truth_at(fix->stamp)) {
           const geometry::Isometry3 T_fix =
               geometry::make_isometry(geometry::Vec3::Zero(), {0.0, 0.0, fix->yaw_baseline_rad});
           const geometry::Vec3 p_base = fix->p_map_antenna - T_fix.linear() * lever;
-          raw.add((p_base - it->second.translation()).norm(),
-                  geometry::angle_diff(fix->yaw_baseline_rad, geometry::to_pose2(it->second).yaw));
-          break;
+          raw.add((p_base - T->translation()).norm(),
+                  geometry::angle_diff(fix->yaw_baseline_rad, geometry::to_pose2(*T).yaw));
         }
       }
     };

@@ -84,17 +84,17 @@ std::vector<RegistrationRow> run_registration_benchmark(const RegistrationBenchm
             {p_true.x(), p_true.y(), twin.terrain().height(p_true.x(), p_true.y())},
             {ring.tilt_rad, 0.0, 0.0});
         const geometry::Isometry3 T_camera_ring = T_map_camera.inverse() * T_map_ring;
+        // The camera where the robot believes it is: its (here exact) pose
+        // through the calibrated mount. Gravity comes that way, and so does
+        // where it would put the rim in map.
+        const geometry::Isometry3 T_map_camera_believed =
+            T_map_base * tp.cameras.front().T_base_camera;
         const geometry::Vec3 up =
-            (T_map_base * tp.cameras.front().T_base_camera).linear().transpose() *
-            geometry::Vec3::UnitZ();
+            T_map_camera_believed.linear().transpose() * geometry::Vec3::UnitZ();
         // Graded at the rim's centre, where the chamber seats: the template
         // has the site file's height, the true collar its own.
         const geometry::Vec3 p_camera_rim =
             T_camera_ring * geometry::Vec3(0.0, 0.0, true_ring.collar_height_m);
-        // Where the robot would put the rim in map: its (here exact) pose
-        // through the calibrated camera mount, against the true rim.
-        const geometry::Isometry3 T_map_camera_believed =
-            T_map_base * tp.cameras.front().T_base_camera;
         const geometry::Vec3 p_map_rim = T_map_camera * p_camera_rim;
         Graded graded[3];
         for (int m = 0; m < 3; ++m) {

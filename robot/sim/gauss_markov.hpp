@@ -24,9 +24,8 @@ class GaussMarkov {
     x_ = phi * x_ + sigma_ * std::sqrt(std::max(0.0, 1.0 - phi * phi)) * w;
     return x_;
   }
-  double value() const { return x_; }
-  double sigma() const { return sigma_; }
-  void reset(double x = 0.0) { x_ = x; }
+  /// Back to zero (a process that restarts, as the float solution's wander).
+  void reset() { x_ = 0.0; }
 
  private:
   double sigma_ = 0.0;

@@ -178,8 +178,6 @@ class Twin final : public hal::DeviceSet {
   /// calibration draw applied (ground truth, for tests and benchmarks).
   const TwinParams& true_params() const { return params_; }
   const kinematics::TrackedKinematicsParams& true_vehicle() const { return vehicle_params_; }
-  /// The GNSS receiver's solution at its last epoch (ground truth).
-  RtkState rtk_state() const { return gnss_->state(); }
 
   /// The world as it truly is: the site with its rings where they truly lie
 
