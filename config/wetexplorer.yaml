@@ -308,13 +308,23 @@ sampling:
   chamber_area_cm2: 318       # LI-COR 8200-01S collar area
   chamber_volume_l: 4.244     # chamber + tubing + analyzer cells
   chamber_pressure_kpa: 101.325  # until the chamber reports its own
-  chamber_temperature_c: 15
+  chamber_temperature_c: 15     # when the chamber reports none (its thermistor's reading wins)
   dead_band_s: 20             # mixing after closure, left out of the fits
   crop_end_s: 0
   hm_method: goflux           # exponential flux as goFlux reads it (slope at the dead band's end), or licor (at t0)
   gas_poll_hz: 2              # analyzer intake (they report at 1 Hz)
   analyzer_silence_s: 15      # no analyzer record this long with the chamber down: the closure fails
   lift_timeout_s: 120         # lowering until sealed, or raising until locked, at most this
+  # Steps in a closure: CH4 ebullition (a bubble) or a seal breaking. A jump
+  # between two lines of one slope, gap_s apart, over its standard error.
+  steps:
+    enabled: true
+    window_s: 20              # samples on each side of a candidate
+    gap_s: 10                 # left out at the step: tubing mixing, cell response
+    response_tau_s: 3         # the analyzer's response through its tubing: a big step's tail is left out too
+    threshold_sigma: 6
+    min_precisions: 3         # and at least three analyzer precisions
+    remove_rises: true        # fit the diffusive flux with the rises taken out (falls are only flagged)
 
 # The mission executive (DESIGN.md section 6): every state has a timeout.
 mission:
@@ -388,6 +398,22 @@ sim:
     tcp_offset_sigma_m: 0.003      # the chamber's mounting
     collar_diameter_sigma_m: 0.002 # PVC pipe tolerance
     collar_height_sigma_m: 0.005   # collars pushed into the peat by hand
+  # The chamber's gas (robot/sim/chamber_gas.hpp lists every key): the peat
+  # under each collar a diffusion column down to its water table, so the
+  # closure bends as the headspace flattens the gradient; tubing delay and
+  # mixing, sun warming, a leak growing with the placement error and the
+  # collar's tilt, CH4 bubbles, the analyzers' published noise.
+  gas:
+    water_table_min_m: 0.10        # drawn per collar
+    water_table_max_m: 0.35
+    air_porosity_min: 0.15         # drawn per collar: the peat's air-filled pores
+    air_porosity_max: 0.50
+    sun_warming_k: 3.0             # a closure in full sun (each draws none to full)
+    tubing_delay_s: 6.0
+    mixing_tau_s: 3.0
+    leak_at_seal_radius_per_s: 3.0e-4  # assumption: a TCP at the seal's edge
+    ebullition_per_h: 4.0          # mean over collars while the chamber is down
+    ebullition_median_ppb: 150     # a 1 mm bubble of half CH4 is about 60 ppb here
   # The rest comes from the profile; every key can be given here as well:
   #   terrain: {bump_amplitude_m, bump_wavelength_m, resolution_m, margin_m}
   #   slip: {icr_factor, longitudinal_slip, slip_noise, lateral_gain, turn_slip_per_rps}

@@ -8,7 +8,7 @@ we_test(control_test SOURCES control/regulated_pure_pursuit_test.cpp control/vel
   control/tcp_aligner_test.cpp DEPS we_control)
 we_test(planning_test SOURCES planning/hybrid_a_star_test.cpp planning/path_collision_test.cpp
   DEPS we_planning we_config we_sim)
-we_test(gas_test SOURCES gas/flux_test.cpp DEPS we_gas we_cli)
+we_test(gas_test SOURCES gas/flux_test.cpp gas/flux_steps_test.cpp DEPS we_gas we_cli)
 add_test(NAME cli.flux_rejects_a_corrupt_file
   COMMAND wetexplorer flux "${PROJECT_SOURCE_DIR}/README.md" --start 2022-01-01T00:00:00Z --duration 10
           --area-cm2 300 --volume-l 6)
@@ -206,6 +206,12 @@ if(WE_BUILD_BENCH)
             "-DARGS=bench;planning;--json;--pairs;2;--ompl-budget-s;0.05;--config;${WE_CONFIG}"
             ${WE_BENCH_CHECK})
   set_tests_properties(bench.wetexplorer_bench_planning_smoke PROPERTIES TIMEOUT 300)
+  # Closures on the twin's chamber through the robot's flux analysis.
+  add_test(NAME bench.wetexplorer_bench_flux_smoke
+    COMMAND "${CMAKE_COMMAND}" -DKIND=flux
+            "-DARGS=bench;flux;--json;--closures;60;--config;${WE_CONFIG}"
+            ${WE_BENCH_CHECK})
+  set_tests_properties(bench.wetexplorer_bench_flux_smoke PROPERTIES TIMEOUT 120)
   # Two short outdoor missions of two rings each, graded against the true rings.
   add_test(NAME bench.wetexplorer_bench_mission_smoke
     COMMAND "${CMAKE_COMMAND}" -DKIND=mission

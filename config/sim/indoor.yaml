@@ -25,3 +25,8 @@ ring_survey_sigma_m: 0.005   # a tape and a square in the lab: the true collars 
 imu:
   vibration_g_per_mps: 0.01
   vibration_dps_per_mps: 0.05
+# The lab's peat cores: no sun on the chamber, a steady room.
+gas:
+  sun_warming_k: 0.0
+  air_temperature_k: 293.15
+  air_temperature_sigma_k: 1.0

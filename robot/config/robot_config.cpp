@@ -404,7 +404,21 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                    {"hm_method", &hm_method},
                    {"gas_poll_hz", &p.gas_poll_hz},
                    {"analyzer_silence_s", &p.analyzer_silence_s},
-                   {"lift_timeout_s", &p.lift_timeout_s}});
+                   {"lift_timeout_s", &p.lift_timeout_s}},
+                  {"steps"});
+    const YAML::Node steps = sm["steps"];
+    if (r.expect_map(steps, "sampling.steps")) {
+      auto& st = p.flux.steps;
+      r.read_fields(steps, "sampling.steps",
+                    {{"enabled", &st.enabled},
+                     {"window_s", &st.window_s},
+                     {"min_window_s", &st.min_window_s},
+                     {"gap_s", &st.gap_s},
+                     {"response_tau_s", &st.response_tau_s},
+                     {"threshold_sigma", &st.threshold_sigma},
+                     {"min_precisions", &st.min_precisions},
+                     {"remove_rises", &st.remove_rises}});
+    }
     if (const auto m = gas::hm_method_from_string(hm_method)) {
       p.flux.hm_method = *m;
     } else {
@@ -419,7 +433,8 @@ void read_lift_and_sampling(YamlReader& r, const YAML::Node& l, const YAML::Node
                                      {"chamber.pressure_pa", "chamber_pressure_kpa"},
                                      {"chamber.temperature_k", "chamber_temperature_c"},
                                      {"flux.dead_band_s", "dead_band_s"},
-                                     {"flux.crop_end_s", "crop_end_s"}}) {
+                                     {"flux.crop_end_s", "crop_end_s"},
+                                     {"flux.steps.", "steps."}}) {
         if (e.rfind(from, 0) == 0) e.replace(0, std::string(from).size(), to);
       }
       errors.push_back(e);
@@ -666,7 +681,51 @@ RobotConfig read_robot_config(const YAML::Node& root, const std::filesystem::pat
                    "camera",
                    "seat_leak_probability",
                    "ring_survey_sigma_m",
-                   "calibration"});
+                   "calibration",
+                   "gas"});
+    const YAML::Node gas = sim["gas"];
+    if (r.expect_map(gas, "sim.gas")) {
+      auto& g = cfg.twin.gas;
+      r.read_fields(gas, "sim.gas",
+                    {{"volume_m3", &g.volume_m3},
+                     {"area_m2", &g.area_m2},
+                     {"pressure_pa", &g.pressure_pa},
+                     {"ambient_co2_ppm", &g.ambient_co2_ppm},
+                     {"ambient_ch4_ppb", &g.ambient_ch4_ppb},
+                     {"ambient_n2o_ppb", &g.ambient_n2o_ppb},
+                     {"h2o_ppm", &g.h2o_ppm},
+                     {"air_temperature_k", &g.air_temperature_k},
+                     {"air_temperature_sigma_k", &g.air_temperature_sigma_k},
+                     {"air_temperature_tau_s", &g.air_temperature_tau_s},
+                     {"sun_warming_k", &g.sun_warming_k},
+                     {"warming_tau_s", &g.warming_tau_s},
+                     {"thermistor_noise_k", &g.thermistor_noise_k},
+                     {"water_table_min_m", &g.water_table_min_m},
+                     {"water_table_max_m", &g.water_table_max_m},
+                     {"air_porosity_min", &g.air_porosity_min},
+                     {"air_porosity_max", &g.air_porosity_max},
+                     {"total_porosity", &g.total_porosity},
+                     {"co2_free_air_diffusivity_m2_s", &g.co2_free_air_diffusivity_m2_s},
+                     {"production_depth_m", &g.production_depth_m},
+                     {"ch4_production_depth_m", &g.ch4_production_depth_m},
+                     {"soil_layers", &g.soil_layers},
+                     {"kappa_leak_per_s", &g.kappa_leak_per_s},
+                     {"leak_base_per_s", &g.leak_base_per_s},
+                     {"leak_at_seal_radius_per_s", &g.leak_at_seal_radius_per_s},
+                     {"leak_at_compliance_per_s", &g.leak_at_compliance_per_s},
+                     {"tubing_delay_s", &g.tubing_delay_s},
+                     {"mixing_tau_s", &g.mixing_tau_s},
+                     {"ebullition_per_h", &g.ebullition_per_h},
+                     {"ebullition_rate_sigma_log", &g.ebullition_rate_sigma_log},
+                     {"ebullition_median_ppb", &g.ebullition_median_ppb},
+                     {"ebullition_sigma_log", &g.ebullition_sigma_log},
+                     {"ebullition_min_ppb", &g.ebullition_min_ppb},
+                     {"co2_noise_ppm", &g.co2_noise_ppm},
+                     {"ch4_noise_ppb", &g.ch4_noise_ppb},
+                     {"n2o_noise_ppb", &g.n2o_noise_ppb},
+                     {"h2o_noise_ppm", &g.h2o_noise_ppm},
+                     {"report_rate_hz", &g.report_rate_hz}});
+    }
     const YAML::Node calibration = sim["calibration"];
     if (r.expect_map(calibration, "sim.calibration")) {
       auto& ce = cfg.twin.calibration;

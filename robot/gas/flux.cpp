@@ -1,6 +1,7 @@
 #include "robot/gas/flux.hpp"
 
 #include <algorithm>
+#include <array>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
@@ -119,7 +120,7 @@ double delta_se(const double inv[3][3], const double g[3], double s2) {
 }
 
 struct TimedSample {
-  double t, c, h2o;
+  double t, c, h2o, temperature;
 };
 
 // The fitted curve (x since the window start) read both ways, goFlux's and
@@ -406,7 +407,225 @@ std::vector<std::string> FluxParams::validate() const {
   if (!(p_value_limit > 0.0 && p_value_limit < 1.0))
     bad("p_value_limit", "must be within (0, 1)", p_value_limit);
   if (min_observations < 3) bad("min_observations", "must be >= 3", min_observations);
+  const auto step_errors = steps.validate();
+  errors.insert(errors.end(), step_errors.begin(), step_errors.end());
   return errors;
+}
+
+std::vector<std::string> StepParams::validate() const {
+  std::vector<std::string> errors;
+  common::require_positive(errors, "steps.window_s", window_s);
+  if (!(min_window_s > 0.0 && min_window_s <= window_s))
+    common::fail(errors, "steps.min_window_s", "must be within (0, window_s]", min_window_s);
+  common::require_non_negative(errors, "steps.gap_s", gap_s);
+  common::require_non_negative(errors, "steps.response_tau_s", response_tau_s);
+  common::require_positive(errors, "steps.threshold_sigma", threshold_sigma);
+  common::require_non_negative(errors, "steps.min_precisions", min_precisions);
+  return errors;
+}
+
+namespace {
+
+/// The strongest jump between two lines of one slope over the samples, as
+/// StepParams says; false when none passes.
+bool strongest_step(const std::vector<double>& t_in, const std::vector<double>& y,
+                    const StepParams& params, double sigma, double min_jump,
+                    ConcentrationStep* out) {
+  const std::size_t n = t_in.size();
+  // Times scaled about the middle (100 s units) keep the sums of t^4 well
+  // conditioned.
+  const double t_mid = 0.5 * (t_in.front() + t_in.back());
+  // Prefix sums of u^k (k = 0..4), y u^k (k = 0..2) and y^2, u = (t - mid) / 100.
+  std::array<std::vector<double>, 5> su;
+  std::array<std::vector<double>, 3> syu;
+  std::vector<double> syy(n + 1, 0.0);
+  for (auto& v : su) v.assign(n + 1, 0.0);
+  for (auto& v : syu) v.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = (t_in[i] - t_mid) / 100.0;
+    double p = 1.0;
+    for (std::size_t k = 0; k < 5; ++k, p *= u) {
+      su[k][i + 1] = su[k][i] + p;
+      if (k < 3) syu[k][i + 1] = syu[k][i] + y[i] * p;
+    }
+    syy[i + 1] = syy[i] + y[i] * y[i];
+  }
+  const auto& t = t_in;
+  auto first_at = [&](double time) {
+    return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), time - 1e-9) - t.begin());
+  };
+  // y = a + b u + c u^2 + jump h over samples [l0, l1) and [r0, r1), h = 1
+  // on the right: a quadratic takes the closure's bend, the jump the step.
+  // The normal equations by Gauss-Jordan; the jump's variance is
+  // (M^-1)_33 sigma^2. False when a side has under 4 samples, or when the
+  // fit leaves more than twice the noise (rms): a window that holds another
+  // step is no test of this one.
+  auto fit_jump = [&](std::size_t l0, std::size_t l1, std::size_t r0, std::size_t r1, double* jump,
+                      double* z, bool check_rss) {
+    if (l1 < l0 + 4 || r1 < r0 + 4) return false;
+    auto sum = [&](const std::vector<double>& v) { return v[l1] - v[l0] + v[r1] - v[r0]; };
+    auto right = [&](const std::vector<double>& v) { return v[r1] - v[r0]; };
+    double m[4][9] = {};
+    const double s[5] = {sum(su[0]), sum(su[1]), sum(su[2]), sum(su[3]), sum(su[4])};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m[r][c] = s[r + c];
+    for (int k = 0; k < 3; ++k) m[k][3] = m[3][k] = right(su[static_cast<std::size_t>(k)]);
+    m[3][3] = right(su[0]);
+    const double rhs[4] = {sum(syu[0]), sum(syu[1]), sum(syu[2]), right(syu[0])};
+    for (int r = 0; r < 4; ++r) {
+      m[r][4] = rhs[r];
+      m[r][5 + r] = 1.0;  // the identity, becoming M^-1
+    }
+    for (int c = 0; c < 4; ++c) {
+      int piv = c;
+      for (int r = c + 1; r < 4; ++r)
+        if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
+      if (!(std::abs(m[piv][c]) > 1e-12)) return false;
+      if (piv != c)
+        for (int k = 0; k < 9; ++k) std::swap(m[c][k], m[piv][k]);
+      const double d = m[c][c];
+      for (int k = 0; k < 9; ++k) m[c][k] /= d;
+      for (int r = 0; r < 4; ++r) {
+        if (r == c) continue;
+        const double f = m[r][c];
+        for (int k = 0; k < 9; ++k) m[r][k] -= f * m[c][k];
+      }
+    }
+    double rss = sum(syy);
+    for (int r = 0; r < 4; ++r) rss -= m[r][4] * rhs[r];
+    const double dof = static_cast<double>(l1 - l0 + r1 - r0) - 4.0;
+    if (check_rss && dof > 0.0 && rss / dof > 4.0 * sigma * sigma) return false;
+    *jump = m[3][4];
+    *z = *jump / (sigma * std::sqrt(std::max(m[3][8], 0.0)));
+    return true;
+  };
+  // A large step outlasts the gap: through a first-order response its tail
+  // is below the noise only response_tau_s ln(|jump| / sigma) after the
+  // step began. Each candidate is fitted once to find its size, then again
+  // with its right window beyond that tail, and only that fit is judged.
+  auto tail_end_of = [&](double from, double jump) {
+    return from + params.response_tau_s * std::log(std::max(std::abs(jump) / sigma, 1.0));
+  };
+  bool found = false;
+  double best_z = 0.0;
+  // Two bubbles a few seconds apart leave no clean window between them:
+  // each candidate is also tried with a gap two and three times as long,
+  // which holds both (one rise, their sum).
+  for (std::size_t j = 0; j < n; ++j) {  // the gap starts at each sample
+    for (int widen = 1; widen <= 3; ++widen) {
+      const double gap = params.gap_s * widen;
+      // Windows of equal length on both sides, so that the fit is centred
+      // on the gap.
+      const double tau = t[j];
+      const double right_from = tau + gap;
+      const double w = std::min({params.window_s, tau - t.front(), t.back() - right_from});
+      if (w < params.min_window_s - 1e-9) continue;
+      const std::size_t l0 = first_at(tau - w);
+      double jump = 0.0, z = 0.0;
+      if (!fit_jump(l0, j, first_at(right_from), first_at(right_from + w + 2e-9), &jump, &z, false))
+        continue;
+      double to = right_from;
+      const double tail_end = tail_end_of(tau, jump);
+      if (tail_end > right_from) {
+        const double wr = std::min(w, t.back() - tail_end);
+        if (wr < params.min_window_s - 1e-9) continue;  // its tail runs past the data
+        if (!fit_jump(l0, j, first_at(tail_end), first_at(tail_end + wr + 2e-9), &jump, &z, true))
+          continue;
+        to = tail_end;
+      } else if (!fit_jump(l0, j, first_at(right_from), first_at(right_from + w + 2e-9), &jump, &z,
+                           true)) {
+        continue;
+      }
+      if (std::abs(z) >= params.threshold_sigma && std::abs(jump) >= min_jump &&
+          std::abs(z) > best_z) {
+        best_z = std::abs(z);
+        *out = {tau + 0.5 * gap, jump, z, tau, to, false};
+        found = true;
+      }
+    }
+  }
+  if (!found) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
+                                            const std::vector<double>& conc,
+                                            const StepParams& params, double precision) {
+  std::vector<ConcentrationStep> out;
+  const std::size_t n = t_s.size();
+  if (!params.enabled || n < 12 || conc.size() != n) return out;
+  // The noise from first differences: a smooth curve's slope is nearly
+  // constant from one sample to the next, so the spread of the differences
+  // about their median is the noise's (times sqrt 2), and a step is an
+  // outlier or two among them (MAD x 1.4826: sigma of a normal).
+  std::vector<double> d(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) d[i] = conc[i + 1] - conc[i];
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double md = median(d);
+  for (auto& v : d) v = std::abs(v - md);
+  const double sigma = std::max(1.4826 * median(d) / std::sqrt(2.0), 1e-12);
+  const double min_jump = params.min_precisions * precision;
+  // Greedy: the strongest step, then the series without it (the gap left
+  // out, the rest lowered by the jump), and again. A step seen from windows
+  // that only partly hold it is weaker than from the window centred on it,
+  // so one bubble is found once; two close ones are found one by one.
+  std::vector<double> t = t_s, y = conc;
+  ConcentrationStep step;
+  for (int found = 0; found < 20 && strongest_step(t, y, params, sigma, min_jump, &step); ++found) {
+    out.push_back(step);
+    std::vector<double> kept_t, kept_y;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i] >= step.from_s && t[i] < step.to_s) continue;
+      kept_t.push_back(t[i]);
+      kept_y.push_back(t[i] >= step.from_s ? y[i] - step.size : y[i]);
+    }
+    t = std::move(kept_t);
+    y = std::move(kept_y);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const ConcentrationStep& a, const ConcentrationStep& b) { return a.t_s < b.t_s; });
+  // A large step's response outlasts the gap (a 1000 ppb bubble through a
+  // 3 s mixing time is still 36 ppb high 10 s on), and the rest passes as
+  // a second step of the same sign right after it: one step, summed, its
+  // span from the first gap to the last.
+  std::vector<ConcentrationStep> merged;
+  for (const auto& st : out) {
+    if (!merged.empty() && (merged.back().size > 0.0) == (st.size > 0.0) &&
+        st.from_s - merged.back().to_s <= params.window_s &&
+        std::abs(st.size) < std::abs(merged.back().size)) {
+      auto& m = merged.back();
+      m.size += st.size;
+      m.to_s = st.to_s;
+      m.z = std::max(std::abs(m.z), std::abs(st.z)) * (m.size > 0.0 ? 1.0 : -1.0);
+      continue;
+    }
+    merged.push_back(st);
+  }
+  return merged;
+}
+
+Closure closure_of(Gas gas, const std::vector<ClosureSample>& samples, const Chamber& chamber,
+                   std::string id) {
+  Closure c;
+  c.id = std::move(id);
+  c.gas = gas;
+  c.chamber = chamber;
+  const double ClosureSample::*member = gas == Gas::kCo2   ? &ClosureSample::co2_ppm
+                                        : gas == Gas::kCh4 ? &ClosureSample::ch4_ppb
+                                                           : &ClosureSample::n2o_ppb;
+  for (const auto& p : samples) {
+    if (!std::isfinite(p.*member)) continue;
+    c.t_s.push_back(p.t_s);
+    c.conc.push_back(p.*member);
+    c.h2o_ppm.push_back(p.h2o_ppm);
+    c.temperature_k.push_back(p.chamber_temperature_k);
+  }
+  return c;
 }
 
 double flux_term(const Chamber& c, double w) {
@@ -419,11 +638,13 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   if (auto errors = params.validate(); !errors.empty())
     throw std::invalid_argument("flux: " + errors.front());
   if (closure.t_s.size() != closure.conc.size() ||
-      (!closure.h2o_ppm.empty() && closure.h2o_ppm.size() != closure.t_s.size())) {
+      (!closure.h2o_ppm.empty() && closure.h2o_ppm.size() != closure.t_s.size()) ||
+      (!closure.temperature_k.empty() && closure.temperature_k.size() != closure.t_s.size())) {
     throw std::invalid_argument("flux: closure '" + closure.id + "' has " +
                                 std::to_string(closure.t_s.size()) + " times, " +
-                                std::to_string(closure.conc.size()) + " concentrations and " +
-                                std::to_string(closure.h2o_ppm.size()) + " H2O values");
+                                std::to_string(closure.conc.size()) + " concentrations, " +
+                                std::to_string(closure.h2o_ppm.size()) + " H2O values and " +
+                                std::to_string(closure.temperature_k.size()) + " temperatures");
   }
   const auto& ch = closure.chamber;
   if (!(ch.area_m2 > 0.0 && ch.volume_m3 > 0.0 && ch.pressure_pa > 0.0 && ch.temperature_k > 0.0)) {
@@ -443,9 +664,11 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   std::vector<TimedSample> all;
   for (std::size_t i = 0; i < closure.t_s.size(); ++i) {
     const double h2o = closure.h2o_ppm.empty() ? kNaN : closure.h2o_ppm[i];
+    const double temperature = closure.temperature_k.empty() ? kNaN : closure.temperature_k[i];
     double c = closure.conc[i];
     if (params.dry_correction && std::isfinite(h2o)) c /= 1.0 - h2o * 1e-6;
-    if (std::isfinite(closure.t_s[i]) && std::isfinite(c)) all.push_back({closure.t_s[i], c, h2o});
+    if (std::isfinite(closure.t_s[i]) && std::isfinite(c))
+      all.push_back({closure.t_s[i], c, h2o, temperature});
   }
   std::sort(all.begin(), all.end(),
             [](const TimedSample& a, const TimedSample& b) { return a.t < b.t; });
@@ -462,6 +685,8 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   std::vector<double> x, y;
   double w = 0.0;
   bool have_w = false;
+  Chamber chamber = ch;
+  bool have_temperature = false;
   for (const auto& s : all) {
     if (s.t < out.window_start_s - 1e-9 || s.t > out.window_end_s + 1e-9) continue;
     x.push_back(s.t - out.window_start_s);
@@ -470,9 +695,57 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
       w = s.h2o * 1e-6;  // goFlux: the first H2O of the window
       have_w = true;
     }
+    if (!have_temperature && std::isfinite(s.temperature) && s.temperature > 0.0) {
+      chamber.temperature_k = s.temperature;  // and the first Tcham
+      have_temperature = true;
+    }
+  }
+  out.temperature_k = chamber.temperature_k;
+  out.flux_term = flux_term(chamber, w);
+  // Steps: found on the window's samples, rises taken out before the fits.
+  out.steps = detect_steps(x, y, params.steps, prec);
+  double risen = 0.0;
+  if (!out.steps.empty()) {
+    auto removable = [&](const ConcentrationStep& st) {
+      return params.steps.remove_rises && st.size > 0.0;
+    };
+    std::vector<double> kept_x, kept_y;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double offset = 0.0;
+      bool in_gap = false;
+      for (const auto& st : out.steps) {
+        if (!removable(st)) continue;
+        if (x[i] >= st.to_s)
+          offset += st.size;
+        else if (x[i] >= st.from_s)
+          in_gap = true;
+      }
+      if (in_gap) continue;
+      kept_x.push_back(x[i]);
+      kept_y.push_back(y[i] - offset);
+    }
+    const bool applied =
+        kept_x.size() >= 3 && std::any_of(out.steps.begin(), out.steps.end(), removable);
+    if (applied) {
+      x = std::move(kept_x);
+      y = std::move(kept_y);
+    }
+    for (auto& st : out.steps) {
+      st.removed = applied && removable(st);
+      if (st.removed) risen += st.size;
+      st.t_s += out.window_start_s;
+      st.from_s += out.window_start_s;
+      st.to_s += out.window_start_s;
+      std::string text = std::string(st.size > 0.0 ? "rise" : "fall") + " of " + fmt(st.size) +
+                         " " + std::string(concentration_units(closure.gas)) + " at " +
+                         fmt(st.t_s) + " s";
+      if (st.size > 0.0 && closure.gas == Gas::kCh4) text += " (ebullition)";
+      if (st.size < 0.0) text += " (a leak?)";
+      if (st.removed) text += ", taken out of the fits";
+      out.flags.push_back(text);
+    }
   }
   out.n = static_cast<int>(x.size());
-  out.flux_term = flux_term(ch, w);
   if (out.n < 3) {
     out.flags.push_back("too few observations (" + std::to_string(out.n) + ")");
     out.goflux.hm_diagnose = "HM.flux is NA";  // goFlux fits neither model below 3
@@ -482,6 +755,7 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
   }
   const double t_window = x.back() + 1.0;  // goFlux: max(Etime) + 1
   out.mdf = prec / t_window * out.flux_term;
+  out.step_flux = risen / t_window * out.flux_term;
   double tss = 0.0;
   {
     double my = 0.0;

@@ -47,8 +47,71 @@ struct Closure {
   std::vector<double> t_s;
   std::vector<double> conc;
   std::vector<double> h2o_ppm;  ///< empty, or one per sample
+  /// Empty, or the chamber air's temperature per sample [K] (NaN where
+  /// none): the first of the window replaces chamber.temperature_k in the
+  /// flux term, as goFlux's Tcham (a chamber warms in sun during a closure).
+  std::vector<double> temperature_k;
   Chamber chamber;
 };
+
+/// Sudden steps in a closure's concentration: CH4 ebullition (a bubble
+/// adds tens to thousands of ppb at once, frequent in wetlands) or a fall
+/// when the seal breaks. Each candidate time is tested with a line of one
+/// slope and a jump fitted to the samples on both sides (a gap left out for
+/// the analyzer's response), the jump against its own standard error from
+/// the noise (the median absolute first difference): a smooth closure,
+/// linear or exponential, bends too little over a minute to pass.
+struct StepParams {
+  bool enabled = true;
+  double window_s = 20.0;     ///< samples on each side of a candidate [s]
+  double min_window_s = 5.0;  ///< near the window's ends, at least this much a side [s]
+  double gap_s = 10.0;        ///< left out at the step: tubing mixing and cell response [s]
+  /// The analyzer's first-order response through its tubing [s]: a large
+  /// step's tail is left out until it is below the noise, response_tau_s
+  /// ln(|jump| / sigma) after the step (a 1000 ppb bubble: 22 s at 3 s).
+  double response_tau_s = 3.0;
+  double threshold_sigma = 6.0;  ///< |jump| over its standard error to be a step
+  double min_precisions = 3.0;   ///< and at least this many analyzer precisions
+  /// Fit the diffusive flux with the rises taken out (the samples after a
+  /// rise lowered by it, the gap left out); falls are flagged, never removed.
+  bool remove_rises = true;
+  std::vector<std::string> validate() const;
+};
+
+/// One step found in a closure.
+struct ConcentrationStep {
+  double t_s = 0.0;   ///< the middle of the gap, since closure [s]
+  double size = 0.0;  ///< the jump [gas units]; > 0 a rise
+  double z = 0.0;     ///< the jump over its standard error
+  /// The samples the step's response spans, left out of the fits when it
+  /// is removed: its gap, or from the first gap to the last of a large
+  /// step whose slow tail passed as a second, smaller step [s].
+  double from_s = 0.0;
+  double to_s = 0.0;
+  bool removed = false;
+};
+
+/// The steps in samples (t_s sorted ascending, conc in gas units) with
+/// `precision` the analyzer's 1 sigma. Empty when disabled or too short.
+std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
+                                            const std::vector<double>& conc,
+                                            const StepParams& params, double precision);
+
+/// One analyzer record of a closure, from whichever analyzer: NaN for what
+/// it does not measure, so each record carries its own analyzer's H2O.
+struct ClosureSample {
+  double t_s = 0.0;  ///< since the chamber touched down [s]
+  double co2_ppm = 0.0;
+  double ch4_ppb = 0.0;
+  double n2o_ppb = 0.0;
+  double h2o_ppm = 0.0;
+  double chamber_temperature_k = 0.0;  ///< the chamber's thermistor; NaN when none
+};
+
+/// The closure of `gas`: the samples with a finite value of it, their H2O
+/// and chamber temperatures (empty t_s when no analyzer measured it).
+Closure closure_of(Gas gas, const std::vector<ClosureSample>& samples, const Chamber& chamber,
+                   std::string id);
 
 /// How to cut and judge a closure. Thresholds follow goFlux's best.flux()
 /// defaults (Rheault et al. 2024).
@@ -67,6 +130,7 @@ struct FluxParams {
   double p_value_limit = 0.05;  ///< LM slope p-value above which the flux is flagged not detectable
   int min_observations = 60;    ///< fewer observations are flagged
   bool dry_correction = false;  ///< concentrations are wet: divide by (1 - H2O) first
+  StepParams steps;             ///< ebullition and seal breaks
 
   std::vector<std::string> validate() const;
 };
@@ -124,6 +188,12 @@ struct FluxResult {
   double g_factor = 0.0;    ///< HM / LM
   std::string best = "lm";  ///< "lm" or "hm"
   double best_flux = 0.0;
+  /// Steps found in the window; when rises were removed, every fit above
+  /// is of the rest (the diffusive flux) and `step_flux` is what the rises
+  /// add over the window (ebullition) [flux units].
+  std::vector<ConcentrationStep> steps;
+  double step_flux = 0.0;
+  double temperature_k = 0.0;      ///< the flux term's chamber temperature [K]
   std::vector<std::string> flags;  ///< our notes, in words
   /// goFlux's best.flux() columns, with its texts, rounding and order, so
   /// that a closure gets the same notes as in goFlux ("" when none).

@@ -15,6 +15,9 @@ struct AnalyzerRecord {
   std::optional<double> ch4_ppb;
   std::optional<double> n2o_ppb;
   std::optional<double> h2o_ppm;
+  /// The chamber's air, from its thermistor (the LI-8200 Smart Chamber
+  /// logs it beside the analyzer's record); empty when none reports it.
+  std::optional<double> chamber_temperature_k;
   double cell_temperature_k = 0.0;
   double cell_pressure_pa = 0.0;
   int diag = 0;  ///< 0 = healthy

@@ -128,18 +128,22 @@ void SamplingCycle::on_record(const std::string& analyzer, const hal::AnalyzerRe
   if (t < 0.0) return;
   r.last_record = rec.stamp;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const Point p{t, rec.co2_ppm.value_or(nan), rec.ch4_ppb.value_or(nan), rec.n2o_ppb.value_or(nan),
-                rec.h2o_ppm.value_or(nan)};
+  const gas::ClosureSample p{t,
+                             rec.co2_ppm.value_or(nan),
+                             rec.ch4_ppb.value_or(nan),
+                             rec.n2o_ppb.value_or(nan),
+                             rec.h2o_ppm.value_or(nan),
+                             rec.chamber_temperature_k.value_or(nan)};
   r.samples.push_back(p);
   r.last_analyzer = analyzer;
   GasSampleRecord g;
   g.visit_key = r.request.visit_key;
   g.analyzer = analyzer;
   g.t_s = t;
-  g.co2_ppm = p.co2;
-  g.ch4_ppb = p.ch4;
-  g.n2o_ppb = p.n2o;
-  g.h2o_ppm = p.h2o;
+  g.co2_ppm = p.co2_ppm;
+  g.ch4_ppb = p.ch4_ppb;
+  g.n2o_ppb = p.n2o_ppb;
+  g.h2o_ppm = p.h2o_ppm;
   g.cell_temperature_k = rec.cell_temperature_k;
   g.cell_pressure_pa = rec.cell_pressure_pa;
   g.diag = rec.diag;
@@ -149,16 +153,16 @@ void SamplingCycle::on_record(const std::string& analyzer, const hal::AnalyzerRe
 LiveGas SamplingCycle::live_gas() const {
   LiveGas g;
   if (!run_ || run_->samples.empty()) return g;
-  const Point& p = run_->samples.back();
+  const gas::ClosureSample& p = run_->samples.back();
   g.visit_key = run_->request.visit_key;
   g.ring = run_->request.ring;
   g.analyzer = run_->last_analyzer;
   g.count = run_->samples.size();
-  g.t_s = p.t;
-  g.co2_ppm = p.co2;
-  g.ch4_ppb = p.ch4;
-  g.n2o_ppb = p.n2o;
-  g.h2o_ppm = p.h2o;
+  g.t_s = p.t_s;
+  g.co2_ppm = p.co2_ppm;
+  g.ch4_ppb = p.ch4_ppb;
+  g.n2o_ppb = p.n2o_ppb;
+  g.h2o_ppm = p.h2o_ppm;
   return g;
 }
 
@@ -166,19 +170,12 @@ void SamplingCycle::finish_closure(time::Time now) {
   auto& r = *run_;
   std::ostringstream summary;
   summary << "fluxes at " << r.request.ring << ":";
-  auto run_gas = [&](gas::Gas g, double Point::*member) {
-    gas::Closure c;
-    c.id = r.request.visit_key;
-    c.gas = g;
-    c.chamber = params_.chamber;
-    for (const auto& p : r.samples) {
-      if (!std::isfinite(p.*member)) continue;
-      c.t_s.push_back(p.t);
-      c.conc.push_back(p.*member);
-      c.h2o_ppm.push_back(p.h2o);
-    }
+  auto run_gas = [&](gas::Gas g) {
+    const gas::Closure c = gas::closure_of(g, r.samples, params_.chamber, r.request.visit_key);
     if (c.t_s.empty()) return;  // no analyzer of this gas on the robot
     const auto f = gas::compute_flux(c, r.flux);
+    if (f.temperature_k != params_.chamber.temperature_k)
+      r.measured_temperature_k = f.temperature_k;
     std::string flags;
     for (const auto& text : f.flags) flags += (flags.empty() ? "" : "; ") + text;
     const std::string name(gas::to_string(g));
@@ -212,9 +209,9 @@ void SamplingCycle::finish_closure(time::Time now) {
     r.fluxes.push_back({g, f.best, f.best_flux, f.lm.r2, f.mdf, f.g_factor, f.n, f.flags});
     summary << " " << name << " " << f.best_flux << " " << units << " (" << f.best << ")";
   };
-  run_gas(gas::Gas::kCo2, &Point::co2);
-  run_gas(gas::Gas::kCh4, &Point::ch4);
-  run_gas(gas::Gas::kN2o, &Point::n2o);
+  run_gas(gas::Gas::kCo2);
+  run_gas(gas::Gas::kCh4);
+  run_gas(gas::Gas::kN2o);
   outbox_.emit(EventLevel::kInfo, "flux", summary.str(), now);
 }
 
@@ -251,8 +248,8 @@ void SamplingCycle::end(bool completed, bool recoverable, const std::string& mes
   int n = 0;
   int block = 0;
   for (const auto& p : run_->samples) {
-    if (p.t < dead_band_s || !std::isfinite(p.co2)) continue;
-    const int b = static_cast<int>((p.t - dead_band_s) / kBlockS);
+    if (p.t_s < dead_band_s || !std::isfinite(p.co2_ppm)) continue;
+    const int b = static_cast<int>((p.t_s - dead_band_s) / kBlockS);
     if (b != block && n > 0) {
       const double mean = sum / n;
       if (std::isfinite(prev_mean))
@@ -262,7 +259,7 @@ void SamplingCycle::end(bool completed, bool recoverable, const std::string& mes
       n = 0;
     }
     block = b;
-    sum += p.co2;
+    sum += p.co2_ppm;
     ++n;
   }
   if (n > 0 && std::isfinite(prev_mean))
@@ -302,7 +299,8 @@ VisitRecord SamplingCycle::visit_record(const char* status, bool final, std::str
   v.chamber_area_m2 = params_.chamber.area_m2;
   v.chamber_volume_m3 = params_.chamber.volume_m3;
   v.chamber_pressure_pa = params_.chamber.pressure_pa;
-  v.chamber_temperature_k = params_.chamber.temperature_k;
+  v.chamber_temperature_k = run_->measured_temperature_k > 0.0 ? run_->measured_temperature_k
+                                                               : params_.chamber.temperature_k;
   return v;
 }
 

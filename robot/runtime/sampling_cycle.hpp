@@ -65,9 +65,6 @@ class SamplingCycle {
   const SamplingParams& params() const { return params_; }
 
  private:
-  struct Point {
-    double t, co2, ch4, n2o, h2o;
-  };
   struct Run {
     enum class Phase { kLowering, kClosure, kRaising } phase = Phase::kLowering;
     ClosureStart request;
@@ -79,9 +76,11 @@ class SamplingCycle {
     bool sealed = false;
     /// Every analyzer record of the closure; a gas an analyzer does not
     /// measure is NaN, so each record carries its own analyzer's H2O.
-    std::vector<Point> samples;
+    std::vector<gas::ClosureSample> samples;
     std::string last_analyzer;  ///< whose record samples.back() is
     std::vector<GasFlux> fluxes;
+    /// The flux term's chamber temperature, measured (0 until a flux used one) [K].
+    double measured_temperature_k = 0.0;
   };
   void finish_closure(time::Time now);
   void end(bool completed, bool recoverable, const std::string& message);

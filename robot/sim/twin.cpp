@@ -59,6 +59,8 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "encoder_rate_hz", encoder_rate_hz);
   positive(errors, "encoder_counts_per_rev", encoder_counts_per_rev);
   positive(errors, "drive_watchdog_s", drive_watchdog_s);
+  positive(errors, "seal_radius_m", seal_radius_m);
+  positive(errors, "gimbal_compliance_rad", gimbal_compliance_rad);
   if (!(seat_leak_probability >= 0.0 && seat_leak_probability <= 1.0))
     common::fail(errors, "seat_leak_probability", "must be within [0, 1]", seat_leak_probability);
   if (!(ring_survey_sigma_m >= 0.0 && ring_survey_sigma_m <= 1.0))
@@ -99,6 +101,7 @@ std::vector<std::string> TwinParams::validate() const {
   positive(errors, "chamber_height_m", chamber_height_m);
   common::add_prefixed(errors, "imu.", imu.validate());
   common::add_prefixed(errors, "gnss.", gnss.validate());
+  common::add_prefixed(errors, "gas.", gas.validate());
   if (imu.rate_hz > physics_rate_hz || gnss.rate_hz > physics_rate_hz) {
     errors.push_back("imu.rate_hz: sensors cannot report faster than physics_rate_hz");
   }
@@ -437,8 +440,18 @@ void Twin::step_chamber(double dt, time::Time now) {
   seated_ = resting && over_collar;
   const bool sealed = seated_ && !seat_leaks_ && best <= params_.seal_radius_m &&
                       std::abs(ring->tilt_rad) <= params_.gimbal_compliance_rad;
-  gas_->step(dt, resting, sealed, over_collar ? ring->sim_flux_co2 : 0.0,
-             over_collar ? ring->sim_flux_ch4 : 0.0, over_collar ? ring->sim_flux_n2o : 0.0);
+  ChamberContact contact;
+  contact.resting = resting;
+  contact.sealed = sealed;
+  if (over_collar) {
+    contact.ring = nearest;
+    contact.flux_co2 = ring->sim_flux_co2;
+    contact.flux_ch4 = ring->sim_flux_ch4;
+    contact.flux_n2o = ring->sim_flux_n2o;
+    contact.placement_ratio = best / params_.seal_radius_m;
+    contact.tilt_ratio = std::abs(ring->tilt_rad) / params_.gimbal_compliance_rad;
+  }
+  gas_->step(dt, contact);
   gas_->set_silent(faults_.analyzers_silent);
   gas_->sample(time::to_seconds(now), now);
   truth_.lift_carriage_mm = lift_->carriage_mm();

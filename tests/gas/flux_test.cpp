@@ -361,6 +361,9 @@ TEST_F(SharedData, GofluxReadingMatchesGofluxOnTheSharedClosures) {
     EXPECT_EQ(r.hm.method, HmMethod::kGoflux);
     EXPECT_NEAR(r.hm.flux / k.goflux_hm, 1.0, 1e-3);
     EXPECT_EQ(r.best, "hm");
+    // Real closures of real analyzers raise no step (the detector's false
+    // alarms, on the only field data here).
+    EXPECT_TRUE(r.steps.empty()) << r.steps.front().size << " at " << r.steps.front().t_s;
     // The exact clock loses the last row to its sub-second offset.
     const auto exact = compute_flux(closure_from_series(series, k.gas, *start, k.duration_s,
                                                         chamber, k.file, SampleClock::kExact),
