@@ -7,6 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "robot/bench/flux_benchmark.hpp"
 #include "robot/bench/navigation_benchmark.hpp"
 #include "robot/config/robot_config.hpp"
 #include "robot/planning/ompl_planner.hpp"
@@ -92,6 +93,90 @@ int run_planning_bench(const PlanningBenchCli& cli) {
                   p.min_clearance_m);
     }
   }
+  return 0;
+}
+
+int run_flux_bench(const FluxBenchCli& cli) {
+  bench::FluxBenchmarkOptions opt;
+  try {
+    if (cli.config.empty()) throw std::runtime_error("no configuration file found; pass --config");
+    std::vector<std::string> overrides{"sim.profile=" + cli.profile};
+    overrides.insert(overrides.end(), cli.overrides.begin(), cli.overrides.end());
+    const auto cfg = load_app_config(cli.config, overrides);
+    opt.gas = cfg.robot.twin.gas;
+    opt.chamber = cfg.robot.robot.sampling.chamber;
+    opt.flux = cfg.robot.robot.sampling.flux;
+    opt.closure_s = cli.closure_s > 0.0 ? cli.closure_s : cfg.robot.robot.sampling.closure_s;
+    opt.seal_radius_m = cfg.robot.twin.seal_radius_m;
+    opt.gimbal_compliance_rad = cfg.robot.twin.gimbal_compliance_rad;
+    if (opt.closure_s <= opt.flux.dead_band_s + opt.flux.crop_end_s)
+      throw std::runtime_error("--closure-s " + std::to_string(opt.closure_s) +
+                               " is not longer than the dead band and crop");
+  } catch (const std::exception& e) {
+    std::cerr << "wetexplorer bench flux: " << e.what() << "\n";
+    return 2;
+  }
+  opt.closures = cli.closures;
+  opt.seed = cli.seed;
+  const auto r = bench::run_flux_benchmark(opt);
+  const auto& eb = r.ebullition;
+  if (cli.json) {
+    nlohmann::json gases = nlohmann::json::object();
+    for (const auto& row : r.rows) {
+      gases[row.gas] = {{"closures", row.closures},
+                        {"graded", row.graded},
+                        {"best_median", number(row.best_median)},
+                        {"best_p95_abs", number(row.best_p95_abs)},
+                        {"within_10pct", number(row.within_10pct)},
+                        {"hm_median", number(row.hm_median)},
+                        {"lm_median", number(row.lm_median)},
+                        {"config_temperature_median", number(row.config_t_median)},
+                        {"config_temperature_p95_abs", number(row.config_t_p95_abs)},
+                        {"steps_flagged", row.steps_flagged}};
+    }
+    nlohmann::json out{{"closures", opt.closures},
+                       {"closure_s", opt.closure_s},
+                       {"profile", cli.profile},
+                       {"seed", opt.seed},
+                       {"gases", gases},
+                       {"ebullition",
+                        {{"events", eb.events},
+                         {"detectable", eb.detectable},
+                         {"detected", eb.detected},
+                         {"false_rises", eb.false_rises},
+                         {"false_falls", eb.false_falls},
+                         {"closures_with", eb.closures_with},
+                         {"with_median", number(eb.with_median)},
+                         {"with_p95_abs", number(eb.with_p95_abs)},
+                         {"closures_outside", eb.closures_outside},
+                         {"outside_median", number(eb.outside_median)},
+                         {"outside_max_abs", number(eb.outside_max_abs)},
+                         {"without_median", number(eb.without_median)}}},
+                       {"ms_per_closure", r.ms_per_closure}};
+    std::cout << out.dump(2) << std::endl;
+    return 0;
+  }
+  std::printf("%d closures of %.0f s (%s profile), graded where the true flux is above 10x MDF\n",
+              opt.closures, opt.closure_s, cli.profile.c_str());
+  std::printf("%-4s %7s %10s %10s %9s %9s %9s %12s %12s %6s\n", "gas", "graded", "best_med",
+              "best_p95|", "within10", "hm_med", "lm_med", "config_T_med", "config_T_p95", "steps");
+  for (const auto& row : r.rows) {
+    std::printf("%-4s %3d/%-3d %+9.2f%% %9.2f%% %8.0f%% %+8.2f%% %+8.2f%% %+11.2f%% %11.2f%% %6d\n",
+                row.gas.c_str(), row.graded, row.closures, 100 * row.best_median,
+                100 * row.best_p95_abs, 100 * row.within_10pct, 100 * row.hm_median,
+                100 * row.lm_median, 100 * row.config_t_median, 100 * row.config_t_p95_abs,
+                row.steps_flagged);
+  }
+  std::printf(
+      "CH4 bubbles: %d into closed chambers (%d closures), %d in the detectable span, "
+      "%d found; %d false rises, %d false falls\n",
+      eb.events, eb.closures_with, eb.detectable, eb.detected, eb.false_rises, eb.false_falls);
+  std::printf(
+      "CH4 best flux: without a bubble %+.2f%%; with bubbles all in the span %+.2f%% "
+      "(p95 |%.2f%%|); %d closures with a bubble outside it %+.2f%% (max |%.1f%%|)\n",
+      100 * eb.without_median, 100 * eb.with_median, 100 * eb.with_p95_abs, eb.closures_outside,
+      100 * eb.outside_median, 100 * eb.outside_max_abs);
+  std::printf("%.1f ms per closure (twin and analysis)\n", r.ms_per_closure);
   return 0;
 }
 

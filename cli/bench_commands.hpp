@@ -55,6 +55,21 @@ struct NavigationBenchCli {
 /// returns the process exit code.
 int run_navigation_bench(const NavigationBenchCli& cli);
 
+struct FluxBenchCli {
+  bool json = false;
+  int closures = 200;
+  std::uint64_t seed = 1;
+  double closure_s = 0.0;           ///< 0: the config's sampling.closure_s
+  std::string profile = "outdoor";  ///< the twin's profile (indoor: no sun)
+  std::string config;
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE, laid over the config
+};
+
+/// `wetexplorer bench flux`: closures on the twin's chamber through the
+/// robot's flux analysis, graded against the undisturbed flux; returns the
+/// process exit code.
+int run_flux_bench(const FluxBenchCli& cli);
+
 /// `wetexplorer bench planning`: prints a table (or JSON with --json);
 /// returns the process exit code.
 int run_planning_bench(const PlanningBenchCli& cli);

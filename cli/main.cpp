@@ -186,6 +186,25 @@ int main(int argc, char** argv) {
   registration_cmd->add_option("--seed", rb.seed, "Seed of the setups and frames");
   registration_cmd->add_option("--config", rb.config, "Configuration file");
 
+  we::server::FluxBenchCli xb;
+  auto* flux_bench_cmd = bench_cmd->add_subcommand(
+      "flux",
+      "Closures on the twin's chamber through the flux analysis, graded against the "
+      "undisturbed flux");
+  flux_bench_cmd->add_option("--config", xb.config, "Configuration file");
+  flux_bench_cmd->add_option("--profile", xb.profile,
+                             "indoor, outdoor or wetland_edge (default outdoor)");
+  flux_bench_cmd->add_option("--closures", xb.closures, "How many closures (default 200)")
+      ->check(CLI::Range(1, 1000000));
+  flux_bench_cmd->add_option("--seed", xb.seed, "Seed of the closures")
+      ->check(CLI::NonNegativeNumber);
+  flux_bench_cmd
+      ->add_option("--closure-s", xb.closure_s,
+                   "Closure time [s] (default: the config's sampling.closure_s)")
+      ->check(CLI::PositiveNumber);
+  flux_bench_cmd->add_option("--set", xb.overrides, "Override a config value: key.path=value");
+  flux_bench_cmd->add_flag("--json", xb.json, "Print one JSON object");
+
   we::server::NavigationBenchCli nb;
   we::server::MissionBenchCli mb;
   auto* mission_bench_cmd = bench_cmd->add_subcommand(
@@ -432,6 +451,10 @@ int main(int argc, char** argv) {
   if (*localization_cmd) {
     if (lb.config.empty()) lb.config = we::server::find_default_config(exe_dir(argv[0])).string();
     return we::server::run_localization_bench(lb);
+  }
+  if (*flux_bench_cmd) {
+    if (xb.config.empty()) xb.config = we::server::find_default_config(exe_dir(argv[0])).string();
+    return we::server::run_flux_bench(xb);
   }
   if (*mission_bench_cmd) {
     if (mb.config.empty()) mb.config = we::server::find_default_config(exe_dir(argv[0])).string();

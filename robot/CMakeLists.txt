@@ -115,4 +115,5 @@ we_library(we_config
 we_library(we_benchmarks
   SOURCES runtime/localization_benchmark.cpp runtime/registration_benchmark.cpp
           bench/navigation_benchmark.cpp bench/mission_simulation.cpp bench/fault_injection.cpp
-  PUBLIC we_runtime we_sim we_drivers we_perception)
+          bench/flux_benchmark.cpp
+  PUBLIC we_runtime we_sim we_drivers we_perception we_gas)

@@ -1,7 +1,8 @@
-# `wetexplorer bench localization|registration|planning --json` through the
+# `wetexplorer bench localization|registration|planning|flux|mission --json` through the
 # real command line, with their figures against loose bounds (a smoke run is
 # short; the README's tables are the long runs). Run by ctest with -DBIN,
-# -DKIND (localization, localization_indoor, registration or planning) and
+# -DKIND (localization, localization_indoor, registration, planning, flux or
+# mission) and
 # -DARGS (the command's arguments, ;-separated).
 cmake_minimum_required(VERSION 3.25)
 include("${CMAKE_CURRENT_LIST_DIR}/json_fields.cmake")
@@ -104,6 +105,31 @@ elseif(KIND STREQUAL "registration")
     expect(${truth} GREATER 49 "${env} global_icp truth-graded success [%]")
     expect(${all} LESS 15 "${env} global_icp error over every frame with a pose [mm]")
     expect(${map} LESS 20 "${env} global_icp error in map [mm]")
+  endforeach()
+elseif(KIND STREQUAL "flux")
+  require_json_fields("${json}" "bench flux --json" gases ebullition closures ms_per_closure)
+  # Against the undisturbed flux of each collar: no systematic error beyond
+  # 5 % (the closures bend; the exponential's reading is a few % low), most
+  # closures within 10 %, the linear model lower than the exponential.
+  foreach(gas co2 ch4 n2o)
+    string(JSON med GET "${json}" gases ${gas} best_median)
+    string(JSON within GET "${json}" gases ${gas} within_10pct)
+    string(JSON lm GET "${json}" gases ${gas} lm_median)
+    expect(${med} GREATER -0.05 "${gas} best flux, median relative error")
+    expect(${med} LESS 0.05 "${gas} best flux, median relative error")
+    expect(${within} GREATER 0.8 "${gas} closures within 10 %")
+    expect(${lm} LESS ${med} "${gas} linear model's median error, against the best's")
+  endforeach()
+  string(JSON detectable GET "${json}" ebullition detectable)
+  string(JSON detected GET "${json}" ebullition detected)
+  string(JSON false_rises GET "${json}" ebullition false_rises)
+  expect(${detectable} GREATER 5 "bubbles arriving inside the detectable span")
+  math(EXPR missed "${detectable} - ${detected}")
+  expect(${missed} LESS 4 "bubbles missed (of ${detectable})")
+  expect(${false_rises} LESS 2 "CH4 rises with no bubble")
+  foreach(gas co2 n2o)
+    string(JSON steps GET "${json}" gases ${gas} steps_flagged)
+    expect(${steps} LESS 1 "${gas} steps flagged (the twin makes none)")
   endforeach()
 elseif(KIND STREQUAL "planning")
   require_json_fields("${json}" "bench planning --json" maps)
