@@ -606,7 +606,18 @@ std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
     }
     merged.push_back(st);
   }
-  return merged;
+  // A small step of the other sign beside a large one is what is left of
+  // the large one's response once its jump is taken out (the response is
+  // not exactly first order, the jump's estimate is not exact): dropped.
+  std::vector<ConcentrationStep> kept;
+  for (const auto& st : merged) {
+    const bool residue = std::any_of(merged.begin(), merged.end(), [&](const auto& big) {
+      return (big.size > 0.0) != (st.size > 0.0) && std::abs(big.size) >= 3.0 * std::abs(st.size) &&
+             st.from_s <= big.to_s + params.window_s && st.to_s >= big.from_s - params.window_s;
+    });
+    if (!residue) kept.push_back(st);
+  }
+  return kept;
 }
 
 Closure closure_of(Gas gas, const std::vector<ClosureSample>& samples, const Chamber& chamber,

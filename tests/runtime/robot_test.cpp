@@ -369,10 +369,13 @@ TEST(Robot, ClosuresReachTheDatabase) {
     db::SiteRepository(database).upsert(site);
   }
   db::RecordWriter writer(path, {});
+  double chamber_k = 0.0;  // the twin's chamber air 10 s into the fit window
   {
     auto rig = parked_at_r1(0.0, &writer);
     rig->robot->handle().post(Sample{"R1"});
-    rig->robot->run_for(seconds(350));
+    rig->robot->run_for(seconds(30));
+    chamber_k = rig->twin->chamber_gas().chamber_temperature_k();
+    rig->robot->run_for(seconds(320));
   }
   ASSERT_TRUE(writer.flush());
   const auto s = writer.stats();
@@ -396,6 +399,13 @@ TEST(Robot, ClosuresReachTheDatabase) {
   // What a flux table needs beside the flux: the chamber and each fit's diagnostics.
   EXPECT_EQ(count("SELECT count(*) FROM ring_visits WHERE abs(chamber_area_m2 - 0.0318) < 1e-9 "
                   "AND abs(chamber_volume_m3 - 0.004244) < 1e-9"),
+            1);
+  // The flux term's temperature is the chamber thermistor's, not the
+  // configured 15 C: the twin's air has drifted and the sun warms the chamber.
+  ASSERT_GT(std::abs(chamber_k - 288.15), 0.5) << "the twin's draw is too close to tell apart";
+  EXPECT_EQ(count("SELECT count(*) FROM ring_visits WHERE status = 'done' AND "
+                  "abs(chamber_temperature_k - " +
+                  std::to_string(chamber_k) + ") < 0.5"),
             1);
   EXPECT_EQ(count("SELECT count(*) FROM fluxes WHERE se > 0 AND aicc IS NOT NULL AND "
                   "window_start_s >= 20 AND window_end_s > window_start_s + 200"),
