@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/licor_json.hpp"
+#include "robot/gas/closure_csv.hpp"
 #include "robot/gas/flux.hpp"
 #include "robot/gas/licor_file.hpp"
 
@@ -28,23 +29,11 @@ struct Job {
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::vector<std::string> split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string f; std::getline(ss, f, sep);) out.push_back(f);
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
+  return gas::split_fields(line, sep);
 }
 
 double to_number(const std::string& text, const std::string& where) {
-  std::string t = text;
-  while (!t.empty() && (t.back() == '\r' || t.back() == ' ')) t.pop_back();
-  while (!t.empty() && t.front() == ' ') t.erase(t.begin());
-  double v = 0.0;
-  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size()) {
-    throw gas::ImportError(where + ": expected a number (got '" + text + "')");
-  }
-  return v;
+  return gas::parse_number(text, where);
 }
 
 gas::Chamber chamber_from_flags(const FluxCli& cli, std::vector<std::string>& notes,
@@ -206,28 +195,10 @@ void add_csv_file(const FluxCli& cli, const std::string& file, std::vector<Job>&
   }
   std::ifstream in(file);
   if (!in) throw gas::ImportError(file + ": cannot open the file");
-  std::string line;
-  if (!std::getline(in, line)) throw gas::ImportError(file + ":1: empty file");
-  const auto header = split(line, ',');
-  if (header.size() < 2 || header[0] != "time_s" ||
-      (header[1] != "conc" && header[1] != "conc\r")) {
-    throw gas::ImportError(file + ":1: expected the header 'time_s,conc' (optionally ',h2o_ppm')");
-  }
-  const bool has_h2o = header.size() >= 3;
   Job job;
+  job.closure = gas::read_closure_csv(in, file, *g, scale);
   job.closure.id = std::filesystem::path(file).stem().string();
-  job.closure.gas = *g;
   job.closure.chamber = chamber_from_flags(cli, job.notes, file);
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (line.empty() || line == "\r") continue;
-    const auto f = split(line, ',');
-    const std::string where = file + ":" + std::to_string(line_no);
-    if (f.size() < header.size())
-      throw gas::ImportError(where + ": expected " + std::to_string(header.size()) + " fields");
-    job.closure.t_s.push_back(to_number(f[0], where + ": field time_s"));
-    job.closure.conc.push_back(to_number(f[1], where + ": field conc") * scale);
-    if (has_h2o) job.closure.h2o_ppm.push_back(to_number(f[2], where + ": field h2o_ppm"));
-  }
   job.params = params_from(cli);
   jobs.push_back(std::move(job));
 }

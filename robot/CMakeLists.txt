@@ -73,7 +73,7 @@ we_library(we_lift
   SOURCES lift/lift_protocol.cpp lift/lift_controller.cpp
   PUBLIC we_time we_hal)
 we_library(we_gas
-  SOURCES gas/flux.cpp gas/licor_file.cpp
+  SOURCES gas/flux.cpp gas/licor_file.cpp gas/closure_csv.cpp
   PUBLIC we_time
   PRIVATE Boost::headers)
 # The mission executive: the workflow as a state machine over the robot's parts.

@@ -16,7 +16,7 @@ EACH="${1:-60}"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${WE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 DATA="${WETEXPLORER_DATA:-$ROOT/../shared/data}"
-TARGETS=(gnss_decoder_fuzz lift_decoder_fuzz licor_data_fuzz site_file_fuzz fault_file_fuzz)
+TARGETS=(gnss_decoder_fuzz lift_decoder_fuzz licor_data_fuzz flux_csv_fuzz site_file_fuzz fault_file_fuzz)
 
 if [[ ! -f "$BUILD/build.ninja" ]]; then
   CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$BUILD" -G Ninja \
@@ -31,6 +31,13 @@ for t in "${TARGETS[@]}"; do mkdir -p "$CORPUS/$t"; done
 # The repository's own hand-written files seed the YAML readers.
 cp "$ROOT"/config/sites/*.yaml "$CORPUS/site_file_fuzz/"
 cp "$ROOT"/config/faults/*.yaml "$CORPUS/fault_file_fuzz/"
+# Closures for the flux analysis, made here: the first byte picks the gas
+# and the dead band, then a 300 s CSV rise with a step half way (a bubble).
+for k in 0 1 2; do
+  awk -v k="$k" 'BEGIN { printf "%c", 48 + k; print "time_s,conc,h2o_ppm";
+    for (t = 0; t <= 300; t++) printf "%d,%.3f,12000\n", t, 1950 + (2 + k) * t * (1 - t / 900) + (t > 150 ? 40 * k : 0) + ((t * 7919) % 13 - 6) / 10 }' \
+    > "$CORPUS/flux_csv_fuzz/closure$k.csv"
+done
 if [[ -d "$DATA" ]]; then
   for f in "$DATA"/gnss/*.log "$DATA"/gnss/*.ubx; do
     [[ -f "$f" ]] && split -b 4096 "$f" "$CORPUS/gnss_decoder_fuzz/$(basename "$f")."

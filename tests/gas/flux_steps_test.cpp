@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <string>
 
+#include "robot/gas/closure_csv.hpp"
 #include "robot/gas/flux.hpp"
+#include "robot/gas/licor_file.hpp"
 
 namespace we::gas {
 namespace {
@@ -124,6 +127,39 @@ TEST(ChamberTemperature, TheWindowsFirstReadingSetsTheFluxTerm) {
   EXPECT_NEAR(measured.best_flux / at_config.best_flux, 288.15 / 290.2, 1e-9);
   c.temperature_k.pop_back();
   EXPECT_THROW(compute_flux(c, FluxParams{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace we::gas
+
+namespace we::gas {
+namespace {
+
+TEST(ClosureCsv, ReadsTimesConcentrationsAndH2oInTheGasUnits) {
+  std::istringstream in("time_s,conc,h2o_ppm\n0,1.950,12000\n1,1.951,12001\r\n\n2, 1.952 ,12002\n");
+  const auto c = read_closure_csv(in, "c.csv", Gas::kCh4, 1000.0);  // ppm of CH4 -> ppb
+  ASSERT_EQ(c.t_s.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.conc[2], 1952.0);
+  EXPECT_DOUBLE_EQ(c.h2o_ppm[1], 12001.0);
+  EXPECT_EQ(c.gas, Gas::kCh4);
+}
+
+TEST(ClosureCsv, BadInputNamesTheLineAndTheField) {
+  auto error_of = [](const std::string& text) {
+    std::istringstream in(text);
+    try {
+      read_closure_csv(in, "c.csv", Gas::kCo2, 1.0);
+    } catch (const ImportError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error_of(""), "c.csv:1: empty file");
+  EXPECT_NE(error_of("t,c\n").find("c.csv:1: expected the header 'time_s,conc'"),
+            std::string::npos);
+  EXPECT_EQ(error_of("time_s,conc\n0,420\n1,4x0\n"),
+            "c.csv:3: field conc: expected a number (got '4x0')");
+  EXPECT_EQ(error_of("time_s,conc,h2o_ppm\n0,420\n"), "c.csv:2: expected 3 fields");
 }
 
 }  // namespace
