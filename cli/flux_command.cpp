@@ -113,6 +113,7 @@ gas::FluxParams params_from(const FluxCli& cli) {
   if (cli.dead_band_s) p.dead_band_s = *cli.dead_band_s;
   if (cli.crop_end_s) p.crop_end_s = *cli.crop_end_s;
   p.cap_kappa = !cli.no_kappa_cap;
+  p.steps.remove_rises = !cli.keep_steps;
   p.dry_correction = cli.wet;
   p.hm_method = gas::hm_method_from_string(cli.hm).value_or(gas::HmMethod::kGoflux);
   return p;
@@ -228,6 +229,8 @@ json to_json(const Job& job, const gas::FluxResult& r) {
          {"n", r.n},
          {"window_s", {r.window_start_s, r.window_end_s}},
          {"flux_term_mol_m2", r.flux_term},
+         {"temperature_k", r.temperature_k},
+         {"step_flux", num(r.step_flux)},
          {"lm",
           {{"dcdt_per_s", num(r.lm.dcdt_per_s)},
            {"intercept", num(r.lm.intercept)},
@@ -266,6 +269,14 @@ json to_json(const Job& job, const gas::FluxResult& r) {
                   {"t_o", job.licor->t_o},
                   {"hm_licor_vs_footer", num(r.hm_licor.flux / job.licor->f_o - 1.0)}};
   }
+  j["steps"] = json::array();
+  for (const auto& st : r.steps)
+    j["steps"].push_back({{"t_s", st.t_s},
+                          {"size", st.size},
+                          {"z", st.z},
+                          {"from_s", st.from_s},
+                          {"to_s", st.to_s},
+                          {"removed", st.removed}});
   return j;
 }
 

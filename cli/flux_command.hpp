@@ -27,6 +27,7 @@ struct FluxCli {
   std::string clock = "whole-second";  ///< .data files: whole-second (goFlux) or exact
   std::string volume = "total";        ///< Smart Chamber .json: total (TotalVolume) or goflux
   bool no_kappa_cap = false;
+  bool keep_steps = false;  ///< --keep-steps: rises found are flagged, not taken out of the fits
   bool wet = false;
 };
 

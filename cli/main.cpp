@@ -287,6 +287,8 @@ int main(int argc, char** argv) {
   flux_cmd->add_option("--volume", fc.volume,
                        "Smart Chamber .json: total (the file's TotalVolume, which LI-COR's footer "
                        "uses; default) or goflux (ChamVolume or 4244.1 cm3, plus Area x Offset)");
+  flux_cmd->add_flag("--keep-steps", fc.keep_steps,
+                     "Flag steps (CH4 ebullition) but fit the series as it is (goFlux does)");
   flux_cmd->add_flag("--no-kappa-cap", fc.no_kappa_cap,
                      "Do not bound kappa by kappa_max (LI-COR's fit)");
   flux_cmd->add_flag("--wet", fc.wet, "Concentrations are wet: correct them to dry with H2O first");

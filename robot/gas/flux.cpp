@@ -568,7 +568,10 @@ std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
   };
   const double md = median(d);
   for (auto& v : d) v = std::abs(v - md);
-  const double sigma = std::max(1.4826 * median(d) / std::sqrt(2.0), 1e-12);
+  // Floored at half the analyzer's precision: quantised or patterned
+  // readings can make the median difference exact, and a noise of zero
+  // would refuse every window (and make every jump infinitely significant).
+  const double sigma = std::max(1.4826 * median(d) / std::sqrt(2.0), 0.5 * precision);
   const double min_jump = params.min_precisions * precision;
   // Greedy: the strongest step, then the series without it (the gap left
   // out, the rest lowered by the jump), and again. A step seen from windows

@@ -3,13 +3,66 @@
 # shared LI-7810 closure (when ../shared/data is there) the JSON carries
 # goFlux's reading within 0.1 % of goFlux 0.2.1's HM flux (1.6161), on the
 # 181 rows of goFlux's whole-second window (180 on the exact clock), with
-# LI-COR's reading beside it. Run by ctest with -DBIN and -DDATA.
+# LI-COR's reading beside it; a CSV closure with a bubble has its step
+# found and taken out. Run by ctest with -DBIN and -DDATA.
 cmake_minimum_required(VERSION 3.25)
 execute_process(COMMAND "${BIN}" flux "${DATA}/goflux/LI7810.data" --hm hutchinson
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "--hm: expected goflux or licor \\(got 'hutchinson'\\)")
   message(FATAL_ERROR "--hm hutchinson: exit ${rc}, '${err}'")
 endif()
+# A CSV closure with a bubble half way (80 ppb at 150 s): the step is
+# found and taken out of the fits, or with --keep-steps only flagged.
+set(csv "${CMAKE_CURRENT_BINARY_DIR}/flux_check_bubble.csv")
+set(rows "time_s,conc\n")
+foreach(t RANGE 300)
+  math(EXPR milli "1950000 + 900 * ${t} + ((${t} * 7919) % 13 - 6) * 100")
+  if(t GREATER 150)
+    math(EXPR milli "${milli} + 80000")
+  endif()
+  math(EXPR whole "${milli} / 1000")
+  math(EXPR frac "${milli} % 1000")
+  string(LENGTH "${frac}" len)
+  if(len EQUAL 1)
+    set(frac "00${frac}")
+  elseif(len EQUAL 2)
+    set(frac "0${frac}")
+  endif()
+  string(APPEND rows "${t},${whole}.${frac}\n")
+endforeach()
+file(WRITE "${csv}" "${rows}")
+foreach(mode removed kept)
+  set(extra "")
+  if(mode STREQUAL "kept")
+    set(extra "--keep-steps")
+  endif()
+  execute_process(COMMAND "${BIN}" flux "${csv}" --gas ch4 --units ppb --area-cm2 318
+                          --volume-l 4.244 --json ${extra}
+                  OUTPUT_VARIABLE json RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "flux ${csv} ${extra} exited with ${rc}")
+  endif()
+  string(JSON n_steps LENGTH "${json}" closures 0 steps)
+  if(NOT n_steps EQUAL 1)
+    message(FATAL_ERROR "${mode}: ${n_steps} steps in the bubble closure, expected 1: ${json}")
+  endif()
+  string(JSON size GET "${json}" closures 0 steps 0 size)
+  string(JSON removed GET "${json}" closures 0 steps 0 removed)
+  string(JSON lm GET "${json}" closures 0 lm flux)
+  if(size LESS 75 OR size GREATER 85)
+    message(FATAL_ERROR "${mode}: step of ${size} ppb, expected 80")
+  endif()
+  if(mode STREQUAL "removed")
+    # 0.9 ppb/s times the flux term 5.644 mol m-2 (4.244 L, 318 cm2, 15 C,
+    # no H2O): 5.08 nmol m-2 s-1 once the step is out.
+    if(NOT removed OR lm LESS 4.98 OR lm GREATER 5.18)
+      message(FATAL_ERROR "removed: step removed ${removed}, LM flux ${lm} (expected 5.08)")
+    endif()
+  elseif(removed OR NOT lm GREATER 5.5)
+    message(FATAL_ERROR "kept: step removed ${removed}, LM flux ${lm} (the bubble lifts it)")
+  endif()
+  message(STATUS "${mode}: step ${size} ppb, LM ${lm} nmol m-2 s-1")
+endforeach()
 if(NOT EXISTS "${DATA}/goflux/LI7810.data")
   message(STATUS "no ${DATA}/goflux (shared data): only the refusal was checked")
   return()
