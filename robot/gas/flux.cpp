@@ -603,7 +603,7 @@ std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
         std::abs(st.size) < std::abs(merged.back().size)) {
       auto& m = merged.back();
       m.size += st.size;
-      m.to_s = st.to_s;
+      m.to_s = std::max(m.to_s, st.to_s);
       m.z = std::max(std::abs(m.z), std::abs(st.z)) * (m.size > 0.0 ? 1.0 : -1.0);
       continue;
     }
