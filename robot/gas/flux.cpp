@@ -715,6 +715,7 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
     }
   }
   out.temperature_k = chamber.temperature_k;
+  out.temperature_measured = have_temperature;
   out.flux_term = flux_term(chamber, w);
   // Steps: found on the window's samples, rises taken out before the fits.
   out.steps = detect_steps(x, y, params.steps, prec);

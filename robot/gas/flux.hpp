@@ -193,8 +193,9 @@ struct FluxResult {
   /// add over the window (ebullition) [flux units].
   std::vector<ConcentrationStep> steps;
   double step_flux = 0.0;
-  double temperature_k = 0.0;      ///< the flux term's chamber temperature [K]
-  std::vector<std::string> flags;  ///< our notes, in words
+  double temperature_k = 0.0;         ///< the flux term's chamber temperature [K]
+  bool temperature_measured = false;  ///< it came from the samples, not the Chamber
+  std::vector<std::string> flags;     ///< our notes, in words
   /// goFlux's best.flux() columns, with its texts, rounding and order, so
   /// that a closure gets the same notes as in goFlux ("" when none).
   struct Goflux {

@@ -174,8 +174,7 @@ void SamplingCycle::finish_closure(time::Time now) {
     const gas::Closure c = gas::closure_of(g, r.samples, params_.chamber, r.request.visit_key);
     if (c.t_s.empty()) return;  // no analyzer of this gas on the robot
     const auto f = gas::compute_flux(c, r.flux);
-    if (f.temperature_k != params_.chamber.temperature_k)
-      r.measured_temperature_k = f.temperature_k;
+    if (f.temperature_measured) r.measured_temperature_k = f.temperature_k;
     std::string flags;
     for (const auto& text : f.flags) flags += (flags.empty() ? "" : "; ") + text;
     const std::string name(gas::to_string(g));

@@ -121,6 +121,8 @@ TEST(ChamberTemperature, TheWindowsFirstReadingSetsTheFluxTerm) {
   for (double t : c.t_s) c.temperature_k.push_back(t < 10.0 ? NAN : 290.0 + 0.01 * t);
   const auto measured = compute_flux(c, FluxParams{});
   EXPECT_DOUBLE_EQ(measured.temperature_k, 290.2);
+  EXPECT_TRUE(measured.temperature_measured);
+  EXPECT_FALSE(at_config.temperature_measured);
   Chamber warm = c.chamber;
   warm.temperature_k = 290.2;
   EXPECT_NEAR(measured.flux_term, flux_term(warm, 0.0), 1e-12);
