@@ -428,6 +428,19 @@ namespace {
 
 /// The strongest jump between two lines of one slope over the samples, as
 /// StepParams says; false when none passes.
+/// `step` taken out of the series: the samples of its span left out, those
+/// after it lowered by its jump.
+void take_out(const ConcentrationStep& step, std::vector<double>& t, std::vector<double>& y) {
+  std::vector<double> kept_t, kept_y;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= step.from_s && t[i] < step.to_s) continue;
+    kept_t.push_back(t[i]);
+    kept_y.push_back(t[i] >= step.from_s ? y[i] - step.size : y[i]);
+  }
+  t = std::move(kept_t);
+  y = std::move(kept_y);
+}
+
 bool strongest_step(const std::vector<double>& t_in, const std::vector<double>& y,
                     const StepParams& params, double sigma, double min_jump,
                     ConcentrationStep* out) {
@@ -581,14 +594,7 @@ std::vector<ConcentrationStep> detect_steps(const std::vector<double>& t_s,
   ConcentrationStep step;
   for (int found = 0; found < 20 && strongest_step(t, y, params, sigma, min_jump, &step); ++found) {
     out.push_back(step);
-    std::vector<double> kept_t, kept_y;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      if (t[i] >= step.from_s && t[i] < step.to_s) continue;
-      kept_t.push_back(t[i]);
-      kept_y.push_back(t[i] >= step.from_s ? y[i] - step.size : y[i]);
-    }
-    t = std::move(kept_t);
-    y = std::move(kept_y);
+    take_out(step, t, y);
   }
   std::sort(out.begin(), out.end(),
             [](const ConcentrationStep& a, const ConcentrationStep& b) { return a.t_s < b.t_s; });
@@ -724,21 +730,9 @@ FluxResult compute_flux(const Closure& closure, const FluxParams& params) {
     auto removable = [&](const ConcentrationStep& st) {
       return params.steps.remove_rises && st.size > 0.0;
     };
-    std::vector<double> kept_x, kept_y;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      double offset = 0.0;
-      bool in_gap = false;
-      for (const auto& st : out.steps) {
-        if (!removable(st)) continue;
-        if (x[i] >= st.to_s)
-          offset += st.size;
-        else if (x[i] >= st.from_s)
-          in_gap = true;
-      }
-      if (in_gap) continue;
-      kept_x.push_back(x[i]);
-      kept_y.push_back(y[i] - offset);
-    }
+    std::vector<double> kept_x = x, kept_y = y;
+    for (const auto& st : out.steps)
+      if (removable(st)) take_out(st, kept_x, kept_y);
     const bool applied =
         kept_x.size() >= 3 && std::any_of(out.steps.begin(), out.steps.end(), removable);
     if (applied) {
